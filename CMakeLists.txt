@@ -1,0 +1,30 @@
+cmake_minimum_required(VERSION 3.25)
+project(gtrs_bench VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "" FORCE)
+endif()
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(GTRS_BUILD_TESTS "Build the unit tests" ${PROJECT_IS_TOP_LEVEL})
+option(GTRS_BUILD_PERF "Build the Google Benchmark programs in bench/perf" ${PROJECT_IS_TOP_LEVEL})
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(Threads REQUIRED)
+
+# Includes are written from the repository root ("metrics/epdms.h").
+set(GTRS_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
+
+add_subdirectory(core)
+add_subdirectory(metrics)
+add_subdirectory(bench)
+
+if(GTRS_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()

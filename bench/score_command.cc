@@ -1,0 +1,104 @@
+#include "bench/score_command.h"
+
+#include <charconv>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <ostream>
+#include <sstream>
+
+#include "core/error.h"
+#include "core/scene_io.h"
+
+namespace gtrs::bench {
+
+std::string FormatNumber(double v) {
+  char buf[64];
+  const auto res = std::to_chars(buf, buf + sizeof(buf), v);
+  return std::string(buf, res.ptr);
+}
+
+namespace {
+
+nlohmann::ordered_json Number(double v) {
+  // Integral scores print as integers (1, 0), as in NAVSIM's tables.
+  if (v == static_cast<double>(static_cast<int64_t>(v)) && std::abs(v) < 1e15)
+    return static_cast<int64_t>(v);
+  return v;
+}
+
+}  // namespace
+
+std::string ScoresToJson(const metrics::SceneScores& s) {
+  nlohmann::ordered_json j;
+  j["token"] = s.token;
+  j["human_filter"] = s.human_filter;
+  nlohmann::ordered_json list = nlohmann::ordered_json::array();
+  for (size_t i = 0; i < s.candidates.size(); ++i) {
+    const metrics::MetricScores& m = s.candidates[i];
+    nlohmann::ordered_json c;
+    c["index"] = i;
+    c["nc"] = Number(m.nc);
+    c["dac"] = Number(m.dac);
+    c["ddc"] = Number(m.ddc);
+    c["tlc"] = Number(m.tlc);
+    c["ep"] = Number(m.ep);
+    c["ttc"] = Number(m.ttc);
+    c["lk"] = Number(m.lk);
+    c["hc"] = Number(m.hc);
+    c["ec"] = m.ec ? Number(*m.ec) : nlohmann::ordered_json(nullptr);
+    c["epdms"] = Number(m.epdms);
+    list.push_back(std::move(c));
+  }
+  j["candidates"] = std::move(list);
+  return j.dump(1) + "\n";
+}
+
+std::string ScoresToCsv(const metrics::SceneScores& s) {
+  std::ostringstream os;
+  os << "index,nc,dac,ddc,tlc,ep,ttc,lk,hc,ec,epdms\n";
+  for (size_t i = 0; i < s.candidates.size(); ++i) {
+    const metrics::MetricScores& m = s.candidates[i];
+    os << i << ',' << FormatNumber(m.nc) << ',' << FormatNumber(m.dac) << ',' << FormatNumber(m.ddc)
+       << ',' << FormatNumber(m.tlc) << ',' << FormatNumber(m.ep) << ',' << FormatNumber(m.ttc)
+       << ',' << FormatNumber(m.lk) << ',' << FormatNumber(m.hc) << ','
+       << (m.ec ? FormatNumber(*m.ec) : "") << ',' << FormatNumber(m.epdms) << '\n';
+  }
+  return os.str();
+}
+
+void RunScore(const ScoreArgs& args, std::ostream& out) {
+  if (args.format != "json" && args.format != "csv")
+    throw core::InputError("--format", "unknown format '" + args.format + "' (expected json or csv)");
+  if (args.threads < 1)
+    throw core::InputError("--threads", "must be at least 1, got " + std::to_string(args.threads));
+
+  const core::Scene scene = core::ReadScene(args.scene_path);
+  metrics::ScoreOptions options;
+  options.threads = args.threads;
+  options.human_filter = args.human_filter;
+  metrics::RequireScorable(scene, options, args.scene_path);
+
+  std::optional<core::Scene> prev;
+  if (!args.prev_path.empty()) {
+    prev = core::ReadScene(args.prev_path);
+    if (prev->candidates.size() != scene.candidates.size())
+      throw core::InputError(args.prev_path + ": candidates",
+                             "has " + std::to_string(prev->candidates.size()) + " candidates but " +
+                                 args.scene_path + " has " + std::to_string(scene.candidates.size()) +
+                                 " (EC pairs candidate i with candidate i)");
+  }
+
+  const metrics::SceneScores scores =
+      metrics::ScoreScene(scene, options, prev ? &*prev : nullptr);
+  const std::string text = args.format == "json" ? ScoresToJson(scores) : ScoresToCsv(scores);
+  if (args.out_path.empty()) {
+    out << text;
+    return;
+  }
+  std::ofstream file(args.out_path, std::ios::binary);
+  if (!file) throw core::InputError(args.out_path, "cannot open file for writing");
+  file << text;
+  if (!file) throw core::InputError(args.out_path, "cannot write file");
+}
+
+}  // namespace gtrs::bench

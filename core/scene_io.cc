@@ -1,0 +1,572 @@
+#include "core/scene_io.h"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <unordered_set>
+
+#include "core/error.h"
+#include "core/npy.h"
+
+namespace gtrs::core {
+
+using nlohmann::json;
+
+const char* ObjectTypeName(ObjectType type) {
+  switch (type) {
+    case ObjectType::kVehicle: return "vehicle";
+    case ObjectType::kPedestrian: return "pedestrian";
+    case ObjectType::kBicycle: return "bicycle";
+    case ObjectType::kStatic: return "static";
+  }
+  return "?";
+}
+
+const char* LightStateName(LightState state) {
+  switch (state) {
+    case LightState::kRed: return "red";
+    case LightState::kYellow: return "yellow";
+    case LightState::kGreen: return "green";
+    case LightState::kUnknown: return "unknown";
+  }
+  return "?";
+}
+
+Trajectory CandidateSet::Get(int i) const {
+  Trajectory t;
+  t.interval = interval;
+  t.poses.assign(poses.begin() + static_cast<std::ptrdiff_t>(i) * num_poses,
+                 poses.begin() + static_cast<std::ptrdiff_t>(i + 1) * num_poses);
+  return t;
+}
+
+namespace {
+
+// A JSON value with its path, so that every error says where it is.
+class Node {
+ public:
+  Node(const json& value, std::string file, std::string path)
+      : value_(&value), file_(std::move(file)), path_(std::move(path)) {}
+
+  [[noreturn]] void Fail(const std::string& what) const {
+    throw InputError(path_.empty() ? file_ : file_ + ": " + path_, what);
+  }
+  const std::string& path() const { return path_; }
+  bool IsNull() const { return value_->is_null(); }
+
+  Node operator[](const std::string& key) const {
+    RequireObject();
+    auto it = value_->find(key);
+    if (it == value_->end()) Child(key, kNullJson).Fail("missing field");
+    return Child(key, *it);
+  }
+  // A field that may be absent or null.
+  std::optional<Node> Optional(const std::string& key) const {
+    RequireObject();
+    auto it = value_->find(key);
+    if (it == value_->end() || it->is_null()) return std::nullopt;
+    return Child(key, *it);
+  }
+  bool Has(const std::string& key) const {
+    RequireObject();
+    return value_->contains(key);
+  }
+
+  std::vector<Node> Array() const {
+    if (!value_->is_array()) Fail("expected an array, got " + TypeName());
+    std::vector<Node> out;
+    out.reserve(value_->size());
+    for (size_t i = 0; i < value_->size(); ++i)
+      out.emplace_back((*value_)[i], file_, path_ + "[" + std::to_string(i) + "]");
+    return out;
+  }
+  double Number() const {
+    if (!value_->is_number()) Fail("expected a number, got " + TypeName());
+    const double v = value_->get<double>();
+    if (!std::isfinite(v)) Fail("number is not finite");
+    return v;
+  }
+  int Int() const {
+    if (!value_->is_number_integer()) Fail("expected an integer, got " + TypeName());
+    return value_->get<int>();
+  }
+  std::string String() const {
+    if (!value_->is_string()) Fail("expected a string, got " + TypeName());
+    return value_->get<std::string>();
+  }
+  bool Bool() const {
+    if (!value_->is_boolean()) Fail("expected true or false, got " + TypeName());
+    return value_->get<bool>();
+  }
+
+ private:
+  static inline const json kNullJson = nullptr;
+
+  Node Child(const std::string& key, const json& v) const {
+    return Node(v, file_, path_.empty() ? key : path_ + "." + key);
+  }
+  void RequireObject() const {
+    if (!value_->is_object()) Fail("expected an object, got " + TypeName());
+  }
+  std::string TypeName() const {
+    if (value_->is_null()) return "null";
+    if (value_->is_boolean()) return "a boolean";
+    if (value_->is_number()) return "a number";
+    if (value_->is_string()) return "a string";
+    if (value_->is_array()) return "an array";
+    return "an object";
+  }
+
+  const json* value_;
+  std::string file_;
+  std::string path_;
+};
+
+std::vector<Vec2> ParsePoints(const Node& node) {
+  std::vector<Vec2> out;
+  for (const Node& p : node.Array()) {
+    const auto xy = p.Array();
+    if (xy.size() != 2) p.Fail("expected [x, y], got " + std::to_string(xy.size()) + " values");
+    out.push_back({xy[0].Number(), xy[1].Number()});
+  }
+  return out;
+}
+
+Polygon ParsePolygon(const Node& node) {
+  std::vector<Vec2> pts = ParsePoints(node);
+  if (pts.size() < 3)
+    node.Fail("a polygon needs at least 3 points, got " + std::to_string(pts.size()));
+  // Tolerate an explicitly closed ring; the format says not closed.
+  if (pts.size() > 3 && pts.front().x == pts.back().x && pts.front().y == pts.back().y)
+    pts.pop_back();
+  return Polygon(std::move(pts));
+}
+
+Pose2 ParsePoseArray(const Node& node) {
+  const auto v = node.Array();
+  if (v.size() != 3) node.Fail("expected [x, y, heading], got " + std::to_string(v.size()) + " values");
+  return {v[0].Number(), v[1].Number(), v[2].Number()};
+}
+
+void RequireIncreasing(const std::vector<Node>& items, const std::vector<double>& times) {
+  for (size_t i = 1; i < times.size(); ++i) {
+    if (!(times[i] > times[i - 1])) items[i]["t"].Fail("times must increase");
+  }
+}
+
+// Trajectory timing shared by candidates, the human and PDM-Closed.
+void CheckInterval(const Node& where, double interval, size_t num_poses) {
+  if (!(interval > 0.0)) where.Fail("interval must be positive, got " + std::to_string(interval));
+  const double span = interval * static_cast<double>(num_poses);
+  if (std::abs(span - kHorizonS) > 1e-6) {
+    std::ostringstream os;
+    os << num_poses << " poses at interval " << interval << " s span " << span
+       << " s, expected 4.0 s (t = interval ... 4.0, t = 0 excluded)";
+    where.Fail(os.str());
+  }
+  // The scoring grid samples every 0.1 s; intervals must divide it evenly or
+  // be a multiple of it, so that interpolation lands on knots.
+  const double ratio = interval / kSceneDt;
+  const double inv = kSceneDt / interval;
+  if (std::abs(ratio - std::round(ratio)) > 1e-6 && std::abs(inv - std::round(inv)) > 1e-6)
+    where.Fail("interval " + std::to_string(interval) + " s is not a multiple or divisor of 0.1 s");
+}
+
+Trajectory ParseTrajectory(const Node& node) {
+  Trajectory t;
+  t.interval = node["interval"].Number();
+  const Node poses = node["poses"];
+  for (const Node& p : poses.Array()) t.poses.push_back(ParsePoseArray(p));
+  if (t.poses.empty()) poses.Fail("a trajectory needs at least one pose");
+  CheckInterval(node["interval"], t.interval, t.poses.size());
+  return t;
+}
+
+CandidateSet ParseCandidates(const Node& node, const std::string& base_dir) {
+  CandidateSet set;
+  set.interval = node["interval"].Number();
+  const bool inline_poses = node.Has("poses"), from_npy = node.Has("npy");
+  if (inline_poses == from_npy) node.Fail("give exactly one of 'poses' or 'npy'");
+  if (inline_poses) {
+    const auto trajs = node["poses"].Array();
+    if (trajs.empty()) node["poses"].Fail("no candidates");
+    size_t p = 0;
+    for (const Node& traj : trajs) {
+      const auto poses = traj.Array();
+      if (p == 0) p = poses.size();
+      if (poses.size() != p || p == 0)
+        traj.Fail("expected " + std::to_string(p) + " poses like candidate 0, got " +
+                  std::to_string(poses.size()));
+      for (const Node& pose : poses) set.poses.push_back(ParsePoseArray(pose));
+    }
+    set.num_poses = static_cast<int>(p);
+  } else {
+    const Node npy = node["npy"];
+    std::filesystem::path file(npy.String());
+    if (file.is_relative()) file = std::filesystem::path(base_dir) / file;
+    const NpyArray array = ReadNpy(file.string());
+    if (array.shape.size() != 3 || array.shape[2] != 3 || array.shape[0] == 0 || array.shape[1] == 0) {
+      std::string shape = "(";
+      for (size_t i = 0; i < array.shape.size(); ++i) shape += (i ? ", " : "") + std::to_string(array.shape[i]);
+      shape += array.shape.size() == 1 ? ",)" : ")";
+      throw InputError(file.string(), "candidates must have shape (N, P, 3), got " + shape);
+    }
+    set.num_poses = static_cast<int>(array.shape[1]);
+    set.poses.resize(array.shape[0] * array.shape[1]);
+    for (size_t i = 0; i < set.poses.size(); ++i) {
+      set.poses[i] = {array.data[3 * i], array.data[3 * i + 1], array.data[3 * i + 2]};
+    }
+    ValidateCandidates(set, file.string());
+  }
+  CheckInterval(node["interval"], set.interval, static_cast<size_t>(set.num_poses));
+  if (auto names = node.Optional("names")) {
+    const auto list = names->Array();
+    if (static_cast<int>(list.size()) != set.size())
+      names->Fail("expected " + std::to_string(set.size()) + " names (one per candidate), got " +
+                  std::to_string(list.size()));
+    for (const Node& n : list) set.names.push_back(n.String());
+  }
+  return set;
+}
+
+ObjectType ParseObjectType(const Node& node) {
+  const std::string s = node.String();
+  if (s == "vehicle") return ObjectType::kVehicle;
+  if (s == "pedestrian") return ObjectType::kPedestrian;
+  if (s == "bicycle") return ObjectType::kBicycle;
+  if (s == "static") return ObjectType::kStatic;
+  node.Fail("unknown object type '" + s + "' (expected vehicle, pedestrian, bicycle or static)");
+}
+
+LightState ParseLightState(const Node& node) {
+  const std::string s = node.String();
+  if (s == "red") return LightState::kRed;
+  if (s == "yellow") return LightState::kYellow;
+  if (s == "green") return LightState::kGreen;
+  if (s == "unknown") return LightState::kUnknown;
+  node.Fail("unknown light state '" + s + "' (expected red, yellow, green or unknown)");
+}
+
+double PositiveNumber(const Node& node) {
+  const double v = node.Number();
+  if (!(v > 0.0)) node.Fail("must be positive, got " + std::to_string(v));
+  return v;
+}
+
+std::vector<Area> ParseAreas(const Node& node) {
+  std::vector<Area> out;
+  for (const Node& a : node.Array()) out.push_back({a["id"].String(), ParsePolygon(a["polygon"])});
+  return out;
+}
+
+Map ParseMap(const Node& node) {
+  Map map;
+  for (const Node& l : node["lanes"].Array()) {
+    Lane lane;
+    lane.id = l["id"].String();
+    lane.roadblock = l["roadblock"].String();
+    lane.connector = l["connector"].Bool();
+    lane.polygon = ParsePolygon(l["polygon"]);
+    if (auto c = l.Optional("centerline")) lane.centerline = ParsePoints(*c);
+    if (auto s = l.Optional("speed_limit")) lane.speed_limit_mps = s->Number();
+    if (auto s = l.Optional("successors"))
+      for (const Node& id : s->Array()) lane.successors.push_back(id.String());
+    map.lanes.push_back(std::move(lane));
+  }
+  for (const Node& r : node["roadblocks"].Array())
+    map.roadblocks.push_back({r["id"].String(), r["connector"].Bool(), ParsePolygon(r["polygon"])});
+  map.intersections = ParseAreas(node["intersections"]);
+  if (auto c = node.Optional("carparks")) map.carparks = ParseAreas(*c);
+  if (auto d = node.Optional("drivable_areas")) map.drivable_areas = ParseAreas(*d);
+
+  // Cross references: ids unique, lanes name existing roadblocks.
+  std::unordered_set<std::string> roadblock_ids, lane_ids;
+  const auto roadblocks = node["roadblocks"].Array();
+  for (size_t i = 0; i < map.roadblocks.size(); ++i) {
+    if (!roadblock_ids.insert(map.roadblocks[i].id).second)
+      roadblocks[i]["id"].Fail("duplicate roadblock id '" + map.roadblocks[i].id + "'");
+  }
+  const auto lanes = node["lanes"].Array();
+  for (size_t i = 0; i < map.lanes.size(); ++i) {
+    if (!lane_ids.insert(map.lanes[i].id).second)
+      lanes[i]["id"].Fail("duplicate lane id '" + map.lanes[i].id + "'");
+    if (!roadblock_ids.count(map.lanes[i].roadblock))
+      lanes[i]["roadblock"].Fail("unknown roadblock '" + map.lanes[i].roadblock + "'");
+  }
+  return map;
+}
+
+EgoState ParseEgo(const Node& node) {
+  EgoState ego;
+  ego.pose = {node["x"].Number(), node["y"].Number(), node["heading"].Number()};
+  ego.vx = node["vx"].Number();
+  ego.vy = node["vy"].Number();
+  ego.ax = node["ax"].Number();
+  ego.ay = node["ay"].Number();
+  if (auto s = node.Optional("steering_angle")) ego.steering_angle = s->Number();
+  if (auto v = node.Optional("vehicle")) {
+    ego.vehicle.width = PositiveNumber((*v)["width"]);
+    ego.vehicle.front_length = PositiveNumber((*v)["front_length"]);
+    ego.vehicle.rear_length = PositiveNumber((*v)["rear_length"]);
+    ego.vehicle.wheel_base = PositiveNumber((*v)["wheel_base"]);
+  }
+  return ego;
+}
+
+Scene ParseRoot(const Node& root, const std::string& base_dir) {
+  Scene scene;
+  const Node format = root["format"];
+  if (format.String() != kSceneFormat)
+    format.Fail("unknown format '" + format.String() + "' (this reader reads '" + kSceneFormat + "')");
+  scene.token = root["token"].String();
+  const Node kind = root["kind"];
+  const std::string k = kind.String();
+  if (k == "original") scene.kind = SceneKind::kOriginal;
+  else if (k == "synthetic") scene.kind = SceneKind::kSynthetic;
+  else kind.Fail("unknown kind '" + k + "' (expected original or synthetic)");
+  const Node dt = root["dt"];
+  if (std::abs(dt.Number() - kSceneDt) > 1e-9) dt.Fail("dt must be 0.1");
+  const Node steps = root["horizon_steps"];
+  if (steps.Int() != kHorizonSteps) steps.Fail("horizon_steps must be 40");
+
+  scene.ego = ParseEgo(root["ego"]);
+
+  const auto history = root["history"].Array();
+  std::vector<double> times;
+  for (const Node& h : history) {
+    HistoryState s;
+    s.t = h["t"].Number();
+    s.pose = {h["x"].Number(), h["y"].Number(), h["heading"].Number()};
+    s.vx = h["vx"].Number();
+    s.vy = h["vy"].Number();
+    s.ax = h["ax"].Number();
+    s.ay = h["ay"].Number();
+    times.push_back(s.t);
+    scene.history.push_back(s);
+  }
+  RequireIncreasing(history, times);
+  if (history.size() == 1) root["history"].Fail("needs at least 2 states, or none");
+  if (!history.empty() && std::abs(times.back()) > 1e-6)
+    history.back()["t"].Fail("history must end at t = 0");
+
+  scene.map = ParseMap(root["map"]);
+  std::unordered_set<std::string> roadblock_ids, lane_ids;
+  for (const Roadblock& r : scene.map.roadblocks) roadblock_ids.insert(r.id);
+  for (const Lane& l : scene.map.lanes) lane_ids.insert(l.id);
+
+  const Node route = root["route"];
+  const auto route_blocks = route["roadblocks"].Array();
+  for (const Node& r : route_blocks) {
+    scene.route.roadblocks.push_back(r.String());
+    if (!roadblock_ids.count(scene.route.roadblocks.back()))
+      r.Fail("unknown roadblock '" + scene.route.roadblocks.back() + "'");
+  }
+  if (auto c = route.Optional("centerline")) {
+    for (const Node& p : c->Array()) scene.route.centerline.push_back(ParsePoseArray(p));
+    if (scene.route.centerline.size() < 2) c->Fail("a centerline needs at least 2 points");
+  }
+
+  for (const Node& o : root["objects"].Array()) {
+    SceneObject obj;
+    obj.id = o["id"].String();
+    obj.type = ParseObjectType(o["type"]);
+    obj.length = PositiveNumber(o["length"]);
+    obj.width = PositiveNumber(o["width"]);
+    const auto states = o["states"].Array();
+    if (states.empty()) o["states"].Fail("an object needs at least one state");
+    std::vector<double> ts;
+    for (const Node& s : states) {
+      ObjectState st;
+      st.t = s["t"].Number();
+      st.pose = {s["x"].Number(), s["y"].Number(), s["heading"].Number()};
+      st.vx = s["vx"].Number();
+      st.vy = s["vy"].Number();
+      ts.push_back(st.t);
+      obj.states.push_back(st);
+    }
+    RequireIncreasing(states, ts);
+    scene.objects.push_back(std::move(obj));
+  }
+
+  for (const Node& l : root["traffic_lights"].Array()) {
+    TrafficLight light;
+    const Node lane = l["lane"];
+    light.lane = lane.String();
+    if (!lane_ids.count(light.lane)) lane.Fail("unknown lane '" + light.lane + "'");
+    const auto states = l["states"].Array();
+    std::vector<double> ts;
+    for (const Node& s : states) {
+      light.states.push_back({s["t"].Number(), ParseLightState(s["state"])});
+      ts.push_back(light.states.back().t);
+    }
+    RequireIncreasing(states, ts);
+    scene.traffic_lights.push_back(std::move(light));
+  }
+
+  scene.candidates = ParseCandidates(root["candidates"], base_dir);
+  if (auto h = root.Optional("human")) scene.human = ParseTrajectory(*h);
+  if (auto p = root.Optional("pdm_closed")) scene.pdm_closed = ParseTrajectory(*p);
+  return scene;
+}
+
+std::string LineColumn(const std::string& text, size_t byte) {
+  size_t line = 1, col = 1;
+  for (size_t i = 0; i < byte && i < text.size(); ++i) {
+    if (text[i] == '\n') {
+      ++line;
+      col = 1;
+    } else {
+      ++col;
+    }
+  }
+  return "line " + std::to_string(line) + ", column " + std::to_string(col);
+}
+
+}  // namespace
+
+void ValidateCandidates(const CandidateSet& set, const std::string& where) {
+  if (set.num_poses <= 0 || set.poses.empty() ||
+      set.poses.size() % static_cast<size_t>(set.num_poses) != 0)
+    throw InputError(where, "candidates must have shape (N, P, 3) with N, P > 0");
+  for (size_t i = 0; i < set.poses.size(); ++i) {
+    const Pose2& p = set.poses[i];
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.heading)) {
+      throw InputError(where, "candidate " + std::to_string(i / set.num_poses) + ", pose " +
+                                  std::to_string(i % set.num_poses) + ": value is not finite");
+    }
+  }
+}
+
+Scene ParseScene(const std::string& text, const std::string& name, const std::string& base_dir) {
+  json doc;
+  try {
+    doc = json::parse(text);
+  } catch (const json::parse_error& e) {
+    std::string what = e.what();
+    // nlohmann's message: "[json.exception.parse_error.101] parse error at line L, column C: ..."
+    const size_t colon = what.find(": ", what.find("parse error"));
+    std::string detail = colon == std::string::npos ? what : what.substr(colon + 2);
+    std::string hint;
+    if (detail.find("'N'") != std::string::npos || detail.find("'I'") != std::string::npos ||
+        detail.find("'-I'") != std::string::npos)
+      hint = " (NaN and Infinity are not JSON numbers)";
+    throw InputError(name, "invalid JSON at " + LineColumn(text, e.byte == 0 ? 0 : e.byte - 1) +
+                               ": " + detail + hint);
+  }
+  return ParseRoot(Node(doc, name, ""), base_dir);
+}
+
+Scene ReadScene(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, "cannot open file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) throw InputError(path, "cannot read file");
+  const std::filesystem::path p(path);
+  return ParseScene(ss.str(), path, p.has_parent_path() ? p.parent_path().string() : ".");
+}
+
+namespace {
+
+json PointsJson(const std::vector<Vec2>& pts) {
+  json a = json::array();
+  for (const Vec2& p : pts) a.push_back({p.x, p.y});
+  return a;
+}
+json PoseJson(const Pose2& p) { return {p.x, p.y, p.heading}; }
+json TrajectoryJson(const Trajectory& t) {
+  json poses = json::array();
+  for (const Pose2& p : t.poses) poses.push_back(PoseJson(p));
+  return {{"interval", t.interval}, {"poses", poses}};
+}
+json AreasJson(const std::vector<Area>& areas) {
+  json a = json::array();
+  for (const Area& x : areas) a.push_back({{"id", x.id}, {"polygon", PointsJson(x.polygon.ring)}});
+  return a;
+}
+
+}  // namespace
+
+std::string SceneToJson(const Scene& s) {
+  json j;
+  j["format"] = kSceneFormat;
+  j["token"] = s.token;
+  j["kind"] = s.kind == SceneKind::kOriginal ? "original" : "synthetic";
+  j["dt"] = kSceneDt;
+  j["horizon_steps"] = kHorizonSteps;
+  const EgoState& e = s.ego;
+  j["ego"] = {{"x", e.pose.x}, {"y", e.pose.y}, {"heading", e.pose.heading}, {"vx", e.vx},
+              {"vy", e.vy}, {"ax", e.ax}, {"ay", e.ay}, {"steering_angle", e.steering_angle},
+              {"vehicle",
+               {{"width", e.vehicle.width}, {"front_length", e.vehicle.front_length},
+                {"rear_length", e.vehicle.rear_length}, {"wheel_base", e.vehicle.wheel_base}}}};
+  json history = json::array();
+  for (const HistoryState& h : s.history)
+    history.push_back({{"t", h.t}, {"x", h.pose.x}, {"y", h.pose.y}, {"heading", h.pose.heading},
+                       {"vx", h.vx}, {"vy", h.vy}, {"ax", h.ax}, {"ay", h.ay}});
+  j["history"] = history;
+  json lanes = json::array();
+  for (const Lane& l : s.map.lanes) {
+    json lane = {{"id", l.id}, {"roadblock", l.roadblock}, {"connector", l.connector},
+                 {"polygon", PointsJson(l.polygon.ring)}, {"centerline", PointsJson(l.centerline)},
+                 {"successors", l.successors}};
+    lane["speed_limit"] = l.speed_limit_mps ? json(*l.speed_limit_mps) : json(nullptr);
+    lanes.push_back(lane);
+  }
+  json roadblocks = json::array();
+  for (const Roadblock& r : s.map.roadblocks)
+    roadblocks.push_back(
+        {{"id", r.id}, {"connector", r.connector}, {"polygon", PointsJson(r.polygon.ring)}});
+  j["map"] = {{"lanes", lanes}, {"roadblocks", roadblocks},
+              {"intersections", AreasJson(s.map.intersections)},
+              {"carparks", AreasJson(s.map.carparks)},
+              {"drivable_areas", AreasJson(s.map.drivable_areas)}};
+  json route = {{"roadblocks", s.route.roadblocks}};
+  if (!s.route.centerline.empty()) {
+    json c = json::array();
+    for (const Pose2& p : s.route.centerline) c.push_back(PoseJson(p));
+    route["centerline"] = c;
+  }
+  j["route"] = route;
+  json objects = json::array();
+  for (const SceneObject& o : s.objects) {
+    json states = json::array();
+    for (const ObjectState& st : o.states)
+      states.push_back({{"t", st.t}, {"x", st.pose.x}, {"y", st.pose.y},
+                        {"heading", st.pose.heading}, {"vx", st.vx}, {"vy", st.vy}});
+    objects.push_back({{"id", o.id}, {"type", ObjectTypeName(o.type)}, {"length", o.length},
+                       {"width", o.width}, {"states", states}});
+  }
+  j["objects"] = objects;
+  json lights = json::array();
+  for (const TrafficLight& l : s.traffic_lights) {
+    json states = json::array();
+    for (const auto& st : l.states) states.push_back({{"t", st.t}, {"state", LightStateName(st.state)}});
+    lights.push_back({{"lane", l.lane}, {"states", states}});
+  }
+  j["traffic_lights"] = lights;
+  json cands = json::array();
+  for (int i = 0; i < s.candidates.size(); ++i) {
+    json poses = json::array();
+    for (int k = 0; k < s.candidates.num_poses; ++k)
+      poses.push_back(PoseJson(s.candidates.poses[static_cast<size_t>(i) * s.candidates.num_poses + k]));
+    cands.push_back(poses);
+  }
+  j["candidates"] = {{"interval", s.candidates.interval}, {"poses", cands}};
+  if (!s.candidates.names.empty()) j["candidates"]["names"] = s.candidates.names;
+  j["human"] = s.human ? TrajectoryJson(*s.human) : json(nullptr);
+  j["pdm_closed"] = s.pdm_closed ? TrajectoryJson(*s.pdm_closed) : json(nullptr);
+  return j.dump(1);
+}
+
+void WriteScene(const Scene& scene, const std::string& path) {
+  std::ofstream out(path, std::ios::binary);
+  if (!out) throw InputError(path, "cannot open file for writing");
+  out << SceneToJson(scene) << "\n";
+  if (!out) throw InputError(path, "cannot write file");
+}
+
+}  // namespace gtrs::core

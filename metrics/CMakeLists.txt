@@ -1,0 +1,11 @@
+add_library(gtrs_metrics
+  comfort.cc
+  epdms.cc
+  savgol.cc
+  scene_context.cc
+  sub_metrics.cc
+  tracker.cc
+  two_stage.cc
+)
+add_library(gtrs::metrics ALIAS gtrs_metrics)
+target_link_libraries(gtrs_metrics PUBLIC gtrs_core Threads::Threads PRIVATE Eigen3::Eigen)

@@ -1,0 +1,99 @@
+#pragma once
+
+// The extended PDM score of NAVSIM v2 (docs/epdms.md): candidates of one
+// scene are tracked and scored in parallel; EP is normalised pairwise
+// against the scene's PDM-Closed reference; the human filter and EC (from
+// the previous frame) are applied; the per-scene score combines them.
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/scene.h"
+#include "metrics/config.h"
+#include "metrics/scene_context.h"
+#include "metrics/sub_metrics.h"
+#include "metrics/tracker.h"
+
+namespace gtrs::metrics {
+
+// The sub-scores of one trajectory and its EPDMS.
+struct MetricScores {
+  double nc = 1.0, dac = 1.0, ddc = 1.0, tlc = 1.0;
+  double ep = 1.0, ttc = 1.0, lk = 1.0, hc = 1.0;
+  std::optional<double> ec;  // absent without a previous frame
+  double epdms = 0.0;
+
+  double Multiplicative() const { return nc * dac * ddc * tlc; }
+};
+
+// NC * DAC * DDC * TLC * (5 EP + 5 TTC + 2 LK + 2 HC [+ 2 EC]) / (14 or 16).
+double CombineEpdms(const MetricScores& s, const EpdmsWeights& w);
+
+// EP: progress over the best of {reference, candidate}, each masked by its
+// multiplicative product; 1 when that best is at most the threshold.
+double NormalizedProgress(double raw_m, double multiplicative, double ref_raw_m,
+                          double ref_multiplicative, double threshold_m);
+
+// Human filter: every sub-metric (not EC) the human fails with exactly 0 is
+// set to 1 for the candidate; the score is recomputed.
+MetricScores ApplyHumanFilter(const MetricScores& candidate, const MetricScores& human,
+                              const EpdmsWeights& w);
+
+struct ScoreOptions {
+  EpdmsConfig config;
+  bool human_filter = true;  // NAVSIM's default; applies to original scenes only
+  int threads = 1;
+  double previous_interval_s = 0.5;  // time between --prev and the scene
+};
+
+struct SceneScores {
+  std::string token;
+  bool human_filter = false;  // whether the filter was applied to this scene
+  std::vector<MetricScores> candidates;
+  RawScores reference;             // PDM-Closed
+  std::optional<MetricScores> human;
+};
+
+// Checks that a scene can be scored: a route centerline, a PDM-Closed
+// reference, and a human trajectory when the human filter applies. `where`
+// names the scene in messages (its file).
+void RequireScorable(const core::Scene& scene, const ScoreOptions& options, const std::string& where);
+
+// Tracks and scores every candidate of `scene`. With `previous` (the same
+// candidate list 0.5 s earlier), candidate i is paired with previous
+// candidate i for EC. Results do not depend on the thread count.
+SceneScores ScoreScene(const core::Scene& scene, const ScoreOptions& options,
+                       const core::Scene* previous = nullptr);
+
+// Lower-level building block for harness code that scores its own
+// trajectories: one scene's context plus a tracker.
+class TrajectoryScorer {
+ public:
+  TrajectoryScorer(const core::Scene& scene, const EpdmsConfig& config);
+  TrajectoryScorer(const TrajectoryScorer&) = delete;
+  TrajectoryScorer& operator=(const TrajectoryScorer&) = delete;
+
+  void Track(const core::Pose2* poses, int num_poses, double interval, TrackedStates* out) const;
+  void Track(const core::Trajectory& t, TrackedStates* out) const {
+    Track(t.poses.data(), static_cast<int>(t.poses.size()), t.interval, out);
+  }
+  RawScores Evaluate(const TrackedStates& states, bool with_history = true) const {
+    return EvaluateTracked(context_, states, with_history);
+  }
+  const SceneContext& context() const { return context_; }
+
+ private:
+  SceneContext context_;
+  const Tracker& tracker_;
+};
+
+// The tracker with NAVSIM's parameters, built once.
+const Tracker& DefaultTracker();
+
+// Runs f(i) for i in [0, n) on `threads` threads (contiguous chunks claimed
+// in order; f must only write to slot i).
+void ParallelFor(int n, int threads, const std::function<void(int)>& f);
+
+}  // namespace gtrs::metrics

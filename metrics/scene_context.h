@@ -1,0 +1,101 @@
+#pragma once
+
+// Everything about a scene that does not depend on the candidate, computed
+// once and shared read-only by all scoring threads: the map near the ego with
+// spatial indexes, objects on the 0.1 s grid, red-light polygons per step,
+// the route centerline and the logged history for comfort.
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "core/geometry.h"
+#include "core/scene.h"
+#include "metrics/config.h"
+#include "metrics/tracker.h"
+
+namespace gtrs::metrics {
+
+// One object on the scoring grid (log replay, no extrapolation).
+struct ObjectTrack {
+  std::string id;
+  core::ObjectType type = core::ObjectType::kVehicle;
+  // Stopped per nuPlan's is_track_stopped: static objects always; agents by
+  // the speed at their first step on the grid (NAVSIM keeps one record).
+  bool stopped = false;
+  std::array<bool, kNumStates> present{};
+  std::array<core::Quad, kNumStates> box{};
+  std::array<core::Aabb, kNumStates> aabb{};
+  std::array<core::Vec2, kNumStates> center{};
+  core::Aabb swept;  // over all present steps
+};
+
+// A logged past state for history comfort (rear axle, global).
+struct HistorySample {
+  double x, y, heading, ax, ay;
+};
+
+class SceneContext {
+ public:
+  // Keeps a reference to `scene`, which must outlive the context.
+  SceneContext(const core::Scene& scene, const EpdmsConfig& config);
+  SceneContext(const SceneContext&) = delete;
+  SceneContext& operator=(const SceneContext&) = delete;
+
+  const core::Scene& scene() const { return *scene_; }
+  const EpdmsConfig& config() const { return config_; }
+  const core::EgoState& ego() const { return scene_->ego; }
+
+  // Map queries (strict point-in-polygon, as shapely's contains / within).
+  bool InDrivableArea(core::Vec2 p) const;
+  bool InIntersection(core::Vec2 p) const;
+  bool InOnRouteLane(core::Vec2 p) const;
+  // Calls f(lane index) for every lane or connector polygon containing p.
+  template <typename F>
+  void ForEachLaneContaining(core::Vec2 p, F&& f) const {
+    lane_index_.ForEachNear(p, [&](int i) {
+      if (core::PolygonContainsStrict(lanes_[i], p)) f(i);
+    });
+  }
+
+  const std::vector<ObjectTrack>& objects() const { return objects_; }
+  // Red lights on route connectors at step t, as indexes of red_light().
+  const std::vector<int>& RedLightsAt(int t) const { return red_at_[t]; }
+  const core::Polygon& red_light(int i) const { return red_polygons_[i]; }
+  const core::Polyline& centerline() const { return centerline_; }
+  // History resampled at 0.1 s for HC (NAVSIM: -1.5 ... -0.2 s); empty
+  // when the scene has no history.
+  const std::vector<HistorySample>& history() const { return history_; }
+  const core::Quad& ego_box_now() const { return ego_box_now_; }
+
+ private:
+  void BuildMap();
+  void BuildObjects();
+  void BuildLights();
+  void BuildHistory();
+
+  const core::Scene* scene_;
+  EpdmsConfig config_;
+
+  std::vector<core::Polygon> drivable_;
+  core::GridIndex drivable_index_;
+  std::vector<core::Polygon> intersections_;
+  core::GridIndex intersection_index_;
+  std::vector<core::Polygon> lanes_;
+  std::vector<bool> lane_on_route_;
+  core::GridIndex lane_index_;
+  std::vector<int> route_lanes_;  // indexes into lanes_
+  core::GridIndex route_lane_index_;
+
+  std::vector<ObjectTrack> objects_;
+  std::vector<core::Polygon> red_polygons_;
+  std::array<std::vector<int>, kNumStates> red_at_;
+  core::Polyline centerline_;
+  std::vector<HistorySample> history_;
+  core::Quad ego_box_now_;
+};
+
+// Ego box of a rear-axle pose.
+core::Quad EgoBox(const core::VehicleParams& v, double x, double y, double heading);
+
+}  // namespace gtrs::metrics

@@ -1,0 +1,214 @@
+#include "metrics/tracker.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+
+namespace gtrs::metrics {
+
+using core::NormalizeAngle;
+using core::Pose2;
+
+namespace {
+constexpr int kM = core::kHorizonSteps;  // displacements between the 41 states
+}
+
+ReferenceStates InterpolateTrajectory(const Pose2& ego_pose, const Pose2* poses, int num_poses,
+                                      double interval) {
+  // Knots: the current pose, then the planned poses in the global frame.
+  std::vector<Pose2> knots(static_cast<size_t>(num_poses) + 1);
+  knots[0] = ego_pose;
+  for (int k = 0; k < num_poses; ++k) knots[k + 1] = core::LocalToGlobal(ego_pose, poses[k]);
+  ReferenceStates out;
+  const double ratio = interval / kDt;
+  if (ratio >= 1.0 - 1e-9) {
+    // Coarser than the grid (e.g. 0.5 s): m grid steps per knot interval.
+    const int m = static_cast<int>(std::lround(ratio));
+    for (int i = 0; i < kNumStates; ++i) {
+      const int k = std::min(i / m, num_poses);
+      const int r = i - k * m;
+      if (r == 0) {
+        out[i] = knots[k];
+        continue;
+      }
+      const double f = static_cast<double>(r) / m;
+      const Pose2& a = knots[k];
+      const Pose2& b = knots[k + 1];
+      out[i] = {a.x + f * (b.x - a.x), a.y + f * (b.y - a.y),
+                a.heading + f * NormalizeAngle(b.heading - a.heading)};
+    }
+  } else {
+    // Finer than the grid: every grid step is a knot.
+    const int m = static_cast<int>(std::lround(kDt / interval));
+    for (int i = 0; i < kNumStates; ++i) out[i] = knots[static_cast<size_t>(i) * m];
+  }
+  return out;
+}
+
+Tracker::Tracker(const TrackerParams& params) : p_(params) {
+  // Velocity fit (batch_lqr_utils._fit_initial_velocity_and_acceleration_profile):
+  // unknowns [v0, a_0 ... a_{M-2}]; displacement i is explained by the row
+  // a_i = [dt, dt^2 (columns 1..i), 0 ...] along the heading.
+  Eigen::MatrixXd ata = Eigen::MatrixXd::Zero(kM, kM);
+  for (int i = 0; i < kM; ++i) {
+    Eigen::VectorXd a = Eigen::VectorXd::Zero(kM);
+    a(0) = kDt;
+    for (int j = 1; j <= i; ++j) a(j) = kDt * kDt;
+    ata += a * a.transpose();
+  }
+  // Jerk regulariser: differences of consecutive accelerations.
+  Eigen::MatrixXd r = Eigen::MatrixXd::Zero(kM - 2, kM);
+  for (int k = 0; k < kM - 2; ++k) {
+    r(k, k + 1) = -1.0;
+    r(k, k + 2) = 1.0;
+  }
+  const Eigen::MatrixXd normal = ata + p_.jerk_penalty * r.transpose() * r;
+  // numpy.linalg.pinv: SVD with rcond 1e-15.
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(normal, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const Eigen::VectorXd sv = svd.singularValues();
+  Eigen::VectorXd inv_sv = Eigen::VectorXd::Zero(kM);
+  for (int i = 0; i < kM; ++i)
+    if (sv(i) > 1e-15 * sv(0)) inv_sv(i) = 1.0 / sv(i);
+  const Eigen::MatrixXd pinv = svd.matrixV() * inv_sv.asDiagonal() * svd.matrixU().transpose();
+  for (int i = 0; i < kM; ++i)
+    for (int j = 0; j < kM; ++j) velocity_fit_inverse_[i][j] = pinv(i, j);
+}
+
+void Tracker::Track(const core::EgoState& ego, const ReferenceStates& ref, TrackedStates* out) const {
+  TrackedStates& s = *out;
+  const double dt = kDt;
+  const int horizon = p_.tracking_horizon;
+
+  // --- Profiles fitted to the reference poses (once per trajectory). ---
+  std::array<double, kM> heading_disp, proj;
+  for (int i = 0; i < kM; ++i) {
+    const double dx = ref[i + 1].x - ref[i].x, dy = ref[i + 1].y - ref[i].y;
+    proj[i] = std::cos(ref[i].heading) * dx + std::sin(ref[i].heading) * dy;
+    heading_disp[i] = NormalizeAngle(ref[i + 1].heading - ref[i].heading);
+  }
+  // b = A^T y, with suffix sums of the projected displacements.
+  std::array<double, kM> b;
+  double suffix = 0.0;
+  for (int j = kM - 1; j >= 1; --j) {
+    suffix += proj[j];
+    b[j] = dt * dt * suffix;
+  }
+  b[0] = dt * (suffix + proj[0]);
+  std::array<double, kM> sol;
+  for (int i = 0; i < kM; ++i) {
+    double acc = 0.0;
+    for (int j = 0; j < kM; ++j) acc += velocity_fit_inverse_[i][j] * b[j];
+    sol[i] = acc;
+  }
+  std::array<double, kM> velocity;  // reference speed at states 0 ... M-1
+  velocity[0] = sol[0];
+  double cum = 0.0;
+  for (int k = 1; k < kM; ++k) {
+    cum += sol[k] * dt;
+    velocity[k] = sol[0] + cum;
+  }
+  // Curvature fit (_fit_initial_curvature_and_curvature_rate_profile). In
+  // curvature terms the least-squares problem is tridiagonal:
+  //   min sum_i (v_i dt k_i - dh_i)^2 + (penalty / dt^2) sum_i (k_{i+1} - k_i)^2 + 1e-10 k_0^2,
+  // the same minimiser as NAVSIM's pinv solve (positive definite), in O(M).
+  std::array<double, kM> curvature;
+  {
+    const double c = p_.curvature_rate_penalty / (dt * dt);
+    std::array<double, kM> diag, rhs, upper;
+    for (int i = 0; i < kM; ++i) {
+      const double w = velocity[i] * dt;
+      diag[i] = w * w + c * ((i > 0) + (i < kM - 1)) + (i == 0 ? 1e-10 : 0.0);
+      rhs[i] = w * heading_disp[i];
+    }
+    // Thomas algorithm, off-diagonals all -c.
+    upper[0] = -c / diag[0];
+    rhs[0] /= diag[0];
+    for (int i = 1; i < kM; ++i) {
+      const double m = diag[i] + c * upper[i - 1];
+      upper[i] = -c / m;
+      rhs[i] = (rhs[i] + c * rhs[i - 1]) / m;
+    }
+    curvature[kM - 1] = rhs[kM - 1];
+    for (int i = kM - 2; i >= 0; --i) curvature[i] = rhs[i] - upper[i] * curvature[i + 1];
+  }
+
+  // --- Initial state, as NAVSIM's metric cache builds the ego. ---
+  s.x[0] = ego.pose.x;
+  s.y[0] = ego.pose.y;
+  s.heading[0] = ego.pose.heading;
+  s.vx[0] = ego.vx;
+  s.vy[0] = ego.vy;
+  s.ax[0] = ego.ax;
+  s.ay[0] = ego.ay;
+  s.steering[0] = 0.0;
+  s.steering_rate[0] = 0.0;
+  s.yaw_rate[0] = 0.0;
+  s.yaw_acc[0] = 0.0;
+
+  const double wb = p_.wheel_base_m;
+  const double q_lat0 = p_.q_lateral[0], q_lat1 = p_.q_lateral[1], q_lat2 = p_.q_lateral[2];
+  for (int k = 0; k < kM; ++k) {
+    // --- LQR controller (batch_lqr.py::track_trajectory) at iteration k. ---
+    const double v = s.vx[k];
+    const int ref_idx = std::min(k + horizon, kM - 1);
+    const double v_ref = velocity[ref_idx];
+    double accel_cmd, steer_rate_cmd;
+    if (v_ref <= p_.stopping_velocity_mps && v <= p_.stopping_velocity_mps) {
+      accel_cmd = -p_.stopping_gain * (v - v_ref);
+      steer_rate_cmd = 0.0;
+    } else {
+      const double bl = horizon * dt;
+      const double inverse = -1.0 / (bl * p_.q_longitudinal * bl + p_.r_longitudinal);
+      accel_cmd = inverse * bl * p_.q_longitudinal * (v - v_ref);
+
+      const double hr = ref[k].heading;
+      const double ex = s.x[k] - ref[k].x, ey = s.y[k] - ref[k].y;
+      // State [lateral error, heading error, steering] rolled forward over
+      // the horizon with zero input (z = A x0 + g) and the input response B.
+      double z0 = -ex * std::sin(hr) + ey * std::cos(hr);
+      double z1 = NormalizeAngle(s.heading[k] - hr);
+      double z2 = s.steering[k];
+      double b0 = 0.0, b1 = 0.0, b2 = 0.0;
+      double cum_dv = 0.0;  // cumsum of accel * dt, as _generate_profile_from_initial_condition...
+      for (int j = 0; j < horizon; ++j) {
+        if (j > 0) cum_dv += accel_cmd * dt;
+        const double vj = v + cum_dv;
+        const int ci = k + j < ref_idx ? k + j : ref_idx;
+        const double kappa = curvature[ci];
+        const double m01 = vj * dt, m12 = vj * dt / wb;
+        z0 = z0 + m01 * z1;
+        z1 = z1 + m12 * z2 - vj * kappa * dt;
+        b0 = b0 + m01 * b1;
+        b1 = b1 + m12 * b2;
+        b2 = b2 + dt;
+      }
+      z1 = std::atan2(std::sin(z1), std::cos(z1));
+      z2 = std::atan2(std::sin(z2), std::cos(z2));
+      const double btq0 = b0 * q_lat0, btq1 = b1 * q_lat1, btq2 = b2 * q_lat2;
+      const double inv = -1.0 / (btq0 * b0 + btq1 * b1 + btq2 * b2 + p_.r_lateral);
+      steer_rate_cmd = inv * (btq0 * z0 + btq1 * z1 + btq2 * z2);
+    }
+
+    // --- Kinematic bicycle (batch_kinematic_bicycle.py::propagate_state). ---
+    const double accel = s.ax[k], steer = s.steering[k];
+    const double ideal_steer = dt * steer_rate_cmd + steer;
+    const double upd_accel = dt / (dt + p_.accel_time_constant_s) * (accel_cmd - accel) + accel;
+    const double upd_steer = dt / (dt + p_.steering_time_constant_s) * (ideal_steer - steer) + steer;
+    const double upd_steer_rate = (upd_steer - steer) / dt;
+    const double h = s.heading[k];
+    s.x[k + 1] = s.x[k] + v * std::cos(h) * dt;
+    s.y[k + 1] = s.y[k] + v * std::sin(h) * dt;
+    s.heading[k + 1] = core::PrincipalValue(h + v * std::tan(steer) / wb * dt);
+    s.vx[k + 1] = v + upd_accel * dt;
+    s.vy[k + 1] = 0.0;
+    s.steering[k + 1] =
+        std::clamp(steer + upd_steer_rate * dt, -p_.max_steering_rad, p_.max_steering_rad);
+    s.yaw_rate[k + 1] = s.vx[k + 1] * std::tan(s.steering[k + 1]) / wb;
+    s.ax[k + 1] = upd_accel;
+    s.ay[k + 1] = 0.0;
+    s.yaw_acc[k + 1] = (s.yaw_rate[k + 1] - s.yaw_rate[k]) / dt;
+    s.steering_rate[k + 1] = upd_steer_rate;
+  }
+}
+
+}  // namespace gtrs::metrics

@@ -1,0 +1,29 @@
+include(GoogleTest)
+
+set(GTRS_FIXTURES ${CMAKE_CURRENT_SOURCE_DIR}/fixtures)
+
+function(gtrs_add_test target)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${target} ${ARG_SOURCES})
+  target_link_libraries(${target} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
+  target_include_directories(${target} PRIVATE ${GTRS_ROOT})
+  target_compile_definitions(${target} PRIVATE
+    GTRS_TEST_FIXTURES="${GTRS_FIXTURES}"
+    GTRS_BENCH_BINARY="$<TARGET_FILE:gtrs-bench>"
+    GTRS_SOURCE_DIR="${GTRS_ROOT}")
+  gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+gtrs_add_test(gtrs_core_tests
+  SOURCES core/npy_test.cc core/geometry_test.cc core/scene_io_test.cc
+  LIBS gtrs_core nlohmann_json::nlohmann_json)
+
+gtrs_add_test(gtrs_metrics_tests
+  SOURCES metrics/savgol_test.cc metrics/tracker_test.cc metrics/sub_metrics_test.cc
+          metrics/epdms_test.cc metrics/two_stage_test.cc
+  LIBS gtrs_metrics nlohmann_json::nlohmann_json Eigen3::Eigen)
+
+gtrs_add_test(gtrs_bench_tests
+  SOURCES bench/score_cli_test.cc
+  LIBS gtrs_bench nlohmann_json::nlohmann_json)
+add_dependencies(gtrs_bench_tests gtrs-bench)
