@@ -91,6 +91,7 @@ class Node {
   }
   int Int() const {
     if (!value_->is_number_integer()) Fail("expected an integer, got " + TypeName());
+    if (value_->get<int64_t>() != value_->get<int>()) Fail("integer out of range");
     return value_->get<int>();
   }
   std::string String() const {
@@ -450,11 +451,12 @@ Scene ParseScene(const std::string& text, const std::string& name, const std::st
     const size_t colon = what.find(": ", what.find("parse error"));
     std::string detail = colon == std::string::npos ? what : what.substr(colon + 2);
     std::string hint;
-    if (detail.find("'N'") != std::string::npos || detail.find("'I'") != std::string::npos ||
-        detail.find("'-I'") != std::string::npos)
+    if (detail.find("N'") != std::string::npos || detail.find("I'") != std::string::npos)
       hint = " (NaN and Infinity are not JSON numbers)";
     throw InputError(name, "invalid JSON at " + LineColumn(text, e.byte == 0 ? 0 : e.byte - 1) +
                                ": " + detail + hint);
+  } catch (const json::out_of_range& e) {  // 1e999: "number overflow parsing '1e999'"
+    throw InputError(name, std::string("invalid JSON: ") + e.what() + " (numbers must be finite)");
   }
   return ParseRoot(Node(doc, name, ""), base_dir);
 }
