@@ -1,1 +1,181 @@
+// `gtrs-bench score` from the user's side: the real binary, real files.
+
 #include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+#include "core/scene_io.h"
+#include "metrics/epdms.h"
+#include "tests/support/scene_builder.h"
+
+namespace gtrs {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct CliRun {
+  int status = -1;
+  std::string out, err;
+};
+
+std::string ReadAll(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+class ScoreCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::path(::testing::TempDir()) /
+           ("score_cli_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
+
+  CliRun Exec(const std::string& args) const {
+    const std::string out = Path("stdout.txt"), err = Path("stderr.txt");
+    const std::string cmd = std::string(GTRS_BENCH_BINARY) + " " + args + " >" + out + " 2>" + err;
+    CliRun r;
+    const int raw = std::system(cmd.c_str());
+    r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+    r.out = ReadAll(out);
+    r.err = ReadAll(err);
+    return r;
+  }
+
+  // A small scene with a stopped car ahead: candidates that brake, cruise, swerve.
+  std::string WriteScene(const std::string& name, double ego_x = 0.0, int n = 3) {
+    testing::SceneBuilder b(10.0);
+    b.scene.ego.pose.x = ego_x;
+    b.AddObject("stopped", core::ObjectType::kVehicle, 45.0, 0.0, 0.0, 0.0);
+    std::vector<core::Trajectory> c = {testing::StraightTrajectory(10.0, -2.5),
+                                       testing::StraightTrajectory(10.0),
+                                       testing::LaneChangeTrajectory(10.0, -6.0, 2.0)};
+    c.resize(n, testing::StraightTrajectory(8.0));
+    b.Candidates(c);
+    core::WriteScene(b.scene, Path(name));
+    return Path(name);
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(ScoreCli, ScoresAndPrintsJson) {
+  const std::string scene = WriteScene("scene.json");
+  const CliRun r = Exec("score " + scene);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["token"], "test-scene");
+  EXPECT_EQ(j["human_filter"], true);
+  ASSERT_EQ(j["candidates"].size(), 3u);
+  const auto& c0 = j["candidates"][0];
+  for (const char* key : {"index", "nc", "dac", "ddc", "tlc", "ep", "ttc", "lk", "hc", "ec", "epdms"})
+    EXPECT_TRUE(c0.contains(key)) << key;
+  EXPECT_TRUE(c0["ec"].is_null());
+  EXPECT_EQ(j["candidates"][2]["dac"], 0);  // swerved off the road
+  // Same numbers as the library.
+  const metrics::SceneScores lib = metrics::ScoreScene(core::ReadScene(scene), {});
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(j["candidates"][i]["epdms"].template get<double>(), lib.candidates[i].epdms);
+}
+
+TEST_F(ScoreCli, CsvHasTheSameColumns) {
+  const std::string scene = WriteScene("scene.json");
+  const CliRun r = Exec("score " + scene + " --format csv");
+  ASSERT_EQ(r.status, 0) << r.err;
+  std::istringstream lines(r.out);
+  std::string header;
+  std::getline(lines, header);
+  EXPECT_EQ(header, "index,nc,dac,ddc,tlc,ep,ttc,lk,hc,ec,epdms");
+  int rows = 0;
+  for (std::string line; std::getline(lines, line);) ++rows;
+  EXPECT_EQ(rows, 3);
+}
+
+TEST_F(ScoreCli, PrevGivesEcAndThreadsDoNotChangeResults) {
+  const std::string scene = WriteScene("scene.json");
+  const std::string prev = WriteScene("prev.json", -5.0);
+  const CliRun one = Exec("score " + scene + " --prev " + prev + " --threads 1 --out " + Path("one.json"));
+  const CliRun two = Exec("score " + scene + " --prev " + prev + " --threads 2 --out " + Path("two.json"));
+  ASSERT_EQ(one.status, 0) << one.err;
+  ASSERT_EQ(two.status, 0) << two.err;
+  EXPECT_TRUE(one.out.empty());
+  const std::string a = ReadAll(Path("one.json"));
+  EXPECT_EQ(a, ReadAll(Path("two.json")));
+  const auto j = nlohmann::json::parse(a);
+  EXPECT_FALSE(j["candidates"][0]["ec"].is_null());
+}
+
+TEST_F(ScoreCli, PrevWithOtherCandidateCountIsRefused) {
+  const std::string scene = WriteScene("scene.json");
+  const std::string prev = WriteScene("prev.json", -5.0, 4);
+  const CliRun r = Exec("score " + scene + " --prev " + prev + " --out " + Path("out.json"));
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.err.find("prev.json: candidates"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("has 4 candidates"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(Path("out.json")));
+  EXPECT_TRUE(r.out.empty());
+}
+
+TEST_F(ScoreCli, MissingPdmClosedIsRefusedNamingTheField) {
+  testing::SceneBuilder b(10.0);
+  b.Candidates({testing::StraightTrajectory(10.0)});
+  b.scene.pdm_closed.reset();
+  core::WriteScene(b.scene, Path("scene.json"));
+  const CliRun r = Exec("score " + Path("scene.json"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("scene.json: pdm_closed"), std::string::npos) << r.err;
+  EXPECT_TRUE(r.out.empty());
+}
+
+TEST_F(ScoreCli, BadInputGetsAClearErrorAndNoScore) {
+  const CliRun missing = Exec("score " + Path("nope.json"));
+  EXPECT_EQ(missing.status, 2);
+  EXPECT_NE(missing.err.find("nope.json: cannot open file"), std::string::npos) << missing.err;
+  EXPECT_TRUE(missing.out.empty());
+
+  const std::string scene = WriteScene("scene.json");
+  std::string text = ReadAll(scene);
+  text.replace(text.find("\"epdms-scene/1\""), 15, "\"epdms-scene/9\"");
+  std::ofstream(Path("bad.json")) << text;
+  const CliRun bad = Exec("score " + Path("bad.json"));
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.err.find("bad.json: format: unknown format 'epdms-scene/9'"), std::string::npos) << bad.err;
+
+  const CliRun fmt = Exec("score " + scene + " --format xml");
+  EXPECT_NE(fmt.status, 0);
+  EXPECT_NE(fmt.err.find("xml"), std::string::npos);
+  const CliRun threads = Exec("score " + scene + " --threads 0");
+  EXPECT_NE(threads.status, 0);
+}
+
+TEST_F(ScoreCli, ScoresTheShippedExampleWithTheGtrsVocabulary) {
+  const std::string example = std::string(GTRS_SOURCE_DIR) + "/data/examples/grid_city/scene.json";
+  const std::string prev = std::string(GTRS_SOURCE_DIR) + "/data/examples/grid_city/prev.json";
+  const CliRun r = Exec("score " + example + " --prev " + prev + " --threads 2 --format csv");
+  ASSERT_EQ(r.status, 0) << r.err;
+  int rows = -1, failing_tlc = 0;
+  std::istringstream lines(r.out);
+  for (std::string line; std::getline(lines, line); ++rows) {
+    if (rows < 0) continue;
+    // index,nc,dac,ddc,tlc,...
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
+    ASSERT_EQ(f.size(), 11u) << line;
+    failing_tlc += f[4] == "0";
+    EXPECT_FALSE(f[9].empty()) << "EC missing in " << line;
+  }
+  EXPECT_EQ(rows, 8192);
+  EXPECT_GT(failing_tlc, 100);  // the light at the junction turns red
+}
+
+}  // namespace
+}  // namespace gtrs
