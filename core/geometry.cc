@@ -30,7 +30,10 @@ Polygon::Polygon(std::vector<Vec2> points) : ring(std::move(points)) {
 }
 
 Quad BoxCorners(Vec2 c, double heading, double half_length, double half_width) {
-  const double co = std::cos(heading), si = std::sin(heading);
+  return BoxCorners(c, std::cos(heading), std::sin(heading), half_length, half_width);
+}
+
+Quad BoxCorners(Vec2 c, double co, double si, double half_length, double half_width) {
   const Vec2 lon{half_length * co, half_length * si};
   const Vec2 lat{-half_width * si, half_width * co};
   return {c + lon + lat, c - lon + lat, c - lon - lat, c + lon - lat};
@@ -88,15 +91,16 @@ double SegmentDistanceSq(Vec2 a, Vec2 b, Vec2 p, double* t_out) {
 bool PolygonContainsStrict(const Polygon& poly, Vec2 p) {
   if (!poly.box.Contains(p)) return false;
   const size_t n = poly.ring.size();
+  const Vec2* r = poly.ring.data();
   bool inside = false;
   for (size_t i = 0, j = n - 1; i < n; j = i++) {
-    const Vec2 a = poly.ring[j], b = poly.ring[i];
-    if (OnSegment(a, b, p)) return false;
-    // Crossing number with the half-open rule on y.
-    if ((b.y > p.y) != (a.y > p.y)) {
-      const double x_cross = a.x + (p.y - a.y) * (b.x - a.x) / (b.y - a.y);
-      if (p.x < x_cross) inside = !inside;
-    }
+    const Vec2 a = r[j], b = r[i];
+    // Only edges spanning p's height matter, for the boundary and crossings.
+    if ((a.y < p.y && b.y < p.y) || (a.y > p.y && b.y > p.y)) continue;
+    const double cross = (b.x - a.x) * (p.y - a.y) - (p.x - a.x) * (b.y - a.y);
+    if (cross == 0.0 && std::min(a.x, b.x) <= p.x && p.x <= std::max(a.x, b.x)) return false;
+    // Crossing number, half-open in y; p is left of an upward edge iff cross > 0.
+    if ((b.y > p.y) != (a.y > p.y) && ((cross > 0.0) == (b.y > a.y))) inside = !inside;
   }
   return inside;
 }
@@ -272,6 +276,27 @@ double Polyline::Project(Vec2 p) const {
   const Nearest n = FindNearest(p);
   if (n.segment < 0) return 0.0;
   return cumulative_[n.segment] + n.t * (cumulative_[n.segment + 1] - cumulative_[n.segment]);
+}
+
+bool Polyline::WithinDistance(Vec2 p, double radius) const {
+  if (points_.size() == 1) return Norm(p - points_[0]) <= radius;
+  if (points_.size() < 2) return false;
+  // Only cells the disc of `radius` around p touches can hold such a segment.
+  const int64_t x0 = std::max<int64_t>(0, static_cast<int64_t>(std::floor((p.x - radius - origin_.x) / cell_)));
+  const int64_t y0 = std::max<int64_t>(0, static_cast<int64_t>(std::floor((p.y - radius - origin_.y) / cell_)));
+  const int64_t x1 = std::min(cells_x_ - 1, static_cast<int64_t>(std::floor((p.x + radius - origin_.x) / cell_)));
+  const int64_t y1 = std::min(cells_y_ - 1, static_cast<int64_t>(std::floor((p.y + radius - origin_.y) / cell_)));
+  const double r2 = radius * radius;
+  for (int64_t y = y0; y <= y1; ++y) {
+    for (int64_t x = x0; x <= x1; ++x) {
+      const size_t c = static_cast<size_t>(y * cells_x_ + x);
+      for (uint32_t k = start_[c]; k < start_[c + 1]; ++k) {
+        const int seg = static_cast<int>(items_[k]);
+        if (SegmentDistanceSq(points_[seg], points_[seg + 1], p, nullptr) <= r2) return true;
+      }
+    }
+  }
+  return false;
 }
 
 double Polyline::Distance(Vec2 p) const {

@@ -78,6 +78,9 @@ struct Polygon {
 // the corner order of NAVSIM's ego and object polygons.
 using Quad = std::array<Vec2, 4>;
 Quad BoxCorners(Vec2 center, double heading, double half_length, double half_width);
+// The same from the heading's cosine and sine.
+Quad BoxCorners(Vec2 center, double cos_heading, double sin_heading, double half_length,
+                double half_width);
 Aabb QuadBox(const Quad& q);
 
 // Strict point-in-polygon: false on the boundary (shapely "contains").
@@ -132,6 +135,8 @@ class Polyline {
   double Project(Vec2 p) const;
   // Distance from p to the line.
   double Distance(Vec2 p) const;
+  // Some point of the line lies within `radius` of p (cheaper than Distance).
+  bool WithinDistance(Vec2 p, double radius) const;
   double length() const { return cumulative_.empty() ? 0.0 : cumulative_.back(); }
   const std::vector<Vec2>& points() const { return points_; }
   bool empty() const { return points_.empty(); }

@@ -89,8 +89,14 @@ void SceneContext::BuildMap() {
   centerline_ = core::Polyline(std::move(pts));
 }
 
-bool SceneContext::InDrivableArea(Vec2 p) const {
-  return AnyContaining(drivable_, drivable_index_, p, [](int) { return true; });
+bool SceneContext::InDrivableArea(Vec2 p, int* hint) const {
+  if (hint && *hint >= 0 && core::PolygonContainsStrict(drivable_[*hint], p)) return true;
+  int found = -1;
+  drivable_index_.ForEachNear(p, [&](int i) {
+    if (found < 0 && core::PolygonContainsStrict(drivable_[i], p)) found = i;
+  });
+  if (hint && found >= 0) *hint = found;
+  return found >= 0;
 }
 
 bool SceneContext::InIntersection(Vec2 p) const {

@@ -47,7 +47,9 @@ class SceneContext {
   const core::EgoState& ego() const { return scene_->ego; }
 
   // Map queries (strict point-in-polygon, as shapely's contains / within).
-  bool InDrivableArea(core::Vec2 p) const;
+  // `hint` (in/out, may be null) names the polygon tried first: successive
+  // queries of one trajectory usually fall in the same one.
+  bool InDrivableArea(core::Vec2 p, int* hint = nullptr) const;
   bool InIntersection(core::Vec2 p) const;
   bool InOnRouteLane(core::Vec2 p) const;
   // Calls f(lane index) for every lane or connector polygon containing p.

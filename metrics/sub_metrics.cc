@@ -67,7 +67,7 @@ class EgoAreas {
   bool NonDrivable(int t) {
     if (non_drivable_[t] < 0) {
       int covered = 0;
-      for (const Vec2& c : boxes_[t]) covered += ctx_.InDrivableArea(c);
+      for (const Vec2& c : boxes_[t]) covered += ctx_.InDrivableArea(c, &hint_);
       non_drivable_[t] = covered < 4;
     }
     return non_drivable_[t];
@@ -81,6 +81,7 @@ class EgoAreas {
  private:
   const SceneContext& ctx_;
   const std::array<Quad, kNumStates>& boxes_;
+  int hint_ = -1;  // the drivable polygon that held the last corner
   std::array<int8_t, kNumStates> non_drivable_ = Filled();
   std::array<int8_t, kNumStates> multiple_ = Filled();
   static std::array<int8_t, kNumStates> Filled() {
@@ -91,6 +92,16 @@ class EgoAreas {
 };
 
 Quad Translate(const Quad& q, Vec2 d) { return {q[0] + d, q[1] + d, q[2] + d, q[3] + d}; }
+
+// Objects found not at fault for this candidate; few, so a short list.
+class IgnoreList {
+ public:
+  bool Has(int i) const { return std::find(ids_.begin(), ids_.end(), i) != ids_.end(); }
+  void Add(int i) { ids_.push_back(i); }
+
+ private:
+  std::vector<int> ids_;
+};
 
 }  // namespace
 
@@ -103,21 +114,22 @@ RawScores EvaluateTracked(const SceneContext& ctx, const TrackedStates& s, bool 
   std::array<Quad, kNumStates> box;
   std::array<Aabb, kNumStates> aabb;
   std::array<Vec2, kNumStates> center;
-  std::array<double, kNumStates> speed;
+  std::array<double, kNumStates> speed, cos_h, sin_h;
   const double d = vehicle.rear_axle_to_center();
   Aabb swept;
   for (int t = 0; t < kNumStates; ++t) {
-    box[t] = EgoBox(vehicle, s.x[t], s.y[t], s.heading[t]);
+    cos_h[t] = std::cos(s.heading[t]);
+    sin_h[t] = std::sin(s.heading[t]);
+    center[t] = {s.x[t] + d * cos_h[t], s.y[t] + d * sin_h[t]};
+    box[t] = core::BoxCorners(center[t], cos_h[t], sin_h[t], vehicle.half_length(), vehicle.half_width());
     aabb[t] = core::QuadBox(box[t]);
-    center[t] = {s.x[t] + d * std::cos(s.heading[t]), s.y[t] + d * std::sin(s.heading[t])};
     speed[t] = std::hypot(s.vx[t], s.vy[t]);
     swept.Extend(aabb[t]);
   }
   // TTC boxes reach up to 0.9 s ahead along the heading.
   const double max_lookahead_s = (cfg.ttc_lookaheads - 1) * cfg.ttc_lookahead_stride * kDt;
   for (int t = 0; t <= cfg.ttc_last_state; ++t) {
-    const Vec2 shift{std::cos(s.heading[t]) * speed[t] * max_lookahead_s,
-                     std::sin(s.heading[t]) * speed[t] * max_lookahead_s};
+    const Vec2 shift{cos_h[t] * speed[t] * max_lookahead_s, sin_h[t] * speed[t] * max_lookahead_s};
     Aabb b = aabb[t];
     b.min_x += shift.x;
     b.max_x += shift.x;
@@ -125,28 +137,23 @@ RawScores EvaluateTracked(const SceneContext& ctx, const TrackedStates& s, bool 
     b.max_y += shift.y;
     swept.Extend(b);
   }
-  // Broad phase: objects whose sweep meets the ego's.
+  // Broad phase: objects whose sweep meets the ego's. Per-thread scratch
+  // keeps the hot path free of allocations.
   const auto& objects = ctx.objects();
-  int near[256];
-  std::vector<int> near_overflow;
-  int n_near = 0;
-  for (int i = 0; i < static_cast<int>(objects.size()); ++i) {
-    if (!objects[i].swept.Overlaps(swept)) continue;
-    if (n_near < 256) near[n_near++] = i;
-    else near_overflow.push_back(i);
-  }
-  std::vector<int> near_list(near, near + n_near);
-  near_list.insert(near_list.end(), near_overflow.begin(), near_overflow.end());
+  thread_local std::vector<int> near_list;
+  near_list.clear();
+  for (int i = 0; i < static_cast<int>(objects.size()); ++i)
+    if (objects[i].swept.Overlaps(swept)) near_list.push_back(i);
 
   EgoAreas areas(ctx, box);
 
   // --- NC (pdm_scorer._calculate_no_at_fault_collision). ---
   {
-    std::vector<char> ignored(objects.size(), 0);
+    IgnoreList ignored;
     for (int t = 0; t < kNumStates && r.nc > 0.0; ++t) {
       for (int i : near_list) {
         const ObjectTrack& o = objects[i];
-        if (ignored[i] || !o.present[t] || !o.aabb[t].Overlaps(aabb[t])) continue;
+        if (!o.present[t] || !o.aabb[t].Overlaps(aabb[t]) || ignored.Has(i)) continue;
         if (!core::QuadsIntersect(box[t], o.box[t])) continue;
         bool at_fault;
         if (speed[t] <= cfg.nc_stopped_speed_mps) {
@@ -164,7 +171,7 @@ RawScores EvaluateTracked(const SceneContext& ctx, const TrackedStates& s, bool 
         if (at_fault) {
           r.nc = std::min(r.nc, core::IsAgent(o.type) ? 0.0 : cfg.static_collision_score);
         } else {
-          ignored[i] = 1;
+          ignored.Add(i);
         }
       }
     }
@@ -216,10 +223,10 @@ RawScores EvaluateTracked(const SceneContext& ctx, const TrackedStates& s, bool 
 
   // --- TTC (pdm_scorer._calculate_ttc). ---
   {
-    std::vector<char> ignored(objects.size(), 0);
+    IgnoreList ignored;
     for (int t = 0; t <= cfg.ttc_last_state && r.ttc > 0.0; ++t) {
       if (speed[t] < cfg.ttc_stopped_speed_mps) continue;
-      const Vec2 dir{std::cos(s.heading[t]) * speed[t], std::sin(s.heading[t]) * speed[t]};
+      const Vec2 dir{cos_h[t] * speed[t], sin_h[t] * speed[t]};
       for (int l = 0; l < cfg.ttc_lookaheads && r.ttc > 0.0; ++l) {
         const int f = l * cfg.ttc_lookahead_stride;
         const int step = t + f;
@@ -233,7 +240,7 @@ RawScores EvaluateTracked(const SceneContext& ctx, const TrackedStates& s, bool 
         moved_box.max_y += shift.y;
         for (int i : near_list) {
           const ObjectTrack& o = objects[i];
-          if (ignored[i] || !o.present[step] || !o.aabb[step].Overlaps(moved_box)) continue;
+          if (!o.present[step] || !o.aabb[step].Overlaps(moved_box) || ignored.Has(i)) continue;
           if (!core::QuadsIntersect(moved, o.box[step])) continue;
           const double angle =
               RelativeAngle(s.x[t], s.y[t], s.heading[t], o.center[step], cfg.clamp_relative_angle);
@@ -244,7 +251,7 @@ RawScores EvaluateTracked(const SceneContext& ctx, const TrackedStates& s, bool 
             r.ttc = 0.0;
             break;
           }
-          ignored[i] = 1;
+          ignored.Add(i);
         }
       }
     }
@@ -256,7 +263,7 @@ RawScores EvaluateTracked(const SceneContext& ctx, const TrackedStates& s, bool 
     int consecutive = 0;
     for (int t = 0; t < kNumStates; ++t) {
       if (in_intersection[t]) continue;
-      if (line.Distance(center[t]) > cfg.lk_deviation_m) ++consecutive;
+      if (!line.WithinDistance(center[t], cfg.lk_deviation_m)) ++consecutive;
       else consecutive = 0;
       if (consecutive >= cfg.lk_steps) {
         r.lk = 0.0;
