@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 namespace gtrs::metrics {
 
@@ -11,7 +12,14 @@ using core::Pose2;
 
 namespace {
 constexpr int kM = core::kHorizonSteps;  // displacements between the 41 states
+
+// atan2(sin a, cos a) without the trigonometry where it is the identity
+// (|a| <= pi, the usual case); equal up to the last bit.
+inline double WrapAngle(double a) {
+  if (a >= -std::numbers::pi && a <= std::numbers::pi) return a;
+  return NormalizeAngle(a);
 }
+}  // namespace
 
 ReferenceStates InterpolateTrajectory(const Pose2& ego_pose, const Pose2* poses, int num_poses,
                                       double interval) {
@@ -80,11 +88,13 @@ void Tracker::Track(const core::EgoState& ego, const ReferenceStates& ref, Track
   const int horizon = p_.tracking_horizon;
 
   // --- Profiles fitted to the reference poses (once per trajectory). ---
-  std::array<double, kM> heading_disp, proj;
+  std::array<double, kM> heading_disp, proj, ref_cos, ref_sin;
   for (int i = 0; i < kM; ++i) {
+    ref_cos[i] = std::cos(ref[i].heading);
+    ref_sin[i] = std::sin(ref[i].heading);
     const double dx = ref[i + 1].x - ref[i].x, dy = ref[i + 1].y - ref[i].y;
-    proj[i] = std::cos(ref[i].heading) * dx + std::sin(ref[i].heading) * dy;
-    heading_disp[i] = NormalizeAngle(ref[i + 1].heading - ref[i].heading);
+    proj[i] = ref_cos[i] * dx + ref_sin[i] * dy;
+    heading_disp[i] = WrapAngle(ref[i + 1].heading - ref[i].heading);
   }
   // b = A^T y, with suffix sums of the projected displacements.
   std::array<double, kM> b;
@@ -146,6 +156,7 @@ void Tracker::Track(const core::EgoState& ego, const ReferenceStates& ref, Track
   s.yaw_acc[0] = 0.0;
 
   const double wb = p_.wheel_base_m;
+  double tan_steer = 0.0;  // tan(s.steering[k]), carried from the previous step
   const double q_lat0 = p_.q_lateral[0], q_lat1 = p_.q_lateral[1], q_lat2 = p_.q_lateral[2];
   for (int k = 0; k < kM; ++k) {
     // --- LQR controller (batch_lqr.py::track_trajectory) at iteration k. ---
@@ -165,8 +176,8 @@ void Tracker::Track(const core::EgoState& ego, const ReferenceStates& ref, Track
       const double ex = s.x[k] - ref[k].x, ey = s.y[k] - ref[k].y;
       // State [lateral error, heading error, steering] rolled forward over
       // the horizon with zero input (z = A x0 + g) and the input response B.
-      double z0 = -ex * std::sin(hr) + ey * std::cos(hr);
-      double z1 = NormalizeAngle(s.heading[k] - hr);
+      double z0 = -ex * ref_sin[k] + ey * ref_cos[k];
+      double z1 = WrapAngle(s.heading[k] - hr);
       double z2 = s.steering[k];
       double b0 = 0.0, b1 = 0.0, b2 = 0.0;
       double cum_dv = 0.0;  // cumsum of accel * dt, as _generate_profile_from_initial_condition...
@@ -182,8 +193,8 @@ void Tracker::Track(const core::EgoState& ego, const ReferenceStates& ref, Track
         b1 = b1 + m12 * b2;
         b2 = b2 + dt;
       }
-      z1 = std::atan2(std::sin(z1), std::cos(z1));
-      z2 = std::atan2(std::sin(z2), std::cos(z2));
+      z1 = WrapAngle(z1);
+      z2 = WrapAngle(z2);
       const double btq0 = b0 * q_lat0, btq1 = b1 * q_lat1, btq2 = b2 * q_lat2;
       const double inv = -1.0 / (btq0 * b0 + btq1 * b1 + btq2 * b2 + p_.r_lateral);
       steer_rate_cmd = inv * (btq0 * z0 + btq1 * z1 + btq2 * z2);
@@ -198,12 +209,13 @@ void Tracker::Track(const core::EgoState& ego, const ReferenceStates& ref, Track
     const double h = s.heading[k];
     s.x[k + 1] = s.x[k] + v * std::cos(h) * dt;
     s.y[k + 1] = s.y[k] + v * std::sin(h) * dt;
-    s.heading[k + 1] = core::PrincipalValue(h + v * std::tan(steer) / wb * dt);
+    s.heading[k + 1] = core::PrincipalValue(h + v * tan_steer / wb * dt);
     s.vx[k + 1] = v + upd_accel * dt;
     s.vy[k + 1] = 0.0;
     s.steering[k + 1] =
         std::clamp(steer + upd_steer_rate * dt, -p_.max_steering_rad, p_.max_steering_rad);
-    s.yaw_rate[k + 1] = s.vx[k + 1] * std::tan(s.steering[k + 1]) / wb;
+    tan_steer = std::tan(s.steering[k + 1]);
+    s.yaw_rate[k + 1] = s.vx[k + 1] * tan_steer / wb;
     s.ax[k + 1] = upd_accel;
     s.ay[k + 1] = 0.0;
     s.yaw_acc[k + 1] = (s.yaw_rate[k + 1] - s.yaw_rate[k]) / dt;

@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """Writes the shipped example scenes, data/examples/grid_city/{scene,prev}.json:
-a 3 x 3 grid of signalised four-way junctions (two lanes each way, 3.5 m
+a 4 x 4 grid of signalised four-way junctions (two lanes each way, 3.5 m
 lanes, right-hand traffic), the ego heading east towards the centre junction
 whose light turns red, about fifty other road users, and the GTRS 8192
 vocabulary as candidates. prev.json is the same scene 0.5 s earlier, for EC.
@@ -17,9 +17,9 @@ import os
 import random
 
 LANE_W = 3.5
-SPACING = 110.0
+SPACING = 75.0
 HALF_J = 10.0  # junction half size
-N = 3
+N = 4
 SEED = 20261213
 OUT = os.path.join(os.path.dirname(__file__), "..", "data", "examples", "grid_city")
 
