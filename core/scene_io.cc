@@ -141,8 +141,11 @@ Polygon ParsePolygon(const Node& node) {
   if (pts.size() < 3)
     node.Fail("a polygon needs at least 3 points, got " + std::to_string(pts.size()));
   // Tolerate an explicitly closed ring; the format says not closed.
-  if (pts.size() > 3 && pts.front().x == pts.back().x && pts.front().y == pts.back().y)
-    pts.pop_back();
+  if (pts.size() > 3 && pts.front().x == pts.back().x && pts.front().y == pts.back().y) pts.pop_back();
+  double twice_area = 0.0;
+  for (size_t i = 0, j = pts.size() - 1; i < pts.size(); j = i++)
+    twice_area += pts[j].x * pts[i].y - pts[i].x * pts[j].y;
+  if (twice_area == 0.0) node.Fail("the polygon's points enclose no area");
   return Polygon(std::move(pts));
 }
 
@@ -197,8 +200,9 @@ CandidateSet ParseCandidates(const Node& node, const std::string& base_dir) {
     size_t p = 0;
     for (const Node& traj : trajs) {
       const auto poses = traj.Array();
+      if (poses.empty()) traj.Fail("a candidate needs at least one pose");
       if (p == 0) p = poses.size();
-      if (poses.size() != p || p == 0)
+      if (poses.size() != p)
         traj.Fail("expected " + std::to_string(p) + " poses like candidate 0, got " +
                   std::to_string(poses.size()));
       for (const Node& pose : poses) set.poses.push_back(ParsePoseArray(pose));
@@ -208,19 +212,28 @@ CandidateSet ParseCandidates(const Node& node, const std::string& base_dir) {
     const Node npy = node["npy"];
     std::filesystem::path file(npy.String());
     if (file.is_relative()) file = std::filesystem::path(base_dir) / file;
-    const NpyArray array = ReadNpy(file.string());
+    NpyArray array;
+    try {
+      array = ReadNpy(file.string());
+    } catch (const InputError& e) {
+      npy.Fail(e.what());  // "<scene>: candidates.npy: <npy file>: <problem>"
+    }
     if (array.shape.size() != 3 || array.shape[2] != 3 || array.shape[0] == 0 || array.shape[1] == 0) {
       std::string shape = "(";
       for (size_t i = 0; i < array.shape.size(); ++i) shape += (i ? ", " : "") + std::to_string(array.shape[i]);
       shape += array.shape.size() == 1 ? ",)" : ")";
-      throw InputError(file.string(), "candidates must have shape (N, P, 3), got " + shape);
+      npy.Fail(file.string() + ": candidates must have shape (N, P, 3), got " + shape);
     }
     set.num_poses = static_cast<int>(array.shape[1]);
     set.poses.resize(array.shape[0] * array.shape[1]);
     for (size_t i = 0; i < set.poses.size(); ++i) {
       set.poses[i] = {array.data[3 * i], array.data[3 * i + 1], array.data[3 * i + 2]};
     }
-    ValidateCandidates(set, file.string());
+    try {
+      ValidateCandidates(set, file.string());
+    } catch (const InputError& e) {
+      npy.Fail(e.what());
+    }
   }
   CheckInterval(node["interval"], set.interval, static_cast<size_t>(set.num_poses));
   if (auto names = node.Optional("names")) {
@@ -356,7 +369,11 @@ Scene ParseRoot(const Node& root, const std::string& base_dir) {
   scene.map = ParseMap(root["map"]);
   std::unordered_set<std::string> roadblock_ids, lane_ids;
   for (const Roadblock& r : scene.map.roadblocks) roadblock_ids.insert(r.id);
-  for (const Lane& l : scene.map.lanes) lane_ids.insert(l.id);
+  std::unordered_set<std::string> connector_ids;
+  for (const Lane& l : scene.map.lanes) {
+    lane_ids.insert(l.id);
+    if (l.connector) connector_ids.insert(l.id);
+  }
 
   const Node route = root["route"];
   const auto route_blocks = route["roadblocks"].Array();
@@ -397,6 +414,8 @@ Scene ParseRoot(const Node& root, const std::string& base_dir) {
     const Node lane = l["lane"];
     light.lane = lane.String();
     if (!lane_ids.count(light.lane)) lane.Fail("unknown lane '" + light.lane + "'");
+    if (!connector_ids.count(light.lane))
+      lane.Fail("'" + light.lane + "' is not a lane connector (lights control connectors)");
     const auto states = l["states"].Array();
     std::vector<double> ts;
     for (const Node& s : states) {
@@ -462,6 +481,9 @@ Scene ParseScene(const std::string& text, const std::string& name, const std::st
 }
 
 Scene ReadScene(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec))
+    throw InputError(path, "cannot open file: not a regular file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, "cannot open file");
   std::stringstream ss;

@@ -119,6 +119,15 @@ TEST(BoxCornersTest, OrderIsFrontLeftRearLeftRearRightFrontRight) {
   ExpectNear(up[2], {1.0, -2.0});
   ExpectNear(up[3], {1.0, 2.0});
 
+  // The overload taking cos and sin gives the same corners.
+  const double h = 0.7;
+  const Quad a = BoxCorners({1.0, 2.0}, h, 2.0, 1.0);
+  const Quad b = BoxCorners({1.0, 2.0}, std::cos(h), std::sin(h), 2.0, 1.0);
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_EQ(a[k].x, b[k].x);
+    EXPECT_EQ(a[k].y, b[k].y);
+  }
+
   const Aabb box = QuadBox(q);
   EXPECT_EQ(box.min_x, -1.0);
   EXPECT_EQ(box.max_x, 3.0);
@@ -383,6 +392,19 @@ TEST(PolylineTest, LShapedLineKnownPoints) {
   EXPECT_EQ(line.Project({10, 3}), 13.0);
 }
 
+// Equidistant from two segments: the first one wins, as in shapely, whatever
+// order the grid visits them in.
+TEST(PolylineTest, TiesGoToTheFirstSegment) {
+  const Polyline l({{0, 0}, {10, 0}, {10, 10}});
+  EXPECT_EQ(l.Distance({5, 5}), 5.0);
+  EXPECT_EQ(l.Project({5, 5}), 5.0);
+  const Polyline reversed({{10, 10}, {10, 0}, {0, 0}});
+  EXPECT_EQ(reversed.Distance({5, 5}), 5.0);
+  EXPECT_EQ(reversed.Project({5, 5}), 5.0);
+  const Polyline far({{0, 0}, {100, 0}, {100, 100}, {0, 100}});
+  EXPECT_EQ(far.Project({50, 50}), 50.0);  // three segments at 50
+}
+
 TEST(PolylineTest, LShapedLineMatchesBruteForce) {
   const std::vector<Vec2> pts = {{0, 0}, {10, 0}, {10, 10}};
   const Polyline line(pts);
@@ -410,6 +432,31 @@ TEST(PolylineTest, WindingLineMatchesBruteForce) {
   for (int i = 0; i < 1000; ++i) queries.push_back({far(rng), far(rng)});
   for (const Vec2& p : pts) queries.push_back(p);
   CompareWithBruteForce(line, pts, queries, 1e-9);
+}
+
+TEST(PolylineTest, WithinDistanceAgreesWithDistance) {
+  std::vector<Vec2> pts;
+  for (int i = 0; i <= 200; ++i) pts.push_back({i * 0.7, 10.0 * std::cos(i * 0.05)});
+  for (const std::vector<Vec2>& line_pts : {pts, std::vector<Vec2>{{0, 0}, {10, 0}, {10, 10}}}) {
+    const Polyline line(line_pts);
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> x(-20.0, 160.0), y(-30.0, 30.0), r(0.0, 12.0);
+    for (int i = 0; i < 5000; ++i) {
+      const Vec2 q{x(rng), y(rng)};
+      const double radius = r(rng);
+      const double d = BruteForce(line_pts, q).distance;
+      if (std::abs(d - radius) < 1e-9) continue;
+      ASSERT_EQ(line.WithinDistance(q, radius), d < radius)
+          << q.x << ", " << q.y << " r " << radius << " d " << d;
+    }
+    // Exactly on the line, radius 0; and far away with a huge radius.
+    EXPECT_TRUE(line.WithinDistance(line_pts[1], 0.0));
+    EXPECT_TRUE(line.WithinDistance({5000, 5000}, 1e4));
+    EXPECT_FALSE(line.WithinDistance({5000, 5000}, 100.0));
+  }
+  EXPECT_TRUE(Polyline({{3, 4}}).WithinDistance({0, 0}, 5.0));
+  EXPECT_FALSE(Polyline({{3, 4}}).WithinDistance({0, 0}, 4.9));
+  EXPECT_FALSE(Polyline().WithinDistance({0, 0}, 1e9));
 }
 
 TEST(PolylineTest, DegenerateLines) {

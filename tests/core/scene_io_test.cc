@@ -330,6 +330,21 @@ TEST_F(SceneIoTest, RejectsPolygonsWithFewerThanThreePoints) {
                    {"a polygon needs at least 3 points, got 1"});
 }
 
+TEST_F(SceneIoTest, RejectsPolygonsEnclosingNoArea) {
+  json j = BaseJson();
+  j["map"]["lanes"][0]["polygon"] = {{0.0, 0.0}, {1.0, 0.0}, {2.0, 0.0}};
+  ExpectSceneError(j, "map.lanes[0].polygon", {"enclose no area"});
+  j = BaseJson();
+  j["map"]["roadblocks"][1]["polygon"] = {{0.0, 0.0}, {1.0, 0.0}, {0.0, 0.0}};
+  ExpectSceneError(j, "map.roadblocks[1].polygon", {"enclose no area"});
+}
+
+TEST_F(SceneIoTest, RejectsLightsOnLanesThatAreNotConnectors) {
+  json j = BaseJson();
+  j["traffic_lights"][0]["lane"] = "e1_0";
+  ExpectSceneError(j, "traffic_lights[0].lane", {"'e1_0' is not a lane connector"});
+}
+
 TEST_F(SceneIoTest, ToleratesClosedPolygonRing) {
   json j = BaseJson();
   json ring = j["map"]["lanes"][1]["polygon"];
@@ -388,6 +403,9 @@ TEST_F(SceneIoTest, RejectsRaggedInlineCandidates) {
   j["candidates"]["poses"][2].push_back({1.0, 2.0, 0.0});
   ExpectSceneError(j, "candidates.poses[2]", {"expected 40 poses like candidate 0, got 41"});
   j = BaseJson();
+  j["candidates"]["poses"][0] = json::array();
+  ExpectSceneError(j, "candidates.poses[0]", {"a candidate needs at least one pose"});
+  j = BaseJson();
   j["candidates"]["poses"] = json::array();
   ExpectSceneError(j, "candidates.poses", {"no candidates"});
 }
@@ -436,13 +454,13 @@ TEST_F(SceneIoTest, RejectsNpyWithWrongDtype) {
   json j = BaseJson();
   j["candidates"] = {{"interval", 0.1}, {"npy", "int32_5.npy"}};
   const std::string path = WriteJson(j);
-  ExpectInputError([&] { ReadScene(path); }, Temp("int32_5.npy"),
-                   {"dtype '<i4' is not supported"});
+  ExpectInputError([&] { ReadScene(path); }, path + ": candidates.npy",
+                   {Temp("int32_5.npy"), "dtype '<i4' is not supported"});
   // An absolute path is used as is.
   j["candidates"]["npy"] = NpyFixture("int32_5.npy");
   const std::string path2 = WriteJson(j);
-  ExpectInputError([&] { ReadScene(path2); }, NpyFixture("int32_5.npy"),
-                   {"dtype '<i4' is not supported"});
+  ExpectInputError([&] { ReadScene(path2); }, path2 + ": candidates.npy",
+                   {NpyFixture("int32_5.npy"), "dtype '<i4' is not supported"});
 }
 
 TEST_F(SceneIoTest, RejectsNpyInFortranOrder) {
@@ -450,8 +468,8 @@ TEST_F(SceneIoTest, RejectsNpyInFortranOrder) {
   json j = BaseJson();
   j["candidates"] = {{"interval", 0.1}, {"npy", "fortran.npy"}};
   const std::string path = WriteJson(j);
-  ExpectInputError([&] { ReadScene(path); }, Temp("fortran.npy"),
-                   {"fortran_order True is not supported"});
+  ExpectInputError([&] { ReadScene(path); }, path + ": candidates.npy",
+                   {Temp("fortran.npy"), "fortran_order True is not supported"});
 }
 
 TEST_F(SceneIoTest, RejectsNpyWithWrongShape) {
@@ -459,14 +477,14 @@ TEST_F(SceneIoTest, RejectsNpyWithWrongShape) {
   json j = BaseJson();
   j["candidates"] = {{"interval", 0.1}, {"npy", "c.npy"}};
   const std::string path = WriteJson(j);
-  ExpectInputError([&] { ReadScene(path); }, Temp("c.npy"),
-                   {"candidates must have shape (N, P, 3), got (4, 40, 2)"});
+  ExpectInputError([&] { ReadScene(path); }, path + ": candidates.npy",
+                   {Temp("c.npy"), "candidates must have shape (N, P, 3), got (4, 40, 2)"});
   WriteNpy(Temp("c.npy"), {40, 3}, std::vector<float>(40 * 3, 0.5f));
-  ExpectInputError([&] { ReadScene(path); }, Temp("c.npy"),
-                   {"candidates must have shape (N, P, 3), got (40, 3)"});
+  ExpectInputError([&] { ReadScene(path); }, path + ": candidates.npy",
+                   {Temp("c.npy"), "candidates must have shape (N, P, 3), got (40, 3)"});
   WriteNpy(Temp("c.npy"), {0, 40, 3}, std::vector<float>{});
-  ExpectInputError([&] { ReadScene(path); }, Temp("c.npy"),
-                   {"candidates must have shape (N, P, 3), got (0, 40, 3)"});
+  ExpectInputError([&] { ReadScene(path); }, path + ": candidates.npy",
+                   {Temp("c.npy"), "candidates must have shape (N, P, 3), got (0, 40, 3)"});
   // Right shape, wrong timing: the interval check still applies.
   WriteNpy(Temp("c.npy"), {2, 20, 3}, std::vector<float>(2 * 20 * 3, 0.5f));
   ExpectInputError([&] { ReadScene(path); }, path + ": candidates.interval",
@@ -482,8 +500,8 @@ TEST_F(SceneIoTest, RejectsNonFiniteValuesInNpy) {
     json j = BaseJson();
     j["candidates"] = {{"interval", 0.1}, {"npy", "c.npy"}};
     const std::string path = WriteJson(j);
-    ExpectInputError([&] { ReadScene(path); }, Temp("c.npy"),
-                     {"candidate 2, pose 17: value is not finite"});
+    ExpectInputError([&] { ReadScene(path); }, path + ": candidates.npy",
+                   {Temp("c.npy"), "candidate 2, pose 17: value is not finite"});
   }
 }
 
@@ -491,7 +509,8 @@ TEST_F(SceneIoTest, RejectsMissingNpy) {
   json j = BaseJson();
   j["candidates"] = {{"interval", 0.1}, {"npy", "vocab/none.npy"}};
   const std::string path = WriteJson(j);
-  ExpectInputError([&] { ReadScene(path); }, Temp("vocab/none.npy"), {"cannot open file"});
+  ExpectInputError([&] { ReadScene(path); }, path + ": candidates.npy",
+                   {Temp("vocab/none.npy"), "cannot open file"});
 }
 
 // --- Scene files -----------------------------------------------------------------------------
