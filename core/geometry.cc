@@ -278,21 +278,33 @@ double Polyline::Project(Vec2 p) const {
   return cumulative_[n.segment] + n.t * (cumulative_[n.segment + 1] - cumulative_[n.segment]);
 }
 
-bool Polyline::WithinDistance(Vec2 p, double radius) const {
+bool Polyline::WithinDistance(Vec2 p, double radius, int* hint) const {
   if (points_.size() == 1) return Norm(p - points_[0]) <= radius;
   if (points_.size() < 2) return false;
+  const double r2 = radius * radius;
+  const int segments = static_cast<int>(points_.size()) - 1;
+  if (hint && *hint >= 0) {
+    for (int seg = std::max(0, *hint - 1); seg <= std::min(segments - 1, *hint + 2); ++seg) {
+      if (SegmentDistanceSq(points_[seg], points_[seg + 1], p, nullptr) <= r2) {
+        *hint = seg;
+        return true;
+      }
+    }
+  }
   // Only cells the disc of `radius` around p touches can hold such a segment.
   const int64_t x0 = std::max<int64_t>(0, static_cast<int64_t>(std::floor((p.x - radius - origin_.x) / cell_)));
   const int64_t y0 = std::max<int64_t>(0, static_cast<int64_t>(std::floor((p.y - radius - origin_.y) / cell_)));
   const int64_t x1 = std::min(cells_x_ - 1, static_cast<int64_t>(std::floor((p.x + radius - origin_.x) / cell_)));
   const int64_t y1 = std::min(cells_y_ - 1, static_cast<int64_t>(std::floor((p.y + radius - origin_.y) / cell_)));
-  const double r2 = radius * radius;
   for (int64_t y = y0; y <= y1; ++y) {
     for (int64_t x = x0; x <= x1; ++x) {
       const size_t c = static_cast<size_t>(y * cells_x_ + x);
       for (uint32_t k = start_[c]; k < start_[c + 1]; ++k) {
         const int seg = static_cast<int>(items_[k]);
-        if (SegmentDistanceSq(points_[seg], points_[seg + 1], p, nullptr) <= r2) return true;
+        if (SegmentDistanceSq(points_[seg], points_[seg + 1], p, nullptr) <= r2) {
+          if (hint) *hint = seg;
+          return true;
+        }
       }
     }
   }

@@ -136,7 +136,9 @@ class Polyline {
   // Distance from p to the line.
   double Distance(Vec2 p) const;
   // Some point of the line lies within `radius` of p (cheaper than Distance).
-  bool WithinDistance(Vec2 p, double radius) const;
+  // `hint` (in/out, may be null): a segment index tried first, with its
+  // neighbours; successive queries along a trajectory usually hit it.
+  bool WithinDistance(Vec2 p, double radius, int* hint = nullptr) const;
   double length() const { return cumulative_.empty() ? 0.0 : cumulative_.back(); }
   const std::vector<Vec2>& points() const { return points_; }
   bool empty() const { return points_.empty(); }

@@ -11,7 +11,6 @@ namespace gtrs::metrics {
 
 namespace {
 
-constexpr int kMaxSamples = 64;
 // NAVSIM computes delta as the mean spacing of arange(n) * 0.1, i.e. 0.1.
 constexpr double kDelta = kDt;
 
@@ -56,10 +55,18 @@ double HistoryComfort(const std::vector<HistorySample>& history, const TrackedSt
   if (history.empty()) return 1.0;
   const int h = static_cast<int>(history.size());
   const int n = h + kNumStates;
-  if (n > kMaxSamples) throw std::invalid_argument("history too long for HC: " + std::to_string(n));
+  // Per-thread buffers: any history length, no allocation once warm.
+  thread_local std::vector<double> buffer;
+  buffer.resize(static_cast<size_t>(n) * 7);
+  double* lon = buffer.data();
+  double* lat = lon + n;
+  double* mag = lat + n;
+  double* heading = mag + n;
+  double* a = heading + n;
+  double* b = a + n;
+  double* unwrapped = b + n;
   // Pacifica: centre 1.461 m ahead of the rear axle (NAVSIM's default vehicle).
   const double d = core::VehicleParams{}.rear_axle_to_center();
-  double lon[kMaxSamples], lat[kMaxSamples], mag[kMaxSamples], heading[kMaxSamples];
   for (int i = 0; i < h; ++i) {
     // Logged states carry no yaw rate or yaw acceleration (NAVSIM's are 0).
     lon[i] = history[i].ax;
@@ -77,7 +84,6 @@ double HistoryComfort(const std::vector<HistorySample>& history, const TrackedSt
     heading[i] = s.heading[k];
   }
   const Filters& f = GetFilters();
-  double a[kMaxSamples], b[kMaxSamples], unwrapped[kMaxSamples];
   FilterRounded(f.accel, lon, n, a);
   if (!AllWithin(a, n, c.hc_min_lon_accel, c.hc_max_lon_accel)) return 0.0;
   FilterRounded(f.jerk, a, n, b);

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <atomic>
+#include <exception>
+#include <mutex>
 #include <thread>
 
 #include "core/error.h"
@@ -60,18 +62,28 @@ void ParallelFor(int n, int threads, const std::function<void(int)>& f) {
   }
   constexpr int kChunk = 32;
   std::atomic<int> next{0};
+  std::mutex error_mutex;
+  std::exception_ptr error;
   auto worker = [&] {
-    for (;;) {
-      const int begin = next.fetch_add(kChunk);
-      if (begin >= n) return;
-      const int end = std::min(n, begin + kChunk);
-      for (int i = begin; i < end; ++i) f(i);
+    try {
+      for (;;) {
+        const int begin = next.fetch_add(kChunk);
+        if (begin >= n) return;
+        const int end = std::min(n, begin + kChunk);
+        for (int i = begin; i < end; ++i) f(i);
+      }
+    } catch (...) {
+      // Stop everyone; the caller sees the exception.
+      next.store(n);
+      std::lock_guard<std::mutex> lock(error_mutex);
+      if (!error) error = std::current_exception();
     }
   };
   std::vector<std::thread> pool;
   for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
   worker();
   for (auto& th : pool) th.join();
+  if (error) std::rethrow_exception(error);
 }
 
 void RequireScorable(const core::Scene& scene, const ScoreOptions& options, const std::string& where) {

@@ -93,7 +93,8 @@ class TrajectoryScorer {
 const Tracker& DefaultTracker();
 
 // Runs f(i) for i in [0, n) on `threads` threads (contiguous chunks claimed
-// in order; f must only write to slot i).
+// in order; f must only write to slot i). The first exception thrown by f
+// stops the loop and is rethrown here.
 void ParallelFor(int n, int threads, const std::function<void(int)>& f);
 
 }  // namespace gtrs::metrics

@@ -37,13 +37,16 @@ std::vector<Aabb> Boxes(const std::vector<Polygon>& polys) {
 
 constexpr double kIndexCellM = 8.0;
 
-template <typename F>
-bool AnyContaining(const std::vector<Polygon>& polys, const core::GridIndex& index, Vec2 p, F&& pred) {
-  bool found = false;
+// Some polygon strictly contains p; `hint` (in/out, may be null) is tried
+// first and set to the polygon found.
+bool AnyContaining(const std::vector<Polygon>& polys, const core::GridIndex& index, Vec2 p, int* hint) {
+  if (hint && *hint >= 0 && core::PolygonContainsStrict(polys[*hint], p)) return true;
+  int found = -1;
   index.ForEachNear(p, [&](int i) {
-    if (!found && pred(i) && core::PolygonContainsStrict(polys[i], p)) found = true;
+    if (found < 0 && core::PolygonContainsStrict(polys[i], p)) found = i;
   });
-  return found;
+  if (hint && found >= 0) *hint = found;
+  return found >= 0;
 }
 
 }  // namespace
@@ -74,15 +77,13 @@ void SceneContext::BuildMap() {
     if (near(a.polygon)) drivable_.push_back(a.polygon);
   for (const core::Lane& l : map.lanes) {
     if (!near(l.polygon)) continue;
-    if (route.count(l.roadblock)) route_lanes_.push_back(static_cast<int>(lanes_.size()));
+    if (route.count(l.roadblock)) route_lanes_.push_back(l.polygon);
     lanes_.push_back(l.polygon);
   }
   drivable_index_ = core::GridIndex(Boxes(drivable_), kIndexCellM);
   intersection_index_ = core::GridIndex(Boxes(intersections_), kIndexCellM);
   lane_index_ = core::GridIndex(Boxes(lanes_), kIndexCellM);
-  std::vector<Aabb> route_boxes;
-  for (int i : route_lanes_) route_boxes.push_back(lanes_[i].box);
-  route_lane_index_ = core::GridIndex(route_boxes, kIndexCellM);
+  route_lane_index_ = core::GridIndex(Boxes(route_lanes_), kIndexCellM);
 
   std::vector<Vec2> pts;
   for (const core::Pose2& p : scene_->route.centerline) pts.push_back({p.x, p.y});
@@ -90,25 +91,15 @@ void SceneContext::BuildMap() {
 }
 
 bool SceneContext::InDrivableArea(Vec2 p, int* hint) const {
-  if (hint && *hint >= 0 && core::PolygonContainsStrict(drivable_[*hint], p)) return true;
-  int found = -1;
-  drivable_index_.ForEachNear(p, [&](int i) {
-    if (found < 0 && core::PolygonContainsStrict(drivable_[i], p)) found = i;
-  });
-  if (hint && found >= 0) *hint = found;
-  return found >= 0;
+  return AnyContaining(drivable_, drivable_index_, p, hint);
 }
 
-bool SceneContext::InIntersection(Vec2 p) const {
-  return AnyContaining(intersections_, intersection_index_, p, [](int) { return true; });
+bool SceneContext::InIntersection(Vec2 p, int* hint) const {
+  return AnyContaining(intersections_, intersection_index_, p, hint);
 }
 
-bool SceneContext::InOnRouteLane(Vec2 p) const {
-  bool found = false;
-  route_lane_index_.ForEachNear(p, [&](int k) {
-    if (!found && core::PolygonContainsStrict(lanes_[route_lanes_[k]], p)) found = true;
-  });
-  return found;
+bool SceneContext::InOnRouteLane(Vec2 p, int* hint) const {
+  return AnyContaining(route_lanes_, route_lane_index_, p, hint);
 }
 
 void SceneContext::BuildObjects() {

@@ -50,8 +50,8 @@ class SceneContext {
   // `hint` (in/out, may be null) names the polygon tried first: successive
   // queries of one trajectory usually fall in the same one.
   bool InDrivableArea(core::Vec2 p, int* hint = nullptr) const;
-  bool InIntersection(core::Vec2 p) const;
-  bool InOnRouteLane(core::Vec2 p) const;
+  bool InIntersection(core::Vec2 p, int* hint = nullptr) const;
+  bool InOnRouteLane(core::Vec2 p, int* hint = nullptr) const;
   // Calls f(lane index) for every lane or connector polygon containing p.
   template <typename F>
   void ForEachLaneContaining(core::Vec2 p, F&& f) const {
@@ -86,7 +86,7 @@ class SceneContext {
   std::vector<core::Polygon> lanes_;
   std::vector<bool> lane_on_route_;
   core::GridIndex lane_index_;
-  std::vector<int> route_lanes_;  // indexes into lanes_
+  std::vector<core::Polygon> route_lanes_;  // lanes and connectors of route roadblocks
   core::GridIndex route_lane_index_;
 
   std::vector<ObjectTrack> objects_;

@@ -197,17 +197,20 @@ RawScores EvaluateTracked(const SceneContext& ctx, const TrackedStates& s, bool 
 
   // Centre in an intersection, shared by DDC and LK.
   std::array<bool, kNumStates> in_intersection;
-  for (int t = 0; t < kNumStates; ++t) in_intersection[t] = ctx.InIntersection(center[t]);
+  int intersection_hint = -1, lane_hint = -1;
+  for (int t = 0; t < kNumStates; ++t) in_intersection[t] = ctx.InIntersection(center[t], &intersection_hint);
 
   // --- DDC: oncoming displacement over a sliding 1 s window. ---
   {
     std::array<double, kNumStates> progress{};
+    bool any = false;
     for (int t = 1; t < kNumStates; ++t) {
-      if (in_intersection[t] || ctx.InOnRouteLane(center[t])) continue;
+      if (in_intersection[t] || ctx.InOnRouteLane(center[t], &lane_hint)) continue;
       progress[t] = core::Norm(center[t] - center[t - 1]);
+      any = true;
     }
     double worst = 0.0;
-    for (int t = 0; t < kNumStates; ++t) {
+    for (int t = 0; any && t < kNumStates; ++t) {
       double sum = 0.0;
       for (int k = std::max(0, t - cfg.ddc_window_steps); k <= t; ++k) sum += progress[k];
       worst = std::max(worst, sum);
@@ -260,10 +263,10 @@ RawScores EvaluateTracked(const SceneContext& ctx, const TrackedStates& s, bool 
   // --- LK: more than 0.5 m off the centerline for 2 s, intersections aside. ---
   {
     const core::Polyline& line = ctx.centerline();
-    int consecutive = 0;
+    int consecutive = 0, segment_hint = -1;
     for (int t = 0; t < kNumStates; ++t) {
       if (in_intersection[t]) continue;
-      if (!line.WithinDistance(center[t], cfg.lk_deviation_m)) ++consecutive;
+      if (!line.WithinDistance(center[t], cfg.lk_deviation_m, &segment_hint)) ++consecutive;
       else consecutive = 0;
       if (consecutive >= cfg.lk_steps) {
         r.lk = 0.0;

@@ -24,9 +24,15 @@ inline double WrapAngle(double a) {
 ReferenceStates InterpolateTrajectory(const Pose2& ego_pose, const Pose2* poses, int num_poses,
                                       double interval) {
   // Knots: the current pose, then the planned poses in the global frame.
-  std::vector<Pose2> knots(static_cast<size_t>(num_poses) + 1);
+  thread_local std::vector<Pose2> knots;
+  knots.resize(static_cast<size_t>(num_poses) + 1);
   knots[0] = ego_pose;
-  for (int k = 0; k < num_poses; ++k) knots[k + 1] = core::LocalToGlobal(ego_pose, poses[k]);
+  const double c = std::cos(ego_pose.heading), s = std::sin(ego_pose.heading);
+  for (int k = 0; k < num_poses; ++k) {
+    const Pose2& l = poses[k];
+    knots[k + 1] = {ego_pose.x + c * l.x - s * l.y, ego_pose.y + s * l.x + c * l.y,
+                    ego_pose.heading + l.heading};
+  }
   ReferenceStates out;
   const double ratio = interval / kDt;
   if (ratio >= 1.0 - 1e-9) {

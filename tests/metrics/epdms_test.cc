@@ -182,3 +182,32 @@ TEST(Round8, MatchesNumpyRoundHalfToEven) {
 
 }  // namespace
 }  // namespace gtrs::metrics
+
+namespace gtrs::metrics {
+namespace {
+
+TEST(HistoryComfort, AcceptsLongDenseHistories) {
+  // 4 s of history at 10 Hz: 40 past samples plus 41 tracked states.
+  testing::SceneBuilder b(10.0);
+  b.scene.history.clear();
+  for (int k = -40; k <= 0; ++k)
+    b.scene.history.push_back({0.1 * k, {1.0 * k, 0.0, 0.0}, 10.0, 0.0, 0.0, 0.0});
+  b.Candidates({testing::StraightTrajectory(10.0), testing::StraightTrajectory(10.0, -6.0)});
+  const SceneScores s = ScoreScene(b.scene, ScoreOptions{});
+  EXPECT_EQ(s.candidates[0].hc, 1.0);
+  EXPECT_EQ(s.candidates[1].hc, 0.0);
+}
+
+TEST(ParallelFor, VisitsEveryIndexOnceAndPropagatesErrors) {
+  std::vector<int> hits(1000, 0);
+  ParallelFor(1000, 2, [&](int i) { ++hits[i]; });
+  for (int h : hits) EXPECT_EQ(h, 1);
+  EXPECT_THROW(ParallelFor(1000, 2,
+                           [&](int i) {
+                             if (i == 517) throw std::runtime_error("candidate 517");
+                           }),
+               std::runtime_error);
+}
+
+}  // namespace
+}  // namespace gtrs::metrics
