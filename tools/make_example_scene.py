@@ -191,8 +191,9 @@ def main():
     on_lane("e11W_0", 30.0, 10.0, "oncoming_0")
     on_lane("e11W_1", 55.0, 12.0, "oncoming_1")
     # Queue waiting at the red cross-street light (northbound into (1, 1)).
+    lane_length = SPACING - 2 * HALF_J
     for k in range(4):
-        on_lane("e10N_0", 85.0 - k * 7.0, 0.0, f"queue_{k}")
+        on_lane("e10N_0", lane_length - 4.0 - k * 7.0, 0.0, f"queue_{k}")
     # Cyclists on rightmost lanes.
     on_lane("e11E_0", 12.0, 4.5, "cyclist_0", "bicycle", 1.8, 0.7)
     on_lane("e12S_0", 40.0, 5.0, "cyclist_1", "bicycle", 1.8, 0.7)
@@ -205,10 +206,10 @@ def main():
                         "x": 40.0 + 12.0 * k, "y": SPACING - 8.5, "heading": 0.0, "vx": 1.2, "vy": 0.0})
     # A parked car and cones on the shoulder.
     objects.append({"id": "parked", "type": "static", "length": 4.5, "width": 1.8,
-                    "x": x_ego + 45.0, "y": SPACING - 2 * LANE_W - 1.2, "heading": 0.0, "vx": 0.0, "vy": 0.0})
+                    "x": x_ego + 20.0, "y": SPACING - 2 * LANE_W - 1.2, "heading": 0.0, "vx": 0.0, "vy": 0.0})
     for k in range(2):
         objects.append({"id": f"cone_{k}", "type": "static", "length": 0.4, "width": 0.4,
-                        "x": x_ego + 52.0 + 2 * k, "y": SPACING - 2 * LANE_W - 0.4, "heading": 0.0, "vx": 0.0, "vy": 0.0})
+                        "x": x_ego + 27.0 + 2 * k, "y": SPACING - 2 * LANE_W - 0.4, "heading": 0.0, "vx": 0.0, "vy": 0.0})
     # Background traffic on the other lanes of the grid.
     plain = [l for l in the_map["lanes"] if not l["connector"] and not l["id"].startswith(e_in)]
     k = 0
@@ -219,9 +220,10 @@ def main():
         on_lane(lane["id"], s, speed, f"veh_{k}")
         k += 1
 
-    def scene(t_shift, token):
-        """The scene with its now at t_shift (0 or -0.5) relative to the main one."""
-        ego_x = x_ego + v_ego * t_shift
+    def scene(t_shift, token, ego_ahead=0.0, kind="original", vocab="../../vocab/gtrs_8192.npy"):
+        """The scene with its now at t_shift (0 or -0.5) relative to the main
+        one; `ego_ahead` moves the ego along its lane (a synthetic variant)."""
+        ego_x = x_ego + ego_ahead + v_ego * t_shift
         history = []
         for t in [-1.5, -1.0, -0.5, 0.0]:
             history.append({"t": t, "x": ego_x + v_ego * t, "y": y0, "heading": 0.0,
@@ -253,7 +255,7 @@ def main():
                 poses.append([v_ego * tt - 0.5 * decel * tt * tt, 0.0, 0.0])
             return {"interval": 0.5, "poses": poses}
         return {
-            "format": "epdms-scene/1", "token": token, "kind": "original", "dt": 0.1, "horizon_steps": 40,
+            "format": "epdms-scene/1", "token": token, "kind": kind, "dt": 0.1, "horizon_steps": 40,
             "ego": {"x": ego_x, "y": y0, "heading": 0.0, "vx": v_ego, "vy": 0.0, "ax": 0.0, "ay": 0.0,
                     "steering_angle": 0.0,
                     "vehicle": {"width": 2.297, "front_length": 4.049, "rear_length": 1.127, "wheel_base": 3.089}},
@@ -262,16 +264,24 @@ def main():
             "route": {"roadblocks": route_blocks, "centerline": centerline},
             "objects": objs,
             "traffic_lights": tls,
-            "candidates": {"interval": 0.1, "npy": "../../vocab/gtrs_8192.npy"},
-            "human": follow(2.6),
+            "candidates": {"interval": 0.1, "npy": vocab},
+            "human": follow(2.6) if kind == "original" else None,
             "pdm_closed": follow(2.4),
         }
 
-    os.makedirs(OUT, exist_ok=True)
-    for name, shift, token in [("scene.json", 0.0, "grid_city_t0"), ("prev.json", -0.5, "grid_city_t0_prev")]:
-        with open(os.path.join(OUT, name), "w") as f:
-            json.dump(rounded(scene(shift, token)), f, indent=None, separators=(",", ":"))
+    def write(path, data):
+        os.makedirs(os.path.dirname(path), exist_ok=True)
+        with open(path, "w") as f:
+            json.dump(rounded(data), f, indent=None, separators=(",", ":"))
             f.write("\n")
+
+    write(os.path.join(OUT, "scene.json"), scene(0.0, "grid_city_t0"))
+    write(os.path.join(OUT, "prev.json"), scene(-0.5, "grid_city_t0_prev"))
+    # A synthetic variant at the junction mouth, for the parity fixtures.
+    parity = os.path.join(os.path.dirname(__file__), "..", "tests", "fixtures", "parity")
+    vocab = "../../../data/vocab/gtrs_8192.npy"
+    write(os.path.join(parity, "mouth.json"), scene(0.0, "grid_city_mouth", 30.0, "synthetic", vocab))
+    write(os.path.join(parity, "mouth_prev.json"), scene(-0.5, "grid_city_mouth_prev", 30.0, "synthetic", vocab))
 
 
 if __name__ == "__main__":
