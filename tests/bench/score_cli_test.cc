@@ -12,6 +12,7 @@
 #include "core/scene_io.h"
 #include "metrics/epdms.h"
 #include "tests/support/scene_builder.h"
+#include "tests/support/test_support.h"
 
 namespace gtrs {
 namespace {
@@ -30,15 +31,9 @@ std::string ReadAll(const std::string& path) {
   return ss.str();
 }
 
-class ScoreCli : public ::testing::Test {
+class ScoreCli : public testing::TempDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::path(::testing::TempDir()) /
-           ("score_cli_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
+  std::string Path(const std::string& name) const { return Temp(name); }
 
   CliRun Exec(const std::string& args) const {
     const std::string out = Path("stdout.txt"), err = Path("stderr.txt");
@@ -65,7 +60,6 @@ class ScoreCli : public ::testing::Test {
     return Path(name);
   }
 
-  fs::path dir_;
 };
 
 TEST_F(ScoreCli, ScoresAndPrintsJson) {

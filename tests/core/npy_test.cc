@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "tests/support/test_support.h"
 
 #ifndef GTRS_TEST_FIXTURES
 #error "GTRS_TEST_FIXTURES must be defined as the absolute path of tests/fixtures"
@@ -65,41 +66,14 @@ Bytes FloatPayload(const std::vector<float>& values) {
   return out;
 }
 
-// Runs fn, which must throw InputError for path; checks the message names the
-// file and contains every expected fragment of the problem.
-void ExpectInputError(const std::function<void()>& fn, const std::string& path,
-                      const std::vector<std::string>& fragments) {
-  try {
-    fn();
-    ADD_FAILURE() << "no InputError for " << path;
-  } catch (const InputError& e) {
-    EXPECT_EQ(e.where(), path);
-    const std::string message = e.what();
-    EXPECT_EQ(message.rfind(path + ": ", 0), 0u) << message;
-    for (const std::string& fragment : fragments) {
-      EXPECT_NE(e.problem().find(fragment), std::string::npos)
-          << "'" << fragment << "' not in: " << message;
-    }
-  }
-}
+using gtrs::testing::ExpectInputError;
 
 void ExpectReadError(const std::string& path, const std::vector<std::string>& fragments) {
   ExpectInputError([&] { ReadNpy(path); }, path, fragments);
 }
 
-class NpyTest : public ::testing::Test {
+class NpyTest : public gtrs::testing::TempDirTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::path(::testing::TempDir()) /
-           ("npy_test_" + std::to_string(::getpid()) + "_" + info->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  std::string Temp(const std::string& name) const { return (dir_ / name).string(); }
-
   // Writes bytes to a temp file and returns its path.
   std::string TempFile(const std::string& name, const Bytes& bytes) const {
     const std::string path = Temp(name);
@@ -107,7 +81,6 @@ class NpyTest : public ::testing::Test {
     return path;
   }
 
-  fs::path dir_;
 };
 
 // --- Files written by NumPy (tools/make_npy_fixtures.py) ---------------------

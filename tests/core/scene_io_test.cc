@@ -17,6 +17,7 @@
 #include "core/npy.h"
 #include "core/scene.h"
 #include "tests/support/scene_builder.h"
+#include "tests/support/test_support.h"
 
 #ifndef GTRS_TEST_FIXTURES
 #error "GTRS_TEST_FIXTURES must be defined as the absolute path of tests/fixtures"
@@ -54,41 +55,10 @@ Scene BaseScene() {
   return b.scene;
 }
 
-// Runs fn, which must throw InputError at `where`; checks the message is
-// "where: problem" and that the problem contains every fragment.
-void ExpectInputError(const std::function<void()>& fn, const std::string& where,
-                      const std::vector<std::string>& fragments) {
-  try {
-    fn();
-    ADD_FAILURE() << "no InputError, expected one at " << where;
-  } catch (const InputError& e) {
-    const std::string message = e.what();
-    EXPECT_EQ(e.where(), where) << message;
-    EXPECT_EQ(message.rfind(where + ": ", 0), 0u) << message;
-    for (const std::string& fragment : fragments) {
-      EXPECT_NE(e.problem().find(fragment), std::string::npos)
-          << "'" << fragment << "' not in: " << message;
-    }
-  }
-}
+using gtrs::testing::ExpectInputError;
 
-class SceneIoTest : public ::testing::Test {
+class SceneIoTest : public gtrs::testing::TempDirTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::path(::testing::TempDir()) /
-           ("scene_io_test_" + std::to_string(::getpid()) + "_" + info->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::permissions(dir_, fs::perms::owner_all, fs::perm_options::add, ec);
-    fs::remove_all(dir_, ec);
-  }
-
-  std::string Temp(const std::string& name) const { return (dir_ / name).string(); }
-
   static json BaseJson() { return json::parse(SceneToJson(BaseScene())); }
 
   std::string WriteText(const std::string& text, const std::string& name = "scene.json") const {
@@ -111,7 +81,6 @@ class SceneIoTest : public ::testing::Test {
     ExpectInputError([&] { ReadScene(path); }, path + ": " + field, fragments);
   }
 
-  fs::path dir_;
 };
 
 // --- Top-level fields ------------------------------------------------------------

@@ -1,0 +1,58 @@
+#pragma once
+
+// Shared test helpers: a per-test temporary folder and the check that an
+// input error names the right place.
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <system_error>
+#include <vector>
+
+#include "core/error.h"
+
+namespace gtrs::testing {
+
+// A fresh folder per test, removed afterwards.
+class TempDirTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = std::filesystem::path(::testing::TempDir()) /
+           (std::string(info->test_suite_name()) + "_" + std::to_string(::getpid()) + "_" + info->name());
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override {
+    std::error_code ec;
+    std::filesystem::permissions(dir_, std::filesystem::perms::owner_all,
+                                 std::filesystem::perm_options::add, ec);
+    std::filesystem::remove_all(dir_, ec);
+  }
+  std::string Temp(const std::string& name) const { return (dir_ / name).string(); }
+
+  std::filesystem::path dir_;
+};
+
+// Runs fn, which must throw core::InputError at `where`; checks that the
+// message reads "where: problem" and that the problem holds every fragment.
+inline void ExpectInputError(const std::function<void()>& fn, const std::string& where,
+                             const std::vector<std::string>& fragments) {
+  try {
+    fn();
+    ADD_FAILURE() << "no InputError, expected one at " << where;
+  } catch (const core::InputError& e) {
+    const std::string message = e.what();
+    EXPECT_EQ(e.where(), where) << message;
+    EXPECT_EQ(message.rfind(where + ": ", 0), 0u) << message;
+    for (const std::string& fragment : fragments) {
+      EXPECT_NE(e.problem().find(fragment), std::string::npos)
+          << "'" << fragment << "' not in: " << message;
+    }
+  }
+}
+
+}  // namespace gtrs::testing
