@@ -8,8 +8,11 @@ namespace gtrs::core {
 double PrincipalValue(double a) {
   constexpr double kTwoPi = 2.0 * std::numbers::pi;
   // Python's (a + pi) % 2pi - pi: the result of % takes the divisor's sign.
-  double m = std::fmod(a + std::numbers::pi, kTwoPi);
-  if (m < 0.0) m += kTwoPi;
+  double m = a + std::numbers::pi;
+  if (!(m >= 0.0 && m < kTwoPi)) {  // the usual case needs no fmod
+    m = std::fmod(m, kTwoPi);
+    if (m < 0.0) m += kTwoPi;
+  }
   return m - std::numbers::pi;
 }
 

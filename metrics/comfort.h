@@ -4,6 +4,7 @@
 // pdm_comfort_metrics.py: Savitzky-Golay filtered signals, rounded to 8
 // decimals, checked against bounds (HC) or compared between two plans (EC).
 
+#include <cmath>
 #include <vector>
 
 #include "metrics/config.h"
@@ -23,7 +24,16 @@ double HistoryComfort(const std::vector<HistorySample>& history, const TrackedSt
 double ExtendedComfort(const TrackedStates& current, const TrackedStates& previous,
                        const EpdmsConfig& config, double interval_s = 0.5);
 
+// Round half to even, as nearbyint in the default rounding mode, without
+// the library call: adding and removing 2^52 leaves no fraction bits.
+inline double RoundHalfEven(double v) {
+  constexpr double kTwo52 = 4503599627370496.0;
+  if (!(std::abs(v) < kTwo52)) return v;  // already integral, or not finite
+  const double r = v >= 0.0 ? (v + kTwo52) - kTwo52 : (v - kTwo52) + kTwo52;
+  return std::copysign(r, v);
+}
+
 // numpy.round(x, 8): scale, round half to even, unscale.
-inline double Round8(double x) { return std::nearbyint(x * 1e8) / 1e8; }
+inline double Round8(double x) { return RoundHalfEven(x * 1e8) / 1e8; }
 
 }  // namespace gtrs::metrics

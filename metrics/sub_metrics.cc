@@ -67,7 +67,7 @@ class EgoAreas {
   bool NonDrivable(int t) {
     if (non_drivable_[t] < 0) {
       int covered = 0;
-      for (const Vec2& c : boxes_[t]) covered += ctx_.InDrivableArea(c, &hint_);
+      for (int k = 0; k < 4; ++k) covered += ctx_.InDrivableArea(boxes_[t][k], &hint_[k]);
       non_drivable_[t] = covered < 4;
     }
     return non_drivable_[t];
@@ -81,7 +81,7 @@ class EgoAreas {
  private:
   const SceneContext& ctx_;
   const std::array<Quad, kNumStates>& boxes_;
-  int hint_ = -1;  // the drivable polygon that held the last corner
+  int hint_[4] = {-1, -1, -1, -1};  // per corner: the drivable polygon that held it last
   std::array<int8_t, kNumStates> non_drivable_ = Filled();
   std::array<int8_t, kNumStates> multiple_ = Filled();
   static std::array<int8_t, kNumStates> Filled() {

@@ -174,6 +174,14 @@ TEST(ScoreScene, RefusesMissingReferenceAndMismatchedPrevious) {
   EXPECT_THROW(ScoreScene(no_human.scene, ScoreOptions{}), core::InputError);
 }
 
+TEST(Round8, RoundHalfEvenMatchesNearbyint) {
+  for (double v : {0.5, 1.5, 2.5, -0.5, -1.5, -2.5, 0.49999999999999994, 3.7, -3.7, 1e15 + 0.5,
+                   -0.3, 4503599627370497.0, 1e300})
+    EXPECT_EQ(RoundHalfEven(v), std::nearbyint(v)) << v;
+  EXPECT_TRUE(std::signbit(RoundHalfEven(-0.3)));
+  EXPECT_TRUE(std::isnan(RoundHalfEven(NAN)));
+}
+
 TEST(Round8, MatchesNumpyRoundHalfToEven) {
   EXPECT_EQ(Round8(0.123456785), std::nearbyint(0.123456785 * 1e8) / 1e8);
   EXPECT_EQ(Round8(2.5e-8), 2e-8);  // half to even
