@@ -170,6 +170,7 @@ RawScores EvaluateTracked(const SceneContext& ctx, const TrackedStates& s, bool 
         }
         if (at_fault) {
           r.nc = std::min(r.nc, core::IsAgent(o.type) ? 0.0 : cfg.static_collision_score);
+          if (r.first_at_fault_step < 0) r.first_at_fault_step = t;
         } else {
           ignored.Add(i);
         }

@@ -19,6 +19,7 @@ struct RawScores {
   double ttc = 1.0;  // {0, 1}
   double lk = 1.0;   // {0, 1}
   double hc = 1.0;   // {0, 1}
+  int first_at_fault_step = -1;  // state index of the first at-fault collision, -1 if none
 
   double Multiplicative() const { return nc * dac * ddc * tlc; }
 };

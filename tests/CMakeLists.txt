@@ -27,3 +27,7 @@ gtrs_add_test(gtrs_bench_tests
   SOURCES bench/score_cli_test.cc
   LIBS gtrs_bench nlohmann_json::nlohmann_json)
 add_dependencies(gtrs_bench_tests gtrs-bench)
+
+gtrs_add_test(gtrs_planner_tests
+  SOURCES planner/pdm_closed_test.cc
+  LIBS gtrs_planner)
