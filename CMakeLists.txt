@@ -22,6 +22,7 @@ set(GTRS_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
 add_subdirectory(core)
 add_subdirectory(metrics)
 add_subdirectory(planner)
+add_subdirectory(sim)
 add_subdirectory(bench)
 
 if(GTRS_BUILD_TESTS)

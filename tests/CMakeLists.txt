@@ -31,3 +31,7 @@ add_dependencies(gtrs_bench_tests gtrs-bench)
 gtrs_add_test(gtrs_planner_tests
   SOURCES planner/pdm_closed_test.cc
   LIBS gtrs_planner)
+
+gtrs_add_test(gtrs_sim_tests
+  SOURCES sim/evaluation_test.cc
+  LIBS gtrs_sim)

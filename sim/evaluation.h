@@ -1,0 +1,78 @@
+#pragma once
+
+// Two-stage (NAVSIM v2 pseudo-simulation) evaluation of a planner on one
+// scenario, against reactive SUMO traffic or log replay.
+//
+// Timeline (simulation seconds; t0 = the scenario's t0_s): the world is
+// handed over at t0 - 2.0 with SUMO's driver (the expert) in charge of the
+// ego, and the expert drives on to t0 + 8 while the harness records every
+// 0.1 s and checkpoints the simulation at t0 - 0.5 (b), t0 (a), t0 + 3.5 and
+// t0 + 4.
+// - Stage 1: scenes b and a, their human = the expert's future. The planner
+//   plans on each; with reactive traffic the checkpoint is restored, the ego
+//   follows the tracked plan for 4 s and the scene is scored against how
+//   traffic actually responded (log replay: against the expert run).
+// - Stage 2: `followups` pairs of synthetic scenes at t0 + 3.5 / t0 + 4,
+//   the ego placed at the expert's pose there perturbed by the same seeded
+//   offset (lateral, longitudinal, heading, speed), without history; each
+//   is planned, rolled out and scored likewise.
+// EC pairs b with a and each follow-up pair; weights and aggregation are
+// metrics::AggregateTwoStage's.
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "metrics/epdms.h"
+#include "metrics/two_stage.h"
+#include "planner/planner.h"
+#include "scenarios/scenario.h"
+#include "sim/world.h"
+
+namespace gtrs::sim {
+
+struct EvalOptions {
+  bool reactive = true;        // false: log replay (non-reactive traffic)
+  bool human_filter = true;
+  double map_radius_m = 100.0;
+  // Stage-2 start perturbations, uniform in [-x, x] (seeded by the scenario).
+  double perturb_lateral_m = 0.5;
+  double perturb_longitudinal_m = 1.0;
+  double perturb_heading_rad = 0.05;
+  double perturb_speed_mps = 1.0;
+  double planner_budget_s = 5.0;  // a slower plan is a planner failure
+  std::string checkpoint_dir;     // where SUMO states go (default: a temp folder)
+};
+
+// One scored scene: a row of scenes.csv.
+struct SceneRow {
+  std::string token;
+  std::string scenario;
+  int stage = 1;              // 1 or 2
+  std::string group;          // the stage-1 scene a's token
+  double weight = 1.0;        // stage-2 endpoint weight, 1 for stage 1
+  metrics::MetricScores scores;
+  bool planner_failure = false;
+  std::string failure;        // what went wrong, for planner failures
+};
+
+struct ScenarioResult {
+  std::string scenario;
+  std::vector<SceneRow> rows;
+  metrics::TwoStageGroup group;
+  bool harness_failure = false;  // the simulator failed: no scores at all
+  std::string error;
+  double sim_s = 0.0, planner_s = 0.0, metrics_s = 0.0;  // where the time went
+};
+
+// `open_world` starts the simulator for a scenario copy whose t0_s is the
+// handover time. Harness failures are caught and reported in the result.
+using WorldFactory = std::function<std::unique_ptr<World>(const scenarios::Scenario&)>;
+ScenarioResult RunTwoStage(const scenarios::Scenario& scenario, const WorldFactory& open_world,
+                           planner::Planner& planner, const EvalOptions& options);
+
+// The planner's output checked: 40 poses at 0.1 s or 8 at 0.5 s, finite.
+// Throws std::runtime_error saying what is wrong.
+void CheckPlan(const core::Trajectory& plan);
+
+}  // namespace gtrs::sim

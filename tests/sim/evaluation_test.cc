@@ -1,0 +1,146 @@
+#include "sim/evaluation.h"
+
+#include <gtest/gtest.h>
+
+#include "planner/constant_velocity.h"
+#include "planner/pdm_closed.h"
+#include "sim/scene_assembly.h"
+#include "tests/sim/fake_world.h"
+
+namespace gtrs::sim {
+namespace {
+
+using testing::FakeWorld;
+
+scenarios::Scenario Scenario(const std::string& name) {
+  scenarios::Scenario s;
+  s.name = name;
+  s.seed = 7;
+  s.t0_s = 10.0;
+  s.followups = 3;
+  return s;
+}
+
+// A fake world starting at the handover time with the given cars.
+WorldFactory Factory(std::vector<FakeWorld::Car> cars) {
+  return [cars](const scenarios::Scenario& s) {
+    FakeWorld::State st;
+    st.time = s.t0_s;
+    st.cars = cars;
+    return std::make_unique<FakeWorld>(st);
+  };
+}
+
+TEST(SceneAssembly, ObjectsHistoryHumanAndLights) {
+  std::vector<Snapshot> timeline;
+  for (int k = 0; k <= 60; ++k) {
+    Snapshot s;
+    s.time_s = k * 0.1;
+    s.ego.rear_axle = {k * 1.0, 0.0, 0.0};
+    s.ego.vx = 10.0;
+    if (k >= 20 && k <= 50) s.objects.push_back({"car", core::ObjectType::kVehicle, 4.5, 1.8, {k * 0.5 + 30, 3.5, 0.0}, 5.0, 0.0});
+    if (k == 40) s.objects.push_back({"blink", core::ObjectType::kVehicle, 4.5, 1.8, {0, 0, 0}, 0, 0});
+    timeline.push_back(s);
+  }
+  const core::Map map = testing::SceneBuilder().scene.map;
+  const core::Scene scene = AssembleScene({"tok", core::SceneKind::kOriginal, true, true}, timeline, 20, map, {"e1", "gone"});
+  EXPECT_EQ(scene.ego.pose.x, 20.0);
+  ASSERT_EQ(scene.history.size(), 4u);
+  EXPECT_DOUBLE_EQ(scene.history[0].t, -1.5);
+  EXPECT_EQ(scene.history[0].pose.x, 5.0);
+  ASSERT_EQ(scene.objects.size(), 1u);  // the one-snapshot object is dropped
+  EXPECT_EQ(scene.objects[0].states.size(), 31u);
+  EXPECT_DOUBLE_EQ(scene.objects[0].states.back().t, 3.0);
+  ASSERT_TRUE(scene.human);
+  EXPECT_EQ(scene.human->poses.size(), 8u);
+  EXPECT_NEAR(scene.human->poses.back().x, 40.0, 1e-12);
+  EXPECT_EQ(scene.route.roadblocks, std::vector<std::string>{"e1"});
+}
+
+TEST(RunTwoStage, PdmClosedBeatsConstantVelocityBehindAStoppedCar) {
+  // Stopped car in the ego lane 80 m ahead at handover: at a (t0) the ego is
+  // 20 m closer; the follow-ups start 40 m further on.
+  const WorldFactory factory = Factory({{"stopped", 80.0 + 40.0, 0.0, 0.0}});
+  EvalOptions options;
+  planner::PdmClosedPlanner pdm;
+  planner::ConstantVelocityPlanner cv;
+  const ScenarioResult a = RunTwoStage(Scenario("blocked"), factory, pdm, options);
+  const ScenarioResult b = RunTwoStage(Scenario("blocked"), factory, cv, options);
+  ASSERT_FALSE(a.harness_failure) << a.error;
+  ASSERT_FALSE(b.harness_failure) << b.error;
+  ASSERT_EQ(a.rows.size(), 2u + 2u * 3u);
+  const double pdm_score = metrics::AggregateTwoStage({a.group}).combined[9];
+  const double cv_score = metrics::AggregateTwoStage({b.group}).combined[9];
+  EXPECT_GT(pdm_score, cv_score);
+  std::printf("two-stage EPDMS: pdm-closed %.3f, constant velocity %.3f\n", pdm_score, cv_score);
+  // Every scene has EC; stage-2 weights sum to 1 per frame.
+  double sum_now = 0.0;
+  for (const SceneRow& r : a.rows) {
+    EXPECT_TRUE(r.scores.ec.has_value()) << r.token;
+    if (r.stage == 2 && r.token.find("/now") != std::string::npos) sum_now += r.weight;
+  }
+  EXPECT_NEAR(sum_now, 1.0, 1e-12);
+}
+
+TEST(RunTwoStage, ReproducibleAndLogReplayIsANamedOption) {
+  const WorldFactory factory = Factory({{"lead", 60.0, 0.0, 6.0}, {"side", 20.0, 3.5, 11.0}});
+  planner::PdmClosedPlanner pdm;
+  EvalOptions options;
+  const ScenarioResult x = RunTwoStage(Scenario("lead"), factory, pdm, options);
+  const ScenarioResult y = RunTwoStage(Scenario("lead"), factory, pdm, options);
+  ASSERT_EQ(x.rows.size(), y.rows.size());
+  for (size_t i = 0; i < x.rows.size(); ++i) {
+    EXPECT_EQ(x.rows[i].token, y.rows[i].token);
+    EXPECT_EQ(x.rows[i].scores.epdms, y.rows[i].scores.epdms);
+    EXPECT_EQ(x.rows[i].weight, y.rows[i].weight);
+  }
+  options.reactive = false;
+  const ScenarioResult z = RunTwoStage(Scenario("lead"), factory, pdm, options);
+  ASSERT_FALSE(z.harness_failure) << z.error;
+  EXPECT_EQ(z.rows.size(), x.rows.size());
+}
+
+class ThrowingPlanner : public planner::Planner {
+ public:
+  std::string name() const override { return "throws"; }
+  core::Trajectory Plan(const planner::PlannerInput&) override { throw std::runtime_error("boom"); }
+};
+
+class NanPlanner : public planner::Planner {
+ public:
+  std::string name() const override { return "nan"; }
+  core::Trajectory Plan(const planner::PlannerInput&) override {
+    core::Trajectory t;
+    t.poses.assign(40, {NAN, 0.0, 0.0});
+    return t;
+  }
+};
+
+TEST(RunTwoStage, PlannerFailuresAreFlaggedAndScoreZero) {
+  const WorldFactory factory = Factory({});
+  ThrowingPlanner throws;
+  NanPlanner nan;
+  for (planner::Planner* p : std::vector<planner::Planner*>{&throws, &nan}) {
+    const ScenarioResult r = RunTwoStage(Scenario("fails"), factory, *p, EvalOptions{});
+    ASSERT_FALSE(r.harness_failure) << r.error;
+    for (const SceneRow& row : r.rows) {
+      EXPECT_TRUE(row.planner_failure) << row.token;
+      EXPECT_EQ(row.scores.epdms, 0.0);
+      EXPECT_FALSE(row.failure.empty());
+    }
+  }
+}
+
+TEST(RunTwoStage, SimulatorErrorsAreHarnessFailures) {
+  const WorldFactory broken = [](const scenarios::Scenario&) -> std::unique_ptr<World> {
+    throw SimulatorError("SUMO exited");
+  };
+  planner::ConstantVelocityPlanner cv;
+  const ScenarioResult r = RunTwoStage(Scenario("broken"), broken, cv, EvalOptions{});
+  EXPECT_TRUE(r.harness_failure);
+  EXPECT_NE(r.error.find("SUMO exited"), std::string::npos);
+  EXPECT_TRUE(r.rows.empty());
+}
+
+}  // namespace
+}  // namespace gtrs::sim
