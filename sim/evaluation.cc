@@ -13,6 +13,7 @@
 #include <stdexcept>
 
 #include "core/error.h"
+#include "planner/expert.h"
 #include "planner/pdm_closed.h"
 #include "planner/route_centerline.h"
 #include "sim/scene_assembly.h"
@@ -130,9 +131,11 @@ ScenarioResult RunTwoStage(const scenarios::Scenario& scenario, const WorldFacto
 
     // Plans on `plan_scene`, then builds the scored scene: a reactive
     // rollout from the current world state, or `log_timeline` replayed.
+    const bool expert_planner = dynamic_cast<planner::ExpertPlanner*>(&planner) != nullptr;
     auto plan_and_roll = [&](core::Scene plan_scene, const std::vector<Snapshot>& prefix,
                              const std::vector<Snapshot>* log_timeline, int log_now, const SceneSpec& spec,
-                             const core::Map& map, const std::vector<std::string>& route) {
+                             const core::Map& map, const std::vector<std::string>& route,
+                             const std::optional<core::Trajectory>& forced_plan = std::nullopt) {
       Planned out;
       auto t_metrics = Clock::now();
       FillCenterline(&plan_scene);
@@ -141,7 +144,7 @@ ScenarioResult RunTwoStage(const scenarios::Scenario& scenario, const WorldFacto
       result.metrics_s += Seconds(t_metrics);
       auto t_plan = Clock::now();
       try {
-        out.plan = planner.Plan({plan_scene});
+        out.plan = forced_plan ? *forced_plan : planner.Plan({plan_scene});
         CheckPlan(out.plan);
         const double took = Seconds(t_plan);
         if (took > options.planner_budget_s)
@@ -226,11 +229,29 @@ ScenarioResult RunTwoStage(const scenarios::Scenario& scenario, const WorldFacto
       result.sim_s += Seconds(t_sim);
       const SceneSpec spec{token, core::SceneKind::kSynthetic, false, false};
       core::Scene plan_scene = PlanningScene(spec, now, map, route);
+      std::optional<core::Trajectory> expert_plan;
+      if (expert_planner) {
+        // No log here: SUMO's driver drives on from the perturbed start.
+        t_sim = Clock::now();
+        const std::string tmp = (dir / (Safe(scenario.name) + "_expert.xml")).string();
+        world->SaveState(tmp);
+        world->SetEgoExpert();
+        std::vector<Snapshot> drive = {now};
+        for (int k = 1; k <= kHorizon; ++k) {
+          world->Step();
+          drive.push_back(world->Observe());
+        }
+        expert_plan = EgoFuture(drive, 0);
+        world->LoadState(tmp);
+        std::error_code rm;
+        fs::remove(tmp, rm);
+        result.sim_s += Seconds(t_sim);
+      }
       // Log replay: traffic as in the expert run after the placement step.
       std::vector<Snapshot> replay(expert.begin() + g + 1, expert.begin() + g + 2 + kHorizon);
       replay[0] = now;
       for (size_t k = 1; k < replay.size(); ++k) replay[k].ego = now.ego;  // the ego's future is not used
-      FollowUp f{plan_and_roll(plan_scene, {now}, &replay, 0, spec, map, route),
+      FollowUp f{plan_and_roll(plan_scene, {now}, &replay, 0, spec, map, route, expert_plan),
                  {now.ego.rear_axle.x, now.ego.rear_axle.y}};
       return f;
     };
@@ -324,6 +345,40 @@ ScenarioResult RunTwoStage(const scenarios::Scenario& scenario, const WorldFacto
   for (int k : {kPrev, kNow, kFollowPrev, kFollowNow})
     fs::remove(dir / (Safe(scenario.name) + "_" + std::to_string(k) + ".xml"), ec);
   return result;
+}
+
+}  // namespace gtrs::sim
+
+namespace gtrs::sim {
+
+std::vector<core::Scene> StageOneScenes(const scenarios::Scenario& scenario, const WorldFactory& open_world,
+                                        const EvalOptions& options) {
+  scenarios::Scenario handover = scenario;
+  handover.t0_s = scenario.t0_s - 2.0;
+  std::unique_ptr<World> world = open_world(handover);
+  std::vector<Snapshot> expert;
+  std::map<int, core::Map> maps;
+  std::map<int, std::vector<std::string>> routes;
+  for (int k = 0; k <= kNow + kHorizon; ++k) {
+    if (k > 0) world->Step();
+    expert.push_back(world->Observe());
+    if (k == kPrev || k == kNow) {
+      maps[k] = world->MapNear(EgoCenter(expert.back().ego), options.map_radius_m);
+      routes[k] = world->EgoRouteRoadblocks();
+    }
+  }
+  planner::PdmClosedPlanner reference;
+  std::vector<core::Scene> out;
+  for (const auto& [k, token] : std::vector<std::pair<int, std::string>>{{kPrev, scenario.name + "/b"},
+                                                                       {kNow, scenario.name + "/a"}}) {
+    core::Scene scene = AssembleScene({token, core::SceneKind::kOriginal, true, true}, expert, k, maps[k], routes[k]);
+    FillCenterline(&scene);
+    scene.pdm_closed = reference.Plan({scene});
+    SetCandidate(&scene, *scene.pdm_closed);
+    scene.candidates.names = {"pdm-closed"};
+    out.push_back(std::move(scene));
+  }
+  return out;
 }
 
 }  // namespace gtrs::sim

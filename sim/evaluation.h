@@ -76,3 +76,14 @@ ScenarioResult RunTwoStage(const scenarios::Scenario& scenario, const WorldFacto
 void CheckPlan(const core::Trajectory& plan);
 
 }  // namespace gtrs::sim
+
+namespace gtrs::sim {
+
+// The stage-1 scenes b (t0 - 0.5 s) and a (t0) of a scenario as the expert
+// drove them (log replay), each with its route centerline, PDM-Closed's
+// trajectory as `pdm_closed` and as the single candidate, and the expert's
+// future as `human`: what `gtrs-bench export-scenes` writes.
+std::vector<core::Scene> StageOneScenes(const scenarios::Scenario& scenario, const WorldFactory& open_world,
+                                        const EvalOptions& options);
+
+}  // namespace gtrs::sim

@@ -1,0 +1,382 @@
+#include "bench/run_command.h"
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <ostream>
+#include <sstream>
+
+#include "bench/score_command.h"
+#include "core/error.h"
+#include "metrics/two_stage.h"
+#include "planner/constant_velocity.h"
+#include "planner/expert.h"
+#include "planner/pdm_closed.h"
+
+#ifndef GTRS_GIT_REVISION
+#define GTRS_GIT_REVISION "unknown"
+#endif
+
+namespace gtrs::bench {
+
+namespace fs = std::filesystem;
+using nlohmann::ordered_json;
+
+std::unique_ptr<planner::Planner> MakePlanner(const std::string& name) {
+  if (name == "pdm-closed") return std::make_unique<planner::PdmClosedPlanner>();
+  if (name == "constant-velocity") return std::make_unique<planner::ConstantVelocityPlanner>();
+  if (name == "expert") return std::make_unique<planner::ExpertPlanner>();
+  throw core::InputError("--planner", "unknown planner '" + name +
+                                          "' (known: pdm-closed, constant-velocity, expert)");
+}
+
+namespace {
+
+ordered_json ScoresJson(const metrics::MetricScores& m) {
+  ordered_json j;
+  j["nc"] = m.nc;
+  j["dac"] = m.dac;
+  j["ddc"] = m.ddc;
+  j["tlc"] = m.tlc;
+  j["ep"] = m.ep;
+  j["ttc"] = m.ttc;
+  j["lk"] = m.lk;
+  j["hc"] = m.hc;
+  j["ec"] = m.ec ? ordered_json(*m.ec) : ordered_json(nullptr);
+  j["epdms"] = m.epdms;
+  return j;
+}
+
+metrics::MetricScores ScoresFrom(const nlohmann::json& j) {
+  metrics::MetricScores m;
+  m.nc = j["nc"];
+  m.dac = j["dac"];
+  m.ddc = j["ddc"];
+  m.tlc = j["tlc"];
+  m.ep = j["ep"];
+  m.ttc = j["ttc"];
+  m.lk = j["lk"];
+  m.hc = j["hc"];
+  if (!j["ec"].is_null()) m.ec = j["ec"].get<double>();
+  m.epdms = j["epdms"];
+  return m;
+}
+
+ordered_json Vec(core::Vec2 v) {
+  // NaN (a failed plan's endpoint) is not JSON: null.
+  if (!std::isfinite(v.x) || !std::isfinite(v.y)) return nullptr;
+  return ordered_json::array({v.x, v.y});
+}
+core::Vec2 VecFrom(const nlohmann::json& j) {
+  if (j.is_null()) return {NAN, NAN};
+  return {j[0].get<double>(), j[1].get<double>()};
+}
+
+// Worker -> parent: a scenario result, losslessly.
+std::string ResultToJson(const sim::ScenarioResult& r) {
+  ordered_json j;
+  j["scenario"] = r.scenario;
+  j["harness_failure"] = r.harness_failure;
+  j["error"] = r.error;
+  j["timing"] = {{"sim_s", r.sim_s}, {"planner_s", r.planner_s}, {"metrics_s", r.metrics_s}};
+  ordered_json rows = ordered_json::array();
+  for (const sim::SceneRow& row : r.rows)
+    rows.push_back({{"token", row.token}, {"scenario", row.scenario}, {"stage", row.stage}, {"group", row.group},
+                    {"weight", row.weight}, {"scores", ScoresJson(row.scores)},
+                    {"planner_failure", row.planner_failure}, {"failure", row.failure}});
+  j["rows"] = rows;
+  const metrics::TwoStageGroup& g = r.group;
+  auto followups = [](const std::vector<metrics::StageTwoScene>& v) {
+    ordered_json a = ordered_json::array();
+    for (const metrics::StageTwoScene& s : v)
+      a.push_back({{"token", s.token}, {"scores", ScoresJson(s.scores)}, {"start", Vec(s.start_position)}});
+    return a;
+  };
+  j["group"] = {{"token", g.token}, {"now", ScoresJson(g.now)}, {"previous", ScoresJson(g.previous)},
+                {"now_endpoint", Vec(g.now_endpoint)}, {"previous_endpoint", Vec(g.previous_endpoint)},
+                {"followups_now", followups(g.followups_now)},
+                {"followups_previous", followups(g.followups_previous)}};
+  return j.dump();
+}
+
+sim::ScenarioResult ResultFromJson(const std::string& text) {
+  const nlohmann::json j = nlohmann::json::parse(text);
+  sim::ScenarioResult r;
+  r.scenario = j["scenario"];
+  r.harness_failure = j["harness_failure"];
+  r.error = j["error"];
+  r.sim_s = j["timing"]["sim_s"];
+  r.planner_s = j["timing"]["planner_s"];
+  r.metrics_s = j["timing"]["metrics_s"];
+  for (const auto& row : j["rows"]) {
+    sim::SceneRow s;
+    s.token = row["token"];
+    s.scenario = row["scenario"];
+    s.stage = row["stage"];
+    s.group = row["group"];
+    s.weight = row["weight"];
+    s.scores = ScoresFrom(row["scores"]);
+    s.planner_failure = row["planner_failure"];
+    s.failure = row["failure"];
+    r.rows.push_back(std::move(s));
+  }
+  const auto& g = j["group"];
+  r.group.token = g["token"];
+  r.group.now = ScoresFrom(g["now"]);
+  r.group.previous = ScoresFrom(g["previous"]);
+  r.group.now_endpoint = VecFrom(g["now_endpoint"]);
+  r.group.previous_endpoint = VecFrom(g["previous_endpoint"]);
+  auto followups = [](const nlohmann::json& a) {
+    std::vector<metrics::StageTwoScene> v;
+    for (const auto& s : a) v.push_back({s["token"], ScoresFrom(s["scores"]), VecFrom(s["start"])});
+    return v;
+  };
+  r.group.followups_now = followups(g["followups_now"]);
+  r.group.followups_previous = followups(g["followups_previous"]);
+  return r;
+}
+
+std::vector<metrics::TwoStageGroup> Groups(const std::vector<sim::ScenarioResult>& results) {
+  std::vector<metrics::TwoStageGroup> groups;
+  for (const sim::ScenarioResult& r : results)
+    if (!r.harness_failure && !r.group.followups_now.empty()) groups.push_back(r.group);
+  return groups;
+}
+
+ordered_json RowJson(const metrics::MetricRow& row) {
+  ordered_json j;
+  for (int k = 0; k < metrics::MetricRow::kSize; ++k) j[metrics::kMetricNames[k]] = row[k];
+  return j;
+}
+
+void WriteFile(const fs::path& path, const std::string& text) {
+  const fs::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    if (!out) throw core::InputError(path.string(), "cannot open file for writing");
+    out << text;
+    if (!out) throw core::InputError(path.string(), "cannot write file");
+  }
+  fs::rename(tmp, path);
+}
+
+std::string ReadFile(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+}  // namespace
+
+std::string ScenesCsv(const std::vector<sim::ScenarioResult>& results) {
+  std::ostringstream os;
+  os << "token,scenario,stage,group,weight,nc,dac,ddc,tlc,ep,ttc,lk,hc,ec,epdms,planner_failure,failure\n";
+  auto quoted = [](const std::string& s) {
+    std::string q = "\"";
+    for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c == '\n' ? ' ' : c);
+    return q + "\"";
+  };
+  for (const sim::ScenarioResult& r : results) {
+    for (const sim::SceneRow& row : r.rows) {
+      const metrics::MetricScores& m = row.scores;
+      os << row.token << ',' << row.scenario << ',' << row.stage << ',' << row.group << ','
+         << FormatNumber(row.weight) << ',' << FormatNumber(m.nc) << ',' << FormatNumber(m.dac) << ','
+         << FormatNumber(m.ddc) << ',' << FormatNumber(m.tlc) << ',' << FormatNumber(m.ep) << ','
+         << FormatNumber(m.ttc) << ',' << FormatNumber(m.lk) << ',' << FormatNumber(m.hc) << ','
+         << (m.ec ? FormatNumber(*m.ec) : "") << ',' << FormatNumber(m.epdms) << ','
+         << (row.planner_failure ? 1 : 0) << ',' << (row.failure.empty() ? "" : quoted(row.failure)) << '\n';
+    }
+  }
+  return os.str();
+}
+
+std::string SummaryJson(const std::vector<sim::ScenarioResult>& results, const std::string& suite_name,
+                        const std::string& planner) {
+  ordered_json j;
+  j["suite"] = suite_name;
+  j["planner"] = planner;
+  j["metric_spec"] = "navsim-v2-epdms (docs/epdms.md)";
+  j["scenarios"] = results.size();
+  int scenes = 0, planner_failures = 0;
+  ordered_json harness = ordered_json::array();
+  for (const sim::ScenarioResult& r : results) {
+    if (r.harness_failure) harness.push_back({{"scenario", r.scenario}, {"error", r.error}});
+    for (const sim::SceneRow& row : r.rows) {
+      ++scenes;
+      planner_failures += row.planner_failure;
+    }
+  }
+  j["scenes"] = scenes;
+  j["planner_failures"] = planner_failures;
+  j["harness_failures"] = harness;
+  const auto groups = Groups(results);
+  if (groups.empty()) {
+    j["epdms"] = nullptr;
+  } else {
+    const metrics::TwoStageResult agg = metrics::AggregateTwoStage(groups);
+    j["stage_one"] = RowJson(agg.stage_one);
+    j["stage_two"] = RowJson(agg.stage_two);
+    j["combined"] = RowJson(agg.combined);
+    j["epdms"] = agg.combined[9];
+  }
+  return j.dump(1) + "\n";
+}
+
+std::string TableText(const std::vector<sim::ScenarioResult>& results, const std::string& planner) {
+  std::ostringstream os;
+  const auto groups = Groups(results);
+  os << std::left << std::setw(12) << planner;
+  for (const char* h : {"NC", "DAC", "DDC", "TLC", "EP", "TTC", "LK", "HC", "EC", "EPDMS"})
+    os << std::right << std::setw(7) << h;
+  os << "\n";
+  if (groups.empty()) {
+    os << "(no scenario evaluated)\n";
+    return os.str();
+  }
+  const metrics::TwoStageResult agg = metrics::AggregateTwoStage(groups);
+  auto line = [&](const std::string& name, const metrics::MetricRow& row, bool with_score) {
+    os << std::left << std::setw(12) << name << std::fixed << std::setprecision(3);
+    for (int k = 0; k < 9; ++k) os << std::right << std::setw(7) << row[k];
+    if (with_score) os << std::right << std::setw(7) << row[9];
+    os << "\n";
+  };
+  line("  stage 1", agg.stage_one, false);
+  line("  stage 2", agg.stage_two, false);
+  os << std::left << std::setw(12) << "  EPDMS" << std::string(63, ' ') << std::right << std::setw(7)
+     << std::fixed << std::setprecision(3) << agg.combined[9] << "\n";
+  return os.str();
+}
+
+std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite, const sim::WorldFactory& factory,
+                     std::ostream& out, std::ostream& progress) {
+  if (args.mode != "two-stage")
+    throw core::InputError("--mode", "unknown mode '" + args.mode + "' (this build runs two-stage)");
+  if (args.traffic != "reactive" && args.traffic != "log-replay")
+    throw core::InputError("--traffic", "unknown traffic mode '" + args.traffic + "' (reactive or log-replay)");
+  if (args.jobs < 1) throw core::InputError("--jobs", "must be at least 1, got " + std::to_string(args.jobs));
+  MakePlanner(args.planner);  // fail early on an unknown name
+  std::vector<scenarios::Scenario> todo = suite.scenarios;
+  if (args.limit > 0 && static_cast<size_t>(args.limit) < todo.size()) todo.resize(args.limit);
+
+  const fs::path dir = args.out_dir.empty()
+                           ? fs::path("results") / (suite.name + "_" + args.planner + "_" + args.mode)
+                           : fs::path(args.out_dir);
+  const fs::path work = dir / ".work";
+  fs::create_directories(work);
+
+  sim::EvalOptions options;
+  options.reactive = args.traffic == "reactive";
+  options.human_filter = args.human_filter;
+
+  // Worker processes, one scenario each: libsumo is one simulation per process.
+  std::map<pid_t, size_t> running;
+  size_t next = 0, done = 0;
+  auto draw = [&] {
+    if (!args.progress) return;
+    const int width = 30;
+    const int filled = todo.empty() ? width : static_cast<int>(width * done / todo.size());
+    progress << "\r[" << std::string(filled, '#') << std::string(width - filled, '.') << "] " << done << "/"
+             << todo.size() << " scenarios" << std::flush;
+  };
+  draw();
+  std::vector<std::string> crashed(todo.size());
+  while (next < todo.size() || !running.empty()) {
+    while (running.size() < static_cast<size_t>(args.jobs) && next < todo.size()) {
+      out.flush();
+      progress.flush();
+      const pid_t pid = fork();
+      if (pid < 0) throw std::runtime_error("fork failed");
+      if (pid == 0) {
+        int code = 0;
+        try {
+          sim::EvalOptions o = options;
+          o.checkpoint_dir = (work / ("ckpt_" + std::to_string(next))).string();
+          std::unique_ptr<planner::Planner> p = MakePlanner(args.planner);
+          const sim::ScenarioResult r = sim::RunTwoStage(todo[next], factory, *p, o);
+          WriteFile(work / (std::to_string(next) + ".json"), ResultToJson(r));
+        } catch (...) {
+          code = 1;
+        }
+        _exit(code);
+      }
+      running[pid] = next++;
+    }
+    int status = 0;
+    const pid_t pid = waitpid(-1, &status, 0);
+    if (pid < 0) break;
+    const size_t i = running[pid];
+    running.erase(pid);
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
+      crashed[i] = WIFSIGNALED(status) ? "worker killed by signal " + std::to_string(WTERMSIG(status))
+                                       : "worker failed";
+    ++done;
+    draw();
+  }
+  if (args.progress) progress << "\n";
+
+  std::vector<sim::ScenarioResult> results;
+  for (size_t i = 0; i < todo.size(); ++i) {
+    const fs::path file = work / (std::to_string(i) + ".json");
+    if (crashed[i].empty() && fs::exists(file)) {
+      results.push_back(ResultFromJson(ReadFile(file)));
+    } else {
+      sim::ScenarioResult r;
+      r.scenario = todo[i].name;
+      r.harness_failure = true;
+      r.error = crashed[i].empty() ? "worker wrote no result" : crashed[i];
+      results.push_back(r);
+    }
+  }
+  fs::remove_all(work);
+
+  WriteFile(dir / "scenes.csv", ScenesCsv(results));
+  WriteFile(dir / "summary.json", SummaryJson(results, suite.name, args.planner));
+  ordered_json manifest;
+  manifest["harness_revision"] = GTRS_GIT_REVISION;
+  manifest["metric_spec"] = "navsim-v2-epdms (docs/epdms.md)";
+  manifest["suite"] = {{"name", suite.name}, {"version", suite.version}, {"file", suite.file}, {"hash", suite.hash}};
+  manifest["planner"] = {{"name", args.planner}};
+  if (args.planner == "pdm-closed") {
+    const planner::PdmClosedConfig c;
+    manifest["planner"]["config"] = {{"lateral_offsets_m", c.lateral_offsets_m},
+                                     {"speed_limit_fractions", c.speed_limit_fractions},
+                                     {"fallback_speed_mps", c.fallback_speed_mps},
+                                     {"idm", {{"min_gap_m", c.min_gap_m}, {"headway_s", c.headway_s},
+                                              {"accel_max_mps2", c.accel_max_mps2}, {"decel_max_mps2", c.decel_max_mps2}}},
+                                     {"map_radius_m", c.map_radius_m}};
+  }
+  ordered_json seeds;
+  for (const scenarios::Scenario& s : todo) seeds[s.name] = s.seed;
+  manifest["seeds"] = seeds;
+  manifest["options"] = {{"mode", args.mode}, {"traffic", args.traffic}, {"human_filter", args.human_filter},
+                         {"map_radius_m", options.map_radius_m},
+                         {"perturbation", {{"lateral_m", options.perturb_lateral_m},
+                                           {"longitudinal_m", options.perturb_longitudinal_m},
+                                           {"heading_rad", options.perturb_heading_rad},
+                                           {"speed_mps", options.perturb_speed_mps}}},
+                         {"planner_budget_s", options.planner_budget_s}, {"jobs", args.jobs},
+                         {"scenarios", todo.size()}};
+  WriteFile(dir / "manifest.json", manifest.dump(1) + "\n");
+  double sim_s = 0, planner_s = 0, metrics_s = 0;
+  for (const sim::ScenarioResult& r : results) {
+    sim_s += r.sim_s;
+    planner_s += r.planner_s;
+    metrics_s += r.metrics_s;
+  }
+  WriteFile(dir / "timing.json", ordered_json({{"sim_s", sim_s}, {"planner_s", planner_s}, {"metrics_s", metrics_s}}).dump(1) + "\n");
+
+  out << TableText(results, args.planner);
+  int harness = 0;
+  for (const sim::ScenarioResult& r : results) harness += r.harness_failure;
+  out << results.size() << " scenarios, " << harness << " harness failures; results in " << dir.string() << "\n";
+  return dir.string();
+}
+
+}  // namespace gtrs::bench

@@ -1,0 +1,45 @@
+#pragma once
+
+// `gtrs-bench run --suite FILE --planner NAME [--mode two-stage]
+//  [--traffic reactive|log-replay] [--jobs N] [--out DIR] [--no-human-filter]`:
+// every scenario of the suite in worker processes (one simulator each), then
+// results/<...>/manifest.json, scenes.csv, summary.json, timing.json and the
+// table of the GTRS paper's shape.
+
+#include <iosfwd>
+#include <memory>
+#include <string>
+
+#include "planner/planner.h"
+#include "scenarios/scenario.h"
+#include "sim/evaluation.h"
+
+namespace gtrs::bench {
+
+struct RunArgs {
+  std::string suite_path;
+  std::string planner = "pdm-closed";
+  std::string mode = "two-stage";
+  std::string traffic = "reactive";  // or "log-replay"
+  int jobs = 1;
+  std::string out_dir;               // default: results/<suite>_<planner>_<mode>
+  bool human_filter = true;
+  int limit = 0;                     // first N scenarios only (0: all)
+  bool progress = true;              // a progress bar on standard error
+};
+
+// The planners the CLI knows: pdm-closed, constant-velocity, expert.
+std::unique_ptr<planner::Planner> MakePlanner(const std::string& name);
+
+// Checks the arguments (throws core::InputError), runs the suite with worlds
+// from `factory` and writes the results folder; returns it.
+std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite, const sim::WorldFactory& factory,
+                     std::ostream& out, std::ostream& progress);
+
+// The results-folder files, from scenario results in suite order.
+std::string ScenesCsv(const std::vector<sim::ScenarioResult>& results);
+std::string SummaryJson(const std::vector<sim::ScenarioResult>& results, const std::string& suite_name,
+                        const std::string& planner);
+std::string TableText(const std::vector<sim::ScenarioResult>& results, const std::string& planner);
+
+}  // namespace gtrs::bench

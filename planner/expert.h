@@ -1,0 +1,23 @@
+#pragma once
+
+// The expert: the simulator's own driver, the "human" of each scene. On an
+// original scene it returns the logged future (`scene.human`); on synthetic
+// follow-ups, which have no log, the harness lets the simulator's driver
+// drive from the perturbed start and uses that (sim/evaluation.cc).
+
+#include <stdexcept>
+
+#include "planner/planner.h"
+
+namespace gtrs::planner {
+
+class ExpertPlanner : public Planner {
+ public:
+  std::string name() const override { return "expert"; }
+  core::Trajectory Plan(const PlannerInput& input) override {
+    if (!input.scene.human) throw std::runtime_error("the expert needs the scene's logged future (human)");
+    return *input.scene.human;
+  }
+};
+
+}  // namespace gtrs::planner

@@ -1,0 +1,119 @@
+// `gtrs-bench run` on fake worlds: the results folder, reproducibility
+// across repeats and job counts, failures recorded rather than scored.
+
+#include "bench/run_command.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "core/error.h"
+#include "tests/sim/fake_world.h"
+#include "tests/support/test_support.h"
+
+namespace gtrs::bench {
+namespace {
+
+std::string Read(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+scenarios::Suite FakeSuite() {
+  scenarios::Suite suite;
+  suite.name = "fake";
+  suite.hash = "0123";
+  for (int i = 0; i < 4; ++i) {
+    scenarios::Scenario s;
+    s.name = "s" + std::to_string(i);
+    s.seed = 100 + i;
+    s.t0_s = 10.0;
+    s.followups = 2;
+    suite.scenarios.push_back(s);
+  }
+  return suite;
+}
+
+sim::WorldFactory Factory() {
+  return [](const scenarios::Scenario& s) -> std::unique_ptr<sim::World> {
+    if (s.name == "s3") throw sim::SimulatorError("SUMO failed on s3");
+    testing::FakeWorld::State st;
+    st.time = s.t0_s;
+    st.cars = {{"lead", 50.0 + 10.0 * static_cast<double>(s.seed % 7), 0.0, 5.0}};
+    return std::make_unique<testing::FakeWorld>(st);
+  };
+}
+
+class RunCommand : public testing::TempDirTest {};
+
+TEST_F(RunCommand, WritesTheResultsFolderReproduciblyForAnyJobCount) {
+  RunArgs args;
+  args.progress = false;
+  args.out_dir = Temp("one");
+  std::ostringstream out1, out2, progress;
+  RunSuite(args, FakeSuite(), Factory(), out1, progress);
+  args.out_dir = Temp("two");
+  args.jobs = 2;
+  RunSuite(args, FakeSuite(), Factory(), out2, progress);
+  for (const char* f : {"scenes.csv", "summary.json"})
+    EXPECT_EQ(Read(Temp(std::string("one/") + f)), Read(Temp(std::string("two/") + f))) << f;
+  EXPECT_EQ(out1.str().substr(0, out1.str().find("results in")), out2.str().substr(0, out2.str().find("results in")));
+  const auto summary = nlohmann::json::parse(Read(Temp("one/summary.json")));
+  EXPECT_EQ(summary["scenarios"], 4);
+  EXPECT_EQ(summary["scenes"], 3 * (2 + 2 * 2));
+  ASSERT_EQ(summary["harness_failures"].size(), 1u);
+  EXPECT_EQ(summary["harness_failures"][0]["scenario"], "s3");
+  EXPECT_TRUE(summary["epdms"].is_number());
+  const auto manifest = nlohmann::json::parse(Read(Temp("one/manifest.json")));
+  for (const char* k : {"harness_revision", "metric_spec", "suite", "planner", "seeds", "options"})
+    EXPECT_TRUE(manifest.contains(k)) << k;
+  EXPECT_EQ(manifest["seeds"]["s2"], 102);
+  EXPECT_EQ(manifest["options"]["traffic"], "reactive");
+  // scenes.csv: header plus one row per scene.
+  std::istringstream csv(Read(Temp("one/scenes.csv")));
+  std::string header;
+  std::getline(csv, header);
+  EXPECT_EQ(header, "token,scenario,stage,group,weight,nc,dac,ddc,tlc,ep,ttc,lk,hc,ec,epdms,planner_failure,failure");
+  int rows = 0;
+  for (std::string line; std::getline(csv, line);) ++rows;
+  EXPECT_EQ(rows, 18);
+  EXPECT_NE(out1.str().find("stage 1"), std::string::npos);
+  EXPECT_NE(out1.str().find("EPDMS"), std::string::npos);
+}
+
+TEST_F(RunCommand, PdmClosedAboveConstantVelocityAndExpertRowRuns) {
+  std::map<std::string, double> score;
+  for (const std::string& planner : {"pdm-closed", "constant-velocity", "expert"}) {
+    RunArgs args;
+    args.progress = false;
+    args.planner = planner;
+    args.out_dir = Temp(planner);
+    std::ostringstream out, progress;
+    RunSuite(args, FakeSuite(), Factory(), out, progress);
+    score[planner] = nlohmann::json::parse(Read(Temp(planner + "/summary.json")))["epdms"].get<double>();
+  }
+  EXPECT_GT(score["pdm-closed"], score["constant-velocity"]);
+  EXPECT_GT(score["expert"], 0.0);
+}
+
+TEST_F(RunCommand, BadArgumentsAreRefusedBeforeAnyWork) {
+  std::ostringstream out, progress;
+  RunArgs args;
+  args.out_dir = Temp("x");
+  args.planner = "magic";
+  EXPECT_THROW(RunSuite(args, FakeSuite(), Factory(), out, progress), core::InputError);
+  args.planner = "pdm-closed";
+  args.traffic = "psychic";
+  EXPECT_THROW(RunSuite(args, FakeSuite(), Factory(), out, progress), core::InputError);
+  args.traffic = "reactive";
+  args.jobs = 0;
+  EXPECT_THROW(RunSuite(args, FakeSuite(), Factory(), out, progress), core::InputError);
+  EXPECT_FALSE(std::filesystem::exists(Temp("x/summary.json")));
+}
+
+}  // namespace
+}  // namespace gtrs::bench
