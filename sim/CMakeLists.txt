@@ -1,4 +1,5 @@
 add_library(gtrs_sim
+  closed_loop.cc
   evaluation.cc
   scene_assembly.cc
 )

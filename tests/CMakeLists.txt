@@ -33,5 +33,5 @@ gtrs_add_test(gtrs_planner_tests
   LIBS gtrs_planner)
 
 gtrs_add_test(gtrs_sim_tests
-  SOURCES sim/evaluation_test.cc
+  SOURCES sim/evaluation_test.cc sim/closed_loop_test.cc
   LIBS gtrs_sim)

@@ -1,0 +1,63 @@
+#include "sim/closed_loop.h"
+
+#include <gtest/gtest.h>
+
+#include "planner/constant_velocity.h"
+#include "planner/pdm_closed.h"
+#include "tests/sim/fake_world.h"
+
+namespace gtrs::sim {
+namespace {
+
+WorldFactory Factory(std::vector<testing::FakeWorld::Car> cars) {
+  return [cars](const scenarios::Scenario& s) {
+    testing::FakeWorld::State st;
+    st.time = s.t0_s;
+    st.cars = cars;
+    return std::make_unique<testing::FakeWorld>(st);
+  };
+}
+
+scenarios::Scenario Scenario() {
+  scenarios::Scenario s;
+  s.name = "cl";
+  s.t0_s = 10.0;
+  s.duration_s = 8.0;
+  return s;
+}
+
+TEST(RunClosedLoop, PdmClosedStopsBehindAStoppedCarConstantVelocityHitsIt) {
+  // At t0 the ego (10 m/s) is 20 m past the handover point, the car 60 m ahead of it.
+  const WorldFactory factory = Factory({{"stopped", 100.0, 0.0, 0.0}});
+  planner::PdmClosedPlanner pdm;
+  planner::ConstantVelocityPlanner cv;
+  const ClosedLoopResult a = RunClosedLoop(Scenario(), factory, pdm, EvalOptions{});
+  const ClosedLoopResult b = RunClosedLoop(Scenario(), factory, cv, EvalOptions{});
+  ASSERT_FALSE(a.harness_failure) << a.error;
+  ASSERT_FALSE(b.harness_failure) << b.error;
+  EXPECT_EQ(a.rows.size(), 16u);  // 8 s / 0.5 s
+  EXPECT_EQ(a.outcome.at_fault_collision_windows, 0);
+  EXPECT_GE(b.outcome.at_fault_collision_windows, 1);
+  EXPECT_EQ(a.outcome.off_road_s, 0.0);
+  EXPECT_GT(a.outcome.progress_m, 40.0);
+  EXPECT_LT(a.outcome.route_completion, 1.0);  // the expert (a ghost here) drove through
+  double mean_a = 0, mean_b = 0;
+  for (const auto& r : a.rows) mean_a += r.scores.epdms / a.rows.size();
+  for (const auto& r : b.rows) mean_b += r.scores.epdms / b.rows.size();
+  EXPECT_GT(mean_a, mean_b);
+  // EC from the second plan on.
+  EXPECT_FALSE(a.rows[0].scores.ec.has_value());
+  EXPECT_TRUE(a.rows[1].scores.ec.has_value());
+  EXPECT_NEAR(a.simulated_s, 8.0, 1e-9);
+}
+
+TEST(RunClosedLoop, FreeRoadFullRouteCompletion) {
+  planner::PdmClosedPlanner pdm;
+  const ClosedLoopResult r = RunClosedLoop(Scenario(), Factory({}), pdm, EvalOptions{});
+  ASSERT_FALSE(r.harness_failure) << r.error;
+  EXPECT_GT(r.outcome.route_completion, 0.9);
+  EXPECT_EQ(r.outcome.red_light_windows, 0);
+}
+
+}  // namespace
+}  // namespace gtrs::sim
