@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <functional>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -18,6 +19,7 @@
 #include "planner/constant_velocity.h"
 #include "planner/expert.h"
 #include "planner/pdm_closed.h"
+#include "sim/closed_loop.h"
 
 #ifndef GTRS_GIT_REVISION
 #define GTRS_GIT_REVISION "unknown"
@@ -78,6 +80,64 @@ core::Vec2 VecFrom(const nlohmann::json& j) {
   return {j[0].get<double>(), j[1].get<double>()};
 }
 
+ordered_json RowsJson(const std::vector<sim::SceneRow>& rows) {
+  ordered_json a = ordered_json::array();
+  for (const sim::SceneRow& row : rows)
+    a.push_back({{"token", row.token}, {"scenario", row.scenario}, {"stage", row.stage}, {"group", row.group},
+                 {"weight", row.weight}, {"scores", ScoresJson(row.scores)},
+                 {"planner_failure", row.planner_failure}, {"failure", row.failure}});
+  return a;
+}
+
+std::vector<sim::SceneRow> RowsFrom(const nlohmann::json& a) {
+  std::vector<sim::SceneRow> rows;
+  for (const auto& row : a) {
+    sim::SceneRow s;
+    s.token = row["token"];
+    s.scenario = row["scenario"];
+    s.stage = row["stage"];
+    s.group = row["group"];
+    s.weight = row["weight"];
+    s.scores = ScoresFrom(row["scores"]);
+    s.planner_failure = row["planner_failure"];
+    s.failure = row["failure"];
+    rows.push_back(std::move(s));
+  }
+  return rows;
+}
+
+std::string ClosedLoopToJson(const sim::ClosedLoopResult& r) {
+  const sim::DrivenOutcome& o = r.outcome;
+  ordered_json j = {{"scenario", r.scenario}, {"harness_failure", r.harness_failure}, {"error", r.error},
+                    {"rows", RowsJson(r.rows)},
+                    {"outcome", {{"at_fault_collision_windows", o.at_fault_collision_windows},
+                                 {"off_road_s", o.off_road_s}, {"red_light_windows", o.red_light_windows},
+                                 {"progress_m", o.progress_m}, {"expert_progress_m", o.expert_progress_m},
+                                 {"route_completion", o.route_completion}}},
+                    {"timing", {{"simulated_s", r.simulated_s}, {"wall_s", r.wall_s}, {"sim_s", r.sim_s},
+                                {"planner_s", r.planner_s}, {"metrics_s", r.metrics_s}}}};
+  return j.dump();
+}
+
+sim::ClosedLoopResult ClosedLoopFromJson(const std::string& text) {
+  const nlohmann::json j = nlohmann::json::parse(text);
+  sim::ClosedLoopResult r;
+  r.scenario = j["scenario"];
+  r.harness_failure = j["harness_failure"];
+  r.error = j["error"];
+  r.rows = RowsFrom(j["rows"]);
+  const auto& o = j["outcome"];
+  r.outcome = {o["at_fault_collision_windows"], o["off_road_s"], o["red_light_windows"], o["progress_m"],
+               o["expert_progress_m"], o["route_completion"]};
+  const auto& t = j["timing"];
+  r.simulated_s = t["simulated_s"];
+  r.wall_s = t["wall_s"];
+  r.sim_s = t["sim_s"];
+  r.planner_s = t["planner_s"];
+  r.metrics_s = t["metrics_s"];
+  return r;
+}
+
 // Worker -> parent: a scenario result, losslessly.
 std::string ResultToJson(const sim::ScenarioResult& r) {
   ordered_json j;
@@ -85,12 +145,7 @@ std::string ResultToJson(const sim::ScenarioResult& r) {
   j["harness_failure"] = r.harness_failure;
   j["error"] = r.error;
   j["timing"] = {{"sim_s", r.sim_s}, {"planner_s", r.planner_s}, {"metrics_s", r.metrics_s}};
-  ordered_json rows = ordered_json::array();
-  for (const sim::SceneRow& row : r.rows)
-    rows.push_back({{"token", row.token}, {"scenario", row.scenario}, {"stage", row.stage}, {"group", row.group},
-                    {"weight", row.weight}, {"scores", ScoresJson(row.scores)},
-                    {"planner_failure", row.planner_failure}, {"failure", row.failure}});
-  j["rows"] = rows;
+  j["rows"] = RowsJson(r.rows);
   const metrics::TwoStageGroup& g = r.group;
   auto followups = [](const std::vector<metrics::StageTwoScene>& v) {
     ordered_json a = ordered_json::array();
@@ -114,18 +169,7 @@ sim::ScenarioResult ResultFromJson(const std::string& text) {
   r.sim_s = j["timing"]["sim_s"];
   r.planner_s = j["timing"]["planner_s"];
   r.metrics_s = j["timing"]["metrics_s"];
-  for (const auto& row : j["rows"]) {
-    sim::SceneRow s;
-    s.token = row["token"];
-    s.scenario = row["scenario"];
-    s.stage = row["stage"];
-    s.group = row["group"];
-    s.weight = row["weight"];
-    s.scores = ScoresFrom(row["scores"]);
-    s.planner_failure = row["planner_failure"];
-    s.failure = row["failure"];
-    r.rows.push_back(std::move(s));
-  }
+  r.rows = RowsFrom(j["rows"]);
   const auto& g = j["group"];
   r.group.token = g["token"];
   r.group.now = ScoresFrom(g["now"]);
@@ -254,41 +298,28 @@ std::string TableText(const std::vector<sim::ScenarioResult>& results, const std
   return os.str();
 }
 
-std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite, const sim::WorldFactory& factory,
-                     std::ostream& out, std::ostream& progress) {
-  if (args.mode != "two-stage")
-    throw core::InputError("--mode", "unknown mode '" + args.mode + "' (this build runs two-stage)");
-  if (args.traffic != "reactive" && args.traffic != "log-replay")
-    throw core::InputError("--traffic", "unknown traffic mode '" + args.traffic + "' (reactive or log-replay)");
-  if (args.jobs < 1) throw core::InputError("--jobs", "must be at least 1, got " + std::to_string(args.jobs));
-  MakePlanner(args.planner);  // fail early on an unknown name
-  std::vector<scenarios::Scenario> todo = suite.scenarios;
-  if (args.limit > 0 && static_cast<size_t>(args.limit) < todo.size()) todo.resize(args.limit);
+namespace {
 
-  const fs::path dir = args.out_dir.empty()
-                           ? fs::path("results") / (suite.name + "_" + args.planner + "_" + args.mode)
-                           : fs::path(args.out_dir);
-  const fs::path work = dir / ".work";
-  fs::create_directories(work);
-
-  sim::EvalOptions options;
-  options.reactive = args.traffic == "reactive";
-  options.human_filter = args.human_filter;
-
-  // Worker processes, one scenario each: libsumo is one simulation per process.
+// Runs work(i) for every i in a pool of `jobs` worker processes (libsumo is
+// one simulation per process); returns each worker's output text, or the
+// empty string and `crash[i]` when it died.
+std::vector<std::string> RunWorkers(size_t n, int jobs, const fs::path& work,
+                                    const std::function<std::string(size_t)>& task, bool show,
+                                    std::ostream& out, std::ostream& progress,
+                                    std::vector<std::string>* crash) {
   std::map<pid_t, size_t> running;
   size_t next = 0, done = 0;
   auto draw = [&] {
-    if (!args.progress) return;
+    if (!show) return;
     const int width = 30;
-    const int filled = todo.empty() ? width : static_cast<int>(width * done / todo.size());
-    progress << "\r[" << std::string(filled, '#') << std::string(width - filled, '.') << "] " << done << "/"
-             << todo.size() << " scenarios" << std::flush;
+    const int filled = n == 0 ? width : static_cast<int>(width * done / n);
+    progress << "\r[" << std::string(filled, '#') << std::string(width - filled, '.') << "] " << done << "/" << n
+             << " scenarios" << std::flush;
   };
   draw();
-  std::vector<std::string> crashed(todo.size());
-  while (next < todo.size() || !running.empty()) {
-    while (running.size() < static_cast<size_t>(args.jobs) && next < todo.size()) {
+  crash->assign(n, "");
+  while (next < n || !running.empty()) {
+    while (running.size() < static_cast<size_t>(jobs) && next < n) {
       out.flush();
       progress.flush();
       const pid_t pid = fork();
@@ -296,11 +327,7 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite, const s
       if (pid == 0) {
         int code = 0;
         try {
-          sim::EvalOptions o = options;
-          o.checkpoint_dir = (work / ("ckpt_" + std::to_string(next))).string();
-          std::unique_ptr<planner::Planner> p = MakePlanner(args.planner);
-          const sim::ScenarioResult r = sim::RunTwoStage(todo[next], factory, *p, o);
-          WriteFile(work / (std::to_string(next) + ".json"), ResultToJson(r));
+          WriteFile(work / (std::to_string(next) + ".json"), task(next));
         } catch (...) {
           code = 1;
         }
@@ -314,30 +341,22 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite, const s
     const size_t i = running[pid];
     running.erase(pid);
     if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
-      crashed[i] = WIFSIGNALED(status) ? "worker killed by signal " + std::to_string(WTERMSIG(status))
-                                       : "worker failed";
+      (*crash)[i] = WIFSIGNALED(status) ? "worker killed by signal " + std::to_string(WTERMSIG(status)) : "worker failed";
     ++done;
     draw();
   }
-  if (args.progress) progress << "\n";
-
-  std::vector<sim::ScenarioResult> results;
-  for (size_t i = 0; i < todo.size(); ++i) {
+  if (show) progress << "\n";
+  std::vector<std::string> texts(n);
+  for (size_t i = 0; i < n; ++i) {
     const fs::path file = work / (std::to_string(i) + ".json");
-    if (crashed[i].empty() && fs::exists(file)) {
-      results.push_back(ResultFromJson(ReadFile(file)));
-    } else {
-      sim::ScenarioResult r;
-      r.scenario = todo[i].name;
-      r.harness_failure = true;
-      r.error = crashed[i].empty() ? "worker wrote no result" : crashed[i];
-      results.push_back(r);
-    }
+    if ((*crash)[i].empty() && fs::exists(file)) texts[i] = ReadFile(file);
+    else if ((*crash)[i].empty()) (*crash)[i] = "worker wrote no result";
   }
-  fs::remove_all(work);
+  return texts;
+}
 
-  WriteFile(dir / "scenes.csv", ScenesCsv(results));
-  WriteFile(dir / "summary.json", SummaryJson(results, suite.name, args.planner));
+ordered_json Manifest(const RunArgs& args, const scenarios::Suite& suite, const std::vector<scenarios::Scenario>& todo,
+                      const sim::EvalOptions& options) {
   ordered_json manifest;
   manifest["harness_revision"] = GTRS_GIT_REVISION;
   manifest["metric_spec"] = "navsim-v2-epdms (docs/epdms.md)";
@@ -353,7 +372,7 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite, const s
                                      {"map_radius_m", c.map_radius_m}};
   }
   ordered_json seeds;
-  for (const scenarios::Scenario& s : todo) seeds[s.name] = s.seed;
+  for (const scenarios::Scenario& sc : todo) seeds[sc.name] = sc.seed;
   manifest["seeds"] = seeds;
   manifest["options"] = {{"mode", args.mode}, {"traffic", args.traffic}, {"human_filter", args.human_filter},
                          {"map_radius_m", options.map_radius_m},
@@ -363,19 +382,165 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite, const s
                                            {"speed_mps", options.perturb_speed_mps}}},
                          {"planner_budget_s", options.planner_budget_s}, {"jobs", args.jobs},
                          {"scenarios", todo.size()}};
-  WriteFile(dir / "manifest.json", manifest.dump(1) + "\n");
-  double sim_s = 0, planner_s = 0, metrics_s = 0;
-  for (const sim::ScenarioResult& r : results) {
-    sim_s += r.sim_s;
-    planner_s += r.planner_s;
-    metrics_s += r.metrics_s;
-  }
-  WriteFile(dir / "timing.json", ordered_json({{"sim_s", sim_s}, {"planner_s", planner_s}, {"metrics_s", metrics_s}}).dump(1) + "\n");
+  return manifest;
+}
 
-  out << TableText(results, args.planner);
+std::string ClosedLoopSummary(const std::vector<sim::ClosedLoopResult>& results, const std::string& suite_name,
+                              const std::string& planner, metrics::MetricRow* mean_out, sim::DrivenOutcome* total_out) {
+  ordered_json j;
+  j["suite"] = suite_name;
+  j["planner"] = planner;
+  j["mode"] = "closed-loop";
+  j["metric_spec"] = "navsim-v2-epdms (docs/epdms.md)";
+  j["scenarios"] = results.size();
+  metrics::MetricRow mean;
+  int plans = 0, failures = 0, collided = 0, evaluated = 0;
+  sim::DrivenOutcome total;
+  double completion = 0.0;
+  ordered_json harness = ordered_json::array();
+  for (const sim::ClosedLoopResult& r : results) {
+    if (r.harness_failure) {
+      harness.push_back({{"scenario", r.scenario}, {"error", r.error}});
+      continue;
+    }
+    ++evaluated;
+    for (const sim::SceneRow& row : r.rows) {
+      const metrics::MetricRow m = metrics::ToRow(row.scores.ec ? row.scores : [&] {
+        metrics::MetricScores c = row.scores;
+        c.ec = 1.0;  // the first plan has no predecessor: EC counted as passed in the mean
+        return c;
+      }());
+      for (int k = 0; k < metrics::MetricRow::kSize; ++k) mean[k] += m[k];
+      ++plans;
+      failures += row.planner_failure;
+    }
+    total.at_fault_collision_windows += r.outcome.at_fault_collision_windows;
+    collided += r.outcome.at_fault_collision_windows > 0;
+    total.off_road_s += r.outcome.off_road_s;
+    total.red_light_windows += r.outcome.red_light_windows;
+    completion += r.outcome.route_completion;
+  }
+  if (plans > 0)
+    for (int k = 0; k < metrics::MetricRow::kSize; ++k) mean[k] /= plans;
+  total.route_completion = evaluated ? completion / evaluated : 0.0;
+  j["plans"] = plans;
+  j["planner_failures"] = failures;
+  j["harness_failures"] = harness;
+  j["mean_over_plans"] = RowJson(mean);
+  j["epdms"] = plans ? ordered_json(mean[9]) : ordered_json(nullptr);
+  j["driven"] = {{"scenarios_with_at_fault_collision", collided},
+                 {"at_fault_collision_windows", total.at_fault_collision_windows},
+                 {"off_road_s", total.off_road_s},
+                 {"red_light_windows", total.red_light_windows},
+                 {"mean_route_completion", total.route_completion}};
+  if (mean_out) *mean_out = mean;
+  if (total_out) *total_out = total;
+  return j.dump(1) + "\n";
+}
+
+}  // namespace
+
+std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite, const sim::WorldFactory& factory,
+                     std::ostream& out, std::ostream& progress) {
+  if (args.mode != "two-stage" && args.mode != "closed-loop")
+    throw core::InputError("--mode", "unknown mode '" + args.mode + "' (two-stage or closed-loop)");
+  if (args.traffic != "reactive" && args.traffic != "log-replay")
+    throw core::InputError("--traffic", "unknown traffic mode '" + args.traffic + "' (reactive or log-replay)");
+  if (args.mode == "closed-loop" && args.traffic != "reactive")
+    throw core::InputError("--traffic", "closed-loop driving is always reactive");
+  if (args.jobs < 1) throw core::InputError("--jobs", "must be at least 1, got " + std::to_string(args.jobs));
+  MakePlanner(args.planner);  // fail early on an unknown name
+  std::vector<scenarios::Scenario> todo = suite.scenarios;
+  if (args.limit > 0 && static_cast<size_t>(args.limit) < todo.size()) todo.resize(args.limit);
+
+  const fs::path dir = args.out_dir.empty()
+                           ? fs::path("results") / (suite.name + "_" + args.planner + "_" + args.mode)
+                           : fs::path(args.out_dir);
+  const fs::path work = dir / ".work";
+  fs::create_directories(work);
+
+  sim::EvalOptions options;
+  options.reactive = args.traffic == "reactive";
+  options.human_filter = args.human_filter;
+  const bool closed = args.mode == "closed-loop";
+  auto task = [&](size_t i) {
+    sim::EvalOptions o = options;
+    o.checkpoint_dir = (work / ("ckpt_" + std::to_string(i))).string();
+    std::unique_ptr<planner::Planner> p = MakePlanner(args.planner);
+    return closed ? ClosedLoopToJson(sim::RunClosedLoop(todo[i], factory, *p, o))
+                  : ResultToJson(sim::RunTwoStage(todo[i], factory, *p, o));
+  };
+  std::vector<std::string> crash;
+  const std::vector<std::string> texts = RunWorkers(todo.size(), args.jobs, work, task, args.progress, out, progress, &crash);
+  fs::remove_all(work);
+
+  double sim_s = 0, planner_s = 0, metrics_s = 0, simulated_s = 0, wall_s = 0;
   int harness = 0;
-  for (const sim::ScenarioResult& r : results) harness += r.harness_failure;
-  out << results.size() << " scenarios, " << harness << " harness failures; results in " << dir.string() << "\n";
+  if (!closed) {
+    std::vector<sim::ScenarioResult> results;
+    for (size_t i = 0; i < todo.size(); ++i) {
+      sim::ScenarioResult r;
+      if (crash[i].empty()) {
+        r = ResultFromJson(texts[i]);
+      } else {
+        r.scenario = todo[i].name;
+        r.harness_failure = true;
+        r.error = crash[i];
+      }
+      sim_s += r.sim_s;
+      planner_s += r.planner_s;
+      metrics_s += r.metrics_s;
+      harness += r.harness_failure;
+      results.push_back(std::move(r));
+    }
+    WriteFile(dir / "scenes.csv", ScenesCsv(results));
+    WriteFile(dir / "summary.json", SummaryJson(results, suite.name, args.planner));
+    out << TableText(results, args.planner);
+  } else {
+    std::vector<sim::ClosedLoopResult> results;
+    std::vector<sim::ScenarioResult> as_rows;
+    for (size_t i = 0; i < todo.size(); ++i) {
+      sim::ClosedLoopResult r;
+      if (crash[i].empty()) {
+        r = ClosedLoopFromJson(texts[i]);
+      } else {
+        r.scenario = todo[i].name;
+        r.harness_failure = true;
+        r.error = crash[i];
+      }
+      sim_s += r.sim_s;
+      planner_s += r.planner_s;
+      metrics_s += r.metrics_s;
+      simulated_s += r.simulated_s;
+      wall_s += r.wall_s;
+      harness += r.harness_failure;
+      sim::ScenarioResult rows;
+      rows.rows = r.rows;
+      as_rows.push_back(std::move(rows));
+      results.push_back(std::move(r));
+    }
+    WriteFile(dir / "scenes.csv", ScenesCsv(as_rows));
+    metrics::MetricRow mean;
+    sim::DrivenOutcome total;
+    WriteFile(dir / "summary.json", ClosedLoopSummary(results, suite.name, args.planner, &mean, &total));
+    out << std::left << std::setw(12) << args.planner;
+    for (const char* h : {"NC", "DAC", "DDC", "TLC", "EP", "TTC", "LK", "HC", "EC", "EPDMS"})
+      out << std::right << std::setw(7) << h;
+    out << "\n" << std::left << std::setw(12) << "  per plan" << std::fixed << std::setprecision(3);
+    for (int k = 0; k < metrics::MetricRow::kSize; ++k) out << std::right << std::setw(7) << mean[k];
+    out << "\n  driven: " << total.at_fault_collision_windows << " at-fault collision windows, "
+        << std::setprecision(1) << total.off_road_s << " s off road, " << total.red_light_windows
+        << " red-light windows, route completion " << std::setprecision(3) << total.route_completion << "\n";
+  }
+  WriteFile(dir / "manifest.json", Manifest(args, suite, todo, options).dump(1) + "\n");
+  ordered_json timing = {{"sim_s", sim_s}, {"planner_s", planner_s}, {"metrics_s", metrics_s}};
+  if (closed) {
+    timing["simulated_s"] = simulated_s;
+    timing["wall_s"] = wall_s;
+    timing["real_time_factor"] = wall_s > 0 ? simulated_s / wall_s : 0.0;
+  }
+  WriteFile(dir / "timing.json", timing.dump(1) + "\n");
+  out << todo.size() << " scenarios, " << harness << " harness failures; results in " << dir.string() << "\n";
   return dir.string();
 }
 

@@ -117,3 +117,33 @@ TEST_F(RunCommand, BadArgumentsAreRefusedBeforeAnyWork) {
 
 }  // namespace
 }  // namespace gtrs::bench
+
+namespace gtrs::bench {
+namespace {
+
+TEST_F(RunCommand, ClosedLoopResultsAreReproducibleForAnyJobCount) {
+  RunArgs args;
+  args.progress = false;
+  args.mode = "closed-loop";
+  scenarios::Suite suite = FakeSuite();
+  for (auto& s : suite.scenarios) s.duration_s = 3.0;
+  std::ostringstream out, progress;
+  args.out_dir = Temp("cl1");
+  RunSuite(args, suite, Factory(), out, progress);
+  args.out_dir = Temp("cl2");
+  args.jobs = 3;
+  RunSuite(args, suite, Factory(), out, progress);
+  for (const char* f : {"scenes.csv", "summary.json"})
+    EXPECT_EQ(Read(Temp(std::string("cl1/") + f)), Read(Temp(std::string("cl2/") + f))) << f;
+  const auto summary = nlohmann::json::parse(Read(Temp("cl1/summary.json")));
+  EXPECT_EQ(summary["mode"], "closed-loop");
+  EXPECT_EQ(summary["plans"], 3 * 6);
+  EXPECT_TRUE(summary["driven"].contains("mean_route_completion"));
+  const auto timing = nlohmann::json::parse(Read(Temp("cl1/timing.json")));
+  EXPECT_GT(timing["real_time_factor"].get<double>(), 0.0);
+  args.traffic = "log-replay";
+  EXPECT_THROW(RunSuite(args, suite, Factory(), out, progress), core::InputError);
+}
+
+}  // namespace
+}  // namespace gtrs::bench
