@@ -2,6 +2,7 @@ find_package(CLI11 REQUIRED)
 
 add_library(gtrs_bench
   run_command.cc
+  workers.cc
   score_command.cc
 )
 add_library(gtrs::bench ALIAS gtrs_bench)

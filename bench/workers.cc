@@ -1,0 +1,90 @@
+#include "bench/workers.h"
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <fstream>
+#include <map>
+#include <ostream>
+#include <sstream>
+
+#include "core/error.h"
+
+namespace fs = std::filesystem;
+
+namespace gtrs::bench {
+
+void WriteFile(const std::filesystem::path& path, const std::string& text) {
+  const fs::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    if (!out) throw core::InputError(path.string(), "cannot open file for writing");
+    out << text;
+    if (!out) throw core::InputError(path.string(), "cannot write file");
+  }
+  fs::rename(tmp, path);
+}
+
+std::string ReadFile(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// Runs work(i) for every i in a pool of `jobs` worker processes (libsumo is
+// one simulation per process); returns each worker's output text, or the
+// empty string and `crash[i]` when it died.
+std::vector<std::string> RunWorkers(size_t n, int jobs, const std::filesystem::path& work,
+                                    const std::function<std::string(size_t)>& task, bool show,
+                                    std::ostream& out, std::ostream& progress,
+                                    std::vector<std::string>* crash) {
+  std::map<pid_t, size_t> running;
+  size_t next = 0, done = 0;
+  auto draw = [&] {
+    if (!show) return;
+    const int width = 30;
+    const int filled = n == 0 ? width : static_cast<int>(width * done / n);
+    progress << "\r[" << std::string(filled, '#') << std::string(width - filled, '.') << "] " << done << "/" << n
+             << " scenarios" << std::flush;
+  };
+  draw();
+  crash->assign(n, "");
+  while (next < n || !running.empty()) {
+    while (running.size() < static_cast<size_t>(jobs) && next < n) {
+      out.flush();
+      progress.flush();
+      const pid_t pid = fork();
+      if (pid < 0) throw std::runtime_error("fork failed");
+      if (pid == 0) {
+        int code = 0;
+        try {
+          WriteFile(work / (std::to_string(next) + ".json"), task(next));
+        } catch (...) {
+          code = 1;
+        }
+        _exit(code);
+      }
+      running[pid] = next++;
+    }
+    int status = 0;
+    const pid_t pid = waitpid(-1, &status, 0);
+    if (pid < 0) break;
+    const size_t i = running[pid];
+    running.erase(pid);
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
+      (*crash)[i] = WIFSIGNALED(status) ? "worker killed by signal " + std::to_string(WTERMSIG(status)) : "worker failed";
+    ++done;
+    draw();
+  }
+  if (show) progress << "\n";
+  std::vector<std::string> texts(n);
+  for (size_t i = 0; i < n; ++i) {
+    const fs::path file = work / (std::to_string(i) + ".json");
+    if ((*crash)[i].empty() && fs::exists(file)) texts[i] = ReadFile(file);
+    else if ((*crash)[i].empty()) (*crash)[i] = "worker wrote no result";
+  }
+  return texts;
+}
+
+}  // namespace gtrs::bench

@@ -1,0 +1,28 @@
+#pragma once
+
+// Worker processes for suite runs: libsumo holds one simulation per
+// process, so scenarios run in forked children, a pool of `jobs` at a time,
+// each writing its result file; results come back in scenario order.
+
+#include <filesystem>
+#include <functional>
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+namespace gtrs::bench {
+
+// Runs task(i) for i in [0, n) in a pool of `jobs` worker processes (files
+// under `work`); returns each task's text in order. A worker that dies or
+// throws leaves its text empty and says why in (*crash)[i]. With `show`, a
+// progress bar goes to `progress`.
+std::vector<std::string> RunWorkers(size_t n, int jobs, const std::filesystem::path& work,
+                                    const std::function<std::string(size_t)>& task, bool show,
+                                    std::ostream& out, std::ostream& progress,
+                                    std::vector<std::string>* crash);
+
+// Writes atomically (a temporary file, then a rename).
+void WriteFile(const std::filesystem::path& path, const std::string& text);
+std::string ReadFile(const std::filesystem::path& path);
+
+}  // namespace gtrs::bench
