@@ -1,6 +1,7 @@
 find_package(CLI11 REQUIRED)
 
 add_library(gtrs_bench
+  export_command.cc
   run_command.cc
   workers.cc
   score_command.cc
