@@ -3,6 +3,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cmath>
 #include <functional>
 #include <filesystem>
@@ -391,6 +392,7 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite, const s
   options.reactive = args.traffic == "reactive";
   options.human_filter = args.human_filter;
   const bool closed = args.mode == "closed-loop";
+  const auto t_start = std::chrono::steady_clock::now();
   auto task = [&](size_t i) {
     sim::EvalOptions o = options;
     o.checkpoint_dir = (work / ("ckpt_" + std::to_string(i))).string();
@@ -467,7 +469,23 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite, const s
     timing["wall_s"] = wall_s;
     timing["real_time_factor"] = wall_s > 0 ? simulated_s / wall_s : 0.0;
   }
+  const double run_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  timing["run_wall_s"] = run_s;
   WriteFile(dir / "timing.json", timing.dump(1) + "\n");
+  int scenes = 0;
+  {
+    std::ifstream csv(dir / "scenes.csv");
+    for (std::string line; std::getline(csv, line);) ++scenes;
+    scenes = std::max(0, scenes - 1);
+  }
+  const double busy = sim_s + planner_s + metrics_s;
+  out << std::fixed << std::setprecision(1) << "time: " << run_s << " s wall on " << args.jobs << " job(s), "
+      << std::setprecision(2) << (run_s > 0 ? scenes / run_s : 0.0) << " scenes/s";
+  if (closed) out << ", real-time factor " << (wall_s > 0 ? simulated_s / wall_s : 0.0) << " per job";
+  if (busy > 0)
+    out << std::setprecision(0) << "; sim " << 100 * sim_s / busy << "%, planner " << 100 * planner_s / busy
+        << "%, metrics " << 100 * metrics_s / busy << "%";
+  out << "\n";
   out << todo.size() << " scenarios, " << harness << " harness failures; results in " << dir.string() << "\n";
   return dir.string();
 }
