@@ -15,14 +15,18 @@ option(GTRS_BUILD_PERF "Build the Google Benchmark programs in bench/perf" ${PRO
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(tinyxml2 REQUIRED)
+find_package(OpenSSL REQUIRED)
 
 # Includes are written from the repository root ("metrics/epdms.h").
 set(GTRS_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
 
 add_subdirectory(core)
 add_subdirectory(metrics)
+add_subdirectory(scenarios)
 add_subdirectory(planner)
 add_subdirectory(sim)
+add_subdirectory(sim/sumo)
 add_subdirectory(bench)
 
 if(GTRS_BUILD_TESTS)

@@ -15,7 +15,7 @@ endif()
 target_compile_definitions(gtrs_bench PRIVATE GTRS_GIT_REVISION="${GTRS_GIT_REVISION}")
 
 add_executable(gtrs-bench main.cc)
-target_link_libraries(gtrs-bench PRIVATE gtrs_bench CLI11::CLI11)
+target_link_libraries(gtrs-bench PRIVATE gtrs_bench gtrs_scenarios gtrs_sim_sumo CLI11::CLI11)
 
 if(GTRS_BUILD_PERF)
   add_subdirectory(perf)

@@ -3,27 +3,62 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
+#include "bench/export_command.h"
+#include "bench/run_command.h"
 #include "bench/score_command.h"
 #include "core/error.h"
+#include "scenarios/suite_io.h"
+#include "sim/sumo/sumo_world.h"
+
+namespace {
+
+gtrs::sim::WorldFactory SumoFactory() {
+  return [](const gtrs::scenarios::Scenario& s) { return gtrs::sim::OpenSumoWorld(s); };
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"GTRS Bench: EPDMS scoring and closed-loop evaluation of driving planners"};
   app.require_subcommand(1);
 
   gtrs::bench::ScoreArgs score;
-  CLI::App* cmd = app.add_subcommand("score", "Score a scene's candidate trajectories with EPDMS");
-  cmd->add_option("scene", score.scene_path, "Scene file (epdms-scene/1 JSON)")->required();
-  cmd->add_option("--prev", score.prev_path,
-                  "The scene 0.5 s earlier with the same candidates, for EC");
-  cmd->add_option("--threads", score.threads, "Scoring threads")->capture_default_str();
-  cmd->add_option("--format", score.format, "Output format: json or csv")->capture_default_str();
-  cmd->add_option("--out", score.out_path, "Output file (default: standard output)");
-  cmd->add_flag("!--no-human-filter", score.human_filter,
-                "Do not apply NAVSIM's human filter to original scenes");
+  CLI::App* score_cmd = app.add_subcommand("score", "Score a scene's candidate trajectories with EPDMS");
+  score_cmd->add_option("scene", score.scene_path, "Scene file (epdms-scene/1 JSON)")->required();
+  score_cmd->add_option("--prev", score.prev_path, "The scene 0.5 s earlier with the same candidates, for EC");
+  score_cmd->add_option("--threads", score.threads, "Scoring threads")->capture_default_str();
+  score_cmd->add_option("--format", score.format, "Output format: json or csv")->capture_default_str();
+  score_cmd->add_option("--out", score.out_path, "Output file (default: standard output)");
+  score_cmd->add_flag("!--no-human-filter", score.human_filter,
+                      "Do not apply NAVSIM's human filter to original scenes");
+
+  gtrs::bench::RunArgs run;
+  CLI::App* run_cmd = app.add_subcommand("run", "Run a planner on a scenario suite with SUMO traffic");
+  run_cmd->add_option("--suite", run.suite_path, "Suite file (gtrs-suite/1 JSON)")->required();
+  run_cmd->add_option("--planner", run.planner, "pdm-closed, constant-velocity or expert")->capture_default_str();
+  run_cmd->add_option("--mode", run.mode, "two-stage or closed-loop")->capture_default_str();
+  run_cmd->add_option("--traffic", run.traffic, "reactive or log-replay (two-stage)")->capture_default_str();
+  run_cmd->add_option("--jobs", run.jobs, "Worker processes")->capture_default_str();
+  run_cmd->add_option("--out", run.out_dir, "Results folder (default: results/<suite>_<planner>_<mode>)");
+  run_cmd->add_option("--limit", run.limit, "Only the first N scenarios");
+  run_cmd->add_flag("!--no-human-filter", run.human_filter, "Do not apply NAVSIM's human filter");
+  run_cmd->add_flag("!--no-progress", run.progress, "No progress bar");
+
+  gtrs::bench::ExportArgs exp;
+  CLI::App* export_cmd = app.add_subcommand("export-scenes", "Write a suite's stage-1 scenes as epdms-scene/1 files");
+  export_cmd->add_option("--suite", exp.suite_path, "Suite file (gtrs-suite/1 JSON)")->required();
+  export_cmd->add_option("--out", exp.out_dir, "Output folder")->required();
+  export_cmd->add_option("--jobs", exp.jobs, "Worker processes")->capture_default_str();
+  export_cmd->add_option("--limit", exp.limit, "Only the first N scenarios");
+  export_cmd->add_flag("!--no-progress", exp.progress, "No progress bar");
 
   CLI11_PARSE(app, argc, argv);
   try {
-    if (cmd->parsed()) gtrs::bench::RunScore(score, std::cout);
+    if (score_cmd->parsed()) gtrs::bench::RunScore(score, std::cout);
+    if (run_cmd->parsed())
+      gtrs::bench::RunSuite(run, gtrs::scenarios::LoadSuite(run.suite_path), SumoFactory(), std::cout, std::cerr);
+    if (export_cmd->parsed())
+      gtrs::bench::RunExport(exp, gtrs::scenarios::LoadSuite(exp.suite_path), SumoFactory(), std::cout, std::cerr);
   } catch (const gtrs::core::InputError& e) {
     std::cerr << "gtrs-bench: error: " << e.what() << "\n";
     return 2;

@@ -223,6 +223,10 @@ struct Draft {
   std::optional<int> followups;
   std::optional<double> duration_s;
   std::optional<RepeatSpec> repeat;
+  // Fields that were given but are unusable (already reported): later
+  // checks neither call them missing nor look further.
+  std::set<std::string> invalid;
+  std::set<std::string> given;  // every key present, "ego.x" for ego fields
 };
 
 std::optional<std::string> ReadName(const json& v, const std::string& where, Problems& p) {
@@ -383,7 +387,33 @@ Draft ParseDraft(const json& v, const std::string& where, bool is_defaults, Prob
     }
     if (t) d.duration_s = RoundMs(*t);
   }
+  const std::pair<const char*, bool> parsed[] = {
+      {"name", d.name.has_value()},   {"tags", d.tags.has_value()},
+      {"net", d.net.has_value()},     {"routes", d.routes.has_value()},
+      {"additional", d.additional.has_value()}, {"seed", d.seed.has_value()},
+      {"t0_s", d.t0_s.has_value()},   {"followups", d.followups.has_value()},
+      {"duration_s", d.duration_s.has_value()}, {"repeat", d.repeat.has_value()}};
+  for (const auto& [key, ok] : parsed) {
+    if (v.contains(key)) d.given.insert(key);
+    if (v.contains(key) && !ok) d.invalid.insert(key);
+  }
+  if (v.contains("ego")) {
+    const json& ego = v["ego"];
+    if (!ego.is_object()) {
+      d.invalid.insert({"ego.vehicle_id", "ego.route"});
+      d.given.insert({"ego.vehicle_id", "ego.route"});
+    } else {
+      for (auto it = ego.begin(); it != ego.end(); ++it) d.given.insert("ego." + it.key());
+      if (ego.contains("vehicle_id") && !d.ego.vehicle_id) d.invalid.insert("ego.vehicle_id");
+      if (ego.contains("route") && !d.ego.route) d.invalid.insert("ego.route");
+    }
+  }
   return d;
+}
+
+// Whether `key` was given, in the entry or the defaults, but is unusable.
+bool Invalid(const Draft& d, const Draft& defaults, const std::string& key) {
+  return d.invalid.count(key) > 0 || (!d.given.count(key) && defaults.invalid.count(key) > 0);
 }
 
 template <typename T>
@@ -637,7 +667,6 @@ struct Entry {
   Scenario scenario;
   std::string where;  // "scenarios[3](name)"
   RepeatSpec repeat;
-  bool ok = true;
 };
 
 std::string Width2(int i, int width) {
@@ -651,7 +680,6 @@ Entry BuildEntry(const Draft& d, const Draft& defaults, const std::string& where
   Entry entry;
   entry.where = where;
   Scenario& s = entry.scenario;
-  bool ok = d.name.has_value();
   s.name = d.name.value_or("");
   s.tags = Pick(d.tags, defaults.tags).value_or(std::vector<std::string>{});
   if (auto seed = Pick(d.seed, defaults.seed)) s.seed = *seed;
@@ -663,8 +691,7 @@ Entry BuildEntry(const Draft& d, const Draft& defaults, const std::string& where
   auto net = Pick(d.net, defaults.net);
   const NetInfo* net_info = nullptr;
   if (!net) {
-    p.Add(Join(where, "net"), "missing field");
-    ok = false;
+    if (!Invalid(d, defaults, "net")) p.Add(Join(where, "net"), "missing field");
   } else {
     s.net_file = Resolve(base_dir, *net);
     if (CheckFile(*net, s.net_file, Join(where, "net"), p)) {
@@ -672,10 +699,7 @@ Entry BuildEntry(const Draft& d, const Draft& defaults, const std::string& where
       if (!net_info->error.empty()) {
         p.Add(Join(where, "net"), FileName(s.net_file) + ": " + net_info->error);
         net_info = nullptr;
-        ok = false;
       }
-    } else {
-      ok = false;
     }
   }
   std::vector<const DemandInfo*> demand;  // route files, then additional files
@@ -687,14 +711,10 @@ Entry BuildEntry(const Draft& d, const Draft& defaults, const std::string& where
       const std::string w = Index(Join(where, field), i);
       const std::string resolved = Resolve(base_dir, (*list)[i]);
       out.push_back(resolved);
-      if (!CheckFile((*list)[i], resolved, w, p)) {
-        ok = false;
-        continue;
-      }
+      if (!CheckFile((*list)[i], resolved, w, p)) continue;
       const DemandInfo& info = cache.Demand(resolved);
       if (!info.error.empty()) {
         p.Add(w, FileName(resolved) + ": " + info.error);
-        ok = false;
         continue;
       }
       demand.push_back(&info);
@@ -710,7 +730,11 @@ Entry BuildEntry(const Draft& d, const Draft& defaults, const std::string& where
   s.ego.vehicle_id = Pick(e.vehicle_id, de.vehicle_id).value_or("ego");
   s.ego.route = Pick(e.route, de.route).value_or(std::vector<std::string>{});
   const std::string ego_where = Join(where, "ego");
-  if (!s.ego.route.empty()) {
+  const bool ego_usable =
+      !Invalid(d, defaults, "ego.route") && !Invalid(d, defaults, "ego.vehicle_id");
+  if (!ego_usable) {
+    // Already reported.
+  } else if (!s.ego.route.empty()) {
     // Inserted by the harness.
     s.ego.depart_s = Pick(e.depart_s, de.depart_s).value_or(0.0);
     s.ego.depart_lane = Pick(e.depart_lane, de.depart_lane).value_or(0);
@@ -721,7 +745,6 @@ Entry BuildEntry(const Draft& d, const Draft& defaults, const std::string& where
         if (!net_info->edges.count(s.ego.route[i])) {
           p.Add(Index(Join(ego_where, "route"), i),
                 "unknown edge '" + s.ego.route[i] + "' in " + FileName(s.net_file));
-          ok = false;
         }
       }
       auto first = net_info->edges.find(s.ego.route.front());
@@ -732,17 +755,14 @@ Entry BuildEntry(const Draft& d, const Draft& defaults, const std::string& where
           p.Add(Join(ego_where, "depart_lane"),
                 std::to_string(lane) + " but edge '" + first->first + "' has " +
                     std::to_string(lanes.size()) + " lane(s)");
-          ok = false;
         } else if (!lanes[lane].allows_passenger) {
           p.Add(Join(ego_where, "depart_lane"),
                 "lane " + first->first + "_" + std::to_string(lane) +
                     " does not allow passenger cars");
-          ok = false;
         } else if (s.ego.depart_pos_m > lanes[lane].length_m) {
           p.Add(Join(ego_where, "depart_pos_m"),
                 Num(s.ego.depart_pos_m) + " m is beyond the end of lane " + first->first + "_" +
                     std::to_string(lane) + " (" + Num(lanes[lane].length_m) + " m)");
-          ok = false;
         }
       }
     }
@@ -752,7 +772,6 @@ Entry BuildEntry(const Draft& d, const Draft& defaults, const std::string& where
         p.Add(Join(ego_where, "vehicle_id"),
               "'" + s.ego.vehicle_id + "' is already a vehicle in " + demand_names[f] +
                   "; an inserted ego needs an id of its own");
-        ok = false;
       }
     }
   } else {
@@ -766,12 +785,10 @@ Entry BuildEntry(const Draft& d, const Draft& defaults, const std::string& where
         p.Add(Join(ego_where, field),
               "only for an inserted ego (with ego.route); a demand vehicle departs as its "
               "route file says");
-        ok = false;
       }
     }
     if (d.repeat && d.repeat->count > 1) {
       p.Add(Join(where, "repeat"), "not for an ego taken from the demand (give each its own entry)");
-      ok = false;
     }
     const DemandVehicle* found = nullptr;
     std::string found_in;
@@ -788,7 +805,6 @@ Entry BuildEntry(const Draft& d, const Draft& defaults, const std::string& where
             "no <vehicle> or <trip> '" + s.ego.vehicle_id +
                 "' in the route or additional files (vehicles of a <flow> are not looked up); "
                 "give ego.route to insert an ego");
-      ok = false;
     } else if (found) {
       char* end = nullptr;
       const double depart = std::strtod(found->depart.c_str(), &end);
@@ -796,14 +812,12 @@ Entry BuildEntry(const Draft& d, const Draft& defaults, const std::string& where
         p.Add(Join(ego_where, "vehicle_id"), "'" + s.ego.vehicle_id + "' in " + found_in +
                                                  " has depart '" + found->depart +
                                                  "', not a time in seconds");
-        ok = false;
       } else {
         s.ego.depart_s = RoundMs(depart);
         if (e.depart_s && std::abs(*e.depart_s - s.ego.depart_s) > 1e-6) {
           p.Add(Join(ego_where, "depart_s"), Num(*e.depart_s) + " but '" + s.ego.vehicle_id +
                                                  "' departs at " + Num(s.ego.depart_s) + " in " +
                                                  found_in);
-          ok = false;
         }
       }
       const std::set<std::string> classes = TypeClasses(found->type, demand);
@@ -811,14 +825,12 @@ Entry BuildEntry(const Draft& d, const Draft& defaults, const std::string& where
         p.Add(Join(ego_where, "vehicle_id"),
               "'" + s.ego.vehicle_id + "' has type '" + found->type +
                   "', defined in none of the route or additional files");
-        ok = false;
       } else if (classes != std::set<std::string>{"passenger"}) {
         std::string list;
         for (const std::string& c : classes) list += (list.empty() ? "" : ", ") + c;
         p.Add(Join(ego_where, "vehicle_id"), "'" + s.ego.vehicle_id + "' (type '" + found->type +
                                                  "', vClass " + list +
                                                  ") is not a passenger car");
-        ok = false;
       }
     }
   }
@@ -826,17 +838,14 @@ Entry BuildEntry(const Draft& d, const Draft& defaults, const std::string& where
   // Times.
   auto t0 = Pick(d.t0_s, defaults.t0_s);
   if (!t0) {
-    p.Add(Join(where, "t0_s"), "missing field");
-    ok = false;
+    if (!Invalid(d, defaults, "t0_s")) p.Add(Join(where, "t0_s"), "missing field");
   } else {
     s.t0_s = *t0;
     if (s.t0_s < s.ego.depart_s + kMinHistoryS - 1e-9) {
       p.Add(Join(where, "t0_s"), Num(s.t0_s) + " is before ego depart_s " + Num(s.ego.depart_s) +
                                      " + " + Num(kMinHistoryS) + " s of history");
-      ok = false;
     }
   }
-  entry.ok = ok;
   return entry;
 }
 

@@ -9,6 +9,7 @@
 // compass degrees; nothing else sees SUMO types.
 
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 

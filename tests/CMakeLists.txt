@@ -3,7 +3,7 @@ include(GoogleTest)
 set(GTRS_FIXTURES ${CMAKE_CURRENT_SOURCE_DIR}/fixtures)
 
 function(gtrs_add_test target)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${target} ${ARG_SOURCES})
   target_link_libraries(${target} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
   target_include_directories(${target} PRIVATE ${GTRS_ROOT})
@@ -11,7 +11,11 @@ function(gtrs_add_test target)
     GTRS_TEST_FIXTURES="${GTRS_FIXTURES}"
     GTRS_BENCH_BINARY="$<TARGET_FILE:gtrs-bench>"
     GTRS_SOURCE_DIR="${GTRS_ROOT}")
-  gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60)
+  if(ARG_LABELS)
+    gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${ARG_LABELS}")
+  else()
+    gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60)
+  endif()
 endfunction()
 
 gtrs_add_test(gtrs_core_tests
@@ -35,3 +39,8 @@ gtrs_add_test(gtrs_planner_tests
 gtrs_add_test(gtrs_sim_tests
   SOURCES sim/evaluation_test.cc sim/closed_loop_test.cc
   LIBS gtrs_sim)
+
+gtrs_add_test(gtrs_sim_sumo_tests
+  SOURCES sim/sumo_world_test.cc
+  LIBS gtrs_sim_sumo
+  LABELS sumo)

@@ -61,7 +61,7 @@ TEST_F(RunCommand, WritesTheResultsFolderReproduciblyForAnyJobCount) {
   RunSuite(args, FakeSuite(), Factory(), out2, progress);
   for (const char* f : {"scenes.csv", "summary.json"})
     EXPECT_EQ(Read(Temp(std::string("one/") + f)), Read(Temp(std::string("two/") + f))) << f;
-  EXPECT_EQ(out1.str().substr(0, out1.str().find("results in")), out2.str().substr(0, out2.str().find("results in")));
+  EXPECT_EQ(out1.str().substr(0, out1.str().find("time:")), out2.str().substr(0, out2.str().find("time:")));
   const auto summary = nlohmann::json::parse(Read(Temp("one/summary.json")));
   EXPECT_EQ(summary["scenarios"], 4);
   EXPECT_EQ(summary["scenes"], 3 * (2 + 2 * 2));

@@ -1,0 +1,24 @@
+# The SUMO backend of sim::World. libsumo stays PRIVATE: nothing above this
+# target sees a SUMO header.
+find_package(SUMO CONFIG QUIET HINTS /usr/share/sumo/cmake)
+if(TARGET SUMO::libsumocpp)
+  set(GTRS_SUMO_TARGET SUMO::libsumocpp)
+else()
+  # Fallback when SUMOConfig.cmake is missing or unusable.
+  find_library(GTRS_SUMOCPP_LIBRARY sumocpp REQUIRED)
+  find_path(GTRS_SUMO_INCLUDE_DIR libsumo/libsumo.h REQUIRED)
+  add_library(gtrs_sumocpp SHARED IMPORTED)
+  set_target_properties(gtrs_sumocpp PROPERTIES
+    IMPORTED_LOCATION ${GTRS_SUMOCPP_LIBRARY}
+    INTERFACE_INCLUDE_DIRECTORIES ${GTRS_SUMO_INCLUDE_DIR})
+  set(GTRS_SUMO_TARGET gtrs_sumocpp)
+endif()
+
+add_library(gtrs_sim_sumo
+  map_geometry.cc
+  network.cc
+  state_file.cc
+  sumo_world.cc
+)
+add_library(gtrs::sim_sumo ALIAS gtrs_sim_sumo)
+target_link_libraries(gtrs_sim_sumo PUBLIC gtrs_core PRIVATE ${GTRS_SUMO_TARGET})
