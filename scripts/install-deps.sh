@@ -5,7 +5,7 @@ packages=(
   cmake ninja-build g++ pkg-config
   libeigen3-dev nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  sumo sumo-tools
+  sumo sumo-tools libtinyxml2-dev libssl-dev
 )
 missing=()
 for p in "${packages[@]}"; do

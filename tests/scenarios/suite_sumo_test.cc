@@ -3,8 +3,9 @@
 // that the ego is in the network, without teleporting or colliding, at every
 // 0.1 s step from t0 - 1.5 s to t0 + duration_s + 4 s. CTest label `sumo`.
 //
-// Environment: SUMO_BINARY (default "sumo"), GTRS_SUMO_SCENARIOS (a
-// substring: only scenarios whose name holds it run).
+// Environment: SUMO_BINARY (default "sumo"); GTRS_SUMO_SCENARIOS (a
+// substring: only scenarios whose name holds it run); GTRS_SUMO_SUITES
+// (comma-separated suite files to check as well, for suite authors).
 
 #include <gtest/gtest.h>
 #include <tinyxml2.h>
@@ -16,6 +17,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <map>
 #include <set>
 #include <sstream>
@@ -105,10 +107,8 @@ std::string EgoRouteFile(const std::vector<const Scenario*>& group, const fs::pa
   return file.string();
 }
 
-class ShippedSuiteInSumo : public ::testing::TestWithParam<const char*> {};
-
-TEST_P(ShippedSuiteInSumo, EgoDrivesFromDepartureToTheEnd) {
-  const std::string path = std::string(GTRS_SOURCE_DIR) + "/scenarios/suites/" + GetParam();
+// Runs each scenario (or group) of the suite at `path` and checks the ego.
+void CheckSuiteInSumo(const std::string& path) {
   const Suite suite = LoadSuite(path);
   const char* binary_env = std::getenv("SUMO_BINARY");
   const std::string binary = binary_env ? binary_env : "sumo";
@@ -188,20 +188,21 @@ TEST_P(ShippedSuiteInSumo, EgoDrivesFromDepartureToTheEnd) {
       for (int64_t k = from; k <= to && missing < 0; ++k) {
         if (!trace.count(k)) missing = k;
       }
-      EXPECT_LT(missing, 0) << s->name << ": ego '" << id << "' not in the network at "
-                            << missing / 10.0 << " s (needed from " << from / 10.0 << " to "
-                            << to / 10.0 << " s; in the network from "
-                            << trace.begin()->first / 10.0 << " to " << trace.rbegin()->first / 10.0
-                            << " s)";
+      std::ostringstream where;
+      where << std::fixed << std::setprecision(1) << "not in the network at " << missing / 10.0
+            << " s (needed from " << from / 10.0 << " to " << to / 10.0
+            << " s; in the network from " << trace.begin()->first / 10.0 << " to "
+            << trace.rbegin()->first / 10.0 << " s)";
+      EXPECT_LT(missing, 0) << s->name << ": ego '" << id << "' " << where.str();
       // What the ego did in the closed-loop window, for the record.
-      double distance = 0.0, vmin = 1e9, vmax = 0.0;
+      double distance = 0.0, vmin = 0.0, vmax = 0.0;
       std::vector<std::string> lanes;
       const EgoSample* prev = nullptr;
       for (int64_t k = Step(s->t0_s); k <= Step(s->t0_s + s->duration_s); ++k) {
         auto sample = trace.find(k);
         if (sample == trace.end()) continue;
         if (prev) distance += std::hypot(sample->second.x - prev->x, sample->second.y - prev->y);
-        vmin = std::min(vmin, sample->second.speed);
+        vmin = prev ? std::min(vmin, sample->second.speed) : sample->second.speed;
         vmax = std::max(vmax, sample->second.speed);
         if (lanes.empty() || lanes.back() != sample->second.lane) lanes.push_back(sample->second.lane);
         prev = &sample->second;
@@ -218,7 +219,13 @@ TEST_P(ShippedSuiteInSumo, EgoDrivesFromDepartureToTheEnd) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   std::printf("%s: %d scenarios in %zu SUMO runs, %.1f s\n", suite.name.c_str(), checked,
               order.size(), seconds);
-  EXPECT_GT(checked, 0);
+  if (filter.empty()) EXPECT_GT(checked, 0);
+}
+
+class ShippedSuiteInSumo : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(ShippedSuiteInSumo, EgoDrivesFromDepartureToTheEnd) {
+  CheckSuiteInSumo(std::string(GTRS_SOURCE_DIR) + "/scenarios/suites/" + GetParam());
 }
 
 INSTANTIATE_TEST_SUITE_P(Shipped, ShippedSuiteInSumo,
@@ -227,6 +234,16 @@ INSTANTIATE_TEST_SUITE_P(Shipped, ShippedSuiteInSumo,
                            std::string name = info.param;
                            return name.substr(0, name.find('.'));
                          });
+
+// Suites being written: GTRS_SUMO_SUITES=a.json,b.json checks those too.
+TEST(SuiteInSumo, SuitesFromTheEnvironment) {
+  const char* env = std::getenv("GTRS_SUMO_SUITES");
+  if (!env || !*env) GTEST_SKIP() << "GTRS_SUMO_SUITES not set";
+  std::stringstream list(env);
+  for (std::string path; std::getline(list, path, ',');) {
+    if (!path.empty()) CheckSuiteInSumo(path);
+  }
+}
 
 }  // namespace
 }  // namespace gtrs::scenarios
