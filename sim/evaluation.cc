@@ -1,18 +1,24 @@
 #include "sim/evaluation.h"
 
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cctype>
 #include <chrono>
 #include <cmath>
 #include <array>
+#include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <functional>
+#include <sstream>
 #include <map>
 #include <optional>
 #include <random>
 #include <stdexcept>
 
 #include "core/error.h"
+#include "core/scene_io.h"
 #include "planner/expert.h"
 #include "planner/pdm_closed.h"
 #include "planner/route_centerline.h"
@@ -92,116 +98,143 @@ void CheckPlan(const core::Trajectory& plan) {
   }
 }
 
+namespace {
+
+// Runs `work` in a forked child, which sees the simulator exactly as it is
+// now (libsumo lives in process memory, so a fork is an exact checkpoint)
+// and leaves its results in `out`; the parent waits and goes on unchanged.
+void InChild(const std::filesystem::path& out, const std::function<void()>& work) {
+  std::filesystem::create_directories(out);
+  std::fflush(nullptr);
+  const pid_t pid = fork();
+  if (pid < 0) throw SimulatorError("fork failed");
+  if (pid == 0) {
+    int code = 0;
+    try {
+      work();
+    } catch (const std::exception& e) {
+      std::ofstream(out / "error.txt") << e.what();
+      code = 1;
+    } catch (...) {
+      code = 1;
+    }
+    std::fflush(nullptr);
+    _exit(code);
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    std::ifstream in(out / "error.txt");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    const std::string why = ss.str().empty() ? (WIFSIGNALED(status) ? "killed by signal " + std::to_string(WTERMSIG(status))
+                                                                     : "failed")
+                                             : ss.str();
+    if (why.find("SimulatorError: ") == 0) throw SimulatorError(why.substr(16));
+    throw SimulatorError("rollout worker: " + why);
+  }
+}
+
+// What a rollout child hands back besides the scene file.
+struct Meta {
+  core::Trajectory plan;
+  bool failed = false;
+  std::string failure;
+  core::Vec2 start;
+  double sim_s = 0, planner_s = 0, metrics_s = 0;
+};
+
+void WriteMeta(const std::filesystem::path& path, const Meta& m) {
+  std::ofstream out(path);
+  out.precision(17);
+  out << m.failed << "\n" << m.failure.size() << "\n" << m.failure << "\n" << m.start.x << " " << m.start.y << "\n"
+      << m.sim_s << " " << m.planner_s << " " << m.metrics_s << "\n" << m.plan.interval << " " << m.plan.poses.size() << "\n";
+  for (const core::Pose2& p : m.plan.poses) out << p.x << " " << p.y << " " << p.heading << "\n";
+}
+
+Meta ReadMeta(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  Meta m;
+  size_t len = 0, n = 0;
+  in >> m.failed >> len;
+  in.get();
+  m.failure.resize(len);
+  in.read(m.failure.data(), static_cast<std::streamsize>(len));
+  in >> m.start.x >> m.start.y >> m.sim_s >> m.planner_s >> m.metrics_s >> m.plan.interval >> n;
+  m.plan.poses.resize(n);
+  for (core::Pose2& p : m.plan.poses) in >> p.x >> p.y >> p.heading;
+  if (!in) throw SimulatorError("rollout worker left an unreadable result: " + path.string());
+  return m;
+}
+
+}  // namespace
+
 ScenarioResult RunTwoStage(const scenarios::Scenario& scenario, const WorldFactory& open_world,
                            planner::Planner& planner, const EvalOptions& options) {
   ScenarioResult result;
   result.scenario = scenario.name;
   const std::string a_token = scenario.name + "/a", b_token = scenario.name + "/b";
   namespace fs = std::filesystem;
-  const fs::path dir = options.checkpoint_dir.empty()
-                           ? fs::temp_directory_path() / ("gtrs_" + std::to_string(::getpid()))
-                           : fs::path(options.checkpoint_dir);
+  const fs::path dir = (options.checkpoint_dir.empty() ? fs::temp_directory_path() : fs::path(options.checkpoint_dir)) /
+                       ("gtrs_" + std::to_string(::getpid()) + "_" + Safe(scenario.name));
   try {
     fs::create_directories(dir);
     scenarios::Scenario handover = scenario;
     handover.t0_s = scenario.t0_s - 2.0;
     auto t_sim = Clock::now();
     std::unique_ptr<World> world = open_world(handover);
-
-    // The expert run, with checkpoints and per-frame maps and routes.
-    std::vector<Snapshot> expert;
-    std::map<int, std::string> checkpoint;
-    std::map<int, core::Map> maps;
-    std::map<int, std::vector<std::string>> routes;
-    for (int k = 0; k <= kExpertEnd; ++k) {
-      if (k > 0) world->Step();
-      expert.push_back(world->Observe());
-      if (k == kPrev || k == kNow || k == kFollowPrev || k == kFollowNow) {
-        checkpoint[k] = (dir / (Safe(scenario.name) + "_" + std::to_string(k) + ".xml")).string();
-        world->SaveState(checkpoint[k]);
-        maps[k] = world->MapNear(EgoCenter(expert.back().ego), options.map_radius_m);
-        routes[k] = world->EgoRouteRoadblocks();
-      }
-    }
     result.sim_s += Seconds(t_sim);
 
     metrics::ScoreOptions score_options;
     score_options.human_filter = options.human_filter;
     planner::PdmClosedPlanner reference;
-
-    // Plans on `plan_scene`, then builds the scored scene: a reactive
-    // rollout from the current world state, or `log_timeline` replayed.
     const bool expert_planner = dynamic_cast<planner::ExpertPlanner*>(&planner) != nullptr;
-    auto plan_and_roll = [&](core::Scene plan_scene, const std::vector<Snapshot>& prefix,
-                             const std::vector<Snapshot>* log_timeline, int log_now, const SceneSpec& spec,
-                             const core::Map& map, const std::vector<std::string>& route,
-                             const std::optional<core::Trajectory>& forced_plan = std::nullopt) {
-      Planned out;
+
+    // Plans on `plan_scene` (timing and failures recorded in `meta`).
+    auto plan_on = [&](core::Scene* plan_scene, Meta* meta) {
       auto t_metrics = Clock::now();
-      FillCenterline(&plan_scene);
-      const core::Trajectory pdm = reference.Plan({plan_scene});
-      plan_scene.pdm_closed = pdm;
-      result.metrics_s += Seconds(t_metrics);
+      FillCenterline(plan_scene);
+      plan_scene->pdm_closed = reference.Plan({*plan_scene});
+      meta->metrics_s += Seconds(t_metrics);
       auto t_plan = Clock::now();
       try {
-        out.plan = forced_plan ? *forced_plan : planner.Plan({plan_scene});
-        CheckPlan(out.plan);
+        meta->plan = planner.Plan({*plan_scene});
+        CheckPlan(meta->plan);
         const double took = Seconds(t_plan);
         if (took > options.planner_budget_s)
           throw std::runtime_error("planning took " + std::to_string(took) + " s, over the budget of " +
                                    std::to_string(options.planner_budget_s) + " s");
       } catch (const std::exception& e) {
-        out.failed = true;
-        out.failure = e.what();
+        meta->failed = true;
+        meta->failure = e.what();
+        meta->plan = *plan_scene->pdm_closed;  // a failed plan: the ego still has to move
       }
-      result.planner_s += Seconds(t_plan);
-      if (options.reactive) {
-        t_sim = Clock::now();
-        std::vector<Snapshot> timeline = prefix;
-        const int now = static_cast<int>(timeline.size()) - 1;
-        const core::Trajectory& drive = out.failed ? pdm : out.plan;  // a failed plan: the ego still has to move
-        metrics::TrajectoryScorer tracker(plan_scene, score_options.config);
-        metrics::TrackedStates st;
-        tracker.Track(drive, &st);
-        for (int k = 1; k <= kHorizon; ++k) {
-          world->SetEgoExternal({st.x[k], st.y[k], st.heading[k]}, std::max(0.0, st.vx[k]));
-          world->Step();
-          timeline.push_back(world->Observe());
-        }
-        result.sim_s += Seconds(t_sim);
-        out.scene = AssembleScene(spec, timeline, now, map, route);
-      } else {
-        out.scene = AssembleScene(spec, *log_timeline, log_now, map, route);
+      meta->planner_s += Seconds(t_plan);
+    };
+    // Drives the tracked `plan` for 4 s from the world's current state.
+    auto roll_out = [&](const core::Scene& from, const core::Trajectory& plan, std::vector<Snapshot>* timeline, Meta* meta) {
+      auto t = Clock::now();
+      metrics::TrajectoryScorer tracker(from, score_options.config);
+      metrics::TrackedStates st;
+      tracker.Track(plan, &st);
+      for (int k = 1; k <= kHorizon; ++k) {
+        world->SetEgoExternal({st.x[k], st.y[k], st.heading[k]}, std::max(0.0, st.vx[k]));
+        world->Step();
+        timeline->push_back(world->Observe());
       }
-      out.scene.route.centerline = plan_scene.route.centerline;
-      out.scene.pdm_closed = pdm;
-      if (spec.with_human) {
-        out.scene.human = EgoFuture(expert, log_now);
-        out.log_scene = AssembleScene(spec, expert, log_now, map, route);
-        out.log_scene->route.centerline = plan_scene.route.centerline;
-        out.log_scene->pdm_closed = pdm;
-      }
-      SetCandidate(&out.scene, out.failed ? pdm : out.plan);
-      return out;
+      meta->sim_s += Seconds(t);
+    };
+    auto write_result = [&](const fs::path& out, core::Scene scene, const Meta& meta) {
+      SetCandidate(&scene, meta.plan);
+      core::WriteScene(scene, (out / "scene.json").string());
+      WriteMeta(out / "meta.txt", meta);
     };
 
-    // Stage 1: b and a.
-    auto stage_one = [&](int f, const std::string& token) {
-      if (options.reactive) {
-        t_sim = Clock::now();
-        world->LoadState(checkpoint[f]);
-        world->SetEgoExpert();
-        result.sim_s += Seconds(t_sim);
-      }
-      const SceneSpec spec{token, core::SceneKind::kOriginal, true, true};
-      core::Scene log_scene = AssembleScene(spec, expert, f, maps[f], routes[f]);
-      const std::vector<Snapshot> prefix(expert.begin(), expert.begin() + f + 1);
-      return plan_and_roll(log_scene, prefix, &expert, f, spec, maps[f], routes[f]);
-    };
-    Planned b = stage_one(kPrev, b_token);
-    Planned a = stage_one(kNow, a_token);
-
-    // Stage 2: perturbed starts at t0 + 3.5 / t0 + 4 (placed one step later).
+    // The expert run. At b and a (reactive) and at the follow-up frames the
+    // rollouts happen in forked children that see this exact state.
+    std::vector<Snapshot> expert;
+    std::map<int, core::Map> maps;
+    std::map<int, std::vector<std::string>> routes;
     std::vector<std::array<double, 4>> offsets;
     for (int i = 0; i < scenario.followups; ++i) {
       std::seed_seq seq{static_cast<uint64_t>(scenario.seed), static_cast<uint64_t>(i)};
@@ -210,57 +243,147 @@ ScenarioResult RunTwoStage(const scenarios::Scenario& scenario, const WorldFacto
       offsets.push_back({u(rng) * options.perturb_longitudinal_m, u(rng) * options.perturb_lateral_m,
                          u(rng) * options.perturb_heading_rad, u(rng) * options.perturb_speed_mps});
     }
+    auto follow_dir = [&](int g, int i) { return dir / ("f" + std::to_string(i) + (g == kFollowNow ? "_now" : "_prev")); };
+    auto follow_token = [&](int g, int i) {
+      return scenario.name + "/f" + std::to_string(i) + (g == kFollowNow ? "/now" : "/prev");
+    };
+    for (int k = 0; k <= kExpertEnd; ++k) {
+      t_sim = Clock::now();
+      if (k > 0) world->Step();
+      expert.push_back(world->Observe());
+      const bool frame = k == kPrev || k == kNow || k == kFollowPrev || k == kFollowNow;
+      if (frame) {
+        maps[k] = world->MapNear(EgoCenter(expert.back().ego), options.map_radius_m);
+        routes[k] = world->EgoRouteRoadblocks();
+      }
+      result.sim_s += Seconds(t_sim);
+      if ((k == kPrev || k == kNow) && options.reactive && !expert_planner) {
+        const fs::path out = dir / (k == kPrev ? "b" : "a");
+        InChild(out, [&, k, out] {
+          const SceneSpec spec{k == kPrev ? b_token : a_token, core::SceneKind::kOriginal, true, false};
+          core::Scene plan_scene = PlanningScene(spec, expert[k], maps[k], routes[k]);
+          for (int h = -15; h <= 0; h += 5) {
+            const EgoSnapshot& e = expert[k + h].ego;
+            plan_scene.history.push_back({h * 0.1, e.rear_axle, e.vx, e.vy, e.ax, e.ay});
+          }
+          Meta meta;
+          plan_on(&plan_scene, &meta);
+          std::vector<Snapshot> timeline(expert.begin(), expert.end());
+          roll_out(plan_scene, meta.plan, &timeline, &meta);
+          core::Scene scene = AssembleScene(spec, timeline, k, maps[k], routes[k]);
+          scene.route.centerline = plan_scene.route.centerline;
+          scene.pdm_closed = plan_scene.pdm_closed;
+          write_result(out, scene, meta);
+        });
+      }
+      if (k == kFollowPrev || k == kFollowNow) {
+        for (int i = 0; i < scenario.followups; ++i) {
+          const fs::path out = follow_dir(k, i);
+          InChild(out, [&, k, i, out] {
+            Meta meta;
+            auto t = Clock::now();
+            const EgoSnapshot& e = expert[k].ego;
+            const auto& d = offsets[i];
+            const core::Pose2 start = core::LocalToGlobal(e.rear_axle, {d[0], d[1], d[2]});
+            world->SetEgoExternal(start, std::max(0.0, e.vx + d[3]));
+            world->Step();
+            std::vector<Snapshot> timeline = {world->Observe()};
+            const core::Map map = world->MapNear(EgoCenter(timeline[0].ego), options.map_radius_m);
+            const std::vector<std::string> route = world->EgoRouteRoadblocks();
+            meta.start = {timeline[0].ego.rear_axle.x, timeline[0].ego.rear_axle.y};
+            meta.sim_s += Seconds(t);
+            const SceneSpec spec{follow_token(k, i), core::SceneKind::kSynthetic, false, false};
+            core::Scene plan_scene = PlanningScene(spec, timeline[0], map, route);
+            if (expert_planner) {
+              // No log here: SUMO's driver drives on from the perturbed start.
+              FillCenterline(&plan_scene);
+              plan_scene.pdm_closed = reference.Plan({plan_scene});
+              t = Clock::now();
+              world->SetEgoExpert();
+              for (int s = 1; s <= kHorizon; ++s) {
+                world->Step();
+                timeline.push_back(world->Observe());
+              }
+              meta.sim_s += Seconds(t);
+              meta.plan = EgoFuture(timeline, 0);
+            } else {
+              plan_on(&plan_scene, &meta);
+              if (options.reactive) roll_out(plan_scene, meta.plan, &timeline, &meta);
+            }
+            core::Scene scene = options.reactive || expert_planner ? AssembleScene(spec, timeline, 0, map, route)
+                                                                   : plan_scene;  // replay: built by the parent
+            scene.route.centerline = plan_scene.route.centerline;
+            scene.pdm_closed = plan_scene.pdm_closed;
+            write_result(out, scene, meta);
+          });
+        }
+      }
+    }
+
+    // Collect: stage 1.
+    auto collect = [&](const fs::path& out) {
+      Planned p;
+      const Meta meta = ReadMeta(out / "meta.txt");
+      p.scene = core::ReadScene((out / "scene.json").string());
+      p.plan = meta.plan;
+      p.failed = meta.failed;
+      p.failure = meta.failure;
+      result.sim_s += meta.sim_s;
+      result.planner_s += meta.planner_s;
+      result.metrics_s += meta.metrics_s;
+      return std::make_pair(p, meta);
+    };
+    auto stage_one = [&](int f, const std::string& token) {
+      const SceneSpec spec{token, core::SceneKind::kOriginal, true, true};
+      core::Scene log_scene = AssembleScene(spec, expert, f, maps[f], routes[f]);
+      Planned p;
+      if (options.reactive && !expert_planner) {
+        p = collect(dir / (f == kPrev ? "b" : "a")).first;
+      } else {
+        // Log replay, or the expert whose own drive is the reactive rollout.
+        Meta meta;
+        plan_on(&log_scene, &meta);
+        result.planner_s += meta.planner_s;
+        result.metrics_s += meta.metrics_s;
+        p.scene = log_scene;
+        p.plan = meta.plan;
+        p.failed = meta.failed;
+        p.failure = meta.failure;
+        SetCandidate(&p.scene, p.plan);
+      }
+      p.scene.human = EgoFuture(expert, f);
+      p.log_scene = log_scene;
+      p.log_scene->route.centerline = p.scene.route.centerline;
+      p.log_scene->pdm_closed = p.scene.pdm_closed;
+      return p;
+    };
+    Planned b = stage_one(kPrev, b_token);
+    Planned a = stage_one(kNow, a_token);
+
+    // Stage 2.
     struct FollowUp {
       Planned planned;
       core::Vec2 start;
     };
-    auto follow_up = [&](int g, int i, const std::string& token) {
-      t_sim = Clock::now();
-      world->LoadState(checkpoint[g]);
-      world->SetEgoExpert();
-      const EgoSnapshot& e = expert[g].ego;
-      const auto& d = offsets[i];
-      const core::Pose2 start = core::LocalToGlobal(e.rear_axle, {d[0], d[1], d[2]});
-      world->SetEgoExternal(start, std::max(0.0, e.vx + d[3]));
-      world->Step();
-      const Snapshot now = world->Observe();
-      const core::Map map = world->MapNear(EgoCenter(now.ego), options.map_radius_m);
-      const std::vector<std::string> route = world->EgoRouteRoadblocks();
-      result.sim_s += Seconds(t_sim);
-      const SceneSpec spec{token, core::SceneKind::kSynthetic, false, false};
-      core::Scene plan_scene = PlanningScene(spec, now, map, route);
-      std::optional<core::Trajectory> expert_plan;
-      if (expert_planner) {
-        // No log here: SUMO's driver drives on from the perturbed start.
-        t_sim = Clock::now();
-        const std::string tmp = (dir / (Safe(scenario.name) + "_expert.xml")).string();
-        world->SaveState(tmp);
-        world->SetEgoExpert();
-        std::vector<Snapshot> drive = {now};
-        for (int k = 1; k <= kHorizon; ++k) {
-          world->Step();
-          drive.push_back(world->Observe());
-        }
-        expert_plan = EgoFuture(drive, 0);
-        world->LoadState(tmp);
-        std::error_code rm;
-        fs::remove(tmp, rm);
-        result.sim_s += Seconds(t_sim);
+    auto follow_up = [&](int g, int i) {
+      auto [p, meta] = collect(follow_dir(g, i));
+      if (!options.reactive && !expert_planner) {
+        // Log replay: traffic as in the expert run after the placement step.
+        const SceneSpec spec{follow_token(g, i), core::SceneKind::kSynthetic, false, false};
+        core::Scene replay = AssembleScene(spec, expert, g + 1, p.scene.map, p.scene.route.roadblocks);
+        replay.ego = p.scene.ego;
+        replay.route = p.scene.route;
+        replay.pdm_closed = p.scene.pdm_closed;
+        SetCandidate(&replay, p.plan);
+        p.scene = std::move(replay);
       }
-      // Log replay: traffic as in the expert run after the placement step.
-      std::vector<Snapshot> replay(expert.begin() + g + 1, expert.begin() + g + 2 + kHorizon);
-      replay[0] = now;
-      for (size_t k = 1; k < replay.size(); ++k) replay[k].ego = now.ego;  // the ego's future is not used
-      FollowUp f{plan_and_roll(plan_scene, {now}, &replay, 0, spec, map, route, expert_plan),
-                 {now.ego.rear_axle.x, now.ego.rear_axle.y}};
-      return f;
+      return FollowUp{p, meta.start};
     };
     std::vector<FollowUp> fnow, fprev;
     for (int i = 0; i < scenario.followups; ++i) {
-      fprev.push_back(follow_up(kFollowPrev, i, scenario.name + "/f" + std::to_string(i) + "/prev"));
-      fnow.push_back(follow_up(kFollowNow, i, scenario.name + "/f" + std::to_string(i) + "/now"));
+      fprev.push_back(follow_up(kFollowPrev, i));
+      fnow.push_back(follow_up(kFollowNow, i));
     }
-
     // Scores, with EC from each pair.
     auto t_metrics = Clock::now();
     metrics::ScoreOptions raw_options = score_options;
@@ -342,8 +465,7 @@ ScenarioResult RunTwoStage(const scenarios::Scenario& scenario, const WorldFacto
     result.error = std::string("harness: ") + e.what();
   }
   std::error_code ec;
-  for (int k : {kPrev, kNow, kFollowPrev, kFollowNow})
-    fs::remove(dir / (Safe(scenario.name) + "_" + std::to_string(k) + ".xml"), ec);
+  fs::remove_all(dir, ec);
   return result;
 }
 

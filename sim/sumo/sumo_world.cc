@@ -403,6 +403,11 @@ void SumoWorld::InsertEgo() {
     sumo::VehicleType::copy("DEFAULT_VEHTYPE", kEgoTypeId);
     sumo::VehicleType::setLength(kEgoTypeId, kEgoLengthM);
     sumo::VehicleType::setWidth(kEgoTypeId, kEgoWidthM);
+    // The expert is a careful driver: within HC's comfort bounds (2.4 m/s^2
+    // accelerating, 4.05 braking) and without Krauss's random dawdling.
+    sumo::VehicleType::setAccel(kEgoTypeId, 2.0);
+    sumo::VehicleType::setDecel(kEgoTypeId, 3.0);
+    sumo::VehicleType::setImperfection(kEgoTypeId, 0.0);
     sumo::Route::add("gtrs_route_" + ego_id_, route);
   });
   try {
