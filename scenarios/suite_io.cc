@@ -42,15 +42,34 @@ class Problems {
   void Add(const std::string& where, const std::string& what) {
     lines_.push_back(where.empty() ? what : where + ": " + what);
   }
+  // A problem of a file many scenarios name is reported once, at the first
+  // of them, with the count of the others.
+  void AddForFile(const std::string& file, const std::string& where, const std::string& what) {
+    auto [it, fresh] = by_file_.emplace(file, std::pair<size_t, int>{lines_.size(), 0});
+    if (fresh) {
+      Add(where, what);
+    } else {
+      ++it->second.second;
+    }
+  }
   bool empty() const { return lines_.empty(); }
   std::string Report() const {
-    std::string out = std::to_string(lines_.size()) + (lines_.size() == 1 ? " problem:" : " problems:");
-    for (const std::string& line : lines_) out += "\n  " + line;
+    std::vector<std::string> lines = lines_;
+    for (const auto& [file, first_and_more] : by_file_) {
+      const auto [first, more] = first_and_more;
+      if (more > 0) {
+        lines[first] += " (also named by " + std::to_string(more) + " more scenario" +
+                        (more == 1 ? ")" : "s)");
+      }
+    }
+    std::string out = std::to_string(lines.size()) + (lines.size() == 1 ? " problem:" : " problems:");
+    for (const std::string& line : lines) out += "\n  " + line;
     return out;
   }
 
  private:
   std::vector<std::string> lines_;
+  std::map<std::string, std::pair<size_t, int>> by_file_;  // file -> first line, repeats
 };
 
 std::string Join(const std::string& where, const std::string& field) {
@@ -519,11 +538,11 @@ DemandInfo ReadDemand(const std::string& path) {
     info.error = std::string("not readable XML: ") + doc.ErrorStr();
     return info;
   }
+  // SUMO does not look at the root's name (<routes>, <additional>, <add> all
+  // occur); only a network given as demand is caught here.
   const tinyxml2::XMLElement* root = doc.RootElement();
-  const std::string root_name = root ? root->Name() : "";
-  if (root_name != "routes" && root_name != "additional") {
-    info.error = "not a SUMO route or additional file (root element <" + root_name +
-                 ">, expected <routes> or <additional>)";
+  if (!root || std::string(root->Name()) == "net") {
+    info.error = "a network, not a route or additional file";
     return info;
   }
   for (const auto* e = root->FirstChildElement(); e; e = e->NextSiblingElement()) {
@@ -585,7 +604,7 @@ bool CheckFile(const std::string& given, const std::string& resolved, const std:
                Problems& p) {
   std::error_code ec;
   if (!fs::is_regular_file(resolved, ec)) {
-    p.Add(where, "file not found: '" + given + "' (" + resolved + ")");
+    p.AddForFile(resolved, where, "file not found: '" + given + "' (" + resolved + ")");
     return false;
   }
   return true;
@@ -697,7 +716,7 @@ Entry BuildEntry(const Draft& d, const Draft& defaults, const std::string& where
     if (CheckFile(*net, s.net_file, Join(where, "net"), p)) {
       net_info = &cache.Net(s.net_file);
       if (!net_info->error.empty()) {
-        p.Add(Join(where, "net"), FileName(s.net_file) + ": " + net_info->error);
+        p.AddForFile(s.net_file, Join(where, "net"), FileName(s.net_file) + ": " + net_info->error);
         net_info = nullptr;
       }
     }
@@ -714,7 +733,7 @@ Entry BuildEntry(const Draft& d, const Draft& defaults, const std::string& where
       if (!CheckFile((*list)[i], resolved, w, p)) continue;
       const DemandInfo& info = cache.Demand(resolved);
       if (!info.error.empty()) {
-        p.Add(w, FileName(resolved) + ": " + info.error);
+        p.AddForFile(resolved, w, FileName(resolved) + ": " + info.error);
         continue;
       }
       demand.push_back(&info);

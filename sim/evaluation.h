@@ -36,9 +36,9 @@ struct EvalOptions {
   bool human_filter = true;
   double map_radius_m = 100.0;
   // Stage-2 start perturbations, uniform in [-x, x] (seeded by the scenario).
-  double perturb_lateral_m = 0.5;
+  double perturb_lateral_m = 0.3;  // SUMO lanes are 3.2 m: a 2.3 m car has 0.45 m each side
   double perturb_longitudinal_m = 1.0;
-  double perturb_heading_rad = 0.05;
+  double perturb_heading_rad = 0.03;
   double perturb_speed_mps = 1.0;
   double planner_budget_s = 5.0;  // a slower plan is a planner failure
   std::string checkpoint_dir;     // where SUMO states go (default: a temp folder)

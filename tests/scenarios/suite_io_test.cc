@@ -358,7 +358,7 @@ TEST_F(SuiteFiles, TopLevelProblems) {
       [&] { LoadSuite(Temp("e.json")); }, Temp("e.json"),
       {"2 problems:",
        "scenarios[0](s).net: demand.rou.xml: not a SUMO network (root element <routes>",
-       "scenarios[0](s).routes[0]: tiny.net.xml: not a SUMO route or additional file"});
+       "scenarios[0](s).routes[0]: tiny.net.xml: a network, not a route or additional file"});
 }
 
 TEST_F(SuiteFiles, HashFollowsTheBytesOfEveryNamedFile) {
