@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # The main job: run PDM-Closed on the default scenario suite with reactive
 # SUMO traffic, two-stage (NAVSIM v2 pseudo-simulation), and print the table.
-# Extra arguments go to `gtrs-bench run` (e.g. --planner constant-velocity,
-# --mode closed-loop, --suite scenarios/suites/bologna.json).
+# Extra arguments go to `gtrs-bench run` (e.g. --limit 5, --out DIR); for
+# other planners, modes or suites call build/bench/gtrs-bench run directly.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/build.sh gtrs-bench
