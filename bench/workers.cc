@@ -3,6 +3,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstdio>
 #include <fstream>
 #include <map>
 #include <ostream>
@@ -54,6 +55,7 @@ std::vector<std::string> RunWorkers(size_t n, int jobs, const std::filesystem::p
     while (running.size() < static_cast<size_t>(jobs) && next < n) {
       out.flush();
       progress.flush();
+      std::fflush(nullptr);  // children must not inherit unwritten output
       const pid_t pid = fork();
       if (pid < 0) throw std::runtime_error("fork failed");
       if (pid == 0) {

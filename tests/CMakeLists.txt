@@ -44,3 +44,8 @@ gtrs_add_test(gtrs_sim_sumo_tests
   SOURCES sim/sumo_world_test.cc
   LIBS gtrs_sim_sumo
   LABELS sumo)
+
+gtrs_add_test(gtrs_sumo_run_tests
+  SOURCES bench/sumo_run_test.cc
+  LIBS gtrs_bench gtrs_sim_sumo nlohmann_json::nlohmann_json
+  LABELS sumo)
