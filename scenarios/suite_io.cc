@@ -13,7 +13,6 @@
 #include <iterator>
 #include <limits>
 #include <map>
-#include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <set>
@@ -58,11 +57,12 @@ class Problems {
     for (const auto& [file, first_and_more] : by_file_) {
       const auto [first, more] = first_and_more;
       if (more > 0) {
-        lines[first] += " (also named by " + std::to_string(more) + " more scenario" +
-                        (more == 1 ? ")" : "s)");
+        lines[first] +=
+            " (also named by " + std::to_string(more) + " more scenario" + (more == 1 ? ")" : "s)");
       }
     }
-    std::string out = std::to_string(lines.size()) + (lines.size() == 1 ? " problem:" : " problems:");
+    std::string out =
+        std::to_string(lines.size()) + (lines.size() == 1 ? " problem:" : " problems:");
     for (const std::string& line : lines) out += "\n  " + line;
     return out;
   }
@@ -82,15 +82,23 @@ std::string Index(const std::string& where, size_t i) {
 
 std::string TypeName(const json& v) {
   switch (v.type()) {
-    case json::value_t::null: return "null";
-    case json::value_t::boolean: return "a boolean";
+    case json::value_t::null:
+      return "null";
+    case json::value_t::boolean:
+      return "a boolean";
     case json::value_t::number_integer:
-    case json::value_t::number_unsigned: return "an integer";
-    case json::value_t::number_float: return "a number";
-    case json::value_t::string: return "a string";
-    case json::value_t::array: return "an array";
-    case json::value_t::object: return "an object";
-    default: return "an unsupported value";
+    case json::value_t::number_unsigned:
+      return "an integer";
+    case json::value_t::number_float:
+      return "a number";
+    case json::value_t::string:
+      return "a string";
+    case json::value_t::array:
+      return "an array";
+    case json::value_t::object:
+      return "an object";
+    default:
+      return "an unsupported value";
   }
 }
 
@@ -363,8 +371,8 @@ Draft ParseDraft(const json& v, const std::string& where, bool is_defaults, Prob
     p.Add(where, "expected an object, got " + TypeName(v));
     return d;
   }
-  std::set<std::string> keys = {"tags",   "net",       "routes",    "additional", "seed",
-                                "ego",    "t0_s",      "followups", "duration_s"};
+  std::set<std::string> keys = {"tags", "net",  "routes",    "additional", "seed",
+                                "ego",  "t0_s", "followups", "duration_s"};
   if (!is_defaults) keys.insert({"name", "description", "repeat"});
   CheckKeys(v, where, keys, p);
 
@@ -406,12 +414,16 @@ Draft ParseDraft(const json& v, const std::string& where, bool is_defaults, Prob
     }
     if (t) d.duration_s = RoundMs(*t);
   }
-  const std::pair<const char*, bool> parsed[] = {
-      {"name", d.name.has_value()},   {"tags", d.tags.has_value()},
-      {"net", d.net.has_value()},     {"routes", d.routes.has_value()},
-      {"additional", d.additional.has_value()}, {"seed", d.seed.has_value()},
-      {"t0_s", d.t0_s.has_value()},   {"followups", d.followups.has_value()},
-      {"duration_s", d.duration_s.has_value()}, {"repeat", d.repeat.has_value()}};
+  const std::pair<const char*, bool> parsed[] = {{"name", d.name.has_value()},
+                                                 {"tags", d.tags.has_value()},
+                                                 {"net", d.net.has_value()},
+                                                 {"routes", d.routes.has_value()},
+                                                 {"additional", d.additional.has_value()},
+                                                 {"seed", d.seed.has_value()},
+                                                 {"t0_s", d.t0_s.has_value()},
+                                                 {"followups", d.followups.has_value()},
+                                                 {"duration_s", d.duration_s.has_value()},
+                                                 {"repeat", d.repeat.has_value()}};
   for (const auto& [key, ok] : parsed) {
     if (v.contains(key)) d.given.insert(key);
     if (v.contains(key) && !ok) d.invalid.insert(key);
@@ -448,7 +460,7 @@ struct LaneInfo {
 };
 
 struct NetInfo {
-  std::string error;  // empty when read
+  std::string error;                                             // empty when read
   std::unordered_map<std::string, std::vector<LaneInfo>> edges;  // normal edges only
 };
 
@@ -460,9 +472,9 @@ struct DemandVehicle {
 
 struct DemandInfo {
   std::string error;
-  std::unordered_map<std::string, DemandVehicle> vehicles;  // <vehicle> and <trip>
-  std::unordered_set<std::string> flows;                    // <flow> ids
-  std::unordered_map<std::string, std::string> type_class;  // <vType> id -> vClass
+  std::unordered_map<std::string, DemandVehicle> vehicles;                  // <vehicle> and <trip>
+  std::unordered_set<std::string> flows;                                    // <flow> ids
+  std::unordered_map<std::string, std::string> type_class;                  // <vType> id -> vClass
   std::unordered_map<std::string, std::vector<std::string>> distributions;  // -> member types
 };
 
@@ -688,7 +700,7 @@ struct Entry {
   RepeatSpec repeat;
 };
 
-std::string Width2(int i, int width) {
+std::string ZeroPadded(int i, int width) {
   std::string s = std::to_string(i);
   return std::string(s.size() < static_cast<size_t>(width) ? width - s.size() : 0, '0') + s;
 }
@@ -771,13 +783,13 @@ Entry BuildEntry(const Draft& d, const Draft& defaults, const std::string& where
         const std::vector<LaneInfo>& lanes = first->second;
         const int lane = s.ego.depart_lane;
         if (lane >= static_cast<int>(lanes.size())) {
-          p.Add(Join(ego_where, "depart_lane"),
-                std::to_string(lane) + " but edge '" + first->first + "' has " +
-                    std::to_string(lanes.size()) + " lane(s)");
+          p.Add(Join(ego_where, "depart_lane"), std::to_string(lane) + " but edge '" +
+                                                    first->first + "' has " +
+                                                    std::to_string(lanes.size()) + " lane(s)");
         } else if (!lanes[lane].allows_passenger) {
-          p.Add(Join(ego_where, "depart_lane"),
-                "lane " + first->first + "_" + std::to_string(lane) +
-                    " does not allow passenger cars");
+          p.Add(Join(ego_where, "depart_lane"), "lane " + first->first + "_" +
+                                                    std::to_string(lane) +
+                                                    " does not allow passenger cars");
         } else if (s.ego.depart_pos_m > lanes[lane].length_m) {
           p.Add(Join(ego_where, "depart_pos_m"),
                 Num(s.ego.depart_pos_m) + " m is beyond the end of lane " + first->first + "_" +
@@ -788,9 +800,9 @@ Entry BuildEntry(const Draft& d, const Draft& defaults, const std::string& where
     for (size_t f = 0; f < demand.size(); ++f) {
       if (demand[f]->vehicles.count(s.ego.vehicle_id) ||
           IsFlowVehicle(s.ego.vehicle_id, *demand[f])) {
-        p.Add(Join(ego_where, "vehicle_id"),
-              "'" + s.ego.vehicle_id + "' is already a vehicle in " + demand_names[f] +
-                  "; an inserted ego needs an id of its own");
+        p.Add(Join(ego_where, "vehicle_id"), "'" + s.ego.vehicle_id + "' is already a vehicle in " +
+                                                 demand_names[f] +
+                                                 "; an inserted ego needs an id of its own");
       }
     }
   } else {
@@ -807,7 +819,8 @@ Entry BuildEntry(const Draft& d, const Draft& defaults, const std::string& where
       }
     }
     if (d.repeat && d.repeat->count > 1) {
-      p.Add(Join(where, "repeat"), "not for an ego taken from the demand (give each its own entry)");
+      p.Add(Join(where, "repeat"),
+            "not for an ego taken from the demand (give each its own entry)");
     }
     const DemandVehicle* found = nullptr;
     std::string found_in;
@@ -848,8 +861,7 @@ Entry BuildEntry(const Draft& d, const Draft& defaults, const std::string& where
         std::string list;
         for (const std::string& c : classes) list += (list.empty() ? "" : ", ") + c;
         p.Add(Join(ego_where, "vehicle_id"), "'" + s.ego.vehicle_id + "' (type '" + found->type +
-                                                 "', vClass " + list +
-                                                 ") is not a passenger car");
+                                                 "', vClass " + list + ") is not a passenger car");
       }
     }
   }
@@ -938,21 +950,22 @@ Suite LoadSuite(const std::string& path) {
     for (int k = 0; k < r.count; ++k) {
       Scenario s = entry.scenario;
       if (r.count > 1) {
-        s.name += "-" + Width2(k, width);
+        s.name.push_back('-');
+        s.name.append(ZeroPadded(k, width));
         s.ego.depart_s = RoundMs(s.ego.depart_s + k * r.t0_step_s);
         s.t0_s = RoundMs(s.t0_s + k * r.t0_step_s);
         s.seed += static_cast<uint64_t>(k) * static_cast<uint64_t>(r.seed_step);
         if (s.seed > static_cast<uint64_t>(kMaxSeed)) {
-          p.Add(Join(entry.where, "repeat.seed_step"),
-                "copy " + std::to_string(k) + " gets seed " + std::to_string(s.seed) + " > " +
-                    std::to_string(kMaxSeed));
+          p.Add(Join(entry.where, "repeat.seed_step"), "copy " + std::to_string(k) + " gets seed " +
+                                                           std::to_string(s.seed) + " > " +
+                                                           std::to_string(kMaxSeed));
         }
       }
       if (!s.name.empty()) {
         auto [it, fresh] = first_use.emplace(s.name, entry.where);
         if (!fresh) {
-          p.Add(Join(entry.where, "name"), "scenario name '" + s.name + "' is already used by " +
-                                               it->second);
+          p.Add(Join(entry.where, "name"),
+                "scenario name '" + s.name + "' is already used by " + it->second);
         }
       }
       suite.scenarios.push_back(std::move(s));

@@ -5,7 +5,7 @@
 // problem at once in one core::InputError:
 //   suite.json: 2 problems:
 //     scenarios[3](grid-left).ego.route[2]: unknown edge 'x' in grid.net.xml
-//     scenarios[5](bo-07).t0_s: 10.0 is before ego depart_s 9.0 + 1.5 s
+//     scenarios[5](bo-07).t0_s: 10 is before ego depart_s 9 + 1.5 s of history
 // Paths in the returned suite are absolute; compact `repeat` entries are
 // expanded; an ego taken from the demand gets its depart_s from there.
 
@@ -17,8 +17,9 @@ namespace gtrs::scenarios {
 
 inline constexpr char kSuiteFormat[] = "gtrs-suite/1";
 
-// History the harness needs before t0: t0_s >= ego.depart_s + this.
-inline constexpr double kMinHistoryS = 1.5;
+// Time the ego must be driving before t0: the runners take over the world at
+// t0 - 2 s (1.5 s of history before the previous frame at t0 - 0.5 s).
+inline constexpr double kMinHistoryS = 2.0;
 
 // Reads, expands and validates the suite at `path` and computes its hash.
 // Throws core::InputError(path, "N problems:\n  ...") on bad input.

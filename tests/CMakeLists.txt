@@ -49,3 +49,12 @@ gtrs_add_test(gtrs_sumo_run_tests
   SOURCES bench/sumo_run_test.cc
   LIBS gtrs_bench gtrs_sim_sumo nlohmann_json::nlohmann_json
   LABELS sumo)
+
+gtrs_add_test(gtrs_scenarios_tests
+  SOURCES scenarios/suite_io_test.cc
+  LIBS gtrs_scenarios)
+
+gtrs_add_test(gtrs_scenarios_sumo_tests
+  SOURCES scenarios/suite_sumo_test.cc
+  LIBS gtrs_scenarios tinyxml2::tinyxml2
+  LABELS sumo)

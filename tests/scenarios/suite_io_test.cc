@@ -60,17 +60,19 @@ TEST(ShippedSuites, DefaultHasEveryScenarioKind) {
   const Suite suite = LoadSuite(kSuites + "default.json");
   EXPECT_EQ(suite.name, "default");
   EXPECT_TRUE(IsHex64(suite.hash)) << suite.hash;
-  ASSERT_EQ(suite.scenarios.size(), 60u);
+  ASSERT_EQ(suite.scenarios.size(), 68u);
   ExpectResolvedFiles(suite);
   const std::map<std::string, int> expected = {
-      {"signalised", 46},   {"straight", 28},    {"left-turn", 12},   {"right-turn", 11},
-      {"unprotected-left", 5}, {"priority-junction", 7}, {"merge", 9}, {"on-ramp", 3},
-      {"lane-drop", 4},     {"dense-queue", 6},  {"blocked-lane", 5}, {"pedestrians", 6},
-      {"crossing", 6},      {"cyclists", 5}};
+      {"signalised", 51}, {"grid", 36},        {"spider", 6},           {"straight", 26},
+      {"left-turn", 19},  {"right-turn", 14},  {"unprotected-left", 6}, {"priority-junction", 8},
+      {"merge", 9},       {"on-ramp", 3},      {"motorway", 5},         {"lane-drop", 4},
+      {"dense-queue", 6}, {"blocked-lane", 7}, {"pedestrians", 6},      {"crossing", 6},
+      {"cyclists", 5}};
   const std::map<std::string, int> counts = TagCounts(suite);
   for (const auto& [tag, n] : expected) {
     EXPECT_EQ(counts.count(tag) ? counts.at(tag) : 0, n) << tag;
   }
+  EXPECT_EQ(counts.size(), expected.size()) << "a tag without an expected count";
   for (const Scenario& s : suite.scenarios) {
     EXPECT_FALSE(s.ego.route.empty()) << s.name << ": the harness inserts every ego";
     EXPECT_EQ(s.ego.vehicle_id, "ego") << s.name;
@@ -81,7 +83,7 @@ TEST(ShippedSuites, DefaultHasEveryScenarioKind) {
 
 TEST(ShippedSuites, BolognaTakesEgosFromTheRealDemand) {
   const Suite suite = LoadSuite(kSuites + "bologna.json");
-  ASSERT_GE(suite.scenarios.size(), 20u);
+  ASSERT_EQ(suite.scenarios.size(), 25u);
   ExpectResolvedFiles(suite);
   std::set<std::string> egos, first_edges;
   double first_t0 = 1e9, last_t0 = 0.0;
@@ -105,16 +107,23 @@ TEST(ShippedSuites, BolognaTakesEgosFromTheRealDemand) {
 TEST(ShippedSuites, TrainingSharesNothingWithDefault) {
   const Suite train = LoadSuite(kSuites + "train.json");
   const Suite eval = LoadSuite(kSuites + "default.json");
-  ASSERT_GE(train.scenarios.size(), 40u);
+  ASSERT_EQ(train.scenarios.size(), 51u);
   ExpectResolvedFiles(train);
   std::set<std::string> eval_names, eval_nets;
   for (const Scenario& s : eval.scenarios) {
     eval_names.insert(s.name);
     eval_nets.insert(s.net_file);
   }
+  std::set<std::string> eval_files;
+  for (const Scenario& s : eval.scenarios) {
+    eval_files.insert(s.route_files.begin(), s.route_files.end());
+  }
   for (const Scenario& s : train.scenarios) {
     EXPECT_FALSE(eval_names.count(s.name)) << s.name;
     EXPECT_FALSE(eval_nets.count(s.net_file)) << s.name << ": " << s.net_file;
+    for (const std::string& f : s.route_files)
+      EXPECT_FALSE(eval_files.count(f)) << s.name << ": " << f;
+    EXPECT_EQ(s.seed, 11u) << s.name << ": default.json uses seed 1";
   }
   const std::map<std::string, int> counts = TagCounts(train);
   for (const char* tag : {"signalised", "left-turn", "right-turn", "unprotected-left", "merge",
@@ -159,8 +168,8 @@ class SuiteFiles : public gtrs::testing::TempDirTest {
   std::string WriteSuite(const std::string& scenarios, const std::string& name = "suite.json",
                          const std::string& extra = "") {
     const fs::path path = dir_ / name;
-    WriteFile(path, R"({"format": "gtrs-suite/1", "name": "t", )" + extra +
-                        R"("scenarios": [)" + scenarios + "]}");
+    WriteFile(path, R"({"format": "gtrs-suite/1", "name": "t", )" + extra + R"("scenarios": [)" +
+                        scenarios + "]}");
     return path.string();
   }
 };
@@ -170,7 +179,7 @@ constexpr char kGood[] =
         "routes": ["net/demand.rou.xml"],
         "ego": {"route": ["a", "b"], "depart_s": 5.0, "depart_lane": 1,
                 "depart_pos_m": 10.0, "depart_speed_mps": 3.0},
-        "t0_s": 6.5})";
+        "t0_s": 7.0})";
 
 TEST_F(SuiteFiles, LoadsAndResolvesRelativePaths) {
   const std::string path = WriteSuite(kGood);
@@ -186,7 +195,7 @@ TEST_F(SuiteFiles, LoadsAndResolvesRelativePaths) {
   EXPECT_EQ(s.ego.depart_lane, 1);
   EXPECT_DOUBLE_EQ(s.ego.depart_pos_m, 10.0);
   EXPECT_DOUBLE_EQ(s.ego.depart_speed_mps, 3.0);
-  EXPECT_DOUBLE_EQ(s.t0_s, 6.5);
+  EXPECT_DOUBLE_EQ(s.t0_s, 7.0);
   EXPECT_EQ(s.seed, 1u);
   EXPECT_EQ(s.followups, 4);
   EXPECT_DOUBLE_EQ(s.duration_s, 15.0);
@@ -197,13 +206,15 @@ TEST_F(SuiteFiles, ResolvesAgainstTheSuiteFolderNotTheWorkingDirectory) {
   WriteFile(dir_ / "deep" / "er" / "suite.json",
             R"({"format": "gtrs-suite/1", "name": "t", "scenarios": [
                  {"name": "s", "tags": [], "net": "../../net/tiny.net.xml",
-                  "routes": [")" + (dir_ / "net" / "demand.rou.xml").string() + R"("],
+                  "routes": [")" +
+                (dir_ / "net" / "demand.rou.xml").string() + R"("],
                   "ego": {"route": ["b"]}, "t0_s": 2.0}]})");
   const fs::path old = fs::current_path();
   fs::current_path(dir_ / "net");
   const Suite suite = LoadSuite("../deep/er/suite.json");
   fs::current_path(old);
-  EXPECT_EQ(suite.scenarios[0].net_file, (dir_ / "net" / "tiny.net.xml").lexically_normal().string());
+  EXPECT_EQ(suite.scenarios[0].net_file,
+            (dir_ / "net" / "tiny.net.xml").lexically_normal().string());
   EXPECT_EQ(suite.scenarios[0].route_files[0], (dir_ / "net" / "demand.rou.xml").string());
 }
 
@@ -236,7 +247,7 @@ TEST_F(SuiteFiles, DefaultsAndRepeatExpand) {
   EXPECT_EQ(own.name, "own");
   EXPECT_EQ(own.tags, std::vector<std::string>{"mine"});  // replaces the default list
   EXPECT_EQ(own.seed, 9u);
-  EXPECT_EQ(own.ego.depart_lane, 0);                        // ego fields merge one by one
+  EXPECT_EQ(own.ego.depart_lane, 0);  // ego fields merge one by one
   EXPECT_EQ(own.ego.vehicle_id, "me");
   EXPECT_DOUBLE_EQ(own.ego.depart_s, 0.0);
 }
@@ -255,9 +266,8 @@ TEST_F(SuiteFiles, EgoFromTheDemandGetsItsDeparture) {
 }
 
 TEST_F(SuiteFiles, ReportsEveryProblemAtOnce) {
-  const std::string path = WriteSuite(
-      std::string(kGood) + "," +
-          R"({"name": "edges", "net": "net/tiny.net.xml",
+  const std::string path = WriteSuite(std::string(kGood) + "," +
+                                          R"({"name": "edges", "net": "net/tiny.net.xml",
               "ego": {"route": ["a", "x", "b", "y"], "depart_lane": 0}, "t0_s": 2.0},
              {"name": "files", "net": "net/missing.net.xml", "routes": ["nope.rou.xml"],
               "ego": {"route": ["a"]}, "t0_s": 2.0},
@@ -274,7 +284,7 @@ TEST_F(SuiteFiles, ReportsEveryProblemAtOnce) {
              {"name": "clash", "net": "net/tiny.net.xml", "routes": ["net/demand.rou.xml"],
               "ego": {"vehicle_id": "car1", "route": ["b"], "depart_pos_m": 90.0}, "t0_s": 2.0},
              )" + std::string(kGood).replace(10, 2, "has space"),
-      "suite.json", R"("version": "two", )");
+                                      "suite.json", R"("version": "two", )");
   // The format line is checked too: rewrite it wrong.
   std::ifstream in(path);
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -294,7 +304,7 @@ TEST_F(SuiteFiles, ReportsEveryProblemAtOnce) {
        "\n  scenarios[2](files).routes[0]: file not found: 'nope.rou.xml'",
        "\n  scenarios[3](times).followups: must be in [0, 1000], got -1",
        "\n  scenarios[3](times).duration_s: must be > 0, got 0",
-       "\n  scenarios[3](times).t0_s: 11 is before ego depart_s 10 + 1.5 s of history",
+       "\n  scenarios[3](times).t0_s: 11 is before ego depart_s 10 + 2 s of history",
        "\n  scenarios[4](ok).net: missing field",
        "\n  scenarios[4](ok).t0_s: missing field",
        "\n  scenarios[4](ok).name: scenario name 'ok' is already used by scenarios[0](ok)",
@@ -305,7 +315,8 @@ TEST_F(SuiteFiles, ReportsEveryProblemAtOnce) {
        "\n  scenarios[5](types).t0_s: expected a number, got a string",
        "\n  scenarios[6](ghost).ego.vehicle_id: no <vehicle> or <trip> 'fl.3'",
        "\n  scenarios[7](bus).ego.depart_speed_mps: only for an inserted ego",
-       "\n  scenarios[7](bus).ego.vehicle_id: 'bus1' (type 'coach', vClass bus) is not a passenger car",
+       "\n  scenarios[7](bus).ego.vehicle_id: 'bus1' (type 'coach', vClass bus) is not a passenger "
+       "car",
        "\n  scenarios[8](clash).ego.depart_pos_m: 90 m is beyond the end of lane b_0 (80 m)",
        "\n  scenarios[8](clash).ego.vehicle_id: 'car1' is already a vehicle in demand.rou.xml",
        "\n  scenarios[9](has space).name: 'has space': use at most 100 of"});
@@ -325,7 +336,7 @@ TEST_F(SuiteFiles, DemandEgoProblems) {
       [&] { LoadSuite(path); }, path,
       {"5 problems:",
        "scenarios[0](early).ego.depart_s: 11 but 'car1' departs at 10 in demand.rou.xml",
-       "scenarios[0](early).t0_s: 11 is before ego depart_s 10 + 1.5 s",
+       "scenarios[0](early).t0_s: 11 is before ego depart_s 10 + 2 s",
        "scenarios[1](odd).ego.vehicle_id: 'odd' in demand.rou.xml has depart 'triggered'",
        "scenarios[2](rep).repeat: not for an ego taken from the demand",
        "scenarios[3](default-id).ego.vehicle_id: no <vehicle> or <trip> 'ego'",
@@ -334,8 +345,9 @@ TEST_F(SuiteFiles, DemandEgoProblems) {
 
 TEST_F(SuiteFiles, TopLevelProblems) {
   WriteFile(dir_ / "a.json", R"({"format": "gtrs-suite/1", "scenarios": []})");
-  gtrs::testing::ExpectInputError([&] { LoadSuite(Temp("a.json")); }, Temp("a.json"),
-                                  {"2 problems:", "name: missing field", "scenarios: no scenarios"});
+  gtrs::testing::ExpectInputError(
+      [&] { LoadSuite(Temp("a.json")); }, Temp("a.json"),
+      {"2 problems:", "name: missing field", "scenarios: no scenarios"});
   WriteFile(dir_ / "b.json", R"({"format": "gtrs-suite/1", "name": "b", "scenarios": [)");
   gtrs::testing::ExpectInputError([&] { LoadSuite(Temp("b.json")); }, Temp("b.json"),
                                   {"1 problem:", "not valid JSON"});
@@ -359,6 +371,17 @@ TEST_F(SuiteFiles, TopLevelProblems) {
       {"2 problems:",
        "scenarios[0](s).net: demand.rou.xml: not a SUMO network (root element <routes>",
        "scenarios[0](s).routes[0]: tiny.net.xml: a network, not a route or additional file"});
+}
+
+TEST_F(SuiteFiles, AFileProblemIsReportedOnce) {
+  const std::string path = WriteSuite(
+      R"({"name": "a", "net": "gone.net.xml", "ego": {"route": ["a"]}, "t0_s": 2.0},
+         {"name": "b", "net": "gone.net.xml", "ego": {"route": ["a"]}, "t0_s": 2.0},
+         {"name": "c", "net": "gone.net.xml", "ego": {"route": ["a"]}, "t0_s": 2.0})");
+  gtrs::testing::ExpectInputError(
+      [&] { LoadSuite(path); }, path,
+      {"1 problem:\n  scenarios[0](a).net: file not found: 'gone.net.xml'",
+       "(also named by 2 more scenarios)"});
 }
 
 TEST_F(SuiteFiles, HashFollowsTheBytesOfEveryNamedFile) {
@@ -394,9 +417,9 @@ TEST_F(SuiteFiles, HashFollowsTheBytesOfEveryNamedFile) {
 }
 
 TEST_F(SuiteFiles, ResolvedJsonLoadsToTheSameScenarios) {
-  const std::string path = WriteSuite(
-      std::string(kGood) + "," +
-      R"({"name": "car", "net": "net/tiny.net.xml", "routes": ["net/demand.rou.xml"],
+  const std::string path =
+      WriteSuite(std::string(kGood) + "," +
+                 R"({"name": "car", "net": "net/tiny.net.xml", "routes": ["net/demand.rou.xml"],
           "ego": {"vehicle_id": "car1"}, "t0_s": 12.0, "repeat": {"count": 1}})");
   const Suite suite = LoadSuite(path);
   WriteFile(dir_ / "elsewhere" / "resolved.json", SuiteToJson(suite));

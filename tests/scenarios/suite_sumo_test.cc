@@ -1,7 +1,12 @@
 // Runs every scenario of the shipped suites in the `sumo` binary (a
 // subprocess, not libsumo) with SUMO's own driver for the ego, and checks
 // that the ego is in the network, without teleporting or colliding, at every
-// 0.1 s step from t0 - 1.5 s to t0 + duration_s + 4 s. CTest label `sumo`.
+// 0.1 s step from t0 - 2 s (where the runner takes over, sim/evaluation.h;
+// the loader only asks for 1.5 s) to t0 + duration_s + 4 s. CTest label
+// `sumo`.
+// The run mirrors the harness (sim/sumo): step 0.1 s, the scenario's seed,
+// no teleports, collisions only warned, and an inserted ego of the harness'
+// expert type (5.176 x 2.297 m, accel 2.0, decel 3.0 m/s^2, no dawdling).
 //
 // Environment: SUMO_BINARY (default "sumo"); GTRS_SUMO_SCENARIOS (a
 // substring: only scenarios whose name holds it run); GTRS_SUMO_SUITES
@@ -32,7 +37,13 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr double kAfterS = 4.0;  // the ego must outlive t0 + duration_s by this
+constexpr double kAfterS = 4.0;     // the ego must outlive t0 + duration_s by this
+constexpr double kHandoverS = 2.0;  // ... and be in the network from t0 - this
+
+// The harness' expert ego type, as sim/sumo sets it up for an inserted ego.
+constexpr char kEgoType[] =
+    R"(<vType id="gtrs_check_ego" length="5.176" width="2.297" accel="2.0" decel="3.0" )"
+    R"(sigma="0"/>)";
 
 struct EgoSample {
   double x = 0.0, y = 0.0, speed = 0.0;
@@ -71,7 +82,8 @@ Traces ReadFcd(const std::string& path) {
   for (const auto* ts = root ? root->FirstChildElement("timestep") : nullptr; ts;
        ts = ts->NextSiblingElement("timestep")) {
     const int64_t step = Step(ts->DoubleAttribute("time"));
-    for (const auto* v = ts->FirstChildElement("vehicle"); v; v = v->NextSiblingElement("vehicle")) {
+    for (const auto* v = ts->FirstChildElement("vehicle"); v;
+         v = v->NextSiblingElement("vehicle")) {
       EgoSample s;
       s.x = v->DoubleAttribute("x");
       s.y = v->DoubleAttribute("y");
@@ -94,14 +106,15 @@ std::string GroupKey(const Scenario& s, size_t index) {
 std::string EgoRouteFile(const std::vector<const Scenario*>& group, const fs::path& dir) {
   const fs::path file = dir / "ego.rou.xml";
   std::ofstream out(file);
-  out << "<routes>\n";
+  out << "<routes>\n  " << kEgoType << "\n";
   for (const Scenario* s : group) {
     const EgoSpec& e = s->ego;
     std::string edges;
     for (const std::string& edge : e.route) edges += (edges.empty() ? "" : " ") + edge;
-    out << "  <vehicle id=\"" << e.vehicle_id << "\" depart=\"" << e.depart_s << "\" departLane=\""
-        << e.depart_lane << "\" departPos=\"" << e.depart_pos_m << "\" departSpeed=\""
-        << e.depart_speed_mps << "\"><route edges=\"" << edges << "\"/></vehicle>\n";
+    out << "  <vehicle id=\"" << e.vehicle_id << "\" type=\"gtrs_check_ego\" depart=\""
+        << e.depart_s << "\" departLane=\"" << e.depart_lane << "\" departPos=\"" << e.depart_pos_m
+        << "\" departSpeed=\"" << e.depart_speed_mps << "\"><route edges=\"" << edges
+        << "\"/></vehicle>\n";
   }
   out << "</routes>\n";
   return file.string();
@@ -138,15 +151,13 @@ void CheckSuiteInSumo(const std::string& path) {
     fs::create_directories(dir);
 
     std::vector<std::string> routes = first.route_files;
-    std::vector<std::string> inserted;
     std::vector<std::string> ids;
     double end_s = 0.0;
     for (const Scenario* s : group) {
-      if (!s->ego.route.empty()) inserted.push_back(s->ego.vehicle_id);
       ids.push_back(s->ego.vehicle_id);
       end_s = std::max(end_s, s->t0_s + s->duration_s + kAfterS + 1.0);
     }
-    if (!inserted.empty()) routes.push_back(EgoRouteFile(group, dir));
+    if (!first.ego.route.empty()) routes.push_back(EgoRouteFile(group, dir));
     const std::string fcd = (dir / "fcd.xml").string();
     const std::string log = (dir / "sumo.log").string();
     std::string cmd = ShellQuote(binary) + " --net-file " + ShellQuote(first.net_file);
@@ -159,6 +170,7 @@ void CheckSuiteInSumo(const std::string& path) {
     cmd += " --seed " + std::to_string(first.seed) + " --step-length 0.1 --begin 0 --end " +
            end_text.str() + " --fcd-output " + ShellQuote(fcd) + " --device.fcd.explicit " +
            ShellQuote(JoinComma(ids)) +
+           " --time-to-teleport -1 --collision.action warn"
            " --no-step-log true --duration-log.disable true --xml-validation never > " +
            ShellQuote(log) + " 2>&1";
     const int rc = std::system(cmd.c_str());
@@ -182,7 +194,7 @@ void CheckSuiteInSumo(const std::string& path) {
         continue;
       }
       const std::map<int64_t, EgoSample>& trace = it->second;
-      const int64_t from = Step(s->t0_s - kMinHistoryS);
+      const int64_t from = Step(s->t0_s - kHandoverS);
       const int64_t to = Step(s->t0_s + s->duration_s + kAfterS);
       int64_t missing = -1;
       for (int64_t k = from; k <= to && missing < 0; ++k) {
@@ -204,13 +216,15 @@ void CheckSuiteInSumo(const std::string& path) {
         if (prev) distance += std::hypot(sample->second.x - prev->x, sample->second.y - prev->y);
         vmin = prev ? std::min(vmin, sample->second.speed) : sample->second.speed;
         vmax = std::max(vmax, sample->second.speed);
-        if (lanes.empty() || lanes.back() != sample->second.lane) lanes.push_back(sample->second.lane);
+        if (lanes.empty() || lanes.back() != sample->second.lane)
+          lanes.push_back(sample->second.lane);
         prev = &sample->second;
       }
-      std::printf("%-28s departed %7.1f s (+%4.1f) t0 %7.1f  window: %6.1f m, v %4.1f..%4.1f m/s, %s\n",
-                  s->name.c_str(), trace.begin()->first / 10.0,
-                  trace.begin()->first / 10.0 - s->ego.depart_s, s->t0_s, distance, vmin, vmax,
-                  JoinComma(lanes).c_str());
+      std::printf(
+          "%-28s departed %7.1f s (+%4.1f) t0 %7.1f  window: %6.1f m, v %4.1f..%4.1f m/s, %s\n",
+          s->name.c_str(), trace.begin()->first / 10.0,
+          trace.begin()->first / 10.0 - s->ego.depart_s, s->t0_s, distance, vmin, vmax,
+          JoinComma(lanes).c_str());
     }
     fs::remove_all(dir);
   }
@@ -219,7 +233,9 @@ void CheckSuiteInSumo(const std::string& path) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   std::printf("%s: %d scenarios in %zu SUMO runs, %.1f s\n", suite.name.c_str(), checked,
               order.size(), seconds);
-  if (filter.empty()) EXPECT_GT(checked, 0);
+  if (filter.empty()) {
+    EXPECT_GT(checked, 0);
+  }
 }
 
 class ShippedSuiteInSumo : public ::testing::TestWithParam<const char*> {};

@@ -1,0 +1,52 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<!-- train_grid4: background traffic from every fringe road. Written by make_demand.py; do not edit. -->
+<routes>
+    <flow id="f_left0A0_s" type="cars" begin="0.0" end="3600" period="14.0" from="left0A0" to="D0right0" departLane="best" departSpeed="max"/>
+    <flow id="f_left0A0_S" type="cars" begin="0.0" end="3600" period="40.0" from="left0A0" to="A0bottom0" departLane="best" departSpeed="max"/>
+    <flow id="f_bottom1B0_s" type="cars" begin="1.3" end="3600" period="14.0" from="bottom1B0" to="B3top1" departLane="best" departSpeed="max"/>
+    <flow id="f_left1A1_s" type="cars" begin="1.7" end="3600" period="14.0" from="left1A1" to="D1right1" departLane="best" departSpeed="max"/>
+    <flow id="f_left1A1_S" type="cars" begin="2.3" end="3600" period="40.0" from="left1A1" to="B0bottom1" departLane="best" departSpeed="max"/>
+    <flow id="f_bottom2C0_s" type="cars" begin="3.0" end="3600" period="14.0" from="bottom2C0" to="C3top2" departLane="best" departSpeed="max"/>
+    <flow id="f_left2A2_s" type="cars" begin="3.4" end="3600" period="14.0" from="left2A2" to="D2right2" departLane="best" departSpeed="max"/>
+    <flow id="f_left2A2_S" type="cars" begin="4.6" end="3600" period="40.0" from="left2A2" to="C0bottom2" departLane="best" departSpeed="max"/>
+    <flow id="f_bottom3D0_s" type="cars" begin="4.7" end="3600" period="14.0" from="bottom3D0" to="D3top3" departLane="best" departSpeed="max"/>
+    <flow id="f_left0A0_N" type="cars" begin="5.0" end="3600" period="40.0" from="left0A0" to="B3top1" departLane="best" departSpeed="max"/>
+    <flow id="f_left3A3_s" type="cars" begin="5.1" end="3600" period="14.0" from="left3A3" to="D3right3" departLane="best" departSpeed="max"/>
+    <flow id="f_top0A3_s" type="cars" begin="6.4" end="3600" period="14.0" from="top0A3" to="A0bottom0" departLane="best" departSpeed="max"/>
+    <flow id="f_right0D0_s" type="cars" begin="6.8" end="3600" period="14.0" from="right0D0" to="A0left0" departLane="best" departSpeed="max"/>
+    <flow id="f_left3A3_S" type="cars" begin="6.9" end="3600" period="40.0" from="left3A3" to="D0bottom3" departLane="best" departSpeed="max"/>
+    <flow id="f_left1A1_N" type="cars" begin="7.3" end="3600" period="40.0" from="left1A1" to="C3top2" departLane="best" departSpeed="max"/>
+    <flow id="f_top1B3_s" type="cars" begin="8.1" end="3600" period="14.0" from="top1B3" to="B0bottom1" departLane="best" departSpeed="max"/>
+    <flow id="f_right1D1_s" type="cars" begin="8.5" end="3600" period="14.0" from="right1D1" to="A1left1" departLane="best" departSpeed="max"/>
+    <flow id="f_right0D0_N" type="cars" begin="9.2" end="3600" period="40.0" from="right0D0" to="A3top0" departLane="best" departSpeed="max"/>
+    <flow id="f_left2A2_N" type="cars" begin="9.6" end="3600" period="40.0" from="left2A2" to="D3top3" departLane="best" departSpeed="max"/>
+    <flow id="f_top2C3_s" type="cars" begin="9.8" end="3600" period="14.0" from="top2C3" to="C0bottom2" departLane="best" departSpeed="max"/>
+    <flow id="f_right2D2_s" type="cars" begin="10.2" end="3600" period="14.0" from="right2D2" to="A2left2" departLane="best" departSpeed="max"/>
+    <flow id="f_right1D1_N" type="cars" begin="11.5" end="3600" period="40.0" from="right1D1" to="B3top1" departLane="best" departSpeed="max"/>
+    <flow id="f_top3D3_s" type="cars" begin="11.5" end="3600" period="14.0" from="top3D3" to="D0bottom3" departLane="best" departSpeed="max"/>
+    <flow id="f_left3A3_N" type="cars" begin="11.9" end="3600" period="40.0" from="left3A3" to="A3top0" departLane="best" departSpeed="max"/>
+    <flow id="f_right3D3_s" type="cars" begin="11.9" end="3600" period="14.0" from="right3D3" to="A3left3" departLane="best" departSpeed="max"/>
+    <flow id="f_bottom0A0_s" type="cars" begin="13.6" end="3600" period="14.0" from="bottom0A0" to="A3top0" departLane="best" departSpeed="max"/>
+    <flow id="f_right2D2_N" type="cars" begin="13.8" end="3600" period="40.0" from="right2D2" to="C3top2" departLane="best" departSpeed="max"/>
+    <flow id="f_right0D0_S" type="cars" begin="14.2" end="3600" period="40.0" from="right0D0" to="B0bottom1" departLane="best" departSpeed="max"/>
+    <flow id="f_right3D3_N" type="cars" begin="16.1" end="3600" period="40.0" from="right3D3" to="D3top3" departLane="best" departSpeed="max"/>
+    <flow id="f_right1D1_S" type="cars" begin="16.5" end="3600" period="40.0" from="right1D1" to="C0bottom2" departLane="best" departSpeed="max"/>
+    <flow id="f_bottom0A0_E" type="cars" begin="18.4" end="3600" period="40.0" from="bottom0A0" to="D0right0" departLane="best" departSpeed="max"/>
+    <flow id="f_right2D2_S" type="cars" begin="18.8" end="3600" period="40.0" from="right2D2" to="D0bottom3" departLane="best" departSpeed="max"/>
+    <flow id="f_bottom1B0_E" type="cars" begin="20.7" end="3600" period="40.0" from="bottom1B0" to="D1right1" departLane="best" departSpeed="max"/>
+    <flow id="f_right3D3_S" type="cars" begin="21.1" end="3600" period="40.0" from="right3D3" to="A0bottom0" departLane="best" departSpeed="max"/>
+    <flow id="f_bottom2C0_E" type="cars" begin="23.0" end="3600" period="40.0" from="bottom2C0" to="D2right2" departLane="best" departSpeed="max"/>
+    <flow id="f_bottom0A0_W" type="cars" begin="23.4" end="3600" period="40.0" from="bottom0A0" to="A1left1" departLane="best" departSpeed="max"/>
+    <flow id="f_bottom3D0_E" type="cars" begin="25.3" end="3600" period="40.0" from="bottom3D0" to="D3right3" departLane="best" departSpeed="max"/>
+    <flow id="f_bottom1B0_W" type="cars" begin="25.7" end="3600" period="40.0" from="bottom1B0" to="A2left2" departLane="best" departSpeed="max"/>
+    <flow id="f_top0A3_W" type="cars" begin="27.6" end="3600" period="40.0" from="top0A3" to="A0left0" departLane="best" departSpeed="max"/>
+    <flow id="f_bottom2C0_W" type="cars" begin="28.0" end="3600" period="40.0" from="bottom2C0" to="A3left3" departLane="best" departSpeed="max"/>
+    <flow id="f_top1B3_W" type="cars" begin="29.9" end="3600" period="40.0" from="top1B3" to="A1left1" departLane="best" departSpeed="max"/>
+    <flow id="f_bottom3D0_W" type="cars" begin="30.3" end="3600" period="40.0" from="bottom3D0" to="A0left0" departLane="best" departSpeed="max"/>
+    <flow id="f_top2C3_W" type="cars" begin="32.2" end="3600" period="40.0" from="top2C3" to="A2left2" departLane="best" departSpeed="max"/>
+    <flow id="f_top0A3_E" type="cars" begin="32.6" end="3600" period="40.0" from="top0A3" to="D1right1" departLane="best" departSpeed="max"/>
+    <flow id="f_top3D3_W" type="cars" begin="34.5" end="3600" period="40.0" from="top3D3" to="A3left3" departLane="best" departSpeed="max"/>
+    <flow id="f_top1B3_E" type="cars" begin="34.9" end="3600" period="40.0" from="top1B3" to="D2right2" departLane="best" departSpeed="max"/>
+    <flow id="f_top2C3_E" type="cars" begin="37.2" end="3600" period="40.0" from="top2C3" to="D3right3" departLane="best" departSpeed="max"/>
+    <flow id="f_top3D3_E" type="cars" begin="39.5" end="3600" period="40.0" from="top3D3" to="D0right0" departLane="best" departSpeed="max"/>
+</routes>
