@@ -403,10 +403,10 @@ void SumoWorld::InsertEgo() {
     sumo::VehicleType::copy("DEFAULT_VEHTYPE", kEgoTypeId);
     sumo::VehicleType::setLength(kEgoTypeId, kEgoLengthM);
     sumo::VehicleType::setWidth(kEgoTypeId, kEgoWidthM);
-    // The expert is a careful driver: within HC's comfort bounds (2.4 m/s^2
-    // accelerating, 4.05 braking) and without Krauss's random dawdling.
+    // The expert accelerates within HC's comfort bound (2.4 m/s^2) and
+    // without Krauss's random dawdling; SUMO's braking (4.5 m/s^2) is kept,
+    // as insertion checks depend on it.
     sumo::VehicleType::setAccel(kEgoTypeId, 2.0);
-    sumo::VehicleType::setDecel(kEgoTypeId, 3.0);
     sumo::VehicleType::setImperfection(kEgoTypeId, 0.0);
     sumo::Route::add("gtrs_route_" + ego_id_, route);
   });
