@@ -110,17 +110,11 @@ ClosedLoopResult RunClosedLoop(const scenarios::Scenario& scenario, const WorldF
       scene.pdm_closed = reference.Plan({scene});
       result.metrics_s += Seconds(t_metrics);
       Plan p{now, scene, {}};
-      auto t_plan = Clock::now();
-      try {
-        p.plan = planner.Plan({scene});
-        CheckPlan(p.plan);
-        if (Seconds(t_plan) > options.planner_budget_s)
-          throw std::runtime_error("planning took longer than the budget of " + std::to_string(options.planner_budget_s) + " s");
-      } catch (const std::exception& e) {
-        p.failed = true;
-        p.failure = e.what();
-      }
-      result.planner_s += Seconds(t_plan);
+      const PlanOutcome o = PlanChecked(planner, scene, options.planner_budget_s);
+      p.plan = o.plan;
+      p.failed = o.failed;
+      p.failure = o.failure;
+      result.planner_s += o.seconds;
       // A failed plan still has to move the car: PDM-Closed's stands in.
       const core::Trajectory& drive = p.failed ? *scene.pdm_closed : p.plan;
       metrics::TrajectoryScorer tracker(scene, metrics::EpdmsConfig{});

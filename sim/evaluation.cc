@@ -169,6 +169,25 @@ Meta ReadMeta(const std::filesystem::path& path) {
 
 }  // namespace
 
+PlanOutcome PlanChecked(planner::Planner& planner, const core::Scene& scene, double budget_s) {
+  PlanOutcome out;
+  const auto start = Clock::now();
+  try {
+    out.plan = planner.Plan({scene});
+    CheckPlan(out.plan);
+    const double took = Seconds(start);
+    if (took > budget_s)
+      throw std::runtime_error("planning took " + std::to_string(took) + " s, over the budget of " +
+                               std::to_string(budget_s) + " s");
+  } catch (const std::exception& e) {
+    out.failed = true;
+    out.failure = e.what();
+    out.plan = {};
+  }
+  out.seconds = Seconds(start);
+  return out;
+}
+
 ScenarioResult RunTwoStage(const scenarios::Scenario& scenario, const WorldFactory& open_world,
                            planner::Planner& planner, const EvalOptions& options) {
   ScenarioResult result;
@@ -196,20 +215,11 @@ ScenarioResult RunTwoStage(const scenarios::Scenario& scenario, const WorldFacto
       FillCenterline(plan_scene);
       plan_scene->pdm_closed = reference.Plan({*plan_scene});
       meta->metrics_s += Seconds(t_metrics);
-      auto t_plan = Clock::now();
-      try {
-        meta->plan = planner.Plan({*plan_scene});
-        CheckPlan(meta->plan);
-        const double took = Seconds(t_plan);
-        if (took > options.planner_budget_s)
-          throw std::runtime_error("planning took " + std::to_string(took) + " s, over the budget of " +
-                                   std::to_string(options.planner_budget_s) + " s");
-      } catch (const std::exception& e) {
-        meta->failed = true;
-        meta->failure = e.what();
-        meta->plan = *plan_scene->pdm_closed;  // a failed plan: the ego still has to move
-      }
-      meta->planner_s += Seconds(t_plan);
+      PlanOutcome o = PlanChecked(planner, *plan_scene, options.planner_budget_s);
+      meta->failed = o.failed;
+      meta->failure = o.failure;
+      meta->plan = o.failed ? *plan_scene->pdm_closed : o.plan;  // a failed plan: the ego still has to move
+      meta->planner_s += o.seconds;
     };
     // Drives the tracked `plan` for 4 s from the world's current state.
     auto roll_out = [&](const core::Scene& from, const core::Trajectory& plan, std::vector<Snapshot>* timeline, Meta* meta) {

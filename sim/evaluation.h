@@ -75,6 +75,16 @@ ScenarioResult RunTwoStage(const scenarios::Scenario& scenario, const WorldFacto
 // Throws std::runtime_error saying what is wrong.
 void CheckPlan(const core::Trajectory& plan);
 
+// One planner call with its checks: output shape and values, the time
+// budget, exceptions. A failure says why and leaves `plan` empty.
+struct PlanOutcome {
+  core::Trajectory plan;
+  bool failed = false;
+  std::string failure;
+  double seconds = 0.0;
+};
+PlanOutcome PlanChecked(planner::Planner& planner, const core::Scene& scene, double budget_s);
+
 }  // namespace gtrs::sim
 
 namespace gtrs::sim {
