@@ -70,6 +70,8 @@ struct Map {
   std::vector<Area> intersections;
   std::vector<Area> carparks;
   std::vector<Area> drivable_areas;
+  // Pedestrian crossings; drawn by the renderer, ignored by the metrics.
+  std::vector<Area> crosswalks;
 };
 
 struct Route {

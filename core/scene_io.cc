@@ -295,6 +295,7 @@ Map ParseMap(const Node& node) {
   map.intersections = ParseAreas(node["intersections"]);
   if (auto c = node.Optional("carparks")) map.carparks = ParseAreas(*c);
   if (auto d = node.Optional("drivable_areas")) map.drivable_areas = ParseAreas(*d);
+  if (auto c = node.Optional("crosswalks")) map.crosswalks = ParseAreas(*c);
 
   // Cross references: ids unique, lanes name existing roadblocks.
   std::unordered_set<std::string> roadblock_ids, lane_ids;
@@ -547,7 +548,8 @@ std::string SceneToJson(const Scene& s) {
   j["map"] = {{"lanes", lanes}, {"roadblocks", roadblocks},
               {"intersections", AreasJson(s.map.intersections)},
               {"carparks", AreasJson(s.map.carparks)},
-              {"drivable_areas", AreasJson(s.map.drivable_areas)}};
+              {"drivable_areas", AreasJson(s.map.drivable_areas)},
+              {"crosswalks", AreasJson(s.map.crosswalks)}};
   json route = {{"roadblocks", s.route.roadblocks}};
   if (!s.route.centerline.empty()) {
     json c = json::array();

@@ -2,12 +2,13 @@
 
 // The planner interface. A planner sees a PlannerInput (the scene as the
 // harness snapshots it: map, route, objects now, lights now, ego and its
-// history; images come with the renderer) and returns a trajectory of 40
-// poses at 0.1 s in the ego frame. It never sees simulator types.
+// history; camera views when it asks for them) and returns a trajectory of
+// 40 poses at 0.1 s in the ego frame. It never sees simulator types.
 
 #include <memory>
 #include <string>
 
+#include "core/image.h"
 #include "core/scene.h"
 
 namespace gtrs::planner {
@@ -16,12 +17,16 @@ struct PlannerInput {
   // Objects' and lights' future entries (t > 0) are the log; a planner that
   // is not the expert must only use what holds at t = 0.
   const core::Scene& scene;
+  // Set by the harness when the planner needs cameras; nullptr otherwise.
+  const core::CameraViews* cameras = nullptr;
 };
 
 class Planner {
  public:
   virtual ~Planner() = default;
   virtual std::string name() const = 0;
+  // A sensor-based planner returns true and gets `cameras` in its input.
+  virtual bool needs_cameras() const { return false; }
   // Poses in the ego frame at t = 0, t = interval ... 4.0 s.
   virtual core::Trajectory Plan(const PlannerInput& input) = 0;
 };

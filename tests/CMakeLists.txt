@@ -58,3 +58,8 @@ gtrs_add_test(gtrs_scenarios_sumo_tests
   SOURCES scenarios/suite_sumo_test.cc
   LIBS gtrs_scenarios tinyxml2::tinyxml2
   LABELS sumo)
+
+gtrs_add_test(gtrs_render_tests
+  SOURCES render/render_test.cc render/degrade_test.cc
+  LIBS gtrs_render gtrs_opencv
+  LABELS render)

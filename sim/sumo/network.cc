@@ -69,7 +69,16 @@ void SumoNetwork::ReadLanes() {
     const std::string edge = sumo::Lane::getEdgeID(id);
     edge_of_lane_[id] = edge;
     all_edges_.insert(edge);
-    if (!IsRoadLane(sumo::Lane::getAllowed(id))) continue;
+    if (!IsRoadLane(sumo::Lane::getAllowed(id))) {
+      // netconvert names crossings ":<junction>_c<index>" (walking areas "_w").
+      const size_t u = edge.rfind('_');
+      if (IsInternalId(edge) && u != std::string::npos && edge.compare(u, 2, "_c") == 0) {
+        const std::vector<Vec2> line = CleanPolyline(ToPoints(sumo::Lane::getShape(id)));
+        if (auto poly = BufferCenterline(line, 0.5 * sumo::Lane::getWidth(id)))
+          crosswalks_.push_back({id, std::move(*poly)});
+      }
+      continue;
+    }
     Lane lane;
     lane.id = id;
     lane.edge = edge;
@@ -237,6 +246,8 @@ core::Map SumoNetwork::Near(Vec2 center, double radius_m) const {
     if (core::DistanceToPolygon(area.polygon, center) > radius_m) continue;
     map.intersections.push_back(area);
   }
+  for (const core::Area& area : crosswalks_)
+    if (area.polygon.box.DistanceTo(center) <= radius_m) map.crosswalks.push_back(area);
   return map;
 }
 

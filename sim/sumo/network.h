@@ -4,7 +4,7 @@
 // through libsumo when a world opens: road lanes with their polygons and
 // successors, roadblocks (edges), intersections (junction outlines grown to
 // their connectors), the connectors between consecutive edges and each
-// traffic light's via lanes. No SUMO types in this header.
+// traffic light's via lanes, and pedestrian crossings for the renderer. No SUMO types in this header.
 
 #include <map>
 #include <optional>
@@ -76,6 +76,7 @@ class SumoNetwork {
   std::vector<Edge> edges_;                                    // edges with a road lane, by id
   std::unordered_map<std::string, size_t> edge_by_id_;
   std::vector<core::Area> intersections_;  // by junction id
+  std::vector<core::Area> crosswalks_;     // pedestrian crossings, by lane id
   std::map<std::pair<std::string, std::string>, std::vector<std::string>> connections_;
   std::vector<TrafficLight> lights_;
 };

@@ -1,0 +1,544 @@
+#include "sim/render/degrade.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstddef>
+#include <numbers>
+#include <random>
+#include <string_view>
+#include <system_error>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "core/error.h"
+
+namespace gtrs::render {
+namespace {
+
+constexpr const char* kWhere = "degrade spec";
+constexpr double kReferenceWidth = 512.0;
+constexpr double kPi = std::numbers::pi;
+
+// ---- Op table: the single source for parsing, defaults and validation. ----
+
+struct ParamDef {
+  const char* key;
+  double def, lo, hi;
+  bool integer;
+};
+
+struct OpDef {
+  const char* name;
+  std::vector<ParamDef> params;  // sorted by key, as std::map orders them
+};
+
+const std::vector<OpDef>& Ops() {
+  static const std::vector<OpDef> ops = {
+      {"gauss", {{"sigma", 1, 0, 50, false}}},
+      {"motion", {{"angle", 0, -360, 360, false}, {"length", 7, 0, 200, false}}},
+      {"noise", {{"shot", 0, 0, 1, false}, {"sigma", 0.02, 0, 1, false}}},
+      {"jpeg", {{"quality", 70, 1, 100, true}}},
+      {"color",
+       {{"b", 1, 0, 10, false},
+        {"brightness", 0, -1, 1, false},
+        {"contrast", 1, 0, 10, false},
+        {"g", 1, 0, 10, false},
+        {"jitter", 0, 0, 1, false},
+        {"r", 1, 0, 10, false},
+        {"saturation", 1, 0, 10, false}}},
+      {"warp", {{"amp", 2, 0, 100, false}, {"cell", 64, 4, 4096, false}}},
+      {"smear",
+       {{"count", 2, 0, 100, true},
+        {"length", 25, 0, 500, false},
+        {"size", 40, 1, 4096, false},
+        {"stretch", 1.5, 1, 10, false}}},
+      {"floaters",
+       {{"count", 4, 0, 1000, true}, {"opacity", 0.35, 0, 1, false}, {"radius", 12, 0.5, 1000, false}}},
+  };
+  return ops;
+}
+
+// Presets are spec text so that the header's table and this stay readable
+// side by side; they expand through the same parser.
+struct Preset {
+  const char* name;
+  const char* text;
+};
+
+const std::vector<Preset>& Presets() {
+  static const std::vector<Preset> presets = {
+      {"synthetic",
+       "warp:amp=1.5:cell=64,smear:count=2:size=40:length=20:stretch=1.5,"
+       "floaters:count=4:opacity=0.3:radius=10,gauss:sigma=0.7,jpeg:quality=70"},
+      {"heavy",
+       "warp:amp=4:cell=48,smear:count=5:size=60:length=40:stretch=2.5,"
+       "floaters:count=10:opacity=0.5:radius=16,gauss:sigma=1.5,"
+       "noise:sigma=0.02:shot=0.03,jpeg:quality=35"},
+  };
+  return presets;
+}
+
+// Shortest text that parses back to the same double (std::to_chars).
+std::string FormatNumber(double v) {
+  char buf[64];
+  const auto res = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, res.ptr);
+}
+
+std::string_view Trim(std::string_view s) {
+  const auto is_space = [](char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r'; };
+  while (!s.empty() && is_space(s.front())) s.remove_prefix(1);
+  while (!s.empty() && is_space(s.back())) s.remove_suffix(1);
+  return s;
+}
+
+std::vector<std::string_view> Split(std::string_view s, char sep) {
+  std::vector<std::string_view> parts;
+  size_t start = 0;
+  while (true) {
+    const size_t pos = s.find(sep, start);
+    parts.push_back(s.substr(start, pos == std::string_view::npos ? std::string_view::npos : pos - start));
+    if (pos == std::string_view::npos) break;
+    start = pos + 1;
+  }
+  return parts;
+}
+
+std::string AcceptedOps() {
+  std::string out = "accepted ops: ";
+  for (size_t i = 0; i < Ops().size(); ++i) out += (i ? ", " : "") + std::string(Ops()[i].name);
+  out += "; presets: ";
+  for (const Preset& p : Presets()) out += std::string(p.name) + ", ";
+  return out + "none; or seed=N";
+}
+
+std::string AcceptedKeys(const OpDef& def) {
+  std::string out = "accepted keys: ";
+  for (size_t i = 0; i < def.params.size(); ++i) out += (i ? ", " : "") + std::string(def.params[i].key);
+  return out;
+}
+
+const OpDef* FindOp(std::string_view name) {
+  for (const OpDef& def : Ops())
+    if (name == def.name) return &def;
+  return nullptr;
+}
+
+// Checks an op against the table and fills in missing keys; used by the
+// parser and again by ApplyDegradations for hand-built specs.
+DegradeOp Normalize(const DegradeOp& op) {
+  const OpDef* def = FindOp(op.name);
+  if (!def) throw core::InputError(kWhere, "unknown op '" + op.name + "'; " + AcceptedOps());
+  for (const auto& [key, value] : op.params) {
+    const bool known = std::any_of(def->params.begin(), def->params.end(),
+                                   [&](const ParamDef& p) { return key == p.key; });
+    if (!known)
+      throw core::InputError(kWhere, op.name + ": unknown key '" + key + "'; " + AcceptedKeys(*def));
+  }
+  DegradeOp out{op.name, {}};
+  for (const ParamDef& p : def->params) {
+    const auto it = op.params.find(p.key);
+    const double v = it == op.params.end() ? p.def : it->second;
+    const std::string range = "[" + FormatNumber(p.lo) + ", " + FormatNumber(p.hi) + "]";
+    const std::string name = op.name + ":" + p.key;
+    if (!std::isfinite(v) || v < p.lo || v > p.hi)
+      throw core::InputError(kWhere, name + " = " + FormatNumber(v) + " is out of range " + range);
+    if (p.integer && v != std::floor(v))
+      throw core::InputError(kWhere, name + " = " + FormatNumber(v) + " must be an integer in " + range);
+    out.params[p.key] = v;
+  }
+  return out;
+}
+
+double ParseNumber(std::string_view text, const std::string& name) {
+  double v = 0;
+  const auto res = std::from_chars(text.data(), text.data() + text.size(), v);
+  // from_chars accepts "inf"/"nan"; a spec value must be an ordinary number.
+  if (text.empty() || res.ec != std::errc() || res.ptr != text.data() + text.size() || !std::isfinite(v))
+    throw core::InputError(kWhere, name + ": '" + std::string(text) + "' is not a number");
+  return v;
+}
+
+DegradeOp ParseOp(std::string_view item) {
+  const std::vector<std::string_view> parts = Split(item, ':');
+  const std::string name(Trim(parts[0]));
+  const OpDef* def = FindOp(name);
+  if (!def) throw core::InputError(kWhere, "unknown op '" + name + "'; " + AcceptedOps());
+  DegradeOp op{name, {}};
+  for (size_t i = 1; i < parts.size(); ++i) {
+    const std::string_view kv = Trim(parts[i]);
+    const size_t eq = kv.find('=');
+    if (eq == std::string_view::npos)
+      throw core::InputError(kWhere, name + ": '" + std::string(kv) + "' is not key=value; " +
+                                         AcceptedKeys(*def));
+    const std::string key(Trim(kv.substr(0, eq)));
+    // Unknown keys are reported before their values are read, so that a
+    // misspelt key is named as such.
+    const bool known = std::any_of(def->params.begin(), def->params.end(),
+                                   [&](const ParamDef& p) { return key == p.key; });
+    if (!known) throw core::InputError(kWhere, name + ": unknown key '" + key + "'; " + AcceptedKeys(*def));
+    if (op.params.count(key)) throw core::InputError(kWhere, name + ": key '" + key + "' given twice");
+    op.params[key] = ParseNumber(Trim(kv.substr(eq + 1)), name + ":" + key);
+  }
+  return Normalize(op);
+}
+
+// Parses ops and seed items; presets only at the top level.
+void ParseItems(std::string_view text, bool allow_presets, DegradeSpec& spec, bool& seed_seen) {
+  if (Trim(text).empty()) return;
+  const std::vector<std::string_view> items = Split(text, ',');
+  for (size_t i = 0; i < items.size(); ++i) {
+    const std::string_view item = Trim(items[i]);
+    if (item.empty())
+      throw core::InputError(kWhere, "empty item " + std::to_string(i + 1) + " in '" + std::string(text) + "'");
+    if (item == "none") continue;
+    if (item.substr(0, 5) == "seed=" || item.substr(0, 4) == "seed") {
+      const size_t eq = item.find('=');
+      const std::string_view value = eq == std::string_view::npos ? std::string_view() : Trim(item.substr(eq + 1));
+      if (eq == std::string_view::npos || Trim(item.substr(0, eq)) != "seed") {
+        throw core::InputError(kWhere, "unknown op '" + std::string(item) + "'; " + AcceptedOps());
+      }
+      uint64_t seed = 0;
+      const auto res = std::from_chars(value.data(), value.data() + value.size(), seed);
+      if (value.empty() || res.ec != std::errc() || res.ptr != value.data() + value.size())
+        throw core::InputError(kWhere, "seed: '" + std::string(value) + "' is not an unsigned 64-bit integer");
+      if (seed_seen) throw core::InputError(kWhere, "seed given twice");
+      seed_seen = true;
+      spec.seed = seed;
+      continue;
+    }
+    const std::string head(Trim(item.substr(0, item.find(':'))));
+    const auto preset = std::find_if(Presets().begin(), Presets().end(),
+                                     [&](const Preset& p) { return head == p.name; });
+    if (allow_presets && preset != Presets().end()) {
+      if (item.find(':') != std::string_view::npos)
+        throw core::InputError(kWhere, "preset '" + head + "' takes no keys; write its ops out to change them");
+      ParseItems(preset->text, false, spec, seed_seen);
+      continue;
+    }
+    spec.ops.push_back(ParseOp(item));
+  }
+}
+
+// ---- Randomness ----
+
+uint64_t SplitMix64(uint64_t x) {
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+
+// Own uniform/normal on top of mt19937_64: the standard distributions are
+// implementation-defined, these are fully specified.
+class Draw {
+ public:
+  explicit Draw(uint64_t seed) : engine_(seed) {}
+  double Uniform() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }  // [0, 1)
+  double Uniform(double lo, double hi) { return lo + (hi - lo) * Uniform(); }
+  // Box-Muller, both outputs used in turn.
+  double Normal() {
+    if (has_spare_) {
+      has_spare_ = false;
+      return spare_;
+    }
+    const double u1 = 1.0 - Uniform();  // (0, 1], keeps log finite
+    const double u2 = Uniform();
+    const double r = std::sqrt(-2.0 * std::log(u1));
+    spare_ = r * std::sin(2.0 * kPi * u2);
+    has_spare_ = true;
+    return r * std::cos(2.0 * kPi * u2);
+  }
+
+ private:
+  std::mt19937_64 engine_;
+  double spare_ = 0;
+  bool has_spare_ = false;
+};
+
+// ---- Image helpers ----
+
+uint8_t ToByte(double v) { return static_cast<uint8_t>(std::clamp(v, 0.0, 255.0) + 0.5); }
+
+// Views the image's buffer as an RGB cv::Mat (no copy).
+cv::Mat Wrap(core::Image& image) { return cv::Mat(image.height, image.width, CV_8UC3, image.rgb.data()); }
+
+// Copies src into dst's existing buffer; fails loudly rather than letting
+// OpenCV reallocate dst away from the image.
+void Store(const cv::Mat& src, cv::Mat& dst) {
+  CV_Assert(src.size() == dst.size() && src.type() == dst.type());
+  uchar* before = dst.data;
+  src.copyTo(dst);
+  CV_Assert(dst.data == before);
+}
+
+// A normalised line kernel of the given length along unit vector (ux, uy),
+// built by splatting dense samples bilinearly so that any angle and
+// sub-pixel length gives a smooth kernel. Empty when too short to matter.
+cv::Mat LineKernel(double length, double ux, double uy) {
+  if (length < 1.0) return {};
+  const double half = length / 2;
+  const int r = static_cast<int>(std::ceil(half)) + 1;
+  const int size = 2 * r + 1;
+  cv::Mat k = cv::Mat::zeros(size, size, CV_32F);
+  const int n = std::max(2, static_cast<int>(std::ceil(length * 4)));
+  for (int i = 0; i < n; ++i) {
+    const double t = -half + length * i / (n - 1);
+    const double x = r + t * ux, y = r + t * uy;
+    const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
+    const double fx = x - x0, fy = y - y0;
+    k.at<float>(y0, x0) += static_cast<float>((1 - fx) * (1 - fy));
+    k.at<float>(y0, x0 + 1) += static_cast<float>(fx * (1 - fy));
+    k.at<float>(y0 + 1, x0) += static_cast<float>((1 - fx) * fy);
+    k.at<float>(y0 + 1, x0 + 1) += static_cast<float>(fx * fy);
+  }
+  k /= cv::sum(k)[0];
+  return k;
+}
+
+// ---- Ops. P(op, key) reads a normalised param. ----
+
+double P(const DegradeOp& op, const char* key) { return op.params.at(key); }
+
+void Gauss(core::Image& image, const DegradeOp& op, double scale) {
+  const double sigma = P(op, "sigma") * scale;
+  if (sigma < 0.05) return;  // below a twentieth of a pixel the kernel is the identity
+  cv::Mat m = Wrap(image);
+  cv::GaussianBlur(m, m, cv::Size(), sigma, sigma, cv::BORDER_REFLECT_101);
+}
+
+void Motion(core::Image& image, const DegradeOp& op, double scale) {
+  const double a = P(op, "angle") * kPi / 180.0;
+  // Image y points down, so a counter-clockwise angle on screen is -sin.
+  const cv::Mat k = LineKernel(P(op, "length") * scale, std::cos(a), -std::sin(a));
+  if (k.empty()) return;
+  cv::Mat m = Wrap(image), out;
+  cv::filter2D(m, out, -1, k, cv::Point(-1, -1), 0, cv::BORDER_REFLECT_101);
+  Store(out, m);
+}
+
+void Noise(core::Image& image, const DegradeOp& op, Draw& draw) {
+  const double sigma = P(op, "sigma"), shot = P(op, "shot");
+  if (sigma == 0 && shot == 0) return;
+  for (uint8_t& byte : image.rgb) {
+    const double v = byte / 255.0;
+    const double sd = std::sqrt(sigma * sigma + shot * shot * v);
+    byte = ToByte((v + sd * draw.Normal()) * 255.0);
+  }
+}
+
+void Jpeg(core::Image& image, const DegradeOp& op) {
+  cv::Mat m = Wrap(image), bgr;
+  // libjpeg's YCbCr conversion assumes BGR input order.
+  cv::cvtColor(m, bgr, cv::COLOR_RGB2BGR);
+  std::vector<uchar> bytes;
+  const std::vector<int> flags = {cv::IMWRITE_JPEG_QUALITY, static_cast<int>(P(op, "quality"))};
+  CV_Assert(cv::imencode(".jpg", bgr, bytes, flags));
+  const cv::Mat decoded = cv::imdecode(bytes, cv::IMREAD_COLOR);
+  cv::Mat rgb;
+  cv::cvtColor(decoded, rgb, cv::COLOR_BGR2RGB);
+  Store(rgb, m);
+}
+
+void Color(core::Image& image, const DegradeOp& op, Draw& draw) {
+  // Jitter draws come first and always, so the stream does not depend on
+  // whether jitter is zero.
+  const double j = P(op, "jitter");
+  double gain[3] = {P(op, "r"), P(op, "g"), P(op, "b")};
+  for (double& g : gain) g *= 1 + draw.Uniform(-j, j);
+  const double contrast = P(op, "contrast") * (1 + draw.Uniform(-j, j));
+  const double saturation = P(op, "saturation") * (1 + draw.Uniform(-j, j));
+  const double brightness = P(op, "brightness") + draw.Uniform(-j, j) / 4;
+  const size_t n = image.rgb.size() / 3;
+  for (size_t i = 0; i < n; ++i) {
+    uint8_t* px = image.rgb.data() + i * 3;
+    double c[3];
+    for (int k = 0; k < 3; ++k) c[k] = px[k] / 255.0 * gain[k];
+    const double luma = 0.299 * c[0] + 0.587 * c[1] + 0.114 * c[2];
+    for (int k = 0; k < 3; ++k) {
+      double v = luma + saturation * (c[k] - luma);
+      v = 0.5 + contrast * (v - 0.5) + brightness;
+      px[k] = ToByte(v * 255.0);
+    }
+  }
+}
+
+void Warp(core::Image& image, const DegradeOp& op, double scale, Draw& draw) {
+  const double amp = P(op, "amp") * scale;
+  const double cell = std::max(1.0, P(op, "cell") * scale);
+  if (amp < 0.01) return;
+  const int w = image.width, h = image.height;
+  // Nodes one cell apart covering the image; at least 2x2 so that the cubic
+  // upsampling has something to interpolate.
+  const int gw = std::max(2, static_cast<int>(std::ceil(w / cell)) + 1);
+  const int gh = std::max(2, static_cast<int>(std::ceil(h / cell)) + 1);
+  cv::Mat grid[2] = {cv::Mat(gh, gw, CV_32F), cv::Mat(gh, gw, CV_32F)};
+  for (cv::Mat& g : grid)
+    for (int y = 0; y < gh; ++y)
+      for (int x = 0; x < gw; ++x) g.at<float>(y, x) = static_cast<float>(draw.Uniform(-amp, amp));
+  cv::Mat dx, dy;
+  cv::resize(grid[0], dx, cv::Size(w, h), 0, 0, cv::INTER_CUBIC);
+  cv::resize(grid[1], dy, cv::Size(w, h), 0, 0, cv::INTER_CUBIC);
+  cv::Mat mapx(h, w, CV_32F), mapy(h, w, CV_32F);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      mapx.at<float>(y, x) = static_cast<float>(x) + dx.at<float>(y, x);
+      mapy.at<float>(y, x) = static_cast<float>(y) + dy.at<float>(y, x);
+    }
+  cv::Mat m = Wrap(image), out;
+  cv::remap(m, out, mapx, mapy, cv::INTER_LINEAR, cv::BORDER_REFLECT_101);
+  Store(out, m);
+}
+
+// 1 inside, 0 outside, smooth over the outer `feather` of the radius.
+double SoftInside(double dist, double feather) {
+  const double t = std::clamp((1.0 - dist) / feather, 0.0, 1.0);
+  return t * t * (3 - 2 * t);
+}
+
+void Smear(core::Image& image, const DegradeOp& op, double scale, Draw& draw) {
+  const int count = static_cast<int>(P(op, "count"));
+  const double size = P(op, "size") * scale, length = P(op, "length") * scale;
+  const double stretch = P(op, "stretch");
+  const int w = image.width, h = image.height;
+  cv::Mat m = Wrap(image);
+  for (int i = 0; i < count; ++i) {
+    // All draws of a region first, in a fixed order, whatever is skipped.
+    const double cx = draw.Uniform() * w, cy = draw.Uniform() * h;
+    const double rx = size * (0.5 + draw.Uniform()), ry = size * (0.5 + draw.Uniform());
+    const double rot = draw.Uniform() * kPi, dir = draw.Uniform() * kPi;
+    const bool rect = draw.Uniform() < 0.5;
+
+    const double reach = std::hypot(rx, ry);  // bounds both shapes
+    const int x0 = std::max(0, static_cast<int>(std::floor(cx - reach)));
+    const int x1 = std::min(w, static_cast<int>(std::ceil(cx + reach)) + 1);
+    const int y0 = std::max(0, static_cast<int>(std::floor(cy - reach)));
+    const int y1 = std::min(h, static_cast<int>(std::ceil(cy + reach)) + 1);
+    if (x0 >= x1 || y0 >= y1) continue;
+
+    // Stretch about the region's centre along the streak direction, over a
+    // patch padded by the blur reach so the blur sees real neighbours.
+    const double ux = std::cos(dir), uy = std::sin(dir);
+    const cv::Mat kernel = LineKernel(length, ux, uy);
+    const int pad = kernel.empty() ? 0 : kernel.rows / 2 + 1;
+    const int pw = x1 - x0 + 2 * pad, ph = y1 - y0 + 2 * pad;
+    cv::Mat mapx(ph, pw, CV_32F), mapy(ph, pw, CV_32F);
+    for (int py = 0; py < ph; ++py)
+      for (int px = 0; px < pw; ++px) {
+        const double dx = x0 - pad + px - cx, dy = y0 - pad + py - cy;
+        const double u = dx * ux + dy * uy, v = -dx * uy + dy * ux;
+        const double along = u / stretch;
+        mapx.at<float>(py, px) = static_cast<float>(cx + along * ux - v * uy);
+        mapy.at<float>(py, px) = static_cast<float>(cy + along * uy + v * ux);
+      }
+    cv::Mat patch;
+    cv::remap(m, patch, mapx, mapy, cv::INTER_LINEAR, cv::BORDER_REFLECT_101);
+    if (!kernel.empty()) {
+      cv::Mat blurred;
+      cv::filter2D(patch, blurred, -1, kernel, cv::Point(-1, -1), 0, cv::BORDER_REFLECT_101);
+      patch = blurred;
+    }
+
+    const double cr = std::cos(rot), sr = std::sin(rot);
+    for (int y = y0; y < y1; ++y)
+      for (int x = x0; x < x1; ++x) {
+        const double dx = x - cx, dy = y - cy;
+        const double a = (dx * cr + dy * sr) / rx, b = (-dx * sr + dy * cr) / ry;
+        const double dist = rect ? std::max(std::abs(a), std::abs(b)) : std::hypot(a, b);
+        const double mask = SoftInside(dist, 0.35);
+        if (mask <= 0) continue;
+        uint8_t* dst = image.pixel(x, y);
+        const uint8_t* src = patch.ptr<uint8_t>(y - y0 + pad) + (x - x0 + pad) * 3;
+        for (int k = 0; k < 3; ++k) dst[k] = ToByte(dst[k] + mask * (src[k] - dst[k]));
+      }
+  }
+}
+
+void Floaters(core::Image& image, const DegradeOp& op, double scale, Draw& draw) {
+  const int count = static_cast<int>(P(op, "count"));
+  const double radius = P(op, "radius") * scale, opacity = P(op, "opacity");
+  const int w = image.width, h = image.height;
+  const core::Image original = image;  // colours come from the clean view
+  for (int i = 0; i < count; ++i) {
+    const double cx = draw.Uniform() * w, cy = draw.Uniform() * h;
+    const double r = radius * (0.5 + draw.Uniform());
+    const double aspect = 0.5 + 0.5 * draw.Uniform();
+    const double rot = draw.Uniform() * kPi;
+    const int sx = std::min(w - 1, static_cast<int>(draw.Uniform() * w));
+    const int sy = std::min(h - 1, static_cast<int>(draw.Uniform() * h));
+    const uint8_t* colour = original.pixel(sx, sy);
+
+    // An anisotropic Gaussian splat: sigma half the radius, cut at 3 sigma.
+    const double sa = std::max(0.25, r / 2), sb = std::max(0.25, sa * aspect);
+    const double reach = 3 * sa;
+    const int x0 = std::max(0, static_cast<int>(std::floor(cx - reach)));
+    const int x1 = std::min(w, static_cast<int>(std::ceil(cx + reach)) + 1);
+    const int y0 = std::max(0, static_cast<int>(std::floor(cy - reach)));
+    const int y1 = std::min(h, static_cast<int>(std::ceil(cy + reach)) + 1);
+    const double cr = std::cos(rot), sr = std::sin(rot);
+    for (int y = y0; y < y1; ++y)
+      for (int x = x0; x < x1; ++x) {
+        const double dx = x - cx, dy = y - cy;
+        const double a = (dx * cr + dy * sr) / sa, b = (-dx * sr + dy * cr) / sb;
+        const double alpha = opacity * std::exp(-0.5 * (a * a + b * b));
+        uint8_t* dst = image.pixel(x, y);
+        for (int k = 0; k < 3; ++k) dst[k] = ToByte(dst[k] + alpha * (colour[k] - dst[k]));
+      }
+  }
+}
+
+}  // namespace
+
+std::string DegradeSpec::ToString() const {
+  std::string out;
+  for (const DegradeOp& op : ops) {
+    out += op.name;
+    for (const auto& [key, value] : op.params) out += ":" + key + "=" + FormatNumber(value);
+    out += ",";
+  }
+  if (ops.empty()) out += "none,";
+  return out + "seed=" + std::to_string(seed);
+}
+
+DegradeSpec ParseDegradeSpec(const std::string& text) {
+  DegradeSpec spec;
+  bool seed_seen = false;
+  ParseItems(text, true, spec, seed_seen);
+  return spec;
+}
+
+void ApplyDegradations(core::Image& image, const DegradeSpec& spec, uint64_t stream) {
+  std::vector<DegradeOp> ops;
+  for (const DegradeOp& op : spec.ops) ops.push_back(Normalize(op));
+  if (image.width < 0 || image.height < 0 ||
+      image.rgb.size() != static_cast<size_t>(image.width) * image.height * 3)
+    throw core::InputError("degrade image", "rgb holds " + std::to_string(image.rgb.size()) +
+                                                " bytes, expected width * height * 3 for " +
+                                                std::to_string(image.width) + "x" + std::to_string(image.height));
+  if (image.empty()) return;
+  const double scale = image.width / kReferenceWidth;
+  const uint64_t base = SplitMix64(SplitMix64(spec.seed) ^ stream);
+  for (size_t i = 0; i < ops.size(); ++i) {
+    const DegradeOp& op = ops[i];
+    Draw draw(SplitMix64(base ^ static_cast<uint64_t>(i)));
+    if (op.name == "gauss") Gauss(image, op, scale);
+    else if (op.name == "motion") Motion(image, op, scale);
+    else if (op.name == "noise") Noise(image, op, draw);
+    else if (op.name == "jpeg") Jpeg(image, op);
+    else if (op.name == "color") Color(image, op, draw);
+    else if (op.name == "warp") Warp(image, op, scale, draw);
+    else if (op.name == "smear") Smear(image, op, scale, draw);
+    else if (op.name == "floaters") Floaters(image, op, scale, draw);
+  }
+}
+
+std::vector<std::string> DegradeOpNames() {
+  std::vector<std::string> names;
+  for (const OpDef& def : Ops()) names.push_back(def.name);
+  return names;
+}
+
+}  // namespace gtrs::render
