@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "bench/export_command.h"
+#include "bench/render_command.h"
 #include "bench/run_command.h"
 #include "bench/score_command.h"
 #include "core/error.h"
@@ -43,6 +44,12 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--limit", run.limit, "Only the first N scenarios");
   run_cmd->add_flag("!--no-human-filter", run.human_filter, "Do not apply NAVSIM's human filter");
   run_cmd->add_flag("!--no-progress", run.progress, "No progress bar");
+  run_cmd->add_option("--rotation", run.rotation_deg,
+                      "Rotate the camera rig by DEG about the vertical axis (positive: left)");
+  run_cmd->add_option("--degrade", run.degrade,
+                      "Degradation spec for every scene's views, e.g. 'gauss:sigma=2,jpeg:quality=30,seed=1' "
+                      "(default: the suite's per-stage specs)");
+  run_cmd->add_option("--view-size", run.view_size, "Stitched view size WIDTHxHEIGHT")->capture_default_str();
 
   gtrs::bench::ExportArgs exp;
   CLI::App* export_cmd = app.add_subcommand("export-scenes", "Write a suite's stage-1 scenes as epdms-scene/1 files");
@@ -52,11 +59,23 @@ int main(int argc, char** argv) {
   export_cmd->add_option("--limit", exp.limit, "Only the first N scenarios");
   export_cmd->add_flag("!--no-progress", exp.progress, "No progress bar");
 
+  gtrs::bench::RenderArgs ren;
+  CLI::App* render_cmd = app.add_subcommand("render", "Draw what a sensor-based planner sees of one scene (PNG)");
+  render_cmd->add_option("--suite", ren.suite_path, "Suite file (gtrs-suite/1 JSON)");
+  render_cmd->add_option("--scene", ren.token, "Scene token: SCENARIO/a, SCENARIO/b, SCENARIO/f<i>/now|prev");
+  render_cmd->add_option("--scene-file", ren.scene_file, "An epdms-scene/1 file instead of a suite scene");
+  render_cmd->add_option("--rotation", ren.rotation_deg, "Rotate the camera rig by DEG (positive: left)");
+  render_cmd->add_option("--degrade", ren.degrade, "Degradation spec (default: the suite's for the scene's stage)");
+  render_cmd->add_option("--view-size", ren.view_size, "Stitched view size WIDTHxHEIGHT")->capture_default_str();
+  render_cmd->add_option("--traffic", ren.traffic, "reactive or log-replay")->capture_default_str();
+  render_cmd->add_option("--out", ren.out_path, "PNG file to write")->required();
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (score_cmd->parsed()) gtrs::bench::RunScore(score, std::cout);
     if (run_cmd->parsed())
       gtrs::bench::RunSuite(run, gtrs::scenarios::LoadSuite(run.suite_path), SumoFactory(), std::cout, std::cerr);
+    if (render_cmd->parsed()) gtrs::bench::RunRender(ren, SumoFactory(), std::cout);
     if (export_cmd->parsed())
       gtrs::bench::RunExport(exp, gtrs::scenarios::LoadSuite(exp.suite_path), SumoFactory(), std::cout, std::cerr);
   } catch (const gtrs::core::InputError& e) {

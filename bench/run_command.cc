@@ -32,12 +32,57 @@ namespace gtrs::bench {
 namespace fs = std::filesystem;
 using nlohmann::ordered_json;
 
+namespace {
+
+std::map<std::string, std::function<std::unique_ptr<planner::Planner>()>>& Registry() {
+  static std::map<std::string, std::function<std::unique_ptr<planner::Planner>()>> registry = {
+      {"pdm-closed", [] { return std::make_unique<planner::PdmClosedPlanner>(); }},
+      {"constant-velocity", [] { return std::make_unique<planner::ConstantVelocityPlanner>(); }},
+      {"expert", [] { return std::make_unique<planner::ExpertPlanner>(); }}};
+  return registry;
+}
+
+}  // namespace
+
+void RegisterPlanner(const std::string& name, std::function<std::unique_ptr<planner::Planner>()> make) {
+  Registry()[name] = std::move(make);
+}
+
 std::unique_ptr<planner::Planner> MakePlanner(const std::string& name) {
-  if (name == "pdm-closed") return std::make_unique<planner::PdmClosedPlanner>();
-  if (name == "constant-velocity") return std::make_unique<planner::ConstantVelocityPlanner>();
-  if (name == "expert") return std::make_unique<planner::ExpertPlanner>();
-  throw core::InputError("--planner", "unknown planner '" + name +
-                                          "' (known: pdm-closed, constant-velocity, expert)");
+  auto it = Registry().find(name);
+  if (it != Registry().end()) return it->second();
+  std::string known;
+  for (const auto& [n, make] : Registry()) known += (known.empty() ? "" : ", ") + n;
+  throw core::InputError("--planner", "unknown planner '" + name + "' (known: " + known + ")");
+}
+
+render::SensorOptions SensorOptionsFor(const RunArgs& args, const scenarios::Suite& suite) {
+  render::SensorOptions o;
+  int w = 0, h = 0;
+  char x = 0, extra = 0;
+  std::istringstream size(args.view_size);
+  if (!(size >> w >> x >> h) || x != 'x' || (size >> extra) || w < 8 || h < 8 || w > 8192 || h > 8192)
+    throw core::InputError("--view-size", "expected WIDTHxHEIGHT with sides in 8 ... 8192, got '" +
+                                              args.view_size + "'");
+  o.views.width = w;
+  o.views.height = h;
+  if (!std::isfinite(args.rotation_deg) || std::abs(args.rotation_deg) > 180.0)
+    throw core::InputError("--rotation", "expected degrees in [-180, 180], got " + std::to_string(args.rotation_deg));
+  o.views.perturbation.yaw_deg = args.rotation_deg;
+  auto parse = [](const std::string& text, const std::string& where) {
+    try {
+      return render::ParseDegradeSpec(text);
+    } catch (const core::InputError& e) {
+      throw core::InputError(where, e.problem());
+    }
+  };
+  if (!args.degrade.empty()) {
+    o.stage1 = o.stage2 = parse(args.degrade, "--degrade");
+  } else {
+    o.stage1 = parse(suite.degrade_stage1, suite.file + ": views.degrade_stage1");
+    o.stage2 = parse(suite.degrade_stage2, suite.file + ": views.degrade_stage2");
+  }
+  return o;
 }
 
 namespace {
@@ -117,7 +162,8 @@ std::string ClosedLoopToJson(const sim::ClosedLoopResult& r) {
                                  {"progress_m", o.progress_m}, {"expert_progress_m", o.expert_progress_m},
                                  {"route_completion", o.route_completion}}},
                     {"timing", {{"simulated_s", r.simulated_s}, {"wall_s", r.wall_s}, {"sim_s", r.sim_s},
-                                {"planner_s", r.planner_s}, {"metrics_s", r.metrics_s}}}};
+                                {"planner_s", r.planner_s}, {"metrics_s", r.metrics_s},
+                                {"render_s", r.render_s}}}};
   return j.dump();
 }
 
@@ -137,6 +183,7 @@ sim::ClosedLoopResult ClosedLoopFromJson(const std::string& text) {
   r.sim_s = t["sim_s"];
   r.planner_s = t["planner_s"];
   r.metrics_s = t["metrics_s"];
+  r.render_s = t["render_s"];
   return r;
 }
 
@@ -146,7 +193,8 @@ std::string ResultToJson(const sim::ScenarioResult& r) {
   j["scenario"] = r.scenario;
   j["harness_failure"] = r.harness_failure;
   j["error"] = r.error;
-  j["timing"] = {{"sim_s", r.sim_s}, {"planner_s", r.planner_s}, {"metrics_s", r.metrics_s}};
+  j["timing"] = {{"sim_s", r.sim_s}, {"planner_s", r.planner_s}, {"metrics_s", r.metrics_s},
+                 {"render_s", r.render_s}};
   j["rows"] = RowsJson(r.rows);
   const metrics::TwoStageGroup& g = r.group;
   auto followups = [](const std::vector<metrics::StageTwoScene>& v) {
@@ -171,6 +219,7 @@ sim::ScenarioResult ResultFromJson(const std::string& text) {
   r.sim_s = j["timing"]["sim_s"];
   r.planner_s = j["timing"]["planner_s"];
   r.metrics_s = j["timing"]["metrics_s"];
+  r.render_s = j["timing"]["render_s"];
   r.rows = RowsFrom(j["rows"]);
   const auto& g = j["group"];
   r.group.token = g["token"];
@@ -378,7 +427,11 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite, const s
   if (args.mode == "closed-loop" && args.traffic != "reactive")
     throw core::InputError("--traffic", "closed-loop driving is always reactive");
   if (args.jobs < 1) throw core::InputError("--jobs", "must be at least 1, got " + std::to_string(args.jobs));
-  MakePlanner(args.planner);  // fail early on an unknown name
+  const bool cameras = MakePlanner(args.planner)->needs_cameras();  // fails early on an unknown name
+  const render::SensorOptions sensor_options = SensorOptionsFor(args, suite);
+  if (!cameras && (args.rotation_deg != 0.0 || !args.degrade.empty()))
+    progress << "gtrs-bench: note: planner " << args.planner
+             << " uses no cameras; --rotation and --degrade change nothing\n";
   std::vector<scenarios::Scenario> todo = suite.scenarios;
   if (args.limit > 0 && static_cast<size_t>(args.limit) < todo.size()) todo.resize(args.limit);
 
@@ -397,6 +450,15 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite, const s
     sim::EvalOptions o = options;
     o.checkpoint_dir = (work / ("ckpt_" + std::to_string(i))).string();
     std::unique_ptr<planner::Planner> p = MakePlanner(args.planner);
+    // One renderer per worker, warmed up before the runners fork their
+    // rollouts, so that every rollout starts with compiled GL pipelines.
+    std::shared_ptr<render::SensorRig> rig;
+    if (cameras) {
+      rig = std::make_shared<render::SensorRig>(sensor_options);
+      core::Scene warm;
+      rig->Render(warm, false);
+      o.cameras = [rig](const core::Scene& scene, bool synthetic) { return rig->Render(scene, synthetic); };
+    }
     return closed ? ClosedLoopToJson(sim::RunClosedLoop(todo[i], factory, *p, o))
                   : ResultToJson(sim::RunTwoStage(todo[i], factory, *p, o));
   };
@@ -404,7 +466,7 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite, const s
   const std::vector<std::string> texts = RunWorkers(todo.size(), args.jobs, work, task, args.progress, out, progress, &crash);
   fs::remove_all(work);
 
-  double sim_s = 0, planner_s = 0, metrics_s = 0, simulated_s = 0, wall_s = 0;
+  double sim_s = 0, planner_s = 0, metrics_s = 0, render_s = 0, simulated_s = 0, wall_s = 0;
   int harness = 0;
   if (!closed) {
     std::vector<sim::ScenarioResult> results;
@@ -420,6 +482,7 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite, const s
       sim_s += r.sim_s;
       planner_s += r.planner_s;
       metrics_s += r.metrics_s;
+      render_s += r.render_s;
       harness += r.harness_failure;
       results.push_back(std::move(r));
     }
@@ -441,6 +504,7 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite, const s
       sim_s += r.sim_s;
       planner_s += r.planner_s;
       metrics_s += r.metrics_s;
+      render_s += r.render_s;
       simulated_s += r.simulated_s;
       wall_s += r.wall_s;
       harness += r.harness_failure;
@@ -462,8 +526,20 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite, const s
         << std::setprecision(1) << total.off_road_s << " s off road, " << total.red_light_windows
         << " red-light windows, route completion " << std::setprecision(3) << total.route_completion << "\n";
   }
-  WriteFile(dir / "manifest.json", Manifest(args, suite, todo, options).dump(1) + "\n");
-  ordered_json timing = {{"sim_s", sim_s}, {"planner_s", planner_s}, {"metrics_s", metrics_s}};
+  ordered_json manifest = Manifest(args, suite, todo, options);
+  const render::ViewOptions& v = sensor_options.views;
+  manifest["views"] = {{"rendered", cameras},
+                       {"rig", "navsim-8 (sim/render/camera_rig.h)"},
+                       {"size", {v.width, v.height}},
+                       {"supersample", v.supersample},
+                       {"rotation_deg", v.perturbation.yaw_deg},
+                       {"degrade_stage1", sensor_options.stage1.ToString()},
+                       {"degrade_stage2", sensor_options.stage2.ToString()},
+                       {"bev", {{"size_px", sensor_options.bev.size_px},
+                                {"resolution_m", sensor_options.bev.resolution_m}}}};
+  WriteFile(dir / "manifest.json", manifest.dump(1) + "\n");
+  ordered_json timing = {{"sim_s", sim_s}, {"planner_s", planner_s}, {"metrics_s", metrics_s},
+                         {"render_s", render_s}};
   if (closed) {
     timing["simulated_s"] = simulated_s;
     timing["wall_s"] = wall_s;
@@ -478,13 +554,14 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite, const s
     for (std::string line; std::getline(csv, line);) ++scenes;
     scenes = std::max(0, scenes - 1);
   }
-  const double busy = sim_s + planner_s + metrics_s;
+  const double busy = sim_s + planner_s + metrics_s + render_s;
   out << std::fixed << std::setprecision(1) << "time: " << run_s << " s wall on " << args.jobs << " job(s), "
       << std::setprecision(2) << (run_s > 0 ? scenes / run_s : 0.0) << " scenes/s";
   if (closed) out << ", real-time factor " << (wall_s > 0 ? simulated_s / wall_s : 0.0) << " per job";
   if (busy > 0)
     out << std::setprecision(0) << "; sim " << 100 * sim_s / busy << "%, planner " << 100 * planner_s / busy
         << "%, metrics " << 100 * metrics_s / busy << "%";
+  if (busy > 0 && cameras) out << ", rendering " << 100 * render_s / busy << "%";
   out << "\n";
   out << todo.size() << " scenarios, " << harness << " harness failures; results in " << dir.string() << "\n";
   return dir.string();

@@ -1,16 +1,19 @@
 #pragma once
 
 // `gtrs-bench run --suite FILE --planner NAME [--mode two-stage]
-//  [--traffic reactive|log-replay] [--jobs N] [--out DIR] [--no-human-filter]`:
+//  [--traffic reactive|log-replay] [--jobs N] [--out DIR] [--no-human-filter]
+//  [--rotation DEG] [--degrade SPEC] [--view-size WxH]`:
 // every scenario of the suite in worker processes (one simulator each), then
 // results/<...>/manifest.json, scenes.csv, summary.json, timing.json and the
 // table of the GTRS paper's shape.
 
+#include <functional>
 #include <iosfwd>
 #include <memory>
 #include <string>
 
 #include "planner/planner.h"
+#include "sim/render/sensors.h"
 #include "scenarios/scenario.h"
 #include "sim/evaluation.h"
 
@@ -26,10 +29,21 @@ struct RunArgs {
   bool human_filter = true;
   int limit = 0;                     // first N scenarios only (0: all)
   bool progress = true;              // a progress bar on standard error
+  // Camera views, for planners that need cameras (sim/render).
+  double rotation_deg = 0.0;         // the rig's yaw perturbation
+  std::string degrade;               // a spec for every scene; empty: the suite's per-stage specs
+  std::string view_size = "512x128"; // stitched views, WIDTHxHEIGHT
 };
 
-// The planners the CLI knows: pdm-closed, constant-velocity, expert.
+// The planners the CLI knows: pdm-closed, constant-velocity, expert, and
+// any registered with RegisterPlanner (a library adds its own by name).
 std::unique_ptr<planner::Planner> MakePlanner(const std::string& name);
+void RegisterPlanner(const std::string& name, std::function<std::unique_ptr<planner::Planner>()> make);
+
+// The camera-view settings of a run: the rig rotation, the view size and
+// each stage's degradation spec (the suite's unless --degrade overrides
+// both). Throws core::InputError naming the flag or the suite field.
+render::SensorOptions SensorOptionsFor(const RunArgs& args, const scenarios::Suite& suite);
 
 // Checks the arguments (throws core::InputError), runs the suite with worlds
 // from `factory` and writes the results folder; returns it.

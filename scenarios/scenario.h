@@ -46,6 +46,11 @@ struct Suite {
   std::string file;       // the suite file as given
   std::string hash;       // hex digest over the suite file and every file it names
   std::vector<Scenario> scenarios;
+  // Camera-view degradation specs (sim/render/degrade.h) per stage, for
+  // sensor-based planners: stage-2 scenes are synthetic renders in NAVSIM,
+  // so they are degraded unless the suite says otherwise.
+  std::string degrade_stage1 = "none";
+  std::string degrade_stage2 = "synthetic";
 };
 
 }  // namespace gtrs::scenarios

@@ -898,7 +898,7 @@ Suite LoadSuite(const std::string& path) {
     p.Add("", "expected a JSON object at the top, got " + TypeName(root));
     throw core::InputError(path, p.Report());
   }
-  CheckKeys(root, "", {"format", "name", "version", "description", "defaults", "scenarios"}, p);
+  CheckKeys(root, "", {"format", "name", "version", "description", "defaults", "views", "scenarios"}, p);
   if (!root.contains("format")) {
     p.Add("format", std::string("missing field (expected \"") + kSuiteFormat + "\")");
   } else if (!root["format"].is_string() || root["format"].get<std::string>() != kSuiteFormat) {
@@ -917,6 +917,24 @@ Suite LoadSuite(const std::string& path) {
   }
   if (root.contains("description") && !root["description"].is_string()) {
     p.Add("description", "expected a string, got " + TypeName(root["description"]));
+  }
+  // "views": {"degrade_stage1": SPEC, "degrade_stage2": SPEC}; the specs
+  // themselves are checked by the renderer's parser when a run uses them.
+  if (root.contains("views")) {
+    const json& v = root["views"];
+    if (!v.is_object()) {
+      p.Add("views", "expected an object, got " + TypeName(v));
+    } else {
+      CheckKeys(v, "views", {"degrade_stage1", "degrade_stage2"}, p);
+      for (const auto& [key, field] : {std::pair{"degrade_stage1", &suite.degrade_stage1},
+                                       std::pair{"degrade_stage2", &suite.degrade_stage2}}) {
+        if (!v.contains(key)) continue;
+        if (v[key].is_string())
+          *field = v[key].get<std::string>();
+        else
+          p.Add(Join("views", key), "expected a degradation spec string, got " + TypeName(v[key]));
+      }
+    }
   }
   Draft defaults;
   if (root.contains("defaults")) defaults = ParseDraft(root["defaults"], "defaults", true, p);

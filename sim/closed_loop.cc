@@ -110,11 +110,13 @@ ClosedLoopResult RunClosedLoop(const scenarios::Scenario& scenario, const WorldF
       scene.pdm_closed = reference.Plan({scene});
       result.metrics_s += Seconds(t_metrics);
       Plan p{now, scene, {}};
-      const PlanOutcome o = PlanChecked(planner, scene, options.planner_budget_s);
+      // Closed-loop scenes are what the simulator shows now: stage-1 views.
+      const PlanOutcome o = PlanChecked(planner, scene, options.planner_budget_s, options.cameras, false);
       p.plan = o.plan;
       p.failed = o.failed;
       p.failure = o.failure;
       result.planner_s += o.seconds;
+      result.render_s += o.render_seconds;
       // A failed plan still has to move the car: PDM-Closed's stands in.
       const core::Trajectory& drive = p.failed ? *scene.pdm_closed : p.plan;
       metrics::TrajectoryScorer tracker(scene, metrics::EpdmsConfig{});

@@ -141,14 +141,14 @@ struct Meta {
   bool failed = false;
   std::string failure;
   core::Vec2 start;
-  double sim_s = 0, planner_s = 0, metrics_s = 0;
+  double sim_s = 0, planner_s = 0, metrics_s = 0, render_s = 0;
 };
 
 void WriteMeta(const std::filesystem::path& path, const Meta& m) {
   std::ofstream out(path);
   out.precision(17);
   out << m.failed << "\n" << m.failure.size() << "\n" << m.failure << "\n" << m.start.x << " " << m.start.y << "\n"
-      << m.sim_s << " " << m.planner_s << " " << m.metrics_s << "\n" << m.plan.interval << " " << m.plan.poses.size() << "\n";
+ << m.sim_s << " " << m.planner_s << " " << m.metrics_s << " " << m.render_s << "\n" << m.plan.interval << " " << m.plan.poses.size() << "\n";
   for (const core::Pose2& p : m.plan.poses) out << p.x << " " << p.y << " " << p.heading << "\n";
 }
 
@@ -160,7 +160,7 @@ Meta ReadMeta(const std::filesystem::path& path) {
   in.get();
   m.failure.resize(len);
   in.read(m.failure.data(), static_cast<std::streamsize>(len));
-  in >> m.start.x >> m.start.y >> m.sim_s >> m.planner_s >> m.metrics_s >> m.plan.interval >> n;
+  in >> m.start.x >> m.start.y >> m.sim_s >> m.planner_s >> m.metrics_s >> m.render_s >> m.plan.interval >> n;
   m.plan.poses.resize(n);
   for (core::Pose2& p : m.plan.poses) in >> p.x >> p.y >> p.heading;
   if (!in) throw SimulatorError("rollout worker left an unreadable result: " + path.string());
@@ -169,11 +169,29 @@ Meta ReadMeta(const std::filesystem::path& path) {
 
 }  // namespace
 
-PlanOutcome PlanChecked(planner::Planner& planner, const core::Scene& scene, double budget_s) {
+PlanOutcome PlanChecked(planner::Planner& planner, const core::Scene& scene, double budget_s,
+                        const CameraProvider& cameras, bool synthetic) {
   PlanOutcome out;
+  std::optional<core::CameraViews> views;
+  if (planner.needs_cameras()) {
+    if (!cameras) {
+      out.failed = true;
+      out.failure = "planner " + planner.name() + " needs cameras, and this run renders none";
+      return out;
+    }
+    const auto t_render = Clock::now();
+    try {
+      views = cameras(scene, synthetic);
+    } catch (const core::InputError&) {
+      throw;
+    } catch (const std::exception& e) {
+      throw SimulatorError(std::string("rendering the camera views failed: ") + e.what());
+    }
+    out.render_seconds = Seconds(t_render);
+  }
   const auto start = Clock::now();
   try {
-    out.plan = planner.Plan({scene});
+    out.plan = planner.Plan({scene, views ? &*views : nullptr});
     CheckPlan(out.plan);
     const double took = Seconds(start);
     if (took > budget_s)
@@ -215,11 +233,13 @@ ScenarioResult RunTwoStage(const scenarios::Scenario& scenario, const WorldFacto
       FillCenterline(plan_scene);
       plan_scene->pdm_closed = reference.Plan({*plan_scene});
       meta->metrics_s += Seconds(t_metrics);
-      PlanOutcome o = PlanChecked(planner, *plan_scene, options.planner_budget_s);
+      PlanOutcome o = PlanChecked(planner, *plan_scene, options.planner_budget_s, options.cameras,
+                                  plan_scene->kind == core::SceneKind::kSynthetic);
       meta->failed = o.failed;
       meta->failure = o.failure;
       meta->plan = o.failed ? *plan_scene->pdm_closed : o.plan;  // a failed plan: the ego still has to move
       meta->planner_s += o.seconds;
+      meta->render_s += o.render_seconds;
     };
     // Drives the tracked `plan` for 4 s from the world's current state.
     auto roll_out = [&](const core::Scene& from, const core::Trajectory& plan, std::vector<Snapshot>* timeline, Meta* meta) {
@@ -341,6 +361,7 @@ ScenarioResult RunTwoStage(const scenarios::Scenario& scenario, const WorldFacto
       result.sim_s += meta.sim_s;
       result.planner_s += meta.planner_s;
       result.metrics_s += meta.metrics_s;
+      result.render_s += meta.render_s;
       return std::make_pair(p, meta);
     };
     auto stage_one = [&](int f, const std::string& token) {
@@ -355,6 +376,7 @@ ScenarioResult RunTwoStage(const scenarios::Scenario& scenario, const WorldFacto
         plan_on(&log_scene, &meta);
         result.planner_s += meta.planner_s;
         result.metrics_s += meta.metrics_s;
+        result.render_s += meta.render_s;
         p.scene = log_scene;
         p.plan = meta.plan;
         p.failed = meta.failed;

@@ -31,6 +31,8 @@
 
 namespace gtrs::sim {
 
+using CameraProvider = std::function<core::CameraViews(const core::Scene& scene, bool synthetic)>;
+
 struct EvalOptions {
   bool reactive = true;        // false: log replay (non-reactive traffic)
   bool human_filter = true;
@@ -41,6 +43,10 @@ struct EvalOptions {
   double perturb_heading_rad = 0.03;
   double perturb_speed_mps = 1.0;
   double planner_budget_s = 5.0;  // a slower plan is a planner failure
+  // Renders a scene's camera views for planners that need cameras
+  // (planner::Planner::needs_cameras); `synthetic` is true for stage-2
+  // follow-ups. Unset: such a planner's every plan fails.
+  CameraProvider cameras;
   std::string checkpoint_dir;     // where SUMO states go (default: a temp folder)
 };
 
@@ -63,6 +69,7 @@ struct ScenarioResult {
   bool harness_failure = false;  // the simulator failed: no scores at all
   std::string error;
   double sim_s = 0.0, planner_s = 0.0, metrics_s = 0.0;  // where the time went
+  double render_s = 0.0;                                  // camera views (sensor planners)
 };
 
 // `open_world` starts the simulator for a scenario copy whose t0_s is the
@@ -76,14 +83,18 @@ ScenarioResult RunTwoStage(const scenarios::Scenario& scenario, const WorldFacto
 void CheckPlan(const core::Trajectory& plan);
 
 // One planner call with its checks: output shape and values, the time
-// budget, exceptions. A failure says why and leaves `plan` empty.
+// budget (the planner's own time; rendering is the harness'), exceptions. A
+// failure says why and leaves `plan` empty. A planner that needs cameras
+// gets them from `cameras` (rendering failures are harness failures).
 struct PlanOutcome {
   core::Trajectory plan;
   bool failed = false;
   std::string failure;
-  double seconds = 0.0;
+  double seconds = 0.0;         // in the planner
+  double render_seconds = 0.0;  // rendering its camera views
 };
-PlanOutcome PlanChecked(planner::Planner& planner, const core::Scene& scene, double budget_s);
+PlanOutcome PlanChecked(planner::Planner& planner, const core::Scene& scene, double budget_s,
+                        const CameraProvider& cameras = {}, bool synthetic = false);
 
 }  // namespace gtrs::sim
 

@@ -15,6 +15,7 @@ add_library(gtrs_render
   bev.cc
   camera_rig.cc
   degrade.cc
+  image_io.cc
   renderer.cc
   scene_layout.cc
   scene_mesh.cc

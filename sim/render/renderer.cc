@@ -38,8 +38,10 @@ struct Renderer::Gl {
   }
 
   Gl() {
-    // Rasterise on the calling thread: deterministic and safe across fork.
+    // Rasterise on the calling thread, with no helper threads at all:
+    // deterministic and safe across fork.
     setenv("LP_NUM_THREADS", "0", 1);
+    setenv("MESA_SHADER_CACHE_DISABLE", "true", 1);  // no cache thread, no files in ~/.cache
     context = OSMesaCreateContextExt(OSMESA_RGBA, 24, 0, 0, nullptr);
     if (!context) throw std::runtime_error("OSMesa could not create a context");
     Load(Viewport, "glViewport");

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "planner/constant_velocity.h"
 #include "tests/sim/fake_world.h"
 #include "tests/support/test_support.h"
 
@@ -98,6 +99,53 @@ TEST_F(RunCommand, PdmClosedAboveConstantVelocityAndExpertRowRuns) {
   }
   EXPECT_GT(score["pdm-closed"], score["constant-velocity"]);
   EXPECT_GT(score["expert"], 0.0);
+}
+
+// Constant velocity that insists on real rendered views, rotated as asked.
+class RenderedViewsPlanner : public planner::Planner {
+ public:
+  std::string name() const override { return "rendered-views"; }
+  bool needs_cameras() const override { return true; }
+  core::Trajectory Plan(const planner::PlannerInput& in) override {
+    if (!in.cameras || in.cameras->front.width != 256 || in.cameras->front.height != 64 ||
+        in.cameras->back.empty() || in.cameras->bev.empty() || in.cameras->rotation_deg != 12.5)
+      throw std::runtime_error("views missing or not as configured");
+    return cv_.Plan(in);
+  }
+
+ private:
+  planner::ConstantVelocityPlanner cv_;
+};
+
+TEST_F(RunCommand, SensorPlannersGetRenderedViewsAndTheManifestSaysHow) {
+  RegisterPlanner("rendered-views", [] { return std::make_unique<RenderedViewsPlanner>(); });
+  RunArgs args;
+  args.progress = false;
+  args.planner = "rendered-views";
+  args.rotation_deg = 12.5;
+  args.view_size = "256x64";
+  args.limit = 1;
+  args.out_dir = Temp("views");
+  std::ostringstream out, progress;
+  RunSuite(args, FakeSuite(), Factory(), out, progress);
+  const auto manifest = nlohmann::json::parse(Read(Temp("views/manifest.json")));
+  EXPECT_EQ(manifest["views"]["rendered"], true);
+  EXPECT_EQ(manifest["views"]["rotation_deg"], 12.5);
+  EXPECT_EQ(manifest["views"]["degrade_stage1"], "none,seed=0");
+  EXPECT_NE(manifest["views"]["degrade_stage2"].get<std::string>().find("warp:"), std::string::npos);
+  const std::string csv = Read(Temp("views/scenes.csv"));
+  EXPECT_EQ(csv.find(",1,\""), std::string::npos) << csv;  // no planner failure
+  const auto timing = nlohmann::json::parse(Read(Temp("views/timing.json")));
+  EXPECT_GT(timing["render_s"].get<double>(), 0.0);
+  EXPECT_NE(out.str().find("rendering"), std::string::npos);
+
+  args.degrade = "gauss:sigma=-1";
+  testing::ExpectInputError([&] { RunSuite(args, FakeSuite(), Factory(), out, progress); }, "--degrade",
+                            {"sigma"});
+  args.degrade = "";
+  args.view_size = "256by64";
+  testing::ExpectInputError([&] { RunSuite(args, FakeSuite(), Factory(), out, progress); }, "--view-size",
+                            {"WIDTHxHEIGHT"});
 }
 
 TEST_F(RunCommand, BadArgumentsAreRefusedBeforeAnyWork) {

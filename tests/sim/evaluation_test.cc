@@ -131,6 +131,50 @@ TEST(RunTwoStage, PlannerFailuresAreFlaggedAndScoreZero) {
   }
 }
 
+// Needs cameras, and checks that it got the right ones: the test provider
+// below makes 7-pixel-wide views for original scenes, 9 for synthetic ones.
+class CameraCheckingPlanner : public planner::Planner {
+ public:
+  std::string name() const override { return "camera-check"; }
+  bool needs_cameras() const override { return true; }
+  core::Trajectory Plan(const planner::PlannerInput& in) override {
+    if (!in.cameras) throw std::runtime_error("no cameras");
+    const bool synthetic = in.scene.kind == core::SceneKind::kSynthetic;
+    if (in.cameras->front.width != (synthetic ? 9 : 7)) throw std::runtime_error("wrong views for " + in.scene.token);
+    return cv_.Plan(in);
+  }
+
+ private:
+  planner::ConstantVelocityPlanner cv_;
+};
+
+TEST(RunTwoStage, PlannersThatNeedCamerasGetTheViewsOfEachScene) {
+  const WorldFactory factory = Factory({{"lead", 40.0, 0.0, 5.0}});
+  CameraCheckingPlanner planner;
+  EvalOptions options;
+  const ScenarioResult blind = RunTwoStage(Scenario("cams"), factory, planner, options);
+  ASSERT_FALSE(blind.harness_failure) << blind.error;
+  for (const SceneRow& row : blind.rows) {
+    EXPECT_TRUE(row.planner_failure);
+    EXPECT_NE(row.failure.find("needs cameras"), std::string::npos) << row.failure;
+  }
+  options.cameras = [](const core::Scene& scene, bool synthetic) {
+    EXPECT_EQ(synthetic, scene.kind == core::SceneKind::kSynthetic);
+    core::CameraViews v;
+    v.front = core::Image(synthetic ? 9 : 7, 2);
+    return v;
+  };
+  const ScenarioResult seen = RunTwoStage(Scenario("cams"), factory, planner, options);
+  ASSERT_FALSE(seen.harness_failure) << seen.error;
+  int stage2 = 0;
+  for (const SceneRow& row : seen.rows) {
+    EXPECT_FALSE(row.planner_failure) << row.token << ": " << row.failure;
+    stage2 += row.stage == 2;
+  }
+  EXPECT_GT(stage2, 0);
+  EXPECT_GT(seen.render_s, 0.0);
+}
+
 TEST(RunTwoStage, SimulatorErrorsAreHarnessFailures) {
   const WorldFactory broken = [](const scenarios::Scenario&) -> std::unique_ptr<World> {
     throw SimulatorError("SUMO exited");

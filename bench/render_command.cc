@@ -1,0 +1,97 @@
+#include "bench/render_command.h"
+
+#include <filesystem>
+#include <ostream>
+
+#include "bench/run_command.h"
+#include "core/error.h"
+#include "core/scene_io.h"
+#include "planner/pdm_closed.h"
+#include "scenarios/suite_io.h"
+#include "sim/render/bev.h"
+#include "sim/render/image_io.h"
+#include "sim/render/sensors.h"
+
+namespace gtrs::bench {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// PDM-Closed driving, but asking for cameras: the harness then renders
+// every scene it plans on, through the run's own provider.
+class CameraProbe : public planner::Planner {
+ public:
+  std::string name() const override { return "pdm-closed"; }
+  bool needs_cameras() const override { return true; }
+  core::Trajectory Plan(const planner::PlannerInput& input) override { return inner_.Plan({input.scene}); }
+
+ private:
+  planner::PdmClosedPlanner inner_;
+};
+
+void WriteSheet(const core::CameraViews& v, const std::string& path) {
+  render::WritePng(render::ViewSheet(v.front, v.back, render::ColorizeBev(v.bev)), path);
+}
+
+}  // namespace
+
+void RunRender(const RenderArgs& args, const sim::WorldFactory& factory, std::ostream& out) {
+  core::Require(!args.out_path.empty(), "--out", "a PNG file to write is required");
+  core::Require(args.scene_file.empty() != args.suite_path.empty(), "--suite",
+                "give either --suite with --scene, or --scene-file");
+  RunArgs run;
+  run.rotation_deg = args.rotation_deg;
+  run.degrade = args.degrade;
+  run.view_size = args.view_size;
+
+  if (!args.scene_file.empty()) {
+    const core::Scene scene = core::ReadScene(args.scene_file);
+    scenarios::Suite none;
+    none.degrade_stage1 = none.degrade_stage2 = "none";
+    render::SensorRig rig(SensorOptionsFor(run, none));
+    WriteSheet(rig.Render(scene, scene.kind == core::SceneKind::kSynthetic), args.out_path);
+    out << "wrote " << args.out_path << " (" << scene.token << ")\n";
+    return;
+  }
+
+  const scenarios::Suite suite = scenarios::LoadSuite(args.suite_path);
+  const size_t slash = args.token.find('/');
+  core::Require(slash != std::string::npos, "--scene",
+                "expected a scene token SCENARIO/a, SCENARIO/b or SCENARIO/f<i>/now|prev, got '" + args.token + "'");
+  const std::string name = args.token.substr(0, slash), which = args.token.substr(slash + 1);
+  const scenarios::Scenario* scenario = nullptr;
+  for (const scenarios::Scenario& s : suite.scenarios)
+    if (s.name == name) scenario = &s;
+  core::Require(scenario != nullptr, "--scene", "the suite has no scenario '" + name + "'");
+  bool known = which == "a" || which == "b";
+  for (int i = 0; i < scenario->followups; ++i)
+    known |= which == "f" + std::to_string(i) + "/now" || which == "f" + std::to_string(i) + "/prev";
+  core::Require(known, "--scene",
+                "scenario " + name + " makes scenes a, b and f0 ... f" + std::to_string(scenario->followups - 1) +
+                    " (/now, /prev), not '" + which + "'");
+
+  // The scene may be rendered in a rollout process: the picture goes
+  // straight to its file, and this process checks that it came.
+  const fs::path path = fs::absolute(args.out_path);
+  std::error_code ec;
+  fs::remove(path, ec);
+  auto rig = std::make_shared<render::SensorRig>(SensorOptionsFor(run, suite));
+  rig->Render(core::Scene{}, false);  // warm up before the runner forks
+  sim::EvalOptions options;
+  options.reactive = args.traffic == "reactive";
+  const std::string token = args.token;
+  options.cameras = [rig, token, path](const core::Scene& scene, bool synthetic) {
+    if (scene.token != token) return core::CameraViews{};
+    core::CameraViews views = rig->Render(scene, synthetic);
+    WriteSheet(views, path.string());
+    return views;
+  };
+  CameraProbe probe;
+  const sim::ScenarioResult result = sim::RunTwoStage(*scenario, factory, probe, options);
+  if (result.harness_failure) throw std::runtime_error("the simulator failed on " + name + ": " + result.error);
+  core::Require(fs::exists(path), "--scene", "scene " + token + " was not planned on in this run");
+  out << "wrote " << args.out_path << " (" << token << ")\n";
+}
+
+}  // namespace gtrs::bench
