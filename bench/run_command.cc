@@ -427,8 +427,10 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite, const s
   if (args.mode == "closed-loop" && args.traffic != "reactive")
     throw core::InputError("--traffic", "closed-loop driving is always reactive");
   if (args.jobs < 1) throw core::InputError("--jobs", "must be at least 1, got " + std::to_string(args.jobs));
-  const bool cameras = MakePlanner(args.planner)->needs_cameras();  // fails early on an unknown name
-  const render::SensorOptions sensor_options = SensorOptionsFor(args, suite);
+  const std::unique_ptr<planner::Planner> probe = MakePlanner(args.planner);  // fails early on an unknown name
+  const bool cameras = probe->needs_cameras();
+  render::SensorOptions sensor_options = SensorOptionsFor(args, suite);
+  sensor_options.back = probe->needs_back_view();
   if (!cameras && (args.rotation_deg != 0.0 || !args.degrade.empty()))
     progress << "gtrs-bench: note: planner " << args.planner
              << " uses no cameras; --rotation and --degrade change nothing\n";
@@ -531,6 +533,7 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite, const s
   manifest["views"] = {{"rendered", cameras},
                        {"rig", "navsim-8 (sim/render/camera_rig.h)"},
                        {"size", {v.width, v.height}},
+                       {"back_view", sensor_options.back},
                        {"supersample", v.supersample},
                        {"rotation_deg", v.perturbation.yaw_deg},
                        {"degrade_stage1", sensor_options.stage1.ToString()},

@@ -27,6 +27,9 @@ class Planner {
   virtual std::string name() const = 0;
   // A sensor-based planner returns true and gets `cameras` in its input.
   virtual bool needs_cameras() const { return false; }
+  // ... and the stitched back view as well (GTRS's generator; the scorer
+  // looks ahead only), which doubles the rendering.
+  virtual bool needs_back_view() const { return false; }
   // Poses in the ego frame at t = 0, t = interval ... 4.0 s.
   virtual core::Trajectory Plan(const PlannerInput& input) = 0;
 };

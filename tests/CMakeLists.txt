@@ -47,7 +47,7 @@ gtrs_add_test(gtrs_sim_sumo_tests
 
 gtrs_add_test(gtrs_sumo_run_tests
   SOURCES bench/sumo_run_test.cc
-  LIBS gtrs_bench gtrs_sim_sumo nlohmann_json::nlohmann_json
+  LIBS gtrs_bench gtrs_sim_sumo gtrs_scenarios gtrs_render nlohmann_json::nlohmann_json
   LABELS sumo)
 
 gtrs_add_test(gtrs_scenarios_tests

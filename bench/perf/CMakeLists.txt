@@ -3,3 +3,11 @@ find_package(benchmark REQUIRED)
 add_executable(epdms_benchmark epdms_benchmark.cc)
 target_link_libraries(epdms_benchmark PRIVATE gtrs_metrics gtrs_core benchmark::benchmark)
 target_compile_definitions(epdms_benchmark PRIVATE GTRS_SOURCE_DIR="${GTRS_ROOT}")
+
+add_executable(render_benchmark render_benchmark.cc)
+target_link_libraries(render_benchmark PRIVATE gtrs_render gtrs_core benchmark::benchmark)
+target_compile_definitions(render_benchmark PRIVATE GTRS_SOURCE_DIR="${GTRS_ROOT}")
+
+add_executable(render_share render_share.cc)
+target_link_libraries(render_share PRIVATE gtrs_bench gtrs_scenarios gtrs_sim_sumo)
+target_compile_definitions(render_share PRIVATE GTRS_SOURCE_DIR="${GTRS_ROOT}")

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
@@ -42,6 +43,7 @@ struct Renderer::Gl {
     // deterministic and safe across fork.
     setenv("LP_NUM_THREADS", "0", 1);
     setenv("MESA_SHADER_CACHE_DISABLE", "true", 1);  // no cache thread, no files in ~/.cache
+    cv::setNumThreads(0);  // OpenCV's resizes and degradations run on this thread too
     context = OSMesaCreateContextExt(OSMESA_RGBA, 24, 0, 0, nullptr);
     if (!context) throw std::runtime_error("OSMesa could not create a context");
     Load(Viewport, "glViewport");
@@ -64,17 +66,29 @@ struct Renderer::Gl {
   }
 
   void MakeCurrent(int w, int h) {
-    buffer.assign(static_cast<size_t>(w) * h * 4, 0);
+    buffer.resize(static_cast<size_t>(w) * h * 4);  // glClear fills it; reuse avoids page faults
     if (!OSMesaMakeCurrent(context, buffer.data(), GL_UNSIGNED_BYTE, w, h))
       throw std::runtime_error("OSMesa could not bind a " + std::to_string(w) + " x " + std::to_string(h) +
                                " buffer");
   }
 
-  void DrawMesh(const Mesh& m) {
+  // Draws the chunks for which `visible` holds, consecutive ones in one call.
+  template <typename Visible>
+  void DrawMesh(const Mesh& m, Visible&& visible) {
     if (m.xyz.empty()) return;
     VertexPointer(3, GL_FLOAT, 0, m.xyz.data());
     ColorPointer(3, GL_UNSIGNED_BYTE, 0, m.rgb.data());
-    DrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(m.xyz.size() / 3));
+    uint32_t first = 0, count = 0;
+    for (const Chunk& c : m.chunks) {
+      if (visible(c)) {
+        if (count == 0) first = c.first;
+        count += c.count;
+        continue;
+      }
+      if (count) DrawArrays(GL_TRIANGLES, static_cast<GLint>(first * 3), static_cast<GLsizei>(count * 3));
+      count = 0;
+    }
+    if (count) DrawArrays(GL_TRIANGLES, static_cast<GLint>(first * 3), static_cast<GLsizei>(count * 3));
   }
 };
 
@@ -162,11 +176,22 @@ core::Image Renderer::Draw(const SceneMesh& mesh, const core::Scene& scene, cons
     gl_->LoadMatrixd(proj);
     gl_->MatrixMode(GL_MODELVIEW);
     gl_->LoadMatrixd(view);
+    // Chunks wholly outside the crop's left, right or near plane are skipped
+    // (the sphere test is conservative: what is drawn is unchanged).
+    const double a = (c.cx - v.crop_x0) / c.fx, bnd = (c.cx - v.crop_x1) / c.fx;
+    const double na = std::sqrt(1.0 + a * a), nb = std::sqrt(1.0 + bnd * bnd);
+    auto visible = [&](const Chunk& ch) {
+      const double d[3] = {ch.centre[0] - pose.position[0], ch.centre[1] - pose.position[1],
+                           ch.centre[2] - pose.position[2]};
+      const double depth = d[0] * pose.forward[0] + d[1] * pose.forward[1] + d[2] * pose.forward[2];
+      const double left = d[0] * pose.left[0] + d[1] * pose.left[1] + d[2] * pose.left[2];
+      return depth > -ch.radius && (left - a * depth) / na < ch.radius && (bnd * depth - left) / nb < ch.radius;
+    };
     gl_->Disable(GL_DEPTH_TEST);  // ground layers: painter's order on z = 0
-    gl_->DrawMesh(mesh.ground);
+    gl_->DrawMesh(mesh.ground, visible);
     gl_->Enable(GL_DEPTH_TEST);
     gl_->DepthFunc(GL_LESS);
-    gl_->DrawMesh(mesh.solid);
+    gl_->DrawMesh(mesh.solid, visible);
   }
   gl_->Finish();
   if (const GLenum e = gl_->GetError(); e != GL_NO_ERROR)

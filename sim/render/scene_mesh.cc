@@ -97,6 +97,7 @@ class Builder {
       m.Triangle(p0, q1, q0, kSkyHorizon);
       // Per-vertex gradient: the top vertices take the zenith colour.
       for (int k : {2, 4, 5}) SetVertexColour(m, m.rgb.size() / 3 - 6 + k, kSkyTop);
+      m.EndChunk();
     }
   }
 
@@ -308,25 +309,49 @@ void Mesh::Triangle(const double a[3], const double b[3], const double c[3], Rgb
   }
 }
 
+void Mesh::EndChunk() {
+  const uint32_t first = chunks.empty() ? 0 : chunks.back().first + chunks.back().count;
+  const uint32_t end = static_cast<uint32_t>(triangles());
+  if (end == first) return;
+  Chunk c;
+  c.first = first;
+  c.count = end - first;
+  float lo[3] = {1e30f, 1e30f, 1e30f}, hi[3] = {-1e30f, -1e30f, -1e30f};
+  for (size_t v = first * 3; v < end * 3; ++v)
+    for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], xyz[v * 3 + k]), hi[k] = std::max(hi[k], xyz[v * 3 + k]);
+  float r2 = 0;
+  for (int k = 0; k < 3; ++k) c.centre[k] = 0.5f * (lo[k] + hi[k]);
+  for (size_t v = first * 3; v < end * 3; ++v) {
+    float d2 = 0;
+    for (int k = 0; k < 3; ++k) d2 += (xyz[v * 3 + k] - c.centre[k]) * (xyz[v * 3 + k] - c.centre[k]);
+    r2 = std::max(r2, d2);
+  }
+  c.radius = std::sqrt(r2);
+  chunks.push_back(c);
+}
+
 SceneMesh BuildSceneMesh(const core::Scene& scene, const MeshOptions& options) {
   SceneMesh out;
   out.origin = {scene.ego.pose.x, scene.ego.pose.y};
   Builder b(out.origin);
   const double far = options.far_m;
   const Vec2 o = out.origin;
-  b.Flat(out.ground, {{o.x - far, o.y - far}, {o.x + far, o.y - far}, {o.x + far, o.y + far}, {o.x - far, o.y + far}},
-         kGrass);
+  Mesh& g = out.ground;
+  b.Flat(g, {{o.x - far, o.y - far}, {o.x + far, o.y - far}, {o.x + far, o.y + far}, {o.x - far, o.y + far}}, kGrass);
+  g.EndChunk();
   const core::Map& map = scene.map;
-  for (const core::Area& a : map.drivable_areas) b.Flat(out.ground, a.polygon.ring, kCarpark);
-  for (const core::Area& a : map.carparks) b.Flat(out.ground, a.polygon.ring, kCarpark);
-  for (const core::Lane& l : map.lanes) b.Flat(out.ground, l.polygon.ring, kAsphalt);
-  for (const core::Roadblock& r : map.roadblocks) b.Flat(out.ground, r.polygon.ring, kAsphalt);
-  for (const core::Area& a : map.intersections) b.Flat(out.ground, a.polygon.ring, kJunction);
-  for (const core::Area& a : map.crosswalks) AddZebra(b, out.ground, a);
+  for (const core::Area& a : map.drivable_areas) b.Flat(g, a.polygon.ring, kCarpark), g.EndChunk();
+  for (const core::Area& a : map.carparks) b.Flat(g, a.polygon.ring, kCarpark), g.EndChunk();
+  for (const core::Lane& l : map.lanes) b.Flat(g, l.polygon.ring, kAsphalt), g.EndChunk();
+  for (const core::Roadblock& r : map.roadblocks) b.Flat(g, r.polygon.ring, kAsphalt), g.EndChunk();
+  for (const core::Area& a : map.intersections) b.Flat(g, a.polygon.ring, kJunction), g.EndChunk();
+  for (const core::Area& a : map.crosswalks) AddZebra(b, g, a), g.EndChunk();
   for (const Marking& mk : LaneMarkings(map))
-    for (const auto& piece : MarkingPieces(mk)) b.Strip(out.ground, piece, kMarkingWidthM, kPaint);
+    for (const auto& piece : MarkingPieces(mk)) b.Strip(g, piece, kMarkingWidthM, kPaint), g.EndChunk();
 
-  b.SkyRing(out.solid, 0.9 * far, 0.5 * far);
+  Mesh& s = out.solid;
+  // The sky ring in slices, so that each camera draws the part it faces.
+  b.SkyRing(s, 0.9 * far, 0.5 * far);
   if (options.buildings)
     for (const Building& bd : Buildings(map, o, options.map_radius_m)) {
       const Rgb facade{bd.rgb[0], bd.rgb[1], bd.rgb[2]};
@@ -336,8 +361,9 @@ SceneMesh BuildSceneMesh(const core::Scene& scene, const MeshOptions& options) {
         b.Box(out.solid, bd.center, 0.0, bd.length + 0.06, bd.width + 0.06, z, z + 1.3,
               {static_cast<uint8_t>(facade.r / 3), static_cast<uint8_t>(facade.g / 3),
                static_cast<uint8_t>(facade.b / 3 + 20)});
+      s.EndChunk();
     }
-  for (const LightHead& h : LightHeads(scene)) AddLight(b, out.solid, h);
+  for (const LightHead& h : LightHeads(scene)) AddLight(b, s, h), s.EndChunk();
   for (const ObjectNow& on : ObjectsNow(scene)) {
     switch (on.object->type) {
       case core::ObjectType::kVehicle: AddVehicle(b, out.solid, on); break;
@@ -345,6 +371,7 @@ SceneMesh BuildSceneMesh(const core::Scene& scene, const MeshOptions& options) {
       case core::ObjectType::kBicycle: AddCyclist(b, out.solid, on); break;
       case core::ObjectType::kStatic: AddStatic(b, out.solid, on); break;
     }
+    s.EndChunk();
   }
   return out;
 }

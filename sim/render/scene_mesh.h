@@ -17,10 +17,21 @@ struct Rgb {
   uint8_t r = 0, g = 0, b = 0;
 };
 
+// A run of triangles (one object, one surface) and its bounding sphere, so
+// that each camera draws only the chunks in front of it.
+struct Chunk {
+  uint32_t first = 0, count = 0;  // triangles
+  float centre[3] = {0, 0, 0};
+  float radius = 0;
+};
+
 struct Mesh {
   std::vector<float> xyz;    // 3 per vertex, 3 vertices per triangle
   std::vector<uint8_t> rgb;  // 3 per vertex
+  std::vector<Chunk> chunks;  // cover every triangle, in order
   void Triangle(const double a[3], const double b[3], const double c[3], Rgb color);
+  // Closes the chunk of the triangles added since the last call.
+  void EndChunk();
   size_t triangles() const { return xyz.size() / 9; }
 };
 

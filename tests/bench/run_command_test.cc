@@ -106,6 +106,7 @@ class RenderedViewsPlanner : public planner::Planner {
  public:
   std::string name() const override { return "rendered-views"; }
   bool needs_cameras() const override { return true; }
+  bool needs_back_view() const override { return true; }
   core::Trajectory Plan(const planner::PlannerInput& in) override {
     if (!in.cameras || in.cameras->front.width != 256 || in.cameras->front.height != 64 ||
         in.cameras->back.empty() || in.cameras->bev.empty() || in.cameras->rotation_deg != 12.5)
@@ -131,6 +132,7 @@ TEST_F(RunCommand, SensorPlannersGetRenderedViewsAndTheManifestSaysHow) {
   const auto manifest = nlohmann::json::parse(Read(Temp("views/manifest.json")));
   EXPECT_EQ(manifest["views"]["rendered"], true);
   EXPECT_EQ(manifest["views"]["rotation_deg"], 12.5);
+  EXPECT_EQ(manifest["views"]["back_view"], true);
   EXPECT_EQ(manifest["views"]["degrade_stage1"], "none,seed=0");
   EXPECT_NE(manifest["views"]["degrade_stage2"].get<std::string>().find("warp:"), std::string::npos);
   const std::string csv = Read(Temp("views/scenes.csv"));

@@ -8,9 +8,12 @@
 #include <sstream>
 
 #include "bench/export_command.h"
+#include "bench/render_command.h"
 #include "bench/run_command.h"
 #include "core/scene_io.h"
 #include "metrics/epdms.h"
+#include "scenarios/suite_io.h"
+#include "sim/render/image_io.h"
 #include "sim/sumo/sumo_world.h"
 #include "tests/support/test_support.h"
 
@@ -105,6 +108,50 @@ TEST_F(SumoRun, ExportedScenesScore) {
   ASSERT_EQ(s.candidates.size(), 1u);
   EXPECT_EQ(s.candidates[0].dac, 1.0);  // PDM-Closed stays on the road
   EXPECT_EQ(s.candidates[0].nc, 1.0);
+}
+
+TEST_F(SumoRun, RenderWritesTheViewsOfStageOneAndStageTwoScenes) {
+  std::ostringstream out;
+  RenderArgs args;
+  args.suite_path = std::string(GTRS_SOURCE_DIR) + "/scenarios/suites/default.json";
+  args.token = "pedestrians-right-01/a";
+  args.out_path = Temp("a.png");
+  RunRender(args, Sumo(), out);
+  const core::Image a = render::ReadPng(args.out_path);
+  // Front over back (128 + 4 + 128 high, 512 wide) and the BEV beside them.
+  EXPECT_EQ(a.height, 4 + 128 + 4 + 128 + 4);
+  EXPECT_EQ(a.width, 4 + 512 + 4 + 260 + 4);
+  args.out_path = Temp("a2.png");
+  RunRender(args, Sumo(), out);
+  EXPECT_EQ(Read(Temp("a.png")), Read(Temp("a2.png")));  // same snapshot, same pixels
+  args.rotation_deg = 15.0;
+  args.out_path = Temp("a_rot.png");
+  RunRender(args, Sumo(), out);
+  EXPECT_NE(Read(Temp("a.png")), Read(Temp("a_rot.png")));
+  args.rotation_deg = 0.0;
+  args.token = "pedestrians-right-01/f2/prev";
+  args.out_path = Temp("f2.png");
+  RunRender(args, Sumo(), out);
+  EXPECT_EQ(render::ReadPng(args.out_path).width, a.width);
+  args.token = "pedestrians-right-01/f9/now";
+  testing::ExpectInputError([&] { RunRender(args, Sumo(), out); }, "--scene", {"f0 ... f3"});
+  args.token = "no-such-scenario/a";
+  testing::ExpectInputError([&] { RunRender(args, Sumo(), out); }, "--scene", {"no scenario"});
+}
+
+TEST_F(SumoRun, CrossingsReachTheSceneMap) {
+  std::ostringstream out, progress;
+  ExportArgs args;
+  args.progress = false;
+  args.out_dir = Temp("scenes");
+  scenarios::Suite suite = scenarios::LoadSuite(std::string(GTRS_SOURCE_DIR) + "/scenarios/suites/default.json");
+  std::vector<scenarios::Scenario> keep;
+  for (const auto& s : suite.scenarios)
+    if (s.name == "pedestrians-right-01") keep.push_back(s);
+  suite.scenarios = keep;
+  ASSERT_EQ(RunExport(args, suite, Sumo(), out, progress), 2);
+  const core::Scene scene = core::ReadScene(Temp("scenes/pedestrians-right-01_a.json"));
+  EXPECT_FALSE(scene.map.crosswalks.empty());
 }
 
 }  // namespace
