@@ -17,6 +17,18 @@ gtrs::sim::WorldFactory SumoFactory() {
   return [](const gtrs::scenarios::Scenario& s) { return gtrs::sim::OpenSumoWorld(s); };
 }
 
+// The camera-view flags `run` and `render` share.
+void AddViewOptions(CLI::App* cmd, gtrs::bench::ViewArgs& v) {
+  cmd->add_option("--rotation", v.rotation_deg, "Turn the camera rig by DEG about the vertical axis (positive: left)");
+  cmd->add_option("--pitch", v.pitch_deg, "Tilt the rig by DEG (positive: up)");
+  cmd->add_option("--roll", v.roll_deg, "Roll the rig by DEG (positive: left side up)");
+  cmd->add_option("--shift", v.shift, "Move the rig by DX,DY,DZ metres (ego frame: forward, left, up)");
+  cmd->add_option("--degrade", v.degrade,
+                  "Degradation spec for every scene's views, e.g. 'gauss:sigma=2,jpeg:quality=30,seed=1' "
+                  "(default: the suite's per-stage specs; sim/render/degrade.h)");
+  cmd->add_option("--view-size", v.view_size, "Stitched view size WIDTHxHEIGHT")->capture_default_str();
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -44,12 +56,7 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--limit", run.limit, "Only the first N scenarios");
   run_cmd->add_flag("!--no-human-filter", run.human_filter, "Do not apply NAVSIM's human filter");
   run_cmd->add_flag("!--no-progress", run.progress, "No progress bar");
-  run_cmd->add_option("--rotation", run.rotation_deg,
-                      "Rotate the camera rig by DEG about the vertical axis (positive: left)");
-  run_cmd->add_option("--degrade", run.degrade,
-                      "Degradation spec for every scene's views, e.g. 'gauss:sigma=2,jpeg:quality=30,seed=1' "
-                      "(default: the suite's per-stage specs)");
-  run_cmd->add_option("--view-size", run.view_size, "Stitched view size WIDTHxHEIGHT")->capture_default_str();
+  AddViewOptions(run_cmd, run.views);
 
   gtrs::bench::ExportArgs exp;
   CLI::App* export_cmd = app.add_subcommand("export-scenes", "Write a suite's stage-1 scenes as epdms-scene/1 files");
@@ -64,9 +71,7 @@ int main(int argc, char** argv) {
   render_cmd->add_option("--suite", ren.suite_path, "Suite file (gtrs-suite/1 JSON)");
   render_cmd->add_option("--scene", ren.token, "Scene token: SCENARIO/a, SCENARIO/b, SCENARIO/f<i>/now|prev");
   render_cmd->add_option("--scene-file", ren.scene_file, "An epdms-scene/1 file instead of a suite scene");
-  render_cmd->add_option("--rotation", ren.rotation_deg, "Rotate the camera rig by DEG (positive: left)");
-  render_cmd->add_option("--degrade", ren.degrade, "Degradation spec (default: the suite's for the scene's stage)");
-  render_cmd->add_option("--view-size", ren.view_size, "Stitched view size WIDTHxHEIGHT")->capture_default_str();
+  AddViewOptions(render_cmd, ren.views);
   render_cmd->add_option("--traffic", ren.traffic, "reactive or log-replay")->capture_default_str();
   render_cmd->add_option("--out", ren.out_path, "PNG file to write")->required();
 

@@ -40,16 +40,12 @@ void RunRender(const RenderArgs& args, const sim::WorldFactory& factory, std::os
   core::Require(!args.out_path.empty(), "--out", "a PNG file to write is required");
   core::Require(args.scene_file.empty() != args.suite_path.empty(), "--suite",
                 "give either --suite with --scene, or --scene-file");
-  RunArgs run;
-  run.rotation_deg = args.rotation_deg;
-  run.degrade = args.degrade;
-  run.view_size = args.view_size;
 
   if (!args.scene_file.empty()) {
     const core::Scene scene = core::ReadScene(args.scene_file);
     scenarios::Suite none;
     none.degrade_stage1 = none.degrade_stage2 = "none";
-    render::SensorRig rig(SensorOptionsFor(run, none));
+    render::SensorRig rig(SensorOptionsFor(args.views, none));
     WriteSheet(rig.Render(scene, scene.kind == core::SceneKind::kSynthetic), args.out_path);
     out << "wrote " << args.out_path << " (" << scene.token << ")\n";
     return;
@@ -76,7 +72,7 @@ void RunRender(const RenderArgs& args, const sim::WorldFactory& factory, std::os
   const fs::path path = fs::absolute(args.out_path);
   std::error_code ec;
   fs::remove(path, ec);
-  auto rig = std::make_shared<render::SensorRig>(SensorOptionsFor(run, suite));
+  auto rig = std::make_shared<render::SensorRig>(SensorOptionsFor(args.views, suite));
   rig->Render(core::Scene{}, false);  // warm up before the runner forks
   sim::EvalOptions options;
   options.reactive = args.traffic == "reactive";

@@ -1,7 +1,8 @@
 #pragma once
 
 // `gtrs-bench render (--suite FILE --scene TOKEN | --scene-file FILE)
-//  [--rotation DEG] [--degrade SPEC] [--view-size WxH] --out FILE.png`:
+//  [--rotation DEG] [--pitch DEG] [--roll DEG] [--shift DX,DY,DZ]
+//  [--degrade SPEC] [--view-size WxH] --out FILE.png`:
 // what a sensor-based planner sees of one scene: the stitched front view
 // above the stitched back view, the BEV raster to their right. Scene tokens
 // are those of scenes.csv: SCENARIO/a, SCENARIO/b (stage 1) and
@@ -11,6 +12,7 @@
 #include <iosfwd>
 #include <string>
 
+#include "bench/run_command.h"
 #include "scenarios/scenario.h"
 #include "sim/evaluation.h"
 
@@ -21,9 +23,7 @@ struct RenderArgs {
   std::string token;
   std::string scene_file;  // an epdms-scene/1 file instead of a suite scene
   std::string out_path;
-  double rotation_deg = 0.0;
-  std::string degrade;      // empty: the suite's spec for the scene's stage (none for a scene file)
-  std::string view_size = "512x128";
+  ViewArgs views;           // degrade empty: the suite's spec for the scene's stage (none for a scene file)
   std::string traffic = "reactive";
 };
 

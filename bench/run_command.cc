@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 #include <ostream>
 #include <sstream>
+#include <tuple>
 
 #include "bench/score_command.h"
 #include "bench/workers.h"
@@ -56,7 +57,7 @@ std::unique_ptr<planner::Planner> MakePlanner(const std::string& name) {
   throw core::InputError("--planner", "unknown planner '" + name + "' (known: " + known + ")");
 }
 
-render::SensorOptions SensorOptionsFor(const RunArgs& args, const scenarios::Suite& suite) {
+render::SensorOptions SensorOptionsFor(const ViewArgs& args, const scenarios::Suite& suite) {
   render::SensorOptions o;
   int w = 0, h = 0;
   char x = 0, extra = 0;
@@ -69,6 +70,21 @@ render::SensorOptions SensorOptionsFor(const RunArgs& args, const scenarios::Sui
   if (!std::isfinite(args.rotation_deg) || std::abs(args.rotation_deg) > 180.0)
     throw core::InputError("--rotation", "expected degrees in [-180, 180], got " + std::to_string(args.rotation_deg));
   o.views.perturbation.yaw_deg = args.rotation_deg;
+  for (const auto& [flag, value, out] : {std::tuple{"--pitch", args.pitch_deg, &o.views.perturbation.pitch_deg},
+                                         std::tuple{"--roll", args.roll_deg, &o.views.perturbation.roll_deg}}) {
+    if (!std::isfinite(value) || std::abs(value) > 45.0)
+      throw core::InputError(flag, "expected degrees in [-45, 45], got " + std::to_string(value));
+    *out = value;
+  }
+  if (!args.shift.empty()) {
+    std::istringstream in(args.shift);
+    double d[3];
+    char c1 = 0, c2 = 0;
+    if (!(in >> d[0] >> c1 >> d[1] >> c2 >> d[2]) || c1 != ',' || c2 != ',' || (in >> extra) ||
+        std::abs(d[0]) > 5.0 || std::abs(d[1]) > 5.0 || std::abs(d[2]) > 5.0)
+      throw core::InputError("--shift", "expected DX,DY,DZ in metres, each within 5 m, got '" + args.shift + "'");
+    o.views.perturbation.dx = d[0], o.views.perturbation.dy = d[1], o.views.perturbation.dz = d[2];
+  }
   auto parse = [](const std::string& text, const std::string& where) {
     try {
       return render::ParseDegradeSpec(text);
@@ -429,11 +445,11 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite, const s
   if (args.jobs < 1) throw core::InputError("--jobs", "must be at least 1, got " + std::to_string(args.jobs));
   const std::unique_ptr<planner::Planner> probe = MakePlanner(args.planner);  // fails early on an unknown name
   const bool cameras = probe->needs_cameras();
-  render::SensorOptions sensor_options = SensorOptionsFor(args, suite);
+  render::SensorOptions sensor_options = SensorOptionsFor(args.views, suite);
   sensor_options.back = probe->needs_back_view();
-  if (!cameras && (args.rotation_deg != 0.0 || !args.degrade.empty()))
+  if (!cameras && (!sensor_options.views.perturbation.identity() || !args.views.degrade.empty()))
     progress << "gtrs-bench: note: planner " << args.planner
-             << " uses no cameras; --rotation and --degrade change nothing\n";
+             << " uses no cameras; the rig and degradation options change nothing\n";
   std::vector<scenarios::Scenario> todo = suite.scenarios;
   if (args.limit > 0 && static_cast<size_t>(args.limit) < todo.size()) todo.resize(args.limit);
 
@@ -448,19 +464,19 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite, const s
   options.human_filter = args.human_filter;
   const bool closed = args.mode == "closed-loop";
   const auto t_start = std::chrono::steady_clock::now();
+  // One renderer, warmed up here so that every worker and every rollout it
+  // forks inherits a context with compiled GL pipelines (a fresh one costs
+  // ~80 ms).
+  std::unique_ptr<render::SensorRig> rig;
+  if (cameras) {
+    rig = std::make_unique<render::SensorRig>(sensor_options);
+    rig->Render(core::Scene{}, false);
+  }
   auto task = [&](size_t i) {
     sim::EvalOptions o = options;
     o.checkpoint_dir = (work / ("ckpt_" + std::to_string(i))).string();
     std::unique_ptr<planner::Planner> p = MakePlanner(args.planner);
-    // One renderer per worker, warmed up before the runners fork their
-    // rollouts, so that every rollout starts with compiled GL pipelines.
-    std::shared_ptr<render::SensorRig> rig;
-    if (cameras) {
-      rig = std::make_shared<render::SensorRig>(sensor_options);
-      core::Scene warm;
-      rig->Render(warm, false);
-      o.cameras = [rig](const core::Scene& scene, bool synthetic) { return rig->Render(scene, synthetic); };
-    }
+    if (rig) o.cameras = [&rig](const core::Scene& scene, bool synthetic) { return rig->Render(scene, synthetic); };
     return closed ? ClosedLoopToJson(sim::RunClosedLoop(todo[i], factory, *p, o))
                   : ResultToJson(sim::RunTwoStage(todo[i], factory, *p, o));
   };
@@ -536,6 +552,9 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite, const s
                        {"back_view", sensor_options.back},
                        {"supersample", v.supersample},
                        {"rotation_deg", v.perturbation.yaw_deg},
+                       {"pitch_deg", v.perturbation.pitch_deg},
+                       {"roll_deg", v.perturbation.roll_deg},
+                       {"shift_m", {v.perturbation.dx, v.perturbation.dy, v.perturbation.dz}},
                        {"degrade_stage1", sensor_options.stage1.ToString()},
                        {"degrade_stage2", sensor_options.stage2.ToString()},
                        {"bev", {{"size_px", sensor_options.bev.size_px},

@@ -2,7 +2,8 @@
 
 // `gtrs-bench run --suite FILE --planner NAME [--mode two-stage]
 //  [--traffic reactive|log-replay] [--jobs N] [--out DIR] [--no-human-filter]
-//  [--rotation DEG] [--degrade SPEC] [--view-size WxH]`:
+//  [--rotation DEG] [--pitch DEG] [--roll DEG] [--shift DX,DY,DZ]
+//  [--degrade SPEC] [--view-size WxH]`:
 // every scenario of the suite in worker processes (one simulator each), then
 // results/<...>/manifest.json, scenes.csv, summary.json, timing.json and the
 // table of the GTRS paper's shape.
@@ -19,6 +20,15 @@
 
 namespace gtrs::bench {
 
+// How the camera views are made, for planners that need cameras (sim/render).
+struct ViewArgs {
+  double rotation_deg = 0.0;         // the rig's yaw perturbation (positive: left)
+  double pitch_deg = 0.0, roll_deg = 0.0;
+  std::string shift;                 // "DX,DY,DZ" metres in the ego frame; empty: none
+  std::string degrade;               // a spec for every scene; empty: the suite's per-stage specs
+  std::string view_size = "512x128"; // stitched views, WIDTHxHEIGHT
+};
+
 struct RunArgs {
   std::string suite_path;
   std::string planner = "pdm-closed";
@@ -29,10 +39,7 @@ struct RunArgs {
   bool human_filter = true;
   int limit = 0;                     // first N scenarios only (0: all)
   bool progress = true;              // a progress bar on standard error
-  // Camera views, for planners that need cameras (sim/render).
-  double rotation_deg = 0.0;         // the rig's yaw perturbation
-  std::string degrade;               // a spec for every scene; empty: the suite's per-stage specs
-  std::string view_size = "512x128"; // stitched views, WIDTHxHEIGHT
+  ViewArgs views;
 };
 
 // The planners the CLI knows: pdm-closed, constant-velocity, expert, and
@@ -43,7 +50,7 @@ void RegisterPlanner(const std::string& name, std::function<std::unique_ptr<plan
 // The camera-view settings of a run: the rig rotation, the view size and
 // each stage's degradation spec (the suite's unless --degrade overrides
 // both). Throws core::InputError naming the flag or the suite field.
-render::SensorOptions SensorOptionsFor(const RunArgs& args, const scenarios::Suite& suite);
+render::SensorOptions SensorOptionsFor(const ViewArgs& args, const scenarios::Suite& suite);
 
 // Checks the arguments (throws core::InputError), runs the suite with worlds
 // from `factory` and writes the results folder; returns it.

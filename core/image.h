@@ -3,7 +3,7 @@
 // A plain 8-bit RGB image (rows top to bottom, pixels left to right,
 // interleaved R, G, B), the form camera views take between modules. It
 // carries no library type so that the planner interface stays free of
-// OpenCV; sim/render wraps it as a cv::Mat without copying.
+// OpenCV; sim/render/cv_mat.h views it as a cv::Mat without copying.
 
 #include <cstddef>
 #include <cstdint>

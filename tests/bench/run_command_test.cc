@@ -123,8 +123,9 @@ TEST_F(RunCommand, SensorPlannersGetRenderedViewsAndTheManifestSaysHow) {
   RunArgs args;
   args.progress = false;
   args.planner = "rendered-views";
-  args.rotation_deg = 12.5;
-  args.view_size = "256x64";
+  args.views.rotation_deg = 12.5;
+  args.views.shift = "0.2,0,0.1";
+  args.views.view_size = "256x64";
   args.limit = 1;
   args.out_dir = Temp("views");
   std::ostringstream out, progress;
@@ -133,6 +134,7 @@ TEST_F(RunCommand, SensorPlannersGetRenderedViewsAndTheManifestSaysHow) {
   EXPECT_EQ(manifest["views"]["rendered"], true);
   EXPECT_EQ(manifest["views"]["rotation_deg"], 12.5);
   EXPECT_EQ(manifest["views"]["back_view"], true);
+  EXPECT_EQ(manifest["views"]["shift_m"], nlohmann::json::parse("[0.2, 0.0, 0.1]"));
   EXPECT_EQ(manifest["views"]["degrade_stage1"], "none,seed=0");
   EXPECT_NE(manifest["views"]["degrade_stage2"].get<std::string>().find("warp:"), std::string::npos);
   const std::string csv = Read(Temp("views/scenes.csv"));
@@ -141,13 +143,19 @@ TEST_F(RunCommand, SensorPlannersGetRenderedViewsAndTheManifestSaysHow) {
   EXPECT_GT(timing["render_s"].get<double>(), 0.0);
   EXPECT_NE(out.str().find("rendering"), std::string::npos);
 
-  args.degrade = "gauss:sigma=-1";
+  args.views.degrade = "gauss:sigma=-1";
   testing::ExpectInputError([&] { RunSuite(args, FakeSuite(), Factory(), out, progress); }, "--degrade",
                             {"sigma"});
-  args.degrade = "";
-  args.view_size = "256by64";
+  args.views.degrade = "";
+  args.views.view_size = "256by64";
   testing::ExpectInputError([&] { RunSuite(args, FakeSuite(), Factory(), out, progress); }, "--view-size",
                             {"WIDTHxHEIGHT"});
+  args.views.view_size = "256x64";
+  args.views.shift = "0.5,0.1";
+  testing::ExpectInputError([&] { RunSuite(args, FakeSuite(), Factory(), out, progress); }, "--shift", {"DX,DY,DZ"});
+  args.views.shift = "";
+  args.views.pitch_deg = 60.0;
+  testing::ExpectInputError([&] { RunSuite(args, FakeSuite(), Factory(), out, progress); }, "--pitch", {"[-45, 45]"});
 }
 
 TEST_F(RunCommand, BadArgumentsAreRefusedBeforeAnyWork) {

@@ -124,11 +124,11 @@ TEST_F(SumoRun, RenderWritesTheViewsOfStageOneAndStageTwoScenes) {
   args.out_path = Temp("a2.png");
   RunRender(args, Sumo(), out);
   EXPECT_EQ(Read(Temp("a.png")), Read(Temp("a2.png")));  // same snapshot, same pixels
-  args.rotation_deg = 15.0;
+  args.views.rotation_deg = 15.0;
   args.out_path = Temp("a_rot.png");
   RunRender(args, Sumo(), out);
   EXPECT_NE(Read(Temp("a.png")), Read(Temp("a_rot.png")));
-  args.rotation_deg = 0.0;
+  args.views.rotation_deg = 0.0;
   args.token = "pedestrians-right-01/f2/prev";
   args.out_path = Temp("f2.png");
   RunRender(args, Sumo(), out);

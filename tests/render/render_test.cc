@@ -9,6 +9,7 @@
 #include "core/error.h"
 #include "sim/render/bev.h"
 #include "sim/render/camera_rig.h"
+#include "sim/render/cv_mat.h"
 #include "sim/render/renderer.h"
 #include "sim/render/scene_layout.h"
 #include "sim/render/sensors.h"
@@ -150,6 +151,20 @@ TEST_F(RenderTest, BadSizesAreRefused) {
   options_.width = 512, options_.supersample = 9;
   EXPECT_THROW(Front(b.scene), core::InputError);
   EXPECT_THROW(FindCamera(renderer_.rig(), "CAM_X9"), core::InputError);
+}
+
+TEST_F(RenderTest, ViewsAsMatAndAsChwFloats) {
+  SceneBuilder b;
+  core::Image im = Front(b.scene);
+  cv::Mat m = AsMat(im);
+  ASSERT_EQ(m.rows, 128);
+  ASSERT_EQ(m.cols, 512);
+  EXPECT_EQ(m.data, im.rgb.data());  // shared, not copied
+  const std::vector<float> chw = core::ToChwFloat(im);
+  ASSERT_EQ(chw.size(), 3u * 128 * 512);
+  const int x = 100, y = 20;
+  for (int c = 0; c < 3; ++c) EXPECT_FLOAT_EQ(chw[c * 128 * 512 + y * 512 + x], m.at<cv::Vec3b>(y, x)[c] / 255.0f);
+  for (float v : chw) ASSERT_TRUE(v >= 0.0f && v <= 1.0f);
 }
 
 TEST(BevTest, EgoLaneIsDrivableAndObjectsAreMarked) {
