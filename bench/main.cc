@@ -3,10 +3,12 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
+#include "bench/collect_command.h"
 #include "bench/export_command.h"
 #include "bench/render_command.h"
 #include "bench/run_command.h"
 #include "bench/score_command.h"
+#include "bench/vocab_command.h"
 #include "core/error.h"
 #include "scenarios/suite_io.h"
 #include "sim/sumo/sumo_world.h"
@@ -75,11 +77,46 @@ int main(int argc, char** argv) {
   render_cmd->add_option("--traffic", ren.traffic, "reactive or log-replay")->capture_default_str();
   render_cmd->add_option("--out", ren.out_path, "PNG file to write")->required();
 
+  gtrs::bench::VocabArgs voc;
+  CLI::App* vocab_cmd = app.add_subcommand("vocab", "Build a GTRS trajectory vocabulary by k-means++ over a suite's drives");
+  vocab_cmd->add_option("--suite", voc.suite_path, "Suite file (gtrs-suite/1 JSON)")->required();
+  vocab_cmd->add_option("--k", voc.k, "Number of trajectories (centres)")->capture_default_str();
+  vocab_cmd->add_option("--seed", voc.seed, "k-means++ seed")->capture_default_str();
+  vocab_cmd->add_option("--out", voc.out_path, "Vocabulary file to write (.npy, (K, 40, 3) float32)")->required();
+  vocab_cmd->add_option("--jobs", voc.jobs, "Worker processes for the drives")->capture_default_str();
+  vocab_cmd->add_option("--threads", voc.threads, "k-means threads")->capture_default_str();
+  vocab_cmd->add_option("--stride-s", voc.stride_s, "A trajectory starts every this many seconds of a drive")
+      ->capture_default_str();
+  vocab_cmd->add_option("--iterations", voc.iterations, "Most Lloyd iterations")->capture_default_str();
+  vocab_cmd->add_option("--limit", voc.limit, "Only the first N scenarios");
+  vocab_cmd->add_flag("!--no-progress", voc.progress, "No progress bar");
+
+  gtrs::bench::CollectArgs col;
+  CLI::App* collect_cmd = app.add_subcommand("collect", "Collect a GTRS training dataset: views, status, labels");
+  collect_cmd->add_option("--suite", col.suite_path, "Suite file (gtrs-suite/1 JSON)")->required();
+  collect_cmd->add_option("--vocab", col.vocab_path, "Vocabulary to label (.npy, (N, 40, 3))")->required();
+  collect_cmd->add_option("--out", col.out_dir, "Dataset folder (a rerun into it resumes)")->required();
+  collect_cmd->add_option("--jobs", col.jobs, "Worker processes")->capture_default_str();
+  collect_cmd->add_option("--threads", col.threads, "Scoring threads per worker")->capture_default_str();
+  collect_cmd->add_option("--frame-interval-s", col.frame_interval_s, "Seconds between frames of a drive")
+      ->capture_default_str();
+  collect_cmd->add_option("--rotations", col.rotations, "Extra rotated views, degrees, e.g. '-20,10,25' (GTRS-Aug)");
+  collect_cmd->add_flag("--back", col.back, "Also store the stitched back view");
+  collect_cmd->add_flag("--scenes", col.scenes, "Also write each frame's scene file (scenes/)");
+  collect_cmd->add_option("--view-size", col.views.view_size, "Stitched view size WIDTHxHEIGHT")->capture_default_str();
+  collect_cmd->add_option("--degrade", col.views.degrade, "Degradation spec for the stored views (default: none)");
+  collect_cmd->add_option("--limit", col.limit, "Only the first N scenarios");
+  collect_cmd->add_flag("!--no-progress", col.progress, "No progress bar");
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (score_cmd->parsed()) gtrs::bench::RunScore(score, std::cout);
     if (run_cmd->parsed())
       gtrs::bench::RunSuite(run, gtrs::scenarios::LoadSuite(run.suite_path), SumoFactory(), std::cout, std::cerr);
+    if (vocab_cmd->parsed())
+      gtrs::bench::RunVocab(voc, gtrs::scenarios::LoadSuite(voc.suite_path), SumoFactory(), std::cout, std::cerr);
+    if (collect_cmd->parsed())
+      gtrs::bench::RunCollect(col, gtrs::scenarios::LoadSuite(col.suite_path), SumoFactory(), std::cout, std::cerr);
     if (render_cmd->parsed()) gtrs::bench::RunRender(ren, SumoFactory(), std::cout);
     if (export_cmd->parsed())
       gtrs::bench::RunExport(exp, gtrs::scenarios::LoadSuite(exp.suite_path), SumoFactory(), std::cout, std::cerr);

@@ -2,7 +2,8 @@ add_library(gtrs_core
   geometry.cc
   npy.cc
   scene_io.cc
+  sha256.cc
 )
 add_library(gtrs::core ALIAS gtrs_core)
 target_include_directories(gtrs_core PUBLIC ${GTRS_ROOT})
-target_link_libraries(gtrs_core PUBLIC Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(gtrs_core PUBLIC Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json OpenSSL::Crypto)

@@ -1,5 +1,6 @@
 add_library(gtrs_planner
   constant_velocity.cc
+  driving_command.cc
   path.cc
   pdm_closed.cc
   route_centerline.cc

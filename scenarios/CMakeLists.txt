@@ -5,4 +5,4 @@ add_library(gtrs::scenarios ALIAS gtrs_scenarios)
 target_include_directories(gtrs_scenarios PUBLIC ${GTRS_ROOT})
 target_link_libraries(gtrs_scenarios
   PUBLIC gtrs_core
-  PRIVATE nlohmann_json::nlohmann_json tinyxml2::tinyxml2 OpenSSL::Crypto)
+  PRIVATE nlohmann_json::nlohmann_json tinyxml2::tinyxml2)

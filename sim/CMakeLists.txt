@@ -1,6 +1,7 @@
 add_library(gtrs_sim
   closed_loop.cc
   evaluation.cc
+  expert_drive.cc
   scene_assembly.cc
 )
 add_library(gtrs::sim ALIAS gtrs_sim)

@@ -21,6 +21,7 @@
 #include "core/scene_io.h"
 #include "planner/expert.h"
 #include "planner/pdm_closed.h"
+#include "sim/expert_drive.h"
 #include "planner/route_centerline.h"
 #include "sim/scene_assembly.h"
 
@@ -507,27 +508,11 @@ namespace gtrs::sim {
 
 std::vector<core::Scene> StageOneScenes(const scenarios::Scenario& scenario, const WorldFactory& open_world,
                                         const EvalOptions& options) {
-  scenarios::Scenario handover = scenario;
-  handover.t0_s = scenario.t0_s - 2.0;
-  std::unique_ptr<World> world = open_world(handover);
-  std::vector<Snapshot> expert;
-  std::map<int, core::Map> maps;
-  std::map<int, std::vector<std::string>> routes;
-  for (int k = 0; k <= kNow + kHorizon; ++k) {
-    if (k > 0) world->Step();
-    expert.push_back(world->Observe());
-    if (k == kPrev || k == kNow) {
-      maps[k] = world->MapNear(EgoCenter(expert.back().ego), options.map_radius_m);
-      routes[k] = world->EgoRouteRoadblocks();
-    }
-  }
-  planner::PdmClosedPlanner reference;
+  const ExpertDrive drive = RecordExpertDrive(scenario, open_world, 0.0, {kPrev, kNow}, options.map_radius_m);
   std::vector<core::Scene> out;
   for (const auto& [k, token] : std::vector<std::pair<int, std::string>>{{kPrev, scenario.name + "/b"},
                                                                        {kNow, scenario.name + "/a"}}) {
-    core::Scene scene = AssembleScene({token, core::SceneKind::kOriginal, true, true}, expert, k, maps[k], routes[k]);
-    FillCenterline(&scene);
-    scene.pdm_closed = reference.Plan({scene});
+    core::Scene scene = ExpertFrame(drive, k, token);
     SetCandidate(&scene, *scene.pdm_closed);
     scene.candidates.names = {"pdm-closed"};
     out.push_back(std::move(scene));

@@ -33,11 +33,15 @@ gtrs_add_test(gtrs_bench_tests
 add_dependencies(gtrs_bench_tests gtrs-bench)
 
 gtrs_add_test(gtrs_planner_tests
-  SOURCES planner/pdm_closed_test.cc
+  SOURCES planner/pdm_closed_test.cc planner/driving_command_test.cc
   LIBS gtrs_planner)
 
+gtrs_add_test(gtrs_planner_gtrs_tests
+  SOURCES planner/gtrs/kmeans_test.cc planner/gtrs/vocabulary_test.cc planner/gtrs/dataset_test.cc
+  LIBS gtrs_planner_gtrs gtrs_render)
+
 gtrs_add_test(gtrs_sim_tests
-  SOURCES sim/evaluation_test.cc sim/closed_loop_test.cc
+  SOURCES sim/evaluation_test.cc sim/closed_loop_test.cc sim/expert_drive_test.cc
   LIBS gtrs_sim)
 
 gtrs_add_test(gtrs_sim_sumo_tests
@@ -47,7 +51,7 @@ gtrs_add_test(gtrs_sim_sumo_tests
 
 gtrs_add_test(gtrs_sumo_run_tests
   SOURCES bench/sumo_run_test.cc
-  LIBS gtrs_bench gtrs_sim_sumo gtrs_scenarios gtrs_render nlohmann_json::nlohmann_json
+  LIBS gtrs_bench gtrs_sim_sumo gtrs_scenarios gtrs_render gtrs_planner_gtrs nlohmann_json::nlohmann_json
   LABELS sumo)
 
 gtrs_add_test(gtrs_scenarios_tests

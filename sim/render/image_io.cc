@@ -37,6 +37,41 @@ core::Image ReadPng(const std::string& path) {
   return out;
 }
 
+std::vector<uint8_t> EncodePng(const core::Image& image) {
+  cv::Mat bgr;
+  cv::cvtColor(Wrap(image), bgr, cv::COLOR_RGB2BGR);
+  std::vector<uint8_t> out;
+  cv::imencode(".png", bgr, out);
+  return out;
+}
+
+std::vector<uint8_t> EncodePng(const core::LabelImage& labels) {
+  const cv::Mat gray(labels.height, labels.width, CV_8UC1, const_cast<uint8_t*>(labels.labels.data()));
+  std::vector<uint8_t> out;
+  cv::imencode(".png", gray, out);
+  return out;
+}
+
+core::Image DecodePng(const std::vector<uint8_t>& bytes, const std::string& where) {
+  const cv::Mat bgr = bytes.empty() ? cv::Mat() : cv::imdecode(bytes, cv::IMREAD_COLOR);
+  core::Require(!bgr.empty(), where, "not a readable PNG image");
+  core::Image out(bgr.cols, bgr.rows);
+  cv::Mat dst = Wrap(out);
+  cv::cvtColor(bgr, dst, cv::COLOR_BGR2RGB);
+  return out;
+}
+
+core::LabelImage DecodeLabelPng(const std::vector<uint8_t>& bytes, double resolution_m, const std::string& where) {
+  const cv::Mat gray = bytes.empty() ? cv::Mat() : cv::imdecode(bytes, cv::IMREAD_UNCHANGED);
+  core::Require(!gray.empty() && gray.type() == CV_8UC1, where, "not a readable 8-bit label PNG");
+  core::LabelImage out;
+  out.width = gray.cols;
+  out.height = gray.rows;
+  out.resolution_m = resolution_m;
+  out.labels.assign(gray.data, gray.data + gray.total());
+  return out;
+}
+
 core::Image ViewSheet(const core::Image& front, const core::Image& back, const core::Image& bev) {
   constexpr int kMargin = 4;
   const int views_h = front.height + (back.empty() ? 0 : kMargin + back.height);

@@ -7,11 +7,16 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "bench/collect_command.h"
 #include "bench/export_command.h"
 #include "bench/render_command.h"
 #include "bench/run_command.h"
+#include "bench/vocab_command.h"
 #include "core/scene_io.h"
 #include "metrics/epdms.h"
+#include "planner/gtrs/dataset.h"
+#include "planner/gtrs/vocabulary.h"
+#include "sim/render/camera_rig.h"
 #include "scenarios/suite_io.h"
 #include "sim/render/image_io.h"
 #include "sim/sumo/sumo_world.h"
@@ -152,6 +157,120 @@ TEST_F(SumoRun, CrossingsReachTheSceneMap) {
   ASSERT_EQ(RunExport(args, suite, Sumo(), out, progress), 2);
   const core::Scene scene = core::ReadScene(Temp("scenes/pedestrians-right-01_a.json"));
   EXPECT_FALSE(scene.map.crosswalks.empty());
+}
+
+TEST_F(SumoRun, VocabularyFromDrivesIsReproducible) {
+  std::ostringstream out, progress;
+  VocabArgs args;
+  args.progress = false;
+  args.k = 48;
+  args.seed = 3;
+  args.iterations = 10;
+  args.out_path = Temp("v1.npy");
+  const size_t n = RunVocab(args, GridSuite(), Sumo(), out, progress);
+  EXPECT_GT(n, 48u);
+  const vocab::Vocabulary v = vocab::ReadVocabulary(args.out_path);
+  ASSERT_EQ(v.size(), 48u);
+  // Drives go forward: most centres end well ahead of the start.
+  int ahead = 0;
+  for (size_t i = 0; i < v.size(); ++i) ahead += v.poses[(i * 40 + 39) * 3] > 5.0;
+  EXPECT_GT(ahead, 24);
+  args.out_path = Temp("v2.npy");
+  args.threads = 1;
+  RunVocab(args, GridSuite(), Sumo(), out, progress);
+  EXPECT_EQ(Read(Temp("v1.npy")), Read(Temp("v2.npy")));
+  const auto info = nlohmann::json::parse(Read(Temp("v1.npy.json")));
+  EXPECT_EQ(info["trajectories"], n);
+  args.k = static_cast<int>(n) + 1;
+  testing::ExpectInputError([&] { RunVocab(args, GridSuite(), Sumo(), out, progress); }, "--k", {"fewer than"});
+}
+
+class SumoCollect : public testing::TempDirTest {
+ protected:
+  // The first 300 trajectories of the GTRS authors' vocabulary.
+  std::string SmallVocab() {
+    vocab::Vocabulary v = vocab::ReadVocabulary(std::string(GTRS_SOURCE_DIR) + "/data/vocab/gtrs_8192.npy");
+    v.poses.resize(300 * 40 * 3);
+    vocab::WriteVocabulary(Temp("small.npy"), v);
+    return Temp("small.npy");
+  }
+  CollectArgs Args(const std::string& out_dir) {
+    CollectArgs a;
+    a.vocab_path = SmallVocab();
+    a.out_dir = out_dir;
+    a.frame_interval_s = 2.0;
+    a.rotations = "15";
+    a.views.view_size = "128x32";
+    a.progress = false;
+    return a;
+  }
+  scenarios::Suite Suite() {
+    scenarios::Suite s = GridSuite();
+    s.scenarios.resize(2);
+    return s;
+  }
+};
+
+TEST_F(SumoCollect, LabelsAreTheScoresOfTheMetricsEngine) {
+  std::ostringstream out, progress;
+  CollectArgs args = Args(Temp("ds"));
+  args.scenes = true;
+  const CollectStats st = RunCollect(args, Suite(), Sumo(), out, progress);
+  EXPECT_EQ(st.frames, 2u * 3u);  // t0, t0 + 2, t0 + 4 for each scenario
+  const vocab::Vocabulary v = vocab::ReadVocabulary(args.vocab_path);
+  const dataset::Reader r = dataset::Reader::Open(Temp("ds"), {vocab::VocabularyHash(v), "", true});
+  ASSERT_EQ(r.size(), 6u);
+  const dataset::Frame f = r.Get(1);
+  ASSERT_EQ(f.views.size(), 2u);
+  EXPECT_EQ(f.future.size(), 8u);
+  EXPECT_EQ(f.Front(0).width, 128);
+  EXPECT_EQ(f.Bev(1).width, 128);
+  // The stored scene, scored as `gtrs-bench score` does, gives the labels.
+  core::Scene scene = core::ReadScene(Temp("ds/scenes/grid-0_d1.json"));
+  ASSERT_EQ(scene.candidates.size(), 300);
+  const metrics::SceneScores s = metrics::ScoreScene(scene, {});
+  int passed_all = 0;
+  for (int c = 0; c < 300; ++c) {
+    const metrics::MetricScores& m = s.candidates[c];
+    const double expect[8] = {m.nc, m.dac, m.ddc, m.tlc, m.ep, m.ttc, m.lk, m.hc};
+    for (int k = 0; k < 8; ++k) ASSERT_NEAR(f.Label(0, c, k), expect[k], 1e-3) << "candidate " << c << " metric " << k;
+    passed_all += m.nc * m.dac * m.ddc * m.tlc * m.ttc * m.lk == 1.0;
+  }
+  EXPECT_GT(passed_all, 0);
+  EXPECT_LT(passed_all, 300);  // the labels tell trajectories apart
+  // The rotated view's labels: the vocabulary read in the rotated frame.
+  scene.candidates.poses = render::FromRotatedFrame({0.1, scene.candidates.poses}, 15.0).poses;
+  const metrics::SceneScores rot = metrics::ScoreScene(scene, {});
+  int differs = 0;
+  for (int c = 0; c < 300; ++c) {
+    ASSERT_NEAR(f.Label(1, c, 1), rot.candidates[c].dac, 1e-3);
+    ASSERT_NEAR(f.Label(1, c, 4), rot.candidates[c].ep, 1e-3);
+    differs += f.Label(1, c, 1) != f.Label(0, c, 1) || f.Label(1, c, 4) != f.Label(0, c, 4);
+  }
+  EXPECT_GT(differs, 0);
+}
+
+TEST_F(SumoCollect, ResumedCollectionEqualsAnUninterruptedOne) {
+  std::ostringstream out, progress;
+  RunCollect(Args(Temp("whole")), Suite(), Sumo(), out, progress);
+  // An interrupted run: the first scenario done, the second's shard cut
+  // short and a temporary file left behind.
+  CollectArgs part = Args(Temp("part"));
+  part.limit = 1;
+  RunCollect(part, Suite(), Sumo(), out, progress);
+  std::filesystem::copy_file(Temp("whole/shards/grid-1.gds"), Temp("part/shards/grid-1.gds"));
+  std::filesystem::resize_file(Temp("part/shards/grid-1.gds"), 1000);
+  { std::ofstream(Temp("part/shards/grid-1.gds.tmp")) << "partial"; }
+  const CollectStats st = RunCollect(Args(Temp("part")), Suite(), Sumo(), out, progress);
+  EXPECT_EQ(st.scenarios_resumed, 1u);
+  EXPECT_EQ(st.scenarios_collected, 1u);
+  for (const char* f : {"dataset.json", "shards/grid-0.gds", "shards/grid-1.gds"})
+    EXPECT_EQ(Read(Temp(std::string("whole/") + f)), Read(Temp(std::string("part/") + f))) << f;
+  // Another vocabulary or other options into the same folder: refused.
+  CollectArgs other = Args(Temp("part"));
+  other.rotations = "20";
+  testing::ExpectInputError([&] { RunCollect(other, Suite(), Sumo(), out, progress); },
+                            Temp("part/dataset.json"), {"another suite, vocabulary or options"});
 }
 
 }  // namespace

@@ -1,0 +1,243 @@
+#include "bench/collect_command.h"
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <iomanip>
+#include <nlohmann/json.hpp>
+#include <ostream>
+#include <sstream>
+
+#include "bench/workers.h"
+#include "core/error.h"
+#include "core/scene_io.h"
+#include "core/sha256.h"
+#include "metrics/epdms.h"
+#include "planner/driving_command.h"
+#include "planner/gtrs/dataset.h"
+#include "planner/gtrs/vocabulary.h"
+#include "sim/expert_drive.h"
+#include "sim/render/camera_rig.h"
+#include "sim/render/image_io.h"
+#include "sim/render/sensors.h"
+
+namespace gtrs::bench {
+
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+double Seconds(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+std::string SafeName(const std::string& s) {
+  std::string out = s;
+  for (char& c : out)
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_') c = '_';
+  return out;
+}
+
+std::vector<double> ParseRotations(const std::string& text) {
+  std::vector<double> out;
+  if (text.empty()) return out;
+  std::stringstream in(text);
+  for (std::string item; std::getline(in, item, ',');) {
+    size_t used = 0;
+    double v = 0.0;
+    try {
+      v = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    core::Require(used == item.size() && std::isfinite(v) && std::abs(v) <= 180.0 && v != 0.0, "--rotations",
+                  "expected non-zero degrees in [-180, 180] separated by commas, got '" + item + "'");
+    out.push_back(v);
+  }
+  return out;
+}
+
+// The frame indices of a scenario's drive: t0 + j * interval.
+std::vector<int> FrameIndices(const scenarios::Scenario& s, int interval_steps, int t0) {
+  std::vector<int> out;
+  const int last = static_cast<int>(std::lround(s.duration_s / sim::kStepS));
+  for (int k = 0; k <= last; k += interval_steps) out.push_back(t0 + k);
+  return out;
+}
+
+// Identity of a collection: what a resumed run must agree on.
+bool SameCollection(const dataset::Manifest& a, const dataset::Manifest& b) {
+  return a.suite_hash == b.suite_hash && a.vocab_hash == b.vocab_hash && a.candidates == b.candidates &&
+         a.frame_interval_s == b.frame_interval_s && a.rotations_deg == b.rotations_deg &&
+         a.view_width == b.view_width && a.view_height == b.view_height && a.back_view == b.back_view;
+}
+
+}  // namespace
+
+CollectStats RunCollect(const CollectArgs& args, const scenarios::Suite& suite, const sim::WorldFactory& factory,
+                        std::ostream& out, std::ostream& progress) {
+  core::Require(args.jobs >= 1, "--jobs", "must be at least 1, got " + std::to_string(args.jobs));
+  core::Require(args.threads >= 1, "--threads", "must be at least 1, got " + std::to_string(args.threads));
+  const int interval = static_cast<int>(std::lround(args.frame_interval_s / sim::kStepS));
+  core::Require(interval >= 1 && std::abs(interval * sim::kStepS - args.frame_interval_s) < 1e-9,
+                "--frame-interval-s", "must be a positive multiple of 0.1 s, got " + std::to_string(args.frame_interval_s));
+  core::Require(!args.out_dir.empty(), "--out", "a dataset folder is required");
+  const std::vector<double> rotations = ParseRotations(args.rotations);
+  scenarios::Suite no_specs;
+  no_specs.degrade_stage1 = no_specs.degrade_stage2 = "none";
+  render::SensorOptions sensor_options = SensorOptionsFor(args.views, no_specs);
+  core::Require(sensor_options.views.perturbation.identity(), "--rotation",
+                "collect renders the unrotated rig and the --rotations views; give angles there");
+  sensor_options.back = args.back;
+  const vocab::Vocabulary vocabulary = vocab::ReadVocabulary(args.vocab_path);
+  const uint32_t candidates = static_cast<uint32_t>(vocabulary.size());
+
+  std::vector<scenarios::Scenario> todo = suite.scenarios;
+  if (args.limit > 0 && static_cast<size_t>(args.limit) < todo.size()) todo.resize(args.limit);
+
+  dataset::Manifest manifest;
+  manifest.suite_name = suite.name;
+  manifest.suite_hash = suite.hash;
+  manifest.vocab_file = fs::path(args.vocab_path).filename().string();
+  manifest.vocab_hash = vocab::VocabularyHash(vocabulary);
+  manifest.candidates = candidates;
+  manifest.revision = GTRS_GIT_REVISION;
+  manifest.frame_interval_s = args.frame_interval_s;
+  manifest.rotations_deg = rotations;
+  manifest.view_width = sensor_options.views.width;
+  manifest.view_height = sensor_options.views.height;
+  manifest.back_view = args.back;
+
+  const fs::path dir(args.out_dir);
+  if (fs::exists(dir / "dataset.json")) {
+    const dataset::Manifest existing = dataset::ReadManifest(dir.string());
+    core::Require(SameCollection(existing, manifest), (dir / "dataset.json").string(),
+                  "this folder holds a dataset of another suite, vocabulary or options; collect into a fresh folder");
+  }
+  fs::create_directories(dir / "shards");
+  if (args.scenes) fs::create_directories(dir / "scenes");
+  dataset::WriteManifest(dir.string(), manifest);  // no shards yet: marks the folder as this collection's
+
+  const auto t_start = Clock::now();
+  // One rig per view, warmed here so that every worker inherits compiled
+  // GL pipelines.
+  std::vector<std::unique_ptr<render::SensorRig>> rigs;
+  {
+    render::SensorOptions o = sensor_options;
+    rigs.push_back(std::make_unique<render::SensorRig>(o));
+    for (double r : rotations) {
+      o.views.perturbation.yaw_deg = r;
+      rigs.push_back(std::make_unique<render::SensorRig>(o));
+    }
+    for (auto& rig : rigs) rig->Render(core::Scene{}, false);
+  }
+  const core::CandidateSet base = vocabulary.ToCandidates();
+  std::vector<core::CandidateSet> view_candidates{base};
+  for (double r : rotations) {
+    // The vocabulary read in the rotated rig's frame, put back in the ego
+    // frame for scoring.
+    core::Trajectory all{base.interval, base.poses};
+    core::CandidateSet c = base;
+    c.poses = render::FromRotatedFrame(all, r).poses;
+    view_candidates.push_back(std::move(c));
+  }
+
+  auto shard_path = [&](const scenarios::Scenario& s) { return dir / "shards" / (SafeName(s.name) + ".gds"); };
+  auto task = [&](size_t i) {
+    const scenarios::Scenario& s = todo[i];
+    nlohmann::json stats = {{"resumed", false}, {"frames", 0}, {"label_s", 0.0}, {"render_s", 0.0}};
+    const fs::path path = shard_path(s);
+    const std::vector<int> frames = FrameIndices(s, interval, 20);
+    if (fs::exists(path)) {
+      try {
+        const auto existing = dataset::ReadShard(path.string());
+        if (existing.size() == frames.size()) {
+          stats["resumed"] = true;
+          stats["frames"] = existing.size();
+          return stats.dump();
+        }
+      } catch (const core::InputError&) {
+        // A damaged shard is collected again.
+      }
+    }
+    const sim::ExpertDrive drive = sim::RecordExpertDrive(s, factory, s.duration_s, frames, 100.0);
+    metrics::ScoreOptions score;
+    score.human_filter = true;
+    score.threads = args.threads;
+    double label_s = 0.0, render_s = 0.0;
+    std::vector<dataset::Frame> out_frames;
+    for (size_t j = 0; j < frames.size(); ++j) {
+      const std::string token = s.name + "/d" + std::to_string(j);
+      core::Scene scene = sim::ExpertFrame(drive, frames[j], token);
+      dataset::Frame f;
+      f.token = token;
+      f.scenario = s.name;
+      f.time_s = drive.timeline[frames[j]].time_s;
+      f.vx = scene.ego.vx, f.vy = scene.ego.vy, f.ax = scene.ego.ax, f.ay = scene.ego.ay;
+      f.command = static_cast<int>(planner::CommandFromRoute(scene));
+      f.future = scene.human->poses;
+      for (size_t v = 0; v < view_candidates.size(); ++v) {
+        dataset::FrameView view;
+        view.rotation_deg = v == 0 ? 0.0 : rotations[v - 1];
+        auto t = Clock::now();
+        const core::CameraViews cams = rigs[v]->Render(scene, false);
+        view.front_png = render::EncodePng(cams.front);
+        if (!cams.back.empty()) view.back_png = render::EncodePng(cams.back);
+        view.bev_png = render::EncodePng(cams.bev);
+        render_s += Seconds(t);
+        t = Clock::now();
+        scene.candidates = view_candidates[v];
+        if (args.scenes && v == 0) core::WriteScene(scene, (dir / "scenes" / (SafeName(token) + ".json")).string());
+        const metrics::SceneScores scores = metrics::ScoreScene(scene, score);
+        view.labels.reserve(static_cast<size_t>(candidates) * dataset::kNumLabels);
+        for (const metrics::MetricScores& m : scores.candidates)
+          for (double x : {m.nc, m.dac, m.ddc, m.tlc, m.ep, m.ttc, m.lk, m.hc})
+            view.labels.push_back(dataset::ToHalf(static_cast<float>(x)));
+        label_s += Seconds(t);
+        f.views.push_back(std::move(view));
+      }
+      out_frames.push_back(std::move(f));
+    }
+    dataset::WriteShard(path.string(), out_frames, candidates);
+    stats["frames"] = out_frames.size();
+    stats["label_s"] = label_s;
+    stats["render_s"] = render_s;
+    return stats.dump();
+  };
+  const fs::path work = dir / ".work";
+  fs::create_directories(work);
+  std::vector<std::string> crash;
+  const std::vector<std::string> texts = RunWorkers(todo.size(), args.jobs, work, task, args.progress, out, progress, &crash);
+  fs::remove_all(work);
+
+  CollectStats st;
+  size_t new_frames = 0;
+  for (size_t i = 0; i < todo.size(); ++i) {
+    if (!crash[i].empty()) throw sim::SimulatorError("scenario " + todo[i].name + ": " + crash[i]);
+    const nlohmann::json j = nlohmann::json::parse(texts[i]);
+    st.frames += j["frames"].get<size_t>();
+    (j["resumed"].get<bool>() ? st.scenarios_resumed : st.scenarios_collected) += 1;
+    st.label_s += j["label_s"].get<double>();
+    st.render_s += j["render_s"].get<double>();
+    if (!j["resumed"].get<bool>()) new_frames += j["frames"].get<size_t>();
+    if (!j["resumed"].get<bool>())
+      st.candidates_labelled += j["frames"].get<size_t>() * candidates * view_candidates.size();
+    const fs::path path = shard_path(todo[i]);
+    const std::string bytes = ReadFile(path);
+    manifest.shards.push_back({todo[i].name, "shards/" + path.filename().string(), j["frames"].get<uint32_t>(),
+                               bytes.size(), core::Sha256Hex(bytes)});
+  }
+  dataset::WriteManifest(dir.string(), manifest);
+  st.wall_s = Seconds(t_start);
+  uint64_t total = 0;
+  for (const auto& e : manifest.shards) total += e.bytes;
+  out << std::fixed << std::setprecision(1) << st.frames << " frames (" << todo.size() << " scenarios, "
+      << st.scenarios_resumed << " resumed) in " << dir.string() << ", " << total / 1e6 << " MB; " << st.wall_s
+      << " s wall on " << args.jobs << " job(s)";
+  if (st.label_s > 0)
+    out << std::setprecision(0) << "; " << st.candidates_labelled / st.label_s << " candidates labelled/s per worker, "
+        << std::setprecision(2) << new_frames / st.wall_s << " frames collected/s";
+  out << "\n";
+  return st;
+}
+
+}  // namespace gtrs::bench

@@ -1,0 +1,99 @@
+#include "bench/vocab_command.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <iomanip>
+#include <nlohmann/json.hpp>
+#include <ostream>
+
+#include "bench/workers.h"
+#include "core/error.h"
+#include "planner/gtrs/kmeans.h"
+#include "planner/gtrs/vocabulary.h"
+#include "sim/expert_drive.h"
+
+namespace gtrs::bench {
+
+namespace {
+
+namespace fs = std::filesystem;
+constexpr size_t kDims = core::kHorizonSteps * 3;
+
+}  // namespace
+
+size_t RunVocab(const VocabArgs& args, const scenarios::Suite& suite, const sim::WorldFactory& factory,
+                std::ostream& out, std::ostream& progress) {
+  core::Require(args.k >= 1, "--k", "must be at least 1, got " + std::to_string(args.k));
+  core::Require(args.jobs >= 1, "--jobs", "must be at least 1, got " + std::to_string(args.jobs));
+  core::Require(args.threads >= 1, "--threads", "must be at least 1, got " + std::to_string(args.threads));
+  core::Require(args.iterations >= 0, "--iterations", "must not be negative");
+  const int stride = static_cast<int>(std::lround(args.stride_s / sim::kStepS));
+  core::Require(stride >= 1 && std::abs(stride * sim::kStepS - args.stride_s) < 1e-9, "--stride-s",
+                "must be a positive multiple of 0.1 s, got " + std::to_string(args.stride_s));
+  core::Require(!args.out_path.empty(), "--out", "a .npy file to write is required");
+  std::vector<scenarios::Scenario> todo = suite.scenarios;
+  if (args.limit > 0 && static_cast<size_t>(args.limit) < todo.size()) todo.resize(args.limit);
+
+  const auto t_start = std::chrono::steady_clock::now();
+  const fs::path work = fs::path(args.out_path + ".work");
+  fs::create_directories(work);
+  // Each worker hands back its trajectories as raw float32 rows.
+  auto task = [&](size_t i) {
+    const sim::ExpertDrive drive = sim::RecordExpertDrive(todo[i], factory, todo[i].duration_s, {}, 100.0);
+    std::string bytes;
+    for (const core::Trajectory& t : sim::DriveTrajectories(drive.timeline, stride))
+      for (const core::Pose2& p : t.poses)
+        for (double v : {p.x, p.y, p.heading}) {
+          const float f = static_cast<float>(v);
+          bytes.append(reinterpret_cast<const char*>(&f), sizeof f);
+        }
+    return bytes;
+  };
+  std::vector<std::string> crash;
+  const std::vector<std::string> texts = RunWorkers(todo.size(), args.jobs, work, task, args.progress, out, progress, &crash);
+  fs::remove_all(work);
+  std::vector<float> data;
+  for (size_t i = 0; i < todo.size(); ++i) {
+    if (!crash[i].empty()) throw sim::SimulatorError("scenario " + todo[i].name + ": " + crash[i]);
+    const size_t n = texts[i].size() / sizeof(float);
+    const size_t at = data.size();
+    data.resize(at + n);
+    std::memcpy(data.data() + at, texts[i].data(), n * sizeof(float));
+  }
+  const size_t n = data.size() / kDims;
+  const double collect_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  core::Require(n >= static_cast<size_t>(args.k), "--k",
+                "the suite's drives give " + std::to_string(n) + " trajectories, fewer than the " +
+                    std::to_string(args.k) + " centres asked for (a longer or larger suite, or a smaller --stride-s)");
+
+  vocab::KMeansOptions options;
+  options.k = args.k;
+  options.seed = args.seed;
+  options.max_iterations = args.iterations;
+  options.threads = args.threads;
+  const auto t_kmeans = std::chrono::steady_clock::now();
+  const vocab::KMeansResult km = vocab::KMeans(data, n, kDims, options);
+  const double kmeans_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_kmeans).count();
+  const vocab::Vocabulary v = vocab::FromCentres(km.centres, static_cast<size_t>(args.k));
+  vocab::WriteVocabulary(args.out_path, v);
+
+  nlohmann::ordered_json j;
+  j["vocabulary"] = fs::path(args.out_path).filename().string();
+  j["hash"] = vocab::VocabularyHash(v);
+  j["shape"] = {args.k, core::kHorizonSteps, 3};
+  j["suite"] = {{"name", suite.name}, {"hash", suite.hash}, {"scenarios", todo.size()}};
+  j["trajectories"] = n;
+  j["stride_s"] = args.stride_s;
+  j["kmeans"] = {{"init", "k-means++"}, {"seed", args.seed}, {"max_iterations", args.iterations},
+                 {"iterations", km.iterations}, {"inertia", km.inertia}};
+  j["harness_revision"] = GTRS_GIT_REVISION;
+  WriteFile(args.out_path + ".json", j.dump(1) + "\n");
+  out << std::fixed << std::setprecision(1) << "vocabulary " << args.out_path << ": " << args.k << " centres of " << n
+      << " trajectories from " << todo.size() << " scenarios; drives " << collect_s << " s, k-means " << kmeans_s
+      << " s (" << km.iterations << " iterations)\n";
+  return n;
+}
+
+}  // namespace gtrs::bench

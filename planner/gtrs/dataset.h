@@ -1,0 +1,114 @@
+#pragma once
+
+// GTRS training data (`gtrs-dataset/1`): per frame of a suite's expert
+// drives, the camera views, the ego status, the expert's future and, for
+// every vocabulary trajectory, the sub-scores the metrics engine gives it
+// (the labels GTRS's scorer learns), for the unrotated rig and for each
+// rotated view of GTRS-Aug.
+//
+// On disk, a dataset folder holds `dataset.json` (the manifest: format,
+// suite and vocabulary hashes, code revision, options, one entry per shard
+// with its size and SHA-256) and `shards/<scenario>.gds`, one binary shard
+// per scenario, written whole and atomically, which is what makes a
+// collection resumable. Shard layout (little-endian):
+//   "GTRSDS01", u32 frames, u32 candidates, u32 views,
+//   per frame: u64 record bytes, then the record (see dataset.cc),
+//   "GTRSEND1".
+// Labels are float16, candidate-major: labels[c * 8 + m], metrics in
+// kLabelNames order.
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/geometry.h"
+#include "core/image.h"
+
+namespace gtrs::dataset {
+
+inline constexpr const char* kDatasetFormat = "gtrs-dataset/1";
+inline constexpr int kNumLabels = 8;
+inline constexpr std::array<const char*, kNumLabels> kLabelNames = {"nc", "dac", "ddc", "tlc",
+                                                                   "ep", "ttc", "lk",  "hc"};
+
+struct FrameView {
+  double rotation_deg = 0.0;  // the rig's yaw; labels are for the vocabulary in that frame
+  std::vector<uint8_t> front_png, back_png, bev_png;  // back may be empty
+  std::vector<uint16_t> labels;  // float16 bits, candidates x kNumLabels
+};
+
+struct Frame {
+  std::string token, scenario;
+  double time_s = 0.0;                 // simulation time of the frame
+  double vx = 0.0, vy = 0.0, ax = 0.0, ay = 0.0;  // ego status, rear axle, ego frame
+  int command = 3;                     // planner::DrivingCommand
+  std::vector<core::Pose2> future;     // the expert's 8 poses at 0.5 s, ego frame
+  std::vector<FrameView> views;        // views[0] is the unrotated rig
+
+  float Label(size_t view, size_t candidate, int metric) const;
+  core::Image Front(size_t view) const;
+  core::Image Back(size_t view) const;
+  core::LabelImage Bev(size_t view) const;
+};
+
+uint16_t ToHalf(float value);
+float FromHalf(uint16_t bits);
+
+// Writes a shard atomically (a temporary file, then a rename).
+void WriteShard(const std::string& path, const std::vector<Frame>& frames, uint32_t candidates);
+// Reads a whole shard; throws core::InputError naming the file on a bad
+// magic, a truncated or over-long file, or records of the wrong size.
+std::vector<Frame> ReadShard(const std::string& path);
+
+struct ShardEntry {
+  std::string scenario, file;  // file relative to the dataset folder
+  uint32_t frames = 0;
+  uint64_t bytes = 0;
+  std::string sha256;
+};
+
+struct Manifest {
+  std::string format = kDatasetFormat;
+  std::string suite_name, suite_hash;
+  std::string vocab_file, vocab_hash;
+  uint32_t candidates = 0;
+  std::string revision;
+  double frame_interval_s = 1.0;
+  std::vector<double> rotations_deg;  // the extra views (0 is always views[0])
+  int view_width = 0, view_height = 0;
+  bool back_view = false;
+  std::vector<ShardEntry> shards;
+};
+
+void WriteManifest(const std::string& dir, const Manifest& manifest);
+Manifest ReadManifest(const std::string& dir);
+
+// What a user of a dataset expects of it; empty hashes are not checked.
+struct Expected {
+  std::string vocab_hash;  // vocab::VocabularyHash of the vocabulary to train with
+  std::string suite_hash;  // scenarios::Suite::hash
+  bool verify = false;     // also check every shard's SHA-256 (reads everything)
+};
+
+// Random access to a collected dataset. Opening checks the manifest, that
+// every shard is there with the recorded size and header (and, with
+// `verify`, its SHA-256), and the expected hashes.
+class Reader {
+ public:
+  static Reader Open(const std::string& dir, const Expected& expected = {});
+  size_t size() const { return index_.size(); }
+  const Manifest& manifest() const { return manifest_; }
+  Frame Get(size_t i) const;
+
+ private:
+  struct Where {
+    size_t shard;
+    uint64_t offset, bytes;
+  };
+  std::string dir_;
+  Manifest manifest_;
+  std::vector<Where> index_;
+};
+
+}  // namespace gtrs::dataset

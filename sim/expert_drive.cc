@@ -1,0 +1,96 @@
+#include "sim/expert_drive.h"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <unordered_map>
+
+#include "planner/pdm_closed.h"
+#include "planner/route_centerline.h"
+#include "sim/scene_assembly.h"
+
+namespace gtrs::sim {
+
+namespace {
+
+constexpr int kHandoverSteps = 20;  // t0 - 2 s
+constexpr int kHorizon = core::kHorizonSteps;
+
+core::Vec2 EgoCenter(const core::Pose2& rear_axle) {
+  const double d = core::VehicleParams{}.rear_axle_to_center();
+  return {rear_axle.x + d * std::cos(rear_axle.heading), rear_axle.y + d * std::sin(rear_axle.heading)};
+}
+
+core::Pose2 ToLocal(const core::Pose2& origin, const core::Pose2& p) {
+  const double c = std::cos(origin.heading), s = std::sin(origin.heading);
+  const double dx = p.x - origin.x, dy = p.y - origin.y;
+  return {c * dx + s * dy, -s * dx + c * dy, core::NormalizeAngle(p.heading - origin.heading)};
+}
+
+}  // namespace
+
+ExpertDrive RecordExpertDrive(const scenarios::Scenario& scenario, const WorldFactory& open_world, double until_s,
+                              const std::vector<int>& frames, double map_radius_m) {
+  scenarios::Scenario handover = scenario;
+  handover.t0_s = scenario.t0_s - kHandoverSteps * kStepS;
+  std::unique_ptr<World> world = open_world(handover);
+  ExpertDrive drive;
+  drive.t0 = kHandoverSteps;
+  const int last = kHandoverSteps + static_cast<int>(std::lround(until_s / kStepS)) + kHorizon;
+  const std::set<int> wanted(frames.begin(), frames.end());
+  for (int k = 0; k <= last; ++k) {
+    if (k > 0) world->Step();
+    drive.timeline.push_back(world->Observe());
+    if (wanted.count(k)) {
+      drive.maps[k] = world->MapNear(EgoCenter(drive.timeline.back().ego.rear_axle), map_radius_m);
+      drive.routes[k] = world->EgoRouteRoadblocks();
+    }
+  }
+  return drive;
+}
+
+core::Scene ExpertFrame(const ExpertDrive& drive, int k, const std::string& token) {
+  const SceneSpec spec{token, core::SceneKind::kOriginal, true, true};
+  core::Scene scene = AssembleScene(spec, drive.timeline, k, drive.maps.at(k), drive.routes.at(k));
+  scene.route.centerline = planner::BuildRouteCenterline(scene).path.poses();
+  planner::PdmClosedPlanner reference;
+  scene.pdm_closed = reference.Plan({scene});
+  return scene;
+}
+
+std::vector<core::Trajectory> DriveTrajectories(const std::vector<Snapshot>& timeline, int stride) {
+  // Rear-axle poses per vehicle and step; a vehicle missing at a step ends
+  // its run there.
+  std::unordered_map<std::string, std::vector<std::pair<int, core::Pose2>>> tracks;
+  std::vector<std::string> order;  // first appearance, for a stable output
+  const std::string kEgo = "\x01ego";
+  for (int k = 0; k < static_cast<int>(timeline.size()); ++k) {
+    auto add = [&](const std::string& id, const core::Pose2& p) {
+      auto [it, fresh] = tracks.try_emplace(id);
+      if (fresh) order.push_back(id);
+      it->second.push_back({k, p});
+    };
+    add(kEgo, timeline[k].ego.rear_axle);
+    for (const ObjectSnapshot& o : timeline[k].objects) {
+      if (o.type != core::ObjectType::kVehicle) continue;
+      const double back = 0.282 * o.length;
+      add(o.id, {o.center.x - back * std::cos(o.center.heading), o.center.y - back * std::sin(o.center.heading),
+                 o.center.heading});
+    }
+  }
+  std::vector<core::Trajectory> out;
+  for (const std::string& id : order) {
+    const auto& track = tracks[id];
+    for (size_t i = 0; i + kHorizon < track.size(); ++i) {
+      if (track[i].first % stride != 0) continue;
+      if (track[i + kHorizon].first != track[i].first + kHorizon) continue;  // a gap in view
+      core::Trajectory t;
+      t.interval = kStepS;
+      for (int j = 1; j <= kHorizon; ++j) t.poses.push_back(ToLocal(track[i].second, track[i + j].second));
+      out.push_back(std::move(t));
+    }
+  }
+  return out;
+}
+
+}  // namespace gtrs::sim
