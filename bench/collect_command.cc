@@ -159,7 +159,13 @@ CollectStats RunCollect(const CollectArgs& args, const scenarios::Suite& suite, 
         // A damaged shard is collected again.
       }
     }
-    const sim::ExpertDrive drive = sim::RecordExpertDrive(s, factory, s.duration_s, frames, 100.0);
+    sim::ExpertDrive drive;
+    try {
+      drive = sim::RecordExpertDrive(s, factory, s.duration_s, frames, 100.0);
+    } catch (const std::exception& e) {
+      stats["error"] = e.what();
+      return stats.dump();
+    }
     metrics::ScoreOptions score;
     score.human_filter = true;
     score.threads = args.threads;
@@ -214,6 +220,12 @@ CollectStats RunCollect(const CollectArgs& args, const scenarios::Suite& suite, 
   for (size_t i = 0; i < todo.size(); ++i) {
     if (!crash[i].empty()) throw sim::SimulatorError("scenario " + todo[i].name + ": " + crash[i]);
     const nlohmann::json j = nlohmann::json::parse(texts[i]);
+    if (j.contains("error")) {
+      // A scenario the simulator fails on is left out, and said so.
+      out << "skipped " << todo[i].name << ": " << j["error"].get<std::string>() << "\n";
+      ++st.scenarios_skipped;
+      continue;
+    }
     st.frames += j["frames"].get<size_t>();
     (j["resumed"].get<bool>() ? st.scenarios_resumed : st.scenarios_collected) += 1;
     st.label_s += j["label_s"].get<double>();
@@ -231,7 +243,7 @@ CollectStats RunCollect(const CollectArgs& args, const scenarios::Suite& suite, 
   uint64_t total = 0;
   for (const auto& e : manifest.shards) total += e.bytes;
   out << std::fixed << std::setprecision(1) << st.frames << " frames (" << todo.size() << " scenarios, "
-      << st.scenarios_resumed << " resumed) in " << dir.string() << ", " << total / 1e6 << " MB; " << st.wall_s
+      << st.scenarios_resumed << " resumed, " << st.scenarios_skipped << " skipped) in " << dir.string() << ", " << total / 1e6 << " MB; " << st.wall_s
       << " s wall on " << args.jobs << " job(s)";
   if (st.label_s > 0)
     out << std::setprecision(0) << "; " << st.candidates_labelled / st.label_s << " candidates labelled/s per worker, "

@@ -41,7 +41,7 @@ struct CollectArgs {
 };
 
 struct CollectStats {
-  size_t frames = 0, scenarios_collected = 0, scenarios_resumed = 0;
+  size_t frames = 0, scenarios_collected = 0, scenarios_resumed = 0, scenarios_skipped = 0;
   double label_s = 0.0, render_s = 0.0, wall_s = 0.0;  // scoring and rendering, summed over workers
   size_t candidates_labelled = 0;
 };

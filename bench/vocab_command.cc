@@ -40,9 +40,14 @@ size_t RunVocab(const VocabArgs& args, const scenarios::Suite& suite, const sim:
   const fs::path work = fs::path(args.out_path + ".work");
   fs::create_directories(work);
   // Each worker hands back its trajectories as raw float32 rows.
-  auto task = [&](size_t i) {
-    const sim::ExpertDrive drive = sim::RecordExpertDrive(todo[i], factory, todo[i].duration_s, {}, 100.0);
-    std::string bytes;
+  auto task = [&](size_t i) -> std::string {
+    sim::ExpertDrive drive;
+    try {
+      drive = sim::RecordExpertDrive(todo[i], factory, todo[i].duration_s, {}, 100.0);
+    } catch (const std::exception& e) {
+      return std::string("E") + e.what();
+    }
+    std::string bytes = "D";
     for (const core::Trajectory& t : sim::DriveTrajectories(drive.timeline, stride))
       for (const core::Pose2& p : t.poses)
         for (double v : {p.x, p.y, p.heading}) {
@@ -57,10 +62,15 @@ size_t RunVocab(const VocabArgs& args, const scenarios::Suite& suite, const sim:
   std::vector<float> data;
   for (size_t i = 0; i < todo.size(); ++i) {
     if (!crash[i].empty()) throw sim::SimulatorError("scenario " + todo[i].name + ": " + crash[i]);
-    const size_t n = texts[i].size() / sizeof(float);
+    if (texts[i].empty() || texts[i][0] != 'D') {
+      // A scenario the simulator fails on is left out, and said so.
+      out << "skipped " << todo[i].name << ": " << texts[i].substr(std::min<size_t>(1, texts[i].size())) << "\n";
+      continue;
+    }
+    const size_t n = (texts[i].size() - 1) / sizeof(float);
     const size_t at = data.size();
     data.resize(at + n);
-    std::memcpy(data.data() + at, texts[i].data(), n * sizeof(float));
+    std::memcpy(data.data() + at, texts[i].data() + 1, n * sizeof(float));
   }
   const size_t n = data.size() / kDims;
   const double collect_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
