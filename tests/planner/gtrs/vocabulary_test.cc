@@ -220,3 +220,21 @@ TEST_F(VocabularyTest, FromKMeansCentres) {
 
 }  // namespace
 }  // namespace gtrs::vocab
+
+namespace gtrs::vocab {
+namespace {
+
+// The vocabularies this project ships, built from the train suite.
+TEST(ShippedVocabularies, HaveTheirSizesAndMoveForward) {
+  for (size_t k : {1024u, 2048u, 8192u, 16384u}) {
+    const Vocabulary v =
+        ReadVocabulary(std::string(GTRS_SOURCE_DIR) + "/data/vocab/train_" + std::to_string(k) + ".npy");
+    ASSERT_EQ(v.size(), k);
+    size_t forward = 0;
+    for (size_t i = 0; i < k; ++i) forward += v.poses[(i * 40 + 39) * 3] > 1.0;
+    EXPECT_GT(forward, k * 3 / 4) << k;  // most centres drive on
+  }
+}
+
+}  // namespace
+}  // namespace gtrs::vocab
