@@ -67,3 +67,8 @@ gtrs_add_test(gtrs_render_tests
   SOURCES render/render_test.cc render/degrade_test.cc
   LIBS gtrs_render gtrs_opencv
   LABELS render)
+
+gtrs_add_test(gtrs_scorer_tests
+  SOURCES planner/gtrs/scorer_test.cc
+  LIBS gtrs_planner_gtrs
+  LABELS torch)

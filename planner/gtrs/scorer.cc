@@ -1,0 +1,195 @@
+#include "planner/gtrs/scorer.h"
+
+#include <nlohmann/json.hpp>
+
+#include "core/error.h"
+#include "planner/gtrs/scorer_net.h"
+
+namespace gtrs::gtrs_scorer {
+
+namespace {
+
+constexpr int kPoseValues = 120;
+
+torch::nn::Sequential Mlp(const std::vector<int64_t>& sizes) {
+  torch::nn::Sequential s;
+  for (size_t i = 0; i + 1 < sizes.size(); ++i) {
+    s->push_back(torch::nn::Linear(sizes[i], sizes[i + 1]));
+    if (i + 2 < sizes.size()) s->push_back(torch::nn::ReLU());
+  }
+  return s;
+}
+
+nlohmann::json ConfigJson(const ScorerConfig& c) {
+  return {{"image_width", c.image_width}, {"image_height", c.image_height}, {"cnn_channels", c.cnn_channels},
+          {"d_model", c.d_model},         {"heads", c.heads},               {"ffn", c.ffn},
+          {"decoder_layers", c.decoder_layers}, {"tokenizer_hidden", c.tokenizer_hidden},
+          {"head_hidden", c.head_hidden}, {"hc_head", c.hc_head},           {"seed", c.seed}};
+}
+
+ScorerConfig ConfigFrom(const nlohmann::json& j) {
+  ScorerConfig c;
+  c.image_width = j.at("image_width");
+  c.image_height = j.at("image_height");
+  c.cnn_channels = j.at("cnn_channels").get<std::vector<int>>();
+  c.d_model = j.at("d_model");
+  c.heads = j.at("heads");
+  c.ffn = j.at("ffn");
+  c.decoder_layers = j.at("decoder_layers");
+  c.tokenizer_hidden = j.at("tokenizer_hidden");
+  c.head_hidden = j.at("head_hidden");
+  c.hc_head = j.at("hc_head");
+  c.seed = j.at("seed");
+  return c;
+}
+
+void CheckConfig(const ScorerConfig& c) {
+  core::Require(c.image_width >= 16 && c.image_height >= 16, "scorer config", "image must be at least 16 x 16");
+  core::Require(!c.cnn_channels.empty(), "scorer config", "cnn_channels must not be empty");
+  core::Require(c.d_model > 0 && c.heads > 0 && c.d_model % c.heads == 0, "scorer config",
+                "d_model must be a positive multiple of heads");
+  const int stride = 1 << c.cnn_channels.size();
+  core::Require(c.image_width % stride == 0 && c.image_height % stride == 0, "scorer config",
+                "image size must be a multiple of 2^(CNN stages) = " + std::to_string(stride));
+}
+
+}  // namespace
+
+std::pair<int, int> FeatureSize(const ScorerConfig& c) {
+  const int stride = 1 << c.cnn_channels.size();
+  return {c.image_height / stride, c.image_width / stride};
+}
+
+std::array<float, 8> StatusVector(int command, double vx, double vy, double ax, double ay) {
+  std::array<float, 8> s{};
+  s[std::clamp(command, 0, 3)] = 1.0f;
+  s[4] = static_cast<float>(vx), s[5] = static_cast<float>(vy), s[6] = static_cast<float>(ax),
+  s[7] = static_cast<float>(ay);
+  return s;
+}
+
+ScorerNetImpl::ScorerNetImpl(const ScorerConfig& c) : config(c) {
+  CheckConfig(c);
+  torch::manual_seed(c.seed);
+  cnn = torch::nn::Sequential();
+  int64_t in = 3;
+  for (int ch : c.cnn_channels) {
+    cnn->push_back(torch::nn::Conv2d(torch::nn::Conv2dOptions(in, ch, 3).stride(2).padding(1)));
+    cnn->push_back(torch::nn::ReLU());
+    in = ch;
+  }
+  cnn = register_module("cnn", cnn);
+  to_d = register_module("to_d", torch::nn::Conv2d(torch::nn::Conv2dOptions(in, c.d_model, 1)));
+  const auto [fh, fw] = FeatureSize(c);
+  image_pos = register_parameter("image_pos", torch::randn({fh * fw, 1, c.d_model}) * 0.02);
+  status_embed = register_module("status_embed", torch::nn::Linear(8, c.d_model));
+  tokenizer = register_module("tokenizer", Mlp({kPoseValues, c.tokenizer_hidden, c.d_model}));
+  candidate_attention = register_module(
+      "candidate_attention",
+      torch::nn::TransformerEncoderLayer(
+          torch::nn::TransformerEncoderLayerOptions(c.d_model, c.heads).dim_feedforward(c.ffn).dropout(0.0)));
+  decoder = register_module(
+      "decoder", torch::nn::TransformerDecoder(torch::nn::TransformerDecoderOptions(
+                     torch::nn::TransformerDecoderLayer(
+                         torch::nn::TransformerDecoderLayerOptions(c.d_model, c.heads).dim_feedforward(c.ffn).dropout(0.0)),
+                     c.decoder_layers)));
+  heads = torch::nn::ModuleList();
+  for (int m = 0; m < kNumMetrics; ++m) heads->push_back(Mlp({c.d_model, c.head_hidden, 1}));
+  heads->push_back(Mlp({c.d_model, c.head_hidden, c.head_hidden, 1}));
+  heads = register_module("heads", heads);
+}
+
+torch::Tensor ScorerNetImpl::forward(const torch::Tensor& images, const torch::Tensor& status,
+                                     const torch::Tensor& candidates) {
+  // Image tokens (S, B, d).
+  torch::Tensor f = to_d->forward(cnn->forward(images));      // B, d, h, w
+  torch::Tensor memory = f.flatten(2).permute({2, 0, 1}) + image_pos;
+  // Candidate tokens (N, B, d).
+  torch::Tensor q = tokenizer->forward(candidates).permute({1, 0, 2});
+  q = candidate_attention->forward(q);
+  torch::Tensor out = decoder->forward(q, memory);            // N, B, d
+  out = out + status_embed->forward(status).unsqueeze(0);
+  std::vector<torch::Tensor> logits;
+  for (size_t m = 0; m < heads->size(); ++m) {
+    torch::Tensor l = heads[m]->as<torch::nn::Sequential>()->forward(out);  // N, B, 1
+    if (m == kHc && !config.hc_head) l = torch::zeros_like(l);
+    logits.push_back(l);
+  }
+  return torch::cat(logits, 2).permute({1, 0, 2});             // B, N, 9
+}
+
+Scorer::Scorer(const ScorerConfig& config) : impl_(std::make_unique<Impl>()) {
+  impl_->config = config;
+  impl_->net = ScorerNet(config);
+}
+Scorer::~Scorer() = default;
+Scorer::Scorer(Scorer&&) noexcept = default;
+Scorer& Scorer::operator=(Scorer&&) noexcept = default;
+
+const ScorerConfig& Scorer::config() const { return impl_->config; }
+
+int64_t Scorer::parameter_count() const {
+  int64_t n = 0;
+  for (const auto& p : impl_->net->parameters()) n += p.numel();
+  return n;
+}
+
+ScorerOutput Scorer::Score(const ScorerInput& input) const {
+  const ScorerConfig& c = impl_->config;
+  const size_t pixels = static_cast<size_t>(3) * c.image_width * c.image_height;
+  core::Require(input.image_chw.size() == pixels, "scorer input",
+                "image has " + std::to_string(input.image_chw.size()) + " values, the scorer takes 3 x " +
+                    std::to_string(c.image_height) + " x " + std::to_string(c.image_width));
+  core::Require(!input.candidates.empty() && input.candidates.size() % kPoseValues == 0, "scorer input",
+                "candidates must be N x 40 x 3 values");
+  const int64_t n = static_cast<int64_t>(input.candidates.size() / kPoseValues);
+  torch::NoGradGuard no_grad;
+  impl_->net->eval();
+  const torch::Tensor images =
+      torch::from_blob(const_cast<float*>(input.image_chw.data()), {1, 3, c.image_height, c.image_width});
+  const torch::Tensor status = torch::from_blob(const_cast<float*>(input.status.data()), {1, 8});
+  const torch::Tensor cands = torch::from_blob(const_cast<float*>(input.candidates.data()), {1, n, kPoseValues});
+  const torch::Tensor out = impl_->net->forward(images, status, cands).contiguous();
+  ScorerOutput o;
+  o.candidates = static_cast<int>(n);
+  o.logits.assign(out.data_ptr<float>(), out.data_ptr<float>() + out.numel());
+  return o;
+}
+
+void Scorer::Save(const std::string& path) const {
+  torch::serialize::OutputArchive archive;
+  impl_->net->save(archive);
+  archive.write("gtrs_scorer_config", c10::IValue(ConfigJson(impl_->config).dump()));
+  try {
+    archive.save_to(path);
+  } catch (const c10::Error& e) {
+    throw core::InputError(path, std::string("cannot write the checkpoint: ") + e.what_without_backtrace());
+  }
+}
+
+Scorer Scorer::Load(const std::string& path) {
+  torch::serialize::InputArchive archive;
+  try {
+    archive.load_from(path);
+  } catch (const c10::Error& e) {
+    throw core::InputError(path, std::string("not a readable scorer checkpoint: ") + e.what_without_backtrace());
+  }
+  c10::IValue config_text;
+  core::Require(archive.try_read("gtrs_scorer_config", config_text) && config_text.isString(), path,
+                "checkpoint has no scorer config");
+  ScorerConfig config;
+  try {
+    config = ConfigFrom(nlohmann::json::parse(config_text.toStringRef()));
+  } catch (const nlohmann::json::exception& e) {
+    throw core::InputError(path, std::string("bad scorer config in the checkpoint: ") + e.what());
+  }
+  Scorer s(config);
+  try {
+    s.impl_->net->load(archive);
+  } catch (const c10::Error& e) {
+    throw core::InputError(path, std::string("weights do not fit the config: ") + e.what_without_backtrace());
+  }
+  return s;
+}
+
+}  // namespace gtrs::gtrs_scorer

@@ -1,0 +1,88 @@
+#pragma once
+
+// GTRS-Dense's scorer (after Hydra-MDP): from the stitched front image, the
+// ego status and a candidate set, one logit per candidate and metric (NC,
+// DAC, DDC, TLC, EP, TTC, LK, HC) and an imitation logit. Structure as in
+// the GTRS paper and code, every size a config value (ScorerConfig):
+//   image -> small CNN (stride 2 per stage) -> 1x1 conv to d -> tokens +
+//   learned positional embedding;   status (command one-hot 4, velocity 2,
+//   acceleration 2) -> Linear to d;   each candidate's 40 x 3 poses -> MLP
+//   (120 -> hidden -> ReLU -> d) -> one self-attention layer across the
+//   candidates;   transformer decoder (queries: candidates, memory: image
+//   tokens), post-norm, + the status embedding;   per metric an MLP head
+//   d -> hidden -> 1, the imitation head d -> hidden -> hidden -> 1.
+// libtorch stays inside planner/gtrs/*.cc: this header is plain C++.
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace gtrs::gtrs_scorer {
+
+// The eight learned metrics, in dataset label order (planner/gtrs/dataset.h).
+inline constexpr int kNumMetrics = 8;
+enum Metric { kNc = 0, kDac, kDdc, kTlc, kEp, kTtc, kLk, kHc };
+
+struct ScorerConfig {
+  int image_width = 512, image_height = 128;
+  std::vector<int> cnn_channels = {16, 32, 64, 64};  // one stride-2 stage each
+  int d_model = 64;
+  int heads = 4;
+  int ffn = 256;
+  int decoder_layers = 2;
+  int tokenizer_hidden = 256;
+  int head_hidden = 256;
+  bool hc_head = false;  // GTRS-Aug adds HC
+  uint64_t seed = 0;     // weight initialisation
+  bool operator==(const ScorerConfig&) const = default;
+};
+
+// One scene's inputs: the front image as float CHW in [0, 1]
+// (core::ToChwFloat), the status, and N candidates of 40 poses (x, y,
+// heading) flattened: candidates.size() == N * 120.
+struct ScorerInput {
+  std::vector<float> image_chw;
+  std::array<float, 8> status{};  // command one-hot (left, straight, right, unknown), vx, vy, ax, ay
+  std::vector<float> candidates;
+};
+
+// logits[c * 9 + m]: metric m (Metric order) of candidate c, and at m = 8
+// the imitation logit. HC's logit is 0 when the config has no HC head.
+struct ScorerOutput {
+  int candidates = 0;
+  std::vector<float> logits;
+  float metric(int c, int m) const { return logits[static_cast<size_t>(c) * 9 + m]; }
+  float imitation(int c) const { return logits[static_cast<size_t>(c) * 9 + 8]; }
+};
+
+// The status vector of a frame: command (0..3, planner::DrivingCommand) one-hot, then vx, vy, ax, ay.
+std::array<float, 8> StatusVector(int command, double vx, double vy, double ax, double ay);
+
+class Scorer {
+ public:
+  explicit Scorer(const ScorerConfig& config);
+  ~Scorer();
+  Scorer(Scorer&&) noexcept;
+  Scorer& operator=(Scorer&&) noexcept;
+
+  const ScorerConfig& config() const;
+  int64_t parameter_count() const;
+  // Inference (eval mode, no gradients), deterministic.
+  ScorerOutput Score(const ScorerInput& input) const;
+
+  // Weights and config in one libtorch archive; Load rebuilds the scorer
+  // from the stored config and refuses (core::InputError naming the file)
+  // an unreadable file, a missing config or weights that do not fit it.
+  void Save(const std::string& path) const;
+  static Scorer Load(const std::string& path);
+
+  struct Impl;
+  Impl& impl() const { return *impl_; }
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace gtrs::gtrs_scorer

@@ -1,0 +1,37 @@
+#pragma once
+
+// The scorer's libtorch module (internal to planner/gtrs/: scorer.cc and
+// training.cc share it; nothing else sees torch).
+
+#include <torch/torch.h>
+
+#include "planner/gtrs/scorer.h"
+
+namespace gtrs::gtrs_scorer {
+
+struct ScorerNetImpl : torch::nn::Module {
+  explicit ScorerNetImpl(const ScorerConfig& config);
+  // images (B, 3, H, W), status (B, 8), candidates (B, N, 120) -> (B, N, 9)
+  torch::Tensor forward(const torch::Tensor& images, const torch::Tensor& status, const torch::Tensor& candidates);
+
+  ScorerConfig config;
+  torch::nn::Sequential cnn{nullptr};
+  torch::nn::Conv2d to_d{nullptr};
+  torch::Tensor image_pos;
+  torch::nn::Linear status_embed{nullptr};
+  torch::nn::Sequential tokenizer{nullptr};
+  torch::nn::TransformerEncoderLayer candidate_attention{nullptr};
+  torch::nn::TransformerDecoder decoder{nullptr};
+  torch::nn::ModuleList heads{nullptr};  // kNumMetrics metric heads, then the imitation head
+};
+TORCH_MODULE(ScorerNet);
+
+struct Scorer::Impl {
+  ScorerConfig config;
+  ScorerNet net{nullptr};
+};
+
+// The feature map size the CNN gives for the config's image.
+std::pair<int, int> FeatureSize(const ScorerConfig& config);
+
+}  // namespace gtrs::gtrs_scorer

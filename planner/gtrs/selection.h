@@ -1,0 +1,29 @@
+#pragma once
+
+// GTRS's selection formula over a scored candidate set:
+//   score = w_imi * log_softmax(l_imi) + sum over m in TLC, NC, DAC, DDC of w_m * log sigmoid(l_m)
+//           + W * log(a * sigmoid(l_TTC) + b * sigmoid(l_EP) + c * sigmoid(l_LK) [+ d * sigmoid(l_HC)])
+// with the softmax over the whole candidate set; the plan is the argmax.
+
+#include <string>
+#include <vector>
+
+#include "planner/gtrs/scorer.h"
+
+namespace gtrs::gtrs_scorer {
+
+struct SelectionWeights {
+  double imitation = 0.01, tlc = 0.1, nc = 0.5, dac = 0.5, ddc = 0.5;
+  double w = 3.0, ttc = 5.0, ep = 5.0, lk = 2.0, hc = 0.0;
+  // The GTRS paper's variants.
+  static SelectionWeights HydraMdp();   // 0.03, 0.1, 0.1, 0.9, 0.2, 6, 7, 7, 3
+  static SelectionWeights GtrsDense();  // 0.01, 0.1, 0.5, 0.5, 0.5, 3, 5, 5, 2
+  static SelectionWeights GtrsAug();    // 0.02, 0.1, 0.5, 0.5, 0.3, 6, 5, 5, 2, HC 1
+  static SelectionWeights Named(const std::string& variant);  // "hydra-mdp", "gtrs-dense", "gtrs-aug"
+};
+
+std::vector<double> SelectionScores(const ScorerOutput& output, const SelectionWeights& weights);
+// Index of the best candidate (the first on ties).
+int SelectBest(const ScorerOutput& output, const SelectionWeights& weights);
+
+}  // namespace gtrs::gtrs_scorer

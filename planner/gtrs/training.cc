@@ -1,0 +1,154 @@
+#include "planner/gtrs/training.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <random>
+
+#include "core/error.h"
+#include "planner/gtrs/scorer_net.h"
+
+namespace gtrs::gtrs_scorer {
+
+namespace {
+
+constexpr int kPoseValues = 120;
+
+uint64_t Mix(uint64_t x) {
+  x += 0x9E3779B97F4A7C15ull;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+  return x ^ (x >> 31);
+}
+
+struct Tensors {
+  torch::Tensor images, status, candidates, labels, future;
+};
+
+Tensors ToTensors(const TrainBatch& b, const ScorerConfig& c) {
+  core::Require(b.frames > 0 && b.candidates > 0, "train batch", "empty batch");
+  const int64_t B = b.frames, N = b.candidates;
+  core::Require(b.images.size() == static_cast<size_t>(B) * 3 * c.image_height * c.image_width, "train batch",
+                "images do not match the scorer's image size");
+  core::Require(b.status.size() == static_cast<size_t>(B) * 8 && b.future.size() == static_cast<size_t>(B) * 24 &&
+                    b.candidate_poses.size() == static_cast<size_t>(N) * kPoseValues &&
+                    b.labels.size() == static_cast<size_t>(B) * N * kNumMetrics,
+                "train batch", "status, future, candidates or labels have the wrong size");
+  auto blob = [](const std::vector<float>& v, std::vector<int64_t> shape) {
+    return torch::from_blob(const_cast<float*>(v.data()), shape).clone();
+  };
+  Tensors t;
+  t.images = blob(b.images, {B, 3, c.image_height, c.image_width});
+  t.status = blob(b.status, {B, 8});
+  t.candidates = blob(b.candidate_poses, {1, N, kPoseValues}).expand({B, N, kPoseValues});
+  t.labels = blob(b.labels, {B, N, kNumMetrics});
+  t.future = blob(b.future, {B, 8, 3});
+  return t;
+}
+
+std::pair<torch::Tensor, StepLosses> Losses(ScorerNet& net, const Tensors& t, const LossWeights& w, bool hc) {
+  const torch::Tensor logits = net->forward(t.images, t.status, t.candidates);  // B, N, 9
+  StepLosses out;
+  const double weights[kNumMetrics] = {w.nc, w.dac, w.ddc, w.tlc, w.ep, w.ttc, w.lk, w.hc};
+  torch::Tensor total = torch::zeros({});
+  for (int m = 0; m < kNumMetrics; ++m) {
+    if (m == kHc && !hc) continue;
+    torch::Tensor target = t.labels.select(2, m);
+    // NC and DDC: 0.5 (an at-fault-free but penalised outcome) counts as failed.
+    if (m == kNc || m == kDdc) target = (target > 0.75).to(torch::kFloat);
+    const torch::Tensor l = torch::binary_cross_entropy_with_logits(logits.select(2, m), target);
+    out.metric[m] = l.item<double>();
+    total = total + weights[m] * l;
+  }
+  // Imitation: the candidates' (x, y) at 0.5, 1.0, ... 4.0 s against the expert's.
+  const torch::Tensor idx = torch::arange(4, 40, 5, torch::kLong);
+  const torch::Tensor poses = t.candidates.view({t.candidates.size(0), t.candidates.size(1), 40, 3})
+                                  .index_select(2, idx)
+                                  .slice(3, 0, 2);                 // B, N, 8, 2
+  const torch::Tensor gt = t.future.slice(2, 0, 2).unsqueeze(1);  // B, 1, 8, 2
+  const torch::Tensor err = (poses - gt).pow(2).sum({2, 3});      // B, N
+  const torch::Tensor soft = torch::softmax(-err / w.imitation_temperature, 1);
+  const torch::Tensor imi = -(soft * torch::log_softmax(logits.select(2, 8), 1)).sum(1).mean();
+  out.imitation = imi.item<double>();
+  total = total + w.imitation * imi;
+  out.total = total.item<double>();
+  return {total, out};
+}
+
+}  // namespace
+
+std::vector<int> DropoutIndices(int n, int keep, uint64_t seed, int64_t step) {
+  core::Require(n > 0 && keep > 0 && keep <= n, "vocabulary dropout",
+                "keep " + std::to_string(keep) + " of " + std::to_string(n) + " candidates");
+  std::vector<int> all(n);
+  std::iota(all.begin(), all.end(), 0);
+  std::mt19937_64 rng(Mix(seed ^ Mix(static_cast<uint64_t>(step))));
+  // Partial Fisher-Yates with our own bounded draws (std distributions differ across libraries).
+  for (int i = 0; i < keep; ++i) {
+    const uint64_t span = static_cast<uint64_t>(n - i);
+    const int j = i + static_cast<int>(rng() % span);
+    std::swap(all[i], all[j]);
+  }
+  all.resize(keep);
+  std::sort(all.begin(), all.end());
+  return all;
+}
+
+TrainBatch GatherCandidates(const TrainBatch& b, const std::vector<int>& indices) {
+  TrainBatch out = b;
+  out.candidates = static_cast<int>(indices.size());
+  out.candidate_poses.clear();
+  out.labels.clear();
+  for (int i : indices) {
+    core::Require(i >= 0 && i < b.candidates, "vocabulary dropout", "index out of range");
+    out.candidate_poses.insert(out.candidate_poses.end(), b.candidate_poses.begin() + static_cast<size_t>(i) * kPoseValues,
+                               b.candidate_poses.begin() + static_cast<size_t>(i + 1) * kPoseValues);
+  }
+  for (int f = 0; f < b.frames; ++f)
+    for (int i : indices) {
+      const size_t at = (static_cast<size_t>(f) * b.candidates + i) * kNumMetrics;
+      out.labels.insert(out.labels.end(), b.labels.begin() + at, b.labels.begin() + at + kNumMetrics);
+    }
+  return out;
+}
+
+struct Trainer::Impl {
+  Scorer* scorer;
+  std::unique_ptr<torch::optim::AdamW> optimizer;
+};
+
+Trainer::Trainer(Scorer& scorer, const TrainConfig& config) : impl_(std::make_unique<Impl>()), config_(config) {
+  core::Require(config.keep_fraction > 0.0 && config.keep_fraction <= 1.0, "train config",
+                "keep_fraction must be in (0, 1]");
+  torch::set_num_threads(std::max(1, config.threads));
+  impl_->scorer = &scorer;
+  impl_->optimizer = std::make_unique<torch::optim::AdamW>(
+      scorer.impl().net->parameters(),
+      torch::optim::AdamWOptions(config.learning_rate).weight_decay(config.weight_decay));
+}
+
+Trainer::~Trainer() = default;
+
+StepLosses Trainer::Step(const TrainBatch& batch) {
+  const int keep = std::max(1, static_cast<int>(std::lround(batch.candidates * config_.keep_fraction)));
+  const TrainBatch kept = GatherCandidates(batch, DropoutIndices(batch.candidates, keep, config_.seed, steps_));
+  ScorerNet& net = impl_->scorer->impl().net;
+  net->train();
+  const Tensors t = ToTensors(kept, impl_->scorer->config());
+  impl_->optimizer->zero_grad();
+  auto [loss, parts] = Losses(net, t, config_.weights, impl_->scorer->config().hc_head);
+  loss.backward();
+  impl_->optimizer->step();
+  ++steps_;
+  return parts;
+}
+
+StepLosses Trainer::Evaluate(const TrainBatch& batch) const {
+  torch::NoGradGuard no_grad;
+  ScorerNet& net = impl_->scorer->impl().net;
+  net->eval();
+  return Losses(net, ToTensors(batch, impl_->scorer->config()), config_.weights, impl_->scorer->config().hc_head)
+      .second;
+}
+
+}  // namespace gtrs::gtrs_scorer

@@ -1,0 +1,72 @@
+#pragma once
+
+// Training the scorer with GTRS's losses: BCE-with-logits per metric
+// against its label (NC and DDC's 0.5 mapped to 0, EP a soft target),
+// weights NC 3, DAC 3, DDC 1, TLC 3, EP 2, TTC 4, LK 2 (HC 1 with an HC
+// head), plus the imitation loss: soft-label cross-entropy of
+// log_softmax(l_imi) against softmax(-sum of squared (x, y) errors at the 8
+// expert times / 0.5) over the candidates. Vocabulary dropout: each step
+// keeps a random subset (half by default) of the candidates, the same for
+// the whole batch, with the labels gathered at the same indices. AdamW.
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "planner/gtrs/scorer.h"
+
+namespace gtrs::gtrs_scorer {
+
+struct LossWeights {
+  double nc = 3.0, dac = 3.0, ddc = 1.0, tlc = 3.0, ep = 2.0, ttc = 4.0, lk = 2.0, hc = 1.0;
+  double imitation = 1.0;
+  double imitation_temperature = 0.5;  // m^2
+};
+
+struct TrainConfig {
+  double learning_rate = 1e-3;
+  double weight_decay = 1e-4;
+  double keep_fraction = 0.5;  // vocabulary dropout
+  uint64_t seed = 0;
+  int threads = 2;
+  LossWeights weights;
+};
+
+// B frames over one candidate set: images B x 3 x H x W (float CHW in
+// [0, 1]), status B x 8 (StatusVector), candidates N x 120, labels
+// B x N x 8 (dataset label order), future B x 8 x 3 (the expert's poses at
+// 0.5 ... 4.0 s).
+struct TrainBatch {
+  int frames = 0, candidates = 0;
+  std::vector<float> images, status, candidate_poses, labels, future;
+};
+
+// `keep` distinct indices of [0, n), sorted, for training step `step` of a
+// run seeded `seed`: the same for a (seed, step) whatever else happens.
+std::vector<int> DropoutIndices(int n, int keep, uint64_t seed, int64_t step);
+// The batch restricted to the candidates at `indices` (labels gathered too).
+TrainBatch GatherCandidates(const TrainBatch& batch, const std::vector<int>& indices);
+
+struct StepLosses {
+  double total = 0.0, imitation = 0.0;
+  double metric[kNumMetrics] = {0, 0, 0, 0, 0, 0, 0, 0};
+};
+
+class Trainer {
+ public:
+  Trainer(Scorer& scorer, const TrainConfig& config);
+  ~Trainer();
+  // One optimiser step on the batch, after vocabulary dropout.
+  StepLosses Step(const TrainBatch& batch);
+  // The losses on the batch without dropout or an update.
+  StepLosses Evaluate(const TrainBatch& batch) const;
+  int64_t steps() const { return steps_; }
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  TrainConfig config_;
+  int64_t steps_ = 0;
+};
+
+}  // namespace gtrs::gtrs_scorer

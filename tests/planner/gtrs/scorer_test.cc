@@ -1,0 +1,165 @@
+// The GTRS-Dense scorer on libtorch: shapes, determinism, checkpoints,
+// vocabulary dropout, the selection formula, and that training learns.
+
+#include "planner/gtrs/scorer.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <random>
+#include <set>
+
+#include "core/error.h"
+#include "planner/gtrs/selection.h"
+#include "planner/gtrs/training.h"
+#include "tests/support/test_support.h"
+
+namespace gtrs::gtrs_scorer {
+namespace {
+
+ScorerConfig Small() {
+  ScorerConfig c;
+  c.image_width = 64;
+  c.image_height = 32;
+  c.cnn_channels = {8, 16, 16, 16};
+  c.d_model = 32;
+  c.heads = 4;
+  c.ffn = 64;
+  c.decoder_layers = 2;
+  c.tokenizer_hidden = 64;
+  c.head_hidden = 64;
+  c.seed = 7;
+  return c;
+}
+
+std::vector<float> Random(size_t n, uint64_t seed, float lo = 0.0f, float hi = 1.0f) {
+  std::mt19937_64 rng(seed);
+  std::vector<float> v(n);
+  for (float& x : v) x = lo + (hi - lo) * static_cast<float>((rng() >> 11) * 0x1.0p-53);
+  return v;
+}
+
+ScorerInput Input(const ScorerConfig& c, int candidates, uint64_t seed = 1) {
+  ScorerInput in;
+  in.image_chw = Random(3u * c.image_width * c.image_height, seed);
+  in.status = StatusVector(1, 8.0, 0.1, 0.3, 0.0);
+  in.candidates = Random(static_cast<size_t>(candidates) * 120, seed + 1, -5.0f, 20.0f);
+  return in;
+}
+
+TEST(Scorer, OutputShapesForAnyCandidateCount) {
+  const Scorer s(Small());
+  for (int n : {1, 7, 300}) {
+    const ScorerOutput o = s.Score(Input(s.config(), n));
+    ASSERT_EQ(o.candidates, n);
+    ASSERT_EQ(o.logits.size(), static_cast<size_t>(n) * 9);
+    for (int c = 0; c < n; ++c) {
+      EXPECT_EQ(o.metric(c, kHc), 0.0f);  // no HC head in this config
+      EXPECT_TRUE(std::isfinite(o.imitation(c)));
+    }
+  }
+  EXPECT_GT(s.parameter_count(), 10000);
+  ScorerInput bad = Input(s.config(), 3);
+  bad.image_chw.pop_back();
+  EXPECT_THROW(s.Score(bad), core::InputError);
+}
+
+TEST(Scorer, InferenceIsDeterministicAndCheckpointsRoundTripBitForBit) {
+  const Scorer a(Small()), b(Small());
+  const ScorerInput in = Input(a.config(), 50);
+  const ScorerOutput oa = a.Score(in);
+  EXPECT_EQ(oa.logits, a.Score(in).logits);
+  EXPECT_EQ(oa.logits, b.Score(in).logits);  // same seed, same weights
+  ScorerConfig other = Small();
+  other.seed = 8;
+  EXPECT_NE(oa.logits, Scorer(other).Score(in).logits);
+  const std::string path = ::testing::TempDir() + "/scorer_roundtrip.pt";
+  a.Save(path);
+  const Scorer back = Scorer::Load(path);
+  EXPECT_EQ(back.config(), a.config());
+  EXPECT_EQ(back.Score(in).logits, oa.logits);
+  {
+    std::ofstream(path + ".bad") << "not a checkpoint";
+  }
+  testing::ExpectInputError([&] { Scorer::Load(path + ".bad"); }, path + ".bad", {"not a readable"});
+}
+
+TEST(Training, DropoutKeepsExactlyHalfAndGathersTheMatchingLabels) {
+  const std::vector<int> idx = DropoutIndices(100, 50, 3, 0);
+  ASSERT_EQ(idx.size(), 50u);
+  EXPECT_EQ(std::set<int>(idx.begin(), idx.end()).size(), 50u);
+  EXPECT_TRUE(std::is_sorted(idx.begin(), idx.end()));
+  EXPECT_EQ(idx, DropoutIndices(100, 50, 3, 0));
+  EXPECT_NE(idx, DropoutIndices(100, 50, 3, 1));
+  EXPECT_NE(idx, DropoutIndices(100, 50, 4, 0));
+  TrainBatch b;
+  b.frames = 2;
+  b.candidates = 100;
+  for (int c = 0; c < 100; ++c)
+    for (int k = 0; k < 120; ++k) b.candidate_poses.push_back(c + k / 1000.0f);
+  for (int f = 0; f < 2; ++f)
+    for (int c = 0; c < 100; ++c)
+      for (int m = 0; m < 8; ++m) b.labels.push_back(f * 1000 + c * 10 + m);
+  const TrainBatch g = GatherCandidates(b, idx);
+  ASSERT_EQ(g.candidates, 50);
+  for (int j = 0; j < 50; ++j) {
+    EXPECT_EQ(g.candidate_poses[j * 120], static_cast<float>(idx[j]));
+    for (int f = 0; f < 2; ++f)
+      for (int m = 0; m < 8; ++m) EXPECT_EQ(g.labels[(f * 50 + j) * 8 + m], f * 1000 + idx[j] * 10 + m);
+  }
+}
+
+TEST(Selection, FormulaOnHandMadeLogits) {
+  ScorerOutput o;
+  o.candidates = 2;
+  // Candidate 0 safe but unlikely under imitation; candidate 1 likely but off the road.
+  o.logits = {5, 5, 5, 5, 2, 5, 5, 0, /*imi*/ 0,
+              5, -5, 5, 5, 2, 5, 5, 0, /*imi*/ 3};
+  const SelectionWeights w = SelectionWeights::GtrsDense();
+  const std::vector<double> s = SelectionScores(o, w);
+  auto ls = [](double x) { return -std::log1p(std::exp(-x)); };
+  auto sg = [](double x) { return 1.0 / (1.0 + std::exp(-x)); };
+  const double log_z = std::log(std::exp(0.0) + std::exp(3.0));
+  const double expect0 = 0.01 * (0.0 - log_z) + 0.1 * ls(5) + 0.5 * ls(5) + 0.5 * ls(5) + 0.5 * ls(5) +
+                         3.0 * std::log(5 * sg(5) + 5 * sg(2) + 2 * sg(5));
+  const double expect1 = 0.01 * (3.0 - log_z) + 0.1 * ls(5) + 0.5 * ls(5) + 0.5 * ls(-5) + 0.5 * ls(5) +
+                         3.0 * std::log(5 * sg(5) + 5 * sg(2) + 2 * sg(5));
+  EXPECT_NEAR(s[0], expect0, 1e-9);
+  EXPECT_NEAR(s[1], expect1, 1e-9);
+  EXPECT_EQ(SelectBest(o, w), 0);
+  // With imitation weighted heavily, the likely one wins.
+  SelectionWeights imi = w;
+  imi.imitation = 10.0;
+  EXPECT_EQ(SelectBest(o, imi), 1);
+  EXPECT_THROW(SelectionWeights::Named("nope"), core::InputError);
+}
+
+TEST(Training, LossFallsWhenOverfittingAHandfulOfFrames) {
+  Scorer s(Small());
+  TrainConfig tc;
+  tc.learning_rate = 3e-3;
+  tc.threads = 2;
+  Trainer trainer(s, tc);
+  const ScorerConfig& c = s.config();
+  TrainBatch b;
+  b.frames = 3;
+  b.candidates = 64;
+  b.images = Random(3u * 3 * c.image_width * c.image_height, 11);
+  for (int f = 0; f < 3; ++f) {
+    const auto st = StatusVector(f % 4, 5.0 + f, 0.0, 0.1, 0.0);
+    b.status.insert(b.status.end(), st.begin(), st.end());
+    for (int k = 1; k <= 8; ++k) b.future.insert(b.future.end(), {2.0f * k, 0.2f * k * f, 0.0f});
+  }
+  b.candidate_poses = Random(64u * 120, 12, -5.0f, 20.0f);
+  const std::vector<float> coin = Random(3u * 64 * 8, 13);
+  for (float x : coin) b.labels.push_back(x > 0.5f ? 1.0f : 0.0f);
+  const double before = trainer.Evaluate(b).total;
+  for (int i = 0; i < 60; ++i) trainer.Step(b);
+  const double after = trainer.Evaluate(b).total;
+  EXPECT_LT(after, 0.7 * before) << before << " -> " << after;
+  EXPECT_EQ(trainer.steps(), 60);
+}
+
+}  // namespace
+}  // namespace gtrs::gtrs_scorer
