@@ -9,6 +9,7 @@
 #include "bench/run_command.h"
 #include "bench/score_command.h"
 #include "bench/vocab_command.h"
+#include "planner/gtrs/train_run.h"
 #include "core/error.h"
 #include "scenarios/suite_io.h"
 #include "sim/sumo/sumo_world.h"
@@ -59,6 +60,12 @@ int main(int argc, char** argv) {
   run_cmd->add_flag("!--no-human-filter", run.human_filter, "Do not apply NAVSIM's human filter");
   run_cmd->add_flag("!--no-progress", run.progress, "No progress bar");
   AddViewOptions(run_cmd, run.views);
+  run_cmd->add_option("--checkpoint", run.planner_args.checkpoint, "gtrs-dense: a `gtrs-bench train` folder")
+      ->capture_default_str();
+  run_cmd->add_option("--vocab", run.planner_args.vocab, "gtrs-dense: the candidate vocabulary (V_L)")
+      ->capture_default_str();
+  run_cmd->add_option("--variant", run.planner_args.variant, "gtrs-dense: hydra-mdp, gtrs-dense or gtrs-aug weights")
+      ->capture_default_str();
 
   gtrs::bench::ExportArgs exp;
   CLI::App* export_cmd = app.add_subcommand("export-scenes", "Write a suite's stage-1 scenes as epdms-scene/1 files");
@@ -108,11 +115,25 @@ int main(int argc, char** argv) {
   collect_cmd->add_option("--limit", col.limit, "Only the first N scenarios");
   collect_cmd->add_flag("!--no-progress", col.progress, "No progress bar");
 
+  std::string train_config;
+  CLI::App* train_cmd = app.add_subcommand("train", "Train the GTRS-Dense scorer on a collected dataset");
+  train_cmd->add_option("--config", train_config, "Training config (JSON; see planner/gtrs/train_run.h)")->required();
+  bool train_progress = true;
+  train_cmd->add_flag("!--no-progress", train_progress, "No progress bar");
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (score_cmd->parsed()) gtrs::bench::RunScore(score, std::cout);
     if (run_cmd->parsed())
       gtrs::bench::RunSuite(run, gtrs::scenarios::LoadSuite(run.suite_path), SumoFactory(), std::cout, std::cerr);
+    if (train_cmd->parsed()) {
+      gtrs::gtrs_scorer::TrainRunConfig c = gtrs::gtrs_scorer::ReadTrainConfig(train_config);
+      c.revision = gtrs::bench::HarnessRevision();
+      const auto s = gtrs::gtrs_scorer::RunTraining(c, std::cerr, train_progress);
+      std::cout << "trained " << s.steps << " steps (" << s.resumed_from << " resumed) in " << s.seconds
+                << " s, " << s.frames_per_s << " frames/s; loss " << s.first_loss << " -> " << s.last_loss
+                << "; checkpoint in " << c.out_dir << "\n";
+    }
     if (vocab_cmd->parsed())
       gtrs::bench::RunVocab(voc, gtrs::scenarios::LoadSuite(voc.suite_path), SumoFactory(), std::cout, std::cerr);
     if (collect_cmd->parsed())

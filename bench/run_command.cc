@@ -21,6 +21,7 @@
 #include "metrics/two_stage.h"
 #include "planner/constant_velocity.h"
 #include "planner/expert.h"
+#include "planner/gtrs/gtrs_dense_planner.h"
 #include "planner/pdm_closed.h"
 #include "sim/closed_loop.h"
 
@@ -35,23 +36,36 @@ using nlohmann::ordered_json;
 
 namespace {
 
-std::map<std::string, std::function<std::unique_ptr<planner::Planner>()>>& Registry() {
-  static std::map<std::string, std::function<std::unique_ptr<planner::Planner>()>> registry = {
-      {"pdm-closed", [] { return std::make_unique<planner::PdmClosedPlanner>(); }},
-      {"constant-velocity", [] { return std::make_unique<planner::ConstantVelocityPlanner>(); }},
-      {"expert", [] { return std::make_unique<planner::ExpertPlanner>(); }}};
+using Factory = std::function<std::unique_ptr<planner::Planner>(const PlannerArgs&)>;
+
+std::map<std::string, Factory>& Registry() {
+  static std::map<std::string, Factory> registry = {
+      {"pdm-closed", [](const PlannerArgs&) { return std::make_unique<planner::PdmClosedPlanner>(); }},
+      {"constant-velocity", [](const PlannerArgs&) { return std::make_unique<planner::ConstantVelocityPlanner>(); }},
+      {"expert", [](const PlannerArgs&) { return std::make_unique<planner::ExpertPlanner>(); }},
+      {"gtrs-dense", [](const PlannerArgs& a) -> std::unique_ptr<planner::Planner> {
+         gtrs_scorer::GtrsDenseOptions o;
+         o.checkpoint_dir = a.checkpoint;
+         o.vocab_path = a.vocab;
+         o.variant = a.variant;
+         return std::make_unique<gtrs_scorer::GtrsDensePlanner>(o);
+       }}};
   return registry;
 }
 
 }  // namespace
 
 void RegisterPlanner(const std::string& name, std::function<std::unique_ptr<planner::Planner>()> make) {
-  Registry()[name] = std::move(make);
+  Registry()[name] = [make](const PlannerArgs&) { return make(); };
 }
 
-std::unique_ptr<planner::Planner> MakePlanner(const std::string& name) {
+void RegisterPlanner(const std::string& name, Factory make) { Registry()[name] = std::move(make); }
+
+const char* HarnessRevision() { return GTRS_GIT_REVISION; }
+
+std::unique_ptr<planner::Planner> MakePlanner(const std::string& name, const PlannerArgs& args) {
   auto it = Registry().find(name);
-  if (it != Registry().end()) return it->second();
+  if (it != Registry().end()) return it->second(args);
   std::string known;
   for (const auto& [n, make] : Registry()) known += (known.empty() ? "" : ", ") + n;
   throw core::InputError("--planner", "unknown planner '" + name + "' (known: " + known + ")");
@@ -356,6 +370,13 @@ ordered_json Manifest(const RunArgs& args, const scenarios::Suite& suite, const 
   manifest["metric_spec"] = "navsim-v2-epdms (docs/epdms.md)";
   manifest["suite"] = {{"name", suite.name}, {"version", suite.version}, {"file", suite.file}, {"hash", suite.hash}};
   manifest["planner"] = {{"name", args.planner}};
+  if (args.planner == "gtrs-dense") {
+    const std::string info = args.planner_args.checkpoint + "/checkpoint.json";
+    manifest["planner"]["config"] = {{"checkpoint", args.planner_args.checkpoint},
+                                     {"checkpoint_manifest", nlohmann::json::parse(ReadFile(info))},
+                                     {"vocab", args.planner_args.vocab},
+                                     {"variant", args.planner_args.variant}};
+  }
   if (args.planner == "pdm-closed") {
     const planner::PdmClosedConfig c;
     manifest["planner"]["config"] = {{"lateral_offsets_m", c.lateral_offsets_m},
@@ -443,7 +464,7 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite, const s
   if (args.mode == "closed-loop" && args.traffic != "reactive")
     throw core::InputError("--traffic", "closed-loop driving is always reactive");
   if (args.jobs < 1) throw core::InputError("--jobs", "must be at least 1, got " + std::to_string(args.jobs));
-  const std::unique_ptr<planner::Planner> probe = MakePlanner(args.planner);  // fails early on an unknown name
+  const std::unique_ptr<planner::Planner> probe = MakePlanner(args.planner, args.planner_args);  // fails early on an unknown name
   const bool cameras = probe->needs_cameras();
   render::SensorOptions sensor_options = SensorOptionsFor(args.views, suite);
   sensor_options.back = probe->needs_back_view();
@@ -475,7 +496,7 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite, const s
   auto task = [&](size_t i) {
     sim::EvalOptions o = options;
     o.checkpoint_dir = (work / ("ckpt_" + std::to_string(i))).string();
-    std::unique_ptr<planner::Planner> p = MakePlanner(args.planner);
+    std::unique_ptr<planner::Planner> p = MakePlanner(args.planner, args.planner_args);
     if (rig) o.cameras = [&rig](const core::Scene& scene, bool synthetic) { return rig->Render(scene, synthetic); };
     return closed ? ClosedLoopToJson(sim::RunClosedLoop(todo[i], factory, *p, o))
                   : ResultToJson(sim::RunTwoStage(todo[i], factory, *p, o));

@@ -29,6 +29,13 @@ struct ViewArgs {
   std::string view_size = "512x128"; // stitched views, WIDTHxHEIGHT
 };
 
+// Options for learned planners (gtrs-dense).
+struct PlannerArgs {
+  std::string checkpoint = "data/models/gtrs_dense";  // a `gtrs-bench train` folder
+  std::string vocab = "data/vocab/train_8192.npy";    // the candidates (V_L)
+  std::string variant = "gtrs-dense";                 // selection weights
+};
+
 struct RunArgs {
   std::string suite_path;
   std::string planner = "pdm-closed";
@@ -40,12 +47,18 @@ struct RunArgs {
   int limit = 0;                     // first N scenarios only (0: all)
   bool progress = true;              // a progress bar on standard error
   ViewArgs views;
+  PlannerArgs planner_args;
 };
 
 // The planners the CLI knows: pdm-closed, constant-velocity, expert, and
 // any registered with RegisterPlanner (a library adds its own by name).
-std::unique_ptr<planner::Planner> MakePlanner(const std::string& name);
+std::unique_ptr<planner::Planner> MakePlanner(const std::string& name, const PlannerArgs& args = {});
 void RegisterPlanner(const std::string& name, std::function<std::unique_ptr<planner::Planner>()> make);
+void RegisterPlanner(const std::string& name,
+                     std::function<std::unique_ptr<planner::Planner>(const PlannerArgs&)> make);
+
+// The git revision the harness was built from.
+const char* HarnessRevision();
 
 // The camera-view settings of a run: the rig rotation, the view size and
 // each stage's degradation spec (the suite's unless --degrade overrides

@@ -6,7 +6,7 @@ packages=(
   libeigen3-dev nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   sumo sumo-tools libtinyxml2-dev libssl-dev
-  libtorch-dev
+  libtorch-dev libopenblas0-pthread
   libosmesa6-dev libglu1-mesa-dev libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev
 )
 missing=()

@@ -69,6 +69,6 @@ gtrs_add_test(gtrs_render_tests
   LABELS render)
 
 gtrs_add_test(gtrs_scorer_tests
-  SOURCES planner/gtrs/scorer_test.cc
-  LIBS gtrs_planner_gtrs
+  SOURCES planner/gtrs/scorer_test.cc planner/gtrs/train_run_test.cc
+  LIBS gtrs_planner_gtrs gtrs_render
   LABELS torch)

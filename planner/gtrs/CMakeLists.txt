@@ -3,9 +3,11 @@
 find_package(Torch REQUIRED)
 add_library(gtrs_planner_gtrs
   dataset.cc
+  gtrs_dense_planner.cc
   kmeans.cc
   scorer.cc
   selection.cc
+  train_run.cc
   training.cc
   vocabulary.cc
 )

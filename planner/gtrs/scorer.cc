@@ -1,5 +1,7 @@
 #include "planner/gtrs/scorer.h"
 
+#include <dlfcn.h>
+
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
@@ -54,6 +56,12 @@ void CheckConfig(const ScorerConfig& c) {
 }
 
 }  // namespace
+
+void SetThreads(int threads) {
+  using SetBlasThreads = void (*)(int);
+  if (auto f = reinterpret_cast<SetBlasThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) f(1);
+  torch::set_num_threads(std::max(1, threads));
+}
 
 std::pair<int, int> FeatureSize(const ScorerConfig& c) {
   const int stride = 1 << c.cnn_channels.size();

@@ -31,6 +31,10 @@ struct Scorer::Impl {
   ScorerNet net{nullptr};
 };
 
+// libtorch's intra-op threads; the BLAS below it (OpenBLAS, when it is the
+// system's) runs on one, as two thread pools on two cores slow each other.
+void SetThreads(int threads);
+
 // The feature map size the CNN gives for the config's image.
 std::pair<int, int> FeatureSize(const ScorerConfig& config);
 

@@ -120,7 +120,7 @@ struct Trainer::Impl {
 Trainer::Trainer(Scorer& scorer, const TrainConfig& config) : impl_(std::make_unique<Impl>()), config_(config) {
   core::Require(config.keep_fraction > 0.0 && config.keep_fraction <= 1.0, "train config",
                 "keep_fraction must be in (0, 1]");
-  torch::set_num_threads(std::max(1, config.threads));
+  SetThreads(config.threads);
   impl_->scorer = &scorer;
   impl_->optimizer = std::make_unique<torch::optim::AdamW>(
       scorer.impl().net->parameters(),
@@ -141,6 +141,26 @@ StepLosses Trainer::Step(const TrainBatch& batch) {
   impl_->optimizer->step();
   ++steps_;
   return parts;
+}
+
+void Trainer::SaveState(const std::string& path) const {
+  torch::serialize::OutputArchive archive;
+  impl_->optimizer->save(archive);
+  archive.write("steps", c10::IValue(steps_));
+  archive.save_to(path);
+}
+
+void Trainer::LoadState(const std::string& path) {
+  torch::serialize::InputArchive archive;
+  try {
+    archive.load_from(path);
+    impl_->optimizer->load(archive);
+    c10::IValue steps;
+    archive.read("steps", steps);
+    steps_ = steps.toInt();
+  } catch (const c10::Error& e) {
+    throw core::InputError(path, std::string("not a readable optimiser state: ") + e.what_without_backtrace());
+  }
 }
 
 StepLosses Trainer::Evaluate(const TrainBatch& batch) const {

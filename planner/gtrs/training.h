@@ -11,6 +11,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "planner/gtrs/scorer.h"
@@ -61,6 +62,10 @@ class Trainer {
   // The losses on the batch without dropout or an update.
   StepLosses Evaluate(const TrainBatch& batch) const;
   int64_t steps() const { return steps_; }
+  // The optimiser's state and the step count, for resuming a run (the
+  // weights go with Scorer::Save).
+  void SaveState(const std::string& path) const;
+  void LoadState(const std::string& path);
 
  private:
   struct Impl;

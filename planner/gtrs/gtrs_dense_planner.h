@@ -1,0 +1,48 @@
+#pragma once
+
+// The GTRS-Dense planner: the harness renders the stitched front view, the
+// scorer rates every candidate (the vocabulary, plus any extra candidates a
+// caller adds, such as a generator's proposals), the selection formula of
+// the configured variant picks one, and its 40 poses are the plan.
+
+#include <memory>
+#include <string>
+
+#include "core/scene.h"
+#include "planner/gtrs/scorer.h"
+#include "planner/gtrs/selection.h"
+#include "planner/planner.h"
+
+namespace gtrs::gtrs_scorer {
+
+struct GtrsDenseOptions {
+  std::string checkpoint_dir;  // a `gtrs-bench train` output folder
+  std::string vocab_path;      // the candidates (V_L); the scorer is vocabulary-agnostic
+  std::string variant = "gtrs-dense";  // selection weights (selection.h)
+  int threads = 1;             // libtorch threads (1 keeps it safe in the harness' forked rollouts)
+};
+
+class GtrsDensePlanner : public planner::Planner {
+ public:
+  explicit GtrsDensePlanner(const GtrsDenseOptions& options);
+  ~GtrsDensePlanner() override;
+
+  std::string name() const override { return "gtrs-dense"; }
+  bool needs_cameras() const override { return true; }
+  core::Trajectory Plan(const planner::PlannerInput& input) override;
+
+  // Extra candidates (40 poses at 0.1 s each) scored with the vocabulary.
+  void SetExtraCandidates(const core::CandidateSet& extra);
+  // The scores of every candidate of the last plan, and the pick.
+  const ScorerOutput& last_output() const { return last_; }
+  int last_pick() const { return last_pick_; }
+  size_t candidate_count() const;
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+  ScorerOutput last_;
+  int last_pick_ = -1;
+};
+
+}  // namespace gtrs::gtrs_scorer

@@ -1,0 +1,320 @@
+#include "planner/gtrs/train_run.h"
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <nlohmann/json.hpp>
+#include <ostream>
+#include <random>
+#include <sstream>
+
+#include "core/error.h"
+#include "core/sha256.h"
+#include "planner/gtrs/dataset.h"
+#include "planner/gtrs/vocabulary.h"
+#include "sim/render/camera_rig.h"
+
+namespace gtrs::gtrs_scorer {
+
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::ordered_json;
+constexpr const char* kCheckpointFormat = "gtrs-scorer-checkpoint/1";
+
+std::string ReadText(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  core::Require(static_cast<bool>(in), path, "cannot read the file");
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+void WriteText(const fs::path& path, const std::string& text) {
+  const fs::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    out << text;
+    core::Require(static_cast<bool>(out), tmp.string(), "cannot write");
+  }
+  fs::rename(tmp, path);
+}
+
+json ToJson(const TrainRunConfig& c) {
+  const ScorerConfig& s = c.scorer;
+  const TrainConfig& t = c.train;
+  const LossWeights& w = t.weights;
+  json j;
+  j["dataset"] = c.dataset_dir;
+  j["vocab"] = c.vocab_path;
+  j["out"] = c.out_dir;
+  j["scorer"] = {{"image_width", s.image_width}, {"image_height", s.image_height}, {"cnn_channels", s.cnn_channels},
+                 {"d_model", s.d_model}, {"heads", s.heads}, {"ffn", s.ffn}, {"decoder_layers", s.decoder_layers},
+                 {"tokenizer_hidden", s.tokenizer_hidden}, {"head_hidden", s.head_hidden}, {"hc_head", s.hc_head},
+                 {"seed", s.seed}};
+  j["train"] = {{"learning_rate", t.learning_rate}, {"weight_decay", t.weight_decay},
+                {"keep_fraction", t.keep_fraction}, {"seed", t.seed}, {"threads", t.threads},
+                {"batch_frames", c.batch_frames}, {"epochs", c.epochs}, {"rotated_views", c.rotated_views},
+                {"loss_weights", {{"nc", w.nc}, {"dac", w.dac}, {"ddc", w.ddc}, {"tlc", w.tlc}, {"ep", w.ep},
+                                  {"ttc", w.ttc}, {"lk", w.lk}, {"hc", w.hc}, {"imitation", w.imitation},
+                                  {"imitation_temperature", w.imitation_temperature}}}};
+  return j;
+}
+
+// Reads `key` of `obj` into `out` if present, refusing a wrong type.
+template <typename T>
+void Field(const nlohmann::json& obj, const char* key, const std::string& where, T* out) {
+  if (!obj.contains(key)) return;
+  try {
+    *out = obj.at(key).get<T>();
+  } catch (const nlohmann::json::exception&) {
+    throw core::InputError(where + "." + key, "wrong type: " + obj.at(key).dump());
+  }
+}
+
+void OnlyKeys(const nlohmann::json& obj, const std::string& where, std::initializer_list<const char*> keys) {
+  for (auto it = obj.begin(); it != obj.end(); ++it) {
+    bool known = false;
+    for (const char* k : keys) known |= it.key() == k;
+    core::Require(known, where.empty() ? it.key() : where + "." + it.key(), "unknown field");
+  }
+}
+
+// A permutation of [0, n) for an epoch; our own draws, so the order is the
+// same with any standard library.
+std::vector<size_t> EpochOrder(size_t n, uint64_t seed, int64_t epoch) {
+  std::vector<size_t> order(n);
+  for (size_t i = 0; i < n; ++i) order[i] = i;
+  std::mt19937_64 rng(seed * 0x9E3779B97F4A7C15ull + static_cast<uint64_t>(epoch) + 1);
+  for (size_t i = n; i > 1; --i) std::swap(order[i - 1], order[rng() % i]);
+  return order;
+}
+
+}  // namespace
+
+TrainRunConfig ReadTrainConfig(const std::string& path) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(ReadText(path));
+  } catch (const nlohmann::json::parse_error& e) {
+    throw core::InputError(path, std::string("not valid JSON: ") + e.what());
+  }
+  core::Require(j.is_object(), path, "expected a JSON object");
+  TrainRunConfig c;
+  try {
+    OnlyKeys(j, "", {"dataset", "vocab", "out", "scorer", "train"});
+    for (const char* k : {"dataset", "vocab", "out"}) core::Require(j.contains(k), k, "missing field");
+    const fs::path base = fs::path(path).parent_path();
+    auto resolve = [&](const std::string& p) { return fs::path(p).is_absolute() ? p : (base / p).lexically_normal().string(); };
+    c.dataset_dir = resolve(j.at("dataset").get<std::string>());
+    c.vocab_path = resolve(j.at("vocab").get<std::string>());
+    c.out_dir = resolve(j.at("out").get<std::string>());
+    if (j.contains("scorer")) {
+      const auto& s = j["scorer"];
+      OnlyKeys(s, "scorer", {"image_width", "image_height", "cnn_channels", "d_model", "heads", "ffn",
+                             "decoder_layers", "tokenizer_hidden", "head_hidden", "hc_head", "seed"});
+      Field(s, "image_width", "scorer", &c.scorer.image_width);
+      Field(s, "image_height", "scorer", &c.scorer.image_height);
+      Field(s, "cnn_channels", "scorer", &c.scorer.cnn_channels);
+      Field(s, "d_model", "scorer", &c.scorer.d_model);
+      Field(s, "heads", "scorer", &c.scorer.heads);
+      Field(s, "ffn", "scorer", &c.scorer.ffn);
+      Field(s, "decoder_layers", "scorer", &c.scorer.decoder_layers);
+      Field(s, "tokenizer_hidden", "scorer", &c.scorer.tokenizer_hidden);
+      Field(s, "head_hidden", "scorer", &c.scorer.head_hidden);
+      Field(s, "hc_head", "scorer", &c.scorer.hc_head);
+      Field(s, "seed", "scorer", &c.scorer.seed);
+    }
+    if (j.contains("train")) {
+      const auto& t = j["train"];
+      OnlyKeys(t, "train", {"learning_rate", "weight_decay", "keep_fraction", "seed", "threads", "batch_frames",
+                            "epochs", "rotated_views", "loss_weights"});
+      Field(t, "learning_rate", "train", &c.train.learning_rate);
+      Field(t, "weight_decay", "train", &c.train.weight_decay);
+      Field(t, "keep_fraction", "train", &c.train.keep_fraction);
+      Field(t, "seed", "train", &c.train.seed);
+      Field(t, "threads", "train", &c.train.threads);
+      Field(t, "batch_frames", "train", &c.batch_frames);
+      Field(t, "epochs", "train", &c.epochs);
+      Field(t, "rotated_views", "train", &c.rotated_views);
+      if (t.contains("loss_weights")) {
+        const auto& w = t["loss_weights"];
+        LossWeights& lw = c.train.weights;
+        OnlyKeys(w, "train.loss_weights",
+                 {"nc", "dac", "ddc", "tlc", "ep", "ttc", "lk", "hc", "imitation", "imitation_temperature"});
+        for (auto [k, v] : {std::pair{"nc", &lw.nc}, {"dac", &lw.dac}, {"ddc", &lw.ddc}, {"tlc", &lw.tlc},
+                            {"ep", &lw.ep}, {"ttc", &lw.ttc}, {"lk", &lw.lk}, {"hc", &lw.hc},
+                            {"imitation", &lw.imitation}, {"imitation_temperature", &lw.imitation_temperature}})
+          Field(w, k, "train.loss_weights", v);
+      }
+    }
+  } catch (const core::InputError& e) {
+    throw core::InputError(path, e.what());
+  } catch (const nlohmann::json::exception& e) {
+    throw core::InputError(path, e.what());
+  }
+  core::Require(c.batch_frames >= 1, path, "train.batch_frames must be at least 1");
+  core::Require(c.epochs >= 1, path, "train.epochs must be at least 1");
+  return c;
+}
+
+std::string TrainConfigJson(const TrainRunConfig& c) { return ToJson(c).dump(1); }
+
+TrainSummary RunTraining(const TrainRunConfig& config, std::ostream& progress, bool show) {
+  const auto t_start = std::chrono::steady_clock::now();
+  const vocab::Vocabulary vocabulary = vocab::ReadVocabulary(config.vocab_path);
+  const std::string vocab_hash = vocab::VocabularyHash(vocabulary);
+  const dataset::Reader reader = dataset::Reader::Open(config.dataset_dir, {vocab_hash});
+  const dataset::Manifest& m = reader.manifest();
+  const std::string manifest_path = (fs::path(config.dataset_dir) / "dataset.json").string();
+  core::Require(m.view_width == config.scorer.image_width && m.view_height == config.scorer.image_height,
+                manifest_path,
+                "views are " + std::to_string(m.view_width) + " x " + std::to_string(m.view_height) +
+                    ", the scorer takes " + std::to_string(config.scorer.image_width) + " x " +
+                    std::to_string(config.scorer.image_height));
+  core::Require(reader.size() > 0, manifest_path, "the dataset has no frames");
+  const std::string dataset_hash = core::Sha256Hex(ReadText(manifest_path));
+
+  const fs::path out(config.out_dir);
+  fs::create_directories(out);
+  const fs::path weights = out / "checkpoint.pt", state = out / "optimizer.pt", info = out / "checkpoint.json",
+                 log = out / "loss.csv";
+  const json config_json = ToJson(config);
+  // A checkpoint in the folder: continue it, if it is this run's.
+  const bool resume = fs::exists(info);
+  if (resume) {
+    // The same run, perhaps with more epochs: continue it.
+    const json done = json::parse(ReadText(info.string()));
+    json a = done.at("config"), b = config_json;
+    a["train"].erase("epochs");
+    b["train"].erase("epochs");
+    core::Require(a == b && done.at("dataset_hash") == dataset_hash, info.string(),
+                  "this folder holds a run of another config or dataset; train into a fresh folder");
+  }
+  Scorer scorer = resume ? Scorer::Load(weights.string()) : Scorer(config.scorer);
+  Trainer trainer(scorer, config.train);
+  TrainSummary summary;
+  if (resume) {
+    trainer.LoadState(state.string());
+    summary.resumed_from = trainer.steps();
+  }
+  const int64_t per_epoch = static_cast<int64_t>((reader.size() + config.batch_frames - 1) / config.batch_frames);
+  const int64_t total = per_epoch * config.epochs;
+  // The log keeps the steps the checkpoint has (an interrupted run may have logged more).
+  {
+    std::vector<std::string> kept;
+    if (fs::exists(log)) {
+      std::ifstream in(log);
+      for (std::string line; std::getline(in, line) && static_cast<int64_t>(kept.size()) <= summary.resumed_from;)
+        kept.push_back(line);
+    }
+    std::ofstream rewrite(log, std::ios::trunc);
+    if (kept.empty()) {
+      rewrite << "step,epoch,total,imitation";
+      for (const char* n : dataset::kLabelNames) rewrite << "," << n;
+      rewrite << "\n";
+    }
+    for (const std::string& l : kept) rewrite << l << "\n";
+  }
+  std::ofstream log_out(log, std::ios::app);
+  log_out << std::setprecision(6);
+
+  auto save = [&](double last_loss) {
+    scorer.Save(weights.string() + ".tmp");
+    fs::rename(weights.string() + ".tmp", weights);
+    trainer.SaveState(state.string() + ".tmp");
+    fs::rename(state.string() + ".tmp", state);
+    json j;
+    j["format"] = kCheckpointFormat;
+    j["config"] = config_json;
+    j["vocabulary"] = {{"file", fs::path(config.vocab_path).filename().string()}, {"hash", vocab_hash},
+                       {"candidates", vocabulary.size()}};
+    j["dataset_hash"] = dataset_hash;
+    j["dataset"] = {{"suite", m.suite_name}, {"suite_hash", m.suite_hash}, {"frames", reader.size()}};
+    j["steps"] = trainer.steps();
+    j["epochs_done"] = trainer.steps() / per_epoch;
+    j["last_loss"] = last_loss;
+    j["parameters"] = scorer.parameter_count();
+    j["revision"] = config.revision;
+    WriteText(info, j.dump(1) + "\n");
+  };
+
+  const std::vector<float> candidates(vocabulary.poses.begin(), vocabulary.poses.end());
+  double last = 0.0;
+  bool first = true;
+  for (int64_t step = trainer.steps(); step < total; ++step) {
+    const int64_t epoch = step / per_epoch, in_epoch = step % per_epoch;
+    const std::vector<size_t> order = EpochOrder(reader.size(), config.train.seed, epoch);
+    TrainBatch b;
+    b.candidates = static_cast<int>(vocabulary.size());
+    b.candidate_poses = candidates;
+    for (int64_t k = in_epoch * config.batch_frames;
+         k < std::min<int64_t>((in_epoch + 1) * config.batch_frames, static_cast<int64_t>(reader.size())); ++k) {
+      const dataset::Frame f = reader.Get(order[k]);
+      size_t view = 0;
+      if (config.rotated_views && f.views.size() > 1)
+        view = (std::mt19937_64(config.train.seed ^ (static_cast<uint64_t>(step) << 20) ^ order[k])()) % f.views.size();
+      const std::vector<float> chw = core::ToChwFloat(f.Front(view));
+      b.images.insert(b.images.end(), chw.begin(), chw.end());
+      const auto st = StatusVector(f.command, f.vx, f.vy, f.ax, f.ay);
+      b.status.insert(b.status.end(), st.begin(), st.end());
+      // The expert's future in the view's frame (GTRS-Aug rotates the ground truth by -angle).
+      const core::Trajectory future = render::ToRotatedFrame({0.5, f.future}, f.views[view].rotation_deg);
+      for (const core::Pose2& p : future.poses)
+        b.future.insert(b.future.end(), {static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.heading)});
+      for (uint16_t h : f.views[view].labels) b.labels.push_back(dataset::FromHalf(h));
+      ++b.frames;
+    }
+    const StepLosses l = trainer.Step(b);
+    if (first) summary.first_loss = l.total, first = false;
+    last = l.total;
+    log_out << step + 1 << "," << epoch << "," << l.total << "," << l.imitation;
+    for (double x : l.metric) log_out << "," << x;
+    log_out << "\n";
+    if (show) {
+      const int width = 30, filled = static_cast<int>(width * (step + 1) / total);
+      progress << "\r[" << std::string(filled, '#') << std::string(width - filled, '.') << "] step " << step + 1 << "/"
+               << total << " epoch " << epoch + 1 << " loss " << std::fixed << std::setprecision(3) << l.total
+               << std::flush;
+    }
+    if ((step + 1) % per_epoch == 0 || step + 1 == total) {
+      log_out.flush();
+      save(last);
+    }
+  }
+  if (show) progress << "\n";
+  summary.steps = trainer.steps();
+  summary.last_loss = last;
+  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  const int64_t new_steps = summary.steps - summary.resumed_from;
+  summary.frames_per_s = summary.seconds > 0 ? new_steps * config.batch_frames / summary.seconds : 0.0;
+  if (!fs::exists(info)) save(last);
+  return summary;
+}
+
+Checkpoint LoadCheckpoint(const std::string& dir, const std::string& expected_vocab_hash) {
+  const std::string info_path = (fs::path(dir) / "checkpoint.json").string();
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(ReadText(info_path));
+  } catch (const nlohmann::json::exception& e) {
+    throw core::InputError(info_path, std::string("not a valid checkpoint manifest: ") + e.what());
+  }
+  core::Require(j.value("format", "") == kCheckpointFormat, info_path,
+                std::string("expected format ") + kCheckpointFormat);
+  Checkpoint c{Scorer::Load((fs::path(dir) / "checkpoint.pt").string()), j["vocabulary"]["hash"],
+               j["vocabulary"]["file"], j["dataset_hash"], j["steps"]};
+  if (!expected_vocab_hash.empty())
+    core::Require(c.vocab_hash == expected_vocab_hash, info_path,
+                  "trained with vocabulary " + c.vocab_file + " (" + c.vocab_hash.substr(0, 12) +
+                      "...), not the given one (" + expected_vocab_hash.substr(0, 12) + "...)");
+  // The stored config must be the one the weights were built with.
+  const nlohmann::json& s = j["config"]["scorer"];
+  ScorerConfig stored = c.scorer.config();
+  core::Require(s["d_model"] == stored.d_model && s["image_width"] == stored.image_width &&
+                    s["image_height"] == stored.image_height && s["decoder_layers"] == stored.decoder_layers,
+                info_path, "the manifest's scorer config does not match the weights in checkpoint.pt");
+  return c;
+}
+
+}  // namespace gtrs::gtrs_scorer

@@ -1,0 +1,148 @@
+// A whole training run on a small dataset, its checkpoint and resumption,
+// and the gtrs-dense planner on the trained scorer.
+
+#include "planner/gtrs/train_run.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include "core/sha256.h"
+#include "planner/gtrs/dataset.h"
+#include "planner/gtrs/gtrs_dense_planner.h"
+#include "planner/gtrs/vocabulary.h"
+#include "sim/render/image_io.h"
+#include "tests/support/scene_builder.h"
+#include "tests/support/test_support.h"
+
+namespace gtrs::gtrs_scorer {
+namespace {
+
+namespace fs = std::filesystem;
+
+class TrainRunTest : public testing::TempDirTest {
+ protected:
+  // 32 vocabulary trajectories, 6 frames of 64 x 32 views in two shards.
+  void SetUp() override {
+    TempDirTest::SetUp();
+    vocab::Vocabulary v = vocab::ReadVocabulary(std::string(GTRS_SOURCE_DIR) + "/data/vocab/gtrs_8192.npy");
+    v.poses.resize(32 * 120);
+    vocab::WriteVocabulary(Temp("v.npy"), v);
+    fs::create_directories(dir_ / "ds" / "shards");
+    dataset::Manifest m;
+    m.suite_name = "t";
+    m.vocab_file = "v.npy";
+    m.vocab_hash = vocab::VocabularyHash(v);
+    m.candidates = 32;
+    m.view_width = 64, m.view_height = 32;
+    std::mt19937_64 rng(5);
+    for (int s = 0; s < 2; ++s) {
+      std::vector<dataset::Frame> frames;
+      for (int i = 0; i < 3; ++i) {
+        dataset::Frame f;
+        f.token = "s" + std::to_string(s) + "/d" + std::to_string(i);
+        f.scenario = "s" + std::to_string(s);
+        f.vx = 5.0 + i;
+        f.command = 1;
+        for (int k = 1; k <= 8; ++k) f.future.push_back({2.5 * k, 0.0, 0.0});
+        dataset::FrameView view;
+        core::Image im(64, 32);
+        for (uint8_t& p : im.rgb) p = static_cast<uint8_t>(rng());
+        view.front_png = render::EncodePng(im);
+        core::LabelImage bev;
+        bev.width = bev.height = 8;
+        bev.labels.assign(64, 1);
+        view.bev_png = render::EncodePng(bev);
+        for (int c = 0; c < 32 * 8; ++c) view.labels.push_back(dataset::ToHalf((rng() & 1) ? 1.0f : 0.0f));
+        f.views.push_back(std::move(view));
+        frames.push_back(std::move(f));
+      }
+      const std::string file = "shards/s" + std::to_string(s) + ".gds";
+      dataset::WriteShard(Temp("ds/" + file), frames, 32);
+      std::ifstream in(Temp("ds/" + file), std::ios::binary);
+      const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      m.shards.push_back({f_name(s), file, 3, bytes.size(), core::Sha256Hex(bytes)});
+    }
+    dataset::WriteManifest(Temp("ds"), m);
+  }
+  static std::string f_name(int s) { return "s" + std::to_string(s); }
+
+  std::string Config(const std::string& out, int epochs) {
+    const std::string path = Temp(out + ".json");
+    std::ofstream(path) << R"({"dataset": "ds", "vocab": "v.npy", "out": ")" << out << R"(",
+      "scorer": {"image_width": 64, "image_height": 32, "cnn_channels": [8, 16, 16, 16], "d_model": 32,
+                 "heads": 4, "ffn": 64, "decoder_layers": 1, "tokenizer_hidden": 64, "head_hidden": 64},
+      "train": {"batch_frames": 2, "epochs": )" << epochs << R"(, "threads": 1, "learning_rate": 0.003}})";
+    return path;
+  }
+};
+
+TEST_F(TrainRunTest, TrainsWritesACheckpointAndResumesBitForBit) {
+  std::ostringstream progress;
+  const TrainSummary a = RunTraining(ReadTrainConfig(Config("a", 2)), progress, false);
+  EXPECT_EQ(a.steps, 6);  // 3 batches an epoch
+  for (const char* f : {"a/checkpoint.pt", "a/optimizer.pt", "a/checkpoint.json", "a/loss.csv"})
+    EXPECT_TRUE(fs::exists(Temp(f))) << f;
+  // An interrupted run: one epoch, then continued to two.
+  EXPECT_EQ(RunTraining(ReadTrainConfig(Config("b", 1)), progress, false).steps, 3);
+  const TrainSummary b = RunTraining(ReadTrainConfig(Config("b", 2)), progress, false);
+  EXPECT_EQ(b.resumed_from, 3);
+  EXPECT_EQ(b.steps, 6);
+  const Checkpoint ca = LoadCheckpoint(Temp("a")), cb = LoadCheckpoint(Temp("b"));
+  ScorerInput in;
+  in.image_chw.assign(3 * 64 * 32, 0.5f);
+  in.candidates = vocab::ReadVocabulary(Temp("v.npy")).poses;
+  EXPECT_EQ(ca.scorer.Score(in).logits, cb.scorer.Score(in).logits);
+  std::ifstream log(Temp("b/loss.csv"));
+  int lines = 0;
+  for (std::string l; std::getline(log, l);) ++lines;
+  EXPECT_EQ(lines, 7);  // header + 6 steps
+}
+
+TEST_F(TrainRunTest, BadConfigsAndMismatchesAreRefused) {
+  {
+    std::ofstream(Temp("bad.json")) << R"({"dataset": "ds", "vocab": "v.npy", "out": "x", "train": {"epoch": 2}})";
+  }
+  testing::ExpectInputError([&] { ReadTrainConfig(Temp("bad.json")); }, Temp("bad.json"), {"train.epoch", "unknown field"});
+  std::ostringstream progress;
+  TrainRunConfig c = ReadTrainConfig(Config("c", 1));
+  c.scorer.image_width = 128;
+  testing::ExpectInputError([&] { RunTraining(c, progress, false); }, Temp("ds/dataset.json"), {"64 x 32"});
+  RunTraining(ReadTrainConfig(Config("c", 1)), progress, false);
+  testing::ExpectInputError([&] { LoadCheckpoint(Temp("c"), "another-hash"); }, Temp("c/checkpoint.json"),
+                            {"trained with vocabulary v.npy"});
+}
+
+TEST_F(TrainRunTest, GtrsDensePlansAVocabularyTrajectoryFromTheFrontView) {
+  std::ostringstream progress;
+  RunTraining(ReadTrainConfig(Config("m", 1)), progress, false);
+  GtrsDenseOptions o;
+  o.checkpoint_dir = Temp("m");
+  o.vocab_path = Temp("v.npy");
+  GtrsDensePlanner planner(o);
+  EXPECT_TRUE(planner.needs_cameras());
+  testing::SceneBuilder b;
+  core::CameraViews views;
+  views.front = core::Image(64, 32);
+  const core::Trajectory t = planner.Plan({b.scene, &views});
+  ASSERT_EQ(t.poses.size(), 40u);
+  const vocab::Vocabulary v = vocab::ReadVocabulary(Temp("v.npy"));
+  const int pick = planner.last_pick();
+  ASSERT_GE(pick, 0);
+  EXPECT_FLOAT_EQ(t.poses[39].x, v.poses[(pick * 40 + 39) * 3]);
+  EXPECT_EQ(planner.last_output().candidates, 32);
+  EXPECT_EQ(planner.Plan({b.scene, &views}).poses[39].x, t.poses[39].x);  // deterministic
+  core::CandidateSet extra;
+  extra.poses.assign(40, {1.0, 0.0, 0.0});
+  planner.SetExtraCandidates(extra);
+  planner.Plan({b.scene, &views});
+  EXPECT_EQ(planner.last_output().candidates, 33);
+  EXPECT_THROW(planner.Plan({b.scene, nullptr}), std::runtime_error);
+  views.front = core::Image(128, 32);
+  EXPECT_THROW(planner.Plan({b.scene, &views}), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace gtrs::gtrs_scorer
