@@ -18,10 +18,12 @@
 #include "bench/score_command.h"
 #include "bench/workers.h"
 #include "core/error.h"
+#include "core/sha256.h"
 #include "metrics/two_stage.h"
 #include "planner/constant_velocity.h"
 #include "planner/expert.h"
 #include "planner/gtrs/gtrs_dense_planner.h"
+#include "planner/gtrs/random_vocab_planner.h"
 #include "planner/pdm_closed.h"
 #include "sim/closed_loop.h"
 
@@ -38,16 +40,30 @@ namespace {
 
 using Factory = std::function<std::unique_ptr<planner::Planner>(const PlannerArgs&)>;
 
+// A trained scorer's own vocabulary, as shipped in data/vocab/.
+std::string DefaultVocab(const std::string& checkpoint) {
+  const fs::path info = fs::path(checkpoint) / "checkpoint.json";
+  core::Require(fs::exists(info), "--vocab", "give the candidate vocabulary (no " + info.string() + " to take it from)");
+  const nlohmann::json j = nlohmann::json::parse(ReadFile(info));
+  return (fs::path("data/vocab") / j.at("vocabulary").at("file").get<std::string>()).string();
+}
+
 std::map<std::string, Factory>& Registry() {
   static std::map<std::string, Factory> registry = {
       {"pdm-closed", [](const PlannerArgs&) { return std::make_unique<planner::PdmClosedPlanner>(); }},
       {"constant-velocity", [](const PlannerArgs&) { return std::make_unique<planner::ConstantVelocityPlanner>(); }},
       {"expert", [](const PlannerArgs&) { return std::make_unique<planner::ExpertPlanner>(); }},
+      {"random-vocab", [](const PlannerArgs& a) -> std::unique_ptr<planner::Planner> {
+         return std::make_unique<gtrs_scorer::RandomVocabPlanner>(a.vocab.empty() ? DefaultVocab(a.checkpoint)
+                                                                                   : a.vocab);
+       }},
       {"gtrs-dense", [](const PlannerArgs& a) -> std::unique_ptr<planner::Planner> {
          gtrs_scorer::GtrsDenseOptions o;
          o.checkpoint_dir = a.checkpoint;
-         o.vocab_path = a.vocab;
+         o.vocab_path = a.vocab.empty() ? DefaultVocab(a.checkpoint) : a.vocab;
          o.variant = a.variant;
+         o.torchscript_width = a.view_width;
+         o.torchscript_height = a.view_height;
          return std::make_unique<gtrs_scorer::GtrsDensePlanner>(o);
        }}};
   return registry;
@@ -370,12 +386,19 @@ ordered_json Manifest(const RunArgs& args, const scenarios::Suite& suite, const 
   manifest["metric_spec"] = "navsim-v2-epdms (docs/epdms.md)";
   manifest["suite"] = {{"name", suite.name}, {"version", suite.version}, {"file", suite.file}, {"hash", suite.hash}};
   manifest["planner"] = {{"name", args.planner}};
+  if (args.planner == "random-vocab")
+    manifest["planner"]["config"] = {{"vocab", args.planner_args.vocab.empty() ? DefaultVocab(args.planner_args.checkpoint)
+                                                                              : args.planner_args.vocab}};
   if (args.planner == "gtrs-dense") {
-    const std::string info = args.planner_args.checkpoint + "/checkpoint.json";
-    manifest["planner"]["config"] = {{"checkpoint", args.planner_args.checkpoint},
-                                     {"checkpoint_manifest", nlohmann::json::parse(ReadFile(info))},
-                                     {"vocab", args.planner_args.vocab},
+    const std::string& ckpt = args.planner_args.checkpoint;
+    manifest["planner"]["config"] = {{"checkpoint", ckpt},
+                                     {"vocab", args.planner_args.vocab.empty() ? DefaultVocab(ckpt)
+                                                                               : args.planner_args.vocab},
                                      {"variant", args.planner_args.variant}};
+    if (fs::is_regular_file(ckpt))  // TorchScript: its bytes identify it
+      manifest["planner"]["config"]["torchscript_sha256"] = core::Sha256Hex(ReadFile(ckpt));
+    else
+      manifest["planner"]["config"]["checkpoint_manifest"] = nlohmann::json::parse(ReadFile(ckpt + "/checkpoint.json"));
   }
   if (args.planner == "pdm-closed") {
     const planner::PdmClosedConfig c;
@@ -464,9 +487,12 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite, const s
   if (args.mode == "closed-loop" && args.traffic != "reactive")
     throw core::InputError("--traffic", "closed-loop driving is always reactive");
   if (args.jobs < 1) throw core::InputError("--jobs", "must be at least 1, got " + std::to_string(args.jobs));
-  const std::unique_ptr<planner::Planner> probe = MakePlanner(args.planner, args.planner_args);  // fails early on an unknown name
-  const bool cameras = probe->needs_cameras();
   render::SensorOptions sensor_options = SensorOptionsFor(args.views, suite);
+  PlannerArgs planner_args = args.planner_args;
+  planner_args.view_width = sensor_options.views.width;
+  planner_args.view_height = sensor_options.views.height;
+  const std::unique_ptr<planner::Planner> probe = MakePlanner(args.planner, planner_args);  // fails early on an unknown name
+  const bool cameras = probe->needs_cameras();
   sensor_options.back = probe->needs_back_view();
   if (!cameras && (!sensor_options.views.perturbation.identity() || !args.views.degrade.empty()))
     progress << "gtrs-bench: note: planner " << args.planner
@@ -496,7 +522,7 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite, const s
   auto task = [&](size_t i) {
     sim::EvalOptions o = options;
     o.checkpoint_dir = (work / ("ckpt_" + std::to_string(i))).string();
-    std::unique_ptr<planner::Planner> p = MakePlanner(args.planner, args.planner_args);
+    std::unique_ptr<planner::Planner> p = MakePlanner(args.planner, planner_args);
     if (rig) o.cameras = [&rig](const core::Scene& scene, bool synthetic) { return rig->Render(scene, synthetic); };
     return closed ? ClosedLoopToJson(sim::RunClosedLoop(todo[i], factory, *p, o))
                   : ResultToJson(sim::RunTwoStage(todo[i], factory, *p, o));

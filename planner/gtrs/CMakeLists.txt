@@ -5,6 +5,7 @@ add_library(gtrs_planner_gtrs
   dataset.cc
   gtrs_dense_planner.cc
   kmeans.cc
+  random_vocab_planner.cc
   scorer.cc
   selection.cc
   train_run.cc

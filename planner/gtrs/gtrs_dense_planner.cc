@@ -2,6 +2,8 @@
 
 #include "planner/gtrs/scorer_net.h"
 
+#include <filesystem>
+
 #include "core/error.h"
 #include "planner/driving_command.h"
 #include "planner/gtrs/train_run.h"
@@ -21,7 +23,12 @@ GtrsDensePlanner::GtrsDensePlanner(const GtrsDenseOptions& o) {
   core::Require(!o.vocab_path.empty(), "gtrs-dense", "a vocabulary file is required");
   SetThreads(o.threads);
   const vocab::Vocabulary v = vocab::ReadVocabulary(o.vocab_path);
-  state_ = std::make_unique<State>(State{LoadCheckpoint(o.checkpoint_dir), SelectionWeights::Named(o.variant),
+  Checkpoint checkpoint =
+      std::filesystem::is_regular_file(o.checkpoint_dir)
+          ? Checkpoint{Scorer::LoadTorchScript(o.checkpoint_dir, o.torchscript_width, o.torchscript_height), "", "",
+                       "", 0}
+          : LoadCheckpoint(o.checkpoint_dir);
+  state_ = std::make_unique<State>(State{std::move(checkpoint), SelectionWeights::Named(o.variant),
                                          std::vector<float>(v.poses.begin(), v.poses.end()), {}});
 }
 

@@ -16,7 +16,8 @@
 namespace gtrs::gtrs_scorer {
 
 struct GtrsDenseOptions {
-  std::string checkpoint_dir;  // a `gtrs-bench train` output folder
+  std::string checkpoint_dir;  // a `gtrs-bench train` output folder, or a TorchScript file (scorer.h)
+  int torchscript_width = 512, torchscript_height = 128;  // the views a TorchScript scorer takes
   std::string vocab_path;      // the candidates (V_L); the scorer is vocabulary-agnostic
   std::string variant = "gtrs-dense";  // selection weights (selection.h)
   int threads = 1;             // libtorch threads (1 keeps it safe in the harness' forked rollouts)

@@ -152,19 +152,51 @@ ScorerOutput Scorer::Score(const ScorerInput& input) const {
                 "candidates must be N x 40 x 3 values");
   const int64_t n = static_cast<int64_t>(input.candidates.size() / kPoseValues);
   torch::NoGradGuard no_grad;
-  impl_->net->eval();
   const torch::Tensor images =
       torch::from_blob(const_cast<float*>(input.image_chw.data()), {1, 3, c.image_height, c.image_width});
   const torch::Tensor status = torch::from_blob(const_cast<float*>(input.status.data()), {1, 8});
   const torch::Tensor cands = torch::from_blob(const_cast<float*>(input.candidates.data()), {1, n, kPoseValues});
-  const torch::Tensor out = impl_->net->forward(images, status, cands).contiguous();
+  torch::Tensor out;
+  if (impl_->script) {
+    try {
+      out = impl_->script->forward({images, status, cands}).toTensor().to(torch::kFloat).contiguous();
+    } catch (const c10::Error& e) {
+      throw core::InputError("torchscript scorer", std::string("forward failed: ") + e.what_without_backtrace());
+    }
+    core::Require(out.dim() == 3 && out.size(0) == 1 && out.size(1) == n && out.size(2) == 9, "torchscript scorer",
+                  "forward returned shape " + c10::str(out.sizes()) + ", expected [1, " + std::to_string(n) + ", 9]");
+  } else {
+    impl_->net->eval();
+    out = impl_->net->forward(images, status, cands).contiguous();
+  }
   ScorerOutput o;
   o.candidates = static_cast<int>(n);
   o.logits.assign(out.data_ptr<float>(), out.data_ptr<float>() + out.numel());
   return o;
 }
 
+bool Scorer::is_torchscript() const { return impl_->script != nullptr; }
+
+Scorer Scorer::LoadTorchScript(const std::string& path, int image_width, int image_height) {
+  ScorerConfig config;
+  config.image_width = image_width;
+  config.image_height = image_height;
+  config.cnn_channels = {1};  // unused: the module brings its own network
+  config.d_model = config.heads = 1;
+  config.ffn = config.tokenizer_hidden = config.head_hidden = 1;
+  config.decoder_layers = 1;
+  Scorer s(config);
+  try {
+    s.impl_->script = std::make_shared<torch::jit::Module>(torch::jit::load(path));
+  } catch (const c10::Error& e) {
+    throw core::InputError(path, std::string("not a loadable TorchScript module: ") + e.what_without_backtrace());
+  }
+  s.impl_->script->eval();
+  return s;
+}
+
 void Scorer::Save(const std::string& path) const {
+  core::Require(!impl_->script, path, "a TorchScript scorer is saved by PyTorch, not here");
   torch::serialize::OutputArchive archive;
   impl_->net->save(archive);
   archive.write("gtrs_scorer_config", c10::IValue(ConfigJson(impl_->config).dump()));

@@ -77,6 +77,13 @@ class Scorer {
   // an unreadable file, a missing config or weights that do not fit it.
   void Save(const std::string& path) const;
   static Scorer Load(const std::string& path);
+  // A scorer trained elsewhere (PyTorch), as TorchScript: a module whose
+  //   forward(images: Tensor[B, 3, H, W], status: Tensor[B, 8], candidates: Tensor[B, N, 120]) -> Tensor[B, N, 9]
+  // returns, per candidate, the logits of NC, DAC, DDC, TLC, EP, TTC, LK,
+  // HC and the imitation logit (in that order), for views of
+  // image_width x image_height. Such a scorer scores; it does not train.
+  static Scorer LoadTorchScript(const std::string& path, int image_width, int image_height);
+  bool is_torchscript() const;
 
   struct Impl;
   Impl& impl() const { return *impl_; }

@@ -3,6 +3,7 @@
 // The scorer's libtorch module (internal to planner/gtrs/: scorer.cc and
 // training.cc share it; nothing else sees torch).
 
+#include <torch/script.h>
 #include <torch/torch.h>
 
 #include "planner/gtrs/scorer.h"
@@ -29,6 +30,7 @@ TORCH_MODULE(ScorerNet);
 struct Scorer::Impl {
   ScorerConfig config;
   ScorerNet net{nullptr};
+  std::shared_ptr<torch::jit::Module> script;  // set for a TorchScript scorer
 };
 
 // libtorch's intra-op threads; the BLAS below it (OpenBLAS, when it is the

@@ -6,6 +6,7 @@
 #include <random>
 
 #include "core/error.h"
+#include "core/random.h"
 #include "planner/gtrs/scorer_net.h"
 
 namespace gtrs::gtrs_scorer {
@@ -14,12 +15,6 @@ namespace {
 
 constexpr int kPoseValues = 120;
 
-uint64_t Mix(uint64_t x) {
-  x += 0x9E3779B97F4A7C15ull;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-  return x ^ (x >> 31);
-}
 
 struct Tensors {
   torch::Tensor images, status, candidates, labels, future;
@@ -82,7 +77,7 @@ std::vector<int> DropoutIndices(int n, int keep, uint64_t seed, int64_t step) {
                 "keep " + std::to_string(keep) + " of " + std::to_string(n) + " candidates");
   std::vector<int> all(n);
   std::iota(all.begin(), all.end(), 0);
-  std::mt19937_64 rng(Mix(seed ^ Mix(static_cast<uint64_t>(step))));
+  std::mt19937_64 rng(core::SplitMix64(seed ^ core::SplitMix64(static_cast<uint64_t>(step))));
   // Partial Fisher-Yates with our own bounded draws (std distributions differ across libraries).
   for (int i = 0; i < keep; ++i) {
     const uint64_t span = static_cast<uint64_t>(n - i);

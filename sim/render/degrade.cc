@@ -14,6 +14,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/error.h"
+#include "core/random.h"
 
 namespace gtrs::render {
 namespace {
@@ -225,12 +226,7 @@ void ParseItems(std::string_view text, bool allow_presets, DegradeSpec& spec, bo
 
 // ---- Randomness ----
 
-uint64_t SplitMix64(uint64_t x) {
-  x += 0x9e3779b97f4a7c15ULL;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-  return x ^ (x >> 31);
-}
+using core::SplitMix64;
 
 // Own uniform/normal on top of mt19937_64: the standard distributions are
 // implementation-defined, these are fully specified.

@@ -1,5 +1,7 @@
 #include "sim/render/scene_layout.h"
 
+#include "core/random.h"
+
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -61,12 +63,7 @@ bool InsideAny(const std::vector<const core::Lane*>& lanes, const core::Lane* se
 
 }  // namespace
 
-uint64_t Mix64(uint64_t x) {
-  x += 0x9E3779B97F4A7C15ull;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-  return x ^ (x >> 31);
-}
+uint64_t Mix64(uint64_t x) { return core::SplitMix64(x); }
 
 uint64_t HashString(const std::string& text) {
   uint64_t h = 0xCBF29CE484222325ull;

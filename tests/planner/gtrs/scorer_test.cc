@@ -163,3 +163,31 @@ TEST(Training, LossFallsWhenOverfittingAHandfulOfFrames) {
 
 }  // namespace
 }  // namespace gtrs::gtrs_scorer
+
+namespace gtrs::gtrs_scorer {
+namespace {
+
+// A module trained elsewhere, loaded as TorchScript (fixture from
+// tools/make_torchscript_fixture.py, which documents its closed form).
+TEST(Scorer, LoadsATorchScriptModuleWithTheDocumentedSignature) {
+  const std::string path = std::string(GTRS_TEST_FIXTURES) + "/torchscript/affine_scorer.pt";
+  const Scorer s = Scorer::LoadTorchScript(path, 64, 32);
+  EXPECT_TRUE(s.is_torchscript());
+  ScorerInput in;
+  in.image_chw.assign(3 * 64 * 32, 0.25f);
+  in.status = StatusVector(2, 3.0, 0.0, 0.5, 0.0);
+  in.candidates = Random(5 * 120, 4, -1.0f, 1.0f);
+  const ScorerOutput o = s.Score(in);
+  ASSERT_EQ(o.candidates, 5);
+  for (int n = 0; n < 5; ++n) {
+    double sum = 0.0;
+    for (int v = 0; v < 120; ++v) sum += in.candidates[n * 120 + v];
+    for (int k = 0; k < 9; ++k)
+      EXPECT_NEAR(o.logits[n * 9 + k], 0.01 * (k + 1) * sum + 0.25 + in.status[k % 8], 1e-4) << n << " " << k;
+  }
+  testing::ExpectInputError([&] { Scorer::LoadTorchScript(path + ".missing", 64, 32); }, path + ".missing",
+                            {"not a loadable TorchScript"});
+}
+
+}  // namespace
+}  // namespace gtrs::gtrs_scorer

@@ -113,6 +113,14 @@ TEST_F(TrainRunTest, BadConfigsAndMismatchesAreRefused) {
   RunTraining(ReadTrainConfig(Config("c", 1)), progress, false);
   testing::ExpectInputError([&] { LoadCheckpoint(Temp("c"), "another-hash"); }, Temp("c/checkpoint.json"),
                             {"trained with vocabulary v.npy"});
+  // A manifest whose config is not the weights' is refused.
+  std::ifstream in(Temp("c/checkpoint.json"));
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const size_t at = text.find("\"d_model\": 32");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, 13, "\"d_model\": 64");
+  std::ofstream(Temp("c/checkpoint.json")) << text;
+  testing::ExpectInputError([&] { LoadCheckpoint(Temp("c")); }, Temp("c/checkpoint.json"), {"does not match"});
 }
 
 TEST_F(TrainRunTest, GtrsDensePlansAVocabularyTrajectoryFromTheFrontView) {
@@ -142,6 +150,30 @@ TEST_F(TrainRunTest, GtrsDensePlansAVocabularyTrajectoryFromTheFrontView) {
   EXPECT_THROW(planner.Plan({b.scene, nullptr}), std::runtime_error);
   views.front = core::Image(128, 32);
   EXPECT_THROW(planner.Plan({b.scene, &views}), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace gtrs::gtrs_scorer
+
+#include "planner/gtrs/random_vocab_planner.h"
+
+namespace gtrs::gtrs_scorer {
+namespace {
+
+TEST(RandomVocab, PicksAVocabularyTrajectoryPerSceneReproducibly) {
+  const std::string path = std::string(GTRS_SOURCE_DIR) + "/data/vocab/train_1024.npy";
+  RandomVocabPlanner a(path), b(path);
+  testing::SceneBuilder s1, s2;
+  s2.scene.token = "another";
+  const core::Trajectory t1 = a.Plan({s1.scene});
+  EXPECT_EQ(t1.poses.size(), 40u);
+  EXPECT_EQ(b.Plan({s1.scene}).poses[39].x, t1.poses[39].x);
+  int differ = 0;
+  for (int i = 0; i < 10; ++i) {
+    s2.scene.token = "scene" + std::to_string(i);
+    differ += a.Plan({s2.scene}).poses[39].x != t1.poses[39].x;
+  }
+  EXPECT_GT(differ, 5);
 }
 
 }  // namespace

@@ -1,0 +1,64 @@
+// GTRS-Dense scorer speed with the shipped model's sizes (default config of
+// planner/gtrs/configs/default.json: 512 x 128 view, d = 64, 2 decoder
+// layers), on 1 and 2 threads:
+//
+//   build/bench/perf/scorer_benchmark --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
+//
+// Scene latency at 1024, 2048 and 8192 candidates, and one training step
+// (4 frames, 2048 candidates with half kept), reported as frames/s.
+
+#include <benchmark/benchmark.h>
+
+#include <random>
+
+#include "planner/gtrs/scorer.h"
+#include "planner/gtrs/training.h"
+
+namespace {
+
+using namespace gtrs::gtrs_scorer;
+
+std::vector<float> Random(size_t n, uint64_t seed, float scale) {
+  std::mt19937_64 rng(seed);
+  std::vector<float> v(n);
+  for (float& x : v) x = scale * static_cast<float>((rng() >> 11) * 0x1.0p-53);
+  return v;
+}
+
+void BM_ScoreScene(benchmark::State& state) {
+  const Scorer s{ScorerConfig{}};
+  TrainConfig threads;
+  threads.threads = static_cast<int>(state.range(1));
+  Scorer for_threads{ScorerConfig{}};
+  Trainer set_threads(for_threads, threads);  // sets libtorch's threads
+  ScorerInput in;
+  in.image_chw = Random(3 * 512 * 128, 1, 1.0f);
+  in.candidates = Random(static_cast<size_t>(state.range(0)) * 120, 2, 10.0f);
+  s.Score(in);
+  for (auto _ : state) benchmark::DoNotOptimize(s.Score(in).logits.data());
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_ScoreScene)->Args({1024, 2})->Args({2048, 2})->Args({8192, 2})->Args({2048, 1})
+    ->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_TrainStep(benchmark::State& state) {
+  Scorer s{ScorerConfig{}};
+  TrainConfig tc;
+  tc.threads = 2;
+  Trainer trainer(s, tc);
+  TrainBatch b;
+  b.frames = 4;
+  b.candidates = 2048;
+  b.images = Random(4 * 3 * 512 * 128, 3, 1.0f);
+  b.status.assign(32, 0.1f);
+  b.future = Random(96, 4, 10.0f);
+  b.candidate_poses = Random(2048 * 120, 5, 10.0f);
+  b.labels = Random(4 * 2048 * 8, 6, 1.0f);
+  for (auto _ : state) trainer.Step(b);
+  state.SetItemsProcessed(state.iterations() * 4);  // frames
+}
+BENCHMARK(BM_TrainStep)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(5);
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,25 @@
+#include "planner/gtrs/random_vocab_planner.h"
+
+#include "core/sha256.h"
+#include "planner/gtrs/vocabulary.h"
+
+namespace gtrs::gtrs_scorer {
+
+RandomVocabPlanner::RandomVocabPlanner(const std::string& vocab_path, uint64_t seed) : seed_(seed) {
+  const vocab::Vocabulary v = vocab::ReadVocabulary(vocab_path);
+  poses_ = v.poses;
+  size_ = v.size();
+}
+
+core::Trajectory RandomVocabPlanner::Plan(const planner::PlannerInput& input) {
+  // The pick: the token's SHA-256 (first 8 bytes) mixed with the seed.
+  const std::string h = core::Sha256Hex(input.scene.token + "#" + std::to_string(seed_));
+  const uint64_t pick = std::stoull(h.substr(0, 16), nullptr, 16) % size_;
+  core::Trajectory t;
+  t.interval = 0.1;
+  const float* p = poses_.data() + pick * 120;
+  for (int k = 0; k < core::kHorizonSteps; ++k) t.poses.push_back({p[3 * k], p[3 * k + 1], p[3 * k + 2]});
+  return t;
+}
+
+}  // namespace gtrs::gtrs_scorer
