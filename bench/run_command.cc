@@ -478,6 +478,45 @@ std::string ClosedLoopSummary(const std::vector<sim::ClosedLoopResult>& results,
 
 }  // namespace
 
+namespace {
+
+// Where the time of a run went, summed over its scenarios.
+struct Totals {
+  double sim_s = 0, planner_s = 0, metrics_s = 0, render_s = 0, simulated_s = 0, wall_s = 0;
+  int harness = 0;
+};
+
+// The workers' results in scenario order; a crashed worker becomes a
+// harness failure of its scenario.
+template <typename Result>
+std::vector<Result> Collect(const std::vector<scenarios::Scenario>& todo, const std::vector<std::string>& texts,
+                            const std::vector<std::string>& crash, Result (*parse)(const std::string&), Totals* t) {
+  std::vector<Result> results;
+  for (size_t i = 0; i < todo.size(); ++i) {
+    Result r;
+    if (crash[i].empty()) {
+      r = parse(texts[i]);
+    } else {
+      r.scenario = todo[i].name;
+      r.harness_failure = true;
+      r.error = crash[i];
+    }
+    t->sim_s += r.sim_s;
+    t->planner_s += r.planner_s;
+    t->metrics_s += r.metrics_s;
+    t->render_s += r.render_s;
+    if constexpr (requires { r.simulated_s; }) {
+      t->simulated_s += r.simulated_s;
+      t->wall_s += r.wall_s;
+    }
+    t->harness += r.harness_failure;
+    results.push_back(std::move(r));
+  }
+  return results;
+}
+
+}  // namespace
+
 std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite, const sim::WorldFactory& factory,
                      std::ostream& out, std::ostream& progress) {
   if (args.mode != "two-stage" && args.mode != "closed-loop")
@@ -531,53 +570,16 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite, const s
   const std::vector<std::string> texts = RunWorkers(todo.size(), args.jobs, work, task, args.progress, out, progress, &crash);
   fs::remove_all(work);
 
-  double sim_s = 0, planner_s = 0, metrics_s = 0, render_s = 0, simulated_s = 0, wall_s = 0;
-  int harness = 0;
+  Totals totals;
   if (!closed) {
-    std::vector<sim::ScenarioResult> results;
-    for (size_t i = 0; i < todo.size(); ++i) {
-      sim::ScenarioResult r;
-      if (crash[i].empty()) {
-        r = ResultFromJson(texts[i]);
-      } else {
-        r.scenario = todo[i].name;
-        r.harness_failure = true;
-        r.error = crash[i];
-      }
-      sim_s += r.sim_s;
-      planner_s += r.planner_s;
-      metrics_s += r.metrics_s;
-      render_s += r.render_s;
-      harness += r.harness_failure;
-      results.push_back(std::move(r));
-    }
+    const std::vector<sim::ScenarioResult> results = Collect(todo, texts, crash, ResultFromJson, &totals);
     WriteFile(dir / "scenes.csv", ScenesCsv(results));
     WriteFile(dir / "summary.json", SummaryJson(results, suite.name, args.planner));
     out << TableText(results, args.planner);
   } else {
-    std::vector<sim::ClosedLoopResult> results;
-    std::vector<sim::ScenarioResult> as_rows;
-    for (size_t i = 0; i < todo.size(); ++i) {
-      sim::ClosedLoopResult r;
-      if (crash[i].empty()) {
-        r = ClosedLoopFromJson(texts[i]);
-      } else {
-        r.scenario = todo[i].name;
-        r.harness_failure = true;
-        r.error = crash[i];
-      }
-      sim_s += r.sim_s;
-      planner_s += r.planner_s;
-      metrics_s += r.metrics_s;
-      render_s += r.render_s;
-      simulated_s += r.simulated_s;
-      wall_s += r.wall_s;
-      harness += r.harness_failure;
-      sim::ScenarioResult rows;
-      rows.rows = r.rows;
-      as_rows.push_back(std::move(rows));
-      results.push_back(std::move(r));
-    }
+    const std::vector<sim::ClosedLoopResult> results = Collect(todo, texts, crash, ClosedLoopFromJson, &totals);
+    std::vector<sim::ScenarioResult> as_rows(results.size());
+    for (size_t i = 0; i < results.size(); ++i) as_rows[i].rows = results[i].rows;
     WriteFile(dir / "scenes.csv", ScenesCsv(as_rows));
     metrics::MetricRow mean;
     sim::DrivenOutcome total;
@@ -607,6 +609,9 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite, const s
                        {"bev", {{"size_px", sensor_options.bev.size_px},
                                 {"resolution_m", sensor_options.bev.resolution_m}}}};
   WriteFile(dir / "manifest.json", manifest.dump(1) + "\n");
+  const double sim_s = totals.sim_s, planner_s = totals.planner_s, metrics_s = totals.metrics_s,
+               render_s = totals.render_s, simulated_s = totals.simulated_s, wall_s = totals.wall_s;
+  const int harness = totals.harness;
   ordered_json timing = {{"sim_s", sim_s}, {"planner_s", planner_s}, {"metrics_s", metrics_s},
                          {"render_s", render_s}};
   if (closed) {
