@@ -10,20 +10,14 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/files.h"
 
 namespace fs = std::filesystem;
 
 namespace gtrs::bench {
 
 void WriteFile(const std::filesystem::path& path, const std::string& text) {
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    if (!out) throw core::InputError(path.string(), "cannot open file for writing");
-    out << text;
-    if (!out) throw core::InputError(path.string(), "cannot write file");
-  }
-  fs::rename(tmp, path);
+  core::WriteFileAtomic(path.string(), text);
 }
 
 std::string ReadFile(const std::filesystem::path& path) {

@@ -2,6 +2,7 @@ add_library(gtrs_core
   geometry.cc
   npy.cc
   scene_io.cc
+  files.cc
   sha256.cc
 )
 add_library(gtrs::core ALIAS gtrs_core)

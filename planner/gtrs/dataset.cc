@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "core/files.h"
 #include "core/sha256.h"
 #include "sim/render/image_io.h"
 
@@ -118,12 +119,6 @@ Frame DecodeFrame(In& in, uint32_t candidates, uint32_t views) {
   return f;
 }
 
-std::string ReadAll(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  core::Require(static_cast<bool>(in), path, "cannot read the file");
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
-
 struct ShardHeader {
   uint32_t frames = 0, candidates = 0, views = 0;
 };
@@ -168,17 +163,11 @@ void WriteShard(const std::string& path, const std::vector<Frame>& frames, uint3
     o.Bytes(rec.buf().data(), rec.buf().size());
   }
   o.Bytes(kEnd, 8);
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out.write(o.buf().data(), static_cast<std::streamsize>(o.buf().size()));
-    core::Require(static_cast<bool>(out), tmp, "cannot write the shard");
-  }
-  fs::rename(tmp, path);
+  core::WriteFileAtomic(path, o.buf());
 }
 
 std::vector<Frame> ReadShard(const std::string& path) {
-  const std::string bytes = ReadAll(path);
+  const std::string bytes = core::ReadFileBytes(path);
   In in(bytes.data(), bytes.size(), path);
   const ShardHeader h = ReadHeader(in, path);
   std::vector<Frame> frames;
@@ -212,21 +201,14 @@ void WriteManifest(const std::string& dir, const Manifest& m) {
     shards.push_back({{"scenario", s.scenario}, {"file", s.file}, {"frames", s.frames}, {"bytes", s.bytes},
                       {"sha256", s.sha256}});
   j["shards"] = shards;
-  const fs::path path = fs::path(dir) / "dataset.json";
-  const std::string tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::trunc);
-    out << j.dump(1) << "\n";
-    core::Require(static_cast<bool>(out), tmp, "cannot write the manifest");
-  }
-  fs::rename(tmp, path);
+  core::WriteFileAtomic((fs::path(dir) / "dataset.json").string(), j.dump(1) + "\n");
 }
 
 Manifest ReadManifest(const std::string& dir) {
   const std::string path = (fs::path(dir) / "dataset.json").string();
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(ReadAll(path));
+    j = nlohmann::json::parse(core::ReadFileBytes(path));
   } catch (const nlohmann::json::exception& e) {
     throw core::InputError(path, std::string("not a valid manifest: ") + e.what());
   }
@@ -279,23 +261,31 @@ Reader Reader::Open(const std::string& dir, const Expected& expected) {
     core::Require(size == e.bytes, path,
                   "has " + std::to_string(size) + " bytes, the manifest says " + std::to_string(e.bytes) +
                       " (truncated or rewritten)");
-    const std::string bytes = ReadAll(path);
-    if (verify) core::Require(core::Sha256Hex(bytes) == e.sha256, path, "SHA-256 differs from the manifest's");
-    In in(bytes.data(), bytes.size(), path);
-    const ShardHeader h = ReadHeader(in, path);
+    if (verify)
+      core::Require(core::Sha256Hex(core::ReadFileBytes(path)) == e.sha256, path, "SHA-256 differs from the manifest's");
+    // The index needs the header and each record's length only: seek past the records.
+    std::ifstream file(path, std::ios::binary);
+    char head[8 + 3 * sizeof(uint32_t)];
+    file.read(head, sizeof head);
+    core::Require(static_cast<bool>(file), path, "truncated: no header");
+    In hin(head, sizeof head, path);
+    const ShardHeader h = ReadHeader(hin, path);
     core::Require(h.frames == e.frames && h.candidates == r.manifest_.candidates &&
                       h.views == r.manifest_.rotations_deg.size() + 1,
                   path, "header (frames, candidates, views) does not match the manifest");
-    uint64_t offset = 8 + 3 * sizeof(uint32_t);
+    uint64_t offset = sizeof head;
     for (uint32_t i = 0; i < h.frames; ++i) {
-      const uint64_t n = in.Pod<uint64_t>();
-      r.index_.push_back({s, offset + sizeof(uint64_t), n});
-      offset += sizeof(uint64_t) + n;
-      in.Skip(n);
+      uint64_t n = 0;
+      file.read(reinterpret_cast<char*>(&n), sizeof n);
+      core::Require(static_cast<bool>(file) && offset + sizeof n + n <= size, path, "truncated: a record ends early");
+      r.index_.push_back({s, offset + sizeof n, n});
+      offset += sizeof n + n;
+      file.seekg(static_cast<std::streamoff>(offset));
     }
     char end[8];
-    in.Bytes(end, 8);
-    core::Require(std::memcmp(end, kEnd, 8) == 0 && in.done(), path, "truncated or over-long shard");
+    file.read(end, 8);
+    core::Require(static_cast<bool>(file) && std::memcmp(end, kEnd, 8) == 0 && offset + 8 == size, path,
+                  "truncated or over-long shard");
   }
   return r;
 }

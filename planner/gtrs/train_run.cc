@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/files.h"
 #include "core/sha256.h"
 #include "planner/gtrs/dataset.h"
 #include "planner/gtrs/vocabulary.h"
@@ -23,22 +24,6 @@ namespace {
 namespace fs = std::filesystem;
 using json = nlohmann::ordered_json;
 constexpr const char* kCheckpointFormat = "gtrs-scorer-checkpoint/1";
-
-std::string ReadText(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  core::Require(static_cast<bool>(in), path, "cannot read the file");
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
-
-void WriteText(const fs::path& path, const std::string& text) {
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << text;
-    core::Require(static_cast<bool>(out), tmp.string(), "cannot write");
-  }
-  fs::rename(tmp, path);
-}
 
 json ToJson(const TrainRunConfig& c) {
   const ScorerConfig& s = c.scorer;
@@ -95,7 +80,7 @@ std::vector<size_t> EpochOrder(size_t n, uint64_t seed, int64_t epoch) {
 TrainRunConfig ReadTrainConfig(const std::string& path) {
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(ReadText(path));
+    j = nlohmann::json::parse(core::ReadFileBytes(path));
   } catch (const nlohmann::json::parse_error& e) {
     throw core::InputError(path, std::string("not valid JSON: ") + e.what());
   }
@@ -173,7 +158,7 @@ TrainSummary RunTraining(const TrainRunConfig& config, std::ostream& progress, b
                     ", the scorer takes " + std::to_string(config.scorer.image_width) + " x " +
                     std::to_string(config.scorer.image_height));
   core::Require(reader.size() > 0, manifest_path, "the dataset has no frames");
-  const std::string dataset_hash = core::Sha256Hex(ReadText(manifest_path));
+  const std::string dataset_hash = core::Sha256Hex(core::ReadFileBytes(manifest_path));
 
   const fs::path out(config.out_dir);
   fs::create_directories(out);
@@ -184,7 +169,7 @@ TrainSummary RunTraining(const TrainRunConfig& config, std::ostream& progress, b
   const bool resume = fs::exists(info);
   if (resume) {
     // The same run, perhaps with more epochs: continue it.
-    const json done = json::parse(ReadText(info.string()));
+    const json done = json::parse(core::ReadFileBytes(info.string()));
     json a = done.at("config"), b = config_json;
     a["train"].erase("epochs");
     b["train"].erase("epochs");
@@ -236,15 +221,17 @@ TrainSummary RunTraining(const TrainRunConfig& config, std::ostream& progress, b
     j["last_loss"] = last_loss;
     j["parameters"] = scorer.parameter_count();
     j["revision"] = config.revision;
-    WriteText(info, j.dump(1) + "\n");
+    core::WriteFileAtomic(info.string(), j.dump(1) + "\n");
   };
 
   const std::vector<float> candidates(vocabulary.poses.begin(), vocabulary.poses.end());
   double last = 0.0;
   bool first = true;
+  std::vector<size_t> order;
+  int64_t order_epoch = -1;
   for (int64_t step = trainer.steps(); step < total; ++step) {
     const int64_t epoch = step / per_epoch, in_epoch = step % per_epoch;
-    const std::vector<size_t> order = EpochOrder(reader.size(), config.train.seed, epoch);
+    if (epoch != order_epoch) order = EpochOrder(reader.size(), config.train.seed, epoch), order_epoch = epoch;
     TrainBatch b;
     b.candidates = static_cast<int>(vocabulary.size());
     b.candidate_poses = candidates;
@@ -296,7 +283,7 @@ Checkpoint LoadCheckpoint(const std::string& dir, const std::string& expected_vo
   const std::string info_path = (fs::path(dir) / "checkpoint.json").string();
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(ReadText(info_path));
+    j = nlohmann::json::parse(core::ReadFileBytes(info_path));
   } catch (const nlohmann::json::exception& e) {
     throw core::InputError(info_path, std::string("not a valid checkpoint manifest: ") + e.what());
   }

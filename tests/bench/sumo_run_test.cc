@@ -25,12 +25,7 @@
 namespace gtrs::bench {
 namespace {
 
-std::string Read(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using testing::Read;
 
 scenarios::Suite GridSuite() {
   scenarios::Suite suite;

@@ -7,6 +7,8 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <functional>
 #include <string>
 #include <system_error>
@@ -15,6 +17,12 @@
 #include "core/error.h"
 
 namespace gtrs::testing {
+
+// A file's whole contents (empty when it cannot be read).
+inline std::string Read(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
 
 // A fresh folder per test, removed afterwards.
 class TempDirTest : public ::testing::Test {
