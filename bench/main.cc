@@ -62,9 +62,13 @@ int main(int argc, char** argv) {
   AddViewOptions(run_cmd, run.views);
   run_cmd->add_option("--checkpoint", run.planner_args.checkpoint, "gtrs-dense: a `gtrs-bench train` folder")
       ->capture_default_str();
-  run_cmd->add_option("--vocab", run.planner_args.vocab, "gtrs-dense: the candidate vocabulary (V_L)")
+  run_cmd->add_option("--vocab", run.planner_args.vocab, "gtrs-dense, random-vocab: the candidate vocabulary (V_L)")
       ->capture_default_str();
   run_cmd->add_option("--variant", run.planner_args.variant, "gtrs-dense: hydra-mdp, gtrs-dense or gtrs-aug weights")
+      ->capture_default_str();
+  run_cmd->add_option("--candidate-block", run.planner_args.candidate_block,
+                      "gtrs-dense: candidates attend within strided blocks of this size (-1: as many as the "
+                      "checkpoint was trained on, 0: the whole set)")
       ->capture_default_str();
 
   gtrs::bench::ExportArgs exp;

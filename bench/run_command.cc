@@ -40,28 +40,20 @@ namespace {
 
 using Factory = std::function<std::unique_ptr<planner::Planner>(const PlannerArgs&)>;
 
-// A trained scorer's own vocabulary, as shipped in data/vocab/.
-std::string DefaultVocab(const std::string& checkpoint) {
-  const fs::path info = fs::path(checkpoint) / "checkpoint.json";
-  core::Require(fs::exists(info), "--vocab", "give the candidate vocabulary (no " + info.string() + " to take it from)");
-  const nlohmann::json j = nlohmann::json::parse(ReadFile(info));
-  return (fs::path("data/vocab") / j.at("vocabulary").at("file").get<std::string>()).string();
-}
-
 std::map<std::string, Factory>& Registry() {
   static std::map<std::string, Factory> registry = {
       {"pdm-closed", [](const PlannerArgs&) { return std::make_unique<planner::PdmClosedPlanner>(); }},
       {"constant-velocity", [](const PlannerArgs&) { return std::make_unique<planner::ConstantVelocityPlanner>(); }},
       {"expert", [](const PlannerArgs&) { return std::make_unique<planner::ExpertPlanner>(); }},
       {"random-vocab", [](const PlannerArgs& a) -> std::unique_ptr<planner::Planner> {
-         return std::make_unique<gtrs_scorer::RandomVocabPlanner>(a.vocab.empty() ? DefaultVocab(a.checkpoint)
-                                                                                   : a.vocab);
+         return std::make_unique<gtrs_scorer::RandomVocabPlanner>(a.vocab);
        }},
       {"gtrs-dense", [](const PlannerArgs& a) -> std::unique_ptr<planner::Planner> {
          gtrs_scorer::GtrsDenseOptions o;
          o.checkpoint_dir = a.checkpoint;
-         o.vocab_path = a.vocab.empty() ? DefaultVocab(a.checkpoint) : a.vocab;
+         o.vocab_path = a.vocab;
          o.variant = a.variant;
+         o.candidate_block = a.candidate_block;
          o.torchscript_width = a.view_width;
          o.torchscript_height = a.view_height;
          return std::make_unique<gtrs_scorer::GtrsDensePlanner>(o);
@@ -380,21 +372,21 @@ std::string TableText(const std::vector<sim::ScenarioResult>& results, const std
 namespace {
 
 ordered_json Manifest(const RunArgs& args, const scenarios::Suite& suite, const std::vector<scenarios::Scenario>& todo,
-                      const sim::EvalOptions& options) {
+                      const sim::EvalOptions& options, const planner::Planner& planner) {
   ordered_json manifest;
   manifest["harness_revision"] = GTRS_GIT_REVISION;
   manifest["metric_spec"] = "navsim-v2-epdms (docs/epdms.md)";
   manifest["suite"] = {{"name", suite.name}, {"version", suite.version}, {"file", suite.file}, {"hash", suite.hash}};
   manifest["planner"] = {{"name", args.planner}};
   if (args.planner == "random-vocab")
-    manifest["planner"]["config"] = {{"vocab", args.planner_args.vocab.empty() ? DefaultVocab(args.planner_args.checkpoint)
-                                                                              : args.planner_args.vocab}};
+    manifest["planner"]["config"] = {{"vocab", args.planner_args.vocab}};
   if (args.planner == "gtrs-dense") {
     const std::string& ckpt = args.planner_args.checkpoint;
     manifest["planner"]["config"] = {{"checkpoint", ckpt},
-                                     {"vocab", args.planner_args.vocab.empty() ? DefaultVocab(ckpt)
-                                                                               : args.planner_args.vocab},
+                                     {"vocab", args.planner_args.vocab},
                                      {"variant", args.planner_args.variant}};
+    if (const auto* g = dynamic_cast<const gtrs_scorer::GtrsDensePlanner*>(&planner))
+      manifest["planner"]["config"]["candidate_block"] = g->candidate_block();
     if (fs::is_regular_file(ckpt))  // TorchScript: its bytes identify it
       manifest["planner"]["config"]["torchscript_sha256"] = core::Sha256Hex(ReadFile(ckpt));
     else
@@ -593,7 +585,7 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite, const s
         << std::setprecision(1) << total.off_road_s << " s off road, " << total.red_light_windows
         << " red-light windows, route completion " << std::setprecision(3) << total.route_completion << "\n";
   }
-  ordered_json manifest = Manifest(args, suite, todo, options);
+  ordered_json manifest = Manifest(args, suite, todo, options, *probe);
   const render::ViewOptions& v = sensor_options.views;
   manifest["views"] = {{"rendered", cameras},
                        {"rig", "navsim-8 (sim/render/camera_rig.h)"},

@@ -32,8 +32,9 @@ struct ViewArgs {
 // Options for learned planners (gtrs-dense).
 struct PlannerArgs {
   std::string checkpoint = "data/models/gtrs_dense";  // a `gtrs-bench train` folder
-  std::string vocab;  // the candidates; empty: data/vocab/<the checkpoint's training vocabulary>
+  std::string vocab = "data/vocab/train_8192.npy";     // the candidates: the shipped V_L
   std::string variant = "gtrs-dense";                 // selection weights
+  int candidate_block = -1;  // candidate attention blocks (GtrsDenseOptions): -1 as trained, 0 whole set
   int view_width = 512, view_height = 128;            // the run's views (a TorchScript scorer takes these)
 };
 

@@ -4,7 +4,9 @@
 //
 //   build/bench/perf/scorer_benchmark --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
 //
-// Scene latency at 1024, 2048 and 8192 candidates, and one training step
+// Scene latency at 1024, 2048 and 8192 candidates (arguments: candidates,
+// threads, candidate block; block 0 is full self-attention across the set,
+// 1024 the shipped planner's strided blocks), and one training step
 // (4 frames, 2048 candidates with half kept), reported as frames/s.
 
 #include <benchmark/benchmark.h>
@@ -34,11 +36,15 @@ void BM_ScoreScene(benchmark::State& state) {
   ScorerInput in;
   in.image_chw = Random(3 * 512 * 128, 1, 1.0f);
   in.candidates = Random(static_cast<size_t>(state.range(0)) * 120, 2, 10.0f);
-  s.Score(in);
-  for (auto _ : state) benchmark::DoNotOptimize(s.Score(in).logits.data());
+  const int block = static_cast<int>(state.range(2));
+  s.Score(in, block);
+  for (auto _ : state) benchmark::DoNotOptimize(s.Score(in, block).logits.data());
   state.SetItemsProcessed(state.iterations());
 }
-BENCHMARK(BM_ScoreScene)->Args({1024, 2})->Args({2048, 2})->Args({8192, 2})->Args({2048, 1})
+BENCHMARK(BM_ScoreScene)
+    ->Args({1024, 2, 0})->Args({2048, 2, 0})->Args({8192, 2, 0})
+    ->Args({2048, 2, 1024})->Args({8192, 2, 1024})->Args({16384, 2, 1024})
+    ->Args({2048, 1, 0})->Args({8192, 1, 1024})
     ->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_TrainStep(benchmark::State& state) {

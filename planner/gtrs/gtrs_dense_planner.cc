@@ -16,21 +16,25 @@ struct GtrsDensePlanner::State {
   SelectionWeights weights;
   std::vector<float> vocabulary;  // N * 120
   std::vector<float> extra;
+  int block = 0;
 };
 
 GtrsDensePlanner::GtrsDensePlanner(const GtrsDenseOptions& o) {
   core::Require(!o.checkpoint_dir.empty(), "gtrs-dense", "a checkpoint folder is required");
   core::Require(!o.vocab_path.empty(), "gtrs-dense", "a vocabulary file is required");
-  SetThreads(o.threads);
+  core::Require(o.candidate_block >= -1, "gtrs-dense", "the candidate block must be -1 (as trained), 0 (whole set) or a size");
+  ConfigureRuntime(o.threads);
   const vocab::Vocabulary v = vocab::ReadVocabulary(o.vocab_path);
   Checkpoint checkpoint =
       std::filesystem::is_regular_file(o.checkpoint_dir)
-          ? Checkpoint{Scorer::LoadTorchScript(o.checkpoint_dir, o.torchscript_width, o.torchscript_height), "", "",
-                       "", 0}
+          ? Checkpoint{Scorer::LoadTorchScript(o.checkpoint_dir, o.torchscript_width, o.torchscript_height)}
           : LoadCheckpoint(o.checkpoint_dir);
+  const int block = o.candidate_block >= 0 ? o.candidate_block : checkpoint.trained_candidates;
   state_ = std::make_unique<State>(State{std::move(checkpoint), SelectionWeights::Named(o.variant),
-                                         std::vector<float>(v.poses.begin(), v.poses.end()), {}});
+                                         std::vector<float>(v.poses.begin(), v.poses.end()), {}, block});
 }
+
+int GtrsDensePlanner::candidate_block() const { return state_->block; }
 
 GtrsDensePlanner::~GtrsDensePlanner() = default;
 
@@ -59,7 +63,7 @@ core::Trajectory GtrsDensePlanner::Plan(const planner::PlannerInput& input) {
                            scene.ego.ax, scene.ego.ay);
   in.candidates = state_->vocabulary;
   in.candidates.insert(in.candidates.end(), state_->extra.begin(), state_->extra.end());
-  last_ = state_->checkpoint.scorer.Score(in);
+  last_ = state_->checkpoint.scorer.Score(in, state_->block);
   last_pick_ = SelectBest(last_, state_->weights);
   core::Trajectory t;
   t.interval = 0.1;

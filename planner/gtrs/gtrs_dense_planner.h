@@ -21,6 +21,10 @@ struct GtrsDenseOptions {
   std::string vocab_path;      // the candidates (V_L); the scorer is vocabulary-agnostic
   std::string variant = "gtrs-dense";  // selection weights (selection.h)
   int threads = 1;             // libtorch threads (1 keeps it safe in the harness' forked rollouts)
+  // Candidates attend to each other in strided blocks of about this many
+  // (Scorer::Score): -1 takes the number the checkpoint was trained on
+  // (whole set for a TorchScript scorer), 0 scores the whole set at once.
+  int candidate_block = -1;
 };
 
 class GtrsDensePlanner : public planner::Planner {
@@ -38,6 +42,7 @@ class GtrsDensePlanner : public planner::Planner {
   const ScorerOutput& last_output() const { return last_; }
   int last_pick() const { return last_pick_; }
   size_t candidate_count() const;
+  int candidate_block() const;  // the block size in use (0: whole set)
 
  private:
   struct State;

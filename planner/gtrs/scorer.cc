@@ -1,6 +1,7 @@
 #include "planner/gtrs/scorer.h"
 
 #include <dlfcn.h>
+#include <malloc.h>
 
 #include <nlohmann/json.hpp>
 
@@ -57,10 +58,12 @@ void CheckConfig(const ScorerConfig& c) {
 
 }  // namespace
 
-void SetThreads(int threads) {
+void ConfigureRuntime(int threads) {
   using SetBlasThreads = void (*)(int);
   if (auto f = reinterpret_cast<SetBlasThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) f(1);
   torch::set_num_threads(std::max(1, threads));
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);  // glibc's largest
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
 }
 
 std::pair<int, int> FeatureSize(const ScorerConfig& c) {
@@ -109,9 +112,16 @@ ScorerNetImpl::ScorerNetImpl(const ScorerConfig& c) : config(c) {
 
 torch::Tensor ScorerNetImpl::forward(const torch::Tensor& images, const torch::Tensor& status,
                                      const torch::Tensor& candidates) {
-  // Image tokens (S, B, d).
+  return decode(encode(images), status, candidates);
+}
+
+torch::Tensor ScorerNetImpl::encode(const torch::Tensor& images) {
   torch::Tensor f = to_d->forward(cnn->forward(images));      // B, d, h, w
-  torch::Tensor memory = f.flatten(2).permute({2, 0, 1}) + image_pos;
+  return f.flatten(2).permute({2, 0, 1}) + image_pos;         // S, B, d
+}
+
+torch::Tensor ScorerNetImpl::decode(const torch::Tensor& memory, const torch::Tensor& status,
+                                    const torch::Tensor& candidates) {
   // Candidate tokens (N, B, d).
   torch::Tensor q = tokenizer->forward(candidates).permute({1, 0, 2});
   q = candidate_attention->forward(q);
@@ -142,7 +152,12 @@ int64_t Scorer::parameter_count() const {
   return n;
 }
 
-ScorerOutput Scorer::Score(const ScorerInput& input) const {
+int CandidateBlocks(int64_t candidates, int block) {
+  if (block <= 0 || candidates <= block) return 1;
+  return static_cast<int>((candidates + block - 1) / block);
+}
+
+ScorerOutput Scorer::Score(const ScorerInput& input, int block) const {
   const ScorerConfig& c = impl_->config;
   const size_t pixels = static_cast<size_t>(3) * c.image_width * c.image_height;
   core::Require(input.image_chw.size() == pixels, "scorer input",
@@ -156,22 +171,35 @@ ScorerOutput Scorer::Score(const ScorerInput& input) const {
       torch::from_blob(const_cast<float*>(input.image_chw.data()), {1, 3, c.image_height, c.image_width});
   const torch::Tensor status = torch::from_blob(const_cast<float*>(input.status.data()), {1, 8});
   const torch::Tensor cands = torch::from_blob(const_cast<float*>(input.candidates.data()), {1, n, kPoseValues});
-  torch::Tensor out;
-  if (impl_->script) {
-    try {
-      out = impl_->script->forward({images, status, cands}).toTensor().to(torch::kFloat).contiguous();
-    } catch (const c10::Error& e) {
-      throw core::InputError("torchscript scorer", std::string("forward failed: ") + e.what_without_backtrace());
-    }
-    core::Require(out.dim() == 3 && out.size(0) == 1 && out.size(1) == n && out.size(2) == 9, "torchscript scorer",
-                  "forward returned shape " + c10::str(out.sizes()) + ", expected [1, " + std::to_string(n) + ", 9]");
-  } else {
-    impl_->net->eval();
-    out = impl_->net->forward(images, status, cands).contiguous();
-  }
+  core::Require(block >= 0, "scorer input", "the candidate block must not be negative");
+  const int blocks = CandidateBlocks(n, block);
+  if (!impl_->script) impl_->net->eval();
+  const torch::Tensor memory = impl_->script ? torch::Tensor() : impl_->net->encode(images);
   ScorerOutput o;
   o.candidates = static_cast<int>(n);
-  o.logits.assign(out.data_ptr<float>(), out.data_ptr<float>() + out.numel());
+  o.logits.resize(static_cast<size_t>(n) * 9);
+  for (int k = 0; k < blocks; ++k) {
+    // Block k holds candidates k, k + blocks, k + 2 * blocks, ...: each a
+    // spread sample of the set, like the random half seen in training.
+    const torch::Tensor index = torch::arange(k, n, blocks, torch::kLong);
+    const torch::Tensor part = blocks == 1 ? cands : cands.index_select(1, index);
+    const int64_t m = part.size(1);
+    torch::Tensor out;
+    if (impl_->script) {
+      try {
+        out = impl_->script->forward({images, status, part}).toTensor().to(torch::kFloat).contiguous();
+      } catch (const c10::Error& e) {
+        throw core::InputError("torchscript scorer", std::string("forward failed: ") + e.what_without_backtrace());
+      }
+      core::Require(out.dim() == 3 && out.size(0) == 1 && out.size(1) == m && out.size(2) == 9, "torchscript scorer",
+                    "forward returned shape " + c10::str(out.sizes()) + ", expected [1, " + std::to_string(m) + ", 9]");
+    } else {
+      out = impl_->net->decode(memory, status, part).contiguous();
+    }
+    const float* src = out.data_ptr<float>();
+    for (int64_t j = 0; j < m; ++j)
+      std::copy(src + j * 9, src + (j + 1) * 9, o.logits.begin() + (static_cast<size_t>(k) + j * blocks) * 9);
+  }
   return o;
 }
 

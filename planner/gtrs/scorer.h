@@ -57,6 +57,9 @@ struct ScorerOutput {
   float imitation(int c) const { return logits[static_cast<size_t>(c) * 9 + 8]; }
 };
 
+// How many blocks Score splits `candidates` into for a block size.
+int CandidateBlocks(int64_t candidates, int block);
+
 // The status vector of a frame: command (0..3, planner::DrivingCommand) one-hot, then vx, vy, ax, ay.
 std::array<float, 8> StatusVector(int command, double vx, double vy, double ax, double ay);
 
@@ -69,8 +72,14 @@ class Scorer {
 
   const ScorerConfig& config() const;
   int64_t parameter_count() const;
-  // Inference (eval mode, no gradients), deterministic.
-  ScorerOutput Score(const ScorerInput& input) const;
+  // Inference (eval mode, no gradients), deterministic. With block > 0 and
+  // more than `block` candidates, the set is split into
+  // CandidateBlocks(N, block) strided blocks (block k: candidates k, k + B,
+  // k + 2B, ...) that attend only within themselves: the candidate
+  // self-attention costs N^2 / B instead of N^2, and a scorer trained on
+  // `block` kept candidates sees sets of the size it learned on. 0 scores
+  // the whole set at once.
+  ScorerOutput Score(const ScorerInput& input, int block = 0) const;
 
   // Weights and config in one libtorch archive; Load rebuilds the scorer
   // from the stored config and refuses (core::InputError naming the file)

@@ -14,6 +14,10 @@ struct ScorerNetImpl : torch::nn::Module {
   explicit ScorerNetImpl(const ScorerConfig& config);
   // images (B, 3, H, W), status (B, 8), candidates (B, N, 120) -> (B, N, 9)
   torch::Tensor forward(const torch::Tensor& images, const torch::Tensor& status, const torch::Tensor& candidates);
+  // The two halves of forward: image tokens (S, B, d) once per view, then
+  // the candidates against them (so a view's blocks share one encoding).
+  torch::Tensor encode(const torch::Tensor& images);
+  torch::Tensor decode(const torch::Tensor& memory, const torch::Tensor& status, const torch::Tensor& candidates);
 
   ScorerConfig config;
   torch::nn::Sequential cnn{nullptr};
@@ -35,7 +39,11 @@ struct Scorer::Impl {
 
 // libtorch's intra-op threads; the BLAS below it (OpenBLAS, when it is the
 // system's) runs on one, as two thread pools on two cores slow each other.
-void SetThreads(int threads);
+// Also keeps freed activation buffers (up to 32 MB each) in the heap: by
+// default glibc hands every such buffer back to the kernel and the next
+// call faults fresh pages in, which cost as much as the arithmetic (the
+// scorer on 8192 candidates: 0.73 s -> 0.12 s of system time).
+void ConfigureRuntime(int threads);
 
 // The feature map size the CNN gives for the config's image.
 std::pair<int, int> FeatureSize(const ScorerConfig& config);

@@ -289,8 +289,18 @@ Checkpoint LoadCheckpoint(const std::string& dir, const std::string& expected_vo
   }
   core::Require(j.value("format", "") == kCheckpointFormat, info_path,
                 std::string("expected format ") + kCheckpointFormat);
-  Checkpoint c{Scorer::Load((fs::path(dir) / "checkpoint.pt").string()), j["vocabulary"]["hash"],
-               j["vocabulary"]["file"], j["dataset_hash"], j["steps"]};
+  Checkpoint c{Scorer::Load((fs::path(dir) / "checkpoint.pt").string())};
+  try {
+    c.vocab_hash = j.at("vocabulary").at("hash");
+    c.vocab_file = j.at("vocabulary").at("file");
+    c.dataset_hash = j.at("dataset_hash");
+    c.steps = j.at("steps");
+    c.trained_candidates = std::max(1, static_cast<int>(std::lround(
+                                           j.at("vocabulary").at("candidates").get<double>() *
+                                           j.at("config").at("train").at("keep_fraction").get<double>())));
+  } catch (const nlohmann::json::exception& e) {
+    throw core::InputError(info_path, std::string("incomplete checkpoint manifest: ") + e.what());
+  }
   if (!expected_vocab_hash.empty())
     core::Require(c.vocab_hash == expected_vocab_hash, info_path,
                   "trained with vocabulary " + c.vocab_file + " (" + c.vocab_hash.substr(0, 12) +

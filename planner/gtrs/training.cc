@@ -115,7 +115,7 @@ struct Trainer::Impl {
 Trainer::Trainer(Scorer& scorer, const TrainConfig& config) : impl_(std::make_unique<Impl>()), config_(config) {
   core::Require(config.keep_fraction > 0.0 && config.keep_fraction <= 1.0, "train config",
                 "keep_fraction must be in (0, 1]");
-  SetThreads(config.threads);
+  ConfigureRuntime(config.threads);
   impl_->scorer = &scorer;
   impl_->optimizer = std::make_unique<torch::optim::AdamW>(
       scorer.impl().net->parameters(),

@@ -153,6 +153,29 @@ TEST_F(RunCommand, SensorPlannersGetRenderedViewsAndTheManifestSaysHow) {
   testing::ExpectInputError([&] { RunSuite(args, FakeSuite(), Factory(), out, progress); }, "--pitch", {"[-45, 45]"});
 }
 
+// The shipped GTRS-Dense model drives from the command line's defaults:
+// V_L candidates in blocks of the 1024 it was trained on, all in the manifest.
+TEST_F(RunCommand, ShippedGtrsDenseScoresVLInTrainedBlocks) {
+  RunArgs args;
+  args.progress = false;
+  args.planner = "gtrs-dense";
+  args.planner_args.checkpoint = std::string(GTRS_SOURCE_DIR) + "/data/models/gtrs_dense";
+  args.planner_args.vocab = std::string(GTRS_SOURCE_DIR) + "/" + PlannerArgs{}.vocab;
+  args.limit = 1;
+  args.out_dir = Temp("dense");
+  std::ostringstream out, progress;
+  RunSuite(args, FakeSuite(), Factory(), out, progress);
+  const auto manifest = nlohmann::json::parse(Read(Temp("dense/manifest.json")));
+  const auto& config = manifest["planner"]["config"];
+  EXPECT_NE(config["vocab"].get<std::string>().find("train_8192.npy"), std::string::npos);
+  EXPECT_EQ(config["candidate_block"], 1024);
+  EXPECT_EQ(config["checkpoint_manifest"]["format"], "gtrs-scorer-checkpoint/1");
+  const std::string csv = Read(Temp("dense/scenes.csv"));
+  EXPECT_EQ(csv.find(",1,\""), std::string::npos) << csv;  // no planner failure
+  const auto summary = nlohmann::json::parse(Read(Temp("dense/summary.json")));
+  EXPECT_GT(summary["scenes"].get<int>(), 0);
+}
+
 TEST_F(RunCommand, BadArgumentsAreRefusedBeforeAnyWork) {
   std::ostringstream out, progress;
   RunArgs args;

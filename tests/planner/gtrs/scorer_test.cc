@@ -85,6 +85,39 @@ TEST(Scorer, InferenceIsDeterministicAndCheckpointsRoundTripBitForBit) {
   testing::ExpectInputError([&] { Scorer::Load(path + ".bad"); }, path + ".bad", {"not a readable"});
 }
 
+TEST(Scorer, BlockedScoringAttendsWithinStridedBlocks) {
+  const Scorer s(Small());
+  const int n = 23;  // 23 candidates in blocks of about 8: 3 blocks of 8, 8 and 7
+  ASSERT_EQ(CandidateBlocks(n, 8), 3);
+  EXPECT_EQ(CandidateBlocks(n, 0), 1);
+  EXPECT_EQ(CandidateBlocks(n, 23), 1);
+  EXPECT_EQ(CandidateBlocks(n, 22), 2);
+  const ScorerInput in = Input(s.config(), n);
+  const ScorerOutput blocked = s.Score(in, 8);
+  ASSERT_EQ(blocked.candidates, n);
+  EXPECT_EQ(blocked.logits, s.Score(in, 8).logits);          // deterministic
+  EXPECT_EQ(s.Score(in, n).logits, s.Score(in, 0).logits);    // one block is the whole set
+  EXPECT_NE(blocked.logits, s.Score(in, 0).logits);           // attention differs across blocks
+  // Each block scored on its own (candidates k, k + 3, k + 6, ...) gives
+  // the same logits at the same positions.
+  for (int k = 0; k < 3; ++k) {
+    ScorerInput part = in;
+    part.candidates.clear();
+    std::vector<int> members;
+    for (int c = k; c < n; c += 3) {
+      members.push_back(c);
+      part.candidates.insert(part.candidates.end(), in.candidates.begin() + c * 120,
+                             in.candidates.begin() + (c + 1) * 120);
+    }
+    const ScorerOutput alone = s.Score(part);
+    for (size_t j = 0; j < members.size(); ++j)
+      for (int m = 0; m < 9; ++m)
+        EXPECT_NEAR(blocked.logits[members[j] * 9 + m], alone.logits[j * 9 + m], 1e-5f)
+            << "candidate " << members[j] << " metric " << m;
+  }
+  EXPECT_THROW(s.Score(in, -1), core::InputError);
+}
+
 TEST(Training, DropoutKeepsExactlyHalfAndGathersTheMatchingLabels) {
   const std::vector<int> idx = DropoutIndices(100, 50, 3, 0);
   ASSERT_EQ(idx.size(), 50u);

@@ -131,6 +131,9 @@ TEST_F(TrainRunTest, GtrsDensePlansAVocabularyTrajectoryFromTheFrontView) {
   o.vocab_path = Temp("v.npy");
   GtrsDensePlanner planner(o);
   EXPECT_TRUE(planner.needs_cameras());
+  // Candidates attend in blocks of the 16 (half of 32) kept in training.
+  EXPECT_EQ(LoadCheckpoint(Temp("m")).trained_candidates, 16);
+  EXPECT_EQ(planner.candidate_block(), 16);
   testing::SceneBuilder b;
   core::CameraViews views;
   views.front = core::Image(64, 32);
@@ -147,6 +150,17 @@ TEST_F(TrainRunTest, GtrsDensePlansAVocabularyTrajectoryFromTheFrontView) {
   planner.SetExtraCandidates(extra);
   planner.Plan({b.scene, &views});
   EXPECT_EQ(planner.last_output().candidates, 33);
+  {
+    GtrsDenseOptions whole = o;
+    whole.candidate_block = 0;
+    GtrsDensePlanner one_set(whole);
+    one_set.SetExtraCandidates(extra);
+    one_set.Plan({b.scene, &views});
+    EXPECT_EQ(one_set.candidate_block(), 0);
+    EXPECT_NE(one_set.last_output().logits, planner.last_output().logits);
+    whole.candidate_block = -2;
+    testing::ExpectInputError([&] { GtrsDensePlanner bad(whole); }, "gtrs-dense", {"candidate block"});
+  }
   EXPECT_THROW(planner.Plan({b.scene, nullptr}), std::runtime_error);
   views.front = core::Image(128, 32);
   EXPECT_THROW(planner.Plan({b.scene, &views}), std::runtime_error);
