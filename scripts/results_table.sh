@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
-# The results table: constant velocity, a random pick from the shipped
-# model's vocabulary, GTRS-Dense (the shipped model, data/models/gtrs_dense),
-# PDM-Closed and the expert on the default suite, two-stage with reactive
-# SUMO traffic, one row each (the combined two-stage sub-metrics and
-# EPDMS); the runs stay in results/table_<planner>/. Extra arguments go to
-# every run.
+# The results table: constant velocity, a random pick from V_L
+# (data/vocab/train_8192.npy), GTRS-Dense (the shipped model,
+# data/models/gtrs_dense, scoring V_L), PDM-Closed and the expert on the
+# default suite, two-stage with reactive SUMO traffic, one row each (the
+# combined two-stage sub-metrics and EPDMS); the runs stay in
+# results/table_<planner>/. Extra arguments go to every run.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/build.sh gtrs-bench

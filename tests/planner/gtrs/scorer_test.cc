@@ -218,6 +218,8 @@ TEST(Scorer, LoadsATorchScriptModuleWithTheDocumentedSignature) {
     for (int k = 0; k < 9; ++k)
       EXPECT_NEAR(o.logits[n * 9 + k], 0.01 * (k + 1) * sum + 0.25 + in.status[k % 8], 1e-4) << n << " " << k;
   }
+  // Scored in blocks (of 2, 2 and 1 candidates), each logit lands back at its candidate.
+  EXPECT_EQ(s.Score(in, 2).logits, o.logits);
   testing::ExpectInputError([&] { Scorer::LoadTorchScript(path + ".missing", 64, 32); }, path + ".missing",
                             {"not a loadable TorchScript"});
 }
