@@ -7,7 +7,8 @@
 // Scene latency at 1024, 2048 and 8192 candidates (arguments: candidates,
 // threads, candidate block; block 0 is full self-attention across the set,
 // 1024 the shipped planner's strided blocks), and one training step
-// (4 frames, 2048 candidates with half kept), reported as frames/s.
+// (4 frames, half of 2048 candidates kept; half of 16384 in blocks of 1024),
+// reported as frames/s.
 
 #include <benchmark/benchmark.h>
 
@@ -47,23 +48,28 @@ BENCHMARK(BM_ScoreScene)
     ->Args({2048, 1, 0})->Args({8192, 1, 1024})
     ->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// Arguments: vocabulary size (half kept per step), candidate block (0: the
+// kept half attends at once). 16384 / 1024 is GTRS's V_XL regime.
 void BM_TrainStep(benchmark::State& state) {
   Scorer s{ScorerConfig{}};
   TrainConfig tc;
   tc.threads = 2;
+  tc.candidate_block = static_cast<int>(state.range(1));
   Trainer trainer(s, tc);
+  const int n = static_cast<int>(state.range(0));
   TrainBatch b;
   b.frames = 4;
-  b.candidates = 2048;
+  b.candidates = n;
   b.images = Random(4 * 3 * 512 * 128, 3, 1.0f);
   b.status.assign(32, 0.1f);
   b.future = Random(96, 4, 10.0f);
-  b.candidate_poses = Random(2048 * 120, 5, 10.0f);
-  b.labels = Random(4 * 2048 * 8, 6, 1.0f);
+  b.candidate_poses = Random(static_cast<size_t>(n) * 120, 5, 10.0f);
+  b.labels = Random(static_cast<size_t>(4) * n * 8, 6, 1.0f);
   for (auto _ : state) trainer.Step(b);
   state.SetItemsProcessed(state.iterations() * 4);  // frames
 }
-BENCHMARK(BM_TrainStep)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(5);
+BENCHMARK(BM_TrainStep)->Args({2048, 0})->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(5);
+BENCHMARK(BM_TrainStep)->Args({16384, 1024})->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
 
 }  // namespace
 

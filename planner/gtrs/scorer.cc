@@ -172,35 +172,41 @@ ScorerOutput Scorer::Score(const ScorerInput& input, int block) const {
   const torch::Tensor status = torch::from_blob(const_cast<float*>(input.status.data()), {1, 8});
   const torch::Tensor cands = torch::from_blob(const_cast<float*>(input.candidates.data()), {1, n, kPoseValues});
   core::Require(block >= 0, "scorer input", "the candidate block must not be negative");
-  const int blocks = CandidateBlocks(n, block);
   if (!impl_->script) impl_->net->eval();
   const torch::Tensor memory = impl_->script ? torch::Tensor() : impl_->net->encode(images);
+  const torch::Tensor out = ScoreInBlocks(n, block, [&](const torch::Tensor& index) {
+    const torch::Tensor part = index.size(0) == n ? cands : cands.index_select(1, index);
+    if (!impl_->script) return impl_->net->decode(memory, status, part);
+    torch::Tensor o;
+    try {
+      o = impl_->script->forward({images, status, part}).toTensor().to(torch::kFloat);
+    } catch (const c10::Error& e) {
+      throw core::InputError("torchscript scorer", std::string("forward failed: ") + e.what_without_backtrace());
+    }
+    core::Require(o.dim() == 3 && o.size(0) == 1 && o.size(1) == part.size(1) && o.size(2) == 9,
+                  "torchscript scorer",
+                  "forward returned shape " + c10::str(o.sizes()) + ", expected [1, " +
+                      std::to_string(part.size(1)) + ", 9]");
+    return o;
+  }).contiguous();
   ScorerOutput o;
   o.candidates = static_cast<int>(n);
-  o.logits.resize(static_cast<size_t>(n) * 9);
-  for (int k = 0; k < blocks; ++k) {
-    // Block k holds candidates k, k + blocks, k + 2 * blocks, ...: each a
-    // spread sample of the set, like the random half seen in training.
-    const torch::Tensor index = torch::arange(k, n, blocks, torch::kLong);
-    const torch::Tensor part = blocks == 1 ? cands : cands.index_select(1, index);
-    const int64_t m = part.size(1);
-    torch::Tensor out;
-    if (impl_->script) {
-      try {
-        out = impl_->script->forward({images, status, part}).toTensor().to(torch::kFloat).contiguous();
-      } catch (const c10::Error& e) {
-        throw core::InputError("torchscript scorer", std::string("forward failed: ") + e.what_without_backtrace());
-      }
-      core::Require(out.dim() == 3 && out.size(0) == 1 && out.size(1) == m && out.size(2) == 9, "torchscript scorer",
-                    "forward returned shape " + c10::str(out.sizes()) + ", expected [1, " + std::to_string(m) + ", 9]");
-    } else {
-      out = impl_->net->decode(memory, status, part).contiguous();
-    }
-    const float* src = out.data_ptr<float>();
-    for (int64_t j = 0; j < m; ++j)
-      std::copy(src + j * 9, src + (j + 1) * 9, o.logits.begin() + (static_cast<size_t>(k) + j * blocks) * 9);
-  }
+  o.logits.assign(out.data_ptr<float>(), out.data_ptr<float>() + out.numel());
   return o;
+}
+
+torch::Tensor ScoreInBlocks(int64_t n, int block, const std::function<torch::Tensor(const torch::Tensor&)>& part) {
+  const int blocks = CandidateBlocks(n, block);
+  if (blocks == 1) return part(torch::arange(n, torch::kLong));
+  // Block k holds candidates k, k + blocks, k + 2 * blocks, ...: each a
+  // spread sample of the set, like the random subset seen in training.
+  std::vector<torch::Tensor> order, outs;
+  for (int k = 0; k < blocks; ++k) {
+    order.push_back(torch::arange(k, n, blocks, torch::kLong));
+    outs.push_back(part(order.back()));
+  }
+  const torch::Tensor inverse = torch::argsort(torch::cat(order));
+  return torch::cat(outs, 1).index_select(1, inverse);
 }
 
 bool Scorer::is_torchscript() const { return impl_->script != nullptr; }

@@ -3,6 +3,8 @@
 // The scorer's libtorch module (internal to planner/gtrs/: scorer.cc and
 // training.cc share it; nothing else sees torch).
 
+#include <functional>
+
 #include <torch/script.h>
 #include <torch/torch.h>
 
@@ -36,6 +38,12 @@ struct Scorer::Impl {
   ScorerNet net{nullptr};
   std::shared_ptr<torch::jit::Module> script;  // set for a TorchScript scorer
 };
+
+// Scores n candidates in CandidateBlocks(n, block) strided blocks (block k:
+// candidates k, k + B, ...): `part(index)` scores the candidates at `index`
+// as one attending set, (batch, |index|, 9); the blocks' results are put
+// back in candidate order, (batch, n, 9), differentiably.
+torch::Tensor ScoreInBlocks(int64_t n, int block, const std::function<torch::Tensor(const torch::Tensor&)>& part);
 
 // libtorch's intra-op threads; the BLAS below it (OpenBLAS, when it is the
 // system's) runs on one, as two thread pools on two cores slow each other.

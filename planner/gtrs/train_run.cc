@@ -38,7 +38,8 @@ json ToJson(const TrainRunConfig& c) {
                  {"tokenizer_hidden", s.tokenizer_hidden}, {"head_hidden", s.head_hidden}, {"hc_head", s.hc_head},
                  {"seed", s.seed}};
   j["train"] = {{"learning_rate", t.learning_rate}, {"weight_decay", t.weight_decay},
-                {"keep_fraction", t.keep_fraction}, {"seed", t.seed}, {"threads", t.threads},
+                {"keep_fraction", t.keep_fraction}, {"candidate_block", t.candidate_block}, {"seed", t.seed},
+                {"threads", t.threads},
                 {"batch_frames", c.batch_frames}, {"epochs", c.epochs}, {"rotated_views", c.rotated_views},
                 {"loss_weights", {{"nc", w.nc}, {"dac", w.dac}, {"ddc", w.ddc}, {"tlc", w.tlc}, {"ep", w.ep},
                                   {"ttc", w.ttc}, {"lk", w.lk}, {"hc", w.hc}, {"imitation", w.imitation},
@@ -112,11 +113,12 @@ TrainRunConfig ReadTrainConfig(const std::string& path) {
     }
     if (j.contains("train")) {
       const auto& t = j["train"];
-      OnlyKeys(t, "train", {"learning_rate", "weight_decay", "keep_fraction", "seed", "threads", "batch_frames",
-                            "epochs", "rotated_views", "loss_weights"});
+      OnlyKeys(t, "train", {"learning_rate", "weight_decay", "keep_fraction", "candidate_block", "seed", "threads",
+                            "batch_frames", "epochs", "rotated_views", "loss_weights"});
       Field(t, "learning_rate", "train", &c.train.learning_rate);
       Field(t, "weight_decay", "train", &c.train.weight_decay);
       Field(t, "keep_fraction", "train", &c.train.keep_fraction);
+      Field(t, "candidate_block", "train", &c.train.candidate_block);
       Field(t, "seed", "train", &c.train.seed);
       Field(t, "threads", "train", &c.train.threads);
       Field(t, "batch_frames", "train", &c.batch_frames);
@@ -171,6 +173,7 @@ TrainSummary RunTraining(const TrainRunConfig& config, std::ostream& progress, b
     // The same run, perhaps with more epochs: continue it.
     const json done = json::parse(core::ReadFileBytes(info.string()));
     json a = done.at("config"), b = config_json;
+    if (!a["train"].contains("candidate_block")) a["train"]["candidate_block"] = 0;  // runs from before blocks
     a["train"].erase("epochs");
     b["train"].erase("epochs");
     core::Require(a == b && done.at("dataset_hash") == dataset_hash, info.string(),
@@ -295,9 +298,11 @@ Checkpoint LoadCheckpoint(const std::string& dir, const std::string& expected_vo
     c.vocab_file = j.at("vocabulary").at("file");
     c.dataset_hash = j.at("dataset_hash");
     c.steps = j.at("steps");
-    c.trained_candidates = std::max(1, static_cast<int>(std::lround(
-                                           j.at("vocabulary").at("candidates").get<double>() *
-                                           j.at("config").at("train").at("keep_fraction").get<double>())));
+    const json& train = j.at("config").at("train");
+    const int kept = std::max(1, static_cast<int>(std::lround(j.at("vocabulary").at("candidates").get<double>() *
+                                                               train.at("keep_fraction").get<double>())));
+    const int blocks = CandidateBlocks(kept, train.value("candidate_block", 0));
+    c.trained_candidates = (kept + blocks - 1) / blocks;  // the largest block
   } catch (const nlohmann::json::exception& e) {
     throw core::InputError(info_path, std::string("incomplete checkpoint manifest: ") + e.what());
   }

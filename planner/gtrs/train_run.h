@@ -52,8 +52,9 @@ struct Checkpoint {
   Scorer scorer;
   std::string vocab_hash, vocab_file, dataset_hash;
   int64_t steps = 0;
-  // How many candidates one training step showed the scorer (the kept
-  // part of the vocabulary); 0 when unknown (a TorchScript scorer).
+  // How many candidates attended to each other in a training step (the
+  // kept part of the vocabulary, or its largest block); 0 when unknown (a
+  // TorchScript scorer).
   int trained_candidates = 0;
 };
 Checkpoint LoadCheckpoint(const std::string& dir, const std::string& expected_vocab_hash = "");

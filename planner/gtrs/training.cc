@@ -41,8 +41,13 @@ Tensors ToTensors(const TrainBatch& b, const ScorerConfig& c) {
   return t;
 }
 
-std::pair<torch::Tensor, StepLosses> Losses(ScorerNet& net, const Tensors& t, const LossWeights& w, bool hc) {
-  const torch::Tensor logits = net->forward(t.images, t.status, t.candidates);  // B, N, 9
+std::pair<torch::Tensor, StepLosses> Losses(ScorerNet& net, const Tensors& t, const TrainConfig& config, bool hc) {
+  const LossWeights& w = config.weights;
+  const torch::Tensor memory = net->encode(t.images);
+  const torch::Tensor logits =
+      ScoreInBlocks(t.candidates.size(1), config.candidate_block, [&](const torch::Tensor& index) {
+        return net->decode(memory, t.status, t.candidates.index_select(1, index));
+      });  // B, N, 9
   StepLosses out;
   const double weights[kNumMetrics] = {w.nc, w.dac, w.ddc, w.tlc, w.ep, w.ttc, w.lk, w.hc};
   torch::Tensor total = torch::zeros({});
@@ -115,6 +120,7 @@ struct Trainer::Impl {
 Trainer::Trainer(Scorer& scorer, const TrainConfig& config) : impl_(std::make_unique<Impl>()), config_(config) {
   core::Require(config.keep_fraction > 0.0 && config.keep_fraction <= 1.0, "train config",
                 "keep_fraction must be in (0, 1]");
+  core::Require(config.candidate_block >= 0, "train config", "candidate_block must be 0 (no blocks) or a size");
   ConfigureRuntime(config.threads);
   impl_->scorer = &scorer;
   impl_->optimizer = std::make_unique<torch::optim::AdamW>(
@@ -131,7 +137,7 @@ StepLosses Trainer::Step(const TrainBatch& batch) {
   net->train();
   const Tensors t = ToTensors(kept, impl_->scorer->config());
   impl_->optimizer->zero_grad();
-  auto [loss, parts] = Losses(net, t, config_.weights, impl_->scorer->config().hc_head);
+  auto [loss, parts] = Losses(net, t, config_, impl_->scorer->config().hc_head);
   loss.backward();
   impl_->optimizer->step();
   ++steps_;
@@ -162,7 +168,7 @@ StepLosses Trainer::Evaluate(const TrainBatch& batch) const {
   torch::NoGradGuard no_grad;
   ScorerNet& net = impl_->scorer->impl().net;
   net->eval();
-  return Losses(net, ToTensors(batch, impl_->scorer->config()), config_.weights, impl_->scorer->config().hc_head)
+  return Losses(net, ToTensors(batch, impl_->scorer->config()), config_, impl_->scorer->config().hc_head)
       .second;
 }
 

@@ -8,6 +8,7 @@
 // expert times / 0.5) over the candidates. Vocabulary dropout: each step
 // keeps a random subset (half by default) of the candidates, the same for
 // the whole batch, with the labels gathered at the same indices. AdamW.
+// The kept candidates attend to each other, all at once or in blocks.
 
 #include <cstdint>
 #include <memory>
@@ -28,6 +29,10 @@ struct TrainConfig {
   double learning_rate = 1e-3;
   double weight_decay = 1e-4;
   double keep_fraction = 0.5;  // vocabulary dropout
+  // The kept candidates attend in strided blocks of about this many
+  // (Scorer::Score); 0: all kept candidates attend to each other. Lets a
+  // step keep half of V_XL (8192) in the memory and time of 8 x 1024.
+  int candidate_block = 0;
   uint64_t seed = 0;
   int threads = 2;
   LossWeights weights;

@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <random>
 
 #include "core/sha256.h"
@@ -69,12 +70,13 @@ class TrainRunTest : public testing::TempDirTest {
   }
   static std::string f_name(int s) { return "s" + std::to_string(s); }
 
-  std::string Config(const std::string& out, int epochs) {
+  std::string Config(const std::string& out, int epochs, const std::string& extra_train = "") {
     const std::string path = Temp(out + ".json");
     std::ofstream(path) << R"({"dataset": "ds", "vocab": "v.npy", "out": ")" << out << R"(",
       "scorer": {"image_width": 64, "image_height": 32, "cnn_channels": [8, 16, 16, 16], "d_model": 32,
                  "heads": 4, "ffn": 64, "decoder_layers": 1, "tokenizer_hidden": 64, "head_hidden": 64},
-      "train": {"batch_frames": 2, "epochs": )" << epochs << R"(, "threads": 1, "learning_rate": 0.003}})";
+      "train": {"batch_frames": 2, "epochs": )" << epochs << R"(, "threads": 1, "learning_rate": 0.003)" << extra_train
+                    << "}}";
     return path;
   }
 };
@@ -164,6 +166,23 @@ TEST_F(TrainRunTest, GtrsDensePlansAVocabularyTrajectoryFromTheFrontView) {
   EXPECT_THROW(planner.Plan({b.scene, nullptr}), std::runtime_error);
   views.front = core::Image(128, 32);
   EXPECT_THROW(planner.Plan({b.scene, &views}), std::runtime_error);
+}
+
+// Half of the vocabulary kept (16), attending in blocks of 8: the run
+// records it, learns, and the planner scores in blocks of 8 by default.
+TEST_F(TrainRunTest, TrainsWithCandidateBlocksAndThePlannerScoresAlike) {
+  std::ostringstream progress;
+  const TrainSummary s = RunTraining(ReadTrainConfig(Config("blocks", 4, R"(, "candidate_block": 8)")), progress, false);
+  EXPECT_LT(s.last_loss, s.first_loss);
+  const auto info = nlohmann::json::parse(testing::Read(Temp("blocks/checkpoint.json")));
+  EXPECT_EQ(info["config"]["train"]["candidate_block"], 8);
+  EXPECT_EQ(LoadCheckpoint(Temp("blocks")).trained_candidates, 8);
+  GtrsDenseOptions o;
+  o.checkpoint_dir = Temp("blocks");
+  o.vocab_path = Temp("v.npy");
+  EXPECT_EQ(GtrsDensePlanner(o).candidate_block(), 8);
+  const std::string bad = Config("bad", 1, R"(, "candidate_block": "big")");
+  testing::ExpectInputError([&] { ReadTrainConfig(bad); }, bad, {"train.candidate_block", "wrong type"});
 }
 
 }  // namespace
