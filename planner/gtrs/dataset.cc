@@ -9,6 +9,7 @@
 #include "core/error.h"
 #include "core/files.h"
 #include "core/sha256.h"
+#include "planner/gtrs/json_file.h"
 #include "sim/render/image_io.h"
 
 namespace gtrs::dataset {
@@ -206,12 +207,7 @@ void WriteManifest(const std::string& dir, const Manifest& m) {
 
 Manifest ReadManifest(const std::string& dir) {
   const std::string path = (fs::path(dir) / "dataset.json").string();
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(core::ReadFileBytes(path));
-  } catch (const nlohmann::json::exception& e) {
-    throw core::InputError(path, std::string("not a valid manifest: ") + e.what());
-  }
+  const nlohmann::json j = ReadJsonFile(path, "dataset manifest");
   try {
     Manifest m;
     m.format = j.at("format");

@@ -175,7 +175,7 @@ ScorerOutput Scorer::Score(const ScorerInput& input, int block) const {
   if (!impl_->script) impl_->net->eval();
   const torch::Tensor memory = impl_->script ? torch::Tensor() : impl_->net->encode(images);
   const torch::Tensor out = ScoreInBlocks(n, block, [&](const torch::Tensor& index) {
-    const torch::Tensor part = index.size(0) == n ? cands : cands.index_select(1, index);
+    const torch::Tensor part = cands.index_select(1, index);
     if (!impl_->script) return impl_->net->decode(memory, status, part);
     torch::Tensor o;
     try {

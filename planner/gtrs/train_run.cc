@@ -14,6 +14,7 @@
 #include "core/files.h"
 #include "core/sha256.h"
 #include "planner/gtrs/dataset.h"
+#include "planner/gtrs/json_file.h"
 #include "planner/gtrs/vocabulary.h"
 #include "sim/render/camera_rig.h"
 
@@ -79,12 +80,7 @@ std::vector<size_t> EpochOrder(size_t n, uint64_t seed, int64_t epoch) {
 }  // namespace
 
 TrainRunConfig ReadTrainConfig(const std::string& path) {
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(core::ReadFileBytes(path));
-  } catch (const nlohmann::json::parse_error& e) {
-    throw core::InputError(path, std::string("not valid JSON: ") + e.what());
-  }
+  const nlohmann::json j = ReadJsonFile(path, "training config");
   core::Require(j.is_object(), path, "expected a JSON object");
   TrainRunConfig c;
   try {
@@ -171,12 +167,14 @@ TrainSummary RunTraining(const TrainRunConfig& config, std::ostream& progress, b
   const bool resume = fs::exists(info);
   if (resume) {
     // The same run, perhaps with more epochs: continue it.
-    const json done = json::parse(core::ReadFileBytes(info.string()));
-    json a = done.at("config"), b = config_json;
+    const json done = ReadJsonFile<json>(info.string(), "checkpoint manifest");
+    core::Require(done.contains("config") && done["config"].contains("train") && done.contains("dataset_hash"),
+                  info.string(), "incomplete checkpoint manifest: no config or dataset hash");
+    json a = done["config"], b = config_json;
     if (!a["train"].contains("candidate_block")) a["train"]["candidate_block"] = 0;  // runs from before blocks
     a["train"].erase("epochs");
     b["train"].erase("epochs");
-    core::Require(a == b && done.at("dataset_hash") == dataset_hash, info.string(),
+    core::Require(a == b && done["dataset_hash"] == dataset_hash, info.string(),
                   "this folder holds a run of another config or dataset; train into a fresh folder");
   }
   Scorer scorer = resume ? Scorer::Load(weights.string()) : Scorer(config.scorer);
@@ -284,25 +282,26 @@ TrainSummary RunTraining(const TrainRunConfig& config, std::ostream& progress, b
 
 Checkpoint LoadCheckpoint(const std::string& dir, const std::string& expected_vocab_hash) {
   const std::string info_path = (fs::path(dir) / "checkpoint.json").string();
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(core::ReadFileBytes(info_path));
-  } catch (const nlohmann::json::exception& e) {
-    throw core::InputError(info_path, std::string("not a valid checkpoint manifest: ") + e.what());
-  }
-  core::Require(j.value("format", "") == kCheckpointFormat, info_path,
+  const nlohmann::json j = ReadJsonFile(info_path, "checkpoint manifest");
+  core::Require(j.is_object() && j.value("format", "") == kCheckpointFormat, info_path,
                 std::string("expected format ") + kCheckpointFormat);
   Checkpoint c{Scorer::Load((fs::path(dir) / "checkpoint.pt").string())};
+  bool fits = false;
   try {
     c.vocab_hash = j.at("vocabulary").at("hash");
     c.vocab_file = j.at("vocabulary").at("file");
     c.dataset_hash = j.at("dataset_hash");
     c.steps = j.at("steps");
-    const json& train = j.at("config").at("train");
+    const nlohmann::json& train = j.at("config").at("train");
     const int kept = std::max(1, static_cast<int>(std::lround(j.at("vocabulary").at("candidates").get<double>() *
                                                                train.at("keep_fraction").get<double>())));
     const int blocks = CandidateBlocks(kept, train.value("candidate_block", 0));
     c.trained_candidates = (kept + blocks - 1) / blocks;  // the largest block
+    // The stored config must be the one the weights were built with.
+    const nlohmann::json& s = j.at("config").at("scorer");
+    const ScorerConfig& stored = c.scorer.config();
+    fits = s.at("d_model") == stored.d_model && s.at("image_width") == stored.image_width &&
+           s.at("image_height") == stored.image_height && s.at("decoder_layers") == stored.decoder_layers;
   } catch (const nlohmann::json::exception& e) {
     throw core::InputError(info_path, std::string("incomplete checkpoint manifest: ") + e.what());
   }
@@ -310,12 +309,7 @@ Checkpoint LoadCheckpoint(const std::string& dir, const std::string& expected_vo
     core::Require(c.vocab_hash == expected_vocab_hash, info_path,
                   "trained with vocabulary " + c.vocab_file + " (" + c.vocab_hash.substr(0, 12) +
                       "...), not the given one (" + expected_vocab_hash.substr(0, 12) + "...)");
-  // The stored config must be the one the weights were built with.
-  const nlohmann::json& s = j["config"]["scorer"];
-  ScorerConfig stored = c.scorer.config();
-  core::Require(s["d_model"] == stored.d_model && s["image_width"] == stored.image_width &&
-                    s["image_height"] == stored.image_height && s["decoder_layers"] == stored.decoder_layers,
-                info_path, "the manifest's scorer config does not match the weights in checkpoint.pt");
+  core::Require(fits, info_path, "the manifest's scorer config does not match the weights in checkpoint.pt");
   return c;
 }
 

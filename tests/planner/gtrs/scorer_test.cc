@@ -194,12 +194,6 @@ TEST(Training, LossFallsWhenOverfittingAHandfulOfFrames) {
   EXPECT_EQ(trainer.steps(), 60);
 }
 
-}  // namespace
-}  // namespace gtrs::gtrs_scorer
-
-namespace gtrs::gtrs_scorer {
-namespace {
-
 // A module trained elsewhere, loaded as TorchScript (fixture from
 // tools/make_torchscript_fixture.py, which documents its closed form).
 TEST(Scorer, LoadsATorchScriptModuleWithTheDocumentedSignature) {

@@ -13,6 +13,7 @@
 #include "core/sha256.h"
 #include "planner/gtrs/dataset.h"
 #include "planner/gtrs/gtrs_dense_planner.h"
+#include "planner/gtrs/random_vocab_planner.h"
 #include "planner/gtrs/vocabulary.h"
 #include "sim/render/image_io.h"
 #include "tests/support/scene_builder.h"
@@ -121,8 +122,29 @@ TEST_F(TrainRunTest, BadConfigsAndMismatchesAreRefused) {
   const size_t at = text.find("\"d_model\": 32");
   ASSERT_NE(at, std::string::npos);
   text.replace(at, 13, "\"d_model\": 64");
-  std::ofstream(Temp("c/checkpoint.json")) << text;
+  {
+    std::ofstream(Temp("c/checkpoint.json")) << text;
+  }
   testing::ExpectInputError([&] { LoadCheckpoint(Temp("c")); }, Temp("c/checkpoint.json"), {"does not match"});
+  // Damaged manifests: refused when loading and when a rerun would resume from them.
+  {
+    std::ofstream(Temp("c/checkpoint.json")) << "{\"format\": ";
+  }
+  testing::ExpectInputError([&] { LoadCheckpoint(Temp("c")); }, Temp("c/checkpoint.json"),
+                            {"not a valid checkpoint manifest"});
+  testing::ExpectInputError([&] { RunTraining(ReadTrainConfig(Config("c", 1)), progress, false); },
+                            Temp("c/checkpoint.json"), {"not a valid checkpoint manifest"});
+  {
+    std::ofstream(Temp("c/checkpoint.json")) << R"({"format": "gtrs-scorer-checkpoint/1", "steps": 3})";
+  }
+  testing::ExpectInputError([&] { LoadCheckpoint(Temp("c")); }, Temp("c/checkpoint.json"),
+                            {"incomplete checkpoint manifest"});
+  testing::ExpectInputError([&] { RunTraining(ReadTrainConfig(Config("c", 1)), progress, false); },
+                            Temp("c/checkpoint.json"), {"incomplete checkpoint manifest"});
+  {
+    std::ofstream(Temp("c/checkpoint.json")) << "[1, 2]";
+  }
+  testing::ExpectInputError([&] { LoadCheckpoint(Temp("c")); }, Temp("c/checkpoint.json"), {"expected format"});
 }
 
 TEST_F(TrainRunTest, GtrsDensePlansAVocabularyTrajectoryFromTheFrontView) {
@@ -184,14 +206,6 @@ TEST_F(TrainRunTest, TrainsWithCandidateBlocksAndThePlannerScoresAlike) {
   const std::string bad = Config("bad", 1, R"(, "candidate_block": "big")");
   testing::ExpectInputError([&] { ReadTrainConfig(bad); }, bad, {"train.candidate_block", "wrong type"});
 }
-
-}  // namespace
-}  // namespace gtrs::gtrs_scorer
-
-#include "planner/gtrs/random_vocab_planner.h"
-
-namespace gtrs::gtrs_scorer {
-namespace {
 
 TEST(RandomVocab, PicksAVocabularyTrajectoryPerSceneReproducibly) {
   const std::string path = std::string(GTRS_SOURCE_DIR) + "/data/vocab/train_1024.npy";
