@@ -138,6 +138,9 @@ TrainRunConfig ReadTrainConfig(const std::string& path) {
   }
   core::Require(c.batch_frames >= 1, path, "train.batch_frames must be at least 1");
   core::Require(c.epochs >= 1, path, "train.epochs must be at least 1");
+  core::Require(c.train.keep_fraction > 0.0 && c.train.keep_fraction <= 1.0, path,
+                "train.keep_fraction must be in (0, 1]");
+  core::Require(c.train.candidate_block >= 0, path, "train.candidate_block must be 0 (no blocks) or a size");
   return c;
 }
 

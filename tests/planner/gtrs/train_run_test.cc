@@ -205,6 +205,10 @@ TEST_F(TrainRunTest, TrainsWithCandidateBlocksAndThePlannerScoresAlike) {
   EXPECT_EQ(GtrsDensePlanner(o).candidate_block(), 8);
   const std::string bad = Config("bad", 1, R"(, "candidate_block": "big")");
   testing::ExpectInputError([&] { ReadTrainConfig(bad); }, bad, {"train.candidate_block", "wrong type"});
+  const std::string negative = Config("negative", 1, R"(, "candidate_block": -4)");
+  testing::ExpectInputError([&] { ReadTrainConfig(negative); }, negative, {"train.candidate_block", "or a size"});
+  const std::string none_kept = Config("none", 1, R"(, "keep_fraction": 0)");
+  testing::ExpectInputError([&] { ReadTrainConfig(none_kept); }, none_kept, {"train.keep_fraction"});
 }
 
 TEST(RandomVocab, PicksAVocabularyTrajectoryPerSceneReproducibly) {
