@@ -59,6 +59,9 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--limit", run.limit, "Only the first N scenarios");
   run_cmd->add_flag("!--no-human-filter", run.human_filter, "Do not apply NAVSIM's human filter");
   run_cmd->add_flag("!--no-progress", run.progress, "No progress bar");
+  run_cmd->add_option("--diagnostics", run.diagnostics_dir,
+                      "Closed loop: per-plan pose, SUMO lane, route and failure details in DIR/<scenario>/plans.csv, "
+                      "failing plans as scene files");
   AddViewOptions(run_cmd, run.views);
   run_cmd->add_option("--checkpoint", run.planner_args.checkpoint, "gtrs-dense: a `gtrs-bench train` folder")
       ->capture_default_str();

@@ -1,5 +1,7 @@
 #include "bench/render_command.h"
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <ostream>
 
@@ -45,8 +47,31 @@ void RunRender(const RenderArgs& args, const sim::WorldFactory& factory, std::os
     const core::Scene scene = core::ReadScene(args.scene_file);
     scenarios::Suite none;
     none.degrade_stage1 = none.degrade_stage2 = "none";
-    render::SensorRig rig(SensorOptionsFor(args.views, none));
-    WriteSheet(rig.Render(scene, scene.kind == core::SceneKind::kSynthetic), args.out_path);
+    const render::SensorOptions options = SensorOptionsFor(args.views, none);
+    render::SensorRig rig(options);
+    const core::CameraViews v = rig.Render(scene, scene.kind == core::SceneKind::kSynthetic);
+    // A scene file is often a plan under study (gtrs-bench run --diagnostics):
+    // the BEV shows the route centerline (white) and up to 64 candidates
+    // (orange) over the objects.
+    core::Image bev = render::ColorizeBev(v.bev);
+    std::vector<render::BevPath> paths;
+    render::BevPath centre;
+    for (const core::Pose2& p : scene.route.centerline) centre.points.push_back({p.x, p.y});
+    paths.push_back(centre);
+    const core::Pose2& e = scene.ego.pose;
+    const double c = std::cos(e.heading), s = std::sin(e.heading);
+    for (int i = 0; i < std::min(scene.candidates.size(), 64); ++i) {
+      render::BevPath plan{{{e.x, e.y}}, 255, 150, 0};
+      for (int k = 0; k < scene.candidates.num_poses; ++k) {
+        const core::Pose2& q = scene.candidates.poses[static_cast<size_t>(i) * scene.candidates.num_poses + k];
+        plan.points.push_back({e.x + c * q.x - s * q.y, e.y + s * q.x + c * q.y});
+      }
+      paths.push_back(std::move(plan));
+    }
+    render::BevOptions bev_options = options.bev;  // turned with the rig, as the raster is
+    bev_options.yaw_deg = options.views.perturbation.yaw_deg;
+    render::DrawBevPaths(scene, bev_options, paths, &bev);
+    render::WritePng(render::ViewSheet(v.front, v.back, bev), args.out_path);
     out << "wrote " << args.out_path << " (" << scene.token << ")\n";
     return;
   }

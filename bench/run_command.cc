@@ -191,6 +191,33 @@ std::vector<sim::SceneRow> RowsFrom(const nlohmann::json& a) {
   return rows;
 }
 
+// nuPlan's closed-loop score of a drive, every part named as nuPlan names
+// its metrics; one list serves both directions.
+template <typename Scores, typename F>
+void ForEachClsField(Scores& c, F&& f) {
+  f("no_ego_at_fault_collisions", c.no_at_fault_collisions);
+  f("drivable_area_compliance", c.drivable_area_compliance);
+  f("driving_direction_compliance", c.driving_direction_compliance);
+  f("ego_is_making_progress", c.making_progress);
+  f("time_to_collision_within_bound", c.ttc_within_bound);
+  f("speed_limit_compliance", c.speed_limit_compliance);
+  f("ego_progress_along_expert_route", c.progress_along_expert_route);
+  f("ego_is_comfortable", c.comfortable);
+  f("score", c.score);
+}
+
+ordered_json ClsJson(const metrics::ClsScores& c) {
+  ordered_json j = ordered_json::object();
+  ForEachClsField(c, [&](const char* key, double v) { j[key] = v; });
+  return j;
+}
+
+metrics::ClsScores ClsFromJson(const nlohmann::json& j) {
+  metrics::ClsScores c;
+  ForEachClsField(c, [&](const char* key, double& v) { v = j.at(key).get<double>(); });
+  return c;
+}
+
 std::string ClosedLoopToJson(const sim::ClosedLoopResult& r) {
   const sim::DrivenOutcome& o = r.outcome;
   ordered_json j = {{"scenario", r.scenario}, {"harness_failure", r.harness_failure}, {"error", r.error},
@@ -198,7 +225,7 @@ std::string ClosedLoopToJson(const sim::ClosedLoopResult& r) {
                     {"outcome", {{"at_fault_collision_windows", o.at_fault_collision_windows},
                                  {"off_road_s", o.off_road_s}, {"red_light_windows", o.red_light_windows},
                                  {"progress_m", o.progress_m}, {"expert_progress_m", o.expert_progress_m},
-                                 {"route_completion", o.route_completion}}},
+                                 {"route_completion", o.route_completion}, {"cls", ClsJson(o.cls)}}},
                     {"timing", {{"simulated_s", r.simulated_s}, {"wall_s", r.wall_s}, {"sim_s", r.sim_s},
                                 {"planner_s", r.planner_s}, {"metrics_s", r.metrics_s},
                                 {"render_s", r.render_s}}}};
@@ -214,7 +241,7 @@ sim::ClosedLoopResult ClosedLoopFromJson(const std::string& text) {
   r.rows = RowsFrom(j["rows"]);
   const auto& o = j["outcome"];
   r.outcome = {o["at_fault_collision_windows"], o["off_road_s"], o["red_light_windows"], o["progress_m"],
-               o["expert_progress_m"], o["route_completion"]};
+               o["expert_progress_m"], o["route_completion"], ClsFromJson(o["cls"])};
   const auto& t = j["timing"];
   r.simulated_s = t["simulated_s"];
   r.wall_s = t["wall_s"];
@@ -427,6 +454,7 @@ std::string ClosedLoopSummary(const std::vector<sim::ClosedLoopResult>& results,
   int plans = 0, failures = 0, collided = 0, evaluated = 0;
   sim::DrivenOutcome total;
   double completion = 0.0;
+  std::vector<metrics::ClsScores> cls_sum;
   ordered_json harness = ordered_json::array();
   for (const sim::ClosedLoopResult& r : results) {
     if (r.harness_failure) {
@@ -449,6 +477,21 @@ std::string ClosedLoopSummary(const std::vector<sim::ClosedLoopResult>& results,
     total.off_road_s += r.outcome.off_road_s;
     total.red_light_windows += r.outcome.red_light_windows;
     completion += r.outcome.route_completion;
+    cls_sum.push_back(r.outcome.cls);
+  }
+  // CLS: the mean over scenarios of each part and of the score (nuPlan's
+  // suite score is the mean of the scenario scores).
+  {
+    std::vector<double> sums;
+    for (size_t i = 0; i < cls_sum.size(); ++i) {
+      size_t k = 0;
+      ForEachClsField(cls_sum[i], [&](const char*, double v) {
+        if (i == 0) sums.push_back(0.0);
+        sums[k++] += v;
+      });
+    }
+    size_t k = 0;
+    ForEachClsField(total.cls, [&](const char*, double& v) { v = sums.empty() ? 0.0 : sums[k++] / cls_sum.size(); });
   }
   if (plans > 0)
     for (int k = 0; k < metrics::MetricRow::kSize; ++k) mean[k] /= plans;
@@ -462,7 +505,20 @@ std::string ClosedLoopSummary(const std::vector<sim::ClosedLoopResult>& results,
                  {"at_fault_collision_windows", total.at_fault_collision_windows},
                  {"off_road_s", total.off_road_s},
                  {"red_light_windows", total.red_light_windows},
-                 {"mean_route_completion", total.route_completion}};
+                 {"mean_route_completion", total.route_completion},
+                 {"cls", evaluated ? ClsJson(total.cls) : ordered_json(nullptr)}};
+  ordered_json per = ordered_json::array();
+  for (const sim::ClosedLoopResult& r : results) {
+    if (r.harness_failure) continue;
+    const sim::DrivenOutcome& o = r.outcome;
+    per.push_back({{"scenario", r.scenario},
+                   {"at_fault_collision_windows", o.at_fault_collision_windows},
+                   {"off_road_s", o.off_road_s},
+                   {"red_light_windows", o.red_light_windows},
+                   {"route_completion", o.route_completion},
+                   {"cls", ClsJson(o.cls)}});
+  }
+  j["driven_per_scenario"] = per;
   if (mean_out) *mean_out = mean;
   if (total_out) *total_out = total;
   return j.dump(1) + "\n";
@@ -518,11 +574,16 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite, const s
   if (args.mode == "closed-loop" && args.traffic != "reactive")
     throw core::InputError("--traffic", "closed-loop driving is always reactive");
   if (args.jobs < 1) throw core::InputError("--jobs", "must be at least 1, got " + std::to_string(args.jobs));
+  if (!args.diagnostics_dir.empty() && args.mode != "closed-loop")
+    throw core::InputError("--diagnostics", "per-plan diagnostics are written for --mode closed-loop only");
   render::SensorOptions sensor_options = SensorOptionsFor(args.views, suite);
   PlannerArgs planner_args = args.planner_args;
   planner_args.view_width = sensor_options.views.width;
   planner_args.view_height = sensor_options.views.height;
   const std::unique_ptr<planner::Planner> probe = MakePlanner(args.planner, planner_args);  // fails early on an unknown name
+  if (args.mode == "closed-loop" && !probe->drives_closed_loop())
+    throw core::InputError("--planner", "planner '" + args.planner + "' cannot drive closed loop: " +
+                                            probe->closed_loop_refusal());
   const bool cameras = probe->needs_cameras();
   sensor_options.back = probe->needs_back_view();
   if (!cameras && (!sensor_options.views.perturbation.identity() || !args.views.degrade.empty()))
@@ -540,6 +601,7 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite, const s
   sim::EvalOptions options;
   options.reactive = args.traffic == "reactive";
   options.human_filter = args.human_filter;
+  options.diagnostics_dir = args.diagnostics_dir;
   const bool closed = args.mode == "closed-loop";
   const auto t_start = std::chrono::steady_clock::now();
   // One renderer, warmed up here so that every worker and every rollout it
@@ -583,7 +645,8 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite, const s
     for (int k = 0; k < metrics::MetricRow::kSize; ++k) out << std::right << std::setw(7) << mean[k];
     out << "\n  driven: " << total.at_fault_collision_windows << " at-fault collision windows, "
         << std::setprecision(1) << total.off_road_s << " s off road, " << total.red_light_windows
-        << " red-light windows, route completion " << std::setprecision(3) << total.route_completion << "\n";
+        << " red-light windows, route completion " << std::setprecision(3) << total.route_completion
+        << ", CLS " << total.cls.score << "\n";
   }
   ordered_json manifest = Manifest(args, suite, todo, options, *probe);
   const render::ViewOptions& v = sensor_options.views;

@@ -48,6 +48,7 @@ struct RunArgs {
   bool human_filter = true;
   int limit = 0;                     // first N scenarios only (0: all)
   bool progress = true;              // a progress bar on standard error
+  std::string diagnostics_dir;       // closed loop: per-plan diagnostics (sim::EvalOptions)
   ViewArgs views;
   PlannerArgs planner_args;
 };

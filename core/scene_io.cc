@@ -401,8 +401,15 @@ Scene ParseRoot(const Node& root, const std::string& base_dir) {
       ObjectState st;
       st.t = s["t"].Number();
       st.pose = {s["x"].Number(), s["y"].Number(), s["heading"].Number()};
-      st.vx = s["vx"].Number();
-      st.vy = s["vy"].Number();
+      if (obj.type == ObjectType::kStatic) {
+        // NAVSIM reads velocities of agents only; a static object may omit them.
+        const auto vx = s.Optional("vx"), vy = s.Optional("vy");
+        st.vx = vx ? vx->Number() : 0.0;
+        st.vy = vy ? vy->Number() : 0.0;
+      } else {
+        st.vx = s["vx"].Number();
+        st.vy = s["vy"].Number();
+      }
       ts.push_back(st.t);
       obj.states.push_back(st);
     }

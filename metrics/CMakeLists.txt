@@ -1,6 +1,9 @@
 add_library(gtrs_metrics
+  closed_loop_score.cc
   comfort.cc
   epdms.cc
+  path.cc
+  route_centerline.cc
   savgol.cc
   scene_context.cc
   sub_metrics.cc

@@ -19,6 +19,10 @@ struct EpdmsConfig {
   EpdmsWeights weights;
 
   double map_radius_m = 100.0;          // map polygons considered around the ego
+  // The ego box the sub-metrics check: NAVSIM's PDMScorer is built with the
+  // Pacifica's parameters whatever the ego is (its tracker's bicycle uses the
+  // ego's own); true scores the scene's ego.vehicle box instead.
+  bool box_from_scene_vehicle = false;
   // NC
   double nc_stopped_speed_mps = 0.05;   // ego and object "stopped" (nuPlan v1.2)
   double static_collision_score = 0.5;  // at-fault hit with a static object

@@ -8,6 +8,7 @@
 
 #include "core/error.h"
 #include "metrics/comfort.h"
+#include "metrics/route_centerline.h"
 
 namespace gtrs::metrics {
 
@@ -87,9 +88,14 @@ void ParallelFor(int n, int threads, const std::function<void(int)>& f) {
 }
 
 void RequireScorable(const core::Scene& scene, const ScoreOptions& options, const std::string& where) {
-  if (scene.route.centerline.empty())
-    throw core::InputError(where + ": route.centerline",
-                           "missing: ego progress and lane keeping need the route centerline");
+  if (scene.route.centerline.empty()) {
+    try {
+      BuildRouteCenterline(scene);
+    } catch (const core::InputError& e) {
+      throw core::InputError(where + ": route.centerline",
+                             std::string("absent, and none can be built from the route: ") + e.what());
+    }
+  }
   if (!scene.pdm_closed)
     throw core::InputError(where + ": pdm_closed",
                            "missing: ego progress is normalised against the PDM-Closed reference "

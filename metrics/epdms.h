@@ -56,7 +56,8 @@ struct SceneScores {
   std::optional<MetricScores> human;
 };
 
-// Checks that a scene can be scored: a route centerline, a PDM-Closed
+// Checks that a scene can be scored: a route centerline (given, or one that
+// can be built from the route as PDM-Closed builds it), a PDM-Closed
 // reference, and a human trajectory when the human filter applies. `where`
 // names the scene in messages (its file).
 void RequireScorable(const core::Scene& scene, const ScoreOptions& options, const std::string& where);

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <unordered_set>
 
+#include "metrics/route_centerline.h"
+
 namespace gtrs::metrics {
 
 using core::Aabb;
@@ -85,8 +87,13 @@ void SceneContext::BuildMap() {
   lane_index_ = core::GridIndex(Boxes(lanes_), kIndexCellM);
   route_lane_index_ = core::GridIndex(Boxes(route_lanes_), kIndexCellM);
 
+  // A scene without a centerline gets PDM-Closed's, built from the route as
+  // NAVSIM's metric cache builds it (docs/scene-format.md).
+  const std::vector<core::Pose2> built =
+      scene_->route.centerline.empty() ? BuildRouteCenterline(*scene_).path.poses() : std::vector<core::Pose2>{};
+  const std::vector<core::Pose2>& line = scene_->route.centerline.empty() ? built : scene_->route.centerline;
   std::vector<Vec2> pts;
-  for (const core::Pose2& p : scene_->route.centerline) pts.push_back({p.x, p.y});
+  for (const core::Pose2& p : line) pts.push_back({p.x, p.y});
   centerline_ = core::Polyline(std::move(pts));
 }
 
@@ -154,7 +161,10 @@ void SceneContext::BuildLights() {
       if (lane.id == light.lane && route.count(lane.roadblock)) on_route.push_back({&light, &lane});
     }
   }
-  for (const auto& [light, lane] : on_route) red_polygons_.push_back(lane->polygon);
+  for (const auto& [light, lane] : on_route) {
+    red_polygons_.push_back(lane->polygon);
+    red_lanes_.push_back(lane->id);
+  }
   for (int t = 0; t < kNumStates; ++t) {
     const double time = t * kDt;
     for (size_t i = 0; i < on_route.size(); ++i) {

@@ -64,6 +64,7 @@ class SceneContext {
   // Red lights on route connectors at step t, as indexes of red_light().
   const std::vector<int>& RedLightsAt(int t) const { return red_at_[t]; }
   const core::Polygon& red_light(int i) const { return red_polygons_[i]; }
+  const std::string& red_light_lane(int i) const { return red_lanes_[i]; }
   const core::Polyline& centerline() const { return centerline_; }
   // History resampled at 0.1 s for HC (NAVSIM: -1.5 ... -0.2 s); empty
   // when the scene has no history.
@@ -91,6 +92,7 @@ class SceneContext {
 
   std::vector<ObjectTrack> objects_;
   std::vector<core::Polygon> red_polygons_;
+  std::vector<std::string> red_lanes_;  // the connector id of each red_polygons_ entry
   std::array<std::vector<int>, kNumStates> red_at_;
   core::Polyline centerline_;
   std::vector<HistorySample> history_;

@@ -107,7 +107,7 @@ class IgnoreList {
 
 RawScores EvaluateTracked(const SceneContext& ctx, const TrackedStates& s, bool with_history) {
   const EpdmsConfig& cfg = ctx.config();
-  const core::VehicleParams& vehicle = ctx.ego().vehicle;
+  const core::VehicleParams vehicle = cfg.box_from_scene_vehicle ? ctx.ego().vehicle : core::VehicleParams{};
   RawScores r;
 
   // Ego geometry per state.
@@ -170,7 +170,10 @@ RawScores EvaluateTracked(const SceneContext& ctx, const TrackedStates& s, bool 
         }
         if (at_fault) {
           r.nc = std::min(r.nc, core::IsAgent(o.type) ? 0.0 : cfg.static_collision_score);
-          if (r.first_at_fault_step < 0) r.first_at_fault_step = t;
+          if (r.first_at_fault_step < 0) {
+            r.first_at_fault_step = t;
+            r.nc_object = i;
+          }
         } else {
           ignored.Add(i);
         }
@@ -182,6 +185,7 @@ RawScores EvaluateTracked(const SceneContext& ctx, const TrackedStates& s, bool 
   for (int t = 0; t < kNumStates; ++t) {
     if (areas.NonDrivable(t)) {
       r.dac = 0.0;
+      r.dac_step = t;
       break;
     }
   }
@@ -191,6 +195,8 @@ RawScores EvaluateTracked(const SceneContext& ctx, const TrackedStates& s, bool 
     for (int k : ctx.RedLightsAt(t)) {
       if (core::QuadIntersectsPolygon(box[t], ctx.red_light(k))) {
         r.tlc = 0.0;
+        r.tlc_step = t;
+        r.tlc_light = k;
         break;
       }
     }
@@ -217,6 +223,7 @@ RawScores EvaluateTracked(const SceneContext& ctx, const TrackedStates& s, bool 
       worst = std::max(worst, sum);
     }
     r.ddc = worst < cfg.ddc_compliance_m ? 1.0 : worst < cfg.ddc_violation_m ? 0.5 : 0.0;
+    r.ddc_oncoming_m = worst;
   }
 
   // --- Raw progress along the centerline. ---
@@ -253,6 +260,8 @@ RawScores EvaluateTracked(const SceneContext& ctx, const TrackedStates& s, bool 
           if (ahead || (!behind && (areas.MultipleLanesOrNonDrivable(t) ||
                                     ctx.InIntersection({s.x[t], s.y[t]})))) {
             r.ttc = 0.0;
+            r.ttc_step = t;
+            r.ttc_object = i;
             break;
           }
           ignored.Add(i);
@@ -271,6 +280,7 @@ RawScores EvaluateTracked(const SceneContext& ctx, const TrackedStates& s, bool 
       else consecutive = 0;
       if (consecutive >= cfg.lk_steps) {
         r.lk = 0.0;
+        r.lk_step = t;
         break;
       }
     }

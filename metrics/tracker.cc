@@ -70,12 +70,14 @@ Tracker::Tracker(const TrackerParams& params) : p_(params) {
     for (int j = 1; j <= i; ++j) a(j) = kDt * kDt;
     ata += a * a.transpose();
   }
-  // Jerk regulariser: differences of consecutive accelerations.
+  // The "jerk" regulariser as NAVSIM builds it (NAVSIM oddity, reproduced;
+  // docs/epdms.md section 1): its _make_banded_difference_matrix writes the
+  // +1 superdiagonal and then overwrites it with the -1 diagonal, so only
+  // the last row keeps its +1. The penalty is a ridge on a_0 ... a_{M-4}
+  // plus (a_{M-2} - a_{M-3})^2, not a sum of squared jerks.
   Eigen::MatrixXd r = Eigen::MatrixXd::Zero(kM - 2, kM);
-  for (int k = 0; k < kM - 2; ++k) {
-    r(k, k + 1) = -1.0;
-    r(k, k + 2) = 1.0;
-  }
+  for (int k = 0; k < kM - 2; ++k) r(k, k + 1) = -1.0;
+  r(kM - 3, kM - 1) = 1.0;
   const Eigen::MatrixXd normal = ata + p_.jerk_penalty * r.transpose() * r;
   // numpy.linalg.pinv: SVD with rcond 1e-15.
   Eigen::JacobiSVD<Eigen::MatrixXd> svd(normal, Eigen::ComputeFullU | Eigen::ComputeFullV);
@@ -128,7 +130,40 @@ void Tracker::Track(const core::EgoState& ego, const ReferenceStates& ref, Track
   //   min sum_i (v_i dt k_i - dh_i)^2 + (penalty / dt^2) sum_i (k_{i+1} - k_i)^2 + 1e-10 k_0^2,
   // the same minimiser as NAVSIM's pinv solve (positive definite), in O(M).
   std::array<double, kM> curvature;
-  {
+  double max_speed = 0.0;
+  for (int i = 0; i < kM; ++i) max_speed = std::max(max_speed, std::abs(velocity[i]));
+  if (max_speed < p_.ill_conditioned_speed_mps) {
+    // Near standstill the fit is ill-conditioned (condition ~5e7, k_0 held
+    // by the 1e-10 penalty alone): solve NAVSIM's own normal equations
+    // (A^T A + Q) x = A^T y over x = [k_0, dk_0 ...], whose rounding follows
+    // NAVSIM's pinv there; the curvature form drifts by up to 2.4e-6 in EP.
+    // Q is positive definite, so Cholesky applies.
+    // A(i, 0) = v_i dt and A(i, j) = v_i dt^2 for 1 <= j <= i, so A^T A and
+    // A^T y are suffix sums of v_i^2 and v_i y_i (O(M^2) instead of O(M^3)).
+    std::array<double, kM + 1> sv2{}, svy{};
+    for (int i = kM - 1; i >= 0; --i) {
+      sv2[i] = sv2[i + 1] + velocity[i] * velocity[i];
+      svy[i] = svy[i + 1] + velocity[i] * heading_disp[i];
+    }
+    const double dt2 = dt * dt, dt3 = dt2 * dt, dt4 = dt2 * dt2;
+    Eigen::Matrix<double, kM, kM> normal;
+    Eigen::Matrix<double, kM, 1> rhs;
+    normal(0, 0) = dt2 * sv2[0] + 1e-10;
+    rhs(0) = dt * svy[0];
+    for (int j = 1; j < kM; ++j) {
+      normal(0, j) = normal(j, 0) = dt3 * sv2[j];
+      for (int k = j; k < kM; ++k) normal(j, k) = normal(k, j) = dt4 * sv2[k];
+      normal(j, j) += p_.curvature_rate_penalty;
+      rhs(j) = dt2 * svy[j];
+    }
+    const Eigen::Matrix<double, kM, 1> x = normal.llt().solve(rhs);
+    curvature[0] = x(0);
+    double cum_k = 0.0;
+    for (int i = 1; i < kM; ++i) {
+      cum_k += x(i) * dt;
+      curvature[i] = x(0) + cum_k;
+    }
+  } else {
     const double c = p_.curvature_rate_penalty / (dt * dt);
     std::array<double, kM> diag, rhs, upper;
     for (int i = 0; i < kM; ++i) {
@@ -161,7 +196,11 @@ void Tracker::Track(const core::EgoState& ego, const ReferenceStates& ref, Track
   s.yaw_rate[0] = 0.0;
   s.yaw_acc[0] = 0.0;
 
+  // The LQR's model uses the Pacifica's wheel base (NAVSIM's BatchLQRTracker
+  // default), the bicycle the ego's own (PDMSimulator sets it from the
+  // initial ego state).
   const double wb = p_.wheel_base_m;
+  const double bicycle_wb = ego.vehicle.wheel_base;
   double tan_steer = 0.0;  // tan(s.steering[k]), carried from the previous step
   const double q_lat0 = p_.q_lateral[0], q_lat1 = p_.q_lateral[1], q_lat2 = p_.q_lateral[2];
   for (int k = 0; k < kM; ++k) {
@@ -215,13 +254,13 @@ void Tracker::Track(const core::EgoState& ego, const ReferenceStates& ref, Track
     const double h = s.heading[k];
     s.x[k + 1] = s.x[k] + v * std::cos(h) * dt;
     s.y[k + 1] = s.y[k] + v * std::sin(h) * dt;
-    s.heading[k + 1] = core::PrincipalValue(h + v * tan_steer / wb * dt);
+    s.heading[k + 1] = core::PrincipalValue(h + v * tan_steer / bicycle_wb * dt);
     s.vx[k + 1] = v + upd_accel * dt;
     s.vy[k + 1] = 0.0;
     s.steering[k + 1] =
         std::clamp(steer + upd_steer_rate * dt, -p_.max_steering_rad, p_.max_steering_rad);
     tan_steer = std::tan(s.steering[k + 1]);
-    s.yaw_rate[k + 1] = s.vx[k + 1] * tan_steer / wb;
+    s.yaw_rate[k + 1] = s.vx[k + 1] * tan_steer / bicycle_wb;
     s.ax[k + 1] = upd_accel;
     s.ay[k + 1] = 0.0;
     s.yaw_acc[k + 1] = (s.yaw_rate[k + 1] - s.yaw_rate[k]) / dt;

@@ -35,10 +35,13 @@ struct TrackerParams {
   int tracking_horizon = 10;
   double jerk_penalty = 1e-4;
   double curvature_rate_penalty = 1e-2;
+  // Below this peak fitted speed the curvature fit is solved over NAVSIM's
+  // own variables (k_0, dk) instead of the O(M) curvature form (see Track).
+  double ill_conditioned_speed_mps = 0.05;
   double stopping_gain = 0.5;
   double stopping_velocity_mps = 0.2;
   // Bicycle model.
-  double wheel_base_m = 3.089;  // NAVSIM always tracks with the Pacifica's
+  double wheel_base_m = 3.089;  // the LQR always uses the Pacifica's; the bicycle the ego's
   double max_steering_rad = 1.0471975511965976;  // pi / 3
   double accel_time_constant_s = 0.2;
   double steering_time_constant_s = 0.05;

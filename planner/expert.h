@@ -14,6 +14,11 @@ namespace gtrs::planner {
 class ExpertPlanner : public Planner {
  public:
   std::string name() const override { return "expert"; }
+  bool drives_closed_loop() const override { return false; }
+  std::string closed_loop_refusal() const override {
+    return "it replays the scene's logged future, and a closed-loop drive has none (the ego's future is the "
+           "planner's own); use --mode two-stage";
+  }
   core::Trajectory Plan(const PlannerInput& input) override {
     if (!input.scene.human) throw std::runtime_error("the expert needs the scene's logged future (human)");
     return *input.scene.human;

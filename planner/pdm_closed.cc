@@ -6,7 +6,7 @@
 
 #include "metrics/epdms.h"
 #include "metrics/scene_context.h"
-#include "planner/route_centerline.h"
+#include "metrics/route_centerline.h"
 
 namespace gtrs::planner {
 
@@ -70,7 +70,7 @@ std::vector<Vec2> QuadRing(const Quad& q) { return {q[0], q[1], q[2], q[3]}; }
 
 }  // namespace
 
-core::Scene ForecastScene(const core::Scene& scene, double radius_m, const Path& centerline) {
+core::Scene ForecastScene(const core::Scene& scene, double radius_m, const metrics::Path& centerline) {
   core::Scene out = scene;
   out.history.clear();
   out.human.reset();
@@ -123,7 +123,7 @@ core::Trajectory PdmClosedPlanner::Plan(const PlannerInput& input) {
   const core::Scene& scene = input.scene;
   const core::EgoState& ego = scene.ego;
   const core::VehicleParams& vehicle = ego.vehicle;
-  const RouteCenterline route = BuildRouteCenterline(scene);
+  const metrics::RouteCenterline route = metrics::BuildRouteCenterline(scene);
   centerline_ = route.path;
   const double speed_limit = route.start_lane && route.start_lane->speed_limit_mps
                                  ? *route.start_lane->speed_limit_mps
@@ -135,7 +135,7 @@ core::Trajectory PdmClosedPlanner::Plan(const PlannerInput& input) {
   const metrics::SceneContext& ctx = scorer.context();
   const core::Quad ego_box_now = ctx.ego_box_now();
 
-  std::vector<Path> paths = {centerline_};
+  std::vector<metrics::Path> paths = {centerline_};
   for (double off : config_.lateral_offsets_m) paths.push_back(centerline_.Offset(off));
   std::vector<double> targets;
   for (double f : config_.speed_limit_fractions) targets.push_back(f * speed_limit);
@@ -152,7 +152,7 @@ core::Trajectory PdmClosedPlanner::Plan(const PlannerInput& input) {
 
   proposals_.clear();
   for (size_t lat = 0; lat < paths.size(); ++lat) {
-    const Path& path = paths[lat];
+    const metrics::Path& path = paths[lat];
     const size_t n_pol = targets.size();
     std::vector<std::array<double, kNumStates>> progress(n_pol), speed(n_pol);
     std::vector<std::array<Pose2, kNumStates>> poses(n_pol);

@@ -11,7 +11,7 @@
 #include "metrics/config.h"
 #include "metrics/sub_metrics.h"
 #include "metrics/tracker.h"
-#include "planner/path.h"
+#include "metrics/path.h"
 #include "planner/planner.h"
 
 namespace gtrs::planner {
@@ -51,13 +51,13 @@ class PdmClosedPlanner : public Planner {
   };
   const std::vector<Proposal>& last_proposals() const { return proposals_; }
   int last_choice() const { return choice_; }  // -1: emergency brake
-  const Path& last_centerline() const { return centerline_; }
+  const metrics::Path& last_centerline() const { return centerline_; }
 
  private:
   PdmClosedConfig config_;
   std::vector<Proposal> proposals_;
   int choice_ = -1;
-  Path centerline_;
+  metrics::Path centerline_;
 };
 
 // The scene as PDM-Closed sees it: objects from their state at t = 0,
@@ -65,6 +65,6 @@ class PdmClosedPlanner : public Planner {
 // NAVSIM's observation samples them), static objects still, lights held at
 // their current state, objects beyond `radius_m` of the ego dropped, no
 // history, the given centerline as the route centerline.
-core::Scene ForecastScene(const core::Scene& scene, double radius_m, const Path& centerline);
+core::Scene ForecastScene(const core::Scene& scene, double radius_m, const metrics::Path& centerline);
 
 }  // namespace gtrs::planner

@@ -30,6 +30,12 @@ class Planner {
   // ... and the stitched back view as well (GTRS's generator; the scorer
   // looks ahead only), which doubles the rendering.
   virtual bool needs_back_view() const { return false; }
+  // Whether the planner can drive a closed-loop run, where the ego's future
+  // is its own doing and no logged one exists; a planner that cannot says
+  // why in `closed_loop_refusal`. The harness refuses such a run before any
+  // work starts.
+  virtual bool drives_closed_loop() const { return true; }
+  virtual std::string closed_loop_refusal() const { return ""; }
   // Poses in the ego frame at t = 0, t = interval ... 4.0 s.
   virtual core::Trajectory Plan(const PlannerInput& input) = 0;
 };

@@ -4,12 +4,16 @@
 
 #include <chrono>
 #include <optional>
+#include <unordered_set>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
+#include <fstream>
 
 #include "core/error.h"
+#include "core/scene_io.h"
 #include "planner/pdm_closed.h"
-#include "planner/route_centerline.h"
+#include "metrics/route_centerline.h"
 #include "sim/scene_assembly.h"
 
 namespace gtrs::sim {
@@ -48,8 +52,110 @@ metrics::TrackedStates Driven(const std::vector<Snapshot>& timeline, int from) {
 
 }  // namespace
 
+namespace {
+
+// Per-plan diagnostics of a closed-loop drive (EvalOptions::diagnostics_dir).
+class Diagnostics {
+ public:
+  explicit Diagnostics(const std::filesystem::path& dir) : dir_(dir) {
+    std::filesystem::create_directories(dir_);
+    csv_.open(dir_ / "plans.csv");
+    csv_ << "plan,t_s,x,y,heading_rad,speed_mps,sumo_edge,sumo_lane,route,nc,dac,ddc,tlc,ep,ttc,lk,"
+            "planner_failure,nc_step,nc_object,dac_step,tlc_step,tlc_connector,ttc_step,ttc_object,lk_step,"
+            "ddc_oncoming_m,scene_file\n";
+  }
+
+  void Add(int plan, const Snapshot& now, const core::Scene& scored, const SceneRow& row) {
+    // The failure details come from the plan's raw sub-scores.
+    metrics::TrajectoryScorer scorer(scored, metrics::EpdmsConfig{});
+    metrics::TrackedStates st;
+    scorer.Track(&scored.candidates.poses[0], scored.candidates.num_poses, scored.candidates.interval, &st);
+    const metrics::RawScores raw = scorer.Evaluate(st, false);
+    const auto& objects = scorer.context().objects();
+    const auto object = [&](int i) { return i < 0 ? std::string() : objects[static_cast<size_t>(i)].id; };
+    const metrics::MetricScores& m = row.scores;
+    const bool failing = row.planner_failure || m.Multiplicative() < 1.0 || m.ttc < 1.0 || m.lk < 1.0;
+    std::string file;
+    if (failing) {
+      char name[32];
+      std::snprintf(name, sizeof name, "plan_%03d.json", plan);
+      file = name;
+      core::WriteScene(scored, (dir_ / file).string());
+    }
+    std::string route;
+    for (size_t i = 0; i < scored.route.roadblocks.size() && i < 8; ++i)
+      route += (i ? " " : "") + scored.route.roadblocks[i];
+    const core::Pose2& e = now.ego.rear_axle;
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "%d,%.1f,%.3f,%.3f,%.4f,%.3f,", plan, now.time_s, e.x, e.y, e.heading,
+                  std::hypot(now.ego.vx, now.ego.vy));
+    csv_ << buf << now.ego.edge << "," << now.ego.lane_index << "," << route << "," << m.nc << "," << m.dac << ","
+         << m.ddc << "," << m.tlc << "," << m.ep << "," << m.ttc << "," << m.lk << "," << row.planner_failure
+         << "," << raw.first_at_fault_step << "," << object(raw.nc_object) << "," << raw.dac_step << ","
+         << raw.tlc_step << "," << (raw.tlc_light < 0 ? "" : scorer.context().red_light_lane(raw.tlc_light))
+         << "," << raw.ttc_step << "," << object(raw.ttc_object) << "," << raw.lk_step << ","
+         << raw.ddc_oncoming_m << "," << file << "\n";
+  }
+
+ private:
+  std::filesystem::path dir_;
+  std::ofstream csv_;
+};
+
+}  // namespace
+
+namespace {
+
+// The drive as nuPlan's closed-loop score reads it: the ego and everything
+// else at each 0.1-s step from t0, the map the plans saw (their union), and
+// the expert's drive from the same state as the progress reference.
+template <typename PlanList>
+metrics::ClsInput ClsDrive(const std::vector<Snapshot>& timeline, int first, int steps, const PlanList& plans,
+                           const std::vector<Snapshot>& expert) {
+  metrics::ClsInput in;
+  for (int k = first; k <= first + steps; ++k) {
+    const Snapshot& s = timeline[k];
+    metrics::ClsEgoState e;
+    e.t_s = (k - first) * kStepS;
+    e.rear_axle = s.ego.rear_axle;
+    e.vx_mps = s.ego.vx;
+    e.vy_mps = s.ego.vy;
+    e.ax_mps2 = s.ego.ax;
+    e.ay_mps2 = s.ego.ay;
+    if (k > first)
+      e.yaw_rate_radps = core::NormalizeAngle(s.ego.rear_axle.heading - timeline[k - 1].ego.rear_axle.heading) / kStepS;
+    if (!in.ego.empty()) e.yaw_accel_radps2 = (e.yaw_rate_radps - in.ego.back().yaw_rate_radps) / kStepS;
+    in.ego.push_back(e);
+    std::vector<metrics::ClsObject> objects;
+    objects.reserve(s.objects.size());
+    for (const ObjectSnapshot& o : s.objects) objects.push_back({o.id, o.type, o.length, o.width, o.center, o.vx, o.vy});
+    in.objects.push_back(std::move(objects));
+  }
+  // Union of the plans' maps, each element once by id.
+  std::unordered_set<std::string> seen;
+  const auto add = [&](auto& into, const auto& from, const char* kind) {
+    for (const auto& x : from)
+      if (seen.insert(std::string(kind) + x.id).second) into.push_back(x);
+  };
+  for (const auto& p : plans) {
+    add(in.map.lanes, p.scene.map.lanes, "l");
+    add(in.map.roadblocks, p.scene.map.roadblocks, "r");
+    add(in.map.intersections, p.scene.map.intersections, "i");
+    add(in.map.carparks, p.scene.map.carparks, "c");
+    add(in.map.drivable_areas, p.scene.map.drivable_areas, "d");
+  }
+  if (!plans.empty()) in.route_roadblocks = plans.front().scene.route.roadblocks;
+  for (const Snapshot& s : expert) in.expert.push_back(s.ego.rear_axle);
+  return in;
+}
+
+}  // namespace
+
 ClosedLoopResult RunClosedLoop(const scenarios::Scenario& scenario, const WorldFactory& open_world,
                                planner::Planner& planner, const EvalOptions& options) {
+  if (!planner.drives_closed_loop())
+    throw core::InputError("planner", "'" + planner.name() + "' cannot drive closed loop: " +
+                                          planner.closed_loop_refusal());
   ClosedLoopResult result;
   result.scenario = scenario.name;
   const auto t_wall = Clock::now();
@@ -106,7 +212,7 @@ ClosedLoopResult RunClosedLoop(const scenarios::Scenario& scenario, const WorldF
         scene.history.push_back({k * 0.1, e.rear_axle, e.vx, e.vy, e.ax, e.ay});
       }
       auto t_metrics = Clock::now();
-      scene.route.centerline = planner::BuildRouteCenterline(scene).path.poses();
+      scene.route.centerline = metrics::BuildRouteCenterline(scene).path.poses();
       scene.pdm_closed = reference.Plan({scene});
       result.metrics_s += Seconds(t_metrics);
       Plan p{now, scene, {}};
@@ -137,6 +243,8 @@ ClosedLoopResult RunClosedLoop(const scenarios::Scenario& scenario, const WorldF
     metrics::ScoreOptions so;
     so.human_filter = false;
     std::optional<core::Scene> previous;
+    std::optional<Diagnostics> diag;
+    if (!options.diagnostics_dir.empty()) diag.emplace(fs::path(options.diagnostics_dir) / scenario.name);
     for (const Plan& p : plans) {
       if (p.index >= kHandover + plan_steps) break;
       core::Scene scored = AssembleScene({p.scene.token, core::SceneKind::kSynthetic, true, false}, timeline,
@@ -161,6 +269,7 @@ ClosedLoopResult RunClosedLoop(const scenarios::Scenario& scenario, const WorldF
       } else {
         row.scores = metrics::ScoreScene(scored, so, previous ? &*previous : nullptr).candidates[0];
       }
+      if (diag) diag->Add(static_cast<int>(result.rows.size()), timeline[p.index], scored, row);
       result.rows.push_back(row);
       previous = std::move(scored);
     }
@@ -200,6 +309,7 @@ ClosedLoopResult RunClosedLoop(const scenarios::Scenario& scenario, const WorldF
           std::max(0.0, line.Project(EgoCenter(expert.back().ego.rear_axle)) - line.Project(EgoCenter(expert.front().ego.rear_axle)));
       out.route_completion = out.expert_progress_m > 1e-6 ? std::min(1.0, out.progress_m / out.expert_progress_m) : 1.0;
     }
+    out.cls = metrics::ClosedLoopScore(ClsDrive(timeline, kHandover, plan_steps, plans, expert));
     result.metrics_s += Seconds(t_metrics);
     result.simulated_s = plan_steps * kStepS;
   } catch (const core::InputError& e) {

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "metrics/closed_loop_score.h"
 #include "sim/evaluation.h"
 
 namespace gtrs::sim {
@@ -20,6 +21,9 @@ struct DrivenOutcome {
   double progress_m = 0.0;             // along the route centerline at t0
   double expert_progress_m = 0.0;      // the expert's, over the same time from the same state
   double route_completion = 0.0;       // progress / expert progress, at most 1
+  // nuPlan's closed-loop score of the drive (metrics/closed_loop_score.h):
+  // the expert's drive over the same time is the progress reference.
+  metrics::ClsScores cls;
 };
 
 struct ClosedLoopResult {

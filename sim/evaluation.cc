@@ -22,7 +22,7 @@
 #include "planner/expert.h"
 #include "planner/pdm_closed.h"
 #include "sim/expert_drive.h"
-#include "planner/route_centerline.h"
+#include "metrics/route_centerline.h"
 #include "sim/scene_assembly.h"
 
 namespace gtrs::sim {
@@ -50,7 +50,7 @@ core::Vec2 EgoCenter(const EgoSnapshot& e) {
 }
 
 void FillCenterline(core::Scene* scene) {
-  scene->route.centerline = planner::BuildRouteCenterline(*scene).path.poses();
+  scene->route.centerline = metrics::BuildRouteCenterline(*scene).path.poses();
 }
 
 void SetCandidate(core::Scene* scene, const core::Trajectory& plan) {

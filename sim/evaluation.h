@@ -48,6 +48,11 @@ struct EvalOptions {
   // follow-ups. Unset: such a planner's every plan fails.
   CameraProvider cameras;
   std::string checkpoint_dir;     // where SUMO states go (default: a temp folder)
+  // Closed loop: when set, <dir>/<scenario>/plans.csv gets one row per plan
+  // (ego pose, SUMO edge and lane, route, every sub-score and where and on
+  // what it failed) and every plan that fails a sub-metric is written as
+  // an epdms-scene/1 file (the plan as its candidate) beside it.
+  std::string diagnostics_dir;
 };
 
 // One scored scene: a row of scenes.csv.

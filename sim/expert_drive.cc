@@ -6,7 +6,7 @@
 #include <unordered_map>
 
 #include "planner/pdm_closed.h"
-#include "planner/route_centerline.h"
+#include "metrics/route_centerline.h"
 #include "sim/scene_assembly.h"
 
 namespace gtrs::sim {
@@ -52,7 +52,7 @@ ExpertDrive RecordExpertDrive(const scenarios::Scenario& scenario, const WorldFa
 core::Scene ExpertFrame(const ExpertDrive& drive, int k, const std::string& token) {
   const SceneSpec spec{token, core::SceneKind::kOriginal, true, true};
   core::Scene scene = AssembleScene(spec, drive.timeline, k, drive.maps.at(k), drive.routes.at(k));
-  scene.route.centerline = planner::BuildRouteCenterline(scene).path.poses();
+  scene.route.centerline = metrics::BuildRouteCenterline(scene).path.poses();
   planner::PdmClosedPlanner reference;
   scene.pdm_closed = reference.Plan({scene});
   return scene;

@@ -6,7 +6,6 @@
 #include <unordered_map>
 #include <unordered_set>
 
-
 namespace gtrs::sim {
 
 namespace {
@@ -74,9 +73,21 @@ core::Scene AssembleScene(const SceneSpec& spec, const std::vector<Snapshot>& ti
       scene.objects[it->second].states.push_back({k * 0.1, o.center, o.vx, o.vy});
     }
   }
+  // Reach: the map radius plus the ego's travel over the horizon at its
+  // current speed; an object's own motion is in its recorded states, and its
+  // box may reach half its diagonal beyond its centre.
+  const double reach_m = spec.map_radius_m + kHorizon * core::kSceneDt * std::hypot(cur.ego.vx, cur.ego.vy);
+  const core::Vec2 ego_xy{cur.ego.rear_axle.x, cur.ego.rear_axle.y};
+  const auto within_reach = [&](const core::SceneObject& o) {
+    const double half_diag = 0.5 * std::hypot(o.length, o.width);
+    for (const core::ObjectState& st : o.states)
+      if (std::hypot(st.pose.x - ego_xy.x, st.pose.y - ego_xy.y) - half_diag <= reach_m) return true;
+    return false;
+  };
   std::vector<core::SceneObject> kept;
   for (core::SceneObject& o : scene.objects)
-    if (o.states.size() >= 2 || o.type == core::ObjectType::kStatic) kept.push_back(std::move(o));
+    if ((o.states.size() >= 2 || o.type == core::ObjectType::kStatic) && within_reach(o))
+      kept.push_back(std::move(o));
   scene.objects = std::move(kept);
 
   // Lights: an entry where a connector's state changes.

@@ -18,11 +18,16 @@ struct SceneSpec {
   core::SceneKind kind = core::SceneKind::kOriginal;
   bool with_history = true;  // synthetic follow-ups start without one
   bool with_human = true;    // the ego's future in `timeline` is the expert's
+  // Objects are kept only if they can matter within the horizon: some state
+  // of theirs comes within this radius (the map's) plus the distance the
+  // ego covers in 4 s at its current speed (docs/scene-format.md).
+  double map_radius_m = 100.0;
 };
 
 // `timeline` holds consecutive snapshots 0.1 s apart; `now` indexes the
 // scene's t = 0 and needs 40 snapshots after it. Objects seen in a single
-// snapshot only are left out (the format would keep them at every step).
+// snapshot only are left out (the format would keep them at every step), and
+// so are objects that stay farther than the spec's reach.
 // Lights are kept for the map's connectors only; the route keeps the
 // roadblocks the map has. Candidates are left empty.
 core::Scene AssembleScene(const SceneSpec& spec, const std::vector<Snapshot>& timeline, int now,

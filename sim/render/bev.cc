@@ -38,9 +38,10 @@ class Painter {
     cv::fillPoly(*canvas_, &data, &n, 1, cv::Scalar(label), cv::LINE_8, kShift);
   }
 
-  void Line(const std::vector<core::Vec2>& line, uint8_t label) {
+  void Line(const std::vector<core::Vec2>& line, uint8_t label) { Line(line, cv::Scalar(label)); }
+  void Line(const std::vector<core::Vec2>& line, const cv::Scalar& colour) {
     for (size_t i = 1; i < line.size(); ++i)
-      cv::line(*canvas_, ToPixel(line[i - 1]), ToPixel(line[i]), cv::Scalar(label), 1, cv::LINE_8, kShift);
+      cv::line(*canvas_, ToPixel(line[i - 1]), ToPixel(line[i]), colour, 1, cv::LINE_8, kShift);
   }
 
   void Box(core::Vec2 centre, double heading, double length, double width, uint8_t label) {
@@ -99,6 +100,16 @@ core::Image ColorizeBev(const core::LabelImage& bev) {
     std::copy(c, c + 3, out.rgb.data() + i * 3);
   }
   return out;
+}
+
+void DrawBevPaths(const core::Scene& scene, const BevOptions& options, const std::vector<BevPath>& paths,
+                  core::Image* colour_bev) {
+  core::Require(colour_bev->width == options.size_px && colour_bev->height == options.size_px, "bev paths",
+                "the image is " + std::to_string(colour_bev->width) + " x " + std::to_string(colour_bev->height) +
+                    " px, the raster options " + std::to_string(options.size_px) + " px");
+  cv::Mat canvas(colour_bev->height, colour_bev->width, CV_8UC3, colour_bev->rgb.data());
+  Painter paint(scene, options, &canvas);
+  for (const BevPath& p : paths) paint.Line(p.points, cv::Scalar(p.r, p.g, p.b));
 }
 
 }  // namespace gtrs::render

@@ -6,6 +6,7 @@
 // segmentation target, and the right-hand panel of `gtrs-bench render`.
 
 #include <cstdint>
+#include <vector>
 
 #include "core/image.h"
 #include "core/scene.h"
@@ -35,5 +36,15 @@ struct BevOptions {
 core::LabelImage RasterizeBev(const core::Scene& scene, const BevOptions& options);
 // A picture of the raster, one colour per class.
 core::Image ColorizeBev(const core::LabelImage& bev);
+
+// Draws global-frame polylines over a colourised raster of `scene` made with
+// `options`, each in its RGB colour: for diagnostics (the route centerline
+// and the plans of `gtrs-bench render --scene-file`).
+struct BevPath {
+  std::vector<core::Vec2> points;
+  uint8_t r = 255, g = 255, b = 255;
+};
+void DrawBevPaths(const core::Scene& scene, const BevOptions& options, const std::vector<BevPath>& paths,
+                  core::Image* colour_bev);
 
 }  // namespace gtrs::render

@@ -39,10 +39,13 @@ constexpr int kSpeedModeDefault = 31;
 constexpr int kSpeedModeExternal = 32;
 constexpr int kLaneChangeModeDefault = 1621;
 constexpr int kLaneChangeModeExternal = 0;
-// moveToXY keepRoute = 2: the exact position (even off the lanes), mapped
-// onto the nearest lane for the other drivers; the route is kept while that
-// lane is on it.
-constexpr int kKeepRouteExact = 2;
+// moveToXY keepRoute = 1 | 2: the exact position (even off the lanes),
+// mapped onto the nearest lane *of the ego's route* for the other drivers.
+// Bit 1 alone maps onto the nearest lane of the whole network and, when
+// that lane is off the route, replaces the route with that lane's edge: an
+// ego cutting a junction corner then lost its route (the next junction's
+// connectors, the centerline and TLC followed the wrong way).
+constexpr int kKeepRouteExact = 1 | 2;
 constexpr double kMatchThresholdM = 100.0;
 constexpr int kStopStateParking = 2;  // getStopState bit: stopped for parking
 
@@ -626,18 +629,28 @@ std::vector<std::string> SumoWorld::EgoRouteRoadblocks() const {
   return Guard("EgoRouteRoadblocks", [&] {
     const std::vector<std::string> route = sumo::Vehicle::getRoute(ego_id_);
     const int index = std::max(0, sumo::Vehicle::getRouteIndex(ego_id_));
-    std::vector<std::string> out;
-    for (size_t k = static_cast<size_t>(index); k < route.size(); ++k) {
-      out.push_back(route[k]);
-      if (k + 1 >= route.size()) break;
-      if (const auto* connectors = network_.Connectors(route[k], route[k + 1]))
-        out.insert(out.end(), connectors->begin(), connectors->end());
-    }
-    // On a junction the route index still names the edge before it: start
-    // at the connector the ego is on.
     const std::string road = sumo::Vehicle::getRoadID(ego_id_);
+    const auto roadblocks_from = [&](size_t first) {
+      std::vector<std::string> out;
+      for (size_t k = first; k < route.size(); ++k) {
+        out.push_back(route[k]);
+        if (k + 1 >= route.size()) break;
+        if (const auto* connectors = network_.Connectors(route[k], route[k + 1]))
+          out.insert(out.end(), connectors->begin(), connectors->end());
+      }
+      return out;
+    };
+    std::vector<std::string> out = roadblocks_from(static_cast<size_t>(index));
     if (IsInternalId(road)) {
-      const auto at = std::find(out.begin(), out.end(), road);
+      // On a junction the route index names the edge before it, or, for an
+      // externally placed ego, already the edge after it: start at the
+      // connector the ego is on, looking one edge back if need be.
+      auto at = std::find(out.begin(), out.end(), road);
+      if (at == out.end() && index > 0) {
+        out = roadblocks_from(static_cast<size_t>(index - 1));
+        at = std::find(out.begin(), out.end(), road);
+        if (at == out.end()) out = roadblocks_from(static_cast<size_t>(index));
+      }
       if (at != out.end()) out.erase(out.begin(), at);
     }
     return out;

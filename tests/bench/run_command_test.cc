@@ -215,10 +215,29 @@ TEST_F(RunCommand, ClosedLoopResultsAreReproducibleForAnyJobCount) {
   EXPECT_EQ(summary["mode"], "closed-loop");
   EXPECT_EQ(summary["plans"], 3 * 6);
   EXPECT_TRUE(summary["driven"].contains("mean_route_completion"));
+  // nuPlan's CLS for the suite and per scenario.
+  EXPECT_GE(summary["driven"]["cls"]["score"].get<double>(), 0.0);
+  ASSERT_EQ(summary["driven_per_scenario"].size(), suite.scenarios.size() - summary["harness_failures"].size());
+  ASSERT_FALSE(summary["driven_per_scenario"].empty());
+  EXPECT_TRUE(summary["driven_per_scenario"][0]["cls"].contains("ego_progress_along_expert_route"));
   const auto timing = nlohmann::json::parse(Read(Temp("cl1/timing.json")));
   EXPECT_GT(timing["real_time_factor"].get<double>(), 0.0);
   args.traffic = "log-replay";
   EXPECT_THROW(RunSuite(args, suite, Factory(), out, progress), core::InputError);
+}
+
+TEST_F(RunCommand, PlannersThatCannotDriveClosedLoopAreRefusedBeforeAnyWork) {
+  // The expert replays the logged future, which a closed-loop drive lacks:
+  // before, every plan was a planner failure.
+  RunArgs args;
+  args.progress = false;
+  args.mode = "closed-loop";
+  args.planner = "expert";
+  args.out_dir = Temp("expert-cl");
+  std::ostringstream out, progress;
+  testing::ExpectInputError([&] { RunSuite(args, FakeSuite(), Factory(), out, progress); }, "--planner",
+                            {"'expert' cannot drive closed loop", "logged future", "--mode two-stage"});
+  EXPECT_FALSE(std::filesystem::exists(Temp("expert-cl")));
 }
 
 }  // namespace

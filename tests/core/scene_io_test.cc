@@ -655,6 +655,30 @@ TEST_F(SceneIoTest, AcceptsOtherIntervalsThatSpanFourSeconds) {
   }
 }
 
+TEST_F(SceneIoTest, StaticObjectsMayOmitVelocitiesAgentsMayNot) {
+  // NAVSIM reads velocities of agents only: a static object without vx/vy
+  // stands still; an agent without them is refused.
+  json j = BaseJson();
+  int static_index = -1, agent_index = -1;
+  for (size_t i = 0; i < j["objects"].size(); ++i) {
+    if (j["objects"][i]["type"] == "static" && static_index < 0) static_index = static_cast<int>(i);
+    if (j["objects"][i]["type"] == "vehicle" && agent_index < 0) agent_index = static_cast<int>(i);
+  }
+  ASSERT_GE(static_index, 0);
+  ASSERT_GE(agent_index, 0);
+  for (auto& st : j["objects"][static_index]["states"]) {
+    st.erase("vx");
+    st.erase("vy");
+  }
+  const Scene scene = ReadScene(WriteJson(j));
+  for (const auto& st : scene.objects[static_index].states) {
+    EXPECT_EQ(st.vx, 0.0);
+    EXPECT_EQ(st.vy, 0.0);
+  }
+  j["objects"][agent_index]["states"][0].erase("vy");
+  ExpectSceneError(j, "objects[" + std::to_string(agent_index) + "].states[0].vy", {"missing field"});
+}
+
 TEST_F(SceneIoTest, AcceptsObjectWithSingleStateAndScenesWithoutOptionals) {
   json j = BaseJson();
   while (j["objects"][0]["states"].size() > 1) j["objects"][0]["states"].erase(1);

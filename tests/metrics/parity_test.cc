@@ -1,11 +1,18 @@
-// Parity with an independent transcription of NAVSIM's scoring path in
-// Python/NumPy/SciPy/Shapely (tools/navsim_reference.py), on 1024
-// vocabulary candidates each of two city scenes.
+// Parity with NAVSIM's own scoring code: tests/fixtures/parity/cases.json
+// lists scenes (hand-built ones for every sub-metric, the shipped example,
+// scenes exported by the harness from the default and Bologna suites) whose
+// expected sub-scores tools/navsim_oracle.py computed by importing NAVSIM's
+// and nuPlan's modules (PDMSimulator, PDMScorer, pdm_score) from their
+// sources. Every discrete sub-score must be identical and EP within 1e-6.
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
 
 #include "core/scene_io.h"
 #include "metrics/epdms.h"
@@ -13,60 +20,84 @@
 namespace gtrs::metrics {
 namespace {
 
-struct Case {
-  const char* scene;
-  const char* prev;
-  const char* expected;
-};
+const std::string kDir = std::string(GTRS_TEST_FIXTURES) + "/parity/";
 
-class NavsimParity : public ::testing::TestWithParam<Case> {};
+std::string Resolve(const std::string& p) {
+  return p.rfind("data/", 0) == 0 ? std::string(GTRS_SOURCE_DIR) + "/" + p : kDir + p;
+}
 
-TEST_P(NavsimParity, SubScoresMatchTheReference) {
-  const std::string dir = std::string(GTRS_TEST_FIXTURES) + "/parity/";
-  const std::string root = std::string(GTRS_SOURCE_DIR) + "/";
-  const Case c = GetParam();
-  const auto resolve = [&](const std::string& p) { return p.rfind("data/", 0) == 0 ? root + p : dir + p; };
-  const core::Scene scene = core::ReadScene(resolve(c.scene));
-  const core::Scene prev = core::ReadScene(resolve(c.prev));
-  std::ifstream in(dir + c.expected);
-  ASSERT_TRUE(in);
-  const nlohmann::json expected = nlohmann::json::parse(in);
+nlohmann::json ReadJson(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot read " + path);
+  return nlohmann::json::parse(in);
+}
+
+std::vector<nlohmann::json> Cases() {
+  std::vector<nlohmann::json> out;
+  for (const auto& c : ReadJson(kDir + "cases.json")) out.push_back(c);
+  return out;
+}
+
+class NavsimParity : public ::testing::TestWithParam<nlohmann::json> {};
+
+TEST_P(NavsimParity, SubScoresMatchNavsim) {
+  const nlohmann::json& c = GetParam();
+  const core::Scene scene = core::ReadScene(Resolve(c["scene"]));
+  std::optional<core::Scene> prev;
+  if (!c["prev"].is_null()) prev = core::ReadScene(Resolve(c["prev"]));
+  const nlohmann::json expected = ReadJson(kDir + c["expected"].get<std::string>());
   ScoreOptions options;
   options.threads = 2;
-  const SceneScores got = ScoreScene(scene, options, &prev);
+  // The oracle's --scorer-vehicle scene: PDMScorer given the scene's vehicle.
+  options.config.box_from_scene_vehicle = c.value("scorer_vehicle", "pacifica") == "scene";
+  if (c.contains("human_filter")) options.human_filter = c["human_filter"].get<bool>();
+  const SceneScores got = ScoreScene(scene, options, prev ? &*prev : nullptr);
+  EXPECT_EQ(got.human_filter, expected["human_filter"].get<bool>());
   const auto& indices = expected["indices"];
-  ASSERT_GE(indices.size(), 1000u);
+  ASSERT_GE(indices.size(), 1u);
   double worst_ep = 0.0, worst_score = 0.0;
+  int flips = 0;
   for (size_t k = 0; k < indices.size(); ++k) {
     const int i = indices[k];
     const auto& e = expected["candidates"][k];
-    const MetricScores& m = got.candidates[i];
-    // Discrete sub-scores agree exactly.
-    EXPECT_EQ(m.nc, e["nc"].get<double>()) << "candidate " << i;
-    EXPECT_EQ(m.dac, e["dac"].get<double>()) << "candidate " << i;
-    EXPECT_EQ(m.ddc, e["ddc"].get<double>()) << "candidate " << i;
-    EXPECT_EQ(m.tlc, e["tlc"].get<double>()) << "candidate " << i;
-    EXPECT_EQ(m.ttc, e["ttc"].get<double>()) << "candidate " << i;
-    EXPECT_EQ(m.lk, e["lk"].get<double>()) << "candidate " << i;
-    EXPECT_EQ(m.hc, e["hc"].get<double>()) << "candidate " << i;
-    EXPECT_EQ(*m.ec, e["ec"].get<double>()) << "candidate " << i;
-    // EP is continuous; near-standstill plans make the curvature fit
-    // ill-conditioned, where NAVSIM's pinv and our exact solve differ by
-    // micrometres (docs/epdms.md, section 8).
+    const MetricScores& m = got.candidates.at(i);
+    const auto same = [&](const char* key, double value) {
+      if (value == e[key].get<double>()) return;
+      ++flips;
+      ADD_FAILURE() << c["name"] << " candidate " << i << ": " << key << " " << value << ", NAVSIM "
+                    << e[key].get<double>();
+    };
+    same("nc", m.nc);
+    same("dac", m.dac);
+    same("ddc", m.ddc);
+    same("tlc", m.tlc);
+    same("ttc", m.ttc);
+    same("lk", m.lk);
+    same("hc", m.hc);
+    if (prev) same("ec", *m.ec);
+    EXPECT_NEAR(m.ep, e["ep"].get<double>(), 1e-6) << c["name"] << " candidate " << i;
+    EXPECT_NEAR(m.epdms, e["epdms"].get<double>(), 1e-6) << c["name"] << " candidate " << i;
     worst_ep = std::max(worst_ep, std::abs(m.ep - e["ep"].get<double>()));
     worst_score = std::max(worst_score, std::abs(m.epdms - e["epdms"].get<double>()));
   }
-  EXPECT_LT(worst_ep, 1e-5);
-  EXPECT_LT(worst_score, 1e-5);
-  std::printf("%s: %zu candidates, worst |dEP| %.2g, worst |dEPDMS| %.2g\n", c.scene, indices.size(),
-              worst_ep, worst_score);
+  std::printf("%s: %zu candidates, %d discrete differences, worst |dEP| %.2g, worst |dEPDMS| %.2g\n",
+              c["name"].get<std::string>().c_str(), indices.size(), flips, worst_ep, worst_score);
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Scenes, NavsimParity,
-    ::testing::Values(Case{"data/examples/grid_city/scene.json", "data/examples/grid_city/prev.json",
-                           "grid_city_expected.json"},
-                      Case{"mouth.json", "mouth_prev.json", "mouth_expected.json"}));
+TEST(NavsimParityFixtures, CoverEnoughCandidates) {
+  size_t total = 0;
+  for (const auto& c : Cases()) total += ReadJson(kDir + c["expected"].get<std::string>())["indices"].size();
+  EXPECT_GE(total, 20000u);
+}
+
+std::string CaseName(const ::testing::TestParamInfo<nlohmann::json>& info) {
+  std::string s = info.param["name"];
+  for (char& ch : s)
+    if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+  return s;
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenes, NavsimParity, ::testing::ValuesIn(Cases()), CaseName);
 
 }  // namespace
 }  // namespace gtrs::metrics

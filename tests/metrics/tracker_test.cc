@@ -126,7 +126,7 @@ namespace {
 
 // Parity with NAVSIM's formulation in NumPy (tools/make_tracker_fixtures.py):
 // pinv-solved profile fits and batch lateral LQR products.
-TEST(Tracker, MatchesNavsimFormulationInNumpy) {
+TEST(Tracker, MatchesNavsimsOwnSimulator) {
   std::ifstream in(std::string(GTRS_TEST_FIXTURES) + "/tracker/cases.json");
   ASSERT_TRUE(in) << "missing tracker fixtures";
   const nlohmann::json doc = nlohmann::json::parse(in);
@@ -140,6 +140,7 @@ TEST(Tracker, MatchesNavsimFormulationInNumpy) {
     ego.vy = e[4];
     ego.ax = e[5];
     ego.ay = e[6];
+    if (c.contains("wheel_base")) ego.vehicle.wheel_base = c["wheel_base"];
     ReferenceStates ref;
     for (int i = 0; i < kNumStates; ++i)
       ref[i] = {c["reference"][i][0], c["reference"][i][1], c["reference"][i][2]};

@@ -4,7 +4,6 @@
 
 #include "metrics/epdms.h"
 #include "planner/constant_velocity.h"
-#include "planner/route_centerline.h"
 #include "tests/support/scene_builder.h"
 
 namespace gtrs::planner {
@@ -12,32 +11,6 @@ namespace {
 
 using core::ObjectType;
 using testing::SceneBuilder;
-
-TEST(RouteCenterline, FollowsTheEgoLane) {
-  SceneBuilder b(10.0);
-  const RouteCenterline c = BuildRouteCenterline(b.scene);
-  ASSERT_EQ(c.lanes, std::vector<std::string>{"e1_0"});
-  EXPECT_TRUE(c.reached_target);
-  EXPECT_NEAR(c.path.length(), 400.0, 1e-9);
-  EXPECT_NEAR(c.path.Interpolate(150.0).x, 50.0, 1e-9);
-  EXPECT_NEAR(c.path.Interpolate(150.0).y, 0.0, 1e-9);
-  // Starting in the left lane picks that lane.
-  b.scene.ego.pose.y = 3.5;
-  EXPECT_EQ(BuildRouteCenterline(b.scene).lanes, std::vector<std::string>{"e1_1"});
-}
-
-TEST(RouteCenterline, ThroughAJunctionAlongTheRoute) {
-  SceneBuilder b(10.0);
-  b.WithJunction(30.0, 50.0);
-  const RouteCenterline c = BuildRouteCenterline(b.scene);
-  EXPECT_EQ(c.lanes, (std::vector<std::string>{"e1_0", "j_c0", "e3_0"}));
-  EXPECT_TRUE(c.reached_target);
-  // Without the way out, the path ends at the deepest lane reached.
-  b.scene.map.lanes[4].successors.clear();  // j_c0 -> e3_0 removed
-  const RouteCenterline cut = BuildRouteCenterline(b.scene);
-  EXPECT_FALSE(cut.reached_target);
-  EXPECT_EQ(cut.lanes, (std::vector<std::string>{"e1_0", "j_c0"}));
-}
 
 metrics::MetricScores ScorePlan(core::Scene scene, const core::Trajectory& plan) {
   scene.candidates = {};

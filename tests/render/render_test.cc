@@ -167,6 +167,22 @@ TEST_F(RenderTest, ViewsAsMatAndAsChwFloats) {
   for (float v : chw) ASSERT_TRUE(v >= 0.0f && v <= 1.0f);
 }
 
+TEST(BevTest, DiagnosticPathsAreDrawnInTheRigFrame) {
+  SceneBuilder b;
+  b.scene.ego.pose = {50.0, 20.0, M_PI / 2};  // facing north: north is up in the raster
+  core::Image img = ColorizeBev(RasterizeBev(b.scene, {}));
+  const core::Image before = img;
+  // A path 10 m north of the ego, from 10 m west to 10 m east of it.
+  DrawBevPaths(b.scene, {}, {{{{40.0, 30.0}, {60.0, 30.0}}, 255, 150, 0}}, &img);
+  const uint8_t* on = img.pixel(64, 64 - 20);  // 10 m ahead at 0.5 m/px
+  EXPECT_EQ(on[0], 255);
+  EXPECT_EQ(on[1], 150);
+  EXPECT_EQ(on[2], 0);
+  EXPECT_EQ(img.pixel(64, 64 + 20)[0], before.pixel(64, 64 + 20)[0]);  // behind: untouched
+  core::Image small(64, 64);
+  EXPECT_THROW(DrawBevPaths(b.scene, {}, {}, &small), core::InputError);
+}
+
 TEST(BevTest, EgoLaneIsDrivableAndObjectsAreMarked) {
   SceneBuilder b;
   b.AddObject("car", core::ObjectType::kVehicle, 15.0, 3.5, 0.0, 0.0);

@@ -94,7 +94,8 @@ TEST(ShippedSuites, BolognaTakesEgosFromTheRealDemand) {
     EXPECT_EQ(fs::path(s.route_files[0]).filename(), "acosta.rou.xml");
     EXPECT_EQ(s.additional_files.size(), 3u);
     EXPECT_GT(s.ego.depart_s, 0.0) << s.name << ": depart_s comes from acosta.rou.xml";
-    EXPECT_LE(s.t0_s - s.ego.depart_s, 30.0) << s.name;
+    // Taken over inside the district, past the entry road.
+    EXPECT_GE(s.t0_s - s.ego.depart_s, 8.0) << s.name;
     egos.insert(s.ego.vehicle_id);
     first_t0 = std::min(first_t0, s.t0_s);
     last_t0 = std::max(last_t0, s.t0_s);

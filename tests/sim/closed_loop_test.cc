@@ -2,9 +2,14 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <sstream>
+
 #include "planner/constant_velocity.h"
 #include "planner/pdm_closed.h"
+#include "core/scene_io.h"
 #include "tests/sim/fake_world.h"
+#include "tests/support/test_support.h"
 
 namespace gtrs::sim {
 namespace {
@@ -49,6 +54,12 @@ TEST(RunClosedLoop, PdmClosedStopsBehindAStoppedCarConstantVelocityHitsIt) {
   EXPECT_FALSE(a.rows[0].scores.ec.has_value());
   EXPECT_TRUE(a.rows[1].scores.ec.has_value());
   EXPECT_NEAR(a.simulated_s, 8.0, 1e-9);
+  // nuPlan's closed-loop score of the drives: the hit zeroes constant
+  // velocity's; PDM-Closed stops without a collision.
+  EXPECT_EQ(a.outcome.cls.no_at_fault_collisions, 1.0);
+  EXPECT_EQ(b.outcome.cls.no_at_fault_collisions, 0.0);
+  EXPECT_EQ(b.outcome.cls.score, 0.0);
+  EXPECT_GT(a.outcome.cls.score, 0.0);
 }
 
 TEST(RunClosedLoop, FreeRoadFullRouteCompletion) {
@@ -57,6 +68,41 @@ TEST(RunClosedLoop, FreeRoadFullRouteCompletion) {
   ASSERT_FALSE(r.harness_failure) << r.error;
   EXPECT_GT(r.outcome.route_completion, 0.9);
   EXPECT_EQ(r.outcome.red_light_windows, 0);
+  EXPECT_GT(r.outcome.cls.score, 0.9);
+  EXPECT_GT(r.outcome.cls.progress_along_expert_route, 0.9);
+}
+
+class ClosedLoopDiagnostics : public testing::TempDirTest {};
+
+TEST_F(ClosedLoopDiagnostics, EveryPlanIsARowAndFailingPlansAreSceneFiles) {
+  // Constant velocity into a stopped car: the plans that hit it name it.
+  EvalOptions options;
+  options.diagnostics_dir = Temp("diag");
+  planner::ConstantVelocityPlanner cv;
+  const ClosedLoopResult r = RunClosedLoop(Scenario(), Factory({{"stopped", 100.0, 0.0, 0.0}}), cv, options);
+  ASSERT_FALSE(r.harness_failure) << r.error;
+  std::ifstream in(Temp("diag/cl/plans.csv"));
+  ASSERT_TRUE(in);
+  std::string header, line;
+  std::getline(in, header);
+  EXPECT_EQ(header.rfind("plan,t_s,x,y,heading_rad,speed_mps,sumo_edge,sumo_lane,route,nc,", 0), 0u) << header;
+  int rows = 0, collisions = 0, files = 0;
+  while (std::getline(in, line)) {
+    ++rows;
+    if (line.find(",stopped,") != std::string::npos) ++collisions;
+    const std::string file = line.substr(line.rfind(',') + 1);
+    if (file.empty()) continue;
+    ++files;
+    // A failing plan is a scene with the plan as its only candidate.
+    const core::Scene scene = core::ReadScene(Temp("diag/cl/" + file));
+    EXPECT_EQ(scene.candidates.size(), 1);
+  }
+  EXPECT_EQ(rows, static_cast<int>(r.rows.size()));
+  EXPECT_GT(collisions, 0);
+  int failing = 0;
+  for (const SceneRow& row : r.rows) failing += row.scores.Multiplicative() < 1.0 || row.scores.ttc < 1.0 || row.scores.lk < 1.0;
+  EXPECT_EQ(files, failing);
+  EXPECT_GT(files, 0);
 }
 
 }  // namespace

@@ -57,6 +57,30 @@ TEST(SceneAssembly, ObjectsHistoryHumanAndLights) {
   EXPECT_EQ(scene.route.roadblocks, std::vector<std::string>{"e1"});
 }
 
+TEST(SceneAssembly, KeepsOnlyObjectsThatCanMatterWithinTheHorizon) {
+  // Ego at x = 0 at 10 m/s: reach = 100 m map radius + 40 m of ego travel.
+  std::vector<Snapshot> timeline;
+  for (int k = 0; k <= 40; ++k) {
+    Snapshot s;
+    s.time_s = k * 0.1;
+    s.ego.vx = 10.0;
+    // 4.5 x 1.8 boxes: half diagonal 2.42 m.
+    s.objects.push_back({"near", core::ObjectType::kVehicle, 4.5, 1.8, {139.0, 0.0, 0.0}, 0.0, 0.0});
+    s.objects.push_back({"far", core::ObjectType::kVehicle, 4.5, 1.8, {0.0, -145.0, 0.0}, 0.0, 0.0});
+    // Starts 200 m away and drives into reach by the end of the horizon.
+    s.objects.push_back({"coming", core::ObjectType::kVehicle, 4.5, 1.8, {-200.0 + k * 2.0, 0.0, 0.0}, 20.0, 0.0});
+    timeline.push_back(s);
+  }
+  const core::Map map = testing::SceneBuilder().scene.map;
+  const core::Scene scene = AssembleScene({"tok", core::SceneKind::kOriginal, false, false}, timeline, 0, map, {"e1"});
+  std::vector<std::string> ids;
+  for (const core::SceneObject& o : scene.objects) ids.push_back(o.id);
+  EXPECT_EQ(ids, (std::vector<std::string>{"near", "coming"}));
+  // A smaller map radius shrinks the reach.
+  SceneSpec small{"tok", core::SceneKind::kOriginal, false, false, 50.0};
+  EXPECT_TRUE(AssembleScene(small, timeline, 0, map, {"e1"}).objects.empty());
+}
+
 TEST(RunTwoStage, PdmClosedBeatsConstantVelocityBehindAStoppedCar) {
   // Stopped car in the ego lane 80 m ahead at handover: at a (t0) the ego is
   // 20 m closer; the follow-ups start 40 m further on.

@@ -395,6 +395,37 @@ TEST(SumoWorldTest, EgoRouteRoadblocksIncludeTheConnectorsBetweenEdges) {
   }
 }
 
+TEST(SumoWorldTest, AnExternalEgoCuttingAJunctionCornerKeepsItsRoute) {
+  // A left turn A1B1 -> B1B2 driven on a tighter arc than SUMO's connector
+  // (:B1_18, :B1_26): the pose lies nearer other connectors of junction B1,
+  // but the ego's route, its connectors and where it ends must stay.
+  scenarios::Scenario sc = EastScenario();
+  sc.name = "grid_left_cut";
+  sc.ego.route = {"A1B1", "B1B2"};
+  sc.ego.depart_lane = 1;
+  auto world = OpenSumoWorld(sc);
+  const core::Vec2 centre{84.0, 111.0};  // arc from (84, 98.4) heading east to (96.6, 111) heading north
+  const double radius = 12.6;
+  bool on_connector = false;
+  for (int k = 0; k <= 30; ++k) {
+    const double a = -std::numbers::pi / 2 + (std::numbers::pi / 2) * k / 30.0;
+    const core::Pose2 rear{centre.x + radius * std::cos(a), centre.y + radius * std::sin(a), a + std::numbers::pi / 2};
+    world->SetEgoExternal(rear, 4.0);
+    world->Step();
+    const Snapshot s = world->Observe();
+    const std::vector<std::string> route = world->EgoRouteRoadblocks();
+    ASSERT_FALSE(route.empty()) << k;
+    EXPECT_EQ(route.back(), "B1B2") << "step " << k << " on " << s.ego.edge;
+    if (s.ego.edge.rfind(":", 0) == 0) {
+      on_connector = true;
+      // On a connector, the route starts at it.
+      EXPECT_EQ(route.front(), s.ego.edge) << k;
+      EXPECT_TRUE(s.ego.edge == ":B1_18" || s.ego.edge == ":B1_26") << s.ego.edge;
+    }
+  }
+  EXPECT_TRUE(on_connector);
+}
+
 class SumoStateTest : public testing::TempDirTest {};
 
 TEST_F(SumoStateTest, SaveAndLoadStateRoundTripsExactly) {

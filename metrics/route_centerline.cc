@@ -1,4 +1,4 @@
-#include "planner/route_centerline.h"
+#include "metrics/route_centerline.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,7 +8,7 @@
 
 #include "core/error.h"
 
-namespace gtrs::planner {
+namespace gtrs::metrics {
 
 namespace {
 
@@ -161,4 +161,4 @@ RouteCenterline BuildRouteCenterline(const core::Scene& scene, int search_depth)
   return out;
 }
 
-}  // namespace gtrs::planner
+}  // namespace gtrs::metrics

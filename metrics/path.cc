@@ -1,10 +1,10 @@
-#include "planner/path.h"
+#include "metrics/path.h"
 
 #include <algorithm>
 #include <cmath>
 #include <numbers>
 
-namespace gtrs::planner {
+namespace gtrs::metrics {
 
 Path::Path(std::vector<core::Pose2> poses) {
   for (const core::Pose2& p : poses) {
@@ -78,4 +78,4 @@ Path Path::Offset(double offset) const {
   return Path(std::move(shifted));
 }
 
-}  // namespace gtrs::planner
+}  // namespace gtrs::metrics

@@ -7,7 +7,7 @@
 
 #include "core/geometry.h"
 
-namespace gtrs::planner {
+namespace gtrs::metrics {
 
 class Path {
  public:
@@ -36,4 +36,4 @@ class Path {
   core::Polyline line_;
 };
 
-}  // namespace gtrs::planner
+}  // namespace gtrs::metrics

@@ -9,9 +9,9 @@
 #include <vector>
 
 #include "core/scene.h"
-#include "planner/path.h"
+#include "metrics/path.h"
 
-namespace gtrs::planner {
+namespace gtrs::metrics {
 
 struct RouteCenterline {
   Path path;
@@ -24,4 +24,4 @@ struct RouteCenterline {
 // centerline.
 RouteCenterline BuildRouteCenterline(const core::Scene& scene, int search_depth = 30);
 
-}  // namespace gtrs::planner
+}  // namespace gtrs::metrics
