@@ -1,7 +1,6 @@
 #include "bench/render_command.h"
 
 #include <algorithm>
-#include <cmath>
 #include <filesystem>
 #include <ostream>
 
@@ -59,12 +58,12 @@ void RunRender(const RenderArgs& args, const sim::WorldFactory& factory, std::os
     for (const core::Pose2& p : scene.route.centerline) centre.points.push_back({p.x, p.y});
     paths.push_back(centre);
     const core::Pose2& e = scene.ego.pose;
-    const double c = std::cos(e.heading), s = std::sin(e.heading);
     for (int i = 0; i < std::min(scene.candidates.size(), 64); ++i) {
       render::BevPath plan{{{e.x, e.y}}, 255, 150, 0};
       for (int k = 0; k < scene.candidates.num_poses; ++k) {
-        const core::Pose2& q = scene.candidates.poses[static_cast<size_t>(i) * scene.candidates.num_poses + k];
-        plan.points.push_back({e.x + c * q.x - s * q.y, e.y + s * q.x + c * q.y});
+        const core::Pose2 q = core::LocalToGlobal(
+            e, scene.candidates.poses[static_cast<size_t>(i) * scene.candidates.num_poses + k]);
+        plan.points.push_back({q.x, q.y});
       }
       paths.push_back(std::move(plan));
     }

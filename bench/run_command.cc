@@ -192,29 +192,28 @@ std::vector<sim::SceneRow> RowsFrom(const nlohmann::json& a) {
 }
 
 // nuPlan's closed-loop score of a drive, every part named as nuPlan names
-// its metrics; one list serves both directions.
-template <typename Scores, typename F>
-void ForEachClsField(Scores& c, F&& f) {
-  f("no_ego_at_fault_collisions", c.no_at_fault_collisions);
-  f("drivable_area_compliance", c.drivable_area_compliance);
-  f("driving_direction_compliance", c.driving_direction_compliance);
-  f("ego_is_making_progress", c.making_progress);
-  f("time_to_collision_within_bound", c.ttc_within_bound);
-  f("speed_limit_compliance", c.speed_limit_compliance);
-  f("ego_progress_along_expert_route", c.progress_along_expert_route);
-  f("ego_is_comfortable", c.comfortable);
-  f("score", c.score);
-}
+// its metrics; one table serves JSON both ways and the suite mean.
+constexpr std::pair<const char*, double metrics::ClsScores::*> kClsFields[] = {
+    {"no_ego_at_fault_collisions", &metrics::ClsScores::no_at_fault_collisions},
+    {"drivable_area_compliance", &metrics::ClsScores::drivable_area_compliance},
+    {"driving_direction_compliance", &metrics::ClsScores::driving_direction_compliance},
+    {"ego_is_making_progress", &metrics::ClsScores::making_progress},
+    {"time_to_collision_within_bound", &metrics::ClsScores::ttc_within_bound},
+    {"speed_limit_compliance", &metrics::ClsScores::speed_limit_compliance},
+    {"ego_progress_along_expert_route", &metrics::ClsScores::progress_along_expert_route},
+    {"ego_is_comfortable", &metrics::ClsScores::comfortable},
+    {"score", &metrics::ClsScores::score},
+};
 
 ordered_json ClsJson(const metrics::ClsScores& c) {
   ordered_json j = ordered_json::object();
-  ForEachClsField(c, [&](const char* key, double v) { j[key] = v; });
+  for (const auto& [key, field] : kClsFields) j[key] = c.*field;
   return j;
 }
 
 metrics::ClsScores ClsFromJson(const nlohmann::json& j) {
   metrics::ClsScores c;
-  ForEachClsField(c, [&](const char* key, double& v) { v = j.at(key).get<double>(); });
+  for (const auto& [key, field] : kClsFields) c.*field = j.at(key).get<double>();
   return c;
 }
 
@@ -454,7 +453,7 @@ std::string ClosedLoopSummary(const std::vector<sim::ClosedLoopResult>& results,
   int plans = 0, failures = 0, collided = 0, evaluated = 0;
   sim::DrivenOutcome total;
   double completion = 0.0;
-  std::vector<metrics::ClsScores> cls_sum;
+  std::vector<metrics::ClsScores> scenario_cls;
   ordered_json harness = ordered_json::array();
   for (const sim::ClosedLoopResult& r : results) {
     if (r.harness_failure) {
@@ -477,21 +476,14 @@ std::string ClosedLoopSummary(const std::vector<sim::ClosedLoopResult>& results,
     total.off_road_s += r.outcome.off_road_s;
     total.red_light_windows += r.outcome.red_light_windows;
     completion += r.outcome.route_completion;
-    cls_sum.push_back(r.outcome.cls);
+    scenario_cls.push_back(r.outcome.cls);
   }
   // CLS: the mean over scenarios of each part and of the score (nuPlan's
   // suite score is the mean of the scenario scores).
-  {
-    std::vector<double> sums;
-    for (size_t i = 0; i < cls_sum.size(); ++i) {
-      size_t k = 0;
-      ForEachClsField(cls_sum[i], [&](const char*, double v) {
-        if (i == 0) sums.push_back(0.0);
-        sums[k++] += v;
-      });
-    }
-    size_t k = 0;
-    ForEachClsField(total.cls, [&](const char*, double& v) { v = sums.empty() ? 0.0 : sums[k++] / cls_sum.size(); });
+  for (const auto& [key, field] : kClsFields) {
+    double sum = 0.0;
+    for (const metrics::ClsScores& c : scenario_cls) sum += c.*field;
+    total.cls.*field = scenario_cls.empty() ? 0.0 : sum / scenario_cls.size();
   }
   if (plans > 0)
     for (int k = 0; k < metrics::MetricRow::kSize; ++k) mean[k] /= plans;

@@ -5,6 +5,7 @@
 // "contains" is strict (a point on the boundary is outside), "intersects"
 // counts touching.
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -37,6 +38,17 @@ double PrincipalValue(double a);
 
 // Pose `local` given in the frame of `origin`, expressed in origin's parent frame.
 Pose2 LocalToGlobal(const Pose2& origin, const Pose2& local);
+
+// nuPlan's get_agent_relative_angle: the angle between `heading` at (x, y)
+// and the direction to `point`. NaN when the two coincide (neither ahead
+// nor behind) and, unless clamped, when the cosine rounds past 1 (nuPlan).
+inline double RelativeAngle(double x, double y, double heading, Vec2 point, bool clamp = false) {
+  const double dx = point.x - x, dy = point.y - y;
+  const double norm = std::hypot(dx, dy);
+  double dot = std::cos(heading) * (dx / norm) + std::sin(heading) * (dy / norm);
+  if (clamp && !std::isnan(dot)) dot = std::clamp(dot, -1.0, 1.0);
+  return std::acos(dot);
+}
 
 struct Aabb {
   double min_x = std::numeric_limits<double>::infinity();

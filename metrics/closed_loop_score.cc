@@ -348,12 +348,9 @@ bool InCollision(const Box& a, const Box& b) {
   return core::QuadsIntersect(Corners(a), Corners(b));
 }
 
-// idm.utils.get_agent_relative_angle: NaN when the points coincide or the
-// cosine rounds past 1, and NaN fails both the ahead and behind tests.
+// idm.utils.get_agent_relative_angle, unclamped as nuPlan has it.
 double RelativeAngle(const core::Pose2& ego, Vec2 agent) {
-  const double ax = agent.x - ego.x, ay = agent.y - ego.y;
-  const double norm = std::hypot(ax, ay);
-  return std::acos(std::cos(ego.heading) * (ax / norm) + std::sin(ego.heading) * (ay / norm));
+  return core::RelativeAngle(ego.x, ego.y, ego.heading, agent);
 }
 
 double DegToRad(double d) { return d * std::numbers::pi / 180.0; }
@@ -469,29 +466,13 @@ void ValidateInput(const ClsInput& in) {
 std::vector<double> Filtered(const std::vector<double>& x, int window, int order, int deriv,
                              double delta) {
   const int n = static_cast<int>(x.size());
-  const SavgolFilter f(std::min(window, n), order, deriv, delta);
   std::vector<double> out(n);
-  f.Apply(x.data(), n, out.data());
-  for (double& v : out) v = Round8(v);
+  FilterRounded(SavgolFilter(std::min(window, n), order, deriv, delta), x.data(), n, out.data());
   return out;
 }
 
 bool AllWithin(const std::vector<double>& x, double lo, double hi) {
-  for (double v : x)
-    if (!(v > lo && v < hi)) return false;
-  return true;
-}
-
-// state_extractors.phase_unwrap.
-std::vector<double> PhaseUnwrap(const std::vector<double>& h) {
-  constexpr double kTwoPi = 2.0 * std::numbers::pi;
-  std::vector<double> out(h.size());
-  double adjust = 0.0;
-  for (size_t i = 0; i < h.size(); ++i) {
-    if (i > 0) adjust += std::nearbyint((h[i] - h[i - 1]) / kTwoPi);
-    out[i] = h[i] - kTwoPi * adjust;
-  }
-  return out;
+  return metrics::AllWithin(x.data(), static_cast<int>(x.size()), lo, hi);
 }
 
 double Comfortable(const ClsInput& in, const ClsConfig& c) {
@@ -517,7 +498,8 @@ double Comfortable(const ClsInput& in, const ClsConfig& c) {
   if (!AllWithin(jerk, -c.max_abs_jerk_mps3, c.max_abs_jerk_mps3)) return 0.0;
   const std::vector<double> lon_jerk = Filtered(lon_accel, 15, 2, 1, delta);
   if (!AllWithin(lon_jerk, -c.max_abs_lon_jerk_mps3, c.max_abs_lon_jerk_mps3)) return 0.0;
-  const std::vector<double> unwrapped = PhaseUnwrap(heading);
+  std::vector<double> unwrapped(n);
+  PhaseUnwrap(heading.data(), n, unwrapped.data());  // state_extractors.phase_unwrap
   // extract_ego_yaw_rate leaves approximate_derivatives' window of 5.
   const std::vector<double> yaw_rate = Filtered(unwrapped, 5, 2, 1, delta);
   if (!AllWithin(yaw_rate, -c.max_abs_yaw_rate_radps, c.max_abs_yaw_rate_radps)) return 0.0;

@@ -26,6 +26,8 @@ const Filters& GetFilters() {
   return filters;
 }
 
+}  // namespace
+
 // _phase_unwrap: subtract 2 pi times the running count of rounded jumps.
 void PhaseUnwrap(const double* h, int n, double* out) {
   constexpr double kTwoPi = 2.0 * std::numbers::pi;
@@ -47,8 +49,6 @@ bool AllWithin(const double* x, int n, double lo, double hi) {
     if (!(x[i] > lo && x[i] < hi)) return false;
   return true;
 }
-
-}  // namespace
 
 double HistoryComfort(const std::vector<HistorySample>& history, const TrackedStates& s,
                       const EpdmsConfig& c) {

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "metrics/config.h"
+#include "metrics/savgol.h"
 #include "metrics/scene_context.h"
 #include "metrics/tracker.h"
 
@@ -23,6 +24,13 @@ double HistoryComfort(const std::vector<HistorySample>& history, const TrackedSt
 // states [o, 41), o = round(interval / 0.1).
 double ExtendedComfort(const TrackedStates& current, const TrackedStates& previous,
                        const EpdmsConfig& config, double interval_s = 0.5);
+
+// The signal steps NAVSIM and nuPlan share (pdm_comfort_metrics.py,
+// nuPlan's state_extractors): a Savitzky-Golay pass rounded to 8 decimals,
+// the phase unwrap of headings, and the strict bounds check.
+void FilterRounded(const SavgolFilter& f, const double* x, int n, double* out);
+void PhaseUnwrap(const double* heading, int n, double* out);
+bool AllWithin(const double* x, int n, double lo, double hi);
 
 // Round half to even, as nearbyint in the default rounding mode, without
 // the library call: adding and removing 2^52 leaves no fraction bits.

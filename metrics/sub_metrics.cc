@@ -48,16 +48,6 @@ namespace {
 
 constexpr double kDegToRad = std::numbers::pi / 180.0;
 
-// nuPlan's get_agent_relative_angle: angle between the ego heading and the
-// vector from the rear axle to the object's centroid.
-double RelativeAngle(double x, double y, double heading, Vec2 object, bool clamp) {
-  const double dx = object.x - x, dy = object.y - y;
-  const double norm = std::hypot(dx, dy);
-  double dot = std::cos(heading) * (dx / norm) + std::sin(heading) * (dy / norm);
-  if (clamp && !std::isnan(dot)) dot = std::clamp(dot, -1.0, 1.0);
-  return std::acos(dot);  // NaN for a zero vector: neither ahead nor behind
-}
-
 // Per-candidate lazily computed ego-area flags.
 class EgoAreas {
  public:
@@ -160,7 +150,7 @@ RawScores EvaluateTracked(const SceneContext& ctx, const TrackedStates& s, bool 
           at_fault = false;  // stopped ego
         } else if (o.stopped) {
           at_fault = true;
-        } else if (RelativeAngle(s.x[t], s.y[t], s.heading[t], o.center[t], cfg.clamp_relative_angle) >
+        } else if (core::RelativeAngle(s.x[t], s.y[t], s.heading[t], o.center[t], cfg.clamp_relative_angle) >
                    cfg.behind_angle_deg * kDegToRad) {
           at_fault = false;  // rear-ended
         } else if (core::SegmentIntersectsQuad(box[t][0], box[t][3], o.box[t])) {
@@ -254,7 +244,7 @@ RawScores EvaluateTracked(const SceneContext& ctx, const TrackedStates& s, bool 
           if (!o.present[step] || !o.aabb[step].Overlaps(moved_box) || ignored.Has(i)) continue;
           if (!core::QuadsIntersect(moved, o.box[step])) continue;
           const double angle =
-              RelativeAngle(s.x[t], s.y[t], s.heading[t], o.center[step], cfg.clamp_relative_angle);
+              core::RelativeAngle(s.x[t], s.y[t], s.heading[t], o.center[step], cfg.clamp_relative_angle);
           const bool ahead = angle < cfg.ahead_angle_deg * kDegToRad;
           const bool behind = angle > cfg.behind_angle_deg * kDegToRad;
           if (ahead || (!behind && (areas.MultipleLanesOrNonDrivable(t) ||

@@ -188,6 +188,11 @@ TEST_F(RunCommand, BadArgumentsAreRefusedBeforeAnyWork) {
   args.traffic = "reactive";
   args.jobs = 0;
   EXPECT_THROW(RunSuite(args, FakeSuite(), Factory(), out, progress), core::InputError);
+  args.jobs = 1;
+  args.diagnostics_dir = Temp("diag");  // closed loop only
+  testing::ExpectInputError([&] { RunSuite(args, FakeSuite(), Factory(), out, progress); }, "--diagnostics",
+                            {"--mode closed-loop only"});
+  EXPECT_FALSE(std::filesystem::exists(Temp("diag")));
   EXPECT_FALSE(std::filesystem::exists(Temp("x/summary.json")));
 }
 

@@ -129,6 +129,24 @@ TEST_F(ScoreCli, MissingPdmClosedIsRefusedNamingTheField) {
   EXPECT_TRUE(r.out.empty());
 }
 
+TEST_F(ScoreCli, AMissingCenterlineIsBuiltFromTheRouteOrRefusedNamingTheField) {
+  testing::SceneBuilder b(10.0);
+  b.Candidates({testing::StraightTrajectory(10.0)});
+  b.scene.route.centerline.clear();
+  core::WriteScene(b.scene, Path("scene.json"));
+  const CliRun ok = Exec("score " + Path("scene.json"));
+  EXPECT_EQ(ok.status, 0) << ok.err;
+  EXPECT_NE(ok.out.find("\"epdms\""), std::string::npos);
+  // Without lane centre lines nothing can be built: an error, no score.
+  for (core::Lane& lane : b.scene.map.lanes) lane.centerline.clear();
+  core::WriteScene(b.scene, Path("bare.json"));
+  const CliRun bare = Exec("score " + Path("bare.json"));
+  EXPECT_EQ(bare.status, 2);
+  EXPECT_NE(bare.err.find("bare.json: route.centerline"), std::string::npos) << bare.err;
+  EXPECT_NE(bare.err.find("no lane of the route has a centerline"), std::string::npos) << bare.err;
+  EXPECT_TRUE(bare.out.empty());
+}
+
 TEST_F(ScoreCli, BadInputGetsAClearErrorAndNoScore) {
   const CliRun missing = Exec("score " + Path("nope.json"));
   EXPECT_EQ(missing.status, 2);
