@@ -45,6 +45,15 @@ const Tracker& DefaultTracker() {
   return tracker;
 }
 
+const Tracker& DrivingTracker() {
+  static const Tracker tracker([] {
+    TrackerParams p;
+    p.start_from_ego_steering = true;
+    return p;
+  }());
+  return tracker;
+}
+
 TrajectoryScorer::TrajectoryScorer(const core::Scene& scene, const EpdmsConfig& config)
     : context_(scene, config), tracker_(DefaultTracker()) {}
 

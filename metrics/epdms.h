@@ -92,6 +92,9 @@ class TrajectoryScorer {
 
 // The tracker with NAVSIM's parameters, built once.
 const Tracker& DefaultTracker();
+// The same tracker starting from the ego's steering angle: the controller of
+// a driven vehicle (closed loop, and planners forecasting their own drive).
+const Tracker& DrivingTracker();
 
 // Runs f(i) for i in [0, n) on `threads` threads (contiguous chunks claimed
 // in order; f must only write to slot i). The first exception thrown by f

@@ -191,7 +191,9 @@ void Tracker::Track(const core::EgoState& ego, const ReferenceStates& ref, Track
   s.vy[0] = ego.vy;
   s.ax[0] = ego.ax;
   s.ay[0] = ego.ay;
-  s.steering[0] = 0.0;
+  s.steering[0] = p_.start_from_ego_steering
+                      ? std::clamp(ego.steering_angle, -p_.max_steering_rad, p_.max_steering_rad)
+                      : 0.0;
   s.steering_rate[0] = 0.0;
   s.yaw_rate[0] = 0.0;
   s.yaw_acc[0] = 0.0;
@@ -201,7 +203,8 @@ void Tracker::Track(const core::EgoState& ego, const ReferenceStates& ref, Track
   // initial ego state).
   const double wb = p_.wheel_base_m;
   const double bicycle_wb = ego.vehicle.wheel_base;
-  double tan_steer = 0.0;  // tan(s.steering[k]), carried from the previous step
+  double tan_steer = std::tan(s.steering[0]);  // tan(s.steering[k]), carried from the previous step
+  if (p_.start_from_ego_steering) s.yaw_rate[0] = s.vx[0] * tan_steer / bicycle_wb;
   const double q_lat0 = p_.q_lateral[0], q_lat1 = p_.q_lateral[1], q_lat2 = p_.q_lateral[2];
   for (int k = 0; k < kM; ++k) {
     // --- LQR controller (batch_lqr.py::track_trajectory) at iteration k. ---

@@ -45,6 +45,10 @@ struct TrackerParams {
   double max_steering_rad = 1.0471975511965976;  // pi / 3
   double accel_time_constant_s = 0.2;
   double steering_time_constant_s = 0.05;
+  // NAVSIM's metric cache starts every tracked plan with the wheels straight
+  // (scoring). A vehicle that is driven, as in closed loop, starts from the
+  // steering angle it has (ego.steering_angle), as nuPlan's ego state does.
+  bool start_from_ego_steering = false;
 };
 
 // Puts a trajectory (ego frame, t = interval ... 4.0 s) in the global frame,
@@ -60,7 +64,8 @@ class Tracker {
   explicit Tracker(const TrackerParams& params = {});
 
   // Simulates the ego from its current state (steering, yaw rate and yaw
-  // acceleration start at 0, as NAVSIM's metric cache has them).
+  // acceleration start at 0, as NAVSIM's metric cache has them, unless
+  // start_from_ego_steering).
   void Track(const core::EgoState& ego, const ReferenceStates& reference, TrackedStates* out) const;
 
  private:

@@ -240,11 +240,12 @@ core::Trajectory PdmClosedPlanner::Plan(const PlannerInput& input) {
     }
   }
 
-  // Track and score every proposal (HC = 1 inside the planner, no EC).
+  // Track and score every proposal (HC = 1 inside the planner, no EC), from
+  // the ego's steering angle: the planner forecasts the car it drives.
   metrics::TrackedStates tracked;
   double best_masked = 0.0;
   for (Proposal& prop : proposals_) {
-    metrics::DefaultTracker().Track(ego, prop.poses, &tracked);
+    metrics::DrivingTracker().Track(ego, prop.poses, &tracked);
     prop.raw = scorer.Evaluate(tracked, /*with_history=*/false);
     best_masked = std::max(best_masked, prop.raw.progress_m * prop.raw.Multiplicative());
   }

@@ -197,6 +197,9 @@ ClosedLoopResult RunClosedLoop(const scenarios::Scenario& scenario, const WorldF
     };
     std::vector<Plan> plans;
     planner::PdmClosedPlanner reference;
+    // The ego's steering angle, carried from one plan's drive to the next
+    // (the controller is one vehicle, not a fresh one every 0.5 s).
+    double steering = 0.0;
     // Plan and drive; 4 s past the duration so every scored plan has a future.
     while (static_cast<int>(timeline.size()) - 1 < kHandover + plan_steps + kHorizon) {
       const int now = static_cast<int>(timeline.size()) - 1;
@@ -207,6 +210,7 @@ ClosedLoopResult RunClosedLoop(const scenarios::Scenario& scenario, const WorldF
       const std::string token = scenario.name + "/cl" + std::to_string(plans.size());
       const SceneSpec spec{token, core::SceneKind::kSynthetic, true, false};
       core::Scene scene = PlanningScene(spec, timeline[now], map, route);
+      scene.ego.steering_angle = steering;
       for (int k = -15; k <= 0 && now >= 15; k += 5) {
         const EgoSnapshot& e = timeline[now + k].ego;
         scene.history.push_back({k * 0.1, e.rear_axle, e.vx, e.vy, e.ax, e.ay});
@@ -225,9 +229,12 @@ ClosedLoopResult RunClosedLoop(const scenarios::Scenario& scenario, const WorldF
       result.render_s += o.render_seconds;
       // A failed plan still has to move the car: PDM-Closed's stands in.
       const core::Trajectory& drive = p.failed ? *scene.pdm_closed : p.plan;
-      metrics::TrajectoryScorer tracker(scene, metrics::EpdmsConfig{});
       metrics::TrackedStates st;
-      tracker.Track(drive, &st);
+      metrics::DrivingTracker().Track(
+          scene.ego, metrics::InterpolateTrajectory(scene.ego.pose, drive.poses.data(),
+                                                    static_cast<int>(drive.poses.size()), drive.interval),
+          &st);
+      steering = st.steering[kReplanSteps];
       t_sim = Clock::now();
       for (int k = 1; k <= kReplanSteps; ++k) {
         world->SetEgoExternal({st.x[k], st.y[k], st.heading[k]}, std::max(0.0, st.vx[k]));

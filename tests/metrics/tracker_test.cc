@@ -126,6 +126,40 @@ namespace {
 
 // Parity with NAVSIM's formulation in NumPy (tools/make_tracker_fixtures.py):
 // pinv-solved profile fits and batch lateral LQR products.
+// A driven car keeps its steering from one plan to the next (closed loop).
+// Starting each 0.5-s plan with straight wheels made the ego run wide in
+// every curve; NAVSIM's scoring still starts straight.
+TEST(Tracker, DrivingTrackerStartsFromTheEgosSteering) {
+  constexpr double kRadius = 15.0, kSpeed = 10.0;
+  core::EgoState ego;
+  ego.vx = kSpeed;
+  ego.steering_angle = std::atan(ego.vehicle.wheel_base / kRadius);  // steady state on the arc
+  core::Trajectory arc;  // left arc about (0, R), ego frame
+  arc.interval = 0.5;
+  for (int k = 1; k <= 8; ++k) {
+    const double a = kSpeed * k * arc.interval / kRadius;
+    arc.poses.push_back({kRadius * std::sin(a), kRadius * (1.0 - std::cos(a)), a});
+  }
+  const ReferenceStates ref = InterpolateTrajectory(ego.pose, arc.poses.data(), 8, 0.5);
+  TrackedStates straight, driven;
+  DefaultTracker().Track(ego, ref, &straight);
+  DrivingTracker().Track(ego, ref, &driven);
+  EXPECT_EQ(straight.steering[0], 0.0);
+  EXPECT_DOUBLE_EQ(driven.steering[0], ego.steering_angle);
+  EXPECT_NEAR(driven.yaw_rate[0], kSpeed / kRadius, 1e-9);
+  // Distance from the arc after the 0.5 s a closed-loop plan is driven.
+  const auto off_arc = [&](const TrackedStates& s, int k) { return std::abs(std::hypot(s.x[k], s.y[k] - kRadius) - kRadius); };
+  EXPECT_LT(off_arc(driven, 5), 0.25);
+  EXPECT_GT(off_arc(straight, 5), 0.5);
+  EXPECT_LT(off_arc(driven, 5), 0.3 * off_arc(straight, 5));
+  // The scoring tracker ignores the ego's steering: same as from straight wheels.
+  core::EgoState wheels_straight = ego;
+  wheels_straight.steering_angle = 0.0;
+  TrackedStates scored;
+  DefaultTracker().Track(wheels_straight, ref, &scored);
+  for (int k = 0; k < kNumStates; ++k) EXPECT_EQ(scored.x[k], straight.x[k]) << k;
+}
+
 TEST(Tracker, MatchesNavsimsOwnSimulator) {
   std::ifstream in(std::string(GTRS_TEST_FIXTURES) + "/tracker/cases.json");
   ASSERT_TRUE(in) << "missing tracker fixtures";
