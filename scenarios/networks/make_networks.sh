@@ -11,6 +11,12 @@ export SUMO_HOME="${SUMO_HOME:-/usr/share/sumo}"
 # Options every network shares: no U-turn connections, no generator banner
 # (so that the files do not change from run to run).
 common=(--no-turnarounds true --output.street-names false --no-warnings true)
+# Junction geometry of the evaluation networks, closer to the city maps that
+# nuPlan and NAVSIM are drawn from: 8-m kerb radii (SUMO's default, 4 m, gives
+# 9-m left turns that a 5.2-m car cannot take without its front corner
+# leaving the lane) and internal lanes drawn with 20 intermediate points
+# (the default 5 draws a turn as 3 kinked segments).
+junctions=(--default.junctions.radius 8 --junctions.internal-link-detail 20)
 
 grid() {  # grid NAME SEED OPTIONS...
   local name=$1 seed=$2
@@ -26,27 +32,28 @@ spider() {
   netgenerate --spider --seed "$seed" "${common[@]}" "$@" -o "$name/$name.net.xml" >/dev/null
 }
 
-built() {  # built NAME: netconvert from NAME/NAME.{nod,edg[,con]}.xml
+built() {  # built NAME [OPTIONS...]: netconvert from NAME/NAME.{nod,edg[,con]}.xml
   local name=$1
-  local args=(-n "$name/$name.nod.xml" -e "$name/$name.edg.xml")
+  shift
+  local args=(-n "$name/$name.nod.xml" -e "$name/$name.edg.xml" "$@")
   [ -f "$name/$name.con.xml" ] && args+=(-x "$name/$name.con.xml")
   netconvert "${args[@]}" --no-turnarounds true --no-warnings true -o "$name/$name.net.xml" >/dev/null
 }
 
 # ---- default suite
 # 3x3 signalised grid, 200 m blocks, 2 lanes each way, 50 km/h, fringe roads.
-grid grid3 11 --grid.number 3 --grid.length 200 --grid.attach-length 150 \
+grid grid3 11 "${junctions[@]}" --grid.number 3 --grid.length 200 --grid.attach-length 150 \
   --default.lanenumber 2 --default.speed 13.89 --tls.guess true
 # Five-arm spider web, every junction signalised, 2 lanes.
-spider spider 12 --spider.arm-number 5 --spider.circle-number 3 --spider.space-radius 150 \
+spider spider 12 "${junctions[@]}" --spider.arm-number 5 --spider.circle-number 3 --spider.space-radius 150 \
   --default.lanenumber 2 --default.speed 13.89 --tls.guess true
 # 3x2 town grid, one lane + sidewalk each way, signalised pedestrian crossings.
-grid crossings 13 --grid.x-number 3 --grid.y-number 2 --grid.length 150 \
+grid crossings 13 "${junctions[@]}" --grid.x-number 3 --grid.y-number 2 --grid.length 150 \
   --grid.attach-length 100 --default.lanenumber 1 --default.speed 11.11 \
   --sidewalks.guess true --crossings.guess true --tls.guess true --tls.guess.threshold 30
-built priority
-built merge
-built lanedrop
+built priority "${junctions[@]}"
+built merge "${junctions[@]}"
+built lanedrop "${junctions[@]}"
 
 # ---- training suite (other networks and seeds)
 # 4x4 grid, 180 m blocks, actuated lights with a 70 s cycle.

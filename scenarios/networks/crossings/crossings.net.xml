@@ -19,6 +19,7 @@
     <building_defaults>
         <default.lanenumber value="1"/>
         <default.speed value="11.11"/>
+        <default.junctions.radius value="8"/>
     </building_defaults>
 
     <tls_building>
@@ -28,6 +29,7 @@
 
     <junctions>
         <no-turnarounds value="true"/>
+        <junctions.internal-link-detail value="20"/>
     </junctions>
 
     <pedestrian>
@@ -46,650 +48,650 @@
 </configuration>
 -->
 
-<net version="1.9" junctionCornerDetail="5" walkingareas="true" limitTurnSpeed="5.50" xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance" xsi:noNamespaceSchemaLocation="http://sumo.dlr.de/xsd/net_file.xsd">
+<net version="1.9" junctionCornerDetail="5" junctionLinkDetail="20" walkingareas="true" limitTurnSpeed="5.50" xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance" xsi:noNamespaceSchemaLocation="http://sumo.dlr.de/xsd/net_file.xsd">
 
     <location netOffset="0.00,0.00" convBoundary="0.00,0.00,500.00,350.00" origBoundary="0.00,0.00,500.00,350.00" projParameter="!"/>
 
     <edge id=":A0_0" function="internal">
-        <lane id=":A0_0_0" index="0" disallow="pedestrian" speed="6.51" length="4.75" shape="98.40,107.20 98.05,104.75 97.00,103.00 96.80,102.88"/>
+        <lane id=":A0_0_0" index="0" disallow="pedestrian" speed="8.36" length="11.53" shape="98.40,111.20 98.37,110.22 98.29,109.29 98.16,108.41 97.97,107.58 97.74,106.81 97.44,106.09 97.10,105.43 96.70,104.82 96.25,104.26 95.74,103.75 95.18,103.30 94.57,102.90 93.91,102.56 93.19,102.26 92.80,102.14"/>
     </edge>
     <edge id=":A0_1" function="internal">
-        <lane id=":A0_1_0" index="0" disallow="pedestrian" speed="11.11" length="14.40" shape="98.40,107.20 98.40,92.80"/>
+        <lane id=":A0_1_0" index="0" disallow="pedestrian" speed="11.11" length="22.40" shape="98.40,111.20 98.40,88.80"/>
     </edge>
     <edge id=":A0_2" function="internal">
-        <lane id=":A0_2_0" index="0" disallow="pedestrian" speed="8.00" length="4.07" shape="98.40,107.20 98.95,103.35 99.04,103.20"/>
+        <lane id=":A0_2_0" index="0" disallow="pedestrian" speed="9.57" length="5.21" shape="98.40,111.20 98.44,109.89 98.54,108.65 98.72,107.48 98.97,106.38 99.07,106.05"/>
     </edge>
     <edge id=":A0_12" function="internal">
-        <lane id=":A0_12_0" index="0" disallow="pedestrian" speed="6.51" length="4.28" shape="96.80,102.88 95.25,101.95 92.80,101.60"/>
+        <lane id=":A0_12_0" index="0" disallow="pedestrian" speed="8.36" length="4.05" shape="92.80,102.14 92.42,102.03 91.59,101.84 90.71,101.71 89.78,101.63 88.80,101.60"/>
     </edge>
     <edge id=":A0_13" function="internal">
-        <lane id=":A0_13_0" index="0" disallow="pedestrian" speed="8.00" length="10.13" shape="99.04,103.20 100.60,100.60 103.35,98.95 107.20,98.40"/>
+        <lane id=":A0_13_0" index="0" disallow="pedestrian" speed="9.57" length="15.56" shape="99.07,106.05 99.29,105.35 99.68,104.39 100.14,103.51 100.67,102.69 101.27,101.95 101.95,101.27 102.69,100.67 103.51,100.14 104.39,99.68 105.35,99.29 106.38,98.97 107.48,98.72 108.65,98.54 109.89,98.44 111.20,98.40"/>
     </edge>
     <edge id=":A0_3" function="internal">
-        <lane id=":A0_3_0" index="0" disallow="pedestrian" speed="6.51" length="4.75" shape="107.20,101.60 104.75,101.95 103.00,103.00 102.88,103.20"/>
+        <lane id=":A0_3_0" index="0" disallow="pedestrian" speed="8.36" length="11.53" shape="111.20,101.60 110.22,101.63 109.29,101.71 108.41,101.84 107.58,102.03 106.81,102.26 106.09,102.56 105.43,102.90 104.82,103.30 104.26,103.75 103.75,104.26 103.30,104.82 102.90,105.43 102.56,106.09 102.26,106.81 102.14,107.20"/>
     </edge>
     <edge id=":A0_4" function="internal">
-        <lane id=":A0_4_0" index="0" disallow="pedestrian" speed="11.11" length="14.40" shape="107.20,101.60 92.80,101.60"/>
+        <lane id=":A0_4_0" index="0" disallow="pedestrian" speed="11.11" length="22.40" shape="111.20,101.60 88.80,101.60"/>
     </edge>
     <edge id=":A0_5" function="internal">
-        <lane id=":A0_5_0" index="0" disallow="pedestrian" speed="8.00" length="4.07" shape="107.20,101.60 103.35,101.05 103.20,100.96"/>
+        <lane id=":A0_5_0" index="0" disallow="pedestrian" speed="9.57" length="5.21" shape="111.20,101.60 109.89,101.56 108.65,101.46 107.48,101.28 106.38,101.03 106.05,100.93"/>
     </edge>
     <edge id=":A0_14" function="internal">
-        <lane id=":A0_14_0" index="0" disallow="pedestrian" speed="6.51" length="4.28" shape="102.88,103.20 101.95,104.75 101.60,107.20"/>
+        <lane id=":A0_14_0" index="0" disallow="pedestrian" speed="8.36" length="4.05" shape="102.14,107.20 102.03,107.58 101.84,108.41 101.71,109.29 101.63,110.22 101.60,111.20"/>
     </edge>
     <edge id=":A0_15" function="internal">
-        <lane id=":A0_15_0" index="0" disallow="pedestrian" speed="8.00" length="10.13" shape="103.20,100.96 100.60,99.40 98.95,96.65 98.40,92.80"/>
+        <lane id=":A0_15_0" index="0" disallow="pedestrian" speed="9.57" length="15.56" shape="106.05,100.93 105.35,100.71 104.39,100.32 103.51,99.86 102.69,99.33 101.95,98.73 101.27,98.05 100.67,97.31 100.14,96.49 99.68,95.61 99.29,94.65 98.97,93.62 98.72,92.52 98.54,91.35 98.44,90.11 98.40,88.80"/>
     </edge>
     <edge id=":A0_6" function="internal">
-        <lane id=":A0_6_0" index="0" disallow="pedestrian" speed="6.51" length="4.75" shape="101.60,92.80 101.95,95.25 103.00,97.00 103.20,97.12"/>
+        <lane id=":A0_6_0" index="0" disallow="pedestrian" speed="8.36" length="11.53" shape="101.60,88.80 101.63,89.78 101.71,90.71 101.84,91.59 102.03,92.42 102.26,93.19 102.56,93.91 102.90,94.57 103.30,95.18 103.75,95.74 104.26,96.25 104.82,96.70 105.43,97.10 106.09,97.44 106.81,97.74 107.20,97.86"/>
     </edge>
     <edge id=":A0_7" function="internal">
-        <lane id=":A0_7_0" index="0" disallow="pedestrian" speed="11.11" length="14.40" shape="101.60,92.80 101.60,107.20"/>
+        <lane id=":A0_7_0" index="0" disallow="pedestrian" speed="11.11" length="22.40" shape="101.60,88.80 101.60,111.20"/>
     </edge>
     <edge id=":A0_8" function="internal">
-        <lane id=":A0_8_0" index="0" disallow="pedestrian" speed="8.00" length="4.07" shape="101.60,92.80 101.05,96.65 100.96,96.80"/>
+        <lane id=":A0_8_0" index="0" disallow="pedestrian" speed="9.57" length="5.21" shape="101.60,88.80 101.56,90.11 101.46,91.35 101.28,92.52 101.03,93.62 100.93,93.95"/>
     </edge>
     <edge id=":A0_16" function="internal">
-        <lane id=":A0_16_0" index="0" disallow="pedestrian" speed="6.51" length="4.28" shape="103.20,97.12 104.75,98.05 107.20,98.40"/>
+        <lane id=":A0_16_0" index="0" disallow="pedestrian" speed="8.36" length="4.05" shape="107.20,97.86 107.58,97.97 108.41,98.16 109.29,98.29 110.22,98.37 111.20,98.40"/>
     </edge>
     <edge id=":A0_17" function="internal">
-        <lane id=":A0_17_0" index="0" disallow="pedestrian" speed="8.00" length="10.13" shape="100.96,96.80 99.40,99.40 96.65,101.05 92.80,101.60"/>
+        <lane id=":A0_17_0" index="0" disallow="pedestrian" speed="9.57" length="15.56" shape="100.93,93.95 100.71,94.65 100.32,95.61 99.86,96.49 99.33,97.31 98.73,98.05 98.05,98.73 97.31,99.33 96.49,99.86 95.61,100.32 94.65,100.71 93.62,101.03 92.52,101.28 91.35,101.46 90.11,101.56 88.80,101.60"/>
     </edge>
     <edge id=":A0_9" function="internal">
-        <lane id=":A0_9_0" index="0" disallow="pedestrian" speed="6.51" length="4.75" shape="92.80,98.40 95.25,98.05 97.00,97.00 97.12,96.80"/>
+        <lane id=":A0_9_0" index="0" disallow="pedestrian" speed="8.36" length="11.53" shape="88.80,98.40 89.78,98.37 90.71,98.29 91.59,98.16 92.42,97.97 93.19,97.74 93.91,97.44 94.57,97.10 95.18,96.70 95.74,96.25 96.25,95.74 96.70,95.18 97.10,94.57 97.44,93.91 97.74,93.19 97.86,92.80"/>
     </edge>
     <edge id=":A0_10" function="internal">
-        <lane id=":A0_10_0" index="0" disallow="pedestrian" speed="11.11" length="14.40" shape="92.80,98.40 107.20,98.40"/>
+        <lane id=":A0_10_0" index="0" disallow="pedestrian" speed="11.11" length="22.40" shape="88.80,98.40 111.20,98.40"/>
     </edge>
     <edge id=":A0_11" function="internal">
-        <lane id=":A0_11_0" index="0" disallow="pedestrian" speed="8.00" length="4.07" shape="92.80,98.40 96.65,98.95 96.80,99.04"/>
+        <lane id=":A0_11_0" index="0" disallow="pedestrian" speed="9.57" length="5.21" shape="88.80,98.40 90.11,98.44 91.35,98.54 92.52,98.72 93.62,98.97 93.95,99.07"/>
     </edge>
     <edge id=":A0_18" function="internal">
-        <lane id=":A0_18_0" index="0" disallow="pedestrian" speed="6.51" length="4.28" shape="97.12,96.80 98.05,95.25 98.40,92.80"/>
+        <lane id=":A0_18_0" index="0" disallow="pedestrian" speed="8.36" length="4.05" shape="97.86,92.80 97.97,92.42 98.16,91.59 98.29,90.71 98.37,89.78 98.40,88.80"/>
     </edge>
     <edge id=":A0_19" function="internal">
-        <lane id=":A0_19_0" index="0" disallow="pedestrian" speed="8.00" length="10.13" shape="96.80,99.04 99.40,100.60 101.05,103.35 101.60,107.20"/>
+        <lane id=":A0_19_0" index="0" disallow="pedestrian" speed="9.57" length="15.56" shape="93.95,99.07 94.65,99.29 95.61,99.68 96.49,100.14 97.31,100.67 98.05,101.27 98.73,101.95 99.33,102.69 99.86,103.51 100.32,104.39 100.71,105.35 101.03,106.38 101.28,107.48 101.46,108.65 101.56,109.89 101.60,111.20"/>
     </edge>
     <edge id=":A0_c0" function="crossing" crossingEdges="A0A1 A1A0">
-        <lane id=":A0_c0_0" index="0" allow="pedestrian" speed="1.00" length="6.40" width="4.00" shape="103.20,105.20 96.80,105.20"/>
+        <lane id=":A0_c0_0" index="0" allow="pedestrian" speed="1.00" length="6.40" width="4.00" shape="103.20,109.20 96.80,109.20"/>
     </edge>
     <edge id=":A0_c1" function="crossing" crossingEdges="A0B0 B0A0">
-        <lane id=":A0_c1_0" index="0" allow="pedestrian" speed="1.00" length="6.40" width="4.00" shape="105.20,96.80 105.20,103.20"/>
+        <lane id=":A0_c1_0" index="0" allow="pedestrian" speed="1.00" length="6.40" width="4.00" shape="109.20,96.80 109.20,103.20"/>
     </edge>
     <edge id=":A0_c2" function="crossing" crossingEdges="A0bottom0 bottom0A0">
-        <lane id=":A0_c2_0" index="0" allow="pedestrian" speed="1.00" length="6.40" width="4.00" shape="96.80,94.80 103.20,94.80"/>
+        <lane id=":A0_c2_0" index="0" allow="pedestrian" speed="1.00" length="6.40" width="4.00" shape="96.80,90.80 103.20,90.80"/>
     </edge>
     <edge id=":A0_c3" function="crossing" crossingEdges="A0left0 left0A0">
-        <lane id=":A0_c3_0" index="0" allow="pedestrian" speed="1.00" length="6.40" width="4.00" shape="94.80,103.20 94.80,96.80"/>
+        <lane id=":A0_c3_0" index="0" allow="pedestrian" speed="1.00" length="6.40" width="4.00" shape="90.80,103.20 90.80,96.80"/>
     </edge>
     <edge id=":A0_w0" function="walkingarea">
-        <lane id=":A0_w0_0" index="0" allow="pedestrian" speed="1.00" length="3.30" width="4.00" shape="92.80,103.20 92.80,105.20 94.80,107.20 96.80,107.20 96.69,105.98 96.36,104.98 95.80,104.20 95.02,103.64 94.02,103.31"/>
+        <lane id=":A0_w0_0" index="0" allow="pedestrian" speed="1.00" length="6.95" width="4.00" shape="88.80,103.20 88.80,105.20 94.80,111.20 96.80,111.20 96.58,108.76 95.91,106.76 94.80,105.20 93.24,104.09 91.24,103.42"/>
     </edge>
     <edge id=":A0_w1" function="walkingarea">
-        <lane id=":A0_w1_0" index="0" allow="pedestrian" speed="1.00" length="3.30" width="4.00" shape="103.20,107.20 105.20,107.20 107.20,105.20 107.20,103.20 105.98,103.31 104.98,103.64 104.20,104.20 103.64,104.98 103.31,105.98"/>
+        <lane id=":A0_w1_0" index="0" allow="pedestrian" speed="1.00" length="6.95" width="4.00" shape="103.20,111.20 105.20,111.20 111.20,105.20 111.20,103.20 108.76,103.42 106.76,104.09 105.20,105.20 104.09,106.76 103.42,108.76"/>
     </edge>
     <edge id=":A0_w2" function="walkingarea">
-        <lane id=":A0_w2_0" index="0" allow="pedestrian" speed="1.00" length="3.30" width="4.00" shape="107.20,96.80 107.20,94.80 105.20,92.80 103.20,92.80 103.31,94.02 103.64,95.02 104.20,95.80 104.98,96.36 105.98,96.69"/>
+        <lane id=":A0_w2_0" index="0" allow="pedestrian" speed="1.00" length="6.95" width="4.00" shape="111.20,96.80 111.20,94.80 105.20,88.80 103.20,88.80 103.42,91.24 104.09,93.24 105.20,94.80 106.76,95.91 108.76,96.58"/>
     </edge>
     <edge id=":A0_w3" function="walkingarea">
-        <lane id=":A0_w3_0" index="0" allow="pedestrian" speed="1.00" length="3.30" width="4.00" shape="96.80,92.80 94.80,92.80 92.80,94.80 92.80,96.80 94.02,96.69 95.02,96.36 95.80,95.80 96.36,95.02 96.69,94.02"/>
+        <lane id=":A0_w3_0" index="0" allow="pedestrian" speed="1.00" length="6.95" width="4.00" shape="96.80,88.80 94.80,88.80 88.80,94.80 88.80,96.80 91.24,96.58 93.24,95.91 94.80,94.80 95.91,93.24 96.58,91.24"/>
     </edge>
     <edge id=":A1_0" function="internal">
-        <lane id=":A1_0_0" index="0" disallow="pedestrian" speed="6.51" length="4.75" shape="98.40,257.20 98.05,254.75 97.00,253.00 96.80,252.88"/>
+        <lane id=":A1_0_0" index="0" disallow="pedestrian" speed="8.36" length="11.53" shape="98.40,261.20 98.37,260.22 98.29,259.29 98.16,258.41 97.97,257.58 97.74,256.81 97.44,256.09 97.10,255.43 96.70,254.82 96.25,254.26 95.74,253.75 95.18,253.30 94.57,252.90 93.91,252.56 93.19,252.26 92.80,252.14"/>
     </edge>
     <edge id=":A1_1" function="internal">
-        <lane id=":A1_1_0" index="0" disallow="pedestrian" speed="11.11" length="14.40" shape="98.40,257.20 98.40,242.80"/>
+        <lane id=":A1_1_0" index="0" disallow="pedestrian" speed="11.11" length="22.40" shape="98.40,261.20 98.40,238.80"/>
     </edge>
     <edge id=":A1_2" function="internal">
-        <lane id=":A1_2_0" index="0" disallow="pedestrian" speed="8.00" length="4.07" shape="98.40,257.20 98.95,253.35 99.04,253.20"/>
+        <lane id=":A1_2_0" index="0" disallow="pedestrian" speed="9.57" length="5.21" shape="98.40,261.20 98.44,259.89 98.54,258.65 98.72,257.48 98.97,256.38 99.07,256.05"/>
     </edge>
     <edge id=":A1_12" function="internal">
-        <lane id=":A1_12_0" index="0" disallow="pedestrian" speed="6.51" length="4.28" shape="96.80,252.88 95.25,251.95 92.80,251.60"/>
+        <lane id=":A1_12_0" index="0" disallow="pedestrian" speed="8.36" length="4.05" shape="92.80,252.14 92.42,252.03 91.59,251.84 90.71,251.71 89.78,251.63 88.80,251.60"/>
     </edge>
     <edge id=":A1_13" function="internal">
-        <lane id=":A1_13_0" index="0" disallow="pedestrian" speed="8.00" length="10.13" shape="99.04,253.20 100.60,250.60 103.35,248.95 107.20,248.40"/>
+        <lane id=":A1_13_0" index="0" disallow="pedestrian" speed="9.57" length="15.56" shape="99.07,256.05 99.29,255.35 99.68,254.39 100.14,253.51 100.67,252.69 101.27,251.95 101.95,251.27 102.69,250.67 103.51,250.14 104.39,249.68 105.35,249.29 106.38,248.97 107.48,248.72 108.65,248.54 109.89,248.44 111.20,248.40"/>
     </edge>
     <edge id=":A1_3" function="internal">
-        <lane id=":A1_3_0" index="0" disallow="pedestrian" speed="6.51" length="4.75" shape="107.20,251.60 104.75,251.95 103.00,253.00 102.88,253.20"/>
+        <lane id=":A1_3_0" index="0" disallow="pedestrian" speed="8.36" length="11.53" shape="111.20,251.60 110.22,251.63 109.29,251.71 108.41,251.84 107.58,252.03 106.81,252.26 106.09,252.56 105.43,252.90 104.82,253.30 104.26,253.75 103.75,254.26 103.30,254.82 102.90,255.43 102.56,256.09 102.26,256.81 102.14,257.20"/>
     </edge>
     <edge id=":A1_4" function="internal">
-        <lane id=":A1_4_0" index="0" disallow="pedestrian" speed="11.11" length="14.40" shape="107.20,251.60 92.80,251.60"/>
+        <lane id=":A1_4_0" index="0" disallow="pedestrian" speed="11.11" length="22.40" shape="111.20,251.60 88.80,251.60"/>
     </edge>
     <edge id=":A1_5" function="internal">
-        <lane id=":A1_5_0" index="0" disallow="pedestrian" speed="8.00" length="4.07" shape="107.20,251.60 103.35,251.05 103.20,250.96"/>
+        <lane id=":A1_5_0" index="0" disallow="pedestrian" speed="9.57" length="5.21" shape="111.20,251.60 109.89,251.56 108.65,251.46 107.48,251.28 106.38,251.03 106.05,250.93"/>
     </edge>
     <edge id=":A1_14" function="internal">
-        <lane id=":A1_14_0" index="0" disallow="pedestrian" speed="6.51" length="4.28" shape="102.88,253.20 101.95,254.75 101.60,257.20"/>
+        <lane id=":A1_14_0" index="0" disallow="pedestrian" speed="8.36" length="4.05" shape="102.14,257.20 102.03,257.58 101.84,258.41 101.71,259.29 101.63,260.22 101.60,261.20"/>
     </edge>
     <edge id=":A1_15" function="internal">
-        <lane id=":A1_15_0" index="0" disallow="pedestrian" speed="8.00" length="10.13" shape="103.20,250.96 100.60,249.40 98.95,246.65 98.40,242.80"/>
+        <lane id=":A1_15_0" index="0" disallow="pedestrian" speed="9.57" length="15.56" shape="106.05,250.93 105.35,250.71 104.39,250.32 103.51,249.86 102.69,249.33 101.95,248.73 101.27,248.05 100.67,247.31 100.14,246.49 99.68,245.61 99.29,244.65 98.97,243.62 98.72,242.52 98.54,241.35 98.44,240.11 98.40,238.80"/>
     </edge>
     <edge id=":A1_6" function="internal">
-        <lane id=":A1_6_0" index="0" disallow="pedestrian" speed="6.51" length="4.75" shape="101.60,242.80 101.95,245.25 103.00,247.00 103.20,247.12"/>
+        <lane id=":A1_6_0" index="0" disallow="pedestrian" speed="8.36" length="11.53" shape="101.60,238.80 101.63,239.78 101.71,240.71 101.84,241.59 102.03,242.42 102.26,243.19 102.56,243.91 102.90,244.57 103.30,245.18 103.75,245.74 104.26,246.25 104.82,246.70 105.43,247.10 106.09,247.44 106.81,247.74 107.20,247.86"/>
     </edge>
     <edge id=":A1_7" function="internal">
-        <lane id=":A1_7_0" index="0" disallow="pedestrian" speed="11.11" length="14.40" shape="101.60,242.80 101.60,257.20"/>
+        <lane id=":A1_7_0" index="0" disallow="pedestrian" speed="11.11" length="22.40" shape="101.60,238.80 101.60,261.20"/>
     </edge>
     <edge id=":A1_8" function="internal">
-        <lane id=":A1_8_0" index="0" disallow="pedestrian" speed="8.00" length="4.07" shape="101.60,242.80 101.05,246.65 100.96,246.80"/>
+        <lane id=":A1_8_0" index="0" disallow="pedestrian" speed="9.57" length="5.21" shape="101.60,238.80 101.56,240.11 101.46,241.35 101.28,242.52 101.03,243.62 100.93,243.95"/>
     </edge>
     <edge id=":A1_16" function="internal">
-        <lane id=":A1_16_0" index="0" disallow="pedestrian" speed="6.51" length="4.28" shape="103.20,247.12 104.75,248.05 107.20,248.40"/>
+        <lane id=":A1_16_0" index="0" disallow="pedestrian" speed="8.36" length="4.05" shape="107.20,247.86 107.58,247.97 108.41,248.16 109.29,248.29 110.22,248.37 111.20,248.40"/>
     </edge>
     <edge id=":A1_17" function="internal">
-        <lane id=":A1_17_0" index="0" disallow="pedestrian" speed="8.00" length="10.13" shape="100.96,246.80 99.40,249.40 96.65,251.05 92.80,251.60"/>
+        <lane id=":A1_17_0" index="0" disallow="pedestrian" speed="9.57" length="15.56" shape="100.93,243.95 100.71,244.65 100.32,245.61 99.86,246.49 99.33,247.31 98.73,248.05 98.05,248.73 97.31,249.33 96.49,249.86 95.61,250.32 94.65,250.71 93.62,251.03 92.52,251.28 91.35,251.46 90.11,251.56 88.80,251.60"/>
     </edge>
     <edge id=":A1_9" function="internal">
-        <lane id=":A1_9_0" index="0" disallow="pedestrian" speed="6.51" length="4.75" shape="92.80,248.40 95.25,248.05 97.00,247.00 97.12,246.80"/>
+        <lane id=":A1_9_0" index="0" disallow="pedestrian" speed="8.36" length="11.53" shape="88.80,248.40 89.78,248.37 90.71,248.29 91.59,248.16 92.42,247.97 93.19,247.74 93.91,247.44 94.57,247.10 95.18,246.70 95.74,246.25 96.25,245.74 96.70,245.18 97.10,244.57 97.44,243.91 97.74,243.19 97.86,242.80"/>
     </edge>
     <edge id=":A1_10" function="internal">
-        <lane id=":A1_10_0" index="0" disallow="pedestrian" speed="11.11" length="14.40" shape="92.80,248.40 107.20,248.40"/>
+        <lane id=":A1_10_0" index="0" disallow="pedestrian" speed="11.11" length="22.40" shape="88.80,248.40 111.20,248.40"/>
     </edge>
     <edge id=":A1_11" function="internal">
-        <lane id=":A1_11_0" index="0" disallow="pedestrian" speed="8.00" length="4.07" shape="92.80,248.40 96.65,248.95 96.80,249.04"/>
+        <lane id=":A1_11_0" index="0" disallow="pedestrian" speed="9.57" length="5.21" shape="88.80,248.40 90.11,248.44 91.35,248.54 92.52,248.72 93.62,248.97 93.95,249.07"/>
     </edge>
     <edge id=":A1_18" function="internal">
-        <lane id=":A1_18_0" index="0" disallow="pedestrian" speed="6.51" length="4.28" shape="97.12,246.80 98.05,245.25 98.40,242.80"/>
+        <lane id=":A1_18_0" index="0" disallow="pedestrian" speed="8.36" length="4.05" shape="97.86,242.80 97.97,242.42 98.16,241.59 98.29,240.71 98.37,239.78 98.40,238.80"/>
     </edge>
     <edge id=":A1_19" function="internal">
-        <lane id=":A1_19_0" index="0" disallow="pedestrian" speed="8.00" length="10.13" shape="96.80,249.04 99.40,250.60 101.05,253.35 101.60,257.20"/>
+        <lane id=":A1_19_0" index="0" disallow="pedestrian" speed="9.57" length="15.56" shape="93.95,249.07 94.65,249.29 95.61,249.68 96.49,250.14 97.31,250.67 98.05,251.27 98.73,251.95 99.33,252.69 99.86,253.51 100.32,254.39 100.71,255.35 101.03,256.38 101.28,257.48 101.46,258.65 101.56,259.89 101.60,261.20"/>
     </edge>
     <edge id=":A1_c0" function="crossing" crossingEdges="A1top0 top0A1">
-        <lane id=":A1_c0_0" index="0" allow="pedestrian" speed="1.00" length="6.40" width="4.00" shape="103.20,255.20 96.80,255.20"/>
+        <lane id=":A1_c0_0" index="0" allow="pedestrian" speed="1.00" length="6.40" width="4.00" shape="103.20,259.20 96.80,259.20"/>
     </edge>
     <edge id=":A1_c1" function="crossing" crossingEdges="A1B1 B1A1">
-        <lane id=":A1_c1_0" index="0" allow="pedestrian" speed="1.00" length="6.40" width="4.00" shape="105.20,246.80 105.20,253.20"/>
+        <lane id=":A1_c1_0" index="0" allow="pedestrian" speed="1.00" length="6.40" width="4.00" shape="109.20,246.80 109.20,253.20"/>
     </edge>
     <edge id=":A1_c2" function="crossing" crossingEdges="A1A0 A0A1">
-        <lane id=":A1_c2_0" index="0" allow="pedestrian" speed="1.00" length="6.40" width="4.00" shape="96.80,244.80 103.20,244.80"/>
+        <lane id=":A1_c2_0" index="0" allow="pedestrian" speed="1.00" length="6.40" width="4.00" shape="96.80,240.80 103.20,240.80"/>
     </edge>
     <edge id=":A1_c3" function="crossing" crossingEdges="A1left1 left1A1">
-        <lane id=":A1_c3_0" index="0" allow="pedestrian" speed="1.00" length="6.40" width="4.00" shape="94.80,253.20 94.80,246.80"/>
+        <lane id=":A1_c3_0" index="0" allow="pedestrian" speed="1.00" length="6.40" width="4.00" shape="90.80,253.20 90.80,246.80"/>
     </edge>
     <edge id=":A1_w0" function="walkingarea">
-        <lane id=":A1_w0_0" index="0" allow="pedestrian" speed="1.00" length="3.30" width="4.00" shape="92.80,253.20 92.80,255.20 94.80,257.20 96.80,257.20 96.69,255.98 96.36,254.98 95.80,254.20 95.02,253.64 94.02,253.31"/>
+        <lane id=":A1_w0_0" index="0" allow="pedestrian" speed="1.00" length="6.95" width="4.00" shape="88.80,253.20 88.80,255.20 94.80,261.20 96.80,261.20 96.58,258.76 95.91,256.76 94.80,255.20 93.24,254.09 91.24,253.42"/>
     </edge>
     <edge id=":A1_w1" function="walkingarea">
-        <lane id=":A1_w1_0" index="0" allow="pedestrian" speed="1.00" length="3.30" width="4.00" shape="103.20,257.20 105.20,257.20 107.20,255.20 107.20,253.20 105.98,253.31 104.98,253.64 104.20,254.20 103.64,254.98 103.31,255.98"/>
+        <lane id=":A1_w1_0" index="0" allow="pedestrian" speed="1.00" length="6.95" width="4.00" shape="103.20,261.20 105.20,261.20 111.20,255.20 111.20,253.20 108.76,253.42 106.76,254.09 105.20,255.20 104.09,256.76 103.42,258.76"/>
     </edge>
     <edge id=":A1_w2" function="walkingarea">
-        <lane id=":A1_w2_0" index="0" allow="pedestrian" speed="1.00" length="3.30" width="4.00" shape="107.20,246.80 107.20,244.80 105.20,242.80 103.20,242.80 103.31,244.02 103.64,245.02 104.20,245.80 104.98,246.36 105.98,246.69"/>
+        <lane id=":A1_w2_0" index="0" allow="pedestrian" speed="1.00" length="6.95" width="4.00" shape="111.20,246.80 111.20,244.80 105.20,238.80 103.20,238.80 103.42,241.24 104.09,243.24 105.20,244.80 106.76,245.91 108.76,246.58"/>
     </edge>
     <edge id=":A1_w3" function="walkingarea">
-        <lane id=":A1_w3_0" index="0" allow="pedestrian" speed="1.00" length="3.30" width="4.00" shape="96.80,242.80 94.80,242.80 92.80,244.80 92.80,246.80 94.02,246.69 95.02,246.36 95.80,245.80 96.36,245.02 96.69,244.02"/>
+        <lane id=":A1_w3_0" index="0" allow="pedestrian" speed="1.00" length="6.95" width="4.00" shape="96.80,238.80 94.80,238.80 88.80,244.80 88.80,246.80 91.24,246.58 93.24,245.91 94.80,244.80 95.91,243.24 96.58,241.24"/>
     </edge>
     <edge id=":B0_0" function="internal">
-        <lane id=":B0_0_0" index="0" disallow="pedestrian" speed="6.51" length="4.75" shape="248.40,107.20 248.05,104.75 247.00,103.00 246.80,102.88"/>
+        <lane id=":B0_0_0" index="0" disallow="pedestrian" speed="8.36" length="11.53" shape="248.40,111.20 248.37,110.22 248.29,109.29 248.16,108.41 247.97,107.58 247.74,106.81 247.44,106.09 247.10,105.43 246.70,104.82 246.25,104.26 245.74,103.75 245.18,103.30 244.57,102.90 243.91,102.56 243.19,102.26 242.80,102.14"/>
     </edge>
     <edge id=":B0_1" function="internal">
-        <lane id=":B0_1_0" index="0" disallow="pedestrian" speed="11.11" length="14.40" shape="248.40,107.20 248.40,92.80"/>
+        <lane id=":B0_1_0" index="0" disallow="pedestrian" speed="11.11" length="22.40" shape="248.40,111.20 248.40,88.80"/>
     </edge>
     <edge id=":B0_2" function="internal">
-        <lane id=":B0_2_0" index="0" disallow="pedestrian" speed="8.00" length="4.07" shape="248.40,107.20 248.95,103.35 249.04,103.20"/>
+        <lane id=":B0_2_0" index="0" disallow="pedestrian" speed="9.57" length="5.21" shape="248.40,111.20 248.44,109.89 248.54,108.65 248.72,107.48 248.97,106.38 249.07,106.05"/>
     </edge>
     <edge id=":B0_12" function="internal">
-        <lane id=":B0_12_0" index="0" disallow="pedestrian" speed="6.51" length="4.28" shape="246.80,102.88 245.25,101.95 242.80,101.60"/>
+        <lane id=":B0_12_0" index="0" disallow="pedestrian" speed="8.36" length="4.05" shape="242.80,102.14 242.42,102.03 241.59,101.84 240.71,101.71 239.78,101.63 238.80,101.60"/>
     </edge>
     <edge id=":B0_13" function="internal">
-        <lane id=":B0_13_0" index="0" disallow="pedestrian" speed="8.00" length="10.13" shape="249.04,103.20 250.60,100.60 253.35,98.95 257.20,98.40"/>
+        <lane id=":B0_13_0" index="0" disallow="pedestrian" speed="9.57" length="15.56" shape="249.07,106.05 249.29,105.35 249.68,104.39 250.14,103.51 250.67,102.69 251.27,101.95 251.95,101.27 252.69,100.67 253.51,100.14 254.39,99.68 255.35,99.29 256.38,98.97 257.48,98.72 258.65,98.54 259.89,98.44 261.20,98.40"/>
     </edge>
     <edge id=":B0_3" function="internal">
-        <lane id=":B0_3_0" index="0" disallow="pedestrian" speed="6.51" length="4.75" shape="257.20,101.60 254.75,101.95 253.00,103.00 252.88,103.20"/>
+        <lane id=":B0_3_0" index="0" disallow="pedestrian" speed="8.36" length="11.53" shape="261.20,101.60 260.22,101.63 259.29,101.71 258.41,101.84 257.58,102.03 256.81,102.26 256.09,102.56 255.43,102.90 254.82,103.30 254.26,103.75 253.75,104.26 253.30,104.82 252.90,105.43 252.56,106.09 252.26,106.81 252.14,107.20"/>
     </edge>
     <edge id=":B0_4" function="internal">
-        <lane id=":B0_4_0" index="0" disallow="pedestrian" speed="11.11" length="14.40" shape="257.20,101.60 242.80,101.60"/>
+        <lane id=":B0_4_0" index="0" disallow="pedestrian" speed="11.11" length="22.40" shape="261.20,101.60 238.80,101.60"/>
     </edge>
     <edge id=":B0_5" function="internal">
-        <lane id=":B0_5_0" index="0" disallow="pedestrian" speed="8.00" length="4.07" shape="257.20,101.60 253.35,101.05 253.20,100.96"/>
+        <lane id=":B0_5_0" index="0" disallow="pedestrian" speed="9.57" length="5.21" shape="261.20,101.60 259.89,101.56 258.65,101.46 257.48,101.28 256.38,101.03 256.05,100.93"/>
     </edge>
     <edge id=":B0_14" function="internal">
-        <lane id=":B0_14_0" index="0" disallow="pedestrian" speed="6.51" length="4.28" shape="252.88,103.20 251.95,104.75 251.60,107.20"/>
+        <lane id=":B0_14_0" index="0" disallow="pedestrian" speed="8.36" length="4.05" shape="252.14,107.20 252.03,107.58 251.84,108.41 251.71,109.29 251.63,110.22 251.60,111.20"/>
     </edge>
     <edge id=":B0_15" function="internal">
-        <lane id=":B0_15_0" index="0" disallow="pedestrian" speed="8.00" length="10.13" shape="253.20,100.96 250.60,99.40 248.95,96.65 248.40,92.80"/>
+        <lane id=":B0_15_0" index="0" disallow="pedestrian" speed="9.57" length="15.56" shape="256.05,100.93 255.35,100.71 254.39,100.32 253.51,99.86 252.69,99.33 251.95,98.73 251.27,98.05 250.67,97.31 250.14,96.49 249.68,95.61 249.29,94.65 248.97,93.62 248.72,92.52 248.54,91.35 248.44,90.11 248.40,88.80"/>
     </edge>
     <edge id=":B0_6" function="internal">
-        <lane id=":B0_6_0" index="0" disallow="pedestrian" speed="6.51" length="4.75" shape="251.60,92.80 251.95,95.25 253.00,97.00 253.20,97.12"/>
+        <lane id=":B0_6_0" index="0" disallow="pedestrian" speed="8.36" length="11.53" shape="251.60,88.80 251.63,89.78 251.71,90.71 251.84,91.59 252.03,92.42 252.26,93.19 252.56,93.91 252.90,94.57 253.30,95.18 253.75,95.74 254.26,96.25 254.82,96.70 255.43,97.10 256.09,97.44 256.81,97.74 257.20,97.86"/>
     </edge>
     <edge id=":B0_7" function="internal">
-        <lane id=":B0_7_0" index="0" disallow="pedestrian" speed="11.11" length="14.40" shape="251.60,92.80 251.60,107.20"/>
+        <lane id=":B0_7_0" index="0" disallow="pedestrian" speed="11.11" length="22.40" shape="251.60,88.80 251.60,111.20"/>
     </edge>
     <edge id=":B0_8" function="internal">
-        <lane id=":B0_8_0" index="0" disallow="pedestrian" speed="8.00" length="4.07" shape="251.60,92.80 251.05,96.65 250.96,96.80"/>
+        <lane id=":B0_8_0" index="0" disallow="pedestrian" speed="9.57" length="5.21" shape="251.60,88.80 251.56,90.11 251.46,91.35 251.28,92.52 251.03,93.62 250.93,93.95"/>
     </edge>
     <edge id=":B0_16" function="internal">
-        <lane id=":B0_16_0" index="0" disallow="pedestrian" speed="6.51" length="4.28" shape="253.20,97.12 254.75,98.05 257.20,98.40"/>
+        <lane id=":B0_16_0" index="0" disallow="pedestrian" speed="8.36" length="4.05" shape="257.20,97.86 257.58,97.97 258.41,98.16 259.29,98.29 260.22,98.37 261.20,98.40"/>
     </edge>
     <edge id=":B0_17" function="internal">
-        <lane id=":B0_17_0" index="0" disallow="pedestrian" speed="8.00" length="10.13" shape="250.96,96.80 249.40,99.40 246.65,101.05 242.80,101.60"/>
+        <lane id=":B0_17_0" index="0" disallow="pedestrian" speed="9.57" length="15.56" shape="250.93,93.95 250.71,94.65 250.32,95.61 249.86,96.49 249.33,97.31 248.73,98.05 248.05,98.73 247.31,99.33 246.49,99.86 245.61,100.32 244.65,100.71 243.62,101.03 242.52,101.28 241.35,101.46 240.11,101.56 238.80,101.60"/>
     </edge>
     <edge id=":B0_9" function="internal">
-        <lane id=":B0_9_0" index="0" disallow="pedestrian" speed="6.51" length="4.75" shape="242.80,98.40 245.25,98.05 247.00,97.00 247.12,96.80"/>
+        <lane id=":B0_9_0" index="0" disallow="pedestrian" speed="8.36" length="11.53" shape="238.80,98.40 239.78,98.37 240.71,98.29 241.59,98.16 242.42,97.97 243.19,97.74 243.91,97.44 244.57,97.10 245.18,96.70 245.74,96.25 246.25,95.74 246.70,95.18 247.10,94.57 247.44,93.91 247.74,93.19 247.86,92.80"/>
     </edge>
     <edge id=":B0_10" function="internal">
-        <lane id=":B0_10_0" index="0" disallow="pedestrian" speed="11.11" length="14.40" shape="242.80,98.40 257.20,98.40"/>
+        <lane id=":B0_10_0" index="0" disallow="pedestrian" speed="11.11" length="22.40" shape="238.80,98.40 261.20,98.40"/>
     </edge>
     <edge id=":B0_11" function="internal">
-        <lane id=":B0_11_0" index="0" disallow="pedestrian" speed="8.00" length="4.07" shape="242.80,98.40 246.65,98.95 246.80,99.04"/>
+        <lane id=":B0_11_0" index="0" disallow="pedestrian" speed="9.57" length="5.21" shape="238.80,98.40 240.11,98.44 241.35,98.54 242.52,98.72 243.62,98.97 243.95,99.07"/>
     </edge>
     <edge id=":B0_18" function="internal">
-        <lane id=":B0_18_0" index="0" disallow="pedestrian" speed="6.51" length="4.28" shape="247.12,96.80 248.05,95.25 248.40,92.80"/>
+        <lane id=":B0_18_0" index="0" disallow="pedestrian" speed="8.36" length="4.05" shape="247.86,92.80 247.97,92.42 248.16,91.59 248.29,90.71 248.37,89.78 248.40,88.80"/>
     </edge>
     <edge id=":B0_19" function="internal">
-        <lane id=":B0_19_0" index="0" disallow="pedestrian" speed="8.00" length="10.13" shape="246.80,99.04 249.40,100.60 251.05,103.35 251.60,107.20"/>
+        <lane id=":B0_19_0" index="0" disallow="pedestrian" speed="9.57" length="15.56" shape="243.95,99.07 244.65,99.29 245.61,99.68 246.49,100.14 247.31,100.67 248.05,101.27 248.73,101.95 249.33,102.69 249.86,103.51 250.32,104.39 250.71,105.35 251.03,106.38 251.28,107.48 251.46,108.65 251.56,109.89 251.60,111.20"/>
     </edge>
     <edge id=":B0_c0" function="crossing" crossingEdges="B0B1 B1B0">
-        <lane id=":B0_c0_0" index="0" allow="pedestrian" speed="1.00" length="6.40" width="4.00" shape="253.20,105.20 246.80,105.20"/>
+        <lane id=":B0_c0_0" index="0" allow="pedestrian" speed="1.00" length="6.40" width="4.00" shape="253.20,109.20 246.80,109.20"/>
     </edge>
     <edge id=":B0_c1" function="crossing" crossingEdges="B0C0 C0B0">
-        <lane id=":B0_c1_0" index="0" allow="pedestrian" speed="1.00" length="6.40" width="4.00" shape="255.20,96.80 255.20,103.20"/>
+        <lane id=":B0_c1_0" index="0" allow="pedestrian" speed="1.00" length="6.40" width="4.00" shape="259.20,96.80 259.20,103.20"/>
     </edge>
     <edge id=":B0_c2" function="crossing" crossingEdges="B0bottom1 bottom1B0">
-        <lane id=":B0_c2_0" index="0" allow="pedestrian" speed="1.00" length="6.40" width="4.00" shape="246.80,94.80 253.20,94.80"/>
+        <lane id=":B0_c2_0" index="0" allow="pedestrian" speed="1.00" length="6.40" width="4.00" shape="246.80,90.80 253.20,90.80"/>
     </edge>
     <edge id=":B0_c3" function="crossing" crossingEdges="B0A0 A0B0">
-        <lane id=":B0_c3_0" index="0" allow="pedestrian" speed="1.00" length="6.40" width="4.00" shape="244.80,103.20 244.80,96.80"/>
+        <lane id=":B0_c3_0" index="0" allow="pedestrian" speed="1.00" length="6.40" width="4.00" shape="240.80,103.20 240.80,96.80"/>
     </edge>
     <edge id=":B0_w0" function="walkingarea">
-        <lane id=":B0_w0_0" index="0" allow="pedestrian" speed="1.00" length="3.30" width="4.00" shape="242.80,103.20 242.80,105.20 244.80,107.20 246.80,107.20 246.69,105.98 246.36,104.98 245.80,104.20 245.02,103.64 244.02,103.31"/>
+        <lane id=":B0_w0_0" index="0" allow="pedestrian" speed="1.00" length="6.95" width="4.00" shape="238.80,103.20 238.80,105.20 244.80,111.20 246.80,111.20 246.58,108.76 245.91,106.76 244.80,105.20 243.24,104.09 241.24,103.42"/>
     </edge>
     <edge id=":B0_w1" function="walkingarea">
-        <lane id=":B0_w1_0" index="0" allow="pedestrian" speed="1.00" length="3.30" width="4.00" shape="253.20,107.20 255.20,107.20 257.20,105.20 257.20,103.20 255.98,103.31 254.98,103.64 254.20,104.20 253.64,104.98 253.31,105.98"/>
+        <lane id=":B0_w1_0" index="0" allow="pedestrian" speed="1.00" length="6.95" width="4.00" shape="253.20,111.20 255.20,111.20 261.20,105.20 261.20,103.20 258.76,103.42 256.76,104.09 255.20,105.20 254.09,106.76 253.42,108.76"/>
     </edge>
     <edge id=":B0_w2" function="walkingarea">
-        <lane id=":B0_w2_0" index="0" allow="pedestrian" speed="1.00" length="3.30" width="4.00" shape="257.20,96.80 257.20,94.80 255.20,92.80 253.20,92.80 253.31,94.02 253.64,95.02 254.20,95.80 254.98,96.36 255.98,96.69"/>
+        <lane id=":B0_w2_0" index="0" allow="pedestrian" speed="1.00" length="6.95" width="4.00" shape="261.20,96.80 261.20,94.80 255.20,88.80 253.20,88.80 253.42,91.24 254.09,93.24 255.20,94.80 256.76,95.91 258.76,96.58"/>
     </edge>
     <edge id=":B0_w3" function="walkingarea">
-        <lane id=":B0_w3_0" index="0" allow="pedestrian" speed="1.00" length="3.30" width="4.00" shape="246.80,92.80 244.80,92.80 242.80,94.80 242.80,96.80 244.02,96.69 245.02,96.36 245.80,95.80 246.36,95.02 246.69,94.02"/>
+        <lane id=":B0_w3_0" index="0" allow="pedestrian" speed="1.00" length="6.95" width="4.00" shape="246.80,88.80 244.80,88.80 238.80,94.80 238.80,96.80 241.24,96.58 243.24,95.91 244.80,94.80 245.91,93.24 246.58,91.24"/>
     </edge>
     <edge id=":B1_0" function="internal">
-        <lane id=":B1_0_0" index="0" disallow="pedestrian" speed="6.51" length="4.75" shape="248.40,257.20 248.05,254.75 247.00,253.00 246.80,252.88"/>
+        <lane id=":B1_0_0" index="0" disallow="pedestrian" speed="8.36" length="11.53" shape="248.40,261.20 248.37,260.22 248.29,259.29 248.16,258.41 247.97,257.58 247.74,256.81 247.44,256.09 247.10,255.43 246.70,254.82 246.25,254.26 245.74,253.75 245.18,253.30 244.57,252.90 243.91,252.56 243.19,252.26 242.80,252.14"/>
     </edge>
     <edge id=":B1_1" function="internal">
-        <lane id=":B1_1_0" index="0" disallow="pedestrian" speed="11.11" length="14.40" shape="248.40,257.20 248.40,242.80"/>
+        <lane id=":B1_1_0" index="0" disallow="pedestrian" speed="11.11" length="22.40" shape="248.40,261.20 248.40,238.80"/>
     </edge>
     <edge id=":B1_2" function="internal">
-        <lane id=":B1_2_0" index="0" disallow="pedestrian" speed="8.00" length="4.07" shape="248.40,257.20 248.95,253.35 249.04,253.20"/>
+        <lane id=":B1_2_0" index="0" disallow="pedestrian" speed="9.57" length="5.21" shape="248.40,261.20 248.44,259.89 248.54,258.65 248.72,257.48 248.97,256.38 249.07,256.05"/>
     </edge>
     <edge id=":B1_12" function="internal">
-        <lane id=":B1_12_0" index="0" disallow="pedestrian" speed="6.51" length="4.28" shape="246.80,252.88 245.25,251.95 242.80,251.60"/>
+        <lane id=":B1_12_0" index="0" disallow="pedestrian" speed="8.36" length="4.05" shape="242.80,252.14 242.42,252.03 241.59,251.84 240.71,251.71 239.78,251.63 238.80,251.60"/>
     </edge>
     <edge id=":B1_13" function="internal">
-        <lane id=":B1_13_0" index="0" disallow="pedestrian" speed="8.00" length="10.13" shape="249.04,253.20 250.60,250.60 253.35,248.95 257.20,248.40"/>
+        <lane id=":B1_13_0" index="0" disallow="pedestrian" speed="9.57" length="15.56" shape="249.07,256.05 249.29,255.35 249.68,254.39 250.14,253.51 250.67,252.69 251.27,251.95 251.95,251.27 252.69,250.67 253.51,250.14 254.39,249.68 255.35,249.29 256.38,248.97 257.48,248.72 258.65,248.54 259.89,248.44 261.20,248.40"/>
     </edge>
     <edge id=":B1_3" function="internal">
-        <lane id=":B1_3_0" index="0" disallow="pedestrian" speed="6.51" length="4.75" shape="257.20,251.60 254.75,251.95 253.00,253.00 252.88,253.20"/>
+        <lane id=":B1_3_0" index="0" disallow="pedestrian" speed="8.36" length="11.53" shape="261.20,251.60 260.22,251.63 259.29,251.71 258.41,251.84 257.58,252.03 256.81,252.26 256.09,252.56 255.43,252.90 254.82,253.30 254.26,253.75 253.75,254.26 253.30,254.82 252.90,255.43 252.56,256.09 252.26,256.81 252.14,257.20"/>
     </edge>
     <edge id=":B1_4" function="internal">
-        <lane id=":B1_4_0" index="0" disallow="pedestrian" speed="11.11" length="14.40" shape="257.20,251.60 242.80,251.60"/>
+        <lane id=":B1_4_0" index="0" disallow="pedestrian" speed="11.11" length="22.40" shape="261.20,251.60 238.80,251.60"/>
     </edge>
     <edge id=":B1_5" function="internal">
-        <lane id=":B1_5_0" index="0" disallow="pedestrian" speed="8.00" length="4.07" shape="257.20,251.60 253.35,251.05 253.20,250.96"/>
+        <lane id=":B1_5_0" index="0" disallow="pedestrian" speed="9.57" length="5.21" shape="261.20,251.60 259.89,251.56 258.65,251.46 257.48,251.28 256.38,251.03 256.05,250.93"/>
     </edge>
     <edge id=":B1_14" function="internal">
-        <lane id=":B1_14_0" index="0" disallow="pedestrian" speed="6.51" length="4.28" shape="252.88,253.20 251.95,254.75 251.60,257.20"/>
+        <lane id=":B1_14_0" index="0" disallow="pedestrian" speed="8.36" length="4.05" shape="252.14,257.20 252.03,257.58 251.84,258.41 251.71,259.29 251.63,260.22 251.60,261.20"/>
     </edge>
     <edge id=":B1_15" function="internal">
-        <lane id=":B1_15_0" index="0" disallow="pedestrian" speed="8.00" length="10.13" shape="253.20,250.96 250.60,249.40 248.95,246.65 248.40,242.80"/>
+        <lane id=":B1_15_0" index="0" disallow="pedestrian" speed="9.57" length="15.56" shape="256.05,250.93 255.35,250.71 254.39,250.32 253.51,249.86 252.69,249.33 251.95,248.73 251.27,248.05 250.67,247.31 250.14,246.49 249.68,245.61 249.29,244.65 248.97,243.62 248.72,242.52 248.54,241.35 248.44,240.11 248.40,238.80"/>
     </edge>
     <edge id=":B1_6" function="internal">
-        <lane id=":B1_6_0" index="0" disallow="pedestrian" speed="6.51" length="4.75" shape="251.60,242.80 251.95,245.25 253.00,247.00 253.20,247.12"/>
+        <lane id=":B1_6_0" index="0" disallow="pedestrian" speed="8.36" length="11.53" shape="251.60,238.80 251.63,239.78 251.71,240.71 251.84,241.59 252.03,242.42 252.26,243.19 252.56,243.91 252.90,244.57 253.30,245.18 253.75,245.74 254.26,246.25 254.82,246.70 255.43,247.10 256.09,247.44 256.81,247.74 257.20,247.86"/>
     </edge>
     <edge id=":B1_7" function="internal">
-        <lane id=":B1_7_0" index="0" disallow="pedestrian" speed="11.11" length="14.40" shape="251.60,242.80 251.60,257.20"/>
+        <lane id=":B1_7_0" index="0" disallow="pedestrian" speed="11.11" length="22.40" shape="251.60,238.80 251.60,261.20"/>
     </edge>
     <edge id=":B1_8" function="internal">
-        <lane id=":B1_8_0" index="0" disallow="pedestrian" speed="8.00" length="4.07" shape="251.60,242.80 251.05,246.65 250.96,246.80"/>
+        <lane id=":B1_8_0" index="0" disallow="pedestrian" speed="9.57" length="5.21" shape="251.60,238.80 251.56,240.11 251.46,241.35 251.28,242.52 251.03,243.62 250.93,243.95"/>
     </edge>
     <edge id=":B1_16" function="internal">
-        <lane id=":B1_16_0" index="0" disallow="pedestrian" speed="6.51" length="4.28" shape="253.20,247.12 254.75,248.05 257.20,248.40"/>
+        <lane id=":B1_16_0" index="0" disallow="pedestrian" speed="8.36" length="4.05" shape="257.20,247.86 257.58,247.97 258.41,248.16 259.29,248.29 260.22,248.37 261.20,248.40"/>
     </edge>
     <edge id=":B1_17" function="internal">
-        <lane id=":B1_17_0" index="0" disallow="pedestrian" speed="8.00" length="10.13" shape="250.96,246.80 249.40,249.40 246.65,251.05 242.80,251.60"/>
+        <lane id=":B1_17_0" index="0" disallow="pedestrian" speed="9.57" length="15.56" shape="250.93,243.95 250.71,244.65 250.32,245.61 249.86,246.49 249.33,247.31 248.73,248.05 248.05,248.73 247.31,249.33 246.49,249.86 245.61,250.32 244.65,250.71 243.62,251.03 242.52,251.28 241.35,251.46 240.11,251.56 238.80,251.60"/>
     </edge>
     <edge id=":B1_9" function="internal">
-        <lane id=":B1_9_0" index="0" disallow="pedestrian" speed="6.51" length="4.75" shape="242.80,248.40 245.25,248.05 247.00,247.00 247.12,246.80"/>
+        <lane id=":B1_9_0" index="0" disallow="pedestrian" speed="8.36" length="11.53" shape="238.80,248.40 239.78,248.37 240.71,248.29 241.59,248.16 242.42,247.97 243.19,247.74 243.91,247.44 244.57,247.10 245.18,246.70 245.74,246.25 246.25,245.74 246.70,245.18 247.10,244.57 247.44,243.91 247.74,243.19 247.86,242.80"/>
     </edge>
     <edge id=":B1_10" function="internal">
-        <lane id=":B1_10_0" index="0" disallow="pedestrian" speed="11.11" length="14.40" shape="242.80,248.40 257.20,248.40"/>
+        <lane id=":B1_10_0" index="0" disallow="pedestrian" speed="11.11" length="22.40" shape="238.80,248.40 261.20,248.40"/>
     </edge>
     <edge id=":B1_11" function="internal">
-        <lane id=":B1_11_0" index="0" disallow="pedestrian" speed="8.00" length="4.07" shape="242.80,248.40 246.65,248.95 246.80,249.04"/>
+        <lane id=":B1_11_0" index="0" disallow="pedestrian" speed="9.57" length="5.21" shape="238.80,248.40 240.11,248.44 241.35,248.54 242.52,248.72 243.62,248.97 243.95,249.07"/>
     </edge>
     <edge id=":B1_18" function="internal">
-        <lane id=":B1_18_0" index="0" disallow="pedestrian" speed="6.51" length="4.28" shape="247.12,246.80 248.05,245.25 248.40,242.80"/>
+        <lane id=":B1_18_0" index="0" disallow="pedestrian" speed="8.36" length="4.05" shape="247.86,242.80 247.97,242.42 248.16,241.59 248.29,240.71 248.37,239.78 248.40,238.80"/>
     </edge>
     <edge id=":B1_19" function="internal">
-        <lane id=":B1_19_0" index="0" disallow="pedestrian" speed="8.00" length="10.13" shape="246.80,249.04 249.40,250.60 251.05,253.35 251.60,257.20"/>
+        <lane id=":B1_19_0" index="0" disallow="pedestrian" speed="9.57" length="15.56" shape="243.95,249.07 244.65,249.29 245.61,249.68 246.49,250.14 247.31,250.67 248.05,251.27 248.73,251.95 249.33,252.69 249.86,253.51 250.32,254.39 250.71,255.35 251.03,256.38 251.28,257.48 251.46,258.65 251.56,259.89 251.60,261.20"/>
     </edge>
     <edge id=":B1_c0" function="crossing" crossingEdges="B1top1 top1B1">
-        <lane id=":B1_c0_0" index="0" allow="pedestrian" speed="1.00" length="6.40" width="4.00" shape="253.20,255.20 246.80,255.20"/>
+        <lane id=":B1_c0_0" index="0" allow="pedestrian" speed="1.00" length="6.40" width="4.00" shape="253.20,259.20 246.80,259.20"/>
     </edge>
     <edge id=":B1_c1" function="crossing" crossingEdges="B1C1 C1B1">
-        <lane id=":B1_c1_0" index="0" allow="pedestrian" speed="1.00" length="6.40" width="4.00" shape="255.20,246.80 255.20,253.20"/>
+        <lane id=":B1_c1_0" index="0" allow="pedestrian" speed="1.00" length="6.40" width="4.00" shape="259.20,246.80 259.20,253.20"/>
     </edge>
     <edge id=":B1_c2" function="crossing" crossingEdges="B1B0 B0B1">
-        <lane id=":B1_c2_0" index="0" allow="pedestrian" speed="1.00" length="6.40" width="4.00" shape="246.80,244.80 253.20,244.80"/>
+        <lane id=":B1_c2_0" index="0" allow="pedestrian" speed="1.00" length="6.40" width="4.00" shape="246.80,240.80 253.20,240.80"/>
     </edge>
     <edge id=":B1_c3" function="crossing" crossingEdges="B1A1 A1B1">
-        <lane id=":B1_c3_0" index="0" allow="pedestrian" speed="1.00" length="6.40" width="4.00" shape="244.80,253.20 244.80,246.80"/>
+        <lane id=":B1_c3_0" index="0" allow="pedestrian" speed="1.00" length="6.40" width="4.00" shape="240.80,253.20 240.80,246.80"/>
     </edge>
     <edge id=":B1_w0" function="walkingarea">
-        <lane id=":B1_w0_0" index="0" allow="pedestrian" speed="1.00" length="3.30" width="4.00" shape="242.80,253.20 242.80,255.20 244.80,257.20 246.80,257.20 246.69,255.98 246.36,254.98 245.80,254.20 245.02,253.64 244.02,253.31"/>
+        <lane id=":B1_w0_0" index="0" allow="pedestrian" speed="1.00" length="6.95" width="4.00" shape="238.80,253.20 238.80,255.20 244.80,261.20 246.80,261.20 246.58,258.76 245.91,256.76 244.80,255.20 243.24,254.09 241.24,253.42"/>
     </edge>
     <edge id=":B1_w1" function="walkingarea">
-        <lane id=":B1_w1_0" index="0" allow="pedestrian" speed="1.00" length="3.30" width="4.00" shape="253.20,257.20 255.20,257.20 257.20,255.20 257.20,253.20 255.98,253.31 254.98,253.64 254.20,254.20 253.64,254.98 253.31,255.98"/>
+        <lane id=":B1_w1_0" index="0" allow="pedestrian" speed="1.00" length="6.95" width="4.00" shape="253.20,261.20 255.20,261.20 261.20,255.20 261.20,253.20 258.76,253.42 256.76,254.09 255.20,255.20 254.09,256.76 253.42,258.76"/>
     </edge>
     <edge id=":B1_w2" function="walkingarea">
-        <lane id=":B1_w2_0" index="0" allow="pedestrian" speed="1.00" length="3.30" width="4.00" shape="257.20,246.80 257.20,244.80 255.20,242.80 253.20,242.80 253.31,244.02 253.64,245.02 254.20,245.80 254.98,246.36 255.98,246.69"/>
+        <lane id=":B1_w2_0" index="0" allow="pedestrian" speed="1.00" length="6.95" width="4.00" shape="261.20,246.80 261.20,244.80 255.20,238.80 253.20,238.80 253.42,241.24 254.09,243.24 255.20,244.80 256.76,245.91 258.76,246.58"/>
     </edge>
     <edge id=":B1_w3" function="walkingarea">
-        <lane id=":B1_w3_0" index="0" allow="pedestrian" speed="1.00" length="3.30" width="4.00" shape="246.80,242.80 244.80,242.80 242.80,244.80 242.80,246.80 244.02,246.69 245.02,246.36 245.80,245.80 246.36,245.02 246.69,244.02"/>
+        <lane id=":B1_w3_0" index="0" allow="pedestrian" speed="1.00" length="6.95" width="4.00" shape="246.80,238.80 244.80,238.80 238.80,244.80 238.80,246.80 241.24,246.58 243.24,245.91 244.80,244.80 245.91,243.24 246.58,241.24"/>
     </edge>
     <edge id=":C0_0" function="internal">
-        <lane id=":C0_0_0" index="0" disallow="pedestrian" speed="6.51" length="4.75" shape="398.40,107.20 398.05,104.75 397.00,103.00 396.80,102.88"/>
+        <lane id=":C0_0_0" index="0" disallow="pedestrian" speed="8.36" length="11.53" shape="398.40,111.20 398.37,110.22 398.29,109.29 398.16,108.41 397.97,107.58 397.74,106.81 397.44,106.09 397.10,105.43 396.70,104.82 396.25,104.26 395.74,103.75 395.18,103.30 394.57,102.90 393.91,102.56 393.19,102.26 392.80,102.14"/>
     </edge>
     <edge id=":C0_1" function="internal">
-        <lane id=":C0_1_0" index="0" disallow="pedestrian" speed="11.11" length="14.40" shape="398.40,107.20 398.40,92.80"/>
+        <lane id=":C0_1_0" index="0" disallow="pedestrian" speed="11.11" length="22.40" shape="398.40,111.20 398.40,88.80"/>
     </edge>
     <edge id=":C0_2" function="internal">
-        <lane id=":C0_2_0" index="0" disallow="pedestrian" speed="8.00" length="4.07" shape="398.40,107.20 398.95,103.35 399.04,103.20"/>
+        <lane id=":C0_2_0" index="0" disallow="pedestrian" speed="9.57" length="5.21" shape="398.40,111.20 398.44,109.89 398.54,108.65 398.72,107.48 398.97,106.38 399.07,106.05"/>
     </edge>
     <edge id=":C0_12" function="internal">
-        <lane id=":C0_12_0" index="0" disallow="pedestrian" speed="6.51" length="4.28" shape="396.80,102.88 395.25,101.95 392.80,101.60"/>
+        <lane id=":C0_12_0" index="0" disallow="pedestrian" speed="8.36" length="4.05" shape="392.80,102.14 392.42,102.03 391.59,101.84 390.71,101.71 389.78,101.63 388.80,101.60"/>
     </edge>
     <edge id=":C0_13" function="internal">
-        <lane id=":C0_13_0" index="0" disallow="pedestrian" speed="8.00" length="10.13" shape="399.04,103.20 400.60,100.60 403.35,98.95 407.20,98.40"/>
+        <lane id=":C0_13_0" index="0" disallow="pedestrian" speed="9.57" length="15.56" shape="399.07,106.05 399.29,105.35 399.68,104.39 400.14,103.51 400.67,102.69 401.27,101.95 401.95,101.27 402.69,100.67 403.51,100.14 404.39,99.68 405.35,99.29 406.38,98.97 407.48,98.72 408.65,98.54 409.89,98.44 411.20,98.40"/>
     </edge>
     <edge id=":C0_3" function="internal">
-        <lane id=":C0_3_0" index="0" disallow="pedestrian" speed="6.51" length="4.75" shape="407.20,101.60 404.75,101.95 403.00,103.00 402.88,103.20"/>
+        <lane id=":C0_3_0" index="0" disallow="pedestrian" speed="8.36" length="11.53" shape="411.20,101.60 410.22,101.63 409.29,101.71 408.41,101.84 407.58,102.03 406.81,102.26 406.09,102.56 405.43,102.90 404.82,103.30 404.26,103.75 403.75,104.26 403.30,104.82 402.90,105.43 402.56,106.09 402.26,106.81 402.14,107.20"/>
     </edge>
     <edge id=":C0_4" function="internal">
-        <lane id=":C0_4_0" index="0" disallow="pedestrian" speed="11.11" length="14.40" shape="407.20,101.60 392.80,101.60"/>
+        <lane id=":C0_4_0" index="0" disallow="pedestrian" speed="11.11" length="22.40" shape="411.20,101.60 388.80,101.60"/>
     </edge>
     <edge id=":C0_5" function="internal">
-        <lane id=":C0_5_0" index="0" disallow="pedestrian" speed="8.00" length="4.07" shape="407.20,101.60 403.35,101.05 403.20,100.96"/>
+        <lane id=":C0_5_0" index="0" disallow="pedestrian" speed="9.57" length="5.21" shape="411.20,101.60 409.89,101.56 408.65,101.46 407.48,101.28 406.38,101.03 406.05,100.93"/>
     </edge>
     <edge id=":C0_14" function="internal">
-        <lane id=":C0_14_0" index="0" disallow="pedestrian" speed="6.51" length="4.28" shape="402.88,103.20 401.95,104.75 401.60,107.20"/>
+        <lane id=":C0_14_0" index="0" disallow="pedestrian" speed="8.36" length="4.05" shape="402.14,107.20 402.03,107.58 401.84,108.41 401.71,109.29 401.63,110.22 401.60,111.20"/>
     </edge>
     <edge id=":C0_15" function="internal">
-        <lane id=":C0_15_0" index="0" disallow="pedestrian" speed="8.00" length="10.13" shape="403.20,100.96 400.60,99.40 398.95,96.65 398.40,92.80"/>
+        <lane id=":C0_15_0" index="0" disallow="pedestrian" speed="9.57" length="15.56" shape="406.05,100.93 405.35,100.71 404.39,100.32 403.51,99.86 402.69,99.33 401.95,98.73 401.27,98.05 400.67,97.31 400.14,96.49 399.68,95.61 399.29,94.65 398.97,93.62 398.72,92.52 398.54,91.35 398.44,90.11 398.40,88.80"/>
     </edge>
     <edge id=":C0_6" function="internal">
-        <lane id=":C0_6_0" index="0" disallow="pedestrian" speed="6.51" length="4.75" shape="401.60,92.80 401.95,95.25 403.00,97.00 403.20,97.12"/>
+        <lane id=":C0_6_0" index="0" disallow="pedestrian" speed="8.36" length="11.53" shape="401.60,88.80 401.63,89.78 401.71,90.71 401.84,91.59 402.03,92.42 402.26,93.19 402.56,93.91 402.90,94.57 403.30,95.18 403.75,95.74 404.26,96.25 404.82,96.70 405.43,97.10 406.09,97.44 406.81,97.74 407.20,97.86"/>
     </edge>
     <edge id=":C0_7" function="internal">
-        <lane id=":C0_7_0" index="0" disallow="pedestrian" speed="11.11" length="14.40" shape="401.60,92.80 401.60,107.20"/>
+        <lane id=":C0_7_0" index="0" disallow="pedestrian" speed="11.11" length="22.40" shape="401.60,88.80 401.60,111.20"/>
     </edge>
     <edge id=":C0_8" function="internal">
-        <lane id=":C0_8_0" index="0" disallow="pedestrian" speed="8.00" length="4.07" shape="401.60,92.80 401.05,96.65 400.96,96.80"/>
+        <lane id=":C0_8_0" index="0" disallow="pedestrian" speed="9.57" length="5.21" shape="401.60,88.80 401.56,90.11 401.46,91.35 401.28,92.52 401.03,93.62 400.93,93.95"/>
     </edge>
     <edge id=":C0_16" function="internal">
-        <lane id=":C0_16_0" index="0" disallow="pedestrian" speed="6.51" length="4.28" shape="403.20,97.12 404.75,98.05 407.20,98.40"/>
+        <lane id=":C0_16_0" index="0" disallow="pedestrian" speed="8.36" length="4.05" shape="407.20,97.86 407.58,97.97 408.41,98.16 409.29,98.29 410.22,98.37 411.20,98.40"/>
     </edge>
     <edge id=":C0_17" function="internal">
-        <lane id=":C0_17_0" index="0" disallow="pedestrian" speed="8.00" length="10.13" shape="400.96,96.80 399.40,99.40 396.65,101.05 392.80,101.60"/>
+        <lane id=":C0_17_0" index="0" disallow="pedestrian" speed="9.57" length="15.56" shape="400.93,93.95 400.71,94.65 400.32,95.61 399.86,96.49 399.33,97.31 398.73,98.05 398.05,98.73 397.31,99.33 396.49,99.86 395.61,100.32 394.65,100.71 393.62,101.03 392.52,101.28 391.35,101.46 390.11,101.56 388.80,101.60"/>
     </edge>
     <edge id=":C0_9" function="internal">
-        <lane id=":C0_9_0" index="0" disallow="pedestrian" speed="6.51" length="4.75" shape="392.80,98.40 395.25,98.05 397.00,97.00 397.12,96.80"/>
+        <lane id=":C0_9_0" index="0" disallow="pedestrian" speed="8.36" length="11.53" shape="388.80,98.40 389.78,98.37 390.71,98.29 391.59,98.16 392.42,97.97 393.19,97.74 393.91,97.44 394.57,97.10 395.18,96.70 395.74,96.25 396.25,95.74 396.70,95.18 397.10,94.57 397.44,93.91 397.74,93.19 397.86,92.80"/>
     </edge>
     <edge id=":C0_10" function="internal">
-        <lane id=":C0_10_0" index="0" disallow="pedestrian" speed="11.11" length="14.40" shape="392.80,98.40 407.20,98.40"/>
+        <lane id=":C0_10_0" index="0" disallow="pedestrian" speed="11.11" length="22.40" shape="388.80,98.40 411.20,98.40"/>
     </edge>
     <edge id=":C0_11" function="internal">
-        <lane id=":C0_11_0" index="0" disallow="pedestrian" speed="8.00" length="4.07" shape="392.80,98.40 396.65,98.95 396.80,99.04"/>
+        <lane id=":C0_11_0" index="0" disallow="pedestrian" speed="9.57" length="5.21" shape="388.80,98.40 390.11,98.44 391.35,98.54 392.52,98.72 393.62,98.97 393.95,99.07"/>
     </edge>
     <edge id=":C0_18" function="internal">
-        <lane id=":C0_18_0" index="0" disallow="pedestrian" speed="6.51" length="4.28" shape="397.12,96.80 398.05,95.25 398.40,92.80"/>
+        <lane id=":C0_18_0" index="0" disallow="pedestrian" speed="8.36" length="4.05" shape="397.86,92.80 397.97,92.42 398.16,91.59 398.29,90.71 398.37,89.78 398.40,88.80"/>
     </edge>
     <edge id=":C0_19" function="internal">
-        <lane id=":C0_19_0" index="0" disallow="pedestrian" speed="8.00" length="10.13" shape="396.80,99.04 399.40,100.60 401.05,103.35 401.60,107.20"/>
+        <lane id=":C0_19_0" index="0" disallow="pedestrian" speed="9.57" length="15.56" shape="393.95,99.07 394.65,99.29 395.61,99.68 396.49,100.14 397.31,100.67 398.05,101.27 398.73,101.95 399.33,102.69 399.86,103.51 400.32,104.39 400.71,105.35 401.03,106.38 401.28,107.48 401.46,108.65 401.56,109.89 401.60,111.20"/>
     </edge>
     <edge id=":C0_c0" function="crossing" crossingEdges="C0C1 C1C0">
-        <lane id=":C0_c0_0" index="0" allow="pedestrian" speed="1.00" length="6.40" width="4.00" shape="403.20,105.20 396.80,105.20"/>
+        <lane id=":C0_c0_0" index="0" allow="pedestrian" speed="1.00" length="6.40" width="4.00" shape="403.20,109.20 396.80,109.20"/>
     </edge>
     <edge id=":C0_c1" function="crossing" crossingEdges="C0right0 right0C0">
-        <lane id=":C0_c1_0" index="0" allow="pedestrian" speed="1.00" length="6.40" width="4.00" shape="405.20,96.80 405.20,103.20"/>
+        <lane id=":C0_c1_0" index="0" allow="pedestrian" speed="1.00" length="6.40" width="4.00" shape="409.20,96.80 409.20,103.20"/>
     </edge>
     <edge id=":C0_c2" function="crossing" crossingEdges="C0bottom2 bottom2C0">
-        <lane id=":C0_c2_0" index="0" allow="pedestrian" speed="1.00" length="6.40" width="4.00" shape="396.80,94.80 403.20,94.80"/>
+        <lane id=":C0_c2_0" index="0" allow="pedestrian" speed="1.00" length="6.40" width="4.00" shape="396.80,90.80 403.20,90.80"/>
     </edge>
     <edge id=":C0_c3" function="crossing" crossingEdges="C0B0 B0C0">
-        <lane id=":C0_c3_0" index="0" allow="pedestrian" speed="1.00" length="6.40" width="4.00" shape="394.80,103.20 394.80,96.80"/>
+        <lane id=":C0_c3_0" index="0" allow="pedestrian" speed="1.00" length="6.40" width="4.00" shape="390.80,103.20 390.80,96.80"/>
     </edge>
     <edge id=":C0_w0" function="walkingarea">
-        <lane id=":C0_w0_0" index="0" allow="pedestrian" speed="1.00" length="3.30" width="4.00" shape="392.80,103.20 392.80,105.20 394.80,107.20 396.80,107.20 396.69,105.98 396.36,104.98 395.80,104.20 395.02,103.64 394.02,103.31"/>
+        <lane id=":C0_w0_0" index="0" allow="pedestrian" speed="1.00" length="6.95" width="4.00" shape="388.80,103.20 388.80,105.20 394.80,111.20 396.80,111.20 396.58,108.76 395.91,106.76 394.80,105.20 393.24,104.09 391.24,103.42"/>
     </edge>
     <edge id=":C0_w1" function="walkingarea">
-        <lane id=":C0_w1_0" index="0" allow="pedestrian" speed="1.00" length="3.30" width="4.00" shape="403.20,107.20 405.20,107.20 407.20,105.20 407.20,103.20 405.98,103.31 404.98,103.64 404.20,104.20 403.64,104.98 403.31,105.98"/>
+        <lane id=":C0_w1_0" index="0" allow="pedestrian" speed="1.00" length="6.95" width="4.00" shape="403.20,111.20 405.20,111.20 411.20,105.20 411.20,103.20 408.76,103.42 406.76,104.09 405.20,105.20 404.09,106.76 403.42,108.76"/>
     </edge>
     <edge id=":C0_w2" function="walkingarea">
-        <lane id=":C0_w2_0" index="0" allow="pedestrian" speed="1.00" length="3.30" width="4.00" shape="407.20,96.80 407.20,94.80 405.20,92.80 403.20,92.80 403.31,94.02 403.64,95.02 404.20,95.80 404.98,96.36 405.98,96.69"/>
+        <lane id=":C0_w2_0" index="0" allow="pedestrian" speed="1.00" length="6.95" width="4.00" shape="411.20,96.80 411.20,94.80 405.20,88.80 403.20,88.80 403.42,91.24 404.09,93.24 405.20,94.80 406.76,95.91 408.76,96.58"/>
     </edge>
     <edge id=":C0_w3" function="walkingarea">
-        <lane id=":C0_w3_0" index="0" allow="pedestrian" speed="1.00" length="3.30" width="4.00" shape="396.80,92.80 394.80,92.80 392.80,94.80 392.80,96.80 394.02,96.69 395.02,96.36 395.80,95.80 396.36,95.02 396.69,94.02"/>
+        <lane id=":C0_w3_0" index="0" allow="pedestrian" speed="1.00" length="6.95" width="4.00" shape="396.80,88.80 394.80,88.80 388.80,94.80 388.80,96.80 391.24,96.58 393.24,95.91 394.80,94.80 395.91,93.24 396.58,91.24"/>
     </edge>
     <edge id=":C1_0" function="internal">
-        <lane id=":C1_0_0" index="0" disallow="pedestrian" speed="6.51" length="4.75" shape="398.40,257.20 398.05,254.75 397.00,253.00 396.80,252.88"/>
+        <lane id=":C1_0_0" index="0" disallow="pedestrian" speed="8.36" length="11.53" shape="398.40,261.20 398.37,260.22 398.29,259.29 398.16,258.41 397.97,257.58 397.74,256.81 397.44,256.09 397.10,255.43 396.70,254.82 396.25,254.26 395.74,253.75 395.18,253.30 394.57,252.90 393.91,252.56 393.19,252.26 392.80,252.14"/>
     </edge>
     <edge id=":C1_1" function="internal">
-        <lane id=":C1_1_0" index="0" disallow="pedestrian" speed="11.11" length="14.40" shape="398.40,257.20 398.40,242.80"/>
+        <lane id=":C1_1_0" index="0" disallow="pedestrian" speed="11.11" length="22.40" shape="398.40,261.20 398.40,238.80"/>
     </edge>
     <edge id=":C1_2" function="internal">
-        <lane id=":C1_2_0" index="0" disallow="pedestrian" speed="8.00" length="4.07" shape="398.40,257.20 398.95,253.35 399.04,253.20"/>
+        <lane id=":C1_2_0" index="0" disallow="pedestrian" speed="9.57" length="5.21" shape="398.40,261.20 398.44,259.89 398.54,258.65 398.72,257.48 398.97,256.38 399.07,256.05"/>
     </edge>
     <edge id=":C1_12" function="internal">
-        <lane id=":C1_12_0" index="0" disallow="pedestrian" speed="6.51" length="4.28" shape="396.80,252.88 395.25,251.95 392.80,251.60"/>
+        <lane id=":C1_12_0" index="0" disallow="pedestrian" speed="8.36" length="4.05" shape="392.80,252.14 392.42,252.03 391.59,251.84 390.71,251.71 389.78,251.63 388.80,251.60"/>
     </edge>
     <edge id=":C1_13" function="internal">
-        <lane id=":C1_13_0" index="0" disallow="pedestrian" speed="8.00" length="10.13" shape="399.04,253.20 400.60,250.60 403.35,248.95 407.20,248.40"/>
+        <lane id=":C1_13_0" index="0" disallow="pedestrian" speed="9.57" length="15.56" shape="399.07,256.05 399.29,255.35 399.68,254.39 400.14,253.51 400.67,252.69 401.27,251.95 401.95,251.27 402.69,250.67 403.51,250.14 404.39,249.68 405.35,249.29 406.38,248.97 407.48,248.72 408.65,248.54 409.89,248.44 411.20,248.40"/>
     </edge>
     <edge id=":C1_3" function="internal">
-        <lane id=":C1_3_0" index="0" disallow="pedestrian" speed="6.51" length="4.75" shape="407.20,251.60 404.75,251.95 403.00,253.00 402.88,253.20"/>
+        <lane id=":C1_3_0" index="0" disallow="pedestrian" speed="8.36" length="11.53" shape="411.20,251.60 410.22,251.63 409.29,251.71 408.41,251.84 407.58,252.03 406.81,252.26 406.09,252.56 405.43,252.90 404.82,253.30 404.26,253.75 403.75,254.26 403.30,254.82 402.90,255.43 402.56,256.09 402.26,256.81 402.14,257.20"/>
     </edge>
     <edge id=":C1_4" function="internal">
-        <lane id=":C1_4_0" index="0" disallow="pedestrian" speed="11.11" length="14.40" shape="407.20,251.60 392.80,251.60"/>
+        <lane id=":C1_4_0" index="0" disallow="pedestrian" speed="11.11" length="22.40" shape="411.20,251.60 388.80,251.60"/>
     </edge>
     <edge id=":C1_5" function="internal">
-        <lane id=":C1_5_0" index="0" disallow="pedestrian" speed="8.00" length="4.07" shape="407.20,251.60 403.35,251.05 403.20,250.96"/>
+        <lane id=":C1_5_0" index="0" disallow="pedestrian" speed="9.57" length="5.21" shape="411.20,251.60 409.89,251.56 408.65,251.46 407.48,251.28 406.38,251.03 406.05,250.93"/>
     </edge>
     <edge id=":C1_14" function="internal">
-        <lane id=":C1_14_0" index="0" disallow="pedestrian" speed="6.51" length="4.28" shape="402.88,253.20 401.95,254.75 401.60,257.20"/>
+        <lane id=":C1_14_0" index="0" disallow="pedestrian" speed="8.36" length="4.05" shape="402.14,257.20 402.03,257.58 401.84,258.41 401.71,259.29 401.63,260.22 401.60,261.20"/>
     </edge>
     <edge id=":C1_15" function="internal">
-        <lane id=":C1_15_0" index="0" disallow="pedestrian" speed="8.00" length="10.13" shape="403.20,250.96 400.60,249.40 398.95,246.65 398.40,242.80"/>
+        <lane id=":C1_15_0" index="0" disallow="pedestrian" speed="9.57" length="15.56" shape="406.05,250.93 405.35,250.71 404.39,250.32 403.51,249.86 402.69,249.33 401.95,248.73 401.27,248.05 400.67,247.31 400.14,246.49 399.68,245.61 399.29,244.65 398.97,243.62 398.72,242.52 398.54,241.35 398.44,240.11 398.40,238.80"/>
     </edge>
     <edge id=":C1_6" function="internal">
-        <lane id=":C1_6_0" index="0" disallow="pedestrian" speed="6.51" length="4.75" shape="401.60,242.80 401.95,245.25 403.00,247.00 403.20,247.12"/>
+        <lane id=":C1_6_0" index="0" disallow="pedestrian" speed="8.36" length="11.53" shape="401.60,238.80 401.63,239.78 401.71,240.71 401.84,241.59 402.03,242.42 402.26,243.19 402.56,243.91 402.90,244.57 403.30,245.18 403.75,245.74 404.26,246.25 404.82,246.70 405.43,247.10 406.09,247.44 406.81,247.74 407.20,247.86"/>
     </edge>
     <edge id=":C1_7" function="internal">
-        <lane id=":C1_7_0" index="0" disallow="pedestrian" speed="11.11" length="14.40" shape="401.60,242.80 401.60,257.20"/>
+        <lane id=":C1_7_0" index="0" disallow="pedestrian" speed="11.11" length="22.40" shape="401.60,238.80 401.60,261.20"/>
     </edge>
     <edge id=":C1_8" function="internal">
-        <lane id=":C1_8_0" index="0" disallow="pedestrian" speed="8.00" length="4.07" shape="401.60,242.80 401.05,246.65 400.96,246.80"/>
+        <lane id=":C1_8_0" index="0" disallow="pedestrian" speed="9.57" length="5.21" shape="401.60,238.80 401.56,240.11 401.46,241.35 401.28,242.52 401.03,243.62 400.93,243.95"/>
     </edge>
     <edge id=":C1_16" function="internal">
-        <lane id=":C1_16_0" index="0" disallow="pedestrian" speed="6.51" length="4.28" shape="403.20,247.12 404.75,248.05 407.20,248.40"/>
+        <lane id=":C1_16_0" index="0" disallow="pedestrian" speed="8.36" length="4.05" shape="407.20,247.86 407.58,247.97 408.41,248.16 409.29,248.29 410.22,248.37 411.20,248.40"/>
     </edge>
     <edge id=":C1_17" function="internal">
-        <lane id=":C1_17_0" index="0" disallow="pedestrian" speed="8.00" length="10.13" shape="400.96,246.80 399.40,249.40 396.65,251.05 392.80,251.60"/>
+        <lane id=":C1_17_0" index="0" disallow="pedestrian" speed="9.57" length="15.56" shape="400.93,243.95 400.71,244.65 400.32,245.61 399.86,246.49 399.33,247.31 398.73,248.05 398.05,248.73 397.31,249.33 396.49,249.86 395.61,250.32 394.65,250.71 393.62,251.03 392.52,251.28 391.35,251.46 390.11,251.56 388.80,251.60"/>
     </edge>
     <edge id=":C1_9" function="internal">
-        <lane id=":C1_9_0" index="0" disallow="pedestrian" speed="6.51" length="4.75" shape="392.80,248.40 395.25,248.05 397.00,247.00 397.12,246.80"/>
+        <lane id=":C1_9_0" index="0" disallow="pedestrian" speed="8.36" length="11.53" shape="388.80,248.40 389.78,248.37 390.71,248.29 391.59,248.16 392.42,247.97 393.19,247.74 393.91,247.44 394.57,247.10 395.18,246.70 395.74,246.25 396.25,245.74 396.70,245.18 397.10,244.57 397.44,243.91 397.74,243.19 397.86,242.80"/>
     </edge>
     <edge id=":C1_10" function="internal">
-        <lane id=":C1_10_0" index="0" disallow="pedestrian" speed="11.11" length="14.40" shape="392.80,248.40 407.20,248.40"/>
+        <lane id=":C1_10_0" index="0" disallow="pedestrian" speed="11.11" length="22.40" shape="388.80,248.40 411.20,248.40"/>
     </edge>
     <edge id=":C1_11" function="internal">
-        <lane id=":C1_11_0" index="0" disallow="pedestrian" speed="8.00" length="4.07" shape="392.80,248.40 396.65,248.95 396.80,249.04"/>
+        <lane id=":C1_11_0" index="0" disallow="pedestrian" speed="9.57" length="5.21" shape="388.80,248.40 390.11,248.44 391.35,248.54 392.52,248.72 393.62,248.97 393.95,249.07"/>
     </edge>
     <edge id=":C1_18" function="internal">
-        <lane id=":C1_18_0" index="0" disallow="pedestrian" speed="6.51" length="4.28" shape="397.12,246.80 398.05,245.25 398.40,242.80"/>
+        <lane id=":C1_18_0" index="0" disallow="pedestrian" speed="8.36" length="4.05" shape="397.86,242.80 397.97,242.42 398.16,241.59 398.29,240.71 398.37,239.78 398.40,238.80"/>
     </edge>
     <edge id=":C1_19" function="internal">
-        <lane id=":C1_19_0" index="0" disallow="pedestrian" speed="8.00" length="10.13" shape="396.80,249.04 399.40,250.60 401.05,253.35 401.60,257.20"/>
+        <lane id=":C1_19_0" index="0" disallow="pedestrian" speed="9.57" length="15.56" shape="393.95,249.07 394.65,249.29 395.61,249.68 396.49,250.14 397.31,250.67 398.05,251.27 398.73,251.95 399.33,252.69 399.86,253.51 400.32,254.39 400.71,255.35 401.03,256.38 401.28,257.48 401.46,258.65 401.56,259.89 401.60,261.20"/>
     </edge>
     <edge id=":C1_c0" function="crossing" crossingEdges="C1top2 top2C1">
-        <lane id=":C1_c0_0" index="0" allow="pedestrian" speed="1.00" length="6.40" width="4.00" shape="403.20,255.20 396.80,255.20"/>
+        <lane id=":C1_c0_0" index="0" allow="pedestrian" speed="1.00" length="6.40" width="4.00" shape="403.20,259.20 396.80,259.20"/>
     </edge>
     <edge id=":C1_c1" function="crossing" crossingEdges="C1right1 right1C1">
-        <lane id=":C1_c1_0" index="0" allow="pedestrian" speed="1.00" length="6.40" width="4.00" shape="405.20,246.80 405.20,253.20"/>
+        <lane id=":C1_c1_0" index="0" allow="pedestrian" speed="1.00" length="6.40" width="4.00" shape="409.20,246.80 409.20,253.20"/>
     </edge>
     <edge id=":C1_c2" function="crossing" crossingEdges="C1C0 C0C1">
-        <lane id=":C1_c2_0" index="0" allow="pedestrian" speed="1.00" length="6.40" width="4.00" shape="396.80,244.80 403.20,244.80"/>
+        <lane id=":C1_c2_0" index="0" allow="pedestrian" speed="1.00" length="6.40" width="4.00" shape="396.80,240.80 403.20,240.80"/>
     </edge>
     <edge id=":C1_c3" function="crossing" crossingEdges="C1B1 B1C1">
-        <lane id=":C1_c3_0" index="0" allow="pedestrian" speed="1.00" length="6.40" width="4.00" shape="394.80,253.20 394.80,246.80"/>
+        <lane id=":C1_c3_0" index="0" allow="pedestrian" speed="1.00" length="6.40" width="4.00" shape="390.80,253.20 390.80,246.80"/>
     </edge>
     <edge id=":C1_w0" function="walkingarea">
-        <lane id=":C1_w0_0" index="0" allow="pedestrian" speed="1.00" length="3.30" width="4.00" shape="392.80,253.20 392.80,255.20 394.80,257.20 396.80,257.20 396.69,255.98 396.36,254.98 395.80,254.20 395.02,253.64 394.02,253.31"/>
+        <lane id=":C1_w0_0" index="0" allow="pedestrian" speed="1.00" length="6.95" width="4.00" shape="388.80,253.20 388.80,255.20 394.80,261.20 396.80,261.20 396.58,258.76 395.91,256.76 394.80,255.20 393.24,254.09 391.24,253.42"/>
     </edge>
     <edge id=":C1_w1" function="walkingarea">
-        <lane id=":C1_w1_0" index="0" allow="pedestrian" speed="1.00" length="3.30" width="4.00" shape="403.20,257.20 405.20,257.20 407.20,255.20 407.20,253.20 405.98,253.31 404.98,253.64 404.20,254.20 403.64,254.98 403.31,255.98"/>
+        <lane id=":C1_w1_0" index="0" allow="pedestrian" speed="1.00" length="6.95" width="4.00" shape="403.20,261.20 405.20,261.20 411.20,255.20 411.20,253.20 408.76,253.42 406.76,254.09 405.20,255.20 404.09,256.76 403.42,258.76"/>
     </edge>
     <edge id=":C1_w2" function="walkingarea">
-        <lane id=":C1_w2_0" index="0" allow="pedestrian" speed="1.00" length="3.30" width="4.00" shape="407.20,246.80 407.20,244.80 405.20,242.80 403.20,242.80 403.31,244.02 403.64,245.02 404.20,245.80 404.98,246.36 405.98,246.69"/>
+        <lane id=":C1_w2_0" index="0" allow="pedestrian" speed="1.00" length="6.95" width="4.00" shape="411.20,246.80 411.20,244.80 405.20,238.80 403.20,238.80 403.42,241.24 404.09,243.24 405.20,244.80 406.76,245.91 408.76,246.58"/>
     </edge>
     <edge id=":C1_w3" function="walkingarea">
-        <lane id=":C1_w3_0" index="0" allow="pedestrian" speed="1.00" length="3.30" width="4.00" shape="396.80,242.80 394.80,242.80 392.80,244.80 392.80,246.80 394.02,246.69 395.02,246.36 395.80,245.80 396.36,245.02 396.69,244.02"/>
+        <lane id=":C1_w3_0" index="0" allow="pedestrian" speed="1.00" length="6.95" width="4.00" shape="396.80,238.80 394.80,238.80 388.80,244.80 388.80,246.80 391.24,246.58 393.24,245.91 394.80,244.80 395.91,243.24 396.58,241.24"/>
     </edge>
 
     <edge id="A0A1" from="A0" to="A1" priority="-1">
-        <lane id="A0A1_0" index="0" allow="pedestrian" speed="11.11" length="135.60" width="2.00" shape="104.20,107.20 104.20,242.80"/>
-        <lane id="A0A1_1" index="1" disallow="pedestrian" speed="11.11" length="135.60" shape="101.60,107.20 101.60,242.80"/>
+        <lane id="A0A1_0" index="0" allow="pedestrian" speed="11.11" length="127.60" width="2.00" shape="104.20,111.20 104.20,238.80"/>
+        <lane id="A0A1_1" index="1" disallow="pedestrian" speed="11.11" length="127.60" shape="101.60,111.20 101.60,238.80"/>
     </edge>
     <edge id="A0B0" from="A0" to="B0" priority="-1">
-        <lane id="A0B0_0" index="0" allow="pedestrian" speed="11.11" length="135.60" width="2.00" shape="107.20,95.80 242.80,95.80"/>
-        <lane id="A0B0_1" index="1" disallow="pedestrian" speed="11.11" length="135.60" shape="107.20,98.40 242.80,98.40"/>
+        <lane id="A0B0_0" index="0" allow="pedestrian" speed="11.11" length="127.60" width="2.00" shape="111.20,95.80 238.80,95.80"/>
+        <lane id="A0B0_1" index="1" disallow="pedestrian" speed="11.11" length="127.60" shape="111.20,98.40 238.80,98.40"/>
     </edge>
     <edge id="A0bottom0" from="A0" to="bottom0" priority="-1">
-        <lane id="A0bottom0_0" index="0" allow="pedestrian" speed="11.11" length="92.80" width="2.00" shape="95.80,92.80 95.80,0.00"/>
-        <lane id="A0bottom0_1" index="1" disallow="pedestrian" speed="11.11" length="92.80" shape="98.40,92.80 98.40,0.00"/>
+        <lane id="A0bottom0_0" index="0" allow="pedestrian" speed="11.11" length="88.80" width="2.00" shape="95.80,88.80 95.80,0.00"/>
+        <lane id="A0bottom0_1" index="1" disallow="pedestrian" speed="11.11" length="88.80" shape="98.40,88.80 98.40,0.00"/>
     </edge>
     <edge id="A0left0" from="A0" to="left0" priority="-1">
-        <lane id="A0left0_0" index="0" allow="pedestrian" speed="11.11" length="92.80" width="2.00" shape="92.80,104.20 0.00,104.20"/>
-        <lane id="A0left0_1" index="1" disallow="pedestrian" speed="11.11" length="92.80" shape="92.80,101.60 0.00,101.60"/>
+        <lane id="A0left0_0" index="0" allow="pedestrian" speed="11.11" length="88.80" width="2.00" shape="88.80,104.20 0.00,104.20"/>
+        <lane id="A0left0_1" index="1" disallow="pedestrian" speed="11.11" length="88.80" shape="88.80,101.60 0.00,101.60"/>
     </edge>
     <edge id="A1A0" from="A1" to="A0" priority="-1">
-        <lane id="A1A0_0" index="0" allow="pedestrian" speed="11.11" length="135.60" width="2.00" shape="95.80,242.80 95.80,107.20"/>
-        <lane id="A1A0_1" index="1" disallow="pedestrian" speed="11.11" length="135.60" shape="98.40,242.80 98.40,107.20"/>
+        <lane id="A1A0_0" index="0" allow="pedestrian" speed="11.11" length="127.60" width="2.00" shape="95.80,238.80 95.80,111.20"/>
+        <lane id="A1A0_1" index="1" disallow="pedestrian" speed="11.11" length="127.60" shape="98.40,238.80 98.40,111.20"/>
     </edge>
     <edge id="A1B1" from="A1" to="B1" priority="-1">
-        <lane id="A1B1_0" index="0" allow="pedestrian" speed="11.11" length="135.60" width="2.00" shape="107.20,245.80 242.80,245.80"/>
-        <lane id="A1B1_1" index="1" disallow="pedestrian" speed="11.11" length="135.60" shape="107.20,248.40 242.80,248.40"/>
+        <lane id="A1B1_0" index="0" allow="pedestrian" speed="11.11" length="127.60" width="2.00" shape="111.20,245.80 238.80,245.80"/>
+        <lane id="A1B1_1" index="1" disallow="pedestrian" speed="11.11" length="127.60" shape="111.20,248.40 238.80,248.40"/>
     </edge>
     <edge id="A1left1" from="A1" to="left1" priority="-1">
-        <lane id="A1left1_0" index="0" allow="pedestrian" speed="11.11" length="92.80" width="2.00" shape="92.80,254.20 0.00,254.20"/>
-        <lane id="A1left1_1" index="1" disallow="pedestrian" speed="11.11" length="92.80" shape="92.80,251.60 0.00,251.60"/>
+        <lane id="A1left1_0" index="0" allow="pedestrian" speed="11.11" length="88.80" width="2.00" shape="88.80,254.20 0.00,254.20"/>
+        <lane id="A1left1_1" index="1" disallow="pedestrian" speed="11.11" length="88.80" shape="88.80,251.60 0.00,251.60"/>
     </edge>
     <edge id="A1top0" from="A1" to="top0" priority="-1">
-        <lane id="A1top0_0" index="0" allow="pedestrian" speed="11.11" length="92.80" width="2.00" shape="104.20,257.20 104.20,350.00"/>
-        <lane id="A1top0_1" index="1" disallow="pedestrian" speed="11.11" length="92.80" shape="101.60,257.20 101.60,350.00"/>
+        <lane id="A1top0_0" index="0" allow="pedestrian" speed="11.11" length="88.80" width="2.00" shape="104.20,261.20 104.20,350.00"/>
+        <lane id="A1top0_1" index="1" disallow="pedestrian" speed="11.11" length="88.80" shape="101.60,261.20 101.60,350.00"/>
     </edge>
     <edge id="B0A0" from="B0" to="A0" priority="-1">
-        <lane id="B0A0_0" index="0" allow="pedestrian" speed="11.11" length="135.60" width="2.00" shape="242.80,104.20 107.20,104.20"/>
-        <lane id="B0A0_1" index="1" disallow="pedestrian" speed="11.11" length="135.60" shape="242.80,101.60 107.20,101.60"/>
+        <lane id="B0A0_0" index="0" allow="pedestrian" speed="11.11" length="127.60" width="2.00" shape="238.80,104.20 111.20,104.20"/>
+        <lane id="B0A0_1" index="1" disallow="pedestrian" speed="11.11" length="127.60" shape="238.80,101.60 111.20,101.60"/>
     </edge>
     <edge id="B0B1" from="B0" to="B1" priority="-1">
-        <lane id="B0B1_0" index="0" allow="pedestrian" speed="11.11" length="135.60" width="2.00" shape="254.20,107.20 254.20,242.80"/>
-        <lane id="B0B1_1" index="1" disallow="pedestrian" speed="11.11" length="135.60" shape="251.60,107.20 251.60,242.80"/>
+        <lane id="B0B1_0" index="0" allow="pedestrian" speed="11.11" length="127.60" width="2.00" shape="254.20,111.20 254.20,238.80"/>
+        <lane id="B0B1_1" index="1" disallow="pedestrian" speed="11.11" length="127.60" shape="251.60,111.20 251.60,238.80"/>
     </edge>
     <edge id="B0C0" from="B0" to="C0" priority="-1">
-        <lane id="B0C0_0" index="0" allow="pedestrian" speed="11.11" length="135.60" width="2.00" shape="257.20,95.80 392.80,95.80"/>
-        <lane id="B0C0_1" index="1" disallow="pedestrian" speed="11.11" length="135.60" shape="257.20,98.40 392.80,98.40"/>
+        <lane id="B0C0_0" index="0" allow="pedestrian" speed="11.11" length="127.60" width="2.00" shape="261.20,95.80 388.80,95.80"/>
+        <lane id="B0C0_1" index="1" disallow="pedestrian" speed="11.11" length="127.60" shape="261.20,98.40 388.80,98.40"/>
     </edge>
     <edge id="B0bottom1" from="B0" to="bottom1" priority="-1">
-        <lane id="B0bottom1_0" index="0" allow="pedestrian" speed="11.11" length="92.80" width="2.00" shape="245.80,92.80 245.80,0.00"/>
-        <lane id="B0bottom1_1" index="1" disallow="pedestrian" speed="11.11" length="92.80" shape="248.40,92.80 248.40,0.00"/>
+        <lane id="B0bottom1_0" index="0" allow="pedestrian" speed="11.11" length="88.80" width="2.00" shape="245.80,88.80 245.80,0.00"/>
+        <lane id="B0bottom1_1" index="1" disallow="pedestrian" speed="11.11" length="88.80" shape="248.40,88.80 248.40,0.00"/>
     </edge>
     <edge id="B1A1" from="B1" to="A1" priority="-1">
-        <lane id="B1A1_0" index="0" allow="pedestrian" speed="11.11" length="135.60" width="2.00" shape="242.80,254.20 107.20,254.20"/>
-        <lane id="B1A1_1" index="1" disallow="pedestrian" speed="11.11" length="135.60" shape="242.80,251.60 107.20,251.60"/>
+        <lane id="B1A1_0" index="0" allow="pedestrian" speed="11.11" length="127.60" width="2.00" shape="238.80,254.20 111.20,254.20"/>
+        <lane id="B1A1_1" index="1" disallow="pedestrian" speed="11.11" length="127.60" shape="238.80,251.60 111.20,251.60"/>
     </edge>
     <edge id="B1B0" from="B1" to="B0" priority="-1">
-        <lane id="B1B0_0" index="0" allow="pedestrian" speed="11.11" length="135.60" width="2.00" shape="245.80,242.80 245.80,107.20"/>
-        <lane id="B1B0_1" index="1" disallow="pedestrian" speed="11.11" length="135.60" shape="248.40,242.80 248.40,107.20"/>
+        <lane id="B1B0_0" index="0" allow="pedestrian" speed="11.11" length="127.60" width="2.00" shape="245.80,238.80 245.80,111.20"/>
+        <lane id="B1B0_1" index="1" disallow="pedestrian" speed="11.11" length="127.60" shape="248.40,238.80 248.40,111.20"/>
     </edge>
     <edge id="B1C1" from="B1" to="C1" priority="-1">
-        <lane id="B1C1_0" index="0" allow="pedestrian" speed="11.11" length="135.60" width="2.00" shape="257.20,245.80 392.80,245.80"/>
-        <lane id="B1C1_1" index="1" disallow="pedestrian" speed="11.11" length="135.60" shape="257.20,248.40 392.80,248.40"/>
+        <lane id="B1C1_0" index="0" allow="pedestrian" speed="11.11" length="127.60" width="2.00" shape="261.20,245.80 388.80,245.80"/>
+        <lane id="B1C1_1" index="1" disallow="pedestrian" speed="11.11" length="127.60" shape="261.20,248.40 388.80,248.40"/>
     </edge>
     <edge id="B1top1" from="B1" to="top1" priority="-1">
-        <lane id="B1top1_0" index="0" allow="pedestrian" speed="11.11" length="92.80" width="2.00" shape="254.20,257.20 254.20,350.00"/>
-        <lane id="B1top1_1" index="1" disallow="pedestrian" speed="11.11" length="92.80" shape="251.60,257.20 251.60,350.00"/>
+        <lane id="B1top1_0" index="0" allow="pedestrian" speed="11.11" length="88.80" width="2.00" shape="254.20,261.20 254.20,350.00"/>
+        <lane id="B1top1_1" index="1" disallow="pedestrian" speed="11.11" length="88.80" shape="251.60,261.20 251.60,350.00"/>
     </edge>
     <edge id="C0B0" from="C0" to="B0" priority="-1">
-        <lane id="C0B0_0" index="0" allow="pedestrian" speed="11.11" length="135.60" width="2.00" shape="392.80,104.20 257.20,104.20"/>
-        <lane id="C0B0_1" index="1" disallow="pedestrian" speed="11.11" length="135.60" shape="392.80,101.60 257.20,101.60"/>
+        <lane id="C0B0_0" index="0" allow="pedestrian" speed="11.11" length="127.60" width="2.00" shape="388.80,104.20 261.20,104.20"/>
+        <lane id="C0B0_1" index="1" disallow="pedestrian" speed="11.11" length="127.60" shape="388.80,101.60 261.20,101.60"/>
     </edge>
     <edge id="C0C1" from="C0" to="C1" priority="-1">
-        <lane id="C0C1_0" index="0" allow="pedestrian" speed="11.11" length="135.60" width="2.00" shape="404.20,107.20 404.20,242.80"/>
-        <lane id="C0C1_1" index="1" disallow="pedestrian" speed="11.11" length="135.60" shape="401.60,107.20 401.60,242.80"/>
+        <lane id="C0C1_0" index="0" allow="pedestrian" speed="11.11" length="127.60" width="2.00" shape="404.20,111.20 404.20,238.80"/>
+        <lane id="C0C1_1" index="1" disallow="pedestrian" speed="11.11" length="127.60" shape="401.60,111.20 401.60,238.80"/>
     </edge>
     <edge id="C0bottom2" from="C0" to="bottom2" priority="-1">
-        <lane id="C0bottom2_0" index="0" allow="pedestrian" speed="11.11" length="92.80" width="2.00" shape="395.80,92.80 395.80,0.00"/>
-        <lane id="C0bottom2_1" index="1" disallow="pedestrian" speed="11.11" length="92.80" shape="398.40,92.80 398.40,0.00"/>
+        <lane id="C0bottom2_0" index="0" allow="pedestrian" speed="11.11" length="88.80" width="2.00" shape="395.80,88.80 395.80,0.00"/>
+        <lane id="C0bottom2_1" index="1" disallow="pedestrian" speed="11.11" length="88.80" shape="398.40,88.80 398.40,0.00"/>
     </edge>
     <edge id="C0right0" from="C0" to="right0" priority="-1">
-        <lane id="C0right0_0" index="0" allow="pedestrian" speed="11.11" length="92.80" width="2.00" shape="407.20,95.80 500.00,95.80"/>
-        <lane id="C0right0_1" index="1" disallow="pedestrian" speed="11.11" length="92.80" shape="407.20,98.40 500.00,98.40"/>
+        <lane id="C0right0_0" index="0" allow="pedestrian" speed="11.11" length="88.80" width="2.00" shape="411.20,95.80 500.00,95.80"/>
+        <lane id="C0right0_1" index="1" disallow="pedestrian" speed="11.11" length="88.80" shape="411.20,98.40 500.00,98.40"/>
     </edge>
     <edge id="C1B1" from="C1" to="B1" priority="-1">
-        <lane id="C1B1_0" index="0" allow="pedestrian" speed="11.11" length="135.60" width="2.00" shape="392.80,254.20 257.20,254.20"/>
-        <lane id="C1B1_1" index="1" disallow="pedestrian" speed="11.11" length="135.60" shape="392.80,251.60 257.20,251.60"/>
+        <lane id="C1B1_0" index="0" allow="pedestrian" speed="11.11" length="127.60" width="2.00" shape="388.80,254.20 261.20,254.20"/>
+        <lane id="C1B1_1" index="1" disallow="pedestrian" speed="11.11" length="127.60" shape="388.80,251.60 261.20,251.60"/>
     </edge>
     <edge id="C1C0" from="C1" to="C0" priority="-1">
-        <lane id="C1C0_0" index="0" allow="pedestrian" speed="11.11" length="135.60" width="2.00" shape="395.80,242.80 395.80,107.20"/>
-        <lane id="C1C0_1" index="1" disallow="pedestrian" speed="11.11" length="135.60" shape="398.40,242.80 398.40,107.20"/>
+        <lane id="C1C0_0" index="0" allow="pedestrian" speed="11.11" length="127.60" width="2.00" shape="395.80,238.80 395.80,111.20"/>
+        <lane id="C1C0_1" index="1" disallow="pedestrian" speed="11.11" length="127.60" shape="398.40,238.80 398.40,111.20"/>
     </edge>
     <edge id="C1right1" from="C1" to="right1" priority="-1">
-        <lane id="C1right1_0" index="0" allow="pedestrian" speed="11.11" length="92.80" width="2.00" shape="407.20,245.80 500.00,245.80"/>
-        <lane id="C1right1_1" index="1" disallow="pedestrian" speed="11.11" length="92.80" shape="407.20,248.40 500.00,248.40"/>
+        <lane id="C1right1_0" index="0" allow="pedestrian" speed="11.11" length="88.80" width="2.00" shape="411.20,245.80 500.00,245.80"/>
+        <lane id="C1right1_1" index="1" disallow="pedestrian" speed="11.11" length="88.80" shape="411.20,248.40 500.00,248.40"/>
     </edge>
     <edge id="C1top2" from="C1" to="top2" priority="-1">
-        <lane id="C1top2_0" index="0" allow="pedestrian" speed="11.11" length="92.80" width="2.00" shape="404.20,257.20 404.20,350.00"/>
-        <lane id="C1top2_1" index="1" disallow="pedestrian" speed="11.11" length="92.80" shape="401.60,257.20 401.60,350.00"/>
+        <lane id="C1top2_0" index="0" allow="pedestrian" speed="11.11" length="88.80" width="2.00" shape="404.20,261.20 404.20,350.00"/>
+        <lane id="C1top2_1" index="1" disallow="pedestrian" speed="11.11" length="88.80" shape="401.60,261.20 401.60,350.00"/>
     </edge>
     <edge id="bottom0A0" from="bottom0" to="A0" priority="-1">
-        <lane id="bottom0A0_0" index="0" allow="pedestrian" speed="11.11" length="92.80" width="2.00" shape="104.20,0.00 104.20,92.80"/>
-        <lane id="bottom0A0_1" index="1" disallow="pedestrian" speed="11.11" length="92.80" shape="101.60,0.00 101.60,92.80"/>
+        <lane id="bottom0A0_0" index="0" allow="pedestrian" speed="11.11" length="88.80" width="2.00" shape="104.20,0.00 104.20,88.80"/>
+        <lane id="bottom0A0_1" index="1" disallow="pedestrian" speed="11.11" length="88.80" shape="101.60,0.00 101.60,88.80"/>
     </edge>
     <edge id="bottom1B0" from="bottom1" to="B0" priority="-1">
-        <lane id="bottom1B0_0" index="0" allow="pedestrian" speed="11.11" length="92.80" width="2.00" shape="254.20,0.00 254.20,92.80"/>
-        <lane id="bottom1B0_1" index="1" disallow="pedestrian" speed="11.11" length="92.80" shape="251.60,0.00 251.60,92.80"/>
+        <lane id="bottom1B0_0" index="0" allow="pedestrian" speed="11.11" length="88.80" width="2.00" shape="254.20,0.00 254.20,88.80"/>
+        <lane id="bottom1B0_1" index="1" disallow="pedestrian" speed="11.11" length="88.80" shape="251.60,0.00 251.60,88.80"/>
     </edge>
     <edge id="bottom2C0" from="bottom2" to="C0" priority="-1">
-        <lane id="bottom2C0_0" index="0" allow="pedestrian" speed="11.11" length="92.80" width="2.00" shape="404.20,0.00 404.20,92.80"/>
-        <lane id="bottom2C0_1" index="1" disallow="pedestrian" speed="11.11" length="92.80" shape="401.60,0.00 401.60,92.80"/>
+        <lane id="bottom2C0_0" index="0" allow="pedestrian" speed="11.11" length="88.80" width="2.00" shape="404.20,0.00 404.20,88.80"/>
+        <lane id="bottom2C0_1" index="1" disallow="pedestrian" speed="11.11" length="88.80" shape="401.60,0.00 401.60,88.80"/>
     </edge>
     <edge id="left0A0" from="left0" to="A0" priority="-1">
-        <lane id="left0A0_0" index="0" allow="pedestrian" speed="11.11" length="92.80" width="2.00" shape="0.00,95.80 92.80,95.80"/>
-        <lane id="left0A0_1" index="1" disallow="pedestrian" speed="11.11" length="92.80" shape="0.00,98.40 92.80,98.40"/>
+        <lane id="left0A0_0" index="0" allow="pedestrian" speed="11.11" length="88.80" width="2.00" shape="0.00,95.80 88.80,95.80"/>
+        <lane id="left0A0_1" index="1" disallow="pedestrian" speed="11.11" length="88.80" shape="0.00,98.40 88.80,98.40"/>
     </edge>
     <edge id="left1A1" from="left1" to="A1" priority="-1">
-        <lane id="left1A1_0" index="0" allow="pedestrian" speed="11.11" length="92.80" width="2.00" shape="0.00,245.80 92.80,245.80"/>
-        <lane id="left1A1_1" index="1" disallow="pedestrian" speed="11.11" length="92.80" shape="0.00,248.40 92.80,248.40"/>
+        <lane id="left1A1_0" index="0" allow="pedestrian" speed="11.11" length="88.80" width="2.00" shape="0.00,245.80 88.80,245.80"/>
+        <lane id="left1A1_1" index="1" disallow="pedestrian" speed="11.11" length="88.80" shape="0.00,248.40 88.80,248.40"/>
     </edge>
     <edge id="right0C0" from="right0" to="C0" priority="-1">
-        <lane id="right0C0_0" index="0" allow="pedestrian" speed="11.11" length="92.80" width="2.00" shape="500.00,104.20 407.20,104.20"/>
-        <lane id="right0C0_1" index="1" disallow="pedestrian" speed="11.11" length="92.80" shape="500.00,101.60 407.20,101.60"/>
+        <lane id="right0C0_0" index="0" allow="pedestrian" speed="11.11" length="88.80" width="2.00" shape="500.00,104.20 411.20,104.20"/>
+        <lane id="right0C0_1" index="1" disallow="pedestrian" speed="11.11" length="88.80" shape="500.00,101.60 411.20,101.60"/>
     </edge>
     <edge id="right1C1" from="right1" to="C1" priority="-1">
-        <lane id="right1C1_0" index="0" allow="pedestrian" speed="11.11" length="92.80" width="2.00" shape="500.00,254.20 407.20,254.20"/>
-        <lane id="right1C1_1" index="1" disallow="pedestrian" speed="11.11" length="92.80" shape="500.00,251.60 407.20,251.60"/>
+        <lane id="right1C1_0" index="0" allow="pedestrian" speed="11.11" length="88.80" width="2.00" shape="500.00,254.20 411.20,254.20"/>
+        <lane id="right1C1_1" index="1" disallow="pedestrian" speed="11.11" length="88.80" shape="500.00,251.60 411.20,251.60"/>
     </edge>
     <edge id="top0A1" from="top0" to="A1" priority="-1">
-        <lane id="top0A1_0" index="0" allow="pedestrian" speed="11.11" length="92.80" width="2.00" shape="95.80,350.00 95.80,257.20"/>
-        <lane id="top0A1_1" index="1" disallow="pedestrian" speed="11.11" length="92.80" shape="98.40,350.00 98.40,257.20"/>
+        <lane id="top0A1_0" index="0" allow="pedestrian" speed="11.11" length="88.80" width="2.00" shape="95.80,350.00 95.80,261.20"/>
+        <lane id="top0A1_1" index="1" disallow="pedestrian" speed="11.11" length="88.80" shape="98.40,350.00 98.40,261.20"/>
     </edge>
     <edge id="top1B1" from="top1" to="B1" priority="-1">
-        <lane id="top1B1_0" index="0" allow="pedestrian" speed="11.11" length="92.80" width="2.00" shape="245.80,350.00 245.80,257.20"/>
-        <lane id="top1B1_1" index="1" disallow="pedestrian" speed="11.11" length="92.80" shape="248.40,350.00 248.40,257.20"/>
+        <lane id="top1B1_0" index="0" allow="pedestrian" speed="11.11" length="88.80" width="2.00" shape="245.80,350.00 245.80,261.20"/>
+        <lane id="top1B1_1" index="1" disallow="pedestrian" speed="11.11" length="88.80" shape="248.40,350.00 248.40,261.20"/>
     </edge>
     <edge id="top2C1" from="top2" to="C1" priority="-1">
-        <lane id="top2C1_0" index="0" allow="pedestrian" speed="11.11" length="92.80" width="2.00" shape="395.80,350.00 395.80,257.20"/>
-        <lane id="top2C1_1" index="1" disallow="pedestrian" speed="11.11" length="92.80" shape="398.40,350.00 398.40,257.20"/>
+        <lane id="top2C1_0" index="0" allow="pedestrian" speed="11.11" length="88.80" width="2.00" shape="395.80,350.00 395.80,261.20"/>
+        <lane id="top2C1_1" index="1" disallow="pedestrian" speed="11.11" length="88.80" shape="398.40,350.00 398.40,261.20"/>
     </edge>
 
     <tlLogic id="A0" type="static" programID="0" offset="0">
@@ -741,109 +743,109 @@
         <phase duration="3"  state="rrryyyrrryyyrrrr"/>
     </tlLogic>
 
-    <junction id="A0" type="traffic_light" x="100.00" y="100.00" incLanes="A1A0_0 A1A0_1 B0A0_0 B0A0_1 bottom0A0_0 bottom0A0_1 left0A0_0 left0A0_1 :A0_w1_0 :A0_w2_0 :A0_w3_0 :A0_w0_0" intLanes=":A0_12_0 :A0_1_0 :A0_13_0 :A0_14_0 :A0_4_0 :A0_15_0 :A0_16_0 :A0_7_0 :A0_17_0 :A0_18_0 :A0_10_0 :A0_19_0 :A0_c0_0 :A0_c1_0 :A0_c2_0 :A0_c3_0" shape="94.80,107.20 105.20,107.20 105.42,106.09 105.70,105.70 106.09,105.42 106.59,105.26 107.20,105.20 107.20,94.80 106.09,94.58 105.70,94.30 105.42,93.91 105.26,93.41 105.20,92.80 94.80,92.80 94.58,93.91 94.30,94.30 93.91,94.58 93.41,94.74 92.80,94.80 92.80,105.20 93.91,105.42 94.30,105.70 94.58,106.09 94.74,106.59">
+    <junction id="A0" type="traffic_light" x="100.00" y="100.00" incLanes="A1A0_0 A1A0_1 B0A0_0 B0A0_1 bottom0A0_0 bottom0A0_1 left0A0_0 left0A0_1 :A0_w1_0 :A0_w2_0 :A0_w3_0 :A0_w0_0" intLanes=":A0_12_0 :A0_1_0 :A0_13_0 :A0_14_0 :A0_4_0 :A0_15_0 :A0_16_0 :A0_7_0 :A0_17_0 :A0_18_0 :A0_10_0 :A0_19_0 :A0_c0_0 :A0_c1_0 :A0_c2_0 :A0_c3_0" shape="94.80,111.20 105.20,111.20 105.87,107.87 106.70,106.70 107.87,105.87 109.37,105.37 111.20,105.20 111.20,94.80 107.87,94.13 106.70,93.30 105.87,92.13 105.37,90.63 105.20,88.80 94.80,88.80 94.13,92.13 93.30,93.30 92.13,94.13 90.63,94.63 88.80,94.80 88.80,105.20 92.13,105.87 93.30,106.70 94.13,107.87 94.63,109.37" radius="6.00">
         <request index="0"  response="1001000000000000" foes="1001000100010000" cont="1"/>
         <request index="1"  response="0101101000100000" foes="0101111100110000" cont="0"/>
-        <request index="2"  response="0011100111100000" foes="0011110111110000" cont="1"/>
+        <request index="2"  response="0011100011100000" foes="0011110011110000" cont="1"/>
         <request index="3"  response="0011000010000000" foes="0011100010000000" cont="1"/>
         <request index="4"  response="1010000110000111" foes="1010100110000111" cont="0"/>
-        <request index="5"  response="0110111110000110" foes="0110111110000110" cont="1"/>
+        <request index="5"  response="0110011110000110" foes="0110011110000110" cont="1"/>
         <request index="6"  response="0110000000000000" foes="0110010000000100" cont="1"/>
         <request index="7"  response="0101100000101000" foes="0101110000111100" cont="0"/>
-        <request index="8"  response="1100100000100011" foes="1100110000110111" cont="1"/>
+        <request index="8"  response="1100100000100011" foes="1100110000110011" cont="1"/>
         <request index="9"  response="1100000000000010" foes="1100000000100010" cont="1"/>
         <request index="10" response="1010000111000110" foes="1010000111100110" cont="0"/>
-        <request index="11" response="1001000110011110" foes="1001000110111110" cont="1"/>
+        <request index="11" response="1001000110011110" foes="1001000110011110" cont="1"/>
         <request index="12" response="0000000000000000" foes="0000100010001111" cont="0"/>
         <request index="13" response="0000000000000000" foes="0000010001111100" cont="0"/>
         <request index="14" response="0000000000000000" foes="0000001111100010" cont="0"/>
         <request index="15" response="0000000000000000" foes="0000111100010001" cont="0"/>
     </junction>
-    <junction id="A1" type="traffic_light" x="100.00" y="250.00" incLanes="top0A1_0 top0A1_1 B1A1_0 B1A1_1 A0A1_0 A0A1_1 left1A1_0 left1A1_1 :A1_w1_0 :A1_w2_0 :A1_w3_0 :A1_w0_0" intLanes=":A1_12_0 :A1_1_0 :A1_13_0 :A1_14_0 :A1_4_0 :A1_15_0 :A1_16_0 :A1_7_0 :A1_17_0 :A1_18_0 :A1_10_0 :A1_19_0 :A1_c0_0 :A1_c1_0 :A1_c2_0 :A1_c3_0" shape="94.80,257.20 105.20,257.20 105.42,256.09 105.70,255.70 106.09,255.42 106.59,255.26 107.20,255.20 107.20,244.80 106.09,244.58 105.70,244.30 105.42,243.91 105.26,243.41 105.20,242.80 94.80,242.80 94.58,243.91 94.30,244.30 93.91,244.58 93.41,244.74 92.80,244.80 92.80,255.20 93.91,255.42 94.30,255.70 94.58,256.09 94.74,256.59">
+    <junction id="A1" type="traffic_light" x="100.00" y="250.00" incLanes="top0A1_0 top0A1_1 B1A1_0 B1A1_1 A0A1_0 A0A1_1 left1A1_0 left1A1_1 :A1_w1_0 :A1_w2_0 :A1_w3_0 :A1_w0_0" intLanes=":A1_12_0 :A1_1_0 :A1_13_0 :A1_14_0 :A1_4_0 :A1_15_0 :A1_16_0 :A1_7_0 :A1_17_0 :A1_18_0 :A1_10_0 :A1_19_0 :A1_c0_0 :A1_c1_0 :A1_c2_0 :A1_c3_0" shape="94.80,261.20 105.20,261.20 105.87,257.87 106.70,256.70 107.87,255.87 109.37,255.37 111.20,255.20 111.20,244.80 107.87,244.13 106.70,243.30 105.87,242.13 105.37,240.63 105.20,238.80 94.80,238.80 94.13,242.13 93.30,243.30 92.13,244.13 90.63,244.63 88.80,244.80 88.80,255.20 92.13,255.87 93.30,256.70 94.13,257.87 94.63,259.37" radius="6.00">
         <request index="0"  response="1001000000000000" foes="1001000100010000" cont="1"/>
         <request index="1"  response="0101101000100000" foes="0101111100110000" cont="0"/>
-        <request index="2"  response="0011100011100000" foes="0011110111110000" cont="1"/>
+        <request index="2"  response="0011100011100000" foes="0011110011110000" cont="1"/>
         <request index="3"  response="0011000010000000" foes="0011100010000000" cont="1"/>
         <request index="4"  response="1010000110000111" foes="1010100110000111" cont="0"/>
-        <request index="5"  response="0110111110000110" foes="0110111110000110" cont="1"/>
+        <request index="5"  response="0110011110000110" foes="0110011110000110" cont="1"/>
         <request index="6"  response="0110000000000000" foes="0110010000000100" cont="1"/>
         <request index="7"  response="0101100000101000" foes="0101110000111100" cont="0"/>
-        <request index="8"  response="1100100000100111" foes="1100110000110111" cont="1"/>
+        <request index="8"  response="1100100000100011" foes="1100110000110011" cont="1"/>
         <request index="9"  response="1100000000000010" foes="1100000000100010" cont="1"/>
         <request index="10" response="1010000111000110" foes="1010000111100110" cont="0"/>
-        <request index="11" response="1001000110011110" foes="1001000110111110" cont="1"/>
+        <request index="11" response="1001000110011110" foes="1001000110011110" cont="1"/>
         <request index="12" response="0000000000000000" foes="0000100010001111" cont="0"/>
         <request index="13" response="0000000000000000" foes="0000010001111100" cont="0"/>
         <request index="14" response="0000000000000000" foes="0000001111100010" cont="0"/>
         <request index="15" response="0000000000000000" foes="0000111100010001" cont="0"/>
     </junction>
-    <junction id="B0" type="traffic_light" x="250.00" y="100.00" incLanes="B1B0_0 B1B0_1 C0B0_0 C0B0_1 bottom1B0_0 bottom1B0_1 A0B0_0 A0B0_1 :B0_w1_0 :B0_w2_0 :B0_w3_0 :B0_w0_0" intLanes=":B0_12_0 :B0_1_0 :B0_13_0 :B0_14_0 :B0_4_0 :B0_15_0 :B0_16_0 :B0_7_0 :B0_17_0 :B0_18_0 :B0_10_0 :B0_19_0 :B0_c0_0 :B0_c1_0 :B0_c2_0 :B0_c3_0" shape="244.80,107.20 255.20,107.20 255.42,106.09 255.70,105.70 256.09,105.42 256.59,105.26 257.20,105.20 257.20,94.80 256.09,94.58 255.70,94.30 255.42,93.91 255.26,93.41 255.20,92.80 244.80,92.80 244.58,93.91 244.30,94.30 243.91,94.58 243.41,94.74 242.80,94.80 242.80,105.20 243.91,105.42 244.30,105.70 244.58,106.09 244.74,106.59">
+    <junction id="B0" type="traffic_light" x="250.00" y="100.00" incLanes="B1B0_0 B1B0_1 C0B0_0 C0B0_1 bottom1B0_0 bottom1B0_1 A0B0_0 A0B0_1 :B0_w1_0 :B0_w2_0 :B0_w3_0 :B0_w0_0" intLanes=":B0_12_0 :B0_1_0 :B0_13_0 :B0_14_0 :B0_4_0 :B0_15_0 :B0_16_0 :B0_7_0 :B0_17_0 :B0_18_0 :B0_10_0 :B0_19_0 :B0_c0_0 :B0_c1_0 :B0_c2_0 :B0_c3_0" shape="244.80,111.20 255.20,111.20 255.87,107.87 256.70,106.70 257.87,105.87 259.37,105.37 261.20,105.20 261.20,94.80 257.87,94.13 256.70,93.30 255.87,92.13 255.37,90.63 255.20,88.80 244.80,88.80 244.13,92.13 243.30,93.30 242.13,94.13 240.63,94.63 238.80,94.80 238.80,105.20 242.13,105.87 243.30,106.70 244.13,107.87 244.63,109.37" radius="6.00">
         <request index="0"  response="1001000000000000" foes="1001000100010000" cont="1"/>
         <request index="1"  response="0101101000100000" foes="0101111100110000" cont="0"/>
-        <request index="2"  response="0011100111100000" foes="0011110111110000" cont="1"/>
+        <request index="2"  response="0011100011100000" foes="0011110011110000" cont="1"/>
         <request index="3"  response="0011000010000000" foes="0011100010000000" cont="1"/>
         <request index="4"  response="1010000110000111" foes="1010100110000111" cont="0"/>
-        <request index="5"  response="0110011110000110" foes="0110111110000110" cont="1"/>
+        <request index="5"  response="0110011110000110" foes="0110011110000110" cont="1"/>
         <request index="6"  response="0110000000000000" foes="0110010000000100" cont="1"/>
         <request index="7"  response="0101100000101000" foes="0101110000111100" cont="0"/>
-        <request index="8"  response="1100100000100011" foes="1100110000110111" cont="1"/>
+        <request index="8"  response="1100100000100011" foes="1100110000110011" cont="1"/>
         <request index="9"  response="1100000000000010" foes="1100000000100010" cont="1"/>
         <request index="10" response="1010000111000110" foes="1010000111100110" cont="0"/>
-        <request index="11" response="1001000110111110" foes="1001000110111110" cont="1"/>
+        <request index="11" response="1001000110011110" foes="1001000110011110" cont="1"/>
         <request index="12" response="0000000000000000" foes="0000100010001111" cont="0"/>
         <request index="13" response="0000000000000000" foes="0000010001111100" cont="0"/>
         <request index="14" response="0000000000000000" foes="0000001111100010" cont="0"/>
         <request index="15" response="0000000000000000" foes="0000111100010001" cont="0"/>
     </junction>
-    <junction id="B1" type="traffic_light" x="250.00" y="250.00" incLanes="top1B1_0 top1B1_1 C1B1_0 C1B1_1 B0B1_0 B0B1_1 A1B1_0 A1B1_1 :B1_w1_0 :B1_w2_0 :B1_w3_0 :B1_w0_0" intLanes=":B1_12_0 :B1_1_0 :B1_13_0 :B1_14_0 :B1_4_0 :B1_15_0 :B1_16_0 :B1_7_0 :B1_17_0 :B1_18_0 :B1_10_0 :B1_19_0 :B1_c0_0 :B1_c1_0 :B1_c2_0 :B1_c3_0" shape="244.80,257.20 255.20,257.20 255.42,256.09 255.70,255.70 256.09,255.42 256.59,255.26 257.20,255.20 257.20,244.80 256.09,244.58 255.70,244.30 255.42,243.91 255.26,243.41 255.20,242.80 244.80,242.80 244.58,243.91 244.30,244.30 243.91,244.58 243.41,244.74 242.80,244.80 242.80,255.20 243.91,255.42 244.30,255.70 244.58,256.09 244.74,256.59">
+    <junction id="B1" type="traffic_light" x="250.00" y="250.00" incLanes="top1B1_0 top1B1_1 C1B1_0 C1B1_1 B0B1_0 B0B1_1 A1B1_0 A1B1_1 :B1_w1_0 :B1_w2_0 :B1_w3_0 :B1_w0_0" intLanes=":B1_12_0 :B1_1_0 :B1_13_0 :B1_14_0 :B1_4_0 :B1_15_0 :B1_16_0 :B1_7_0 :B1_17_0 :B1_18_0 :B1_10_0 :B1_19_0 :B1_c0_0 :B1_c1_0 :B1_c2_0 :B1_c3_0" shape="244.80,261.20 255.20,261.20 255.87,257.87 256.70,256.70 257.87,255.87 259.37,255.37 261.20,255.20 261.20,244.80 257.87,244.13 256.70,243.30 255.87,242.13 255.37,240.63 255.20,238.80 244.80,238.80 244.13,242.13 243.30,243.30 242.13,244.13 240.63,244.63 238.80,244.80 238.80,255.20 242.13,255.87 243.30,256.70 244.13,257.87 244.63,259.37" radius="6.00">
         <request index="0"  response="1001000000000000" foes="1001000100010000" cont="1"/>
         <request index="1"  response="0101101000100000" foes="0101111100110000" cont="0"/>
-        <request index="2"  response="0011100011100000" foes="0011110111110000" cont="1"/>
+        <request index="2"  response="0011100011100000" foes="0011110011110000" cont="1"/>
         <request index="3"  response="0011000010000000" foes="0011100010000000" cont="1"/>
         <request index="4"  response="1010000110000111" foes="1010100110000111" cont="0"/>
-        <request index="5"  response="0110011110000110" foes="0110111110000110" cont="1"/>
+        <request index="5"  response="0110011110000110" foes="0110011110000110" cont="1"/>
         <request index="6"  response="0110000000000000" foes="0110010000000100" cont="1"/>
         <request index="7"  response="0101100000101000" foes="0101110000111100" cont="0"/>
-        <request index="8"  response="1100100000100111" foes="1100110000110111" cont="1"/>
+        <request index="8"  response="1100100000100011" foes="1100110000110011" cont="1"/>
         <request index="9"  response="1100000000000010" foes="1100000000100010" cont="1"/>
         <request index="10" response="1010000111000110" foes="1010000111100110" cont="0"/>
-        <request index="11" response="1001000110111110" foes="1001000110111110" cont="1"/>
+        <request index="11" response="1001000110011110" foes="1001000110011110" cont="1"/>
         <request index="12" response="0000000000000000" foes="0000100010001111" cont="0"/>
         <request index="13" response="0000000000000000" foes="0000010001111100" cont="0"/>
         <request index="14" response="0000000000000000" foes="0000001111100010" cont="0"/>
         <request index="15" response="0000000000000000" foes="0000111100010001" cont="0"/>
     </junction>
-    <junction id="C0" type="traffic_light" x="400.00" y="100.00" incLanes="C1C0_0 C1C0_1 right0C0_0 right0C0_1 bottom2C0_0 bottom2C0_1 B0C0_0 B0C0_1 :C0_w1_0 :C0_w2_0 :C0_w3_0 :C0_w0_0" intLanes=":C0_12_0 :C0_1_0 :C0_13_0 :C0_14_0 :C0_4_0 :C0_15_0 :C0_16_0 :C0_7_0 :C0_17_0 :C0_18_0 :C0_10_0 :C0_19_0 :C0_c0_0 :C0_c1_0 :C0_c2_0 :C0_c3_0" shape="394.80,107.20 405.20,107.20 405.42,106.09 405.70,105.70 406.09,105.42 406.59,105.26 407.20,105.20 407.20,94.80 406.09,94.58 405.70,94.30 405.42,93.91 405.26,93.41 405.20,92.80 394.80,92.80 394.58,93.91 394.30,94.30 393.91,94.58 393.41,94.74 392.80,94.80 392.80,105.20 393.91,105.42 394.30,105.70 394.58,106.09 394.74,106.59">
+    <junction id="C0" type="traffic_light" x="400.00" y="100.00" incLanes="C1C0_0 C1C0_1 right0C0_0 right0C0_1 bottom2C0_0 bottom2C0_1 B0C0_0 B0C0_1 :C0_w1_0 :C0_w2_0 :C0_w3_0 :C0_w0_0" intLanes=":C0_12_0 :C0_1_0 :C0_13_0 :C0_14_0 :C0_4_0 :C0_15_0 :C0_16_0 :C0_7_0 :C0_17_0 :C0_18_0 :C0_10_0 :C0_19_0 :C0_c0_0 :C0_c1_0 :C0_c2_0 :C0_c3_0" shape="394.80,111.20 405.20,111.20 405.87,107.87 406.70,106.70 407.87,105.87 409.37,105.37 411.20,105.20 411.20,94.80 407.87,94.13 406.70,93.30 405.87,92.13 405.37,90.63 405.20,88.80 394.80,88.80 394.13,92.13 393.30,93.30 392.13,94.13 390.63,94.63 388.80,94.80 388.80,105.20 392.13,105.87 393.30,106.70 394.13,107.87 394.63,109.37" radius="6.00">
         <request index="0"  response="1001000000000000" foes="1001000100010000" cont="1"/>
         <request index="1"  response="0101101000100000" foes="0101111100110000" cont="0"/>
-        <request index="2"  response="0011100111100000" foes="0011110111110000" cont="1"/>
+        <request index="2"  response="0011100011100000" foes="0011110011110000" cont="1"/>
         <request index="3"  response="0011000010000000" foes="0011100010000000" cont="1"/>
         <request index="4"  response="1010000110000111" foes="1010100110000111" cont="0"/>
-        <request index="5"  response="0110011110000110" foes="0110111110000110" cont="1"/>
+        <request index="5"  response="0110011110000110" foes="0110011110000110" cont="1"/>
         <request index="6"  response="0110000000000000" foes="0110010000000100" cont="1"/>
         <request index="7"  response="0101100000101000" foes="0101110000111100" cont="0"/>
-        <request index="8"  response="1100100000100011" foes="1100110000110111" cont="1"/>
+        <request index="8"  response="1100100000100011" foes="1100110000110011" cont="1"/>
         <request index="9"  response="1100000000000010" foes="1100000000100010" cont="1"/>
         <request index="10" response="1010000111000110" foes="1010000111100110" cont="0"/>
-        <request index="11" response="1001000110111110" foes="1001000110111110" cont="1"/>
+        <request index="11" response="1001000110011110" foes="1001000110011110" cont="1"/>
         <request index="12" response="0000000000000000" foes="0000100010001111" cont="0"/>
         <request index="13" response="0000000000000000" foes="0000010001111100" cont="0"/>
         <request index="14" response="0000000000000000" foes="0000001111100010" cont="0"/>
         <request index="15" response="0000000000000000" foes="0000111100010001" cont="0"/>
     </junction>
-    <junction id="C1" type="traffic_light" x="400.00" y="250.00" incLanes="top2C1_0 top2C1_1 right1C1_0 right1C1_1 C0C1_0 C0C1_1 B1C1_0 B1C1_1 :C1_w1_0 :C1_w2_0 :C1_w3_0 :C1_w0_0" intLanes=":C1_12_0 :C1_1_0 :C1_13_0 :C1_14_0 :C1_4_0 :C1_15_0 :C1_16_0 :C1_7_0 :C1_17_0 :C1_18_0 :C1_10_0 :C1_19_0 :C1_c0_0 :C1_c1_0 :C1_c2_0 :C1_c3_0" shape="394.80,257.20 405.20,257.20 405.42,256.09 405.70,255.70 406.09,255.42 406.59,255.26 407.20,255.20 407.20,244.80 406.09,244.58 405.70,244.30 405.42,243.91 405.26,243.41 405.20,242.80 394.80,242.80 394.58,243.91 394.30,244.30 393.91,244.58 393.41,244.74 392.80,244.80 392.80,255.20 393.91,255.42 394.30,255.70 394.58,256.09 394.74,256.59">
+    <junction id="C1" type="traffic_light" x="400.00" y="250.00" incLanes="top2C1_0 top2C1_1 right1C1_0 right1C1_1 C0C1_0 C0C1_1 B1C1_0 B1C1_1 :C1_w1_0 :C1_w2_0 :C1_w3_0 :C1_w0_0" intLanes=":C1_12_0 :C1_1_0 :C1_13_0 :C1_14_0 :C1_4_0 :C1_15_0 :C1_16_0 :C1_7_0 :C1_17_0 :C1_18_0 :C1_10_0 :C1_19_0 :C1_c0_0 :C1_c1_0 :C1_c2_0 :C1_c3_0" shape="394.80,261.20 405.20,261.20 405.87,257.87 406.70,256.70 407.87,255.87 409.37,255.37 411.20,255.20 411.20,244.80 407.87,244.13 406.70,243.30 405.87,242.13 405.37,240.63 405.20,238.80 394.80,238.80 394.13,242.13 393.30,243.30 392.13,244.13 390.63,244.63 388.80,244.80 388.80,255.20 392.13,255.87 393.30,256.70 394.13,257.87 394.63,259.37" radius="6.00">
         <request index="0"  response="1001000000000000" foes="1001000100010000" cont="1"/>
         <request index="1"  response="0101101000100000" foes="0101111100110000" cont="0"/>
-        <request index="2"  response="0011100011100000" foes="0011110111110000" cont="1"/>
+        <request index="2"  response="0011100011100000" foes="0011110011110000" cont="1"/>
         <request index="3"  response="0011000010000000" foes="0011100010000000" cont="1"/>
         <request index="4"  response="1010000110000111" foes="1010100110000111" cont="0"/>
-        <request index="5"  response="0110011110000110" foes="0110111110000110" cont="1"/>
+        <request index="5"  response="0110011110000110" foes="0110011110000110" cont="1"/>
         <request index="6"  response="0110000000000000" foes="0110010000000100" cont="1"/>
         <request index="7"  response="0101100000101000" foes="0101110000111100" cont="0"/>
-        <request index="8"  response="1100100000100111" foes="1100110000110111" cont="1"/>
+        <request index="8"  response="1100100000100011" foes="1100110000110011" cont="1"/>
         <request index="9"  response="1100000000000010" foes="1100000000100010" cont="1"/>
         <request index="10" response="1010000111000110" foes="1010000111100110" cont="0"/>
-        <request index="11" response="1001000110111110" foes="1001000110111110" cont="1"/>
+        <request index="11" response="1001000110011110" foes="1001000110011110" cont="1"/>
         <request index="12" response="0000000000000000" foes="0000100010001111" cont="0"/>
         <request index="13" response="0000000000000000" foes="0000010001111100" cont="0"/>
         <request index="14" response="0000000000000000" foes="0000001111100010" cont="0"/>
@@ -860,54 +862,54 @@
     <junction id="top1" type="dead_end" x="250.00" y="350.00" incLanes="B1top1_0 B1top1_1" intLanes="" shape="250.00,350.00 255.20,350.00 250.00,350.00" fringe="outer"/>
     <junction id="top2" type="dead_end" x="400.00" y="350.00" incLanes="C1top2_0 C1top2_1" intLanes="" shape="400.00,350.00 405.20,350.00 400.00,350.00" fringe="outer"/>
 
-    <junction id=":A0_12_0" type="internal" x="96.80" y="102.88" incLanes=":A0_0_0" intLanes=":A0_4_0 :A0_8_0 :A0_c0_0 :A0_c3_0"/>
-    <junction id=":A0_13_0" type="internal" x="99.04" y="103.20" incLanes=":A0_2_0 bottom0A0_1" intLanes=":A0_4_0 :A0_5_0 :A0_6_0 :A0_7_0 :A0_10_0 :A0_11_0 :A0_c0_0 :A0_c1_0"/>
-    <junction id=":A0_14_0" type="internal" x="102.88" y="103.20" incLanes=":A0_3_0" intLanes=":A0_7_0 :A0_11_0 :A0_c0_0 :A0_c1_0"/>
-    <junction id=":A0_15_0" type="internal" x="103.20" y="100.96" incLanes=":A0_5_0 left0A0_1" intLanes=":A0_1_0 :A0_2_0 :A0_7_0 :A0_8_0 :A0_9_0 :A0_10_0 :A0_c1_0 :A0_c2_0"/>
-    <junction id=":A0_16_0" type="internal" x="103.20" y="97.12" incLanes=":A0_6_0" intLanes=":A0_2_0 :A0_10_0 :A0_c1_0 :A0_c2_0"/>
-    <junction id=":A0_17_0" type="internal" x="100.96" y="96.80" incLanes=":A0_8_0 A1A0_1" intLanes=":A0_0_0 :A0_1_0 :A0_4_0 :A0_5_0 :A0_10_0 :A0_11_0 :A0_c2_0 :A0_c3_0"/>
-    <junction id=":A0_18_0" type="internal" x="97.12" y="96.80" incLanes=":A0_9_0" intLanes=":A0_1_0 :A0_5_0 :A0_c2_0 :A0_c3_0"/>
-    <junction id=":A0_19_0" type="internal" x="96.80" y="99.04" incLanes=":A0_11_0 B0A0_1" intLanes=":A0_1_0 :A0_2_0 :A0_3_0 :A0_4_0 :A0_7_0 :A0_8_0 :A0_c0_0 :A0_c3_0"/>
-    <junction id=":A1_12_0" type="internal" x="96.80" y="252.88" incLanes=":A1_0_0" intLanes=":A1_4_0 :A1_8_0 :A1_c0_0 :A1_c3_0"/>
-    <junction id=":A1_13_0" type="internal" x="99.04" y="253.20" incLanes=":A1_2_0 A0A1_1" intLanes=":A1_4_0 :A1_5_0 :A1_6_0 :A1_7_0 :A1_10_0 :A1_11_0 :A1_c0_0 :A1_c1_0"/>
-    <junction id=":A1_14_0" type="internal" x="102.88" y="253.20" incLanes=":A1_3_0" intLanes=":A1_7_0 :A1_11_0 :A1_c0_0 :A1_c1_0"/>
-    <junction id=":A1_15_0" type="internal" x="103.20" y="250.96" incLanes=":A1_5_0 left1A1_1" intLanes=":A1_1_0 :A1_2_0 :A1_7_0 :A1_8_0 :A1_9_0 :A1_10_0 :A1_c1_0 :A1_c2_0"/>
-    <junction id=":A1_16_0" type="internal" x="103.20" y="247.12" incLanes=":A1_6_0" intLanes=":A1_2_0 :A1_10_0 :A1_c1_0 :A1_c2_0"/>
-    <junction id=":A1_17_0" type="internal" x="100.96" y="246.80" incLanes=":A1_8_0 top0A1_1" intLanes=":A1_0_0 :A1_1_0 :A1_4_0 :A1_5_0 :A1_10_0 :A1_11_0 :A1_c2_0 :A1_c3_0"/>
-    <junction id=":A1_18_0" type="internal" x="97.12" y="246.80" incLanes=":A1_9_0" intLanes=":A1_1_0 :A1_5_0 :A1_c2_0 :A1_c3_0"/>
-    <junction id=":A1_19_0" type="internal" x="96.80" y="249.04" incLanes=":A1_11_0 B1A1_1" intLanes=":A1_1_0 :A1_2_0 :A1_3_0 :A1_4_0 :A1_7_0 :A1_8_0 :A1_c0_0 :A1_c3_0"/>
-    <junction id=":B0_12_0" type="internal" x="246.80" y="102.88" incLanes=":B0_0_0" intLanes=":B0_4_0 :B0_8_0 :B0_c0_0 :B0_c3_0"/>
-    <junction id=":B0_13_0" type="internal" x="249.04" y="103.20" incLanes=":B0_2_0 bottom1B0_1" intLanes=":B0_4_0 :B0_5_0 :B0_6_0 :B0_7_0 :B0_10_0 :B0_11_0 :B0_c0_0 :B0_c1_0"/>
-    <junction id=":B0_14_0" type="internal" x="252.88" y="103.20" incLanes=":B0_3_0" intLanes=":B0_7_0 :B0_11_0 :B0_c0_0 :B0_c1_0"/>
-    <junction id=":B0_15_0" type="internal" x="253.20" y="100.96" incLanes=":B0_5_0 A0B0_1" intLanes=":B0_1_0 :B0_2_0 :B0_7_0 :B0_8_0 :B0_9_0 :B0_10_0 :B0_c1_0 :B0_c2_0"/>
-    <junction id=":B0_16_0" type="internal" x="253.20" y="97.12" incLanes=":B0_6_0" intLanes=":B0_2_0 :B0_10_0 :B0_c1_0 :B0_c2_0"/>
-    <junction id=":B0_17_0" type="internal" x="250.96" y="96.80" incLanes=":B0_8_0 B1B0_1" intLanes=":B0_0_0 :B0_1_0 :B0_4_0 :B0_5_0 :B0_10_0 :B0_11_0 :B0_c2_0 :B0_c3_0"/>
-    <junction id=":B0_18_0" type="internal" x="247.12" y="96.80" incLanes=":B0_9_0" intLanes=":B0_1_0 :B0_5_0 :B0_c2_0 :B0_c3_0"/>
-    <junction id=":B0_19_0" type="internal" x="246.80" y="99.04" incLanes=":B0_11_0 C0B0_1" intLanes=":B0_1_0 :B0_2_0 :B0_3_0 :B0_4_0 :B0_7_0 :B0_8_0 :B0_c0_0 :B0_c3_0"/>
-    <junction id=":B1_12_0" type="internal" x="246.80" y="252.88" incLanes=":B1_0_0" intLanes=":B1_4_0 :B1_8_0 :B1_c0_0 :B1_c3_0"/>
-    <junction id=":B1_13_0" type="internal" x="249.04" y="253.20" incLanes=":B1_2_0 B0B1_1" intLanes=":B1_4_0 :B1_5_0 :B1_6_0 :B1_7_0 :B1_10_0 :B1_11_0 :B1_c0_0 :B1_c1_0"/>
-    <junction id=":B1_14_0" type="internal" x="252.88" y="253.20" incLanes=":B1_3_0" intLanes=":B1_7_0 :B1_11_0 :B1_c0_0 :B1_c1_0"/>
-    <junction id=":B1_15_0" type="internal" x="253.20" y="250.96" incLanes=":B1_5_0 A1B1_1" intLanes=":B1_1_0 :B1_2_0 :B1_7_0 :B1_8_0 :B1_9_0 :B1_10_0 :B1_c1_0 :B1_c2_0"/>
-    <junction id=":B1_16_0" type="internal" x="253.20" y="247.12" incLanes=":B1_6_0" intLanes=":B1_2_0 :B1_10_0 :B1_c1_0 :B1_c2_0"/>
-    <junction id=":B1_17_0" type="internal" x="250.96" y="246.80" incLanes=":B1_8_0 top1B1_1" intLanes=":B1_0_0 :B1_1_0 :B1_4_0 :B1_5_0 :B1_10_0 :B1_11_0 :B1_c2_0 :B1_c3_0"/>
-    <junction id=":B1_18_0" type="internal" x="247.12" y="246.80" incLanes=":B1_9_0" intLanes=":B1_1_0 :B1_5_0 :B1_c2_0 :B1_c3_0"/>
-    <junction id=":B1_19_0" type="internal" x="246.80" y="249.04" incLanes=":B1_11_0 C1B1_1" intLanes=":B1_1_0 :B1_2_0 :B1_3_0 :B1_4_0 :B1_7_0 :B1_8_0 :B1_c0_0 :B1_c3_0"/>
-    <junction id=":C0_12_0" type="internal" x="396.80" y="102.88" incLanes=":C0_0_0" intLanes=":C0_4_0 :C0_8_0 :C0_c0_0 :C0_c3_0"/>
-    <junction id=":C0_13_0" type="internal" x="399.04" y="103.20" incLanes=":C0_2_0 bottom2C0_1" intLanes=":C0_4_0 :C0_5_0 :C0_6_0 :C0_7_0 :C0_10_0 :C0_11_0 :C0_c0_0 :C0_c1_0"/>
-    <junction id=":C0_14_0" type="internal" x="402.88" y="103.20" incLanes=":C0_3_0" intLanes=":C0_7_0 :C0_11_0 :C0_c0_0 :C0_c1_0"/>
-    <junction id=":C0_15_0" type="internal" x="403.20" y="100.96" incLanes=":C0_5_0 B0C0_1" intLanes=":C0_1_0 :C0_2_0 :C0_7_0 :C0_8_0 :C0_9_0 :C0_10_0 :C0_c1_0 :C0_c2_0"/>
-    <junction id=":C0_16_0" type="internal" x="403.20" y="97.12" incLanes=":C0_6_0" intLanes=":C0_2_0 :C0_10_0 :C0_c1_0 :C0_c2_0"/>
-    <junction id=":C0_17_0" type="internal" x="400.96" y="96.80" incLanes=":C0_8_0 C1C0_1" intLanes=":C0_0_0 :C0_1_0 :C0_4_0 :C0_5_0 :C0_10_0 :C0_11_0 :C0_c2_0 :C0_c3_0"/>
-    <junction id=":C0_18_0" type="internal" x="397.12" y="96.80" incLanes=":C0_9_0" intLanes=":C0_1_0 :C0_5_0 :C0_c2_0 :C0_c3_0"/>
-    <junction id=":C0_19_0" type="internal" x="396.80" y="99.04" incLanes=":C0_11_0 right0C0_1" intLanes=":C0_1_0 :C0_2_0 :C0_3_0 :C0_4_0 :C0_7_0 :C0_8_0 :C0_c0_0 :C0_c3_0"/>
-    <junction id=":C1_12_0" type="internal" x="396.80" y="252.88" incLanes=":C1_0_0" intLanes=":C1_4_0 :C1_8_0 :C1_c0_0 :C1_c3_0"/>
-    <junction id=":C1_13_0" type="internal" x="399.04" y="253.20" incLanes=":C1_2_0 C0C1_1" intLanes=":C1_4_0 :C1_5_0 :C1_6_0 :C1_7_0 :C1_10_0 :C1_11_0 :C1_c0_0 :C1_c1_0"/>
-    <junction id=":C1_14_0" type="internal" x="402.88" y="253.20" incLanes=":C1_3_0" intLanes=":C1_7_0 :C1_11_0 :C1_c0_0 :C1_c1_0"/>
-    <junction id=":C1_15_0" type="internal" x="403.20" y="250.96" incLanes=":C1_5_0 B1C1_1" intLanes=":C1_1_0 :C1_2_0 :C1_7_0 :C1_8_0 :C1_9_0 :C1_10_0 :C1_c1_0 :C1_c2_0"/>
-    <junction id=":C1_16_0" type="internal" x="403.20" y="247.12" incLanes=":C1_6_0" intLanes=":C1_2_0 :C1_10_0 :C1_c1_0 :C1_c2_0"/>
-    <junction id=":C1_17_0" type="internal" x="400.96" y="246.80" incLanes=":C1_8_0 top2C1_1" intLanes=":C1_0_0 :C1_1_0 :C1_4_0 :C1_5_0 :C1_10_0 :C1_11_0 :C1_c2_0 :C1_c3_0"/>
-    <junction id=":C1_18_0" type="internal" x="397.12" y="246.80" incLanes=":C1_9_0" intLanes=":C1_1_0 :C1_5_0 :C1_c2_0 :C1_c3_0"/>
-    <junction id=":C1_19_0" type="internal" x="396.80" y="249.04" incLanes=":C1_11_0 right1C1_1" intLanes=":C1_1_0 :C1_2_0 :C1_3_0 :C1_4_0 :C1_7_0 :C1_8_0 :C1_c0_0 :C1_c3_0"/>
+    <junction id=":A0_12_0" type="internal" x="92.80" y="102.14" incLanes=":A0_0_0" intLanes=":A0_4_0 :A0_8_0 :A0_c0_0 :A0_c3_0"/>
+    <junction id=":A0_13_0" type="internal" x="99.07" y="106.05" incLanes=":A0_2_0 bottom0A0_1" intLanes=":A0_4_0 :A0_5_0 :A0_6_0 :A0_7_0 :A0_10_0 :A0_11_0 :A0_c0_0 :A0_c1_0"/>
+    <junction id=":A0_14_0" type="internal" x="102.14" y="107.20" incLanes=":A0_3_0" intLanes=":A0_7_0 :A0_11_0 :A0_c0_0 :A0_c1_0"/>
+    <junction id=":A0_15_0" type="internal" x="106.05" y="100.93" incLanes=":A0_5_0 left0A0_1" intLanes=":A0_1_0 :A0_2_0 :A0_7_0 :A0_8_0 :A0_9_0 :A0_10_0 :A0_c1_0 :A0_c2_0"/>
+    <junction id=":A0_16_0" type="internal" x="107.20" y="97.86" incLanes=":A0_6_0" intLanes=":A0_2_0 :A0_10_0 :A0_c1_0 :A0_c2_0"/>
+    <junction id=":A0_17_0" type="internal" x="100.93" y="93.95" incLanes=":A0_8_0 A1A0_1" intLanes=":A0_0_0 :A0_1_0 :A0_4_0 :A0_5_0 :A0_10_0 :A0_11_0 :A0_c2_0 :A0_c3_0"/>
+    <junction id=":A0_18_0" type="internal" x="97.86" y="92.80" incLanes=":A0_9_0" intLanes=":A0_1_0 :A0_5_0 :A0_c2_0 :A0_c3_0"/>
+    <junction id=":A0_19_0" type="internal" x="93.95" y="99.07" incLanes=":A0_11_0 B0A0_1" intLanes=":A0_1_0 :A0_2_0 :A0_3_0 :A0_4_0 :A0_7_0 :A0_8_0 :A0_c0_0 :A0_c3_0"/>
+    <junction id=":A1_12_0" type="internal" x="92.80" y="252.14" incLanes=":A1_0_0" intLanes=":A1_4_0 :A1_8_0 :A1_c0_0 :A1_c3_0"/>
+    <junction id=":A1_13_0" type="internal" x="99.07" y="256.05" incLanes=":A1_2_0 A0A1_1" intLanes=":A1_4_0 :A1_5_0 :A1_6_0 :A1_7_0 :A1_10_0 :A1_11_0 :A1_c0_0 :A1_c1_0"/>
+    <junction id=":A1_14_0" type="internal" x="102.14" y="257.20" incLanes=":A1_3_0" intLanes=":A1_7_0 :A1_11_0 :A1_c0_0 :A1_c1_0"/>
+    <junction id=":A1_15_0" type="internal" x="106.05" y="250.93" incLanes=":A1_5_0 left1A1_1" intLanes=":A1_1_0 :A1_2_0 :A1_7_0 :A1_8_0 :A1_9_0 :A1_10_0 :A1_c1_0 :A1_c2_0"/>
+    <junction id=":A1_16_0" type="internal" x="107.20" y="247.86" incLanes=":A1_6_0" intLanes=":A1_2_0 :A1_10_0 :A1_c1_0 :A1_c2_0"/>
+    <junction id=":A1_17_0" type="internal" x="100.93" y="243.95" incLanes=":A1_8_0 top0A1_1" intLanes=":A1_0_0 :A1_1_0 :A1_4_0 :A1_5_0 :A1_10_0 :A1_11_0 :A1_c2_0 :A1_c3_0"/>
+    <junction id=":A1_18_0" type="internal" x="97.86" y="242.80" incLanes=":A1_9_0" intLanes=":A1_1_0 :A1_5_0 :A1_c2_0 :A1_c3_0"/>
+    <junction id=":A1_19_0" type="internal" x="93.95" y="249.07" incLanes=":A1_11_0 B1A1_1" intLanes=":A1_1_0 :A1_2_0 :A1_3_0 :A1_4_0 :A1_7_0 :A1_8_0 :A1_c0_0 :A1_c3_0"/>
+    <junction id=":B0_12_0" type="internal" x="242.80" y="102.14" incLanes=":B0_0_0" intLanes=":B0_4_0 :B0_8_0 :B0_c0_0 :B0_c3_0"/>
+    <junction id=":B0_13_0" type="internal" x="249.07" y="106.05" incLanes=":B0_2_0 bottom1B0_1" intLanes=":B0_4_0 :B0_5_0 :B0_6_0 :B0_7_0 :B0_10_0 :B0_11_0 :B0_c0_0 :B0_c1_0"/>
+    <junction id=":B0_14_0" type="internal" x="252.14" y="107.20" incLanes=":B0_3_0" intLanes=":B0_7_0 :B0_11_0 :B0_c0_0 :B0_c1_0"/>
+    <junction id=":B0_15_0" type="internal" x="256.05" y="100.93" incLanes=":B0_5_0 A0B0_1" intLanes=":B0_1_0 :B0_2_0 :B0_7_0 :B0_8_0 :B0_9_0 :B0_10_0 :B0_c1_0 :B0_c2_0"/>
+    <junction id=":B0_16_0" type="internal" x="257.20" y="97.86" incLanes=":B0_6_0" intLanes=":B0_2_0 :B0_10_0 :B0_c1_0 :B0_c2_0"/>
+    <junction id=":B0_17_0" type="internal" x="250.93" y="93.95" incLanes=":B0_8_0 B1B0_1" intLanes=":B0_0_0 :B0_1_0 :B0_4_0 :B0_5_0 :B0_10_0 :B0_11_0 :B0_c2_0 :B0_c3_0"/>
+    <junction id=":B0_18_0" type="internal" x="247.86" y="92.80" incLanes=":B0_9_0" intLanes=":B0_1_0 :B0_5_0 :B0_c2_0 :B0_c3_0"/>
+    <junction id=":B0_19_0" type="internal" x="243.95" y="99.07" incLanes=":B0_11_0 C0B0_1" intLanes=":B0_1_0 :B0_2_0 :B0_3_0 :B0_4_0 :B0_7_0 :B0_8_0 :B0_c0_0 :B0_c3_0"/>
+    <junction id=":B1_12_0" type="internal" x="242.80" y="252.14" incLanes=":B1_0_0" intLanes=":B1_4_0 :B1_8_0 :B1_c0_0 :B1_c3_0"/>
+    <junction id=":B1_13_0" type="internal" x="249.07" y="256.05" incLanes=":B1_2_0 B0B1_1" intLanes=":B1_4_0 :B1_5_0 :B1_6_0 :B1_7_0 :B1_10_0 :B1_11_0 :B1_c0_0 :B1_c1_0"/>
+    <junction id=":B1_14_0" type="internal" x="252.14" y="257.20" incLanes=":B1_3_0" intLanes=":B1_7_0 :B1_11_0 :B1_c0_0 :B1_c1_0"/>
+    <junction id=":B1_15_0" type="internal" x="256.05" y="250.93" incLanes=":B1_5_0 A1B1_1" intLanes=":B1_1_0 :B1_2_0 :B1_7_0 :B1_8_0 :B1_9_0 :B1_10_0 :B1_c1_0 :B1_c2_0"/>
+    <junction id=":B1_16_0" type="internal" x="257.20" y="247.86" incLanes=":B1_6_0" intLanes=":B1_2_0 :B1_10_0 :B1_c1_0 :B1_c2_0"/>
+    <junction id=":B1_17_0" type="internal" x="250.93" y="243.95" incLanes=":B1_8_0 top1B1_1" intLanes=":B1_0_0 :B1_1_0 :B1_4_0 :B1_5_0 :B1_10_0 :B1_11_0 :B1_c2_0 :B1_c3_0"/>
+    <junction id=":B1_18_0" type="internal" x="247.86" y="242.80" incLanes=":B1_9_0" intLanes=":B1_1_0 :B1_5_0 :B1_c2_0 :B1_c3_0"/>
+    <junction id=":B1_19_0" type="internal" x="243.95" y="249.07" incLanes=":B1_11_0 C1B1_1" intLanes=":B1_1_0 :B1_2_0 :B1_3_0 :B1_4_0 :B1_7_0 :B1_8_0 :B1_c0_0 :B1_c3_0"/>
+    <junction id=":C0_12_0" type="internal" x="392.80" y="102.14" incLanes=":C0_0_0" intLanes=":C0_4_0 :C0_8_0 :C0_c0_0 :C0_c3_0"/>
+    <junction id=":C0_13_0" type="internal" x="399.07" y="106.05" incLanes=":C0_2_0 bottom2C0_1" intLanes=":C0_4_0 :C0_5_0 :C0_6_0 :C0_7_0 :C0_10_0 :C0_11_0 :C0_c0_0 :C0_c1_0"/>
+    <junction id=":C0_14_0" type="internal" x="402.14" y="107.20" incLanes=":C0_3_0" intLanes=":C0_7_0 :C0_11_0 :C0_c0_0 :C0_c1_0"/>
+    <junction id=":C0_15_0" type="internal" x="406.05" y="100.93" incLanes=":C0_5_0 B0C0_1" intLanes=":C0_1_0 :C0_2_0 :C0_7_0 :C0_8_0 :C0_9_0 :C0_10_0 :C0_c1_0 :C0_c2_0"/>
+    <junction id=":C0_16_0" type="internal" x="407.20" y="97.86" incLanes=":C0_6_0" intLanes=":C0_2_0 :C0_10_0 :C0_c1_0 :C0_c2_0"/>
+    <junction id=":C0_17_0" type="internal" x="400.93" y="93.95" incLanes=":C0_8_0 C1C0_1" intLanes=":C0_0_0 :C0_1_0 :C0_4_0 :C0_5_0 :C0_10_0 :C0_11_0 :C0_c2_0 :C0_c3_0"/>
+    <junction id=":C0_18_0" type="internal" x="397.86" y="92.80" incLanes=":C0_9_0" intLanes=":C0_1_0 :C0_5_0 :C0_c2_0 :C0_c3_0"/>
+    <junction id=":C0_19_0" type="internal" x="393.95" y="99.07" incLanes=":C0_11_0 right0C0_1" intLanes=":C0_1_0 :C0_2_0 :C0_3_0 :C0_4_0 :C0_7_0 :C0_8_0 :C0_c0_0 :C0_c3_0"/>
+    <junction id=":C1_12_0" type="internal" x="392.80" y="252.14" incLanes=":C1_0_0" intLanes=":C1_4_0 :C1_8_0 :C1_c0_0 :C1_c3_0"/>
+    <junction id=":C1_13_0" type="internal" x="399.07" y="256.05" incLanes=":C1_2_0 C0C1_1" intLanes=":C1_4_0 :C1_5_0 :C1_6_0 :C1_7_0 :C1_10_0 :C1_11_0 :C1_c0_0 :C1_c1_0"/>
+    <junction id=":C1_14_0" type="internal" x="402.14" y="257.20" incLanes=":C1_3_0" intLanes=":C1_7_0 :C1_11_0 :C1_c0_0 :C1_c1_0"/>
+    <junction id=":C1_15_0" type="internal" x="406.05" y="250.93" incLanes=":C1_5_0 B1C1_1" intLanes=":C1_1_0 :C1_2_0 :C1_7_0 :C1_8_0 :C1_9_0 :C1_10_0 :C1_c1_0 :C1_c2_0"/>
+    <junction id=":C1_16_0" type="internal" x="407.20" y="247.86" incLanes=":C1_6_0" intLanes=":C1_2_0 :C1_10_0 :C1_c1_0 :C1_c2_0"/>
+    <junction id=":C1_17_0" type="internal" x="400.93" y="243.95" incLanes=":C1_8_0 top2C1_1" intLanes=":C1_0_0 :C1_1_0 :C1_4_0 :C1_5_0 :C1_10_0 :C1_11_0 :C1_c2_0 :C1_c3_0"/>
+    <junction id=":C1_18_0" type="internal" x="397.86" y="242.80" incLanes=":C1_9_0" intLanes=":C1_1_0 :C1_5_0 :C1_c2_0 :C1_c3_0"/>
+    <junction id=":C1_19_0" type="internal" x="393.95" y="249.07" incLanes=":C1_11_0 right1C1_1" intLanes=":C1_1_0 :C1_2_0 :C1_3_0 :C1_4_0 :C1_7_0 :C1_8_0 :C1_c0_0 :C1_c3_0"/>
 
     <connection from="A0A1" to="A1B1" fromLane="1" toLane="1" via=":A1_6_0" tl="A1" linkIndex="6" dir="r" state="o"/>
     <connection from="A0A1" to="A1top0" fromLane="1" toLane="1" via=":A1_7_0" tl="A1" linkIndex="7" dir="s" state="o"/>

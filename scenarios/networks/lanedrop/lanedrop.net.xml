@@ -13,8 +13,13 @@
         <output-file value="lanedrop/lanedrop.net.xml"/>
     </output>
 
+    <building_defaults>
+        <default.junctions.radius value="8"/>
+    </building_defaults>
+
     <junctions>
         <no-turnarounds value="true"/>
+        <junctions.internal-link-detail value="20"/>
     </junctions>
 
     <report>
@@ -24,31 +29,31 @@
 </configuration>
 -->
 
-<net version="1.9" junctionCornerDetail="5" limitTurnSpeed="5.50" xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance" xsi:noNamespaceSchemaLocation="http://sumo.dlr.de/xsd/net_file.xsd">
+<net version="1.9" junctionCornerDetail="5" junctionLinkDetail="20" limitTurnSpeed="5.50" xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance" xsi:noNamespaceSchemaLocation="http://sumo.dlr.de/xsd/net_file.xsd">
 
-    <location netOffset="600.00,0.00" convBoundary="0.00,0.00,1300.00,0.00" origBoundary="-600.00,0.00,700.00,0.00" projParameter="!"/>
+    <location netOffset="600.00,0.00" convBoundary="0.00,0.00,1300.00,0.00" origBoundary="-600.00,-6.40,700.00,0.00" projParameter="!"/>
 
     <edge id=":d_0" function="internal">
-        <lane id=":d_0_0" index="0" speed="13.89" length="8.40" shape="596.00,-4.80 598.46,-4.30 600.00,-3.20 601.54,-2.10 604.00,-1.60"/>
-        <lane id=":d_0_1" index="1" speed="13.89" length="8.40" shape="596.00,-1.60 604.00,-1.60"/>
+        <lane id=":d_0_0" index="0" speed="13.89" length="64.05" shape="544.00,-4.80 548.00,-4.76 552.00,-4.66 556.00,-4.50 560.00,-4.30 564.00,-4.06 568.00,-3.79 572.00,-3.50 576.00,-3.20 580.00,-2.90 584.00,-2.61 588.00,-2.34 592.00,-2.10 596.00,-1.90 600.00,-1.74 604.00,-1.64 608.00,-1.60"/>
+        <lane id=":d_0_1" index="1" speed="13.89" length="64.05" shape="544.00,-1.60 608.00,-1.60"/>
     </edge>
 
     <edge id="one" from="d" to="v" priority="2">
-        <lane id="one_0" index="0" speed="13.89" length="696.00" shape="604.00,-1.60 1300.00,-1.60"/>
+        <lane id="one_0" index="0" speed="13.89" length="692.00" shape="608.00,-1.60 1300.00,-1.60"/>
     </edge>
     <edge id="two" from="u" to="d" priority="2">
-        <lane id="two_0" index="0" speed="13.89" length="596.00" shape="0.00,-4.80 596.00,-4.80"/>
-        <lane id="two_1" index="1" speed="13.89" length="596.00" shape="0.00,-1.60 596.00,-1.60"/>
+        <lane id="two_0" index="0" speed="13.89" length="544.00" shape="0.00,-4.80 544.00,-4.80"/>
+        <lane id="two_1" index="1" speed="13.89" length="544.00" shape="0.00,-1.60 544.00,-1.60"/>
     </edge>
 
-    <junction id="d" type="zipper" x="600.00" y="0.00" incLanes="two_0 two_1" intLanes=":d_0_0 :d_0_1" shape="604.00,0.00 604.00,-3.20 600.97,-4.03 599.03,-5.57 597.79,-6.16 596.00,-6.40 596.00,0.00">
+    <junction id="d" type="zipper" x="600.00" y="0.00" incLanes="two_0 two_1" intLanes=":d_0_0 :d_0_1" shape="544.00,0.00 608.00,0.00 608.00,-3.20 544.00,-6.40" customShape="1">
         <request index="0" response="10" foes="10" cont="0"/>
         <request index="1" response="01" foes="01" cont="0"/>
     </junction>
     <junction id="u" type="dead_end" x="0.00" y="0.00" incLanes="" intLanes="" shape="0.00,0.00 0.00,-6.40"/>
     <junction id="v" type="dead_end" x="1300.00" y="0.00" incLanes="one_0" intLanes="" shape="1300.00,-3.20 1300.00,0.00"/>
 
-    <connection from="two" to="one" fromLane="0" toLane="0" via=":d_0_0" dir="s" state="Z"/>
+    <connection from="two" to="one" fromLane="0" toLane="0" shape="544.00,-4.80 548.00,-4.76 552.00,-4.66 556.00,-4.50 560.00,-4.30 564.00,-4.06 568.00,-3.79 572.00,-3.50 576.00,-3.20 580.00,-2.90 584.00,-2.61 588.00,-2.34 592.00,-2.10 596.00,-1.90 600.00,-1.74 604.00,-1.64 608.00,-1.60" via=":d_0_0" dir="s" state="Z"/>
     <connection from="two" to="one" fromLane="1" toLane="0" via=":d_0_1" dir="s" state="Z"/>
 
     <connection from=":d_0" to="one" fromLane="0" toLane="0" dir="s" state="M"/>

@@ -13,8 +13,13 @@
         <output-file value="merge/merge.net.xml"/>
     </output>
 
+    <building_defaults>
+        <default.junctions.radius value="8"/>
+    </building_defaults>
+
     <junctions>
         <no-turnarounds value="true"/>
+        <junctions.internal-link-detail value="20"/>
     </junctions>
 
     <report>
@@ -24,16 +29,16 @@
 </configuration>
 -->
 
-<net version="1.9" junctionCornerDetail="5" limitTurnSpeed="5.50" xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance" xsi:noNamespaceSchemaLocation="http://sumo.dlr.de/xsd/net_file.xsd">
+<net version="1.9" junctionCornerDetail="5" junctionLinkDetail="20" limitTurnSpeed="5.50" xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance" xsi:noNamespaceSchemaLocation="http://sumo.dlr.de/xsd/net_file.xsd">
 
     <location netOffset="900.00,100.00" convBoundary="0.00,0.00,1900.00,100.00" origBoundary="-900.00,-100.00,1000.00,0.00" projParameter="!"/>
 
     <edge id=":a_0" function="internal">
-        <lane id=":a_0_0" index="0" speed="25.00" length="8.00" shape="1116.00,95.20 1124.00,95.20"/>
-        <lane id=":a_0_1" index="1" speed="25.00" length="8.00" shape="1116.00,98.40 1124.00,98.40"/>
+        <lane id=":a_0_0" index="0" speed="25.00" length="16.00" shape="1112.00,95.20 1128.00,95.20"/>
+        <lane id=":a_0_1" index="1" speed="25.00" length="16.00" shape="1112.00,98.40 1128.00,98.40"/>
     </edge>
     <edge id=":m_0" function="internal">
-        <lane id=":m_0_0" index="0" speed="20.84" length="3.31" shape="866.53,91.67 867.50,91.86 868.16,91.96 868.83,91.99 869.82,92.00"/>
+        <lane id=":m_0_0" index="0" speed="20.84" length="3.31" shape="866.53,91.67 866.77,91.72 866.99,91.77 867.19,91.81 867.37,91.84 867.54,91.87 867.69,91.90 867.83,91.92 867.97,91.94 868.10,91.95 868.23,91.96 868.36,91.98 868.50,91.98 868.64,91.99 868.79,91.99 868.96,92.00 869.14,92.00 869.35,92.00 869.57,92.00 869.82,92.00"/>
     </edge>
     <edge id=":m_1" function="internal">
         <lane id=":m_1_0" index="0" speed="25.00" length="3.32" shape="866.50,95.20 869.82,95.20"/>
@@ -41,28 +46,28 @@
     </edge>
 
     <edge id="accel" from="m" to="a" priority="3">
-        <lane id="accel_0" index="0" speed="25.00" length="246.18" acceleration="1" shape="869.82,92.00 1116.00,92.00"/>
-        <lane id="accel_1" index="1" speed="25.00" length="246.18" shape="869.82,95.20 1116.00,95.20"/>
-        <lane id="accel_2" index="2" speed="25.00" length="246.18" shape="869.82,98.40 1116.00,98.40"/>
+        <lane id="accel_0" index="0" speed="25.00" length="242.18" acceleration="1" shape="869.82,92.00 1112.00,92.00"/>
+        <lane id="accel_1" index="1" speed="25.00" length="242.18" shape="869.82,95.20 1112.00,95.20"/>
+        <lane id="accel_2" index="2" speed="25.00" length="242.18" shape="869.82,98.40 1112.00,98.40"/>
     </edge>
     <edge id="main_in" from="w" to="m" priority="3">
         <lane id="main_in_0" index="0" speed="25.00" length="866.50" shape="0.00,95.20 866.50,95.20"/>
         <lane id="main_in_1" index="1" speed="25.00" length="866.50" shape="0.00,98.40 866.50,98.40"/>
     </edge>
     <edge id="main_out" from="a" to="e" priority="3">
-        <lane id="main_out_0" index="0" speed="25.00" length="776.00" shape="1124.00,95.20 1900.00,95.20"/>
-        <lane id="main_out_1" index="1" speed="25.00" length="776.00" shape="1124.00,98.40 1900.00,98.40"/>
+        <lane id="main_out_0" index="0" speed="25.00" length="772.00" shape="1128.00,95.20 1900.00,95.20"/>
+        <lane id="main_out_1" index="1" speed="25.00" length="772.00" shape="1128.00,98.40 1900.00,98.40"/>
     </edge>
     <edge id="ramp" from="r" to="m" priority="1">
         <lane id="ramp_0" index="0" speed="16.67" length="475.45" shape="400.31,-1.57 866.53,91.67"/>
     </edge>
 
-    <junction id="a" type="priority" x="1120.00" y="100.00" incLanes="accel_0 accel_1 accel_2" intLanes=":a_0_0 :a_0_1" shape="1124.00,100.00 1124.00,93.60 1120.97,92.77 1119.03,91.23 1117.79,90.64 1116.00,90.40 1116.00,100.00">
+    <junction id="a" type="priority" x="1120.00" y="100.00" incLanes="accel_0 accel_1 accel_2" intLanes=":a_0_0 :a_0_1" shape="1128.00,100.00 1128.00,93.60 1124.55,93.36 1122.04,92.77 1117.96,91.23 1115.45,90.64 1112.00,90.40 1112.00,100.00" radius="8.00">
         <request index="0" response="00" foes="00" cont="0"/>
         <request index="1" response="00" foes="00" cont="0"/>
     </junction>
     <junction id="e" type="dead_end" x="1900.00" y="100.00" incLanes="main_out_0 main_out_1" intLanes="" shape="1900.00,93.60 1900.00,100.00"/>
-    <junction id="m" type="priority" x="900.00" y="100.00" incLanes="ramp_0 main_in_0 main_in_1" intLanes=":m_0_0 :m_1_0 :m_1_1" shape="869.82,100.00 869.82,90.40 868.71,90.39 868.32,90.36 867.94,90.31 867.47,90.23 866.85,90.11 866.22,93.24 866.50,93.60 866.50,100.00">
+    <junction id="m" type="priority" x="900.00" y="100.00" incLanes="ramp_0 main_in_0 main_in_1" intLanes=":m_0_0 :m_1_0 :m_1_1" shape="869.82,100.00 869.82,90.40 868.71,90.39 868.32,90.36 867.94,90.31 867.47,90.23 866.85,90.11 866.22,93.24 866.50,93.60 866.50,100.00" radius="1.50">
         <request index="0" response="000" foes="000" cont="0"/>
         <request index="1" response="000" foes="000" cont="0"/>
         <request index="2" response="000" foes="000" cont="0"/>

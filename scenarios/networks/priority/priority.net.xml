@@ -12,8 +12,13 @@
         <output-file value="priority/priority.net.xml"/>
     </output>
 
+    <building_defaults>
+        <default.junctions.radius value="8"/>
+    </building_defaults>
+
     <junctions>
         <no-turnarounds value="true"/>
+        <junctions.internal-link-detail value="20"/>
     </junctions>
 
     <report>
@@ -23,99 +28,99 @@
 </configuration>
 -->
 
-<net version="1.9" junctionCornerDetail="5" limitTurnSpeed="5.50" xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance" xsi:noNamespaceSchemaLocation="http://sumo.dlr.de/xsd/net_file.xsd">
+<net version="1.9" junctionCornerDetail="5" junctionLinkDetail="20" limitTurnSpeed="5.50" xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance" xsi:noNamespaceSchemaLocation="http://sumo.dlr.de/xsd/net_file.xsd">
 
     <location netOffset="400.00,400.00" convBoundary="0.00,0.00,800.00,800.00" origBoundary="-400.00,-400.00,400.00,400.00" projParameter="!"/>
 
     <edge id=":C_0" function="internal">
-        <lane id=":C_0_0" index="0" speed="6.51" length="9.03" shape="398.40,407.20 398.05,404.75 397.00,403.00 395.25,401.95 392.80,401.60"/>
+        <lane id=":C_0_0" index="0" speed="8.36" length="15.58" shape="398.40,411.20 398.37,410.22 398.29,409.29 398.16,408.41 397.97,407.58 397.74,406.81 397.44,406.09 397.10,405.43 396.70,404.82 396.25,404.26 395.74,403.75 395.18,403.30 394.57,402.90 393.91,402.56 393.19,402.26 392.42,402.03 391.59,401.84 390.71,401.71 389.78,401.63 388.80,401.60"/>
     </edge>
     <edge id=":C_1" function="internal">
-        <lane id=":C_1_0" index="0" speed="11.11" length="14.40" shape="398.40,407.20 398.40,392.80"/>
+        <lane id=":C_1_0" index="0" speed="11.11" length="22.40" shape="398.40,411.20 398.40,388.80"/>
     </edge>
     <edge id=":C_2" function="internal">
-        <lane id=":C_2_0" index="0" speed="8.00" length="14.19" shape="398.40,407.20 398.95,403.35 400.60,400.60 403.35,398.95 407.20,398.40"/>
+        <lane id=":C_2_0" index="0" speed="9.57" length="20.77" shape="398.40,411.20 398.44,409.89 398.54,408.65 398.72,407.48 398.97,406.38 399.29,405.35 399.68,404.39 400.14,403.51 400.67,402.69 401.27,401.95 401.95,401.27 402.69,400.67 403.51,400.14 404.39,399.68 405.35,399.29 406.38,398.97 407.48,398.72 408.65,398.54 409.89,398.44 411.20,398.40"/>
     </edge>
     <edge id=":C_3" function="internal">
-        <lane id=":C_3_0" index="0" speed="6.51" length="9.03" shape="407.20,401.60 404.75,401.95 403.00,403.00 401.95,404.75 401.60,407.20"/>
+        <lane id=":C_3_0" index="0" speed="8.36" length="15.58" shape="411.20,401.60 410.22,401.63 409.29,401.71 408.41,401.84 407.58,402.03 406.81,402.26 406.09,402.56 405.43,402.90 404.82,403.30 404.26,403.75 403.75,404.26 403.30,404.82 402.90,405.43 402.56,406.09 402.26,406.81 402.03,407.58 401.84,408.41 401.71,409.29 401.63,410.22 401.60,411.20"/>
     </edge>
     <edge id=":C_4" function="internal">
-        <lane id=":C_4_0" index="0" speed="13.89" length="14.40" shape="407.20,401.60 392.80,401.60"/>
+        <lane id=":C_4_0" index="0" speed="13.89" length="22.40" shape="411.20,401.60 388.80,401.60"/>
     </edge>
     <edge id=":C_5" function="internal">
-        <lane id=":C_5_0" index="0" speed="8.00" length="4.07" shape="407.20,401.60 403.35,401.05 403.20,400.96"/>
+        <lane id=":C_5_0" index="0" speed="9.57" length="5.21" shape="411.20,401.60 409.89,401.56 408.65,401.46 407.48,401.28 406.38,401.03 406.05,400.93"/>
     </edge>
     <edge id=":C_12" function="internal">
-        <lane id=":C_12_0" index="0" speed="8.00" length="10.13" shape="403.20,400.96 400.60,399.40 398.95,396.65 398.40,392.80"/>
+        <lane id=":C_12_0" index="0" speed="9.57" length="15.56" shape="406.05,400.93 405.35,400.71 404.39,400.32 403.51,399.86 402.69,399.33 401.95,398.73 401.27,398.05 400.67,397.31 400.14,396.49 399.68,395.61 399.29,394.65 398.97,393.62 398.72,392.52 398.54,391.35 398.44,390.11 398.40,388.80"/>
     </edge>
     <edge id=":C_6" function="internal">
-        <lane id=":C_6_0" index="0" speed="6.51" length="9.03" shape="401.60,392.80 401.95,395.25 403.00,397.00 404.75,398.05 407.20,398.40"/>
+        <lane id=":C_6_0" index="0" speed="8.36" length="15.58" shape="401.60,388.80 401.63,389.78 401.71,390.71 401.84,391.59 402.03,392.42 402.26,393.19 402.56,393.91 402.90,394.57 403.30,395.18 403.75,395.74 404.26,396.25 404.82,396.70 405.43,397.10 406.09,397.44 406.81,397.74 407.58,397.97 408.41,398.16 409.29,398.29 410.22,398.37 411.20,398.40"/>
     </edge>
     <edge id=":C_7" function="internal">
-        <lane id=":C_7_0" index="0" speed="11.11" length="14.40" shape="401.60,392.80 401.60,407.20"/>
+        <lane id=":C_7_0" index="0" speed="11.11" length="22.40" shape="401.60,388.80 401.60,411.20"/>
     </edge>
     <edge id=":C_8" function="internal">
-        <lane id=":C_8_0" index="0" speed="8.00" length="14.19" shape="401.60,392.80 401.05,396.65 399.40,399.40 396.65,401.05 392.80,401.60"/>
+        <lane id=":C_8_0" index="0" speed="9.57" length="20.77" shape="401.60,388.80 401.56,390.11 401.46,391.35 401.28,392.52 401.03,393.62 400.71,394.65 400.32,395.61 399.86,396.49 399.33,397.31 398.73,398.05 398.05,398.73 397.31,399.33 396.49,399.86 395.61,400.32 394.65,400.71 393.62,401.03 392.52,401.28 391.35,401.46 390.11,401.56 388.80,401.60"/>
     </edge>
     <edge id=":C_9" function="internal">
-        <lane id=":C_9_0" index="0" speed="6.51" length="9.03" shape="392.80,398.40 395.25,398.05 397.00,397.00 398.05,395.25 398.40,392.80"/>
+        <lane id=":C_9_0" index="0" speed="8.36" length="15.58" shape="388.80,398.40 389.78,398.37 390.71,398.29 391.59,398.16 392.42,397.97 393.19,397.74 393.91,397.44 394.57,397.10 395.18,396.70 395.74,396.25 396.25,395.74 396.70,395.18 397.10,394.57 397.44,393.91 397.74,393.19 397.97,392.42 398.16,391.59 398.29,390.71 398.37,389.78 398.40,388.80"/>
     </edge>
     <edge id=":C_10" function="internal">
-        <lane id=":C_10_0" index="0" speed="13.89" length="14.40" shape="392.80,398.40 407.20,398.40"/>
+        <lane id=":C_10_0" index="0" speed="13.89" length="22.40" shape="388.80,398.40 411.20,398.40"/>
     </edge>
     <edge id=":C_11" function="internal">
-        <lane id=":C_11_0" index="0" speed="8.00" length="4.07" shape="392.80,398.40 396.65,398.95 396.80,399.04"/>
+        <lane id=":C_11_0" index="0" speed="9.57" length="5.21" shape="388.80,398.40 390.11,398.44 391.35,398.54 392.52,398.72 393.62,398.97 393.95,399.07"/>
     </edge>
     <edge id=":C_13" function="internal">
-        <lane id=":C_13_0" index="0" speed="8.00" length="10.13" shape="396.80,399.04 399.40,400.60 401.05,403.35 401.60,407.20"/>
+        <lane id=":C_13_0" index="0" speed="9.57" length="15.56" shape="393.95,399.07 394.65,399.29 395.61,399.68 396.49,400.14 397.31,400.67 398.05,401.27 398.73,401.95 399.33,402.69 399.86,403.51 400.32,404.39 400.71,405.35 401.03,406.38 401.28,407.48 401.46,408.65 401.56,409.89 401.60,411.20"/>
     </edge>
 
     <edge id="CE" from="C" to="E" priority="3">
-        <lane id="CE_0" index="0" speed="13.89" length="392.80" shape="407.20,398.40 800.00,398.40"/>
+        <lane id="CE_0" index="0" speed="13.89" length="388.80" shape="411.20,398.40 800.00,398.40"/>
     </edge>
     <edge id="CN" from="C" to="N" priority="1">
-        <lane id="CN_0" index="0" speed="11.11" length="392.80" shape="401.60,407.20 401.60,800.00"/>
+        <lane id="CN_0" index="0" speed="11.11" length="388.80" shape="401.60,411.20 401.60,800.00"/>
     </edge>
     <edge id="CS" from="C" to="S" priority="1">
-        <lane id="CS_0" index="0" speed="11.11" length="392.80" shape="398.40,392.80 398.40,0.00"/>
+        <lane id="CS_0" index="0" speed="11.11" length="388.80" shape="398.40,388.80 398.40,0.00"/>
     </edge>
     <edge id="CW" from="C" to="W" priority="3">
-        <lane id="CW_0" index="0" speed="13.89" length="392.80" shape="392.80,401.60 0.00,401.60"/>
+        <lane id="CW_0" index="0" speed="13.89" length="388.80" shape="388.80,401.60 0.00,401.60"/>
     </edge>
     <edge id="EC" from="E" to="C" priority="3">
-        <lane id="EC_0" index="0" speed="13.89" length="392.80" shape="800.00,401.60 407.20,401.60"/>
+        <lane id="EC_0" index="0" speed="13.89" length="388.80" shape="800.00,401.60 411.20,401.60"/>
     </edge>
     <edge id="NC" from="N" to="C" priority="1">
-        <lane id="NC_0" index="0" speed="11.11" length="392.80" shape="398.40,800.00 398.40,407.20"/>
+        <lane id="NC_0" index="0" speed="11.11" length="388.80" shape="398.40,800.00 398.40,411.20"/>
     </edge>
     <edge id="SC" from="S" to="C" priority="1">
-        <lane id="SC_0" index="0" speed="11.11" length="392.80" shape="401.60,0.00 401.60,392.80"/>
+        <lane id="SC_0" index="0" speed="11.11" length="388.80" shape="401.60,0.00 401.60,388.80"/>
     </edge>
     <edge id="WC" from="W" to="C" priority="3">
-        <lane id="WC_0" index="0" speed="13.89" length="392.80" shape="0.00,398.40 392.80,398.40"/>
+        <lane id="WC_0" index="0" speed="13.89" length="388.80" shape="0.00,398.40 388.80,398.40"/>
     </edge>
 
-    <junction id="C" type="priority" x="400.00" y="400.00" incLanes="NC_0 EC_0 SC_0 WC_0" intLanes=":C_0_0 :C_1_0 :C_2_0 :C_3_0 :C_4_0 :C_12_0 :C_6_0 :C_7_0 :C_8_0 :C_9_0 :C_10_0 :C_13_0" shape="396.80,407.20 403.20,407.20 403.64,404.98 404.20,404.20 404.98,403.64 405.98,403.31 407.20,403.20 407.20,396.80 404.98,396.36 404.20,395.80 403.64,395.02 403.31,394.02 403.20,392.80 396.80,392.80 396.36,395.02 395.80,395.80 395.02,396.36 394.02,396.69 392.80,396.80 392.80,403.20 395.02,403.64 395.80,404.20 396.36,404.98 396.69,405.98">
+    <junction id="C" type="priority" x="400.00" y="400.00" incLanes="NC_0 EC_0 SC_0 WC_0" intLanes=":C_0_0 :C_1_0 :C_2_0 :C_3_0 :C_4_0 :C_12_0 :C_6_0 :C_7_0 :C_8_0 :C_9_0 :C_10_0 :C_13_0" shape="396.80,411.20 403.20,411.20 403.42,408.76 404.09,406.76 405.20,405.20 406.76,404.09 408.76,403.42 411.20,403.20 411.20,396.80 408.76,396.58 406.76,395.91 405.20,394.80 404.09,393.24 403.42,391.24 403.20,388.80 396.80,388.80 396.58,391.24 395.91,393.24 394.80,394.80 393.24,395.91 391.24,396.58 388.80,396.80 388.80,403.20 391.24,403.42 393.24,404.09 394.80,405.20 395.91,406.76 396.58,408.76" radius="8.00">
         <request index="0"  response="000000010000" foes="000100010000" cont="0"/>
         <request index="1"  response="111000110000" foes="111100110000" cont="0"/>
-        <request index="2"  response="110111110000" foes="110111110000" cont="0"/>
+        <request index="2"  response="110011110000" foes="110011110000" cont="0"/>
         <request index="3"  response="000000000000" foes="100010000000" cont="0"/>
         <request index="4"  response="000000000000" foes="100110000111" cont="0"/>
-        <request index="5"  response="111000000000" foes="111110000110" cont="1"/>
+        <request index="5"  response="011000000000" foes="011110000110" cont="1"/>
         <request index="6"  response="010000000000" foes="010000000100" cont="0"/>
         <request index="7"  response="110000111000" foes="110000111100" cont="0"/>
-        <request index="8"  response="110000110011" foes="110000110111" cont="0"/>
+        <request index="8"  response="110000110011" foes="110000110011" cont="0"/>
         <request index="9"  response="000000000000" foes="000000100010" cont="0"/>
         <request index="10" response="000000000000" foes="000111100110" cont="0"/>
-        <request index="11" response="000000011000" foes="000110111110" cont="1"/>
+        <request index="11" response="000000011000" foes="000110011110" cont="1"/>
     </junction>
     <junction id="E" type="dead_end" x="800.00" y="400.00" incLanes="CE_0" intLanes="" shape="800.00,400.00 800.00,396.80 800.00,400.00"/>
     <junction id="N" type="dead_end" x="400.00" y="800.00" incLanes="CN_0" intLanes="" shape="400.00,800.00 403.20,800.00 400.00,800.00"/>
     <junction id="S" type="dead_end" x="400.00" y="0.00" incLanes="CS_0" intLanes="" shape="400.00,0.00 396.80,0.00 400.00,0.00"/>
     <junction id="W" type="dead_end" x="0.00" y="400.00" incLanes="CW_0" intLanes="" shape="0.00,400.00 0.00,403.20 0.00,400.00"/>
 
-    <junction id=":C_12_0" type="internal" x="403.20" y="400.96" incLanes=":C_5_0 WC_0" intLanes=":C_1_0 :C_2_0 :C_7_0 :C_8_0 :C_9_0 :C_10_0"/>
-    <junction id=":C_13_0" type="internal" x="396.80" y="399.04" incLanes=":C_11_0 EC_0" intLanes=":C_1_0 :C_2_0 :C_3_0 :C_4_0 :C_7_0 :C_8_0"/>
+    <junction id=":C_12_0" type="internal" x="406.05" y="400.93" incLanes=":C_5_0 WC_0" intLanes=":C_1_0 :C_2_0 :C_7_0 :C_8_0 :C_9_0 :C_10_0"/>
+    <junction id=":C_13_0" type="internal" x="393.95" y="399.07" incLanes=":C_11_0 EC_0" intLanes=":C_1_0 :C_2_0 :C_3_0 :C_4_0 :C_7_0 :C_8_0"/>
 
     <connection from="EC" to="CN" fromLane="0" toLane="0" via=":C_3_0" dir="r" state="M"/>
     <connection from="EC" to="CW" fromLane="0" toLane="0" via=":C_4_0" dir="s" state="M"/>
