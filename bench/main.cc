@@ -51,7 +51,9 @@ int main(int argc, char** argv) {
   gtrs::bench::RunArgs run;
   CLI::App* run_cmd = app.add_subcommand("run", "Run a planner on a scenario suite with SUMO traffic");
   run_cmd->add_option("--suite", run.suite_path, "Suite file (gtrs-suite/1 JSON)")->required();
-  run_cmd->add_option("--planner", run.planner, "pdm-closed, constant-velocity or expert")->capture_default_str();
+  run_cmd->add_option("--planner", run.planner,
+                     "pdm-closed, pdm-closed-navsim (without the closed-loop rules), constant-velocity, expert, "
+                     "random-vocab or gtrs-dense")->capture_default_str();
   run_cmd->add_option("--mode", run.mode, "two-stage or closed-loop")->capture_default_str();
   run_cmd->add_option("--traffic", run.traffic, "reactive or log-replay (two-stage)")->capture_default_str();
   run_cmd->add_option("--jobs", run.jobs, "Worker processes")->capture_default_str();

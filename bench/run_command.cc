@@ -43,6 +43,10 @@ using Factory = std::function<std::unique_ptr<planner::Planner>(const PlannerArg
 std::map<std::string, Factory>& Registry() {
   static std::map<std::string, Factory> registry = {
       {"pdm-closed", [](const PlannerArgs&) { return std::make_unique<planner::PdmClosedPlanner>(); }},
+      {"pdm-closed-navsim",
+       [](const PlannerArgs&) {
+         return std::make_unique<planner::PdmClosedPlanner>(planner::PdmClosedConfig::Navsim(), "pdm-closed-navsim");
+       }},
       {"constant-velocity", [](const PlannerArgs&) { return std::make_unique<planner::ConstantVelocityPlanner>(); }},
       {"expert", [](const PlannerArgs&) { return std::make_unique<planner::ExpertPlanner>(); }},
       {"random-vocab", [](const PlannerArgs& a) -> std::unique_ptr<planner::Planner> {
@@ -418,14 +422,26 @@ ordered_json Manifest(const RunArgs& args, const scenarios::Suite& suite, const 
     else
       manifest["planner"]["config"]["checkpoint_manifest"] = nlohmann::json::parse(ReadFile(ckpt + "/checkpoint.json"));
   }
-  if (args.planner == "pdm-closed") {
-    const planner::PdmClosedConfig c;
+  if (args.planner == "pdm-closed" || args.planner == "pdm-closed-navsim") {
+    const planner::PdmClosedConfig c =
+        args.planner == "pdm-closed" ? planner::PdmClosedConfig{} : planner::PdmClosedConfig::Navsim();
     manifest["planner"]["config"] = {{"lateral_offsets_m", c.lateral_offsets_m},
                                      {"speed_limit_fractions", c.speed_limit_fractions},
                                      {"fallback_speed_mps", c.fallback_speed_mps},
                                      {"idm", {{"min_gap_m", c.min_gap_m}, {"headway_s", c.headway_s},
                                               {"accel_max_mps2", c.accel_max_mps2}, {"decel_max_mps2", c.decel_max_mps2}}},
-                                     {"map_radius_m", c.map_radius_m}};
+                                     {"map_radius_m", c.map_radius_m},
+                                     {"closed_loop_rules",
+                                      {{"stop_for_yellow", c.stop_for_yellow},
+                                       {"yellow_decel_max_mps2", c.yellow_decel_max_mps2},
+                                       {"yellow_stop_margin_m", c.yellow_stop_margin_m},
+                                       {"hard_brake_decel_mps2", c.hard_brake_decel_mps2},
+                                       {"hold_before_blocked_junction", c.hold_before_blocked_junction},
+                                       {"slow_for_lanes_ahead", c.slow_for_lanes_ahead},
+                                       {"lane_change_paths", c.lane_change_paths},
+                                       {"lane_change_trigger_m", c.lane_change_trigger_m},
+                                       {"lane_change_min_m", c.lane_change_min_m},
+                                       {"lane_change_time_s", c.lane_change_time_s}}}};
   }
   ordered_json seeds;
   for (const scenarios::Scenario& sc : todo) seeds[sc.name] = sc.seed;

@@ -73,7 +73,7 @@ const Lane* StartingLane(const core::Scene& scene, const std::vector<const Lane*
 
 }  // namespace
 
-RouteCenterline BuildRouteCenterline(const core::Scene& scene, int search_depth) {
+RouteCenterline BuildRouteCenterline(const core::Scene& scene, int search_depth, const std::string& start_lane) {
   // Route roadblocks in order, first occurrence kept (dict.fromkeys).
   std::vector<std::string> blocks;
   std::unordered_set<std::string> seen;
@@ -89,7 +89,13 @@ RouteCenterline BuildRouteCenterline(const core::Scene& scene, int search_depth)
   if (route_lanes.empty()) throw core::InputError("route", "no lane of the map lies on the route roadblocks");
 
   RouteCenterline out;
-  out.start_lane = StartingLane(scene, route_lanes);
+  if (!start_lane.empty()) {
+    const auto it = by_id.find(start_lane);
+    if (it == by_id.end()) throw core::InputError("route", "start lane '" + start_lane + "' is not a route lane");
+    out.start_lane = it->second;
+  } else {
+    out.start_lane = StartingLane(scene, route_lanes);
+  }
   if (!out.start_lane) throw core::InputError("map.lanes", "no lane of the route has a centerline");
   const auto start_it = std::find(blocks.begin(), blocks.end(), out.start_lane->roadblock);
   const size_t start_idx = start_it == blocks.end() ? 0 : static_cast<size_t>(start_it - blocks.begin());

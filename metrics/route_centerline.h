@@ -21,7 +21,9 @@ struct RouteCenterline {
 };
 
 // Throws core::InputError when the route has no lanes or no lane has a
-// centerline.
-RouteCenterline BuildRouteCenterline(const core::Scene& scene, int search_depth = 30);
+// centerline. `start_lane`: a route lane id to start from instead of the
+// lane the ego is on (a planner's lane-change path); unknown ids throw.
+RouteCenterline BuildRouteCenterline(const core::Scene& scene, int search_depth = 30,
+                                     const std::string& start_lane = "");
 
 }  // namespace gtrs::metrics

@@ -64,6 +64,7 @@ class SceneContext {
   // Red lights on route connectors at step t, as indexes of red_light().
   const std::vector<int>& RedLightsAt(int t) const { return red_at_[t]; }
   const core::Polygon& red_light(int i) const { return red_polygons_[i]; }
+  int red_light_count() const { return static_cast<int>(red_polygons_.size()); }
   const std::string& red_light_lane(int i) const { return red_lanes_[i]; }
   const core::Polyline& centerline() const { return centerline_; }
   // History resampled at 0.1 s for HC (NAVSIM: -1.5 ... -0.2 s); empty

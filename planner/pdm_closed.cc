@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
+#include <unordered_map>
 
 #include "metrics/epdms.h"
 #include "metrics/scene_context.h"
@@ -68,9 +70,146 @@ Vec2 Centroid(const std::vector<Vec2>& ring) {
 
 std::vector<Vec2> QuadRing(const Quad& q) { return {q[0], q[1], q[2], q[3]}; }
 
+// A stopped object (static, or an agent at a standstill now) in the path's
+// corridor ahead of the ego's front, within `reach` metres.
+bool StoppedObjectAhead(const metrics::SceneContext& ctx, const metrics::Path& path, const core::EgoState& ego,
+                        double reach) {
+  if (path.empty()) return false;
+  const double front = path.Project({ego.pose.x, ego.pose.y}) + ego.vehicle.front_length;
+  const std::vector<Vec2> corridor = path.Substring(front, front + reach);
+  for (const metrics::ObjectTrack& o : ctx.objects()) {
+    if (!o.stopped || !o.present[0]) continue;
+    const double at = path.Project(o.center[0]);
+    if (at <= front || at > front + reach) continue;
+    if (RingLineDistance(QuadRing(o.box[0]), corridor) <= ego.vehicle.half_width()) return true;
+  }
+  return false;
+}
+
+// Paths that change to a lane beside the current one (same roadblock, the
+// route reachable from it): a smoothstep from the current centerline to that
+// lane's route centerline over max(lane_change_min_m, v x lane_change_time_s).
+std::vector<metrics::Path> LaneChangePaths(const core::Scene& scene, const metrics::RouteCenterline& route,
+                                           const PdmClosedConfig& config) {
+  std::vector<metrics::Path> out;
+  const core::Lane* from = route.start_lane;
+  const metrics::Path& current = route.path;
+  if (!from || from->connector || current.empty()) return out;
+  const core::EgoState& ego = scene.ego;
+  const Vec2 at{ego.pose.x, ego.pose.y};
+  const double change = std::max(config.lane_change_min_m, std::max(0.0, ego.vx) * config.lane_change_time_s);
+  const double s_current = current.Project(at);
+  if (current.length() - s_current < change) return out;
+  for (const core::Lane& lane : scene.map.lanes) {
+    if (lane.roadblock != from->roadblock || lane.id == from->id || lane.connector || lane.centerline.size() < 2)
+      continue;
+    const metrics::Path beside = metrics::Path::FromPoints(lane.centerline);
+    const core::Pose2 foot = beside.Interpolate(beside.Project(at));
+    const double gap = std::hypot(foot.x - at.x, foot.y - at.y);
+    if (gap < 2.0 || gap > 5.0 || std::abs(core::NormalizeAngle(foot.heading - ego.pose.heading)) > 0.5) continue;
+    const metrics::RouteCenterline target = metrics::BuildRouteCenterline(scene, 30, lane.id);
+    if (!target.reached_target) continue;
+    const metrics::Path& to = target.path;
+    const double s_to = to.Project(at);
+    // From where the ego is (its offset from the current centerline) to the
+    // lane beside it, over the share of a full change still to go: a change
+    // begun at the last plan goes on from where it got to.
+    const core::Pose2 c0 = current.Interpolate(s_current), t0 = to.Interpolate(s_to);
+    const double offset = -(at.x - c0.x) * std::sin(c0.heading) + (at.y - c0.y) * std::cos(c0.heading);
+    const double lanes_apart = std::hypot(t0.x - c0.x, t0.y - c0.y);
+    const double to_go = std::hypot(t0.x - at.x, t0.y - at.y);
+    const double length = change * std::clamp(lanes_apart > 0.0 ? to_go / lanes_apart : 1.0, 0.3, 1.0);
+    std::vector<Vec2> points;
+    for (double d = -std::min({5.0, s_current, s_to}); s_to + d <= to.length(); d += 1.0) {
+      const double u = std::clamp(d / length, 0.0, 1.0), w = u * u * (3.0 - 2.0 * u);
+      const core::Pose2 a = current.Interpolate(s_current + d), b = to.Interpolate(s_to + d);
+      const Vec2 from{a.x - offset * std::sin(a.heading), a.y + offset * std::cos(a.heading)};
+      points.push_back({(1.0 - w) * from.x + w * b.x, (1.0 - w) * from.y + w * b.y});
+    }
+    if (points.size() >= 2) out.push_back(metrics::Path::FromPoints(points));
+  }
+  return out;
+}
+
+// The lowest speed limit among the route lanes ahead that the ego, braking
+// at its IDM acceleration, has to start slowing for now (infinity if none).
+double LimitAhead(const core::Scene& scene, const metrics::RouteCenterline& route, const PdmClosedConfig& config) {
+  double limit = std::numeric_limits<double>::infinity();
+  const metrics::Path& path = route.path;
+  if (path.empty()) return limit;
+  const core::EgoState& ego = scene.ego;
+  const double v = std::max(0.0, ego.vx);
+  const double front = path.Project({ego.pose.x, ego.pose.y}) + ego.vehicle.front_length;
+  std::unordered_map<std::string, const core::Lane*> lane_by_id;
+  for (const core::Lane& l : scene.map.lanes) lane_by_id[l.id] = &l;
+  for (const std::string& id : route.lanes) {
+    const auto it = lane_by_id.find(id);
+    if (it == lane_by_id.end() || !it->second->speed_limit_mps || it->second->centerline.empty()) continue;
+    const double lane_limit = *it->second->speed_limit_mps;
+    const double ahead = path.Project(it->second->centerline.front()) - front;
+    if (ahead <= 0.0 || lane_limit >= v) continue;
+    if (ahead <= (v * v - lane_limit * lane_limit) / (2.0 * config.accel_max_mps2)) limit = std::min(limit, lane_limit);
+  }
+  return limit;
+}
+
+// The entry of the next junction on the route centerline, as a thin bar
+// across the path, when the forecast (objects at constant velocity, 4 s
+// ahead) has a vehicle on the path inside that junction or less than the
+// ego's length (plus the IDM gap) past its exit, and the ego can still stop
+// before the entry at the IDM's deceleration. nullopt otherwise. A car that
+// enters such a junction stops inside it and blocks it (and fails TLC when
+// its light turns red).
+std::optional<std::vector<Vec2>> BlockedJunctionEntry(
+    const core::Scene& scene, const metrics::RouteCenterline& route, const metrics::SceneContext& ctx,
+    const std::unordered_map<std::string, const core::SceneObject*>& objects, const PdmClosedConfig& config) {
+  const metrics::Path& path = route.path;
+  if (path.empty()) return std::nullopt;
+  const core::EgoState& ego = scene.ego;
+  const double front = path.Project({ego.pose.x, ego.pose.y}) + ego.vehicle.front_length;
+  // Connector intervals along the path, joined where they touch.
+  std::unordered_map<std::string, const core::Lane*> lane_by_id;
+  for (const core::Lane& l : scene.map.lanes) lane_by_id[l.id] = &l;
+  std::vector<std::pair<double, double>> runs;
+  for (const std::string& id : route.lanes) {
+    const auto it = lane_by_id.find(id);
+    if (it == lane_by_id.end() || !it->second->connector || it->second->centerline.size() < 2) continue;
+    const double s0 = path.Project(it->second->centerline.front()), s1 = path.Project(it->second->centerline.back());
+    if (!runs.empty() && s0 <= runs.back().second + 0.5) runs.back().second = std::max(runs.back().second, s1);
+    else runs.push_back({s0, s1});
+  }
+  const auto next = std::find_if(runs.begin(), runs.end(), [&](const auto& r) { return r.first > front; });
+  if (next == runs.end()) return std::nullopt;
+  const auto [entry, exit] = *next;
+  const double room = entry - front - config.min_gap_m;
+  const double v = std::max(0.0, ego.vx);
+  if (room <= 0.0 || v * v > 2.0 * config.decel_max_mps2 * room) return std::nullopt;
+  const double needed = exit + ego.vehicle.front_length + ego.vehicle.rear_length + config.min_gap_m;
+  constexpr int kLast = kNumStates - 1;
+  bool blocked = false;
+  for (const metrics::ObjectTrack& o : ctx.objects()) {
+    if (!core::IsAgent(o.type) || !o.present[kLast]) continue;
+    const auto so = objects.find(o.id);
+    if (so == objects.end()) continue;
+    const double at = path.Project(o.center[kLast]);
+    if (at <= entry || at > needed + 10.0) continue;
+    const core::Pose2 p = path.Interpolate(at);
+    if (std::hypot(o.center[kLast].x - p.x, o.center[kLast].y - p.y) > 2.0) continue;  // not on the path
+    if (std::abs(core::NormalizeAngle(so->second->states.front().pose.heading - p.heading)) > 0.8) continue;
+    double rear = at;
+    for (const Vec2& c : o.box[kLast]) rear = std::min(rear, path.Project(c));
+    if (rear < needed) blocked = true;
+  }
+  if (!blocked) return std::nullopt;
+  const core::Pose2 at = path.Interpolate(entry);
+  const core::Quad bar = core::BoxCorners({at.x, at.y}, at.heading, 0.1, 1.5);
+  return std::vector<Vec2>{bar[0], bar[1], bar[2], bar[3]};
+}
+
 }  // namespace
 
-core::Scene ForecastScene(const core::Scene& scene, double radius_m, const metrics::Path& centerline) {
+core::Scene ForecastScene(const core::Scene& scene, double radius_m, const metrics::Path& centerline,
+                          bool yellow_as_red) {
   core::Scene out = scene;
   out.history.clear();
   out.human.reset();
@@ -112,12 +251,14 @@ core::Scene ForecastScene(const core::Scene& scene, double radius_m, const metri
     core::LightState state = core::LightState::kUnknown;
     for (const auto& entry : l.states)
       if (entry.t <= kEps) state = entry.state;
+    if (yellow_as_red && state == core::LightState::kYellow) state = core::LightState::kRed;
     l.states = {{0.0, state}};
   }
   return out;
 }
 
-PdmClosedPlanner::PdmClosedPlanner(PdmClosedConfig config) : config_(std::move(config)) {}
+PdmClosedPlanner::PdmClosedPlanner(PdmClosedConfig config, std::string name)
+    : config_(std::move(config)), name_(std::move(name)) {}
 
 core::Trajectory PdmClosedPlanner::Plan(const PlannerInput& input) {
   const core::Scene& scene = input.scene;
@@ -125,9 +266,10 @@ core::Trajectory PdmClosedPlanner::Plan(const PlannerInput& input) {
   const core::VehicleParams& vehicle = ego.vehicle;
   const metrics::RouteCenterline route = metrics::BuildRouteCenterline(scene);
   centerline_ = route.path;
-  const double speed_limit = route.start_lane && route.start_lane->speed_limit_mps
-                                 ? *route.start_lane->speed_limit_mps
-                                 : config_.fallback_speed_mps;
+  double speed_limit = route.start_lane && route.start_lane->speed_limit_mps
+                           ? *route.start_lane->speed_limit_mps
+                           : config_.fallback_speed_mps;
+  if (config_.slow_for_lanes_ahead) speed_limit = std::min(speed_limit, LimitAhead(scene, route, config_));
 
   const core::Scene forecast = ForecastScene(scene, config_.map_radius_m, centerline_);
   metrics::EpdmsConfig scoring = config_.scoring;
@@ -137,6 +279,10 @@ core::Trajectory PdmClosedPlanner::Plan(const PlannerInput& input) {
 
   std::vector<metrics::Path> paths = {centerline_};
   for (double off : config_.lateral_offsets_m) paths.push_back(centerline_.Offset(off));
+  // Lane changes only out of a lane that a stopped object blocks ahead.
+  const size_t n_kept_lane = paths.size();
+  if (config_.lane_change_paths && StoppedObjectAhead(ctx, centerline_, ego, config_.lane_change_trigger_m))
+    for (metrics::Path& p : LaneChangePaths(scene, route, config_)) paths.push_back(std::move(p));
   std::vector<double> targets;
   for (double f : config_.speed_limit_fractions) targets.push_back(f * speed_limit);
   const double max_target = *std::max_element(targets.begin(), targets.end());
@@ -150,10 +296,42 @@ core::Trajectory PdmClosedPlanner::Plan(const PlannerInput& input) {
     return true;
   };
 
+  // Route connectors lit yellow now, the ego not inside: leads only for the
+  // proposals that stop for yellow.
+  std::vector<bool> yellow(static_cast<size_t>(ctx.red_light_count()), false);
+  bool yellow_ahead = false;
+  if (config_.stop_for_yellow) {
+    for (const core::TrafficLight& l : forecast.traffic_lights) {
+      if (l.states.empty() || l.states.front().state != core::LightState::kYellow) continue;
+      for (int k = 0; k < ctx.red_light_count(); ++k)
+        if (ctx.red_light_lane(k) == l.lane && !red_ignored(k)) yellow[static_cast<size_t>(k)] = yellow_ahead = true;
+    }
+  }
+  // Longitudinal variants of every (path, target speed): NAVSIM's IDM; one
+  // that stops for the yellow ahead; one that may brake hard (for a car that
+  // cuts in or brakes harder than the IDM's 3 m/s^2; HC weighs against it).
+  struct Variant {
+    double decel_mps2;
+    bool stops_for_yellow;
+  };
+  std::vector<Variant> variants = {{config_.decel_max_mps2, false}};
+  if (yellow_ahead) variants.push_back({config_.yellow_decel_max_mps2, true});
+  if (config_.hard_brake_decel_mps2 > config_.decel_max_mps2) variants.push_back({config_.hard_brake_decel_mps2, false});
+  const size_t n_variants = variants.size();
+
+  // The context's objects by id (it drops some, so indexes differ).
+  std::unordered_map<std::string, const core::SceneObject*> forecast_object;
+  for (const core::SceneObject& o : forecast.objects) forecast_object[o.id] = &o;
+  // A junction ahead that the forecast leaves no room behind (not in NAVSIM's
+  // PDM-Closed): its entry is a stop for every proposal.
+  std::optional<std::vector<Vec2>> hold_line;
+  if (config_.hold_before_blocked_junction) hold_line = BlockedJunctionEntry(scene, route, ctx, forecast_object, config_);
+
   proposals_.clear();
   for (size_t lat = 0; lat < paths.size(); ++lat) {
     const metrics::Path& path = paths[lat];
-    const size_t n_pol = targets.size();
+    // Policy p: target speed targets[p % n_targets], variant p / n_targets.
+    const size_t n_targets = targets.size(), n_pol = n_targets * n_variants;
     std::vector<std::array<double, kNumStates>> progress(n_pol), speed(n_pol);
     std::vector<std::array<Pose2, kNumStates>> poses(n_pol);
     // Lead per policy: progress, velocity, rear length; zero before the first refresh (NAVSIM).
@@ -167,7 +345,7 @@ core::Trajectory PdmClosedPlanner::Plan(const PlannerInput& input) {
     const std::vector<Vec2> corridor = path.Substring(start, start + std::abs(max_target) * config_.corridor_horizon_s);
     const double half_width = vehicle.half_width();
     for (int t = 1; t < kNumStates; ++t) {
-      if (t % config_.lead_update_steps == 0) {
+      if (t % config_.lead_update_steps == 0 || (t == 1 && config_.lead_from_first_step)) {
         // Objects and red lights in the corridor now, with their progress.
         struct Candidate {
           std::vector<Vec2> ring;
@@ -175,6 +353,7 @@ core::Trajectory PdmClosedPlanner::Plan(const PlannerInput& input) {
           double speed_along;  // filled per policy (depends on ego heading)
           int object = -1;     // -1: red light or static
           double heading = 0.0, speed = 0.0;
+          bool yellow = false;  // a yellow light, held as red
         };
         std::vector<Candidate> in_corridor;
         for (size_t i = 0; i < ctx.objects().size(); ++i) {
@@ -184,25 +363,33 @@ core::Trajectory PdmClosedPlanner::Plan(const PlannerInput& input) {
           if (RingLineDistance(ring, corridor) > half_width) continue;
           Candidate c{ring, path.Project(o.center[t]), 0.0, core::IsAgent(o.type) ? static_cast<int>(i) : -1};
           // Velocity and heading of the object now (its first record, as NAVSIM's unique objects).
-          const core::SceneObject& so = forecast.objects[i];
+          const core::SceneObject& so = *forecast_object.at(o.id);
           c.heading = so.states.front().pose.heading;
           c.speed = std::hypot(so.states.front().vx, so.states.front().vy);
           in_corridor.push_back(std::move(c));
         }
-        for (int k : ctx.RedLightsAt(t)) {
+        std::vector<int> lights = ctx.RedLightsAt(t);
+        for (int k = 0; k < ctx.red_light_count(); ++k)
+          if (yellow[static_cast<size_t>(k)]) lights.push_back(k);
+        for (int k : lights) {
           if (red_ignored(k)) continue;
           const std::vector<Vec2>& ring = ctx.red_light(k).ring;
           if (RingLineDistance(ring, corridor) > half_width) continue;
-          in_corridor.push_back({ring, path.Project(Centroid(ring)), 0.0, -1});
+          in_corridor.push_back({ring, path.Project(Centroid(ring)), 0.0, -1, 0.0, 0.0,
+                                 yellow[static_cast<size_t>(k)]});
         }
+        if (hold_line && RingLineDistance(*hold_line, corridor) <= half_width)
+          in_corridor.push_back({*hold_line, path.Project(Centroid(*hold_line)), 0.0, -1});
         for (size_t p = 0; p < n_pol; ++p) {
           const double ego_progress = progress[p][t - 1];
           double nearest = std::numeric_limits<double>::infinity();
           const Candidate* lead_obj = nullptr;
           const Pose2& prev = poses[p][t - 1];
           const std::vector<Vec2> ego_ring = QuadRing(metrics::EgoBox(vehicle, prev.x, prev.y, prev.heading));
+          const bool stops_for_yellow = variants[p / n_targets].stops_for_yellow;
           for (const Candidate& c : in_corridor) {
             if (!(c.progress > ego_progress)) continue;
+            if (c.yellow && !stops_for_yellow) continue;
             const double dist = RingDistance(ego_ring, c.ring);
             if (dist < nearest) {
               nearest = dist;
@@ -212,7 +399,8 @@ core::Trajectory PdmClosedPlanner::Plan(const PlannerInput& input) {
           if (lead_obj) {
             double v = 0.0;
             if (lead_obj->object >= 0) v = lead_obj->speed * std::cos(core::NormalizeAngle(lead_obj->heading - prev.heading));
-            lead[p] = {ego_progress + nearest, v, 0.0};
+            const double margin = lead_obj->yellow ? config_.yellow_stop_margin_m : 0.0;
+            lead[p] = {ego_progress + nearest - margin, v, 0.0};
           } else {
             lead[p] = {path.length(), 0.0, 0.5 * (vehicle.front_length + vehicle.rear_length)};
           }
@@ -224,8 +412,9 @@ core::Trajectory PdmClosedPlanner::Plan(const PlannerInput& input) {
         const double s_star = config_.min_gap_m + v * config_.headway_s + v * (v - lead[p][1]) / (2.0 * sqrt_ab);
         const double s_alpha = std::max(lead[p][0] - x - lead[p][2], config_.min_gap_m);
         double a = config_.accel_max_mps2 *
-                   (1.0 - std::pow(v / targets[p], 10.0) - (s_star / s_alpha) * (s_star / s_alpha));
-        a = std::clamp(a, -config_.decel_max_mps2, config_.accel_max_mps2);
+                   (1.0 - std::pow(v / targets[p % n_targets], 10.0) - (s_star / s_alpha) * (s_star / s_alpha));
+        const double decel = variants[p / n_targets].decel_mps2;
+        a = std::clamp(a, -decel, config_.accel_max_mps2);
         progress[p][t] = x + kDt * v;
         speed[p][t] = v + kDt * a;
         poses[p][t] = path.Interpolate(progress[p][t]);
@@ -234,7 +423,9 @@ core::Trajectory PdmClosedPlanner::Plan(const PlannerInput& input) {
     for (size_t p = 0; p < n_pol; ++p) {
       Proposal prop;
       prop.lateral = static_cast<int>(lat);
-      prop.target_speed_mps = targets[p];
+      prop.target_speed_mps = targets[p % n_targets];
+      prop.stops_for_yellow = variants[p / n_targets].stops_for_yellow;
+      prop.decel_max_mps2 = variants[p / n_targets].decel_mps2;
       for (int t = 0; t < kNumStates; ++t) prop.poses[t] = poses[p][t];
       proposals_.push_back(prop);
     }
@@ -242,31 +433,46 @@ core::Trajectory PdmClosedPlanner::Plan(const PlannerInput& input) {
 
   // Track and score every proposal (HC = 1 inside the planner, no EC), from
   // the ego's steering angle: the planner forecasts the car it drives.
-  metrics::TrackedStates tracked;
-  double best_masked = 0.0;
-  for (Proposal& prop : proposals_) {
-    metrics::DrivingTracker().Track(ego, prop.poses, &tracked);
-    prop.raw = scorer.Evaluate(tracked, /*with_history=*/false);
-    best_masked = std::max(best_masked, prop.raw.progress_m * prop.raw.Multiplicative());
+  std::vector<metrics::TrackedStates> tracked(proposals_.size());
+  for (size_t i = 0; i < proposals_.size(); ++i) metrics::DrivingTracker().Track(ego, proposals_[i].poses, &tracked[i]);
+  // PDM scores of all proposals by one scorer: EP against the best masked
+  // progress, then the argmax.
+  const auto score_all = [&](const metrics::TrajectoryScorer& by) {
+    double best_masked = 0.0;
+    for (size_t i = 0; i < proposals_.size(); ++i) {
+      proposals_[i].raw = by.Evaluate(tracked[i], /*with_history=*/false);
+      best_masked = std::max(best_masked, proposals_[i].raw.progress_m * proposals_[i].raw.Multiplicative());
+    }
+    choice_ = 0;
+    for (size_t i = 0; i < proposals_.size(); ++i) {
+      Proposal& prop = proposals_[i];
+      prop.ep = best_masked > scoring.ep_distance_threshold_m
+                    ? std::clamp(prop.raw.progress_m / best_masked, 0.0, 1.0)
+                    : 1.0;
+      metrics::MetricScores m;
+      m.nc = prop.raw.nc;
+      m.dac = prop.raw.dac;
+      m.ddc = prop.raw.ddc;
+      m.tlc = prop.raw.tlc;
+      m.ep = prop.ep;
+      m.ttc = prop.raw.ttc;
+      // A change out of a blocked lane leaves its centerline on purpose.
+      m.lk = prop.lateral >= static_cast<int>(n_kept_lane) ? 1.0 : prop.raw.lk;
+      m.hc = prop.raw.hc;
+      prop.score = metrics::CombineEpdms(m, scoring.weights);
+      if (prop.score > proposals_[choice_].score) choice_ = static_cast<int>(i);
+    }
+  };
+  // With a yellow ahead, first as if it were red now: a proposal that stops
+  // before it wins. Where none can, the yellow stays yellow (NAVSIM) and the
+  // ego goes on.
+  bool decided = false;
+  if (yellow_ahead) {
+    const metrics::TrajectoryScorer as_red(ForecastScene(scene, config_.map_radius_m, centerline_, true), scoring);
+    score_all(as_red);
+    decided = proposals_[choice_].score > 0.0;
   }
-  choice_ = 0;
-  for (size_t i = 0; i < proposals_.size(); ++i) {
-    Proposal& prop = proposals_[i];
-    prop.ep = best_masked > scoring.ep_distance_threshold_m
-                  ? std::clamp(prop.raw.progress_m / best_masked, 0.0, 1.0)
-                  : 1.0;
-    metrics::MetricScores m;
-    m.nc = prop.raw.nc;
-    m.dac = prop.raw.dac;
-    m.ddc = prop.raw.ddc;
-    m.tlc = prop.raw.tlc;
-    m.ep = prop.ep;
-    m.ttc = prop.raw.ttc;
-    m.lk = prop.raw.lk;
-    m.hc = prop.raw.hc;
-    prop.score = metrics::CombineEpdms(m, scoring.weights);
-    if (prop.score > proposals_[choice_].score) choice_ = static_cast<int>(i);
-  }
+  if (!decided) score_all(scorer);
 
   core::Trajectory out;
   out.interval = kDt;

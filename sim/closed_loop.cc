@@ -196,7 +196,7 @@ ClosedLoopResult RunClosedLoop(const scenarios::Scenario& scenario, const WorldF
       std::string failure;
     };
     std::vector<Plan> plans;
-    planner::PdmClosedPlanner reference;
+    planner::PdmClosedPlanner reference(planner::PdmClosedConfig::Navsim());
     // The ego's steering angle, carried from one plan's drive to the next
     // (the controller is one vehicle, not a fresh one every 0.5 s).
     double steering = 0.0;

@@ -225,7 +225,7 @@ ScenarioResult RunTwoStage(const scenarios::Scenario& scenario, const WorldFacto
 
     metrics::ScoreOptions score_options;
     score_options.human_filter = options.human_filter;
-    planner::PdmClosedPlanner reference;
+    planner::PdmClosedPlanner reference(planner::PdmClosedConfig::Navsim());
     const bool expert_planner = dynamic_cast<planner::ExpertPlanner*>(&planner) != nullptr;
 
     // Plans on `plan_scene` (timing and failures recorded in `meta`).

@@ -53,7 +53,7 @@ core::Scene ExpertFrame(const ExpertDrive& drive, int k, const std::string& toke
   const SceneSpec spec{token, core::SceneKind::kOriginal, true, true};
   core::Scene scene = AssembleScene(spec, drive.timeline, k, drive.maps.at(k), drive.routes.at(k));
   scene.route.centerline = metrics::BuildRouteCenterline(scene).path.poses();
-  planner::PdmClosedPlanner reference;
+  planner::PdmClosedPlanner reference(planner::PdmClosedConfig::Navsim());
   scene.pdm_closed = reference.Plan({scene});
   return scene;
 }

@@ -16,7 +16,11 @@ common=(--no-turnarounds true --output.street-names false --no-warnings true)
 # 9-m left turns that a 5.2-m car cannot take without its front corner
 # leaving the lane) and internal lanes drawn with 20 intermediate points
 # (the default 5 draws a turn as 3 kinked segments).
-junctions=(--default.junctions.radius 8 --junctions.internal-link-detail 20)
+# Yellow lasts 4 s (SUMO's guess gives 3 s at 50 km/h): NAVSIM's TLC fails a
+# car for any step inside a red connector, so a car that cannot stop at the
+# yellow must be able to clear the junction (ITE: 1 s + v / 2a, plus the
+# junction and the car's length).
+junctions=(--default.junctions.radius 8 --junctions.internal-link-detail 20 --tls.yellow.time 5)
 
 grid() {  # grid NAME SEED OPTIONS...
   local name=$1 seed=$2

@@ -1,10 +1,14 @@
 // `gtrs-bench run` and `export-scenes` with real SUMO worlds on the small
-// grid fixture: results byte-identical on repeat and for 1 and 2 jobs.
+// grid fixture: results byte-identical on repeat and for 1 and 2 jobs. And
+// the closed loop on the shipped default suite: its networks fit the car,
+// and PDM-Closed drives a subset of it cleanly.
 
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 
 #include "bench/collect_command.h"
@@ -14,6 +18,8 @@
 #include "bench/vocab_command.h"
 #include "core/scene_io.h"
 #include "metrics/epdms.h"
+#include "metrics/path.h"
+#include "metrics/scene_context.h"
 #include "planner/gtrs/dataset.h"
 #include "planner/gtrs/vocabulary.h"
 #include "sim/render/camera_rig.h"
@@ -91,6 +97,91 @@ TEST_F(SumoRun, ClosedLoopAndLogReplayRun) {
   RunSuite(args, GridSuite(), Sumo(), out, progress);
   const auto lr = nlohmann::json::parse(Read(Temp("replay/summary.json")));
   EXPECT_EQ(lr["harness_failures"].size(), 0u) << lr.dump(1);
+}
+
+scenarios::Suite DefaultSuite(const std::set<std::string>& names) {
+  scenarios::Suite suite = scenarios::LoadSuite(std::string(GTRS_SOURCE_DIR) + "/scenarios/suites/default.json");
+  std::vector<scenarios::Scenario> kept;
+  for (const scenarios::Scenario& s : suite.scenarios)
+    if (names.count(s.name)) kept.push_back(s);
+  suite.scenarios = kept;
+  return suite;
+}
+
+// The Pacifica with its rear axle on every connector centerline of the
+// default suite's networks (heading along it) stays inside the drivable
+// area (DAC's test, to 10 cm). SUMO's default junctions (4-m kerbs, internal lanes of 5 points, a
+// 16-m lane-drop connector) put its front corner outside the lanes in left
+// turns and the lane drop: the first harness cause of issue 19.
+TEST(ShippedNetworks, TheCarFitsEveryConnector) {
+  const scenarios::Suite suite = DefaultSuite({"sig-left-east-north-01", "spider-left-01", "unprotected-left-major-01",
+                                               "lane-drop-right-01", "merge-on-ramp-01", "pedestrians-left-01"});
+  ASSERT_EQ(suite.scenarios.size(), 6u);
+  const core::VehicleParams car;
+  int checked = 0;
+  for (const scenarios::Scenario& sc : suite.scenarios) {
+    const std::unique_ptr<sim::World> world = sim::OpenSumoWorld(sc);
+    const core::Map map = world->MapNear({0.0, 0.0}, 1e5);
+    // DAC's test: every corner of the box on some drivable polygon.
+    std::vector<const core::Polygon*> drivable;
+    for (const core::Lane& l : map.lanes) drivable.push_back(&l.polygon);
+    for (const core::Roadblock& r : map.roadblocks) drivable.push_back(&r.polygon);
+    for (const auto& i : map.intersections) drivable.push_back(&i.polygon);
+    const auto on_road = [&](core::Vec2 c) {
+      for (const core::Polygon* p : drivable)
+        if (core::DistanceToPolygon(*p, c) == 0.0) return true;
+      return false;
+    };
+    for (const core::Lane& lane : map.lanes) {
+      if (!lane.connector || lane.centerline.size() < 2) continue;
+      const metrics::Path path = metrics::Path::FromPoints(lane.centerline);
+      for (double s = 0.0; s <= path.length(); s += 0.5) {
+        const core::Pose2 p = path.Interpolate(s);
+        const core::Quad box = metrics::EgoBox(car, p.x, p.y, p.heading);
+        double worst = 0.0;  // how far the farthest corner lies off the road
+        for (const core::Vec2& c : box) {
+          if (on_road(c)) continue;
+          double off = std::numeric_limits<double>::infinity();
+          for (const core::Polygon* poly : drivable) off = std::min(off, core::DistanceToPolygon(*poly, c));
+          worst = std::max(worst, off);
+        }
+        // 8.5 cm at most remain, at the exits of left turns onto one-lane
+        // roads; SUMO's default junctions left up to 1.14 m.
+        EXPECT_LE(worst, 0.1) << sc.net_file << ": " << lane.id << " at " << s << " m";
+        ++checked;
+      }
+    }
+  }
+  EXPECT_GT(checked, 1000);
+}
+
+// PDM-Closed in closed loop on the kinds of scene that went wrong (issue
+// 19): a signalised left turn, a lane drop, a dense queue, an unprotected
+// left, a right turn whose light turns yellow on the approach, and a lane
+// blocked by a parked car.
+TEST_F(SumoRun, PdmClosedDrivesTheClosedLoopSubsetCleanly) {
+  const scenarios::Suite suite =
+      DefaultSuite({"sig-left-east-north-01", "lane-drop-right-01", "dense-queue-east-01", "unprotected-left-major-01",
+                    "sig-right-south-west-02", "blocked-lane-east-02"});
+  ASSERT_EQ(suite.scenarios.size(), 6u);
+  std::ostringstream out, progress;
+  RunArgs args;
+  args.progress = false;
+  args.mode = "closed-loop";
+  args.jobs = 2;
+  args.out_dir = Temp("cl");
+  RunSuite(args, suite, Sumo(), out, progress);
+  const auto summary = nlohmann::json::parse(Read(Temp("cl/summary.json")));
+  ASSERT_EQ(summary["harness_failures"].size(), 0u) << summary.dump(1);
+  ASSERT_EQ(summary["driven_per_scenario"].size(), 6u);
+  for (const auto& d : summary["driven_per_scenario"]) {
+    const std::string name = d["scenario"];
+    EXPECT_EQ(d["at_fault_collision_windows"], 0) << name;
+    EXPECT_EQ(d["red_light_windows"], 0) << name;
+    EXPECT_LE(d["off_road_s"].get<double>(), 0.0) << name;
+    EXPECT_GE(d["route_completion"].get<double>(), 0.9) << name;
+  }
+  EXPECT_GE(summary["driven"]["cls"]["score"].get<double>(), 0.8) << summary["driven"].dump(1);
 }
 
 TEST_F(SumoRun, ExportedScenesScore) {

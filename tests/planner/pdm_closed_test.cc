@@ -28,7 +28,10 @@ TEST(PdmClosed, DrivesAtTheSpeedLimitOnAFreeRoad) {
   PdmClosedPlanner planner;
   const core::Trajectory plan = planner.Plan({b.scene});
   ASSERT_EQ(plan.poses.size(), 40u);
-  EXPECT_EQ(planner.last_proposals().size(), 15u);
+  EXPECT_EQ(planner.last_proposals().size(), 30u);  // with the hard-braking variant
+  PdmClosedPlanner navsim(PdmClosedConfig::Navsim());
+  navsim.Plan({b.scene});
+  EXPECT_EQ(navsim.last_proposals().size(), 15u);
   EXPECT_EQ(planner.last_proposals()[planner.last_choice()].target_speed_mps, 13.9);
   EXPECT_EQ(planner.last_proposals()[planner.last_choice()].lateral, 0);
   EXPECT_GT(plan.poses.back().x, 45.0);
@@ -42,6 +45,7 @@ TEST(PdmClosed, DrivesAtTheSpeedLimitOnAFreeRoad) {
 TEST(PdmClosed, StopsBehindAStoppedCar) {
   SceneBuilder b(10.0);
   b.AddObject("stopped", ObjectType::kVehicle, 35.0, 0.0, 0.0, 0.0);
+  b.scene.map.lanes.resize(1);  // no lane to change into
   PdmClosedPlanner planner;
   const core::Trajectory plan = planner.Plan({b.scene});
   // Front bumper (rear axle + 4.049) short of the car's rear (35 - 2.25).
@@ -74,6 +78,106 @@ TEST(PdmClosed, StopsForARedLight) {
   EXPECT_GT(planner.Plan({green.scene}).poses.back().x + 4.049, 40.0);
 }
 
+// Closed-loop rules (PdmClosedConfig; off in PdmClosedConfig::Navsim()).
+
+TEST(PdmClosed, StopsForAYellowItCanStopFor) {
+  SceneBuilder b(10.0);
+  b.WithJunction(40.0, 60.0).AddLight("j_c0", core::LightState::kYellow);
+  PdmClosedPlanner planner;
+  const core::Trajectory plan = planner.Plan({b.scene});
+  EXPECT_LT(plan.poses.back().x + 4.049, 40.0);
+  // NAVSIM's PDM-Closed stops for red only.
+  PdmClosedPlanner navsim(PdmClosedConfig::Navsim());
+  EXPECT_GT(navsim.Plan({b.scene}).poses.back().x + 4.049, 40.0);
+}
+
+TEST(PdmClosed, GoesOnAtAYellowItCannotStopFor) {
+  // 13 m/s with the junction 6 m ahead of the bumper: no stop within 4.5 m/s^2.
+  SceneBuilder b(13.0);
+  b.WithJunction(10.0, 30.0).AddLight("j_c0", core::LightState::kYellow);
+  PdmClosedPlanner planner;
+  const core::Trajectory plan = planner.Plan({b.scene});
+  EXPECT_FALSE(planner.last_proposals()[planner.last_choice()].stops_for_yellow);
+  EXPECT_GT(plan.poses.back().x, 30.0 + 5.2);  // through and out of the junction
+}
+
+TEST(PdmClosed, HoldsBeforeAJunctionItCannotLeave) {
+  // A stopped car 1 m past the junction's exit: no room for the ego there.
+  SceneBuilder b(8.0);
+  b.WithJunction(25.0, 35.0).AddObject("queue", ObjectType::kVehicle, 35.0 + 1.0 + 2.25, 0.0, 0.0, 0.0);
+  PdmClosedPlanner planner;
+  EXPECT_LT(planner.Plan({b.scene}).poses.back().x + 4.049, 25.0);
+  PdmClosedPlanner navsim(PdmClosedConfig::Navsim());
+  EXPECT_GT(navsim.Plan({b.scene}).poses.back().x + 4.049, 25.0);
+  // With room for the ego behind the car, it goes in.
+  SceneBuilder room(8.0);
+  room.WithJunction(25.0, 35.0).AddObject("queue", ObjectType::kVehicle, 35.0 + 9.0 + 2.25, 0.0, 0.0, 0.0);
+  EXPECT_GT(planner.Plan({room.scene}).poses.back().x + 4.049, 25.0);
+}
+
+TEST(PdmClosed, SlowsBeforeASlowerConnector) {
+  SceneBuilder b(13.0);
+  b.WithJunction(40.0, 60.0);
+  for (core::Lane& l : b.scene.map.lanes)
+    if (l.id == "j_c0") l.speed_limit_mps = 6.0;
+  PdmClosedPlanner planner;
+  planner.Plan({b.scene});
+  EXPECT_LE(planner.last_proposals()[planner.last_choice()].target_speed_mps, 6.0);
+  PdmClosedPlanner navsim(PdmClosedConfig::Navsim());
+  navsim.Plan({b.scene});
+  EXPECT_EQ(navsim.last_proposals()[navsim.last_choice()].target_speed_mps, 13.9);
+}
+
+TEST(PdmClosed, ChangesLaneAroundAParkedCar) {
+  SceneBuilder b(8.0);
+  b.AddObject("parked", ObjectType::kVehicle, 30.0, 0.0, 0.0, 0.0);
+  PdmClosedPlanner planner;
+  const core::Trajectory plan = planner.Plan({b.scene});
+  EXPECT_GE(planner.last_proposals()[planner.last_choice()].lateral, 3);  // a lane-change path
+  EXPECT_GT(plan.poses.back().y, 2.5);                                   // into lane e1_1 (y = 3.5)
+  EXPECT_GT(plan.poses.back().x, 30.0);
+  EXPECT_EQ(ScorePlan(b.scene, plan).nc, 1.0);
+  PdmClosedPlanner navsim(PdmClosedConfig::Navsim());
+  const core::Trajectory waits = navsim.Plan({b.scene});
+  EXPECT_LT(waits.poses.back().x + 4.049, 30.0 - 2.25);
+  EXPECT_NEAR(waits.poses.back().y, 0.0, 1e-9);
+  // A moving lead is no reason to leave the lane.
+  SceneBuilder moving(8.0);
+  moving.AddObject("lead", ObjectType::kVehicle, 30.0, 0.0, 0.0, 6.0);
+  planner.Plan({moving.scene});
+  EXPECT_LT(planner.last_proposals()[planner.last_choice()].lateral, 3);
+}
+
+TEST(PdmClosed, BrakesHardForACarStoppedCloseAhead) {
+  // 10 m/s, 18 m to the car's rear: at 3 m/s^2 the IDM needs 16.7 m, and
+  // the tracked car overshoots its stop by a few metres more.
+  SceneBuilder b(10.0);
+  b.AddObject("stopped", ObjectType::kVehicle, 4.049 + 18.0 + 2.25, 0.0, 0.0, 0.0);
+  b.scene.map.lanes.resize(1);  // no lane to change into
+  PdmClosedPlanner planner;
+  const core::Trajectory plan = planner.Plan({b.scene});
+  EXPECT_GT(planner.last_proposals()[planner.last_choice()].decel_max_mps2, 3.0);
+  EXPECT_EQ(ScorePlan(b.scene, plan).nc, 1.0);
+  PdmClosedPlanner navsim(PdmClosedConfig::Navsim());
+  EXPECT_EQ(ScorePlan(b.scene, navsim.Plan({b.scene})).nc, 0.0);
+}
+
+TEST(PdmClosed, KeepsItsSpeedAtTheFirstStep) {
+  // NAVSIM's generator has no lead before step 2 and brakes at 3 m/s^2 in
+  // the first 0.1 s; replanned every 0.5 s, that is a drag.
+  SceneBuilder b(10.0);
+  PdmClosedPlanner planner;
+  PdmClosedPlanner navsim(PdmClosedConfig::Navsim());
+  planner.Plan({b.scene});
+  navsim.Plan({b.scene});
+  const auto speed_at_1 = [](const PdmClosedPlanner& p) {
+    const auto& poses = p.last_proposals()[p.last_choice()].poses;
+    return (poses[2].x - poses[1].x) / 0.1;
+  };
+  EXPECT_NEAR(speed_at_1(navsim), 10.0 - 0.3, 1e-6);
+  EXPECT_GT(speed_at_1(planner), 10.0);
+}
+
 TEST(PdmClosed, UsesOnlyTheCurrentStateOfObjects) {
   // A car that the log shows leaving the lane at t = 1 s is, to PDM-Closed,
   // still in the lane at its current velocity (constant-velocity forecast).
@@ -84,7 +188,7 @@ TEST(PdmClosed, UsesOnlyTheCurrentStateOfObjects) {
   o.width = 1.8;
   o.states = {{0.0, {35.0, 0.0, 0.0}, 0.0, 0.0}, {1.0, {35.0, 20.0, 0.0}, 0.0, 0.0}, {4.0, {35.0, 20.0, 0.0}, 0.0, 0.0}};
   b.scene.objects.push_back(o);
-  PdmClosedPlanner planner;
+  PdmClosedPlanner planner(PdmClosedConfig::Navsim());  // no lane change around it
   EXPECT_LT(planner.Plan({b.scene}).poses.back().x + 4.049, 35.0 - 2.25);
   const core::Scene f = ForecastScene(b.scene, 50.0, planner.last_centerline());
   ASSERT_EQ(f.objects.size(), 1u);

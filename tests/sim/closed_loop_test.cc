@@ -34,7 +34,7 @@ scenarios::Scenario Scenario() {
 TEST(RunClosedLoop, PdmClosedStopsBehindAStoppedCarConstantVelocityHitsIt) {
   // At t0 the ego (10 m/s) is 20 m past the handover point, the car 60 m ahead of it.
   const WorldFactory factory = Factory({{"stopped", 100.0, 0.0, 0.0}});
-  planner::PdmClosedPlanner pdm;
+  planner::PdmClosedPlanner pdm(planner::PdmClosedConfig::Navsim());  // keeps its lane
   planner::ConstantVelocityPlanner cv;
   const ClosedLoopResult a = RunClosedLoop(Scenario(), factory, pdm, EvalOptions{});
   const ClosedLoopResult b = RunClosedLoop(Scenario(), factory, cv, EvalOptions{});
@@ -60,6 +60,19 @@ TEST(RunClosedLoop, PdmClosedStopsBehindAStoppedCarConstantVelocityHitsIt) {
   EXPECT_EQ(b.outcome.cls.no_at_fault_collisions, 0.0);
   EXPECT_EQ(b.outcome.cls.score, 0.0);
   EXPECT_GT(a.outcome.cls.score, 0.0);
+}
+
+// With its closed-loop rules PDM-Closed changes into the free lane instead
+// (issue 19: stuck behind parked cars), without touching the car.
+TEST(RunClosedLoop, PdmClosedChangesLaneAroundAStoppedCar) {
+  const WorldFactory factory = Factory({{"stopped", 100.0, 0.0, 0.0}});
+  planner::PdmClosedPlanner pdm;
+  const ClosedLoopResult a = RunClosedLoop(Scenario(), factory, pdm, EvalOptions{});
+  ASSERT_FALSE(a.harness_failure) << a.error;
+  EXPECT_EQ(a.outcome.at_fault_collision_windows, 0);
+  EXPECT_EQ(a.outcome.off_road_s, 0.0);
+  EXPECT_EQ(a.outcome.route_completion, 1.0);
+  EXPECT_GT(a.outcome.progress_m, 80.0);
 }
 
 TEST(RunClosedLoop, FreeRoadFullRouteCompletion) {

@@ -25,6 +25,7 @@
     <tls_building>
         <tls.guess value="true"/>
         <tls.guess.threshold value="30"/>
+        <tls.yellow.time value="5"/>
     </tls_building>
 
     <junctions>
@@ -695,52 +696,52 @@
     </edge>
 
     <tlLogic id="A0" type="static" programID="0" offset="0">
-        <phase duration="37" state="gGgrrrgGgrrrrGrG"/>
+        <phase duration="35" state="gGgrrrgGgrrrrGrG"/>
         <phase duration="5"  state="gGgrrrgGgrrrrrrr"/>
-        <phase duration="3"  state="yyyrrryyyrrrrrrr"/>
-        <phase duration="37" state="rrrgGgrrrgGgGrGr"/>
+        <phase duration="5"  state="yyyrrryyyrrrrrrr"/>
+        <phase duration="35" state="rrrgGgrrrgGgGrGr"/>
         <phase duration="5"  state="rrrgGgrrrgGgrrrr"/>
-        <phase duration="3"  state="rrryyyrrryyyrrrr"/>
+        <phase duration="5"  state="rrryyyrrryyyrrrr"/>
     </tlLogic>
     <tlLogic id="A1" type="static" programID="0" offset="0">
-        <phase duration="37" state="gGgrrrgGgrrrrGrG"/>
+        <phase duration="35" state="gGgrrrgGgrrrrGrG"/>
         <phase duration="5"  state="gGgrrrgGgrrrrrrr"/>
-        <phase duration="3"  state="yyyrrryyyrrrrrrr"/>
-        <phase duration="37" state="rrrgGgrrrgGgGrGr"/>
+        <phase duration="5"  state="yyyrrryyyrrrrrrr"/>
+        <phase duration="35" state="rrrgGgrrrgGgGrGr"/>
         <phase duration="5"  state="rrrgGgrrrgGgrrrr"/>
-        <phase duration="3"  state="rrryyyrrryyyrrrr"/>
+        <phase duration="5"  state="rrryyyrrryyyrrrr"/>
     </tlLogic>
     <tlLogic id="B0" type="static" programID="0" offset="0">
-        <phase duration="37" state="gGgrrrgGgrrrrGrG"/>
+        <phase duration="35" state="gGgrrrgGgrrrrGrG"/>
         <phase duration="5"  state="gGgrrrgGgrrrrrrr"/>
-        <phase duration="3"  state="yyyrrryyyrrrrrrr"/>
-        <phase duration="37" state="rrrgGgrrrgGgGrGr"/>
+        <phase duration="5"  state="yyyrrryyyrrrrrrr"/>
+        <phase duration="35" state="rrrgGgrrrgGgGrGr"/>
         <phase duration="5"  state="rrrgGgrrrgGgrrrr"/>
-        <phase duration="3"  state="rrryyyrrryyyrrrr"/>
+        <phase duration="5"  state="rrryyyrrryyyrrrr"/>
     </tlLogic>
     <tlLogic id="B1" type="static" programID="0" offset="0">
-        <phase duration="37" state="gGgrrrgGgrrrrGrG"/>
+        <phase duration="35" state="gGgrrrgGgrrrrGrG"/>
         <phase duration="5"  state="gGgrrrgGgrrrrrrr"/>
-        <phase duration="3"  state="yyyrrryyyrrrrrrr"/>
-        <phase duration="37" state="rrrgGgrrrgGgGrGr"/>
+        <phase duration="5"  state="yyyrrryyyrrrrrrr"/>
+        <phase duration="35" state="rrrgGgrrrgGgGrGr"/>
         <phase duration="5"  state="rrrgGgrrrgGgrrrr"/>
-        <phase duration="3"  state="rrryyyrrryyyrrrr"/>
+        <phase duration="5"  state="rrryyyrrryyyrrrr"/>
     </tlLogic>
     <tlLogic id="C0" type="static" programID="0" offset="0">
-        <phase duration="37" state="gGgrrrgGgrrrrGrG"/>
+        <phase duration="35" state="gGgrrrgGgrrrrGrG"/>
         <phase duration="5"  state="gGgrrrgGgrrrrrrr"/>
-        <phase duration="3"  state="yyyrrryyyrrrrrrr"/>
-        <phase duration="37" state="rrrgGgrrrgGgGrGr"/>
+        <phase duration="5"  state="yyyrrryyyrrrrrrr"/>
+        <phase duration="35" state="rrrgGgrrrgGgGrGr"/>
         <phase duration="5"  state="rrrgGgrrrgGgrrrr"/>
-        <phase duration="3"  state="rrryyyrrryyyrrrr"/>
+        <phase duration="5"  state="rrryyyrrryyyrrrr"/>
     </tlLogic>
     <tlLogic id="C1" type="static" programID="0" offset="0">
-        <phase duration="37" state="gGgrrrgGgrrrrGrG"/>
+        <phase duration="35" state="gGgrrrgGgrrrrGrG"/>
         <phase duration="5"  state="gGgrrrgGgrrrrrrr"/>
-        <phase duration="3"  state="yyyrrryyyrrrrrrr"/>
-        <phase duration="37" state="rrrgGgrrrgGgGrGr"/>
+        <phase duration="5"  state="yyyrrryyyrrrrrrr"/>
+        <phase duration="35" state="rrrgGgrrrgGgGrGr"/>
         <phase duration="5"  state="rrrgGgrrrgGgrrrr"/>
-        <phase duration="3"  state="rrryyyrrryyyrrrr"/>
+        <phase duration="5"  state="rrryyyrrryyyrrrr"/>
     </tlLogic>
 
     <junction id="A0" type="traffic_light" x="100.00" y="100.00" incLanes="A1A0_0 A1A0_1 B0A0_0 B0A0_1 bottom0A0_0 bottom0A0_1 left0A0_0 left0A0_1 :A0_w1_0 :A0_w2_0 :A0_w3_0 :A0_w0_0" intLanes=":A0_12_0 :A0_1_0 :A0_13_0 :A0_14_0 :A0_4_0 :A0_15_0 :A0_16_0 :A0_7_0 :A0_17_0 :A0_18_0 :A0_10_0 :A0_19_0 :A0_c0_0 :A0_c1_0 :A0_c2_0 :A0_c3_0" shape="94.80,111.20 105.20,111.20 105.87,107.87 106.70,106.70 107.87,105.87 109.37,105.37 111.20,105.20 111.20,94.80 107.87,94.13 106.70,93.30 105.87,92.13 105.37,90.63 105.20,88.80 94.80,88.80 94.13,92.13 93.30,93.30 92.13,94.13 90.63,94.63 88.80,94.80 88.80,105.20 92.13,105.87 93.30,106.70 94.13,107.87 94.63,109.37" radius="6.00">

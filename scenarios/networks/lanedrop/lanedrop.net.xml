@@ -17,6 +17,10 @@
         <default.junctions.radius value="8"/>
     </building_defaults>
 
+    <tls_building>
+        <tls.yellow.time value="5"/>
+    </tls_building>
+
     <junctions>
         <no-turnarounds value="true"/>
         <junctions.internal-link-detail value="20"/>

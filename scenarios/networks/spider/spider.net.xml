@@ -23,6 +23,7 @@
 
     <tls_building>
         <tls.guess value="true"/>
+        <tls.yellow.time value="5"/>
     </tls_building>
 
     <junctions>
@@ -985,136 +986,126 @@
     </edge>
 
     <tlLogic id="A1" type="static" programID="0" offset="0">
-        <phase duration="21" state="gggGgrrrrrGGGggrrrrrrrrrr"/>
-        <phase duration="3"  state="gggygrrrrryyyggrrrrrrrrrr"/>
+        <phase duration="17" state="gggGgrrrrrGGGggrrrrrrrrrr"/>
+        <phase duration="5"  state="gggygrrrrryyyggrrrrrrrrrr"/>
         <phase duration="6"  state="gggrGrrrrrrrrGgrrrrrrrrrr"/>
-        <phase duration="3"  state="yyyryrrrrrrrryyrrrrrrrrrr"/>
-        <phase duration="21" state="rrrrrgggGgrrrrrGGGggrrrrr"/>
-        <phase duration="3"  state="rrrrrgggygrrrrryyyggrrrrr"/>
+        <phase duration="5"  state="yyyryrrrrrrrryyrrrrrrrrrr"/>
+        <phase duration="18" state="rrrrrgggGgrrrrrGGGggrrrrr"/>
+        <phase duration="5"  state="rrrrrgggygrrrrryyyggrrrrr"/>
         <phase duration="6"  state="rrrrrgggrGrrrrrrrrGgrrrrr"/>
-        <phase duration="3"  state="rrrrryyyryrrrrrrrryyrrrrr"/>
-        <phase duration="21" state="GrrrrrrrrrrrrrrrrrrrGGGGG"/>
-        <phase duration="3"  state="yrrrrrrrrrrrrrrrrrrryyyyy"/>
+        <phase duration="5"  state="rrrrryyyryrrrrrrrryyrrrrr"/>
+        <phase duration="18" state="GrrrrrrrrrrrrrrrrrrrGGGGG"/>
+        <phase duration="5"  state="yrrrrrrrrrrrrrrrrrrryyyyy"/>
     </tlLogic>
     <tlLogic id="B1" type="static" programID="0" offset="0">
-        <phase duration="38" state="GGGgrrrGGGgrrr"/>
-        <phase duration="3"  state="yyyyrrryyyyrrr"/>
-        <phase duration="37" state="rrrrGGgrrrrGGg"/>
-        <phase duration="3"  state="rrrryygrrrryyg"/>
+        <phase duration="35" state="GGGgrrrGGGgrrr"/>
+        <phase duration="5"  state="yyyyrrryyyyrrr"/>
+        <phase duration="34" state="rrrrGGgrrrrGGg"/>
+        <phase duration="5"  state="rrrryygrrrryyg"/>
         <phase duration="6"  state="rrrrrrGrrrrrrG"/>
-        <phase duration="3"  state="rrrrrryrrrrrry"/>
+        <phase duration="5"  state="rrrrrryrrrrrry"/>
     </tlLogic>
     <tlLogic id="B2" type="static" programID="0" offset="0">
-        <phase duration="38" state="GGGgrrrGGGgrrr"/>
-        <phase duration="3"  state="yyyyrrryyyyrrr"/>
-        <phase duration="37" state="rrrrGGgrrrrGGg"/>
-        <phase duration="3"  state="rrrryygrrrryyg"/>
+        <phase duration="35" state="GGGgrrrGGGgrrr"/>
+        <phase duration="5"  state="yyyyrrryyyyrrr"/>
+        <phase duration="34" state="rrrrGGgrrrrGGg"/>
+        <phase duration="5"  state="rrrryygrrrryyg"/>
         <phase duration="6"  state="rrrrrrGrrrrrrG"/>
-        <phase duration="3"  state="rrrrrryrrrrrry"/>
+        <phase duration="5"  state="rrrrrryrrrrrry"/>
     </tlLogic>
     <tlLogic id="B3" type="static" programID="0" offset="0">
-        <phase duration="38" state="rrrGGGgrrrGGGg"/>
-        <phase duration="3"  state="rrryyyyrrryyyy"/>
-        <phase duration="37" state="GGgrrrrGGgrrrr"/>
-        <phase duration="3"  state="yygrrrryygrrrr"/>
+        <phase duration="35" state="rrrGGGgrrrGGGg"/>
+        <phase duration="5"  state="rrryyyyrrryyyy"/>
+        <phase duration="34" state="GGgrrrrGGgrrrr"/>
+        <phase duration="5"  state="yygrrrryygrrrr"/>
         <phase duration="6"  state="rrGrrrrrrGrrrr"/>
-        <phase duration="3"  state="rryrrrrrryrrrr"/>
+        <phase duration="5"  state="rryrrrrrryrrrr"/>
     </tlLogic>
     <tlLogic id="B4" type="static" programID="0" offset="0">
-        <phase duration="38" state="rrrGGGgrrrGGGg"/>
-        <phase duration="3"  state="rrryyyyrrryyyy"/>
-        <phase duration="37" state="GGgrrrrGGgrrrr"/>
-        <phase duration="3"  state="yygrrrryygrrrr"/>
+        <phase duration="35" state="rrrGGGgrrrGGGg"/>
+        <phase duration="5"  state="rrryyyyrrryyyy"/>
+        <phase duration="34" state="GGgrrrrGGgrrrr"/>
+        <phase duration="5"  state="yygrrrryygrrrr"/>
         <phase duration="6"  state="rrGrrrrrrGrrrr"/>
-        <phase duration="3"  state="rryrrrrrryrrrr"/>
+        <phase duration="5"  state="rryrrrrrryrrrr"/>
     </tlLogic>
     <tlLogic id="B5" type="static" programID="0" offset="0">
-        <phase duration="38" state="rrrGGGgrrrGGGg"/>
-        <phase duration="3"  state="rrryyyyrrryyyy"/>
-        <phase duration="37" state="GGgrrrrGGgrrrr"/>
-        <phase duration="3"  state="yygrrrryygrrrr"/>
+        <phase duration="35" state="rrrGGGgrrrGGGg"/>
+        <phase duration="5"  state="rrryyyyrrryyyy"/>
+        <phase duration="34" state="GGgrrrrGGgrrrr"/>
+        <phase duration="5"  state="yygrrrryygrrrr"/>
         <phase duration="6"  state="rrGrrrrrrGrrrr"/>
-        <phase duration="3"  state="rryrrrrrryrrrr"/>
+        <phase duration="5"  state="rryrrrrrryrrrr"/>
     </tlLogic>
     <tlLogic id="C1" type="static" programID="0" offset="0">
-        <phase duration="38" state="GGGgrrrGGGgrrr"/>
-        <phase duration="3"  state="yyyyrrryyyyrrr"/>
-        <phase duration="37" state="rrrrGGgrrrrGGg"/>
-        <phase duration="3"  state="rrrryygrrrryyg"/>
+        <phase duration="35" state="GGGgrrrGGGgrrr"/>
+        <phase duration="5"  state="yyyyrrryyyyrrr"/>
+        <phase duration="34" state="rrrrGGgrrrrGGg"/>
+        <phase duration="5"  state="rrrryygrrrryyg"/>
         <phase duration="6"  state="rrrrrrGrrrrrrG"/>
-        <phase duration="3"  state="rrrrrryrrrrrry"/>
+        <phase duration="5"  state="rrrrrryrrrrrry"/>
     </tlLogic>
     <tlLogic id="C2" type="static" programID="0" offset="0">
-        <phase duration="38" state="GGGgrrrGGGgrrr"/>
-        <phase duration="3"  state="yyyyrrryyyyrrr"/>
-        <phase duration="37" state="rrrrGGgrrrrGGg"/>
-        <phase duration="3"  state="rrrryygrrrryyg"/>
+        <phase duration="35" state="GGGgrrrGGGgrrr"/>
+        <phase duration="5"  state="yyyyrrryyyyrrr"/>
+        <phase duration="34" state="rrrrGGgrrrrGGg"/>
+        <phase duration="5"  state="rrrryygrrrryyg"/>
         <phase duration="6"  state="rrrrrrGrrrrrrG"/>
-        <phase duration="3"  state="rrrrrryrrrrrry"/>
+        <phase duration="5"  state="rrrrrryrrrrrry"/>
     </tlLogic>
     <tlLogic id="C3" type="static" programID="0" offset="0">
-        <phase duration="38" state="rrrGGGgrrrGGGg"/>
-        <phase duration="3"  state="rrryyyyrrryyyy"/>
-        <phase duration="37" state="GGgrrrrGGgrrrr"/>
-        <phase duration="3"  state="yygrrrryygrrrr"/>
+        <phase duration="35" state="rrrGGGgrrrGGGg"/>
+        <phase duration="5"  state="rrryyyyrrryyyy"/>
+        <phase duration="34" state="GGgrrrrGGgrrrr"/>
+        <phase duration="5"  state="yygrrrryygrrrr"/>
         <phase duration="6"  state="rrGrrrrrrGrrrr"/>
-        <phase duration="3"  state="rryrrrrrryrrrr"/>
+        <phase duration="5"  state="rryrrrrrryrrrr"/>
     </tlLogic>
     <tlLogic id="C4" type="static" programID="0" offset="0">
-        <phase duration="38" state="rrrGGGgrrrGGGg"/>
-        <phase duration="3"  state="rrryyyyrrryyyy"/>
-        <phase duration="37" state="GGgrrrrGGgrrrr"/>
-        <phase duration="3"  state="yygrrrryygrrrr"/>
+        <phase duration="35" state="rrrGGGgrrrGGGg"/>
+        <phase duration="5"  state="rrryyyyrrryyyy"/>
+        <phase duration="34" state="GGgrrrrGGgrrrr"/>
+        <phase duration="5"  state="yygrrrryygrrrr"/>
         <phase duration="6"  state="rrGrrrrrrGrrrr"/>
-        <phase duration="3"  state="rryrrrrrryrrrr"/>
+        <phase duration="5"  state="rryrrrrrryrrrr"/>
     </tlLogic>
     <tlLogic id="C5" type="static" programID="0" offset="0">
-        <phase duration="38" state="rrrGGGgrrrGGGg"/>
-        <phase duration="3"  state="rrryyyyrrryyyy"/>
-        <phase duration="37" state="GGgrrrrGGgrrrr"/>
-        <phase duration="3"  state="yygrrrryygrrrr"/>
+        <phase duration="35" state="rrrGGGgrrrGGGg"/>
+        <phase duration="5"  state="rrryyyyrrryyyy"/>
+        <phase duration="34" state="GGgrrrrGGgrrrr"/>
+        <phase duration="5"  state="yygrrrryygrrrr"/>
         <phase duration="6"  state="rrGrrrrrrGrrrr"/>
-        <phase duration="3"  state="rryrrrrrryrrrr"/>
+        <phase duration="5"  state="rryrrrrrryrrrr"/>
     </tlLogic>
     <tlLogic id="D1" type="static" programID="0" offset="0">
-        <phase duration="41" state="GGgrrrGGG"/>
-        <phase duration="3"  state="yyyrrryyy"/>
-        <phase duration="1"  state="rrrrrrrrr"/>
-        <phase duration="41" state="rrrGGGGrr"/>
-        <phase duration="3"  state="rrryyyyrr"/>
-        <phase duration="1"  state="rrrrrrrrr"/>
+        <phase duration="40" state="GGgrrrGGG"/>
+        <phase duration="5"  state="yyyrrryyy"/>
+        <phase duration="40" state="rrrGGGGrr"/>
+        <phase duration="5"  state="rrryyyyrr"/>
     </tlLogic>
     <tlLogic id="D2" type="static" programID="0" offset="0">
-        <phase duration="41" state="GGgrrrGGG"/>
-        <phase duration="3"  state="yyyrrryyy"/>
-        <phase duration="1"  state="rrrrrrrrr"/>
-        <phase duration="41" state="rrrGGGGrr"/>
-        <phase duration="3"  state="rrryyyyrr"/>
-        <phase duration="1"  state="rrrrrrrrr"/>
+        <phase duration="40" state="GGgrrrGGG"/>
+        <phase duration="5"  state="yyyrrryyy"/>
+        <phase duration="40" state="rrrGGGGrr"/>
+        <phase duration="5"  state="rrryyyyrr"/>
     </tlLogic>
     <tlLogic id="D3" type="static" programID="0" offset="0">
-        <phase duration="41" state="GGgrrrGGG"/>
-        <phase duration="3"  state="yyyrrryyy"/>
-        <phase duration="1"  state="rrrrrrrrr"/>
-        <phase duration="41" state="rrrGGGGrr"/>
-        <phase duration="3"  state="rrryyyyrr"/>
-        <phase duration="1"  state="rrrrrrrrr"/>
+        <phase duration="40" state="GGgrrrGGG"/>
+        <phase duration="5"  state="yyyrrryyy"/>
+        <phase duration="40" state="rrrGGGGrr"/>
+        <phase duration="5"  state="rrryyyyrr"/>
     </tlLogic>
     <tlLogic id="D4" type="static" programID="0" offset="0">
-        <phase duration="41" state="GGgrrrGGG"/>
-        <phase duration="3"  state="yyyrrryyy"/>
-        <phase duration="1"  state="rrrrrrrrr"/>
-        <phase duration="41" state="rrrGGGGrr"/>
-        <phase duration="3"  state="rrryyyyrr"/>
-        <phase duration="1"  state="rrrrrrrrr"/>
+        <phase duration="40" state="GGgrrrGGG"/>
+        <phase duration="5"  state="yyyrrryyy"/>
+        <phase duration="40" state="rrrGGGGrr"/>
+        <phase duration="5"  state="rrryyyyrr"/>
     </tlLogic>
     <tlLogic id="D5" type="static" programID="0" offset="0">
-        <phase duration="41" state="GGGGGgrrr"/>
-        <phase duration="3"  state="yyyyyyrrr"/>
-        <phase duration="1"  state="rrrrrrrrr"/>
-        <phase duration="41" state="GrrrrrGGG"/>
-        <phase duration="3"  state="yrrrrryyy"/>
-        <phase duration="1"  state="rrrrrrrrr"/>
+        <phase duration="40" state="GGGGGgrrr"/>
+        <phase duration="5"  state="yyyyyyrrr"/>
+        <phase duration="40" state="GrrrrrGGG"/>
+        <phase duration="5"  state="yrrrrryyy"/>
     </tlLogic>
 
     <junction id="A1" type="traffic_light" x="364.06" y="427.98" incLanes="B2A1_0 B2A1_1 B1A1_0 B1A1_1 B5A1_0 B5A1_1 B4A1_0 B4A1_1 B3A1_0 B3A1_1" intLanes=":A1_0_0 :A1_1_0 :A1_1_1 :A1_3_0 :A1_25_0 :A1_5_0 :A1_6_0 :A1_6_1 :A1_8_0 :A1_26_0 :A1_10_0 :A1_11_0 :A1_11_1 :A1_13_0 :A1_27_0 :A1_15_0 :A1_16_0 :A1_16_1 :A1_18_0 :A1_28_0 :A1_20_0 :A1_21_0 :A1_21_1 :A1_23_0 :A1_24_0" shape="363.17,445.94 375.34,441.98 374.81,439.66 374.85,437.76 375.48,436.28 376.70,435.22 378.49,434.59 380.87,434.38 380.87,421.58 378.49,421.36 376.70,420.73 375.48,419.67 374.85,418.19 374.81,416.29 375.34,413.97 363.17,410.01 362.23,412.21 361.07,413.72 359.69,414.54 358.09,414.68 356.27,414.14 354.22,412.92 346.70,423.27 348.49,424.84 349.57,426.41 349.93,427.98 349.57,429.54 348.49,431.11 346.70,432.68 354.22,443.03 356.27,441.81 358.09,441.27 359.69,441.41 361.07,442.23 362.23,443.75" radius="8.00">
