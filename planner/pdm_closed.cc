@@ -70,6 +70,12 @@ Vec2 Centroid(const std::vector<Vec2>& ring) {
 
 std::vector<Vec2> QuadRing(const Quad& q) { return {q[0], q[1], q[2], q[3]}; }
 
+std::unordered_map<std::string, const core::Lane*> LanesById(const core::Scene& scene) {
+  std::unordered_map<std::string, const core::Lane*> out;
+  for (const core::Lane& l : scene.map.lanes) out[l.id] = &l;
+  return out;
+}
+
 // A stopped object (static, or an agent at a standstill now) in the path's
 // corridor ahead of the ego's front, within `reach` metres.
 bool StoppedObjectAhead(const metrics::SceneContext& ctx, const metrics::Path& path, const core::EgoState& ego,
@@ -131,8 +137,9 @@ std::vector<metrics::Path> LaneChangePaths(const core::Scene& scene, const metri
   return out;
 }
 
-// The lowest speed limit among the route lanes ahead that the ego, braking
-// at its IDM acceleration, has to start slowing for now (infinity if none).
+// The lowest speed limit among the route lanes ahead that the ego has to
+// start slowing for now, braking as gently as its IDM accelerates (1.5
+// m/s^2; infinity if none).
 double LimitAhead(const core::Scene& scene, const metrics::RouteCenterline& route, const PdmClosedConfig& config) {
   double limit = std::numeric_limits<double>::infinity();
   const metrics::Path& path = route.path;
@@ -140,8 +147,7 @@ double LimitAhead(const core::Scene& scene, const metrics::RouteCenterline& rout
   const core::EgoState& ego = scene.ego;
   const double v = std::max(0.0, ego.vx);
   const double front = path.Project({ego.pose.x, ego.pose.y}) + ego.vehicle.front_length;
-  std::unordered_map<std::string, const core::Lane*> lane_by_id;
-  for (const core::Lane& l : scene.map.lanes) lane_by_id[l.id] = &l;
+  const auto lane_by_id = LanesById(scene);
   for (const std::string& id : route.lanes) {
     const auto it = lane_by_id.find(id);
     if (it == lane_by_id.end() || !it->second->speed_limit_mps || it->second->centerline.empty()) continue;
@@ -168,8 +174,7 @@ std::optional<std::vector<Vec2>> BlockedJunctionEntry(
   const core::EgoState& ego = scene.ego;
   const double front = path.Project({ego.pose.x, ego.pose.y}) + ego.vehicle.front_length;
   // Connector intervals along the path, joined where they touch.
-  std::unordered_map<std::string, const core::Lane*> lane_by_id;
-  for (const core::Lane& l : scene.map.lanes) lane_by_id[l.id] = &l;
+  const auto lane_by_id = LanesById(scene);
   std::vector<std::pair<double, double>> runs;
   for (const std::string& id : route.lanes) {
     const auto it = lane_by_id.find(id);
