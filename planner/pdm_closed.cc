@@ -70,8 +70,10 @@ Vec2 Centroid(const std::vector<Vec2>& ring) {
 
 std::vector<Vec2> QuadRing(const Quad& q) { return {q[0], q[1], q[2], q[3]}; }
 
-std::unordered_map<std::string, const core::Lane*> LanesById(const core::Scene& scene) {
-  std::unordered_map<std::string, const core::Lane*> out;
+using LaneIndex = std::unordered_map<std::string, const core::Lane*>;
+
+LaneIndex LanesById(const core::Scene& scene) {
+  LaneIndex out;
   for (const core::Lane& l : scene.map.lanes) out[l.id] = &l;
   return out;
 }
@@ -140,14 +142,14 @@ std::vector<metrics::Path> LaneChangePaths(const core::Scene& scene, const metri
 // The lowest speed limit among the route lanes ahead that the ego has to
 // start slowing for now, braking as gently as its IDM accelerates (1.5
 // m/s^2; infinity if none).
-double LimitAhead(const core::Scene& scene, const metrics::RouteCenterline& route, const PdmClosedConfig& config) {
+double LimitAhead(const core::Scene& scene, const metrics::RouteCenterline& route, const LaneIndex& lane_by_id,
+                  const PdmClosedConfig& config) {
   double limit = std::numeric_limits<double>::infinity();
   const metrics::Path& path = route.path;
   if (path.empty()) return limit;
   const core::EgoState& ego = scene.ego;
   const double v = std::max(0.0, ego.vx);
   const double front = path.Project({ego.pose.x, ego.pose.y}) + ego.vehicle.front_length;
-  const auto lane_by_id = LanesById(scene);
   for (const std::string& id : route.lanes) {
     const auto it = lane_by_id.find(id);
     if (it == lane_by_id.end() || !it->second->speed_limit_mps || it->second->centerline.empty()) continue;
@@ -167,14 +169,14 @@ double LimitAhead(const core::Scene& scene, const metrics::RouteCenterline& rout
 // enters such a junction stops inside it and blocks it (and fails TLC when
 // its light turns red).
 std::optional<std::vector<Vec2>> BlockedJunctionEntry(
-    const core::Scene& scene, const metrics::RouteCenterline& route, const metrics::SceneContext& ctx,
-    const std::unordered_map<std::string, const core::SceneObject*>& objects, const PdmClosedConfig& config) {
+    const core::Scene& scene, const metrics::RouteCenterline& route, const LaneIndex& lane_by_id,
+    const metrics::SceneContext& ctx, const std::unordered_map<std::string, const core::SceneObject*>& objects,
+    const PdmClosedConfig& config) {
   const metrics::Path& path = route.path;
   if (path.empty()) return std::nullopt;
   const core::EgoState& ego = scene.ego;
   const double front = path.Project({ego.pose.x, ego.pose.y}) + ego.vehicle.front_length;
   // Connector intervals along the path, joined where they touch.
-  const auto lane_by_id = LanesById(scene);
   std::vector<std::pair<double, double>> runs;
   for (const std::string& id : route.lanes) {
     const auto it = lane_by_id.find(id);
@@ -274,7 +276,8 @@ core::Trajectory PdmClosedPlanner::Plan(const PlannerInput& input) {
   double speed_limit = route.start_lane && route.start_lane->speed_limit_mps
                            ? *route.start_lane->speed_limit_mps
                            : config_.fallback_speed_mps;
-  if (config_.slow_for_lanes_ahead) speed_limit = std::min(speed_limit, LimitAhead(scene, route, config_));
+  const LaneIndex lane_by_id = LanesById(scene);
+  if (config_.slow_for_lanes_ahead) speed_limit = std::min(speed_limit, LimitAhead(scene, route, lane_by_id, config_));
 
   const core::Scene forecast = ForecastScene(scene, config_.map_radius_m, centerline_);
   metrics::EpdmsConfig scoring = config_.scoring;
@@ -293,13 +296,13 @@ core::Trajectory PdmClosedPlanner::Plan(const PlannerInput& input) {
   const double max_target = *std::max_element(targets.begin(), targets.end());
   const double sqrt_ab = std::sqrt(config_.accel_max_mps2 * config_.decel_max_mps2);
 
-  // Red lights the ego is already inside are not leads (NAVSIM's collided ids).
-  auto red_ignored = [&](int k) {
-    const core::Polygon& p = ctx.red_light(k);
+  // Lights whose connector the ego is already inside are not leads (NAVSIM's
+  // collided ids); decided once, from the ego's box now.
+  std::vector<bool> inside_light(static_cast<size_t>(ctx.red_light_count()), true);
+  for (int k = 0; k < ctx.red_light_count(); ++k)
     for (const Vec2& c : ego_box_now)
-      if (!core::PolygonContainsStrict(p, c)) return false;
-    return true;
-  };
+      if (!core::PolygonContainsStrict(ctx.red_light(k), c)) inside_light[static_cast<size_t>(k)] = false;
+  const auto red_ignored = [&](int k) { return inside_light[static_cast<size_t>(k)]; };
 
   // Route connectors lit yellow now, the ego not inside: leads only for the
   // proposals that stop for yellow.
@@ -330,7 +333,7 @@ core::Trajectory PdmClosedPlanner::Plan(const PlannerInput& input) {
   // A junction ahead that the forecast leaves no room behind (not in NAVSIM's
   // PDM-Closed): its entry is a stop for every proposal.
   std::optional<std::vector<Vec2>> hold_line;
-  if (config_.hold_before_blocked_junction) hold_line = BlockedJunctionEntry(scene, route, ctx, forecast_object, config_);
+  if (config_.hold_before_blocked_junction) hold_line = BlockedJunctionEntry(scene, route, lane_by_id, ctx, forecast_object, config_);
 
   proposals_.clear();
   for (size_t lat = 0; lat < paths.size(); ++lat) {
