@@ -79,17 +79,49 @@ LaneIndex LanesById(const core::Scene& scene) {
 }
 
 // A stopped object (static, or an agent at a standstill now) in the path's
-// corridor ahead of the ego's front, within `reach` metres.
+// corridor ahead of the ego's front, within `reach` metres, that blocks the
+// lane: nothing in the corridor (no object, no light connector of the route)
+// within `queue_gap` metres ahead of it. A car queued behind others or at a
+// light is waiting, not blocking.
 bool StoppedObjectAhead(const metrics::SceneContext& ctx, const metrics::Path& path, const core::EgoState& ego,
-                        double reach) {
+                        double reach, double queue_gap) {
   if (path.empty()) return false;
+  const double half_width = ego.vehicle.half_width();
   const double front = path.Project({ego.pose.x, ego.pose.y}) + ego.vehicle.front_length;
-  const std::vector<Vec2> corridor = path.Substring(front, front + reach);
+  const std::vector<Vec2> corridor = path.Substring(front, front + reach + queue_gap);
+  struct InCorridor {
+    double from, to;  // progress span along the path
+    bool stopped;
+  };
+  std::vector<InCorridor> spans;
+  const auto span = [&](const std::vector<Vec2>& ring) {
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (const Vec2& p : ring) {
+      const double s = path.Project(p);
+      lo = std::min(lo, s);
+      hi = std::max(hi, s);
+    }
+    return std::pair{lo, hi};
+  };
   for (const metrics::ObjectTrack& o : ctx.objects()) {
-    if (!o.stopped || !o.present[0]) continue;
-    const double at = path.Project(o.center[0]);
-    if (at <= front || at > front + reach) continue;
-    if (RingLineDistance(QuadRing(o.box[0]), corridor) <= ego.vehicle.half_width()) return true;
+    if (!o.present[0]) continue;
+    const std::vector<Vec2> ring = QuadRing(o.box[0]);
+    if (RingLineDistance(ring, corridor) > half_width) continue;
+    const auto [lo, hi] = span(ring);
+    spans.push_back({lo, hi, o.stopped});
+  }
+  for (int k = 0; k < ctx.red_light_count(); ++k) {
+    const std::vector<Vec2>& ring = ctx.red_light(k).ring;
+    if (RingLineDistance(ring, corridor) > half_width) continue;
+    const auto [lo, hi] = span(ring);
+    spans.push_back({lo, hi, false});
+  }
+  for (const InCorridor& b : spans) {
+    if (!b.stopped || b.from <= front || b.from > front + reach) continue;
+    const bool queued = std::any_of(spans.begin(), spans.end(), [&](const InCorridor& o) {
+      return &o != &b && o.to > b.to && o.from <= b.to + queue_gap;
+    });
+    if (!queued) return true;
   }
   return false;
 }
@@ -105,9 +137,11 @@ std::vector<metrics::Path> LaneChangePaths(const core::Scene& scene, const metri
   if (!from || from->connector || current.empty()) return out;
   const core::EgoState& ego = scene.ego;
   const Vec2 at{ego.pose.x, ego.pose.y};
-  const double change = std::max(config.lane_change_min_m, std::max(0.0, ego.vx) * config.lane_change_time_s);
+  const double full = std::max(config.lane_change_min_m, std::max(0.0, ego.vx) * config.lane_change_time_s);
+  std::vector<double> changes = {full};
+  if (config.lane_change_short_m > 0.0 && config.lane_change_short_m < full) changes.push_back(config.lane_change_short_m);
   const double s_current = current.Project(at);
-  if (current.length() - s_current < change) return out;
+  if (current.length() - s_current < config.lane_change_short_m) return out;
   for (const core::Lane& lane : scene.map.lanes) {
     if (lane.roadblock != from->roadblock || lane.id == from->id || lane.connector || lane.centerline.size() < 2)
       continue;
@@ -126,15 +160,18 @@ std::vector<metrics::Path> LaneChangePaths(const core::Scene& scene, const metri
     const double offset = -(at.x - c0.x) * std::sin(c0.heading) + (at.y - c0.y) * std::cos(c0.heading);
     const double lanes_apart = std::hypot(t0.x - c0.x, t0.y - c0.y);
     const double to_go = std::hypot(t0.x - at.x, t0.y - at.y);
-    const double length = change * std::clamp(lanes_apart > 0.0 ? to_go / lanes_apart : 1.0, 0.3, 1.0);
-    std::vector<Vec2> points;
-    for (double d = -std::min({5.0, s_current, s_to}); s_to + d <= to.length(); d += 1.0) {
-      const double u = std::clamp(d / length, 0.0, 1.0), w = u * u * (3.0 - 2.0 * u);
-      const core::Pose2 a = current.Interpolate(s_current + d), b = to.Interpolate(s_to + d);
-      const Vec2 from{a.x - offset * std::sin(a.heading), a.y + offset * std::cos(a.heading)};
-      points.push_back({(1.0 - w) * from.x + w * b.x, (1.0 - w) * from.y + w * b.y});
+    for (double change : changes) {
+      if (current.length() - s_current < change) continue;
+      const double length = change * std::clamp(lanes_apart > 0.0 ? to_go / lanes_apart : 1.0, 0.3, 1.0);
+      std::vector<Vec2> points;
+      for (double d = -std::min({5.0, s_current, s_to}); s_to + d <= to.length(); d += 1.0) {
+        const double u = std::clamp(d / length, 0.0, 1.0), w = u * u * (3.0 - 2.0 * u);
+        const core::Pose2 a = current.Interpolate(s_current + d), b = to.Interpolate(s_to + d);
+        const Vec2 from{a.x - offset * std::sin(a.heading), a.y + offset * std::cos(a.heading)};
+        points.push_back({(1.0 - w) * from.x + w * b.x, (1.0 - w) * from.y + w * b.y});
+      }
+      if (points.size() >= 2) out.push_back(metrics::Path::FromPoints(points));
     }
-    if (points.size() >= 2) out.push_back(metrics::Path::FromPoints(points));
   }
   return out;
 }
@@ -289,7 +326,9 @@ core::Trajectory PdmClosedPlanner::Plan(const PlannerInput& input) {
   for (double off : config_.lateral_offsets_m) paths.push_back(centerline_.Offset(off));
   // Lane changes only out of a lane that a stopped object blocks ahead.
   const size_t n_kept_lane = paths.size();
-  if (config_.lane_change_paths && StoppedObjectAhead(ctx, centerline_, ego, config_.lane_change_trigger_m))
+  const bool blocked =
+      config_.lane_change_paths && StoppedObjectAhead(ctx, centerline_, ego, config_.lane_change_trigger_m, config_.queue_gap_m);
+  if (blocked)
     for (metrics::Path& p : LaneChangePaths(scene, route, config_)) paths.push_back(std::move(p));
   std::vector<double> targets;
   for (double f : config_.speed_limit_fractions) targets.push_back(f * speed_limit);
@@ -362,6 +401,7 @@ core::Trajectory PdmClosedPlanner::Plan(const PlannerInput& input) {
           int object = -1;     // -1: red light or static
           double heading = 0.0, speed = 0.0;
           bool yellow = false;  // a yellow light, held as red
+          bool stopped = false;  // a stopped object (SceneContext's nuPlan rule)
         };
         std::vector<Candidate> in_corridor;
         for (size_t i = 0; i < ctx.objects().size(); ++i) {
@@ -374,6 +414,7 @@ core::Trajectory PdmClosedPlanner::Plan(const PlannerInput& input) {
           const core::SceneObject& so = *forecast_object.at(o.id);
           c.heading = so.states.front().pose.heading;
           c.speed = std::hypot(so.states.front().vx, so.states.front().vy);
+          c.stopped = o.stopped;
           in_corridor.push_back(std::move(c));
         }
         std::vector<int> lights = ctx.RedLightsAt(t);
@@ -407,7 +448,9 @@ core::Trajectory PdmClosedPlanner::Plan(const PlannerInput& input) {
           if (lead_obj) {
             double v = 0.0;
             if (lead_obj->object >= 0) v = lead_obj->speed * std::cos(core::NormalizeAngle(lead_obj->heading - prev.heading));
-            const double margin = lead_obj->yellow ? config_.yellow_stop_margin_m : 0.0;
+            double margin = lead_obj->yellow ? config_.yellow_stop_margin_m : 0.0;
+            if (blocked && lat < n_kept_lane && lead_obj->stopped)
+              margin = config_.blocked_standoff_m;
             lead[p] = {ego_progress + nearest - margin, v, 0.0};
           } else {
             lead[p] = {path.length(), 0.0, 0.5 * (vehicle.front_length + vehicle.rear_length)};
@@ -468,7 +511,10 @@ core::Trajectory PdmClosedPlanner::Plan(const PlannerInput& input) {
       m.lk = prop.lateral >= static_cast<int>(n_kept_lane) ? 1.0 : prop.raw.lk;
       m.hc = prop.raw.hc;
       prop.score = metrics::CombineEpdms(m, scoring.weights);
-      if (prop.score > proposals_[choice_].score) choice_ = static_cast<int>(i);
+      const Proposal& best = proposals_[choice_];
+      if (prop.score > best.score ||
+          (config_.progress_breaks_ties && prop.score == best.score && prop.raw.progress_m > best.raw.progress_m))
+        choice_ = static_cast<int>(i);
     }
   };
   // With a yellow ahead, first as if it were red now: a proposal that stops

@@ -63,8 +63,19 @@ struct PdmClosedConfig {
   // their LK counts as kept (the change is the point).
   bool lane_change_paths = true;
   double lane_change_trigger_m = 60.0;
+  double queue_gap_m = 12.0;  // a stopped car with anything this close ahead is queued, not blocking
   double lane_change_min_m = 20.0;
   double lane_change_time_s = 3.0;
+  // Also a short change (12 m) for an ego already close behind the blocker,
+  // and the kept-lane proposals stop 4 m further back from a stopped lead
+  // while the lane is blocked: room to pull out once the lane beside clears.
+  double lane_change_short_m = 12.0;
+  double blocked_standoff_m = 4.0;
+  // Among proposals of equal score, the one that gets furthest. Below EP's
+  // 5-m threshold every proposal has EP 1, and NAVSIM's argmax then takes
+  // the first (the slowest target speed): a stopped ego pulls away at a
+  // crawl and a blocked one never leaves its lane.
+  bool progress_breaks_ties = true;
   // Emergency brake: an at-fault collision within 2 s at up to 5 m/s.
   double emergency_time_s = 2.0;
   double emergency_max_speed_mps = 5.0;
@@ -82,6 +93,7 @@ struct PdmClosedConfig {
     c.slow_for_lanes_ahead = false;
     c.lane_change_paths = false;
     c.hard_brake_decel_mps2 = 0.0;
+    c.progress_breaks_ties = false;
     return c;
   }
 };

@@ -62,10 +62,11 @@ class Diagnostics {
     csv_.open(dir_ / "plans.csv");
     csv_ << "plan,t_s,x,y,heading_rad,speed_mps,sumo_edge,sumo_lane,route,nc,dac,ddc,tlc,ep,ttc,lk,"
             "planner_failure,nc_step,nc_object,dac_step,tlc_step,tlc_connector,ttc_step,ttc_object,lk_step,"
-            "ddc_oncoming_m,scene_file\n";
+            "ddc_oncoming_m,expert_x,expert_y,expert_speed_mps,scene_file\n";
   }
 
-  void Add(int plan, const Snapshot& now, const core::Scene& scored, const SceneRow& row) {
+  // `expert`: SUMO's own drive of the ego at the same time (the route-completion reference).
+  void Add(int plan, const Snapshot& now, const Snapshot& expert, const core::Scene& scored, const SceneRow& row) {
     // The failure details come from the plan's raw sub-scores.
     metrics::TrajectoryScorer scorer(scored, metrics::EpdmsConfig{});
     metrics::TrackedStates st;
@@ -94,7 +95,10 @@ class Diagnostics {
          << "," << raw.first_at_fault_step << "," << object(raw.nc_object) << "," << raw.dac_step << ","
          << raw.tlc_step << "," << (raw.tlc_light < 0 ? "" : scorer.context().red_light_lane(raw.tlc_light))
          << "," << raw.ttc_step << "," << object(raw.ttc_object) << "," << raw.lk_step << ","
-         << raw.ddc_oncoming_m << "," << file << "\n";
+         << raw.ddc_oncoming_m << ",";
+    std::snprintf(buf, sizeof buf, "%.3f,%.3f,%.3f,", expert.ego.rear_axle.x, expert.ego.rear_axle.y,
+                  std::hypot(expert.ego.vx, expert.ego.vy));
+    csv_ << buf << file << "\n";
   }
 
  private:
@@ -276,7 +280,9 @@ ClosedLoopResult RunClosedLoop(const scenarios::Scenario& scenario, const WorldF
       } else {
         row.scores = metrics::ScoreScene(scored, so, previous ? &*previous : nullptr).candidates[0];
       }
-      if (diag) diag->Add(static_cast<int>(result.rows.size()), timeline[p.index], scored, row);
+      if (diag)
+        diag->Add(static_cast<int>(result.rows.size()), timeline[p.index],
+                  expert[std::min(expert.size() - 1, static_cast<size_t>(p.index - kHandover))], scored, row);
       result.rows.push_back(row);
       previous = std::move(scored);
     }

@@ -148,6 +148,68 @@ TEST(PdmClosed, ChangesLaneAroundAParkedCar) {
   EXPECT_LT(planner.last_proposals()[planner.last_choice()].lateral, 3);
 }
 
+TEST(PdmClosed, PullsAwayBrisklyBehindACarThatMovesOff) {
+  // Stopped 3 m behind a car pulling away at 1 m/s: every proposal stays
+  // under EP's 5-m threshold, so all score 1. The one that gets furthest
+  // wins, not the first (the slowest target, 2.8 m/s).
+  SceneBuilder b(0.0);
+  b.AddObject("lead", ObjectType::kVehicle, 4.049 + 3.0 + 2.25, 0.0, 0.0, 1.0);
+  PdmClosedPlanner planner;
+  const core::Trajectory plan = planner.Plan({b.scene});
+  const PdmClosedPlanner::Proposal& pick = planner.last_proposals()[planner.last_choice()];
+  PdmClosedConfig argmax;  // NAVSIM's tie rule: the first
+  argmax.progress_breaks_ties = false;
+  PdmClosedPlanner first_wins(argmax);
+  const core::Trajectory crawl = first_wins.Plan({b.scene});
+  const PdmClosedPlanner::Proposal& first = first_wins.last_proposals()[first_wins.last_choice()];
+  EXPECT_EQ(first_wins.last_choice(), 0);
+  EXPECT_LT(first.raw.progress_m, 5.0);
+  EXPECT_GT(pick.target_speed_mps, first.target_speed_mps);
+  EXPECT_GT(pick.raw.progress_m, first.raw.progress_m);
+  EXPECT_GT(plan.poses.back().x, crawl.poses.back().x);
+  EXPECT_EQ(ScorePlan(b.scene, plan).nc, 1.0);
+}
+
+TEST(PdmClosed, PullsOutFromCloseBehindAParkedCar) {
+  // Stopped 7 m behind a parked car, the lane beside free: the 12-m change
+  // clears it (the 20-m one meets it before it is out of the lane and
+  // stops); the ego leaves the lane.
+  SceneBuilder b(0.0);
+  b.AddObject("parked", ObjectType::kVehicle, 4.049 + 7.0 + 2.25, 0.0, 0.0, 0.0);
+  PdmClosedPlanner planner;
+  const core::Trajectory plan = planner.Plan({b.scene});
+  EXPECT_GE(planner.last_proposals()[planner.last_choice()].lateral, 3);
+  EXPECT_GT(plan.poses.back().y, 2.5);
+  EXPECT_EQ(ScorePlan(b.scene, plan).nc, 1.0);
+}
+
+TEST(PdmClosed, StopsFurtherBackInABlockedLane) {
+  // Behind a parked car with no lane to change into now, the ego keeps 4 m
+  // more than its 2-m gap: room to pull out later.
+  SceneBuilder b(8.0);
+  b.AddObject("parked", ObjectType::kVehicle, 30.0, 0.0, 0.0, 0.0);
+  b.scene.map.lanes.resize(1);
+  PdmClosedPlanner planner;
+  const core::Trajectory plan = planner.Plan({b.scene});
+  EXPECT_LT(plan.poses.back().x + 4.049, 30.0 - 2.25 - 5.0);
+  PdmClosedConfig no_standoff;
+  no_standoff.blocked_standoff_m = 0.0;
+  PdmClosedPlanner close(no_standoff);
+  EXPECT_GT(close.Plan({b.scene}).poses.back().x + 4.049, 30.0 - 2.25 - 4.5);
+}
+
+TEST(PdmClosed, WaitsInAQueueInsteadOfChangingLanes) {
+  // A stopped car with another 6 m ahead of it (creeping on) is queued: no
+  // lane-change proposals.
+  SceneBuilder b(8.0);
+  b.AddObject("queued", ObjectType::kVehicle, 30.0, 0.0, 0.0, 0.0);
+  b.AddObject("ahead", ObjectType::kVehicle, 30.0 + 4.5 + 6.0, 0.0, 0.0, 0.5);
+  PdmClosedPlanner planner;
+  planner.Plan({b.scene});
+  EXPECT_EQ(planner.last_proposals().size(), 30u);
+  EXPECT_LT(planner.last_proposals()[planner.last_choice()].lateral, 3);
+}
+
 TEST(PdmClosed, BrakesHardForACarStoppedCloseAhead) {
   // 10 m/s, 18 m to the car's rear: at 3 m/s^2 the IDM needs 16.7 m, and
   // the tracked car overshoots its stop by a few metres more.
