@@ -7,6 +7,7 @@ add_library(gtrs_bench
   run_command.cc
   workers.cc
   score_command.cc
+  tables.cc
   vocab_command.cc
 )
 add_library(gtrs::bench ALIAS gtrs_bench)

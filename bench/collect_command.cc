@@ -196,8 +196,8 @@ CollectStats RunCollect(const CollectArgs& args, const scenarios::Suite& suite, 
         const metrics::SceneScores scores = metrics::ScoreScene(scene, score);
         view.labels.reserve(static_cast<size_t>(candidates) * dataset::kNumLabels);
         for (const metrics::MetricScores& m : scores.candidates)
-          for (double x : {m.nc, m.dac, m.ddc, m.tlc, m.ep, m.ttc, m.lk, m.hc})
-            view.labels.push_back(dataset::ToHalf(static_cast<float>(x)));
+          for (metrics::Metric label : dataset::kLabelMetrics)
+            view.labels.push_back(dataset::ToHalf(static_cast<float>(m.*metrics::Info(label).field)));
         label_s += Seconds(t);
         f.views.push_back(std::move(view));
       }

@@ -22,14 +22,16 @@
 #include <vector>
 
 #include "bench/run_command.h"
+#include "bench/workers.h"
 #include "scenarios/scenario.h"
 #include "sim/evaluation.h"
+
 
 namespace gtrs::bench {
 
 struct CollectArgs {
   std::string suite_path, vocab_path, out_dir;
-  int jobs = 1;
+  int jobs = DefaultJobs();  // worker processes: the machine's cores
   int threads = 1;                 // scoring threads per worker
   double frame_interval_s = 1.0;
   std::string rotations;           // "DEG,DEG,..."; empty: the unrotated view only

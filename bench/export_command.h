@@ -8,15 +8,17 @@
 #include <iosfwd>
 #include <string>
 
+#include "bench/workers.h"
 #include "scenarios/scenario.h"
 #include "sim/evaluation.h"
+
 
 namespace gtrs::bench {
 
 struct ExportArgs {
   std::string suite_path;
   std::string out_dir;
-  int jobs = 1;
+  int jobs = DefaultJobs();  // worker processes: the machine's cores
   int limit = 0;
   bool progress = true;
 };

@@ -16,6 +16,7 @@
 #include <tuple>
 
 #include "bench/score_command.h"
+#include "bench/tables.h"
 #include "bench/workers.h"
 #include "core/error.h"
 #include "core/sha256.h"
@@ -131,31 +132,19 @@ namespace {
 
 ordered_json ScoresJson(const metrics::MetricScores& m) {
   ordered_json j;
-  j["nc"] = m.nc;
-  j["dac"] = m.dac;
-  j["ddc"] = m.ddc;
-  j["tlc"] = m.tlc;
-  j["ep"] = m.ep;
-  j["ttc"] = m.ttc;
-  j["lk"] = m.lk;
-  j["hc"] = m.hc;
-  j["ec"] = m.ec ? ordered_json(*m.ec) : ordered_json(nullptr);
-  j["epdms"] = m.epdms;
+  for (const metrics::MetricInfo& info : metrics::kMetrics) {
+    const std::optional<double> v = metrics::Get(m, info.metric);
+    j[info.key] = v ? ordered_json(*v) : ordered_json(nullptr);
+  }
   return j;
 }
 
 metrics::MetricScores ScoresFrom(const nlohmann::json& j) {
   metrics::MetricScores m;
-  m.nc = j["nc"];
-  m.dac = j["dac"];
-  m.ddc = j["ddc"];
-  m.tlc = j["tlc"];
-  m.ep = j["ep"];
-  m.ttc = j["ttc"];
-  m.lk = j["lk"];
-  m.hc = j["hc"];
-  if (!j["ec"].is_null()) m.ec = j["ec"].get<double>();
-  m.epdms = j["epdms"];
+  for (const metrics::MetricInfo& info : metrics::kMetrics) {
+    const nlohmann::json& v = j.at(info.key);
+    metrics::Set(m, info.metric, v.is_null() ? std::nullopt : std::optional<double>(v.get<double>()));
+  }
   return m;
 }
 
@@ -314,7 +303,7 @@ std::vector<metrics::TwoStageGroup> Groups(const std::vector<sim::ScenarioResult
 
 ordered_json RowJson(const metrics::MetricRow& row) {
   ordered_json j;
-  for (int k = 0; k < metrics::MetricRow::kSize; ++k) j[metrics::kMetricNames[k]] = row[k];
+  for (const metrics::MetricInfo& info : metrics::kMetrics) j[info.key] = row[info.metric];
   return j;
 }
 
@@ -322,7 +311,9 @@ ordered_json RowJson(const metrics::MetricRow& row) {
 
 std::string ScenesCsv(const std::vector<sim::ScenarioResult>& results) {
   std::ostringstream os;
-  os << "token,scenario,stage,group,weight,nc,dac,ddc,tlc,ep,ttc,lk,hc,ec,epdms,planner_failure,failure\n";
+  os << "token,scenario,stage,group,weight";
+  for (const metrics::MetricInfo& info : metrics::kMetrics) os << ',' << info.key;
+  os << ",planner_failure,failure\n";
   auto quoted = [](const std::string& s) {
     std::string q = "\"";
     for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c == '\n' ? ' ' : c);
@@ -332,11 +323,12 @@ std::string ScenesCsv(const std::vector<sim::ScenarioResult>& results) {
     for (const sim::SceneRow& row : r.rows) {
       const metrics::MetricScores& m = row.scores;
       os << row.token << ',' << row.scenario << ',' << row.stage << ',' << row.group << ','
-         << FormatNumber(row.weight) << ',' << FormatNumber(m.nc) << ',' << FormatNumber(m.dac) << ','
-         << FormatNumber(m.ddc) << ',' << FormatNumber(m.tlc) << ',' << FormatNumber(m.ep) << ','
-         << FormatNumber(m.ttc) << ',' << FormatNumber(m.lk) << ',' << FormatNumber(m.hc) << ','
-         << (m.ec ? FormatNumber(*m.ec) : "") << ',' << FormatNumber(m.epdms) << ','
-         << (row.planner_failure ? 1 : 0) << ',' << (row.failure.empty() ? "" : quoted(row.failure)) << '\n';
+         << FormatNumber(row.weight);
+      for (const metrics::MetricInfo& info : metrics::kMetrics) {
+        const std::optional<double> v = metrics::Get(m, info.metric);
+        os << ',' << (v ? FormatNumber(*v) : "");
+      }
+      os << ',' << (row.planner_failure ? 1 : 0) << ',' << (row.failure.empty() ? "" : quoted(row.failure)) << '\n';
     }
   }
   return os.str();
@@ -369,7 +361,7 @@ std::string SummaryJson(const std::vector<sim::ScenarioResult>& results, const s
     j["stage_one"] = RowJson(agg.stage_one);
     j["stage_two"] = RowJson(agg.stage_two);
     j["combined"] = RowJson(agg.combined);
-    j["epdms"] = agg.combined[9];
+    j["epdms"] = agg.combined[metrics::Metric::kEpdms];
   }
   return j.dump(1) + "\n";
 }
@@ -377,25 +369,15 @@ std::string SummaryJson(const std::vector<sim::ScenarioResult>& results, const s
 std::string TableText(const std::vector<sim::ScenarioResult>& results, const std::string& planner) {
   std::ostringstream os;
   const auto groups = Groups(results);
-  os << std::left << std::setw(12) << planner;
-  for (const char* h : {"NC", "DAC", "DDC", "TLC", "EP", "TTC", "LK", "HC", "EC", "EPDMS"})
-    os << std::right << std::setw(7) << h;
-  os << "\n";
+  os << TableHeader(planner);
   if (groups.empty()) {
     os << "(no scenario evaluated)\n";
     return os.str();
   }
   const metrics::TwoStageResult agg = metrics::AggregateTwoStage(groups);
-  auto line = [&](const std::string& name, const metrics::MetricRow& row, bool with_score) {
-    os << std::left << std::setw(12) << name << std::fixed << std::setprecision(3);
-    for (int k = 0; k < 9; ++k) os << std::right << std::setw(7) << row[k];
-    if (with_score) os << std::right << std::setw(7) << row[9];
-    os << "\n";
-  };
-  line("  stage 1", agg.stage_one, false);
-  line("  stage 2", agg.stage_two, false);
-  os << std::left << std::setw(12) << "  EPDMS" << std::string(63, ' ') << std::right << std::setw(7)
-     << std::fixed << std::setprecision(3) << agg.combined[9] << "\n";
+  os << TableLine("  stage 1", agg.stage_one, false);
+  os << TableLine("  stage 2", agg.stage_two, false);
+  os << TableScoreLine("  EPDMS", agg.combined[metrics::Metric::kEpdms]);
   return os.str();
 }
 
@@ -508,7 +490,7 @@ std::string ClosedLoopSummary(const std::vector<sim::ClosedLoopResult>& results,
   j["planner_failures"] = failures;
   j["harness_failures"] = harness;
   j["mean_over_plans"] = RowJson(mean);
-  j["epdms"] = plans ? ordered_json(mean[9]) : ordered_json(nullptr);
+  j["epdms"] = plans ? ordered_json(mean[metrics::Metric::kEpdms]) : ordered_json(nullptr);
   j["driven"] = {{"scenarios_with_at_fault_collision", collided},
                  {"at_fault_collision_windows", total.at_fault_collision_windows},
                  {"off_road_s", total.off_road_s},
@@ -646,12 +628,8 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite, const s
     metrics::MetricRow mean;
     sim::DrivenOutcome total;
     WriteFile(dir / "summary.json", ClosedLoopSummary(results, suite.name, args.planner, &mean, &total));
-    out << std::left << std::setw(12) << args.planner;
-    for (const char* h : {"NC", "DAC", "DDC", "TLC", "EP", "TTC", "LK", "HC", "EC", "EPDMS"})
-      out << std::right << std::setw(7) << h;
-    out << "\n" << std::left << std::setw(12) << "  per plan" << std::fixed << std::setprecision(3);
-    for (int k = 0; k < metrics::MetricRow::kSize; ++k) out << std::right << std::setw(7) << mean[k];
-    out << "\n  driven: " << total.at_fault_collision_windows << " at-fault collision windows, "
+    out << TableHeader(args.planner) << TableLine("  per plan", mean, true);
+    out << std::fixed << "  driven: " << total.at_fault_collision_windows << " at-fault collision windows, "
         << std::setprecision(1) << total.off_road_s << " s off road, " << total.red_light_windows
         << " red-light windows, route completion " << std::setprecision(3) << total.route_completion
         << ", CLS " << total.cls.score << "\n";

@@ -13,10 +13,12 @@
 #include <memory>
 #include <string>
 
+#include "bench/workers.h"
 #include "planner/planner.h"
 #include "sim/render/sensors.h"
 #include "scenarios/scenario.h"
 #include "sim/evaluation.h"
+
 
 namespace gtrs::bench {
 
@@ -43,7 +45,7 @@ struct RunArgs {
   std::string planner = "pdm-closed";
   std::string mode = "two-stage";
   std::string traffic = "reactive";  // or "log-replay"
-  int jobs = 1;
+  int jobs = DefaultJobs();  // worker processes: the machine's cores
   std::string out_dir;               // default: results/<suite>_<planner>_<mode>
   bool human_filter = true;
   int limit = 0;                     // first N scenarios only (0: all)

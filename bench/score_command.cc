@@ -37,16 +37,10 @@ std::string ScoresToJson(const metrics::SceneScores& s) {
     const metrics::MetricScores& m = s.candidates[i];
     nlohmann::ordered_json c;
     c["index"] = i;
-    c["nc"] = Number(m.nc);
-    c["dac"] = Number(m.dac);
-    c["ddc"] = Number(m.ddc);
-    c["tlc"] = Number(m.tlc);
-    c["ep"] = Number(m.ep);
-    c["ttc"] = Number(m.ttc);
-    c["lk"] = Number(m.lk);
-    c["hc"] = Number(m.hc);
-    c["ec"] = m.ec ? Number(*m.ec) : nlohmann::ordered_json(nullptr);
-    c["epdms"] = Number(m.epdms);
+    for (const metrics::MetricInfo& info : metrics::kMetrics) {
+      const std::optional<double> v = metrics::Get(m, info.metric);
+      c[info.key] = v ? Number(*v) : nlohmann::ordered_json(nullptr);
+    }
     list.push_back(std::move(c));
   }
   j["candidates"] = std::move(list);
@@ -55,13 +49,16 @@ std::string ScoresToJson(const metrics::SceneScores& s) {
 
 std::string ScoresToCsv(const metrics::SceneScores& s) {
   std::ostringstream os;
-  os << "index,nc,dac,ddc,tlc,ep,ttc,lk,hc,ec,epdms\n";
+  os << "index";
+  for (const metrics::MetricInfo& info : metrics::kMetrics) os << ',' << info.key;
+  os << '\n';
   for (size_t i = 0; i < s.candidates.size(); ++i) {
-    const metrics::MetricScores& m = s.candidates[i];
-    os << i << ',' << FormatNumber(m.nc) << ',' << FormatNumber(m.dac) << ',' << FormatNumber(m.ddc)
-       << ',' << FormatNumber(m.tlc) << ',' << FormatNumber(m.ep) << ',' << FormatNumber(m.ttc)
-       << ',' << FormatNumber(m.lk) << ',' << FormatNumber(m.hc) << ','
-       << (m.ec ? FormatNumber(*m.ec) : "") << ',' << FormatNumber(m.epdms) << '\n';
+    os << i;
+    for (const metrics::MetricInfo& info : metrics::kMetrics) {
+      const std::optional<double> v = metrics::Get(s.candidates[i], info.metric);
+      os << ',' << (v ? FormatNumber(*v) : "");
+    }
+    os << '\n';
   }
   return os.str();
 }

@@ -13,8 +13,10 @@
 #include <iosfwd>
 #include <string>
 
+#include "bench/workers.h"
 #include "scenarios/scenario.h"
 #include "sim/evaluation.h"
+
 
 namespace gtrs::bench {
 
@@ -23,7 +25,7 @@ struct VocabArgs {
   std::string out_path;
   int k = 8192;
   uint64_t seed = 0;
-  int jobs = 1;
+  int jobs = DefaultJobs();  // worker processes: the machine's cores
   int threads = 2;          // k-means threads (the result does not depend on it)
   double stride_s = 0.5;
   int iterations = 30;

@@ -3,10 +3,12 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <map>
 #include <ostream>
+#include <thread>
 #include <sstream>
 
 #include "core/error.h"
@@ -15,6 +17,9 @@
 namespace fs = std::filesystem;
 
 namespace gtrs::bench {
+
+int DefaultJobs() { return std::max(1, static_cast<int>(std::thread::hardware_concurrency())); }
+
 
 void WriteFile(const std::filesystem::path& path, const std::string& text) {
   core::WriteFileAtomic(path.string(), text);

@@ -21,6 +21,10 @@ std::vector<std::string> RunWorkers(size_t n, int jobs, const std::filesystem::p
                                     std::ostream& out, std::ostream& progress,
                                     std::vector<std::string>* crash);
 
+// The default worker count: the machine's cores (at least 1). Results do
+// not depend on it (byte-identical for any job count).
+int DefaultJobs();
+
 // Writes atomically (a temporary file, then a rename).
 void WriteFile(const std::filesystem::path& path, const std::string& text);
 std::string ReadFile(const std::filesystem::path& path);

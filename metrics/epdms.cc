@@ -13,11 +13,13 @@
 namespace gtrs::metrics {
 
 double CombineEpdms(const MetricScores& s, const EpdmsWeights& w) {
-  double weighted = w.ep * s.ep + w.ttc * s.ttc + w.lk * s.lk + w.hc * s.hc;
-  double total = w.ep + w.ttc + w.lk + w.hc;
-  if (s.ec) {
-    weighted += w.ec * *s.ec;
-    total += w.ec;
+  double weighted = 0.0, total = 0.0;
+  for (const MetricInfo& m : kMetrics) {
+    if (m.role != MetricRole::kWeighted) continue;
+    const std::optional<double> v = Get(s, m.metric);
+    if (!v) continue;  // EC without a previous frame
+    weighted += w.*m.weight * *v;
+    total += w.*m.weight;
   }
   return s.Multiplicative() * weighted / total;
 }
@@ -31,11 +33,8 @@ double NormalizedProgress(double raw_m, double multiplicative, double ref_raw_m,
 
 MetricScores ApplyHumanFilter(const MetricScores& c, const MetricScores& h, const EpdmsWeights& w) {
   MetricScores out = c;
-  double MetricScores::*fields[] = {&MetricScores::nc, &MetricScores::dac, &MetricScores::ddc,
-                                    &MetricScores::tlc, &MetricScores::ep, &MetricScores::ttc,
-                                    &MetricScores::lk, &MetricScores::hc};
-  for (auto f : fields)
-    if (h.*f == 0.0) out.*f = 1.0;
+  for (const MetricInfo& m : kMetrics)
+    if (m.human_filtered && h.*m.field == 0.0) out.*m.field = 1.0;
   out.epdms = CombineEpdms(out, w);
   return out;
 }

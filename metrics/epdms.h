@@ -12,6 +12,7 @@
 
 #include "core/scene.h"
 #include "metrics/config.h"
+#include "metrics/metric_table.h"
 #include "metrics/scene_context.h"
 #include "metrics/sub_metrics.h"
 #include "metrics/tracker.h"
@@ -19,15 +20,6 @@
 namespace gtrs::metrics {
 
 // The sub-scores of one trajectory and its EPDMS.
-struct MetricScores {
-  double nc = 1.0, dac = 1.0, ddc = 1.0, tlc = 1.0;
-  double ep = 1.0, ttc = 1.0, lk = 1.0, hc = 1.0;
-  std::optional<double> ec;  // absent without a previous frame
-  double epdms = 0.0;
-
-  double Multiplicative() const { return nc * dac * ddc * tlc; }
-};
-
 // NC * DAC * DDC * TLC * (5 EP + 5 TTC + 2 LK + 2 HC [+ 2 EC]) / (14 or 16).
 double CombineEpdms(const MetricScores& s, const EpdmsWeights& w);
 

@@ -25,7 +25,7 @@ std::vector<double> EndpointWeights(core::Vec2 e, const std::vector<core::Vec2>&
 
 MetricRow ToRow(const MetricScores& s) {
   MetricRow r;
-  r.values = {s.nc, s.dac, s.ddc, s.tlc, s.ep, s.ttc, s.lk, s.hc, s.ec.value_or(NAN), s.epdms};
+  for (const MetricInfo& m : kMetrics) r[m.metric] = Get(s, m.metric).value_or(NAN);
   return r;
 }
 

@@ -20,15 +20,15 @@ inline constexpr double kTwoStageSigmaSq = 0.1;  // m^2
 std::vector<double> EndpointWeights(core::Vec2 endpoint, const std::vector<core::Vec2>& starts,
                                     double sigma_sq = kTwoStageSigmaSq);
 
-// Every sub-metric and the score, in the order of kMetricNames.
+// Every sub-metric and the score, in the order of kMetrics (metric_table.h).
 struct MetricRow {
-  static constexpr int kSize = 10;
+  static constexpr int kSize = kNumMetrics;
   std::array<double, kSize> values{};
   double& operator[](int i) { return values[i]; }
   double operator[](int i) const { return values[i]; }
+  double& operator[](Metric m) { return values[Index(m)]; }
+  double operator[](Metric m) const { return values[Index(m)]; }
 };
-inline constexpr std::array<const char*, MetricRow::kSize> kMetricNames = {
-    "nc", "dac", "ddc", "tlc", "ep", "ttc", "lk", "hc", "ec", "epdms"};
 // Requires s.ec (in two-stage evaluation every scene has a pair).
 MetricRow ToRow(const MetricScores& s);
 

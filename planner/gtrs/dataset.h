@@ -24,13 +24,22 @@
 
 #include "core/geometry.h"
 #include "core/image.h"
+#include "metrics/metric_table.h"
 
 namespace gtrs::dataset {
 
 inline constexpr const char* kDatasetFormat = "gtrs-dataset/1";
+// The labelled sub-metrics: every one the human filter covers (EC needs a
+// pair of frames and is not a per-candidate label).
 inline constexpr int kNumLabels = 8;
-inline constexpr std::array<const char*, kNumLabels> kLabelNames = {"nc", "dac", "ddc", "tlc",
-                                                                   "ep", "ttc", "lk",  "hc"};
+inline constexpr std::array<metrics::Metric, kNumLabels> kLabelMetrics = {
+    metrics::Metric::kNc, metrics::Metric::kDac, metrics::Metric::kDdc, metrics::Metric::kTlc,
+    metrics::Metric::kEp, metrics::Metric::kTtc, metrics::Metric::kLk,  metrics::Metric::kHc};
+inline constexpr std::array<const char*, kNumLabels> kLabelNames = [] {
+  std::array<const char*, kNumLabels> names{};
+  for (int i = 0; i < kNumLabels; ++i) names[i] = metrics::Info(kLabelMetrics[i]).key;
+  return names;
+}();
 
 struct FrameView {
   double rotation_deg = 0.0;  // the rig's yaw; labels are for the vocabulary in that frame

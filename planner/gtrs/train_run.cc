@@ -42,9 +42,8 @@ json ToJson(const TrainRunConfig& c) {
                 {"keep_fraction", t.keep_fraction}, {"candidate_block", t.candidate_block}, {"seed", t.seed},
                 {"threads", t.threads},
                 {"batch_frames", c.batch_frames}, {"epochs", c.epochs}, {"rotated_views", c.rotated_views},
-                {"loss_weights", {{"nc", w.nc}, {"dac", w.dac}, {"ddc", w.ddc}, {"tlc", w.tlc}, {"ep", w.ep},
-                                  {"ttc", w.ttc}, {"lk", w.lk}, {"hc", w.hc}, {"imitation", w.imitation},
-                                  {"imitation_temperature", w.imitation_temperature}}}};
+                {"loss_weights", nlohmann::ordered_json::object()}};
+  for (const LossWeightField& f : kLossWeightFields) j["train"]["loss_weights"][f.key] = w.*f.field;
   return j;
 }
 
@@ -59,10 +58,10 @@ void Field(const nlohmann::json& obj, const char* key, const std::string& where,
   }
 }
 
-void OnlyKeys(const nlohmann::json& obj, const std::string& where, std::initializer_list<const char*> keys) {
+void OnlyKeys(const nlohmann::json& obj, const std::string& where, const std::vector<std::string>& keys) {
   for (auto it = obj.begin(); it != obj.end(); ++it) {
     bool known = false;
-    for (const char* k : keys) known |= it.key() == k;
+    for (const std::string& k : keys) known |= it.key() == k;
     core::Require(known, where.empty() ? it.key() : where + "." + it.key(), "unknown field");
   }
 }
@@ -123,12 +122,10 @@ TrainRunConfig ReadTrainConfig(const std::string& path) {
       if (t.contains("loss_weights")) {
         const auto& w = t["loss_weights"];
         LossWeights& lw = c.train.weights;
-        OnlyKeys(w, "train.loss_weights",
-                 {"nc", "dac", "ddc", "tlc", "ep", "ttc", "lk", "hc", "imitation", "imitation_temperature"});
-        for (auto [k, v] : {std::pair{"nc", &lw.nc}, {"dac", &lw.dac}, {"ddc", &lw.ddc}, {"tlc", &lw.tlc},
-                            {"ep", &lw.ep}, {"ttc", &lw.ttc}, {"lk", &lw.lk}, {"hc", &lw.hc},
-                            {"imitation", &lw.imitation}, {"imitation_temperature", &lw.imitation_temperature}})
-          Field(w, k, "train.loss_weights", v);
+        std::vector<std::string> keys;
+        for (const LossWeightField& f : kLossWeightFields) keys.push_back(f.key);
+        OnlyKeys(w, "train.loss_weights", keys);
+        for (const LossWeightField& f : kLossWeightFields) Field(w, f.key, "train.loss_weights", &(lw.*f.field));
       }
     }
   } catch (const core::InputError& e) {

@@ -49,7 +49,8 @@ std::pair<torch::Tensor, StepLosses> Losses(ScorerNet& net, const Tensors& t, co
         return net->decode(memory, t.status, t.candidates.index_select(1, index));
       });  // B, N, 9
   StepLosses out;
-  const double weights[kNumMetrics] = {w.nc, w.dac, w.ddc, w.tlc, w.ep, w.ttc, w.lk, w.hc};
+  double weights[kNumMetrics];
+  for (int m = 0; m < kNumMetrics; ++m) weights[m] = w.*kLossWeightFields[static_cast<size_t>(m)].field;
   torch::Tensor total = torch::zeros({});
   for (int m = 0; m < kNumMetrics; ++m) {
     if (m == kHc && !hc) continue;

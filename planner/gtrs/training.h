@@ -10,11 +10,13 @@
 // the whole batch, with the labels gathered at the same indices. AdamW.
 // The kept candidates attend to each other, all at once or in blocks.
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "metrics/metric_table.h"
 #include "planner/gtrs/scorer.h"
 
 namespace gtrs::gtrs_scorer {
@@ -24,6 +26,26 @@ struct LossWeights {
   double imitation = 1.0;
   double imitation_temperature = 0.5;  // m^2
 };
+// Every loss weight by its key (the sub-metrics' keys from metrics::kMetrics,
+// in the scorer's head order, then imitation's): what a training config
+// reads and a checkpoint records.
+struct LossWeightField {
+  const char* key;
+  double LossWeights::*field;
+};
+inline constexpr std::array<LossWeightField, 10> kLossWeightFields = {{
+    {metrics::Info(metrics::Metric::kNc).key, &LossWeights::nc},
+    {metrics::Info(metrics::Metric::kDac).key, &LossWeights::dac},
+    {metrics::Info(metrics::Metric::kDdc).key, &LossWeights::ddc},
+    {metrics::Info(metrics::Metric::kTlc).key, &LossWeights::tlc},
+    {metrics::Info(metrics::Metric::kEp).key, &LossWeights::ep},
+    {metrics::Info(metrics::Metric::kTtc).key, &LossWeights::ttc},
+    {metrics::Info(metrics::Metric::kLk).key, &LossWeights::lk},
+    {metrics::Info(metrics::Metric::kHc).key, &LossWeights::hc},
+    {"imitation", &LossWeights::imitation},
+    {"imitation_temperature", &LossWeights::imitation_temperature},
+}};
+static_assert(kLossWeightFields.size() == kNumMetrics + 2, "one weight per scorer head, then imitation's two");
 
 struct TrainConfig {
   double learning_rate = 1e-3;
