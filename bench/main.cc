@@ -51,11 +51,15 @@ int main(int argc, char** argv) {
   gtrs::bench::RunArgs run;
   CLI::App* run_cmd = app.add_subcommand("run", "Run a planner on a scenario suite with SUMO traffic");
   run_cmd->add_option("--suite", run.suite_path, "Suite file (gtrs-suite/1 JSON)")->required();
-  run_cmd->add_option("--planner", run.planner,
-                     "pdm-closed, pdm-closed-navsim (without the closed-loop rules), constant-velocity, expert, "
-                     "random-vocab or gtrs-dense")->capture_default_str();
-  run_cmd->add_option("--mode", run.mode, "two-stage or closed-loop")->capture_default_str();
-  run_cmd->add_option("--traffic", run.traffic, "reactive or log-replay (two-stage)")->capture_default_str();
+  run_cmd->add_option("--planner", run.planner, "A registered planner (planner/README.md)")
+      ->check(CLI::IsMember(gtrs::bench::PlannerNames()))
+      ->capture_default_str();
+  run_cmd->add_option("--mode", run.mode, "Evaluation mode")
+      ->check(CLI::IsMember({"two-stage", "closed-loop"}))
+      ->capture_default_str();
+  run_cmd->add_option("--traffic", run.traffic, "Traffic in stage-2 rollouts (two-stage)")
+      ->check(CLI::IsMember({"reactive", "log-replay"}))
+      ->capture_default_str();
   run_cmd->add_option("--jobs", run.jobs, "Worker processes")->capture_default_str();
   run_cmd->add_option("--out", run.out_dir, "Results folder (default: results/<suite>_<planner>_<mode>)");
   run_cmd->add_option("--limit", run.limit, "Only the first N scenarios");

@@ -76,11 +76,17 @@ void RegisterPlanner(const std::string& name, Factory make) { Registry()[name] =
 
 const char* HarnessRevision() { return GTRS_GIT_REVISION; }
 
+std::vector<std::string> PlannerNames() {
+  std::vector<std::string> names;
+  for (const auto& entry : Registry()) names.push_back(entry.first);
+  return names;
+}
+
 std::unique_ptr<planner::Planner> MakePlanner(const std::string& name, const PlannerArgs& args) {
   auto it = Registry().find(name);
   if (it != Registry().end()) return it->second(args);
   std::string known;
-  for (const auto& [n, make] : Registry()) known += (known.empty() ? "" : ", ") + n;
+  for (const std::string& n : PlannerNames()) known += (known.empty() ? "" : ", ") + n;
   throw core::InputError("--planner", "unknown planner '" + name + "' (known: " + known + ")");
 }
 

@@ -12,6 +12,7 @@
 #include <iosfwd>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "bench/workers.h"
 #include "planner/planner.h"
@@ -58,6 +59,8 @@ struct RunArgs {
 // The planners the CLI knows: pdm-closed, constant-velocity, expert, and
 // any registered with RegisterPlanner (a library adds its own by name).
 std::unique_ptr<planner::Planner> MakePlanner(const std::string& name, const PlannerArgs& args = {});
+// Every registered planner's name, sorted.
+std::vector<std::string> PlannerNames();
 void RegisterPlanner(const std::string& name, std::function<std::unique_ptr<planner::Planner>()> make);
 void RegisterPlanner(const std::string& name,
                      std::function<std::unique_ptr<planner::Planner>(const PlannerArgs&)> make);

@@ -189,5 +189,28 @@ TEST_F(ScoreCli, ScoresTheShippedExampleWithTheGtrsVocabulary) {
   EXPECT_GT(failing_tlc, 100);  // the light at the junction turns red
 }
 
+// The same binary's `run` checks its choices before any work: each
+// refusal names the option and the allowed values (every registered planner).
+using RunCli = ScoreCli;
+
+TEST_F(RunCli, RefusesUnknownChoicesNamingTheAllowedOnes) {
+  const std::string suite = Path("missing-suite.json");
+  CliRun r = Exec("run --suite " + suite + " --planner nope");
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.err.find("--planner"), std::string::npos) << r.err;
+  for (const char* name : {"pdm-closed", "pdm-closed-navsim", "constant-velocity", "expert", "random-vocab", "gtrs-dense"})
+    EXPECT_NE(r.err.find(name), std::string::npos) << name << " missing in: " << r.err;
+  r = Exec("run --suite " + suite + " --mode open");
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.err.find("--mode"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("closed-loop"), std::string::npos) << r.err;
+  r = Exec("run --suite " + suite + " --traffic frozen");
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.err.find("log-replay"), std::string::npos) << r.err;
+  r = Exec("run --help");
+  EXPECT_EQ(r.status, 0);
+  EXPECT_NE(r.out.find("pdm-closed-navsim"), std::string::npos) << r.out;
+}
+
 }  // namespace
 }  // namespace gtrs
