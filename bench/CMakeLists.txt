@@ -4,6 +4,8 @@ add_library(gtrs_bench
   collect_command.cc
   export_command.cc
   render_command.cc
+  revision.cc
+  planners.cc
   run_command.cc
   workers.cc
   score_command.cc
@@ -11,12 +13,26 @@ add_library(gtrs_bench
   vocab_command.cc
 )
 add_library(gtrs::bench ALIAS gtrs_bench)
-target_link_libraries(gtrs_bench PUBLIC gtrs_sim gtrs_render gtrs_planner_gtrs gtrs_planner gtrs_metrics gtrs_core PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(gtrs_bench PUBLIC gtrs_sim gtrs_render gtrs_planner_gtrs gtrs_planner gtrs_metrics gtrs_core nlohmann_json::nlohmann_json)
 execute_process(COMMAND git -C ${GTRS_ROOT} rev-parse HEAD OUTPUT_VARIABLE GTRS_GIT_REVISION OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
 if(NOT GTRS_GIT_REVISION)
   set(GTRS_GIT_REVISION unknown)
 endif()
-target_compile_definitions(gtrs_bench PRIVATE GTRS_GIT_REVISION="${GTRS_GIT_REVISION}")
+# Re-run this configuration when HEAD moves (a commit or a checkout), so that
+# manifests never record a stale revision.
+execute_process(COMMAND git -C ${GTRS_ROOT} symbolic-ref -q HEAD OUTPUT_VARIABLE gtrs_head_ref
+                OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+foreach(ref HEAD ${gtrs_head_ref})
+  execute_process(COMMAND git -C ${GTRS_ROOT} rev-parse --git-path ${ref} OUTPUT_VARIABLE ref_file
+                  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+  if(ref_file)
+    get_filename_component(ref_file "${ref_file}" ABSOLUTE BASE_DIR ${GTRS_ROOT})
+    if(EXISTS "${ref_file}")
+      set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${ref_file}")
+    endif()
+  endif()
+endforeach()
+set_source_files_properties(revision.cc PROPERTIES COMPILE_DEFINITIONS GTRS_GIT_REVISION="${GTRS_GIT_REVISION}")
 
 add_executable(gtrs-bench main.cc)
 target_link_libraries(gtrs-bench PRIVATE gtrs_bench gtrs_scenarios gtrs_sim_sumo CLI11::CLI11)

@@ -8,6 +8,7 @@
 #include <ostream>
 #include <sstream>
 
+#include "bench/revision.h"
 #include "bench/workers.h"
 #include "core/error.h"
 #include "core/scene_io.h"
@@ -100,7 +101,7 @@ CollectStats RunCollect(const CollectArgs& args, const scenarios::Suite& suite, 
   manifest.vocab_file = fs::path(args.vocab_path).filename().string();
   manifest.vocab_hash = vocab::VocabularyHash(vocabulary);
   manifest.candidates = candidates;
-  manifest.revision = GTRS_GIT_REVISION;
+  manifest.revision = HarnessRevision();
   manifest.frame_interval_s = args.frame_interval_s;
   manifest.rotations_deg = rotations;
   manifest.view_width = sensor_options.views.width;

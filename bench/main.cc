@@ -6,6 +6,7 @@
 #include "bench/collect_command.h"
 #include "bench/export_command.h"
 #include "bench/render_command.h"
+#include "bench/revision.h"
 #include "bench/run_command.h"
 #include "bench/score_command.h"
 #include "bench/vocab_command.h"

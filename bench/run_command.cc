@@ -15,80 +15,18 @@
 #include <sstream>
 #include <tuple>
 
+#include "bench/revision.h"
 #include "bench/score_command.h"
 #include "bench/tables.h"
 #include "bench/workers.h"
 #include "core/error.h"
-#include "core/sha256.h"
 #include "metrics/two_stage.h"
-#include "planner/constant_velocity.h"
-#include "planner/expert.h"
-#include "planner/gtrs/gtrs_dense_planner.h"
-#include "planner/gtrs/random_vocab_planner.h"
-#include "planner/pdm_closed.h"
 #include "sim/closed_loop.h"
-
-#ifndef GTRS_GIT_REVISION
-#define GTRS_GIT_REVISION "unknown"
-#endif
 
 namespace gtrs::bench {
 
 namespace fs = std::filesystem;
 using nlohmann::ordered_json;
-
-namespace {
-
-using Factory = std::function<std::unique_ptr<planner::Planner>(const PlannerArgs&)>;
-
-std::map<std::string, Factory>& Registry() {
-  static std::map<std::string, Factory> registry = {
-      {"pdm-closed", [](const PlannerArgs&) { return std::make_unique<planner::PdmClosedPlanner>(); }},
-      {"pdm-closed-navsim",
-       [](const PlannerArgs&) {
-         return std::make_unique<planner::PdmClosedPlanner>(planner::PdmClosedConfig::Navsim(), "pdm-closed-navsim");
-       }},
-      {"constant-velocity", [](const PlannerArgs&) { return std::make_unique<planner::ConstantVelocityPlanner>(); }},
-      {"expert", [](const PlannerArgs&) { return std::make_unique<planner::ExpertPlanner>(); }},
-      {"random-vocab", [](const PlannerArgs& a) -> std::unique_ptr<planner::Planner> {
-         return std::make_unique<gtrs_scorer::RandomVocabPlanner>(a.vocab);
-       }},
-      {"gtrs-dense", [](const PlannerArgs& a) -> std::unique_ptr<planner::Planner> {
-         gtrs_scorer::GtrsDenseOptions o;
-         o.checkpoint_dir = a.checkpoint;
-         o.vocab_path = a.vocab;
-         o.variant = a.variant;
-         o.candidate_block = a.candidate_block;
-         o.torchscript_width = a.view_width;
-         o.torchscript_height = a.view_height;
-         return std::make_unique<gtrs_scorer::GtrsDensePlanner>(o);
-       }}};
-  return registry;
-}
-
-}  // namespace
-
-void RegisterPlanner(const std::string& name, std::function<std::unique_ptr<planner::Planner>()> make) {
-  Registry()[name] = [make](const PlannerArgs&) { return make(); };
-}
-
-void RegisterPlanner(const std::string& name, Factory make) { Registry()[name] = std::move(make); }
-
-const char* HarnessRevision() { return GTRS_GIT_REVISION; }
-
-std::vector<std::string> PlannerNames() {
-  std::vector<std::string> names;
-  for (const auto& entry : Registry()) names.push_back(entry.first);
-  return names;
-}
-
-std::unique_ptr<planner::Planner> MakePlanner(const std::string& name, const PlannerArgs& args) {
-  auto it = Registry().find(name);
-  if (it != Registry().end()) return it->second(args);
-  std::string known;
-  for (const std::string& n : PlannerNames()) known += (known.empty() ? "" : ", ") + n;
-  throw core::InputError("--planner", "unknown planner '" + name + "' (known: " + known + ")");
-}
 
 render::SensorOptions SensorOptionsFor(const ViewArgs& args, const scenarios::Suite& suite) {
   render::SensorOptions o;
@@ -390,47 +328,13 @@ std::string TableText(const std::vector<sim::ScenarioResult>& results, const std
 namespace {
 
 ordered_json Manifest(const RunArgs& args, const scenarios::Suite& suite, const std::vector<scenarios::Scenario>& todo,
-                      const sim::EvalOptions& options, const planner::Planner& planner) {
+                      const sim::EvalOptions& options, const ordered_json& planner_config) {
   ordered_json manifest;
-  manifest["harness_revision"] = GTRS_GIT_REVISION;
+  manifest["harness_revision"] = HarnessRevision();
   manifest["metric_spec"] = "navsim-v2-epdms (docs/epdms.md)";
   manifest["suite"] = {{"name", suite.name}, {"version", suite.version}, {"file", suite.file}, {"hash", suite.hash}};
   manifest["planner"] = {{"name", args.planner}};
-  if (args.planner == "random-vocab")
-    manifest["planner"]["config"] = {{"vocab", args.planner_args.vocab}};
-  if (args.planner == "gtrs-dense") {
-    const std::string& ckpt = args.planner_args.checkpoint;
-    manifest["planner"]["config"] = {{"checkpoint", ckpt},
-                                     {"vocab", args.planner_args.vocab},
-                                     {"variant", args.planner_args.variant}};
-    if (const auto* g = dynamic_cast<const gtrs_scorer::GtrsDensePlanner*>(&planner))
-      manifest["planner"]["config"]["candidate_block"] = g->candidate_block();
-    if (fs::is_regular_file(ckpt))  // TorchScript: its bytes identify it
-      manifest["planner"]["config"]["torchscript_sha256"] = core::Sha256Hex(ReadFile(ckpt));
-    else
-      manifest["planner"]["config"]["checkpoint_manifest"] = nlohmann::json::parse(ReadFile(ckpt + "/checkpoint.json"));
-  }
-  if (args.planner == "pdm-closed" || args.planner == "pdm-closed-navsim") {
-    const planner::PdmClosedConfig c =
-        args.planner == "pdm-closed" ? planner::PdmClosedConfig{} : planner::PdmClosedConfig::Navsim();
-    manifest["planner"]["config"] = {{"lateral_offsets_m", c.lateral_offsets_m},
-                                     {"speed_limit_fractions", c.speed_limit_fractions},
-                                     {"fallback_speed_mps", c.fallback_speed_mps},
-                                     {"idm", {{"min_gap_m", c.min_gap_m}, {"headway_s", c.headway_s},
-                                              {"accel_max_mps2", c.accel_max_mps2}, {"decel_max_mps2", c.decel_max_mps2}}},
-                                     {"map_radius_m", c.map_radius_m},
-                                     {"closed_loop_rules",
-                                      {{"stop_for_yellow", c.stop_for_yellow},
-                                       {"yellow_decel_max_mps2", c.yellow_decel_max_mps2},
-                                       {"yellow_stop_margin_m", c.yellow_stop_margin_m},
-                                       {"hard_brake_decel_mps2", c.hard_brake_decel_mps2},
-                                       {"hold_before_blocked_junction", c.hold_before_blocked_junction},
-                                       {"slow_for_lanes_ahead", c.slow_for_lanes_ahead},
-                                       {"lane_change_paths", c.lane_change_paths},
-                                       {"lane_change_trigger_m", c.lane_change_trigger_m},
-                                       {"lane_change_min_m", c.lane_change_min_m},
-                                       {"lane_change_time_s", c.lane_change_time_s}}}};
-  }
+  if (!planner_config.empty()) manifest["planner"]["config"] = planner_config;
   ordered_json seeds;
   for (const scenarios::Scenario& sc : todo) seeds[sc.name] = sc.seed;
   manifest["seeds"] = seeds;
@@ -576,7 +480,10 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite, const s
   PlannerArgs planner_args = args.planner_args;
   planner_args.view_width = sensor_options.views.width;
   planner_args.view_height = sensor_options.views.height;
-  const std::unique_ptr<planner::Planner> probe = MakePlanner(args.planner, planner_args);  // fails early on an unknown name
+  // Built once up front: an unknown name fails before any work, and the
+  // manifest records its configuration.
+  const BuiltPlanner built = BuildPlanner(args.planner, planner_args);
+  const planner::Planner* probe = built.planner.get();
   if (args.mode == "closed-loop" && !probe->drives_closed_loop())
     throw core::InputError("--planner", "planner '" + args.planner + "' cannot drive closed loop: " +
                                             probe->closed_loop_refusal());
@@ -640,7 +547,7 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite, const s
         << " red-light windows, route completion " << std::setprecision(3) << total.route_completion
         << ", CLS " << total.cls.score << "\n";
   }
-  ordered_json manifest = Manifest(args, suite, todo, options, *probe);
+  ordered_json manifest = Manifest(args, suite, todo, options, built.config);
   const render::ViewOptions& v = sensor_options.views;
   manifest["views"] = {{"rendered", cameras},
                        {"rig", "navsim-8 (sim/render/camera_rig.h)"},

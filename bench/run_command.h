@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/planners.h"
 #include "bench/workers.h"
 #include "planner/planner.h"
 #include "sim/render/sensors.h"
@@ -32,15 +33,6 @@ struct ViewArgs {
   std::string view_size = "512x128"; // stitched views, WIDTHxHEIGHT
 };
 
-// Options for learned planners (gtrs-dense).
-struct PlannerArgs {
-  std::string checkpoint = "data/models/gtrs_dense";  // a `gtrs-bench train` folder
-  std::string vocab = "data/vocab/train_8192.npy";     // the candidates: the shipped V_L
-  std::string variant = "gtrs-dense";                 // selection weights
-  int candidate_block = -1;  // candidate attention blocks (GtrsDenseOptions): -1 as trained, 0 whole set
-  int view_width = 512, view_height = 128;            // the run's views (a TorchScript scorer takes these)
-};
-
 struct RunArgs {
   std::string suite_path;
   std::string planner = "pdm-closed";
@@ -56,17 +48,6 @@ struct RunArgs {
   PlannerArgs planner_args;
 };
 
-// The planners the CLI knows: pdm-closed, constant-velocity, expert, and
-// any registered with RegisterPlanner (a library adds its own by name).
-std::unique_ptr<planner::Planner> MakePlanner(const std::string& name, const PlannerArgs& args = {});
-// Every registered planner's name, sorted.
-std::vector<std::string> PlannerNames();
-void RegisterPlanner(const std::string& name, std::function<std::unique_ptr<planner::Planner>()> make);
-void RegisterPlanner(const std::string& name,
-                     std::function<std::unique_ptr<planner::Planner>(const PlannerArgs&)> make);
-
-// The git revision the harness was built from.
-const char* HarnessRevision();
 
 // The camera-view settings of a run: the rig rotation, the view size and
 // each stage's degradation spec (the suite's unless --degrade overrides

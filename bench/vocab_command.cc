@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <ostream>
 
+#include "bench/revision.h"
 #include "bench/workers.h"
 #include "core/error.h"
 #include "planner/gtrs/kmeans.h"
@@ -98,7 +99,7 @@ size_t RunVocab(const VocabArgs& args, const scenarios::Suite& suite, const sim:
   j["stride_s"] = args.stride_s;
   j["kmeans"] = {{"init", "k-means++"}, {"seed", args.seed}, {"max_iterations", args.iterations},
                  {"iterations", km.iterations}, {"inertia", km.inertia}};
-  j["harness_revision"] = GTRS_GIT_REVISION;
+  j["harness_revision"] = HarnessRevision();
   WriteFile(args.out_path + ".json", j.dump(1) + "\n");
   out << std::fixed << std::setprecision(1) << "vocabulary " << args.out_path << ": " << args.k << " centres of " << n
       << " trajectories from " << todo.size() << " scenarios; drives " << collect_s << " s, k-means " << kmeans_s

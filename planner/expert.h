@@ -15,6 +15,7 @@ class ExpertPlanner : public Planner {
  public:
   std::string name() const override { return "expert"; }
   bool drives_closed_loop() const override { return false; }
+  bool is_simulator_driver() const override { return true; }
   std::string closed_loop_refusal() const override {
     return "it replays the scene's logged future, and a closed-loop drive has none (the ego's future is the "
            "planner's own); use --mode two-stage";

@@ -36,6 +36,9 @@ class Planner {
   // work starts.
   virtual bool drives_closed_loop() const { return true; }
   virtual std::string closed_loop_refusal() const { return ""; }
+  // The simulator's own driver (the expert): in two-stage rollouts the
+  // harness lets the simulator drive the ego instead of tracking a plan.
+  virtual bool is_simulator_driver() const { return false; }
   // Poses in the ego frame at t = 0, t = interval ... 4.0 s.
   virtual core::Trajectory Plan(const PlannerInput& input) = 0;
 };

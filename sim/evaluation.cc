@@ -19,7 +19,6 @@
 
 #include "core/error.h"
 #include "core/scene_io.h"
-#include "planner/expert.h"
 #include "planner/pdm_closed.h"
 #include "sim/expert_drive.h"
 #include "metrics/route_centerline.h"
@@ -226,7 +225,7 @@ ScenarioResult RunTwoStage(const scenarios::Scenario& scenario, const WorldFacto
     metrics::ScoreOptions score_options;
     score_options.human_filter = options.human_filter;
     planner::PdmClosedPlanner reference(planner::PdmClosedConfig::Navsim());
-    const bool expert_planner = dynamic_cast<planner::ExpertPlanner*>(&planner) != nullptr;
+    const bool expert_planner = planner.is_simulator_driver();
 
     // Plans on `plan_scene` (timing and failures recorded in `meta`).
     auto plan_on = [&](core::Scene* plan_scene, Meta* meta) {

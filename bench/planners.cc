@@ -1,0 +1,120 @@
+#include "bench/planners.h"
+
+#include <filesystem>
+#include <map>
+#include <stdexcept>
+
+#include "bench/workers.h"
+#include "core/error.h"
+#include "core/sha256.h"
+#include "planner/constant_velocity.h"
+#include "planner/expert.h"
+#include "planner/gtrs/gtrs_dense_planner.h"
+#include "planner/gtrs/random_vocab_planner.h"
+#include "planner/pdm_closed.h"
+
+namespace gtrs::bench {
+
+namespace fs = std::filesystem;
+using nlohmann::ordered_json;
+
+namespace {
+
+ordered_json PdmClosedJson(const planner::PdmClosedConfig& c) {
+  return {{"lateral_offsets_m", c.lateral_offsets_m},
+          {"speed_limit_fractions", c.speed_limit_fractions},
+          {"fallback_speed_mps", c.fallback_speed_mps},
+          {"idm", {{"min_gap_m", c.min_gap_m}, {"headway_s", c.headway_s},
+                   {"accel_max_mps2", c.accel_max_mps2}, {"decel_max_mps2", c.decel_max_mps2}}},
+          {"map_radius_m", c.map_radius_m},
+          {"closed_loop_rules",
+           {{"stop_for_yellow", c.stop_for_yellow},
+            {"yellow_decel_max_mps2", c.yellow_decel_max_mps2},
+            {"yellow_stop_margin_m", c.yellow_stop_margin_m},
+            {"hard_brake_decel_mps2", c.hard_brake_decel_mps2},
+            {"hold_before_blocked_junction", c.hold_before_blocked_junction},
+            {"slow_for_lanes_ahead", c.slow_for_lanes_ahead},
+            {"lane_change_paths", c.lane_change_paths},
+            {"lane_change_trigger_m", c.lane_change_trigger_m},
+            {"queue_gap_m", c.queue_gap_m},
+            {"lane_change_min_m", c.lane_change_min_m},
+            {"lane_change_time_s", c.lane_change_time_s},
+            {"lane_change_short_m", c.lane_change_short_m},
+            {"blocked_standoff_m", c.blocked_standoff_m},
+            {"progress_breaks_ties", c.progress_breaks_ties}}}};
+}
+
+BuiltPlanner PdmClosed(const planner::PdmClosedConfig& c, const std::string& name) {
+  return {std::make_unique<planner::PdmClosedPlanner>(c, name), PdmClosedJson(c)};
+}
+
+// A checkpoint's identity: a TorchScript file by its bytes; a training
+// folder by its manifest and the SHA-256 of its weights.
+ordered_json CheckpointIdentity(const std::string& ckpt) {
+  if (fs::is_regular_file(ckpt)) return {{"torchscript_sha256", core::Sha256Hex(ReadFile(ckpt))}};
+  ordered_json j;
+  j["checkpoint_manifest"] = nlohmann::json::parse(ReadFile(ckpt + "/checkpoint.json"));
+  const fs::path weights = fs::path(ckpt) / "checkpoint.pt";
+  if (fs::is_regular_file(weights)) j["weights_sha256"] = core::Sha256Hex(ReadFile(weights));
+  return j;
+}
+
+std::map<std::string, PlannerFactory>& Registry() {
+  static std::map<std::string, PlannerFactory> registry = {
+      {"pdm-closed", [](const PlannerArgs&) { return PdmClosed(planner::PdmClosedConfig{}, "pdm-closed"); }},
+      {"pdm-closed-navsim",
+       [](const PlannerArgs&) { return PdmClosed(planner::PdmClosedConfig::Navsim(), "pdm-closed-navsim"); }},
+      {"constant-velocity",
+       [](const PlannerArgs&) { return BuiltPlanner{std::make_unique<planner::ConstantVelocityPlanner>()}; }},
+      {"expert", [](const PlannerArgs&) { return BuiltPlanner{std::make_unique<planner::ExpertPlanner>()}; }},
+      {"random-vocab",
+       [](const PlannerArgs& a) {
+         return BuiltPlanner{std::make_unique<gtrs_scorer::RandomVocabPlanner>(a.vocab), {{"vocab", a.vocab}}};
+       }},
+      {"gtrs-dense", [](const PlannerArgs& a) {
+         gtrs_scorer::GtrsDenseOptions o;
+         o.checkpoint_dir = a.checkpoint;
+         o.vocab_path = a.vocab;
+         o.variant = a.variant;
+         o.candidate_block = a.candidate_block;
+         o.torchscript_width = a.view_width;
+         o.torchscript_height = a.view_height;
+         auto p = std::make_unique<gtrs_scorer::GtrsDensePlanner>(o);
+         ordered_json config = {{"checkpoint", a.checkpoint}, {"vocab", a.vocab}, {"variant", a.variant},
+                                {"candidate_block", p->candidate_block()}};
+         config.update(CheckpointIdentity(a.checkpoint));
+         return BuiltPlanner{std::move(p), std::move(config)};
+       }}};
+  return registry;
+}
+
+}  // namespace
+
+void RegisterPlanner(const std::string& name, PlannerFactory make) {
+  if (!Registry().emplace(name, std::move(make)).second)
+    throw std::logic_error("planner '" + name + "' is registered twice");
+}
+
+void RegisterPlanner(const std::string& name, std::function<std::unique_ptr<planner::Planner>()> make) {
+  RegisterPlanner(name, [make](const PlannerArgs&) { return BuiltPlanner{make()}; });
+}
+
+std::vector<std::string> PlannerNames() {
+  std::vector<std::string> names;
+  for (const auto& entry : Registry()) names.push_back(entry.first);
+  return names;
+}
+
+BuiltPlanner BuildPlanner(const std::string& name, const PlannerArgs& args) {
+  auto it = Registry().find(name);
+  if (it != Registry().end()) return it->second(args);
+  std::string known;
+  for (const std::string& n : PlannerNames()) known += (known.empty() ? "" : ", ") + n;
+  throw core::InputError("--planner", "unknown planner '" + name + "' (known: " + known + ")");
+}
+
+std::unique_ptr<planner::Planner> MakePlanner(const std::string& name, const PlannerArgs& args) {
+  return BuildPlanner(name, args).planner;
+}
+
+}  // namespace gtrs::bench

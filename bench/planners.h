@@ -1,0 +1,48 @@
+#pragma once
+
+// The planner registry: every planner the commands build by name, how each
+// is built from the command line's PlannerArgs, and what of its
+// configuration a run's manifest records (for a learned planner, the
+// checkpoint's identity). Adding a planner is one entry in planners.cc, or
+// one RegisterPlanner call from a library or test.
+
+#include <functional>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "planner/planner.h"
+
+namespace gtrs::bench {
+
+// Options for learned planners (gtrs-dense, random-vocab).
+struct PlannerArgs {
+  std::string checkpoint = "data/models/gtrs_dense";  // a `gtrs-bench train` folder
+  std::string vocab = "data/vocab/train_8192.npy";     // the candidates: the shipped V_L
+  std::string variant = "gtrs-dense";                 // selection weights
+  int candidate_block = -1;  // candidate attention blocks (GtrsDenseOptions): -1 as trained, 0 whole set
+  int view_width = 512, view_height = 128;            // the run's views (a TorchScript scorer takes these)
+};
+
+// A built planner and its configuration as the manifest records it (an
+// empty object: nothing to record).
+struct BuiltPlanner {
+  std::unique_ptr<planner::Planner> planner;
+  nlohmann::ordered_json config = nlohmann::ordered_json::object();
+};
+using PlannerFactory = std::function<BuiltPlanner(const PlannerArgs&)>;
+
+// Registers `name`; a name registered twice is a programmer error
+// (std::logic_error), so no entry silently replaces another.
+void RegisterPlanner(const std::string& name, PlannerFactory make);
+// A planner without options or configuration to record.
+void RegisterPlanner(const std::string& name, std::function<std::unique_ptr<planner::Planner>()> make);
+
+// Builds `name`; an unknown name is an input error listing the known ones.
+BuiltPlanner BuildPlanner(const std::string& name, const PlannerArgs& args = {});
+std::unique_ptr<planner::Planner> MakePlanner(const std::string& name, const PlannerArgs& args = {});
+// Every registered planner's name, sorted.
+std::vector<std::string> PlannerNames();
+
+}  // namespace gtrs::bench
