@@ -11,6 +11,8 @@
 #include "bench/revision.h"
 #include "bench/workers.h"
 #include "core/error.h"
+#include "core/png.h"
+#include "core/rotated_frame.h"
 #include "core/scene_io.h"
 #include "core/sha256.h"
 #include "metrics/epdms.h"
@@ -19,7 +21,6 @@
 #include "planner/gtrs/vocabulary.h"
 #include "sim/expert_drive.h"
 #include "sim/render/camera_rig.h"
-#include "sim/render/image_io.h"
 #include "sim/render/sensors.h"
 
 namespace gtrs::bench {
@@ -138,7 +139,7 @@ CollectStats RunCollect(const CollectArgs& args, const scenarios::Suite& suite, 
     // frame for scoring.
     core::Trajectory all{base.interval, base.poses};
     core::CandidateSet c = base;
-    c.poses = render::FromRotatedFrame(all, r).poses;
+    c.poses = core::FromRotatedFrame(all, r).poses;
     view_candidates.push_back(std::move(c));
   }
 
@@ -187,9 +188,9 @@ CollectStats RunCollect(const CollectArgs& args, const scenarios::Suite& suite, 
         view.rotation_deg = v == 0 ? 0.0 : rotations[v - 1];
         auto t = Clock::now();
         const core::CameraViews cams = rigs[v]->Render(scene, false);
-        view.front_png = render::EncodePng(cams.front);
-        if (!cams.back.empty()) view.back_png = render::EncodePng(cams.back);
-        view.bev_png = render::EncodePng(cams.bev);
+        view.front_png = core::EncodePng(cams.front);
+        if (!cams.back.empty()) view.back_png = core::EncodePng(cams.back);
+        view.bev_png = core::EncodePng(cams.bev);
         render_s += Seconds(t);
         t = Clock::now();
         scene.candidates = view_candidates[v];

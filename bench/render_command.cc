@@ -10,6 +10,7 @@
 #include "planner/pdm_closed.h"
 #include "scenarios/suite_io.h"
 #include "sim/render/bev.h"
+#include "core/png.h"
 #include "sim/render/image_io.h"
 #include "sim/render/sensors.h"
 
@@ -32,7 +33,7 @@ class CameraProbe : public planner::Planner {
 };
 
 void WriteSheet(const core::CameraViews& v, const std::string& path) {
-  render::WritePng(render::ViewSheet(v.front, v.back, render::ColorizeBev(v.bev)), path);
+  core::WritePng(render::ViewSheet(v.front, v.back, render::ColorizeBev(v.bev)), path);
 }
 
 }  // namespace
@@ -70,7 +71,7 @@ void RunRender(const RenderArgs& args, const sim::WorldFactory& factory, std::os
     render::BevOptions bev_options = options.bev;  // turned with the rig, as the raster is
     bev_options.yaw_deg = options.views.perturbation.yaw_deg;
     render::DrawBevPaths(scene, bev_options, paths, &bev);
-    render::WritePng(render::ViewSheet(v.front, v.back, bev), args.out_path);
+    core::WritePng(render::ViewSheet(v.front, v.back, bev), args.out_path);
     out << "wrote " << args.out_path << " (" << scene.token << ")\n";
     return;
   }

@@ -1,10 +1,13 @@
 add_library(gtrs_core
   geometry.cc
   npy.cc
+  png.cc
+  rotated_frame.cc
   scene_io.cc
   files.cc
   sha256.cc
 )
 add_library(gtrs::core ALIAS gtrs_core)
 target_include_directories(gtrs_core PUBLIC ${GTRS_ROOT})
-target_link_libraries(gtrs_core PUBLIC Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json OpenSSL::Crypto)
+find_package(PNG REQUIRED)
+target_link_libraries(gtrs_core PUBLIC Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json OpenSSL::Crypto PNG::PNG)

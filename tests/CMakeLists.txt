@@ -19,7 +19,8 @@ function(gtrs_add_test target)
 endfunction()
 
 gtrs_add_test(gtrs_core_tests
-  SOURCES core/npy_test.cc core/geometry_test.cc core/scene_io_test.cc
+  SOURCES core/npy_test.cc core/geometry_test.cc core/scene_io_test.cc core/png_test.cc
+          core/rotated_frame_test.cc
   LIBS gtrs_core nlohmann_json::nlohmann_json)
 
 gtrs_add_test(gtrs_metrics_tests
@@ -40,7 +41,7 @@ gtrs_add_test(gtrs_planner_tests
 
 gtrs_add_test(gtrs_planner_gtrs_tests
   SOURCES planner/gtrs/kmeans_test.cc planner/gtrs/vocabulary_test.cc planner/gtrs/dataset_test.cc
-  LIBS gtrs_planner_gtrs gtrs_render)
+  LIBS gtrs_planner_gtrs)
 
 gtrs_add_test(gtrs_sim_tests
   SOURCES sim/evaluation_test.cc sim/closed_loop_test.cc sim/expert_drive_test.cc
@@ -72,5 +73,5 @@ gtrs_add_test(gtrs_render_tests
 
 gtrs_add_test(gtrs_scorer_tests
   SOURCES planner/gtrs/scorer_test.cc planner/gtrs/train_run_test.cc
-  LIBS gtrs_planner_gtrs gtrs_render nlohmann_json::nlohmann_json
+  LIBS gtrs_planner_gtrs nlohmann_json::nlohmann_json
   LABELS torch)

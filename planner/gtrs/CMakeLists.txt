@@ -15,5 +15,5 @@ add_library(gtrs_planner_gtrs
 add_library(gtrs::planner_gtrs ALIAS gtrs_planner_gtrs)
 target_link_libraries(gtrs_planner_gtrs
   PUBLIC gtrs_planner gtrs_core
-  PRIVATE gtrs_render nlohmann_json::nlohmann_json Threads::Threads ${TORCH_LIBRARIES})
+  PRIVATE nlohmann_json::nlohmann_json Threads::Threads ${TORCH_LIBRARIES})
 target_include_directories(gtrs_planner_gtrs SYSTEM PRIVATE ${TORCH_INCLUDE_DIRS})

@@ -10,7 +10,7 @@
 #include "core/files.h"
 #include "core/sha256.h"
 #include "planner/gtrs/json_file.h"
-#include "sim/render/image_io.h"
+#include "core/png.h"
 
 namespace gtrs::dataset {
 
@@ -143,10 +143,10 @@ float FromHalf(uint16_t bits) { return static_cast<float>(Eigen::numext::bit_cas
 float Frame::Label(size_t view, size_t candidate, int metric) const {
   return FromHalf(views.at(view).labels.at(candidate * kNumLabels + metric));
 }
-core::Image Frame::Front(size_t view) const { return render::DecodePng(views.at(view).front_png, token + ": front"); }
-core::Image Frame::Back(size_t view) const { return render::DecodePng(views.at(view).back_png, token + ": back"); }
+core::Image Frame::Front(size_t view) const { return core::DecodePng(views.at(view).front_png, token + ": front"); }
+core::Image Frame::Back(size_t view) const { return core::DecodePng(views.at(view).back_png, token + ": back"); }
 core::LabelImage Frame::Bev(size_t view) const {
-  return render::DecodeLabelPng(views.at(view).bev_png, 0.0, token + ": bev");
+  return core::DecodeLabelPng(views.at(view).bev_png, 0.0, token + ": bev");
 }
 
 void WriteShard(const std::string& path, const std::vector<Frame>& frames, uint32_t candidates) {

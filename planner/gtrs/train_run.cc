@@ -12,11 +12,11 @@
 
 #include "core/error.h"
 #include "core/files.h"
+#include "core/rotated_frame.h"
 #include "core/sha256.h"
 #include "planner/gtrs/dataset.h"
 #include "planner/gtrs/json_file.h"
 #include "planner/gtrs/vocabulary.h"
-#include "sim/render/camera_rig.h"
 
 namespace gtrs::gtrs_scorer {
 
@@ -247,7 +247,7 @@ TrainSummary RunTraining(const TrainRunConfig& config, std::ostream& progress, b
       const auto st = StatusVector(f.command, f.vx, f.vy, f.ax, f.ay);
       b.status.insert(b.status.end(), st.begin(), st.end());
       // The expert's future in the view's frame (GTRS-Aug rotates the ground truth by -angle).
-      const core::Trajectory future = render::ToRotatedFrame({0.5, f.future}, f.views[view].rotation_deg);
+      const core::Trajectory future = core::ToRotatedFrame({0.5, f.future}, f.views[view].rotation_deg);
       for (const core::Pose2& p : future.poses)
         b.future.insert(b.future.end(), {static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.heading)});
       for (uint16_t h : f.views[view].labels) b.labels.push_back(dataset::FromHalf(h));

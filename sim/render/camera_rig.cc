@@ -109,27 +109,4 @@ bool ProjectToPixel(const Camera& camera, const CameraPose& pose, const double p
   return true;
 }
 
-core::Trajectory ToRotatedFrame(const core::Trajectory& trajectory, double yaw_deg) {
-  const double a = -yaw_deg * kDegToRad, c = std::cos(a), s = std::sin(a);
-  core::Trajectory out = trajectory;
-  for (core::Pose2& p : out.poses) {
-    const double x = p.x, y = p.y;
-    p.x = c * x - s * y;
-    p.y = s * x + c * y;
-    p.heading = core::NormalizeAngle(p.heading + a);
-  }
-  return out;
-}
-
-core::CandidateSet ToRotatedFrame(const core::CandidateSet& candidates, double yaw_deg) {
-  core::CandidateSet out = candidates;
-  core::Trajectory all{candidates.interval, candidates.poses};
-  out.poses = ToRotatedFrame(all, yaw_deg).poses;
-  return out;
-}
-
-core::Trajectory FromRotatedFrame(const core::Trajectory& trajectory, double yaw_deg) {
-  return ToRotatedFrame(trajectory, -yaw_deg);
-}
-
 }  // namespace gtrs::render

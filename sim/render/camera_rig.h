@@ -65,12 +65,4 @@ CameraPose CameraPoseInWorld(const CameraPose& in_ego, const core::Pose2& rear_a
 // image: pixel (u right, v down); false if it is behind the camera.
 bool ProjectToPixel(const Camera& camera, const CameraPose& pose, const double point[3], double* u, double* v);
 
-// GTRS-Aug's ground-truth transform for a view rotated by `yaw_deg`: poses
-// in the ego frame become poses in the rotated rig's frame (rotated about
-// the ego origin by -yaw, headings offset by -yaw).
-core::Trajectory ToRotatedFrame(const core::Trajectory& trajectory, double yaw_deg);
-core::CandidateSet ToRotatedFrame(const core::CandidateSet& candidates, double yaw_deg);
-// The inverse: a plan made in the rotated frame, back in the ego frame.
-core::Trajectory FromRotatedFrame(const core::Trajectory& trajectory, double yaw_deg);
-
 }  // namespace gtrs::render

@@ -16,15 +16,16 @@
 #include "bench/render_command.h"
 #include "bench/run_command.h"
 #include "bench/vocab_command.h"
+#include "core/png.h"
+#include "core/rotated_frame.h"
 #include "core/scene_io.h"
 #include "metrics/epdms.h"
 #include "metrics/path.h"
 #include "metrics/scene_context.h"
 #include "planner/gtrs/dataset.h"
 #include "planner/gtrs/vocabulary.h"
-#include "sim/render/camera_rig.h"
 #include "scenarios/suite_io.h"
-#include "sim/render/image_io.h"
+#include "sim/render/camera_rig.h"
 #include "sim/sumo/sumo_world.h"
 #include "tests/support/test_support.h"
 
@@ -208,7 +209,7 @@ TEST_F(SumoRun, RenderWritesTheViewsOfStageOneAndStageTwoScenes) {
   args.token = "pedestrians-right-01/a";
   args.out_path = Temp("a.png");
   RunRender(args, Sumo(), out);
-  const core::Image a = render::ReadPng(args.out_path);
+  const core::Image a = core::ReadPng(args.out_path);
   // Front over back (128 + 4 + 128 high, 512 wide) and the BEV beside them.
   EXPECT_EQ(a.height, 4 + 128 + 4 + 128 + 4);
   EXPECT_EQ(a.width, 4 + 512 + 4 + 260 + 4);
@@ -223,7 +224,7 @@ TEST_F(SumoRun, RenderWritesTheViewsOfStageOneAndStageTwoScenes) {
   args.token = "pedestrians-right-01/f2/prev";
   args.out_path = Temp("f2.png");
   RunRender(args, Sumo(), out);
-  EXPECT_EQ(render::ReadPng(args.out_path).width, a.width);
+  EXPECT_EQ(core::ReadPng(args.out_path).width, a.width);
   args.token = "pedestrians-right-01/f9/now";
   testing::ExpectInputError([&] { RunRender(args, Sumo(), out); }, "--scene", {"f0 ... f3"});
   args.token = "no-such-scenario/a";
@@ -325,7 +326,7 @@ TEST_F(SumoCollect, LabelsAreTheScoresOfTheMetricsEngine) {
   EXPECT_GT(passed_all, 0);
   EXPECT_LT(passed_all, 300);  // the labels tell trajectories apart
   // The rotated view's labels: the vocabulary read in the rotated frame.
-  scene.candidates.poses = render::FromRotatedFrame({0.1, scene.candidates.poses}, 15.0).poses;
+  scene.candidates.poses = core::FromRotatedFrame({0.1, scene.candidates.poses}, 15.0).poses;
   const metrics::SceneScores rot = metrics::ScoreScene(scene, {});
   int differs = 0;
   for (int c = 0; c < 300; ++c) {

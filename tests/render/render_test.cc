@@ -239,23 +239,6 @@ TEST(LayoutTest, BuildingsStayOffTheRoad) {
   EXPECT_GT(shared, static_cast<int>(buildings.size()) / 2);
 }
 
-TEST(RotationTest, TrajectoriesTurnByMinusTheta) {
-  core::Trajectory t;
-  t.poses = {{10.0, 0.0, 0.0}, {10.0, 5.0, 0.5}};
-  const core::Trajectory r = ToRotatedFrame(t, 90.0);
-  EXPECT_NEAR(r.poses[0].x, 0.0, 1e-12);
-  EXPECT_NEAR(r.poses[0].y, -10.0, 1e-12);
-  EXPECT_NEAR(r.poses[0].heading, -M_PI / 2, 1e-12);
-  EXPECT_NEAR(r.poses[1].x, 5.0, 1e-12);
-  EXPECT_NEAR(r.poses[1].y, -10.0, 1e-12);
-  const core::Trajectory back = FromRotatedFrame(r, 90.0);
-  for (size_t i = 0; i < t.poses.size(); ++i) {
-    EXPECT_NEAR(back.poses[i].x, t.poses[i].x, 1e-12);
-    EXPECT_NEAR(back.poses[i].y, t.poses[i].y, 1e-12);
-    EXPECT_NEAR(back.poses[i].heading, t.poses[i].heading, 1e-12);
-  }
-}
-
 TEST(RigTest, ProjectionAndPerturbation) {
   const std::vector<Camera> rig = NavsimRig();
   ASSERT_EQ(rig.size(), 8u);

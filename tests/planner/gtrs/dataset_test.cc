@@ -9,7 +9,7 @@
 #include <fstream>
 
 #include "core/sha256.h"
-#include "sim/render/image_io.h"
+#include "core/png.h"
 #include "tests/support/test_support.h"
 
 namespace gtrs::dataset {
@@ -30,11 +30,11 @@ Frame MakeFrame(int i, uint32_t candidates, int views) {
     view.rotation_deg = v * 15.0;
     core::Image im(16, 8);
     for (size_t p = 0; p < im.rgb.size(); ++p) im.rgb[p] = static_cast<uint8_t>(p * 7 + i + v);
-    view.front_png = render::EncodePng(im);
+    view.front_png = core::EncodePng(im);
     core::LabelImage bev;
     bev.width = bev.height = 4;
     bev.labels = {0, 1, 2, 3, 4, 5, 6, 7, 8, 0, 1, 2, 3, 4, 5, 6};
-    view.bev_png = render::EncodePng(bev);
+    view.bev_png = core::EncodePng(bev);
     for (uint32_t c = 0; c < candidates; ++c)
       for (int m = 0; m < kNumLabels; ++m) view.labels.push_back(ToHalf(((c + m + i) % 3) * 0.5f));
     f.views.push_back(std::move(view));
@@ -86,7 +86,7 @@ TEST_F(DatasetTest, ShardRoundTrip) {
   EXPECT_DOUBLE_EQ(back[1].future[7].x, 20.0);
   EXPECT_EQ(back[1].command, 1);
   EXPECT_EQ(back[0].views[1].labels, frames[0].views[1].labels);
-  EXPECT_EQ(back[0].Front(1), render::DecodePng(frames[0].views[1].front_png, "x"));
+  EXPECT_EQ(back[0].Front(1), core::DecodePng(frames[0].views[1].front_png, "x"));
   EXPECT_EQ(back[0].Bev(0).labels[8], 8);
   EXPECT_FLOAT_EQ(back[1].Label(0, 2, 3), ((2 + 3 + 1) % 3) * 0.5f);
   EXPECT_FALSE(fs::exists(Temp("a.gds.tmp")));

@@ -15,7 +15,7 @@
 #include "planner/gtrs/gtrs_dense_planner.h"
 #include "planner/gtrs/random_vocab_planner.h"
 #include "planner/gtrs/vocabulary.h"
-#include "sim/render/image_io.h"
+#include "core/png.h"
 #include "tests/support/scene_builder.h"
 #include "tests/support/test_support.h"
 
@@ -52,11 +52,11 @@ class TrainRunTest : public testing::TempDirTest {
         dataset::FrameView view;
         core::Image im(64, 32);
         for (uint8_t& p : im.rgb) p = static_cast<uint8_t>(rng());
-        view.front_png = render::EncodePng(im);
+        view.front_png = core::EncodePng(im);
         core::LabelImage bev;
         bev.width = bev.height = 8;
         bev.labels.assign(64, 1);
-        view.bev_png = render::EncodePng(bev);
+        view.bev_png = core::EncodePng(bev);
         for (int c = 0; c < 32 * 8; ++c) view.labels.push_back(dataset::ToHalf((rng() & 1) ? 1.0f : 0.0f));
         f.views.push_back(std::move(view));
         frames.push_back(std::move(f));
