@@ -21,4 +21,4 @@ add_library(gtrs_sim_sumo
   sumo_world.cc
 )
 add_library(gtrs::sim_sumo ALIAS gtrs_sim_sumo)
-target_link_libraries(gtrs_sim_sumo PUBLIC gtrs_core PRIVATE ${GTRS_SUMO_TARGET})
+target_link_libraries(gtrs_sim_sumo PUBLIC gtrs_world gtrs_scenario_model gtrs_core PRIVATE ${GTRS_SUMO_TARGET})
