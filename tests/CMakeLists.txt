@@ -48,7 +48,7 @@ gtrs_add_test(gtrs_sim_tests
   LIBS gtrs_sim)
 
 gtrs_add_test(gtrs_sim_sumo_tests
-  SOURCES sim/sumo_world_test.cc
+  SOURCES sim/sumo/sumo_world_test.cc
   LIBS gtrs_sim_sumo
   LABELS sumo)
 
@@ -67,7 +67,7 @@ gtrs_add_test(gtrs_scenarios_sumo_tests
   LABELS sumo)
 
 gtrs_add_test(gtrs_render_tests
-  SOURCES render/render_test.cc render/degrade_test.cc
+  SOURCES sim/render/render_test.cc sim/render/degrade_test.cc
   LIBS gtrs_render gtrs_opencv
   LABELS render)
 

@@ -11,7 +11,7 @@
 
 #include "core/error.h"
 #include "planner/constant_velocity.h"
-#include "tests/sim/fake_world.h"
+#include "tests/support/fake_world.h"
 #include "tests/support/test_support.h"
 
 namespace gtrs::bench {

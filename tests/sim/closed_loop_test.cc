@@ -8,7 +8,7 @@
 #include "planner/constant_velocity.h"
 #include "planner/pdm_closed.h"
 #include "core/scene_io.h"
-#include "tests/sim/fake_world.h"
+#include "tests/support/fake_world.h"
 #include "tests/support/test_support.h"
 
 namespace gtrs::sim {

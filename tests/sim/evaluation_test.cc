@@ -5,7 +5,7 @@
 #include "planner/constant_velocity.h"
 #include "planner/pdm_closed.h"
 #include "sim/scene_assembly.h"
-#include "tests/sim/fake_world.h"
+#include "tests/support/fake_world.h"
 
 namespace gtrs::sim {
 namespace {
