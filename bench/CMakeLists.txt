@@ -4,6 +4,7 @@ add_library(gtrs_bench
   collect_command.cc
   export_command.cc
   render_command.cc
+  results/run_folder.cc
   revision.cc
   planners.cc
   run_command.cc

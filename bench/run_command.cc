@@ -15,6 +15,7 @@
 #include <sstream>
 #include <tuple>
 
+#include "bench/results/run_folder.h"
 #include "bench/revision.h"
 #include "bench/score_command.h"
 #include "bench/tables.h"
@@ -253,33 +254,8 @@ ordered_json RowJson(const metrics::MetricRow& row) {
 
 }  // namespace
 
-std::string ScenesCsv(const std::vector<sim::ScenarioResult>& results) {
-  std::ostringstream os;
-  os << "token,scenario,stage,group,weight";
-  for (const metrics::MetricInfo& info : metrics::kMetrics) os << ',' << info.key;
-  os << ",planner_failure,failure\n";
-  auto quoted = [](const std::string& s) {
-    std::string q = "\"";
-    for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c == '\n' ? ' ' : c);
-    return q + "\"";
-  };
-  for (const sim::ScenarioResult& r : results) {
-    for (const sim::SceneRow& row : r.rows) {
-      const metrics::MetricScores& m = row.scores;
-      os << row.token << ',' << row.scenario << ',' << row.stage << ',' << row.group << ','
-         << FormatNumber(row.weight);
-      for (const metrics::MetricInfo& info : metrics::kMetrics) {
-        const std::optional<double> v = metrics::Get(m, info.metric);
-        os << ',' << (v ? FormatNumber(*v) : "");
-      }
-      os << ',' << (row.planner_failure ? 1 : 0) << ',' << (row.failure.empty() ? "" : quoted(row.failure)) << '\n';
-    }
-  }
-  return os.str();
-}
-
-std::string SummaryJson(const std::vector<sim::ScenarioResult>& results, const std::string& suite_name,
-                        const std::string& planner) {
+ordered_json SummaryJson(const std::vector<sim::ScenarioResult>& results, const std::string& suite_name,
+                         const std::string& planner) {
   ordered_json j;
   j["suite"] = suite_name;
   j["planner"] = planner;
@@ -307,7 +283,7 @@ std::string SummaryJson(const std::vector<sim::ScenarioResult>& results, const s
     j["combined"] = RowJson(agg.combined);
     j["epdms"] = agg.combined[metrics::Metric::kEpdms];
   }
-  return j.dump(1) + "\n";
+  return j;
 }
 
 std::string TableText(const std::vector<sim::ScenarioResult>& results, const std::string& planner) {
@@ -349,8 +325,8 @@ ordered_json Manifest(const RunArgs& args, const scenarios::Suite& suite, const 
   return manifest;
 }
 
-std::string ClosedLoopSummary(const std::vector<sim::ClosedLoopResult>& results, const std::string& suite_name,
-                              const std::string& planner, metrics::MetricRow* mean_out, sim::DrivenOutcome* total_out) {
+ordered_json ClosedLoopSummary(const std::vector<sim::ClosedLoopResult>& results, const std::string& suite_name,
+                               const std::string& planner, metrics::MetricRow* mean_out, sim::DrivenOutcome* total_out) {
   ordered_json j;
   j["suite"] = suite_name;
   j["planner"] = planner;
@@ -421,7 +397,7 @@ std::string ClosedLoopSummary(const std::vector<sim::ClosedLoopResult>& results,
   j["driven_per_scenario"] = per;
   if (mean_out) *mean_out = mean;
   if (total_out) *total_out = total;
-  return j.dump(1) + "\n";
+  return j;
 }
 
 }  // namespace
@@ -528,19 +504,21 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite, const s
   fs::remove_all(work);
 
   Totals totals;
+  results::RunFolder run;
+  const auto add_rows = [&run](const std::vector<sim::SceneRow>& rows) {
+    run.scenes.insert(run.scenes.end(), rows.begin(), rows.end());
+  };
   if (!closed) {
     const std::vector<sim::ScenarioResult> results = Collect(todo, texts, crash, ResultFromJson, &totals);
-    WriteFile(dir / "scenes.csv", ScenesCsv(results));
-    WriteFile(dir / "summary.json", SummaryJson(results, suite.name, args.planner));
+    for (const sim::ScenarioResult& r : results) add_rows(r.rows);
+    run.summary = SummaryJson(results, suite.name, args.planner);
     out << TableText(results, args.planner);
   } else {
     const std::vector<sim::ClosedLoopResult> results = Collect(todo, texts, crash, ClosedLoopFromJson, &totals);
-    std::vector<sim::ScenarioResult> as_rows(results.size());
-    for (size_t i = 0; i < results.size(); ++i) as_rows[i].rows = results[i].rows;
-    WriteFile(dir / "scenes.csv", ScenesCsv(as_rows));
+    for (const sim::ClosedLoopResult& r : results) add_rows(r.rows);
     metrics::MetricRow mean;
     sim::DrivenOutcome total;
-    WriteFile(dir / "summary.json", ClosedLoopSummary(results, suite.name, args.planner, &mean, &total));
+    run.summary = ClosedLoopSummary(results, suite.name, args.planner, &mean, &total);
     out << TableHeader(args.planner) << TableLine("  per plan", mean, true);
     out << std::fixed << "  driven: " << total.at_fault_collision_windows << " at-fault collision windows, "
         << std::setprecision(1) << total.off_road_s << " s off road, " << total.red_light_windows
@@ -562,7 +540,7 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite, const s
                        {"degrade_stage2", sensor_options.stage2.ToString()},
                        {"bev", {{"size_px", sensor_options.bev.size_px},
                                 {"resolution_m", sensor_options.bev.resolution_m}}}};
-  WriteFile(dir / "manifest.json", manifest.dump(1) + "\n");
+  run.manifest = std::move(manifest);
   const double sim_s = totals.sim_s, planner_s = totals.planner_s, metrics_s = totals.metrics_s,
                render_s = totals.render_s, simulated_s = totals.simulated_s, wall_s = totals.wall_s;
   const int harness = totals.harness;
@@ -575,13 +553,9 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite, const s
   }
   const double run_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   timing["run_wall_s"] = run_s;
-  WriteFile(dir / "timing.json", timing.dump(1) + "\n");
-  int scenes = 0;
-  {
-    std::ifstream csv(dir / "scenes.csv");
-    for (std::string line; std::getline(csv, line);) ++scenes;
-    scenes = std::max(0, scenes - 1);
-  }
+  run.timing = std::move(timing);
+  results::WriteRunFolder(dir.string(), run);
+  const size_t scenes = run.scenes.size();
   const double busy = sim_s + planner_s + metrics_s + render_s;
   out << std::fixed << std::setprecision(1) << "time: " << run_s << " s wall on " << args.jobs << " job(s), "
       << std::setprecision(2) << (run_s > 0 ? scenes / run_s : 0.0) << " scenes/s";

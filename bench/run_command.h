@@ -59,10 +59,10 @@ render::SensorOptions SensorOptionsFor(const ViewArgs& args, const scenarios::Su
 std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite, const sim::WorldFactory& factory,
                      std::ostream& out, std::ostream& progress);
 
-// The results-folder files, from scenario results in suite order.
-std::string ScenesCsv(const std::vector<sim::ScenarioResult>& results);
-std::string SummaryJson(const std::vector<sim::ScenarioResult>& results, const std::string& suite_name,
-                        const std::string& planner);
+// A two-stage run's summary and printed table, from scenario results in
+// suite order (the folder itself: bench/results/run_folder.h).
+nlohmann::ordered_json SummaryJson(const std::vector<sim::ScenarioResult>& results, const std::string& suite_name,
+                                   const std::string& planner);
 std::string TableText(const std::vector<sim::ScenarioResult>& results, const std::string& planner);
 
 }  // namespace gtrs::bench

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "bench/results/run_folder.h"
 #include "core/error.h"
 #include "planner/constant_velocity.h"
 #include "tests/support/fake_world.h"
@@ -79,6 +80,12 @@ TEST_F(RunCommand, WritesTheResultsFolderReproduciblyForAnyJobCount) {
   EXPECT_EQ(rows, 18);
   EXPECT_NE(out1.str().find("stage 1"), std::string::npos);
   EXPECT_NE(out1.str().find("EPDMS"), std::string::npos);
+  // The results module reads the folder back whole.
+  const results::RunFolder back = results::ReadRunFolder(Temp("one"));
+  EXPECT_EQ(back.scenes.size(), 18u);
+  EXPECT_EQ(back.scenes.front().scenario, "s0");
+  EXPECT_EQ(back.manifest["options"]["mode"], "two-stage");
+  EXPECT_EQ(results::ScenesCsv(back.scenes), Read(Temp("one/scenes.csv")));
 }
 
 TEST_F(RunCommand, PdmClosedAboveConstantVelocityAndExpertRowRuns) {

@@ -1,0 +1,48 @@
+#pragma once
+
+// The results folder of a `gtrs-bench run`: its files, the in-memory model
+// of a run, writing it, and reading it back. A folder that was damaged
+// (a file missing, cut short or edited by hand) is refused with an error
+// that names the file, the line and the column; `compare`, `sweep` and the
+// results store read runs through ReadRunFolder.
+//
+//   manifest.json  what ran: suite (name, version, hash), planner and its
+//                  configuration, options, seeds, views, code revision
+//   scenes.csv     one row per scored scene (two-stage) or plan (closed loop)
+//   summary.json   the aggregate scores
+//   timing.json    where the time went
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "sim/evaluation.h"
+
+namespace gtrs::bench::results {
+
+inline constexpr const char* kManifestFile = "manifest.json";
+inline constexpr const char* kScenesFile = "scenes.csv";
+inline constexpr const char* kSummaryFile = "summary.json";
+inline constexpr const char* kTimingFile = "timing.json";
+
+struct RunFolder {
+  nlohmann::ordered_json manifest, summary, timing;
+  std::vector<sim::SceneRow> scenes;  // in suite order
+};
+
+// scenes.csv: a header of the columns (token, scenario, stage, group,
+// weight, every metric of metrics::kMetrics, planner_failure, failure),
+// numbers in the shortest form that reads back to the same double, an
+// absent EC empty, the failure quoted.
+std::string ScenesCsv(const std::vector<sim::SceneRow>& rows);
+// Throws core::InputError naming `where:LINE` and the column.
+std::vector<sim::SceneRow> ParseScenesCsv(const std::string& text, const std::string& where);
+
+// Writes the four files (each atomically; JSON indented by one space).
+void WriteRunFolder(const std::string& dir, const RunFolder& run);
+// Reads a folder written by WriteRunFolder. Refuses missing files, invalid
+// JSON, a manifest without its suite, planner or options, bad rows, and a
+// summary whose scene or plan count differs from scenes.csv.
+RunFolder ReadRunFolder(const std::string& dir);
+
+}  // namespace gtrs::bench::results
