@@ -10,11 +10,12 @@ add_library(gtrs_bench
   run_command.cc
   workers.cc
   score_command.cc
+  train_command.cc
   tables.cc
   vocab_command.cc
 )
 add_library(gtrs::bench ALIAS gtrs_bench)
-target_link_libraries(gtrs_bench PUBLIC gtrs_sim gtrs_scenarios gtrs_render gtrs_planner_gtrs gtrs_planner gtrs_metrics gtrs_core nlohmann_json::nlohmann_json)
+target_link_libraries(gtrs_bench PUBLIC gtrs_sim gtrs_scenarios gtrs_render gtrs_planner_gtrs gtrs_planner gtrs_metrics gtrs_core nlohmann_json::nlohmann_json PRIVATE CLI11::CLI11)
 execute_process(COMMAND git -C ${GTRS_ROOT} rev-parse HEAD OUTPUT_VARIABLE GTRS_GIT_REVISION OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
 if(NOT GTRS_GIT_REVISION)
   set(GTRS_GIT_REVISION unknown)
@@ -36,7 +37,7 @@ endforeach()
 set_source_files_properties(revision.cc PROPERTIES COMPILE_DEFINITIONS GTRS_GIT_REVISION="${GTRS_GIT_REVISION}")
 
 add_executable(gtrs-bench main.cc)
-target_link_libraries(gtrs-bench PRIVATE gtrs_bench gtrs_scenarios gtrs_sim_sumo CLI11::CLI11)
+target_link_libraries(gtrs-bench PRIVATE gtrs_bench gtrs_sim_sumo CLI11::CLI11)
 
 if(GTRS_BUILD_PERF)
   add_subdirectory(perf)

@@ -8,6 +8,10 @@
 #include <ostream>
 #include <sstream>
 
+#include <CLI/CLI.hpp>
+#include <iostream>
+#include <memory>
+
 #include "bench/revision.h"
 #include "bench/workers.h"
 #include "core/error.h"
@@ -19,6 +23,7 @@
 #include "planner/driving_command.h"
 #include "planner/gtrs/dataset.h"
 #include "planner/gtrs/vocabulary.h"
+#include "scenarios/suite_io.h"
 #include "sim/expert_drive.h"
 #include "sim/render/camera_rig.h"
 #include "sim/render/sensors.h"
@@ -252,6 +257,28 @@ CollectStats RunCollect(const CollectArgs& args, const scenarios::Suite& suite, 
         << std::setprecision(2) << new_frames / st.wall_s << " frames collected/s";
   out << "\n";
   return st;
+}
+
+void AddCollectCommand(CLI::App& app, const sim::WorldFactory& factory) {
+  auto col = std::make_shared<CollectArgs>();
+  CLI::App* collect_cmd = app.add_subcommand("collect", "Collect a GTRS training dataset: views, status, labels");
+  collect_cmd->add_option("--suite", col->suite_path, "Suite file (gtrs-suite/1 JSON)")->required();
+  collect_cmd->add_option("--vocab", col->vocab_path, "Vocabulary to label (.npy, (N, 40, 3))")->required();
+  collect_cmd->add_option("--out", col->out_dir, "Dataset folder (a rerun into it resumes)")->required();
+  collect_cmd->add_option("--jobs", col->jobs, "Worker processes")->capture_default_str();
+  collect_cmd->add_option("--threads", col->threads, "Scoring threads per worker")->capture_default_str();
+  collect_cmd->add_option("--frame-interval-s", col->frame_interval_s, "Seconds between frames of a drive")
+      ->capture_default_str();
+  collect_cmd->add_option("--rotations", col->rotations, "Extra rotated views, degrees, e.g. '-20,10,25' (GTRS-Aug)");
+  collect_cmd->add_flag("--back", col->back, "Also store the stitched back view");
+  collect_cmd->add_flag("--scenes", col->scenes, "Also write each frame's scene file (scenes/)");
+  collect_cmd->add_option("--view-size", col->views.view_size, "Stitched view size WIDTHxHEIGHT")->capture_default_str();
+  collect_cmd->add_option("--degrade", col->views.degrade, "Degradation spec for the stored views (default: none)");
+  collect_cmd->add_option("--limit", col->limit, "Only the first N scenarios");
+  collect_cmd->add_flag("!--no-progress", col->progress, "No progress bar");
+  collect_cmd->callback([col, factory] {
+    RunCollect(*col, scenarios::LoadSuite(col->suite_path), factory, std::cout, std::cerr);
+  });
 }
 
 }  // namespace gtrs::bench

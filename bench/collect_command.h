@@ -27,6 +27,10 @@
 #include "sim/evaluation.h"
 
 
+namespace CLI {
+class App;
+}
+
 namespace gtrs::bench {
 
 struct CollectArgs {
@@ -50,5 +54,8 @@ struct CollectStats {
 
 CollectStats RunCollect(const CollectArgs& args, const scenarios::Suite& suite, const sim::WorldFactory& factory,
                         std::ostream& out, std::ostream& progress);
+
+// Adds `gtrs-bench collect` and its flags to `app`; its runs use worlds from `factory`.
+void AddCollectCommand(CLI::App& app, const sim::WorldFactory& factory);
 
 }  // namespace gtrs::bench

@@ -4,9 +4,14 @@
 #include <filesystem>
 #include <ostream>
 
+#include <CLI/CLI.hpp>
+#include <iostream>
+#include <memory>
+
 #include "bench/workers.h"
 #include "core/error.h"
 #include "core/scene_io.h"
+#include "scenarios/suite_io.h"
 
 namespace gtrs::bench {
 
@@ -53,6 +58,19 @@ int RunExport(const ExportArgs& args, const scenarios::Suite& suite, const sim::
   }
   out << scenes << " scenes written to " << dir.string() << "\n";
   return scenes;
+}
+
+void AddExportCommand(CLI::App& app, const sim::WorldFactory& factory) {
+  auto exp = std::make_shared<ExportArgs>();
+  CLI::App* export_cmd = app.add_subcommand("export-scenes", "Write a suite's stage-1 scenes as epdms-scene/1 files");
+  export_cmd->add_option("--suite", exp->suite_path, "Suite file (gtrs-suite/1 JSON)")->required();
+  export_cmd->add_option("--out", exp->out_dir, "Output folder")->required();
+  export_cmd->add_option("--jobs", exp->jobs, "Worker processes")->capture_default_str();
+  export_cmd->add_option("--limit", exp->limit, "Only the first N scenarios");
+  export_cmd->add_flag("!--no-progress", exp->progress, "No progress bar");
+  export_cmd->callback([exp, factory] {
+    RunExport(*exp, scenarios::LoadSuite(exp->suite_path), factory, std::cout, std::cerr);
+  });
 }
 
 }  // namespace gtrs::bench

@@ -13,6 +13,10 @@
 #include "sim/evaluation.h"
 
 
+namespace CLI {
+class App;
+}
+
 namespace gtrs::bench {
 
 struct ExportArgs {
@@ -27,5 +31,8 @@ struct ExportArgs {
 // are reported on `out` and skipped.
 int RunExport(const ExportArgs& args, const scenarios::Suite& suite, const sim::WorldFactory& factory,
               std::ostream& out, std::ostream& progress);
+
+// Adds `gtrs-bench export-scenes` and its flags to `app`; its runs use worlds from `factory`.
+void AddExportCommand(CLI::App& app, const sim::WorldFactory& factory);
 
 }  // namespace gtrs::bench

@@ -4,13 +4,17 @@
 #include <filesystem>
 #include <ostream>
 
+#include <CLI/CLI.hpp>
+#include <iostream>
+#include <memory>
+
 #include "bench/run_command.h"
 #include "core/error.h"
+#include "core/png.h"
 #include "core/scene_io.h"
 #include "planner/pdm_closed.h"
 #include "scenarios/suite_io.h"
 #include "sim/render/bev.h"
-#include "core/png.h"
 #include "sim/render/image_io.h"
 #include "sim/render/sensors.h"
 
@@ -113,6 +117,18 @@ void RunRender(const RenderArgs& args, const sim::WorldFactory& factory, std::os
   if (result.harness_failure) throw std::runtime_error("the simulator failed on " + name + ": " + result.error);
   core::Require(fs::exists(path), "--scene", "scene " + token + " was not planned on in this run");
   out << "wrote " << args.out_path << " (" << token << ")\n";
+}
+
+void AddRenderCommand(CLI::App& app, const sim::WorldFactory& factory) {
+  auto ren = std::make_shared<RenderArgs>();
+  CLI::App* render_cmd = app.add_subcommand("render", "Draw what a sensor-based planner sees of one scene (PNG)");
+  render_cmd->add_option("--suite", ren->suite_path, "Suite file (gtrs-suite/1 JSON)");
+  render_cmd->add_option("--scene", ren->token, "Scene token: SCENARIO/a, SCENARIO/b, SCENARIO/f<i>/now|prev");
+  render_cmd->add_option("--scene-file", ren->scene_file, "An epdms-scene/1 file instead of a suite scene");
+  AddViewOptions(*render_cmd, ren->views);
+  render_cmd->add_option("--traffic", ren->traffic, "reactive or log-replay")->capture_default_str();
+  render_cmd->add_option("--out", ren->out_path, "PNG file to write")->required();
+  render_cmd->callback([ren, factory] { RunRender(*ren, factory, std::cout); });
 }
 
 }  // namespace gtrs::bench

@@ -16,6 +16,10 @@
 #include "scenarios/scenario.h"
 #include "sim/evaluation.h"
 
+namespace CLI {
+class App;
+}
+
 namespace gtrs::bench {
 
 struct RenderArgs {
@@ -30,5 +34,8 @@ struct RenderArgs {
 // Writes the picture; throws core::InputError for bad arguments or a token
 // the suite does not make.
 void RunRender(const RenderArgs& args, const sim::WorldFactory& factory, std::ostream& out);
+
+// Adds `gtrs-bench render` and its flags to `app`; its runs use worlds from `factory`.
+void AddRenderCommand(CLI::App& app, const sim::WorldFactory& factory);
 
 }  // namespace gtrs::bench

@@ -15,6 +15,10 @@
 #include <sstream>
 #include <tuple>
 
+#include <CLI/CLI.hpp>
+#include <iostream>
+#include <memory>
+
 #include "bench/results/run_folder.h"
 #include "bench/revision.h"
 #include "bench/score_command.h"
@@ -22,6 +26,7 @@
 #include "bench/workers.h"
 #include "core/error.h"
 #include "metrics/two_stage.h"
+#include "scenarios/suite_io.h"
 #include "sim/closed_loop.h"
 
 namespace gtrs::bench {
@@ -567,6 +572,55 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite, const s
   out << "\n";
   out << todo.size() << " scenarios, " << harness << " harness failures; results in " << dir.string() << "\n";
   return dir.string();
+}
+
+// The camera-view flags `run` and `render` share.
+void AddViewOptions(CLI::App& cmd, ViewArgs& v) {
+  cmd.add_option("--rotation", v.rotation_deg, "Turn the camera rig by DEG about the vertical axis (positive: left)");
+  cmd.add_option("--pitch", v.pitch_deg, "Tilt the rig by DEG (positive: up)");
+  cmd.add_option("--roll", v.roll_deg, "Roll the rig by DEG (positive: left side up)");
+  cmd.add_option("--shift", v.shift, "Move the rig by DX,DY,DZ metres (ego frame: forward, left, up)");
+  cmd.add_option("--degrade", v.degrade,
+                  "Degradation spec for every scene's views, e.g. 'gauss:sigma=2,jpeg:quality=30,seed=1' "
+                  "(default: the suite's per-stage specs; sim/render/degrade.h)");
+  cmd.add_option("--view-size", v.view_size, "Stitched view size WIDTHxHEIGHT")->capture_default_str();
+}
+
+void AddRunCommand(CLI::App& app, const sim::WorldFactory& factory) {
+  auto run = std::make_shared<RunArgs>();
+  CLI::App* run_cmd = app.add_subcommand("run", "Run a planner on a scenario suite with SUMO traffic");
+  run_cmd->add_option("--suite", run->suite_path, "Suite file (gtrs-suite/1 JSON)")->required();
+  run_cmd->add_option("--planner", run->planner, "A registered planner (planner/README.md)")
+      ->check(CLI::IsMember(PlannerNames()))
+      ->capture_default_str();
+  run_cmd->add_option("--mode", run->mode, "Evaluation mode")
+      ->check(CLI::IsMember({"two-stage", "closed-loop"}))
+      ->capture_default_str();
+  run_cmd->add_option("--traffic", run->traffic, "Traffic in stage-2 rollouts (two-stage)")
+      ->check(CLI::IsMember({"reactive", "log-replay"}))
+      ->capture_default_str();
+  run_cmd->add_option("--jobs", run->jobs, "Worker processes")->capture_default_str();
+  run_cmd->add_option("--out", run->out_dir, "Results folder (default: results/<suite>_<planner>_<mode>)");
+  run_cmd->add_option("--limit", run->limit, "Only the first N scenarios");
+  run_cmd->add_flag("!--no-human-filter", run->human_filter, "Do not apply NAVSIM's human filter");
+  run_cmd->add_flag("!--no-progress", run->progress, "No progress bar");
+  run_cmd->add_option("--diagnostics", run->diagnostics_dir,
+                      "Closed loop: per-plan pose, SUMO lane, route and failure details in DIR/<scenario>/plans.csv, "
+                      "failing plans as scene files");
+  AddViewOptions(*run_cmd, run->views);
+  run_cmd->add_option("--checkpoint", run->planner_args.checkpoint, "gtrs-dense: a `gtrs-bench train` folder")
+      ->capture_default_str();
+  run_cmd->add_option("--vocab", run->planner_args.vocab, "gtrs-dense, random-vocab: the candidate vocabulary (V_L)")
+      ->capture_default_str();
+  run_cmd->add_option("--variant", run->planner_args.variant, "gtrs-dense: hydra-mdp, gtrs-dense or gtrs-aug weights")
+      ->capture_default_str();
+  run_cmd->add_option("--candidate-block", run->planner_args.candidate_block,
+                      "gtrs-dense: candidates attend within strided blocks of this size (-1: as many as the "
+                      "checkpoint was trained on, 0: the whole set)")
+      ->capture_default_str();
+  run_cmd->callback([run, factory] {
+    RunSuite(*run, scenarios::LoadSuite(run->suite_path), factory, std::cout, std::cerr);
+  });
 }
 
 }  // namespace gtrs::bench

@@ -22,6 +22,10 @@
 #include "sim/evaluation.h"
 
 
+namespace CLI {
+class App;
+}
+
 namespace gtrs::bench {
 
 // How the camera views are made, for planners that need cameras (sim/render).
@@ -64,5 +68,11 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite, const s
 nlohmann::ordered_json SummaryJson(const std::vector<sim::ScenarioResult>& results, const std::string& suite_name,
                                    const std::string& planner);
 std::string TableText(const std::vector<sim::ScenarioResult>& results, const std::string& planner);
+
+// The camera-view flags `run` and `render` share.
+void AddViewOptions(CLI::App& cmd, ViewArgs& v);
+
+// Adds `gtrs-bench run` and its flags to `app`; its runs use worlds from `factory`.
+void AddRunCommand(CLI::App& app, const sim::WorldFactory& factory);
 
 }  // namespace gtrs::bench

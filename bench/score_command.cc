@@ -6,6 +6,10 @@
 #include <ostream>
 #include <sstream>
 
+#include <CLI/CLI.hpp>
+#include <iostream>
+#include <memory>
+
 #include "core/error.h"
 #include "core/scene_io.h"
 
@@ -96,6 +100,19 @@ void RunScore(const ScoreArgs& args, std::ostream& out) {
   if (!file) throw core::InputError(args.out_path, "cannot open file for writing");
   file << text;
   if (!file) throw core::InputError(args.out_path, "cannot write file");
+}
+
+void AddScoreCommand(CLI::App& app) {
+  auto score = std::make_shared<ScoreArgs>();
+  CLI::App* score_cmd = app.add_subcommand("score", "Score a scene's candidate trajectories with EPDMS");
+  score_cmd->add_option("scene", score->scene_path, "Scene file (epdms-scene/1 JSON)")->required();
+  score_cmd->add_option("--prev", score->prev_path, "The scene 0.5 s earlier with the same candidates, for EC");
+  score_cmd->add_option("--threads", score->threads, "Scoring threads")->capture_default_str();
+  score_cmd->add_option("--format", score->format, "Output format: json or csv")->capture_default_str();
+  score_cmd->add_option("--out", score->out_path, "Output file (default: standard output)");
+  score_cmd->add_flag("!--no-human-filter", score->human_filter,
+                      "Do not apply NAVSIM's human filter to original scenes");
+  score_cmd->callback([score] { RunScore(*score, std::cout); });
 }
 
 }  // namespace gtrs::bench

@@ -8,6 +8,10 @@
 
 #include "metrics/epdms.h"
 
+namespace CLI {
+class App;
+}
+
 namespace gtrs::bench {
 
 struct ScoreArgs {
@@ -28,5 +32,8 @@ std::string ScoresToCsv(const metrics::SceneScores& scores);
 
 // Shortest text that reads back as the same double ("1", "0.93").
 std::string FormatNumber(double v);
+
+// Adds `gtrs-bench score` and its flags to `app`.
+void AddScoreCommand(CLI::App& app);
 
 }  // namespace gtrs::bench

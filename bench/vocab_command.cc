@@ -8,11 +8,16 @@
 #include <nlohmann/json.hpp>
 #include <ostream>
 
+#include <CLI/CLI.hpp>
+#include <iostream>
+#include <memory>
+
 #include "bench/revision.h"
 #include "bench/workers.h"
 #include "core/error.h"
 #include "planner/gtrs/kmeans.h"
 #include "planner/gtrs/vocabulary.h"
+#include "scenarios/suite_io.h"
 #include "sim/expert_drive.h"
 
 namespace gtrs::bench {
@@ -105,6 +110,25 @@ size_t RunVocab(const VocabArgs& args, const scenarios::Suite& suite, const sim:
       << " trajectories from " << todo.size() << " scenarios; drives " << collect_s << " s, k-means " << kmeans_s
       << " s (" << km.iterations << " iterations)\n";
   return n;
+}
+
+void AddVocabCommand(CLI::App& app, const sim::WorldFactory& factory) {
+  auto voc = std::make_shared<VocabArgs>();
+  CLI::App* vocab_cmd = app.add_subcommand("vocab", "Build a GTRS trajectory vocabulary by k-means++ over a suite's drives");
+  vocab_cmd->add_option("--suite", voc->suite_path, "Suite file (gtrs-suite/1 JSON)")->required();
+  vocab_cmd->add_option("--k", voc->k, "Number of trajectories (centres)")->capture_default_str();
+  vocab_cmd->add_option("--seed", voc->seed, "k-means++ seed")->capture_default_str();
+  vocab_cmd->add_option("--out", voc->out_path, "Vocabulary file to write (.npy, (K, 40, 3) float32)")->required();
+  vocab_cmd->add_option("--jobs", voc->jobs, "Worker processes for the drives")->capture_default_str();
+  vocab_cmd->add_option("--threads", voc->threads, "k-means threads")->capture_default_str();
+  vocab_cmd->add_option("--stride-s", voc->stride_s, "A trajectory starts every this many seconds of a drive")
+      ->capture_default_str();
+  vocab_cmd->add_option("--iterations", voc->iterations, "Most Lloyd iterations")->capture_default_str();
+  vocab_cmd->add_option("--limit", voc->limit, "Only the first N scenarios");
+  vocab_cmd->add_flag("!--no-progress", voc->progress, "No progress bar");
+  vocab_cmd->callback([voc, factory] {
+    RunVocab(*voc, scenarios::LoadSuite(voc->suite_path), factory, std::cout, std::cerr);
+  });
 }
 
 }  // namespace gtrs::bench

@@ -18,6 +18,10 @@
 #include "sim/evaluation.h"
 
 
+namespace CLI {
+class App;
+}
+
 namespace gtrs::bench {
 
 struct VocabArgs {
@@ -36,5 +40,8 @@ struct VocabArgs {
 // Returns the number of trajectories clustered.
 size_t RunVocab(const VocabArgs& args, const scenarios::Suite& suite, const sim::WorldFactory& factory,
                 std::ostream& out, std::ostream& progress);
+
+// Adds `gtrs-bench vocab` and its flags to `app`; its runs use worlds from `factory`.
+void AddVocabCommand(CLI::App& app, const sim::WorldFactory& factory);
 
 }  // namespace gtrs::bench
