@@ -1,16 +1,15 @@
 #include "bench/collect_command.h"
 
+#include <CLI/CLI.hpp>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <iomanip>
+#include <iostream>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <ostream>
 #include <sstream>
-
-#include <CLI/CLI.hpp>
-#include <iostream>
-#include <memory>
 
 #include "bench/revision.h"
 #include "bench/workers.h"
@@ -35,7 +34,9 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-double Seconds(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+double Seconds(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
 
 std::string SafeName(const std::string& s) {
   std::string out = s;
@@ -56,8 +57,9 @@ std::vector<double> ParseRotations(const std::string& text) {
     } catch (const std::exception&) {
       used = 0;
     }
-    core::Require(used == item.size() && std::isfinite(v) && std::abs(v) <= 180.0 && v != 0.0, "--rotations",
-                  "expected non-zero degrees in [-180, 180] separated by commas, got '" + item + "'");
+    core::Require(
+        used == item.size() && std::isfinite(v) && std::abs(v) <= 180.0 && v != 0.0, "--rotations",
+        "expected non-zero degrees in [-180, 180] separated by commas, got '" + item + "'");
     out.push_back(v);
   }
   return out;
@@ -73,20 +75,25 @@ std::vector<int> FrameIndices(const scenarios::Scenario& s, int interval_steps, 
 
 // Identity of a collection: what a resumed run must agree on.
 bool SameCollection(const dataset::Manifest& a, const dataset::Manifest& b) {
-  return a.suite_hash == b.suite_hash && a.vocab_hash == b.vocab_hash && a.candidates == b.candidates &&
-         a.frame_interval_s == b.frame_interval_s && a.rotations_deg == b.rotations_deg &&
-         a.view_width == b.view_width && a.view_height == b.view_height && a.back_view == b.back_view;
+  return a.suite_hash == b.suite_hash && a.vocab_hash == b.vocab_hash &&
+         a.candidates == b.candidates && a.frame_interval_s == b.frame_interval_s &&
+         a.rotations_deg == b.rotations_deg && a.view_width == b.view_width &&
+         a.view_height == b.view_height && a.back_view == b.back_view;
 }
 
 }  // namespace
 
-CollectStats RunCollect(const CollectArgs& args, const scenarios::Suite& suite, const sim::WorldFactory& factory,
-                        std::ostream& out, std::ostream& progress) {
+CollectStats RunCollect(const CollectArgs& args, const scenarios::Suite& suite,
+                        const sim::WorldFactory& factory, std::ostream& out,
+                        std::ostream& progress) {
   core::Require(args.jobs >= 1, "--jobs", "must be at least 1, got " + std::to_string(args.jobs));
-  core::Require(args.threads >= 1, "--threads", "must be at least 1, got " + std::to_string(args.threads));
+  core::Require(args.threads >= 1, "--threads",
+                "must be at least 1, got " + std::to_string(args.threads));
   const int interval = static_cast<int>(std::lround(args.frame_interval_s / sim::kStepS));
-  core::Require(interval >= 1 && std::abs(interval * sim::kStepS - args.frame_interval_s) < 1e-9,
-                "--frame-interval-s", "must be a positive multiple of 0.1 s, got " + std::to_string(args.frame_interval_s));
+  core::Require(
+      interval >= 1 && std::abs(interval * sim::kStepS - args.frame_interval_s) < 1e-9,
+      "--frame-interval-s",
+      "must be a positive multiple of 0.1 s, got " + std::to_string(args.frame_interval_s));
   core::Require(!args.out_dir.empty(), "--out", "a dataset folder is required");
   const std::vector<double> rotations = ParseRotations(args.rotations);
   scenarios::Suite no_specs;
@@ -118,11 +125,13 @@ CollectStats RunCollect(const CollectArgs& args, const scenarios::Suite& suite, 
   if (fs::exists(dir / "dataset.json")) {
     const dataset::Manifest existing = dataset::ReadManifest(dir.string());
     core::Require(SameCollection(existing, manifest), (dir / "dataset.json").string(),
-                  "this folder holds a dataset of another suite, vocabulary or options; collect into a fresh folder");
+                  "this folder holds a dataset of another suite, vocabulary or options; collect "
+                  "into a fresh folder");
   }
   fs::create_directories(dir / "shards");
   if (args.scenes) fs::create_directories(dir / "scenes");
-  dataset::WriteManifest(dir.string(), manifest);  // no shards yet: marks the folder as this collection's
+  dataset::WriteManifest(dir.string(),
+                         manifest);  // no shards yet: marks the folder as this collection's
 
   const auto t_start = Clock::now();
   // One rig per view, warmed here so that every worker inherits compiled
@@ -148,7 +157,9 @@ CollectStats RunCollect(const CollectArgs& args, const scenarios::Suite& suite, 
     view_candidates.push_back(std::move(c));
   }
 
-  auto shard_path = [&](const scenarios::Scenario& s) { return dir / "shards" / (SafeName(s.name) + ".gds"); };
+  auto shard_path = [&](const scenarios::Scenario& s) {
+    return dir / "shards" / (SafeName(s.name) + ".gds");
+  };
   auto task = [&](size_t i) {
     const scenarios::Scenario& s = todo[i];
     nlohmann::json stats = {{"resumed", false}, {"frames", 0}, {"label_s", 0.0}, {"render_s", 0.0}};
@@ -199,12 +210,14 @@ CollectStats RunCollect(const CollectArgs& args, const scenarios::Suite& suite, 
         render_s += Seconds(t);
         t = Clock::now();
         scene.candidates = view_candidates[v];
-        if (args.scenes && v == 0) core::WriteScene(scene, (dir / "scenes" / (SafeName(token) + ".json")).string());
+        if (args.scenes && v == 0)
+          core::WriteScene(scene, (dir / "scenes" / (SafeName(token) + ".json")).string());
         const metrics::SceneScores scores = metrics::ScoreScene(scene, score);
         view.labels.reserve(static_cast<size_t>(candidates) * dataset::kNumLabels);
         for (const metrics::MetricScores& m : scores.candidates)
           for (metrics::Metric label : dataset::kLabelMetrics)
-            view.labels.push_back(dataset::ToHalf(static_cast<float>(m.*metrics::Info(label).field)));
+            view.labels.push_back(
+                dataset::ToHalf(static_cast<float>(m.*metrics::Info(label).field)));
         label_s += Seconds(t);
         f.views.push_back(std::move(view));
       }
@@ -219,7 +232,8 @@ CollectStats RunCollect(const CollectArgs& args, const scenarios::Suite& suite, 
   const fs::path work = dir / ".work";
   fs::create_directories(work);
   std::vector<std::string> crash;
-  const std::vector<std::string> texts = RunWorkers(todo.size(), args.jobs, work, task, args.progress, out, progress, &crash);
+  const std::vector<std::string> texts =
+      RunWorkers(todo.size(), args.jobs, work, task, args.progress, out, progress, &crash);
   fs::remove_all(work);
 
   CollectStats st;
@@ -242,38 +256,48 @@ CollectStats RunCollect(const CollectArgs& args, const scenarios::Suite& suite, 
       st.candidates_labelled += j["frames"].get<size_t>() * candidates * view_candidates.size();
     const fs::path path = shard_path(todo[i]);
     const std::string bytes = ReadFile(path);
-    manifest.shards.push_back({todo[i].name, "shards/" + path.filename().string(), j["frames"].get<uint32_t>(),
-                               bytes.size(), core::Sha256Hex(bytes)});
+    manifest.shards.push_back({todo[i].name, "shards/" + path.filename().string(),
+                               j["frames"].get<uint32_t>(), bytes.size(), core::Sha256Hex(bytes)});
   }
   dataset::WriteManifest(dir.string(), manifest);
   st.wall_s = Seconds(t_start);
   uint64_t total = 0;
   for (const auto& e : manifest.shards) total += e.bytes;
-  out << std::fixed << std::setprecision(1) << st.frames << " frames (" << todo.size() << " scenarios, "
-      << st.scenarios_resumed << " resumed, " << st.scenarios_skipped << " skipped) in " << dir.string() << ", " << total / 1e6 << " MB; " << st.wall_s
+  out << std::fixed << std::setprecision(1) << st.frames << " frames (" << todo.size()
+      << " scenarios, " << st.scenarios_resumed << " resumed, " << st.scenarios_skipped
+      << " skipped) in " << dir.string() << ", " << total / 1e6 << " MB; " << st.wall_s
       << " s wall on " << args.jobs << " job(s)";
   if (st.label_s > 0)
-    out << std::setprecision(0) << "; " << st.candidates_labelled / st.label_s << " candidates labelled/s per worker, "
-        << std::setprecision(2) << new_frames / st.wall_s << " frames collected/s";
+    out << std::setprecision(0) << "; " << st.candidates_labelled / st.label_s
+        << " candidates labelled/s per worker, " << std::setprecision(2) << new_frames / st.wall_s
+        << " frames collected/s";
   out << "\n";
   return st;
 }
 
 void AddCollectCommand(CLI::App& app, const sim::WorldFactory& factory) {
   auto col = std::make_shared<CollectArgs>();
-  CLI::App* collect_cmd = app.add_subcommand("collect", "Collect a GTRS training dataset: views, status, labels");
+  CLI::App* collect_cmd =
+      app.add_subcommand("collect", "Collect a GTRS training dataset: views, status, labels");
   collect_cmd->add_option("--suite", col->suite_path, "Suite file (gtrs-suite/1 JSON)")->required();
-  collect_cmd->add_option("--vocab", col->vocab_path, "Vocabulary to label (.npy, (N, 40, 3))")->required();
-  collect_cmd->add_option("--out", col->out_dir, "Dataset folder (a rerun into it resumes)")->required();
+  collect_cmd->add_option("--vocab", col->vocab_path, "Vocabulary to label (.npy, (N, 40, 3))")
+      ->required();
+  collect_cmd->add_option("--out", col->out_dir, "Dataset folder (a rerun into it resumes)")
+      ->required();
   collect_cmd->add_option("--jobs", col->jobs, "Worker processes")->capture_default_str();
-  collect_cmd->add_option("--threads", col->threads, "Scoring threads per worker")->capture_default_str();
-  collect_cmd->add_option("--frame-interval-s", col->frame_interval_s, "Seconds between frames of a drive")
+  collect_cmd->add_option("--threads", col->threads, "Scoring threads per worker")
       ->capture_default_str();
-  collect_cmd->add_option("--rotations", col->rotations, "Extra rotated views, degrees, e.g. '-20,10,25' (GTRS-Aug)");
+  collect_cmd
+      ->add_option("--frame-interval-s", col->frame_interval_s, "Seconds between frames of a drive")
+      ->capture_default_str();
+  collect_cmd->add_option("--rotations", col->rotations,
+                          "Extra rotated views, degrees, e.g. '-20,10,25' (GTRS-Aug)");
   collect_cmd->add_flag("--back", col->back, "Also store the stitched back view");
   collect_cmd->add_flag("--scenes", col->scenes, "Also write each frame's scene file (scenes/)");
-  collect_cmd->add_option("--view-size", col->views.view_size, "Stitched view size WIDTHxHEIGHT")->capture_default_str();
-  collect_cmd->add_option("--degrade", col->views.degrade, "Degradation spec for the stored views (default: none)");
+  collect_cmd->add_option("--view-size", col->views.view_size, "Stitched view size WIDTHxHEIGHT")
+      ->capture_default_str();
+  collect_cmd->add_option("--degrade", col->views.degrade,
+                          "Degradation spec for the stored views (default: none)");
   collect_cmd->add_option("--limit", col->limit, "Only the first N scenarios");
   collect_cmd->add_flag("!--no-progress", col->progress, "No progress bar");
   collect_cmd->callback([col, factory] {

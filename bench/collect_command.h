@@ -26,7 +26,6 @@
 #include "scenarios/scenario.h"
 #include "sim/evaluation.h"
 
-
 namespace CLI {
 class App;
 }
@@ -36,12 +35,12 @@ namespace gtrs::bench {
 struct CollectArgs {
   std::string suite_path, vocab_path, out_dir;
   int jobs = DefaultJobs();  // worker processes: the machine's cores
-  int threads = 1;                 // scoring threads per worker
+  int threads = 1;           // scoring threads per worker
   double frame_interval_s = 1.0;
-  std::string rotations;           // "DEG,DEG,..."; empty: the unrotated view only
-  bool back = false;               // the stitched back view too (GTRS's generator)
-  bool scenes = false;             // also write each frame's scene file
-  ViewArgs views;                  // view size and degradation (rig perturbation not allowed)
+  std::string rotations;  // "DEG,DEG,..."; empty: the unrotated view only
+  bool back = false;      // the stitched back view too (GTRS's generator)
+  bool scenes = false;    // also write each frame's scene file
+  ViewArgs views;         // view size and degradation (rig perturbation not allowed)
   int limit = 0;
   bool progress = true;
 };
@@ -52,8 +51,9 @@ struct CollectStats {
   size_t candidates_labelled = 0;
 };
 
-CollectStats RunCollect(const CollectArgs& args, const scenarios::Suite& suite, const sim::WorldFactory& factory,
-                        std::ostream& out, std::ostream& progress);
+CollectStats RunCollect(const CollectArgs& args, const scenarios::Suite& suite,
+                        const sim::WorldFactory& factory, std::ostream& out,
+                        std::ostream& progress);
 
 // Adds `gtrs-bench collect` and its flags to `app`; its runs use worlds from `factory`.
 void AddCollectCommand(CLI::App& app, const sim::WorldFactory& factory);

@@ -1,12 +1,11 @@
 #include "bench/export_command.h"
 
+#include <CLI/CLI.hpp>
 #include <cctype>
 #include <filesystem>
-#include <ostream>
-
-#include <CLI/CLI.hpp>
 #include <iostream>
 #include <memory>
+#include <ostream>
 
 #include "bench/workers.h"
 #include "core/error.h"
@@ -15,11 +14,12 @@
 
 namespace gtrs::bench {
 
-int RunExport(const ExportArgs& args, const scenarios::Suite& suite, const sim::WorldFactory& factory,
-              std::ostream& out, std::ostream& progress) {
+int RunExport(const ExportArgs& args, const scenarios::Suite& suite,
+              const sim::WorldFactory& factory, std::ostream& out, std::ostream& progress) {
   namespace fs = std::filesystem;
   if (args.out_dir.empty()) throw core::InputError("--out", "an output folder is required");
-  if (args.jobs < 1) throw core::InputError("--jobs", "must be at least 1, got " + std::to_string(args.jobs));
+  if (args.jobs < 1)
+    throw core::InputError("--jobs", "must be at least 1, got " + std::to_string(args.jobs));
   std::vector<scenarios::Scenario> todo = suite.scenarios;
   if (args.limit > 0 && static_cast<size_t>(args.limit) < todo.size()) todo.resize(args.limit);
   const fs::path dir(args.out_dir);
@@ -44,7 +44,8 @@ int RunExport(const ExportArgs& args, const scenarios::Suite& suite, const sim::
     }
   };
   std::vector<std::string> crash;
-  const std::vector<std::string> texts = RunWorkers(todo.size(), args.jobs, work, task, args.progress, out, progress, &crash);
+  const std::vector<std::string> texts =
+      RunWorkers(todo.size(), args.jobs, work, task, args.progress, out, progress, &crash);
   fs::remove_all(work);
   int scenes = 0;
   for (size_t i = 0; i < todo.size(); ++i) {
@@ -62,7 +63,8 @@ int RunExport(const ExportArgs& args, const scenarios::Suite& suite, const sim::
 
 void AddExportCommand(CLI::App& app, const sim::WorldFactory& factory) {
   auto exp = std::make_shared<ExportArgs>();
-  CLI::App* export_cmd = app.add_subcommand("export-scenes", "Write a suite's stage-1 scenes as epdms-scene/1 files");
+  CLI::App* export_cmd =
+      app.add_subcommand("export-scenes", "Write a suite's stage-1 scenes as epdms-scene/1 files");
   export_cmd->add_option("--suite", exp->suite_path, "Suite file (gtrs-suite/1 JSON)")->required();
   export_cmd->add_option("--out", exp->out_dir, "Output folder")->required();
   export_cmd->add_option("--jobs", exp->jobs, "Worker processes")->capture_default_str();

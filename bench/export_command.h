@@ -12,7 +12,6 @@
 #include "scenarios/scenario.h"
 #include "sim/evaluation.h"
 
-
 namespace CLI {
 class App;
 }
@@ -29,8 +28,8 @@ struct ExportArgs {
 
 // Returns the number of scenes written; scenarios the simulator fails on
 // are reported on `out` and skipped.
-int RunExport(const ExportArgs& args, const scenarios::Suite& suite, const sim::WorldFactory& factory,
-              std::ostream& out, std::ostream& progress);
+int RunExport(const ExportArgs& args, const scenarios::Suite& suite,
+              const sim::WorldFactory& factory, std::ostream& out, std::ostream& progress);
 
 // Adds `gtrs-bench export-scenes` and its flags to `app`; its runs use worlds from `factory`.
 void AddExportCommand(CLI::App& app, const sim::WorldFactory& factory);

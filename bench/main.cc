@@ -20,7 +20,9 @@ int main(int argc, char** argv) {
   namespace bench = gtrs::bench;
   CLI::App app{"GTRS Bench: EPDMS scoring and closed-loop evaluation of driving planners"};
   app.require_subcommand(1);
-  const gtrs::sim::WorldFactory sumo = [](const gtrs::scenarios::Scenario& s) { return gtrs::sim::OpenSumoWorld(s); };
+  const gtrs::sim::WorldFactory sumo = [](const gtrs::scenarios::Scenario& s) {
+    return gtrs::sim::OpenSumoWorld(s);
+  };
   bench::AddScoreCommand(app);
   bench::AddRunCommand(app, sumo);
   bench::AddExportCommand(app, sumo);

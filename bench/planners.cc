@@ -24,8 +24,11 @@ ordered_json PdmClosedJson(const planner::PdmClosedConfig& c) {
   return {{"lateral_offsets_m", c.lateral_offsets_m},
           {"speed_limit_fractions", c.speed_limit_fractions},
           {"fallback_speed_mps", c.fallback_speed_mps},
-          {"idm", {{"min_gap_m", c.min_gap_m}, {"headway_s", c.headway_s},
-                   {"accel_max_mps2", c.accel_max_mps2}, {"decel_max_mps2", c.decel_max_mps2}}},
+          {"idm",
+           {{"min_gap_m", c.min_gap_m},
+            {"headway_s", c.headway_s},
+            {"accel_max_mps2", c.accel_max_mps2},
+            {"decel_max_mps2", c.decel_max_mps2}}},
           {"map_radius_m", c.map_radius_m},
           {"closed_loop_rules",
            {{"stop_for_yellow", c.stop_for_yellow},
@@ -61,15 +64,22 @@ ordered_json CheckpointIdentity(const std::string& ckpt) {
 
 std::map<std::string, PlannerFactory>& Registry() {
   static std::map<std::string, PlannerFactory> registry = {
-      {"pdm-closed", [](const PlannerArgs&) { return PdmClosed(planner::PdmClosedConfig{}, "pdm-closed"); }},
+      {"pdm-closed",
+       [](const PlannerArgs&) { return PdmClosed(planner::PdmClosedConfig{}, "pdm-closed"); }},
       {"pdm-closed-navsim",
-       [](const PlannerArgs&) { return PdmClosed(planner::PdmClosedConfig::Navsim(), "pdm-closed-navsim"); }},
+       [](const PlannerArgs&) {
+         return PdmClosed(planner::PdmClosedConfig::Navsim(), "pdm-closed-navsim");
+       }},
       {"constant-velocity",
-       [](const PlannerArgs&) { return BuiltPlanner{std::make_unique<planner::ConstantVelocityPlanner>()}; }},
-      {"expert", [](const PlannerArgs&) { return BuiltPlanner{std::make_unique<planner::ExpertPlanner>()}; }},
+       [](const PlannerArgs&) {
+         return BuiltPlanner{std::make_unique<planner::ConstantVelocityPlanner>()};
+       }},
+      {"expert",
+       [](const PlannerArgs&) { return BuiltPlanner{std::make_unique<planner::ExpertPlanner>()}; }},
       {"random-vocab",
        [](const PlannerArgs& a) {
-         return BuiltPlanner{std::make_unique<gtrs_scorer::RandomVocabPlanner>(a.vocab), {{"vocab", a.vocab}}};
+         return BuiltPlanner{std::make_unique<gtrs_scorer::RandomVocabPlanner>(a.vocab),
+                             {{"vocab", a.vocab}}};
        }},
       {"gtrs-dense", [](const PlannerArgs& a) {
          gtrs_scorer::GtrsDenseOptions o;
@@ -80,7 +90,9 @@ std::map<std::string, PlannerFactory>& Registry() {
          o.torchscript_width = a.view_width;
          o.torchscript_height = a.view_height;
          auto p = std::make_unique<gtrs_scorer::GtrsDensePlanner>(o);
-         ordered_json config = {{"checkpoint", a.checkpoint}, {"vocab", a.vocab}, {"variant", a.variant},
+         ordered_json config = {{"checkpoint", a.checkpoint},
+                                {"vocab", a.vocab},
+                                {"variant", a.variant},
                                 {"candidate_block", p->candidate_block()}};
          config.update(CheckpointIdentity(a.checkpoint));
          return BuiltPlanner{std::move(p), std::move(config)};
@@ -95,7 +107,8 @@ void RegisterPlanner(const std::string& name, PlannerFactory make) {
     throw std::logic_error("planner '" + name + "' is registered twice");
 }
 
-void RegisterPlanner(const std::string& name, std::function<std::unique_ptr<planner::Planner>()> make) {
+void RegisterPlanner(const std::string& name,
+                     std::function<std::unique_ptr<planner::Planner>()> make) {
   RegisterPlanner(name, [make](const PlannerArgs&) { return BuiltPlanner{make()}; });
 }
 

@@ -19,10 +19,11 @@ namespace gtrs::bench {
 // Options for learned planners (gtrs-dense, random-vocab).
 struct PlannerArgs {
   std::string checkpoint = "data/models/gtrs_dense";  // a `gtrs-bench train` folder
-  std::string vocab = "data/vocab/train_8192.npy";     // the candidates: the shipped V_L
+  std::string vocab = "data/vocab/train_8192.npy";    // the candidates: the shipped V_L
   std::string variant = "gtrs-dense";                 // selection weights
-  int candidate_block = -1;  // candidate attention blocks (GtrsDenseOptions): -1 as trained, 0 whole set
-  int view_width = 512, view_height = 128;            // the run's views (a TorchScript scorer takes these)
+  int candidate_block =
+      -1;  // candidate attention blocks (GtrsDenseOptions): -1 as trained, 0 whole set
+  int view_width = 512, view_height = 128;  // the run's views (a TorchScript scorer takes these)
 };
 
 // A built planner and its configuration as the manifest records it (an
@@ -37,11 +38,13 @@ using PlannerFactory = std::function<BuiltPlanner(const PlannerArgs&)>;
 // (std::logic_error), so no entry silently replaces another.
 void RegisterPlanner(const std::string& name, PlannerFactory make);
 // A planner without options or configuration to record.
-void RegisterPlanner(const std::string& name, std::function<std::unique_ptr<planner::Planner>()> make);
+void RegisterPlanner(const std::string& name,
+                     std::function<std::unique_ptr<planner::Planner>()> make);
 
 // Builds `name`; an unknown name is an input error listing the known ones.
 BuiltPlanner BuildPlanner(const std::string& name, const PlannerArgs& args = {});
-std::unique_ptr<planner::Planner> MakePlanner(const std::string& name, const PlannerArgs& args = {});
+std::unique_ptr<planner::Planner> MakePlanner(const std::string& name,
+                                              const PlannerArgs& args = {});
 // Every registered planner's name, sorted.
 std::vector<std::string> PlannerNames();
 

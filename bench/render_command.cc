@@ -1,12 +1,11 @@
 #include "bench/render_command.h"
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <filesystem>
-#include <ostream>
-
-#include <CLI/CLI.hpp>
 #include <iostream>
 #include <memory>
+#include <ostream>
 
 #include "bench/run_command.h"
 #include "core/error.h"
@@ -30,7 +29,9 @@ class CameraProbe : public planner::Planner {
  public:
   std::string name() const override { return "pdm-closed"; }
   bool needs_cameras() const override { return true; }
-  core::Trajectory Plan(const planner::PlannerInput& input) override { return inner_.Plan({input.scene}); }
+  core::Trajectory Plan(const planner::PlannerInput& input) override {
+    return inner_.Plan({input.scene});
+  }
 
  private:
   planner::PdmClosedPlanner inner_;
@@ -83,7 +84,8 @@ void RunRender(const RenderArgs& args, const sim::WorldFactory& factory, std::os
   const scenarios::Suite suite = scenarios::LoadSuite(args.suite_path);
   const size_t slash = args.token.find('/');
   core::Require(slash != std::string::npos, "--scene",
-                "expected a scene token SCENARIO/a, SCENARIO/b or SCENARIO/f<i>/now|prev, got '" + args.token + "'");
+                "expected a scene token SCENARIO/a, SCENARIO/b or SCENARIO/f<i>/now|prev, got '" +
+                    args.token + "'");
   const std::string name = args.token.substr(0, slash), which = args.token.substr(slash + 1);
   const scenarios::Scenario* scenario = nullptr;
   for (const scenarios::Scenario& s : suite.scenarios)
@@ -91,10 +93,12 @@ void RunRender(const RenderArgs& args, const sim::WorldFactory& factory, std::os
   core::Require(scenario != nullptr, "--scene", "the suite has no scenario '" + name + "'");
   bool known = which == "a" || which == "b";
   for (int i = 0; i < scenario->followups; ++i)
-    known |= which == "f" + std::to_string(i) + "/now" || which == "f" + std::to_string(i) + "/prev";
+    known |=
+        which == "f" + std::to_string(i) + "/now" || which == "f" + std::to_string(i) + "/prev";
   core::Require(known, "--scene",
-                "scenario " + name + " makes scenes a, b and f0 ... f" + std::to_string(scenario->followups - 1) +
-                    " (/now, /prev), not '" + which + "'");
+                "scenario " + name + " makes scenes a, b and f0 ... f" +
+                    std::to_string(scenario->followups - 1) + " (/now, /prev), not '" + which +
+                    "'");
 
   // The scene may be rendered in a rollout process: the picture goes
   // straight to its file, and this process checks that it came.
@@ -114,19 +118,24 @@ void RunRender(const RenderArgs& args, const sim::WorldFactory& factory, std::os
   };
   CameraProbe probe;
   const sim::ScenarioResult result = sim::RunTwoStage(*scenario, factory, probe, options);
-  if (result.harness_failure) throw std::runtime_error("the simulator failed on " + name + ": " + result.error);
+  if (result.harness_failure)
+    throw std::runtime_error("the simulator failed on " + name + ": " + result.error);
   core::Require(fs::exists(path), "--scene", "scene " + token + " was not planned on in this run");
   out << "wrote " << args.out_path << " (" << token << ")\n";
 }
 
 void AddRenderCommand(CLI::App& app, const sim::WorldFactory& factory) {
   auto ren = std::make_shared<RenderArgs>();
-  CLI::App* render_cmd = app.add_subcommand("render", "Draw what a sensor-based planner sees of one scene (PNG)");
+  CLI::App* render_cmd =
+      app.add_subcommand("render", "Draw what a sensor-based planner sees of one scene (PNG)");
   render_cmd->add_option("--suite", ren->suite_path, "Suite file (gtrs-suite/1 JSON)");
-  render_cmd->add_option("--scene", ren->token, "Scene token: SCENARIO/a, SCENARIO/b, SCENARIO/f<i>/now|prev");
-  render_cmd->add_option("--scene-file", ren->scene_file, "An epdms-scene/1 file instead of a suite scene");
+  render_cmd->add_option("--scene", ren->token,
+                         "Scene token: SCENARIO/a, SCENARIO/b, SCENARIO/f<i>/now|prev");
+  render_cmd->add_option("--scene-file", ren->scene_file,
+                         "An epdms-scene/1 file instead of a suite scene");
   AddViewOptions(*render_cmd, ren->views);
-  render_cmd->add_option("--traffic", ren->traffic, "reactive or log-replay")->capture_default_str();
+  render_cmd->add_option("--traffic", ren->traffic, "reactive or log-replay")
+      ->capture_default_str();
   render_cmd->add_option("--out", ren->out_path, "PNG file to write")->required();
   render_cmd->callback([ren, factory] { RunRender(*ren, factory, std::cout); });
 }

@@ -27,7 +27,7 @@ struct RenderArgs {
   std::string token;
   std::string scene_file;  // an epdms-scene/1 file instead of a suite scene
   std::string out_path;
-  ViewArgs views;           // degrade empty: the suite's spec for the scene's stage (none for a scene file)
+  ViewArgs views;  // degrade empty: the suite's spec for the scene's stage (none for a scene file)
   std::string traffic = "reactive";
 };
 

@@ -3,21 +3,20 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <chrono>
 #include <cmath>
-#include <functional>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iomanip>
+#include <iostream>
 #include <map>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <ostream>
 #include <sstream>
 #include <tuple>
-
-#include <CLI/CLI.hpp>
-#include <iostream>
-#include <memory>
 
 #include "bench/results/run_folder.h"
 #include "bench/revision.h"
@@ -39,16 +38,19 @@ render::SensorOptions SensorOptionsFor(const ViewArgs& args, const scenarios::Su
   int w = 0, h = 0;
   char x = 0, extra = 0;
   std::istringstream size(args.view_size);
-  if (!(size >> w >> x >> h) || x != 'x' || (size >> extra) || w < 8 || h < 8 || w > 8192 || h > 8192)
+  if (!(size >> w >> x >> h) || x != 'x' || (size >> extra) || w < 8 || h < 8 || w > 8192 ||
+      h > 8192)
     throw core::InputError("--view-size", "expected WIDTHxHEIGHT with sides in 8 ... 8192, got '" +
                                               args.view_size + "'");
   o.views.width = w;
   o.views.height = h;
   if (!std::isfinite(args.rotation_deg) || std::abs(args.rotation_deg) > 180.0)
-    throw core::InputError("--rotation", "expected degrees in [-180, 180], got " + std::to_string(args.rotation_deg));
+    throw core::InputError(
+        "--rotation", "expected degrees in [-180, 180], got " + std::to_string(args.rotation_deg));
   o.views.perturbation.yaw_deg = args.rotation_deg;
-  for (const auto& [flag, value, out] : {std::tuple{"--pitch", args.pitch_deg, &o.views.perturbation.pitch_deg},
-                                         std::tuple{"--roll", args.roll_deg, &o.views.perturbation.roll_deg}}) {
+  for (const auto& [flag, value, out] :
+       {std::tuple{"--pitch", args.pitch_deg, &o.views.perturbation.pitch_deg},
+        std::tuple{"--roll", args.roll_deg, &o.views.perturbation.roll_deg}}) {
     if (!std::isfinite(value) || std::abs(value) > 45.0)
       throw core::InputError(flag, "expected degrees in [-45, 45], got " + std::to_string(value));
     *out = value;
@@ -59,7 +61,8 @@ render::SensorOptions SensorOptionsFor(const ViewArgs& args, const scenarios::Su
     char c1 = 0, c2 = 0;
     if (!(in >> d[0] >> c1 >> d[1] >> c2 >> d[2]) || c1 != ',' || c2 != ',' || (in >> extra) ||
         std::abs(d[0]) > 5.0 || std::abs(d[1]) > 5.0 || std::abs(d[2]) > 5.0)
-      throw core::InputError("--shift", "expected DX,DY,DZ in metres, each within 5 m, got '" + args.shift + "'");
+      throw core::InputError(
+          "--shift", "expected DX,DY,DZ in metres, each within 5 m, got '" + args.shift + "'");
     o.views.perturbation.dx = d[0], o.views.perturbation.dy = d[1], o.views.perturbation.dz = d[2];
   }
   auto parse = [](const std::string& text, const std::string& where) {
@@ -93,7 +96,8 @@ metrics::MetricScores ScoresFrom(const nlohmann::json& j) {
   metrics::MetricScores m;
   for (const metrics::MetricInfo& info : metrics::kMetrics) {
     const nlohmann::json& v = j.at(info.key);
-    metrics::Set(m, info.metric, v.is_null() ? std::nullopt : std::optional<double>(v.get<double>()));
+    metrics::Set(m, info.metric,
+                 v.is_null() ? std::nullopt : std::optional<double>(v.get<double>()));
   }
   return m;
 }
@@ -111,9 +115,14 @@ core::Vec2 VecFrom(const nlohmann::json& j) {
 ordered_json RowsJson(const std::vector<sim::SceneRow>& rows) {
   ordered_json a = ordered_json::array();
   for (const sim::SceneRow& row : rows)
-    a.push_back({{"token", row.token}, {"scenario", row.scenario}, {"stage", row.stage}, {"group", row.group},
-                 {"weight", row.weight}, {"scores", ScoresJson(row.scores)},
-                 {"planner_failure", row.planner_failure}, {"failure", row.failure}});
+    a.push_back({{"token", row.token},
+                 {"scenario", row.scenario},
+                 {"stage", row.stage},
+                 {"group", row.group},
+                 {"weight", row.weight},
+                 {"scores", ScoresJson(row.scores)},
+                 {"planner_failure", row.planner_failure},
+                 {"failure", row.failure}});
   return a;
 }
 
@@ -162,15 +171,25 @@ metrics::ClsScores ClsFromJson(const nlohmann::json& j) {
 
 std::string ClosedLoopToJson(const sim::ClosedLoopResult& r) {
   const sim::DrivenOutcome& o = r.outcome;
-  ordered_json j = {{"scenario", r.scenario}, {"harness_failure", r.harness_failure}, {"error", r.error},
+  ordered_json j = {{"scenario", r.scenario},
+                    {"harness_failure", r.harness_failure},
+                    {"error", r.error},
                     {"rows", RowsJson(r.rows)},
-                    {"outcome", {{"at_fault_collision_windows", o.at_fault_collision_windows},
-                                 {"off_road_s", o.off_road_s}, {"red_light_windows", o.red_light_windows},
-                                 {"progress_m", o.progress_m}, {"expert_progress_m", o.expert_progress_m},
-                                 {"route_completion", o.route_completion}, {"cls", ClsJson(o.cls)}}},
-                    {"timing", {{"simulated_s", r.simulated_s}, {"wall_s", r.wall_s}, {"sim_s", r.sim_s},
-                                {"planner_s", r.planner_s}, {"metrics_s", r.metrics_s},
-                                {"render_s", r.render_s}}}};
+                    {"outcome",
+                     {{"at_fault_collision_windows", o.at_fault_collision_windows},
+                      {"off_road_s", o.off_road_s},
+                      {"red_light_windows", o.red_light_windows},
+                      {"progress_m", o.progress_m},
+                      {"expert_progress_m", o.expert_progress_m},
+                      {"route_completion", o.route_completion},
+                      {"cls", ClsJson(o.cls)}}},
+                    {"timing",
+                     {{"simulated_s", r.simulated_s},
+                      {"wall_s", r.wall_s},
+                      {"sim_s", r.sim_s},
+                      {"planner_s", r.planner_s},
+                      {"metrics_s", r.metrics_s},
+                      {"render_s", r.render_s}}}};
   return j.dump();
 }
 
@@ -182,8 +201,13 @@ sim::ClosedLoopResult ClosedLoopFromJson(const std::string& text) {
   r.error = j["error"];
   r.rows = RowsFrom(j["rows"]);
   const auto& o = j["outcome"];
-  r.outcome = {o["at_fault_collision_windows"], o["off_road_s"], o["red_light_windows"], o["progress_m"],
-               o["expert_progress_m"], o["route_completion"], ClsFromJson(o["cls"])};
+  r.outcome = {o["at_fault_collision_windows"],
+               o["off_road_s"],
+               o["red_light_windows"],
+               o["progress_m"],
+               o["expert_progress_m"],
+               o["route_completion"],
+               ClsFromJson(o["cls"])};
   const auto& t = j["timing"];
   r.simulated_s = t["simulated_s"];
   r.wall_s = t["wall_s"];
@@ -200,18 +224,24 @@ std::string ResultToJson(const sim::ScenarioResult& r) {
   j["scenario"] = r.scenario;
   j["harness_failure"] = r.harness_failure;
   j["error"] = r.error;
-  j["timing"] = {{"sim_s", r.sim_s}, {"planner_s", r.planner_s}, {"metrics_s", r.metrics_s},
+  j["timing"] = {{"sim_s", r.sim_s},
+                 {"planner_s", r.planner_s},
+                 {"metrics_s", r.metrics_s},
                  {"render_s", r.render_s}};
   j["rows"] = RowsJson(r.rows);
   const metrics::TwoStageGroup& g = r.group;
   auto followups = [](const std::vector<metrics::StageTwoScene>& v) {
     ordered_json a = ordered_json::array();
     for (const metrics::StageTwoScene& s : v)
-      a.push_back({{"token", s.token}, {"scores", ScoresJson(s.scores)}, {"start", Vec(s.start_position)}});
+      a.push_back(
+          {{"token", s.token}, {"scores", ScoresJson(s.scores)}, {"start", Vec(s.start_position)}});
     return a;
   };
-  j["group"] = {{"token", g.token}, {"now", ScoresJson(g.now)}, {"previous", ScoresJson(g.previous)},
-                {"now_endpoint", Vec(g.now_endpoint)}, {"previous_endpoint", Vec(g.previous_endpoint)},
+  j["group"] = {{"token", g.token},
+                {"now", ScoresJson(g.now)},
+                {"previous", ScoresJson(g.previous)},
+                {"now_endpoint", Vec(g.now_endpoint)},
+                {"previous_endpoint", Vec(g.previous_endpoint)},
                 {"followups_now", followups(g.followups_now)},
                 {"followups_previous", followups(g.followups_previous)}};
   return j.dump();
@@ -259,8 +289,8 @@ ordered_json RowJson(const metrics::MetricRow& row) {
 
 }  // namespace
 
-ordered_json SummaryJson(const std::vector<sim::ScenarioResult>& results, const std::string& suite_name,
-                         const std::string& planner) {
+ordered_json SummaryJson(const std::vector<sim::ScenarioResult>& results,
+                         const std::string& suite_name, const std::string& planner) {
   ordered_json j;
   j["suite"] = suite_name;
   j["planner"] = planner;
@@ -308,30 +338,37 @@ std::string TableText(const std::vector<sim::ScenarioResult>& results, const std
 
 namespace {
 
-ordered_json Manifest(const RunArgs& args, const scenarios::Suite& suite, const std::vector<scenarios::Scenario>& todo,
-                      const sim::EvalOptions& options, const ordered_json& planner_config) {
+ordered_json Manifest(const RunArgs& args, const scenarios::Suite& suite,
+                      const std::vector<scenarios::Scenario>& todo, const sim::EvalOptions& options,
+                      const ordered_json& planner_config) {
   ordered_json manifest;
   manifest["harness_revision"] = HarnessRevision();
   manifest["metric_spec"] = "navsim-v2-epdms (docs/epdms.md)";
-  manifest["suite"] = {{"name", suite.name}, {"version", suite.version}, {"file", suite.file}, {"hash", suite.hash}};
+  manifest["suite"] = {
+      {"name", suite.name}, {"version", suite.version}, {"file", suite.file}, {"hash", suite.hash}};
   manifest["planner"] = {{"name", args.planner}};
   if (!planner_config.empty()) manifest["planner"]["config"] = planner_config;
   ordered_json seeds;
   for (const scenarios::Scenario& sc : todo) seeds[sc.name] = sc.seed;
   manifest["seeds"] = seeds;
-  manifest["options"] = {{"mode", args.mode}, {"traffic", args.traffic}, {"human_filter", args.human_filter},
+  manifest["options"] = {{"mode", args.mode},
+                         {"traffic", args.traffic},
+                         {"human_filter", args.human_filter},
                          {"map_radius_m", options.map_radius_m},
-                         {"perturbation", {{"lateral_m", options.perturb_lateral_m},
-                                           {"longitudinal_m", options.perturb_longitudinal_m},
-                                           {"heading_rad", options.perturb_heading_rad},
-                                           {"speed_mps", options.perturb_speed_mps}}},
-                         {"planner_budget_s", options.planner_budget_s}, {"jobs", args.jobs},
+                         {"perturbation",
+                          {{"lateral_m", options.perturb_lateral_m},
+                           {"longitudinal_m", options.perturb_longitudinal_m},
+                           {"heading_rad", options.perturb_heading_rad},
+                           {"speed_mps", options.perturb_speed_mps}}},
+                         {"planner_budget_s", options.planner_budget_s},
+                         {"jobs", args.jobs},
                          {"scenarios", todo.size()}};
   return manifest;
 }
 
-ordered_json ClosedLoopSummary(const std::vector<sim::ClosedLoopResult>& results, const std::string& suite_name,
-                               const std::string& planner, metrics::MetricRow* mean_out, sim::DrivenOutcome* total_out) {
+ordered_json ClosedLoopSummary(const std::vector<sim::ClosedLoopResult>& results,
+                               const std::string& suite_name, const std::string& planner,
+                               metrics::MetricRow* mean_out, sim::DrivenOutcome* total_out) {
   ordered_json j;
   j["suite"] = suite_name;
   j["planner"] = planner;
@@ -418,8 +455,10 @@ struct Totals {
 // The workers' results in scenario order; a crashed worker becomes a
 // harness failure of its scenario.
 template <typename Result>
-std::vector<Result> Collect(const std::vector<scenarios::Scenario>& todo, const std::vector<std::string>& texts,
-                            const std::vector<std::string>& crash, Result (*parse)(const std::string&), Totals* t) {
+std::vector<Result> Collect(const std::vector<scenarios::Scenario>& todo,
+                            const std::vector<std::string>& texts,
+                            const std::vector<std::string>& crash,
+                            Result (*parse)(const std::string&), Totals* t) {
   std::vector<Result> results;
   for (size_t i = 0; i < todo.size(); ++i) {
     Result r;
@@ -446,17 +485,20 @@ std::vector<Result> Collect(const std::vector<scenarios::Scenario>& todo, const 
 
 }  // namespace
 
-std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite, const sim::WorldFactory& factory,
-                     std::ostream& out, std::ostream& progress) {
+std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite,
+                     const sim::WorldFactory& factory, std::ostream& out, std::ostream& progress) {
   if (args.mode != "two-stage" && args.mode != "closed-loop")
     throw core::InputError("--mode", "unknown mode '" + args.mode + "' (two-stage or closed-loop)");
   if (args.traffic != "reactive" && args.traffic != "log-replay")
-    throw core::InputError("--traffic", "unknown traffic mode '" + args.traffic + "' (reactive or log-replay)");
+    throw core::InputError("--traffic",
+                           "unknown traffic mode '" + args.traffic + "' (reactive or log-replay)");
   if (args.mode == "closed-loop" && args.traffic != "reactive")
     throw core::InputError("--traffic", "closed-loop driving is always reactive");
-  if (args.jobs < 1) throw core::InputError("--jobs", "must be at least 1, got " + std::to_string(args.jobs));
+  if (args.jobs < 1)
+    throw core::InputError("--jobs", "must be at least 1, got " + std::to_string(args.jobs));
   if (!args.diagnostics_dir.empty() && args.mode != "closed-loop")
-    throw core::InputError("--diagnostics", "per-plan diagnostics are written for --mode closed-loop only");
+    throw core::InputError("--diagnostics",
+                           "per-plan diagnostics are written for --mode closed-loop only");
   render::SensorOptions sensor_options = SensorOptionsFor(args.views, suite);
   PlannerArgs planner_args = args.planner_args;
   planner_args.view_width = sensor_options.views.width;
@@ -466,8 +508,9 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite, const s
   const BuiltPlanner built = BuildPlanner(args.planner, planner_args);
   const planner::Planner* probe = built.planner.get();
   if (args.mode == "closed-loop" && !probe->drives_closed_loop())
-    throw core::InputError("--planner", "planner '" + args.planner + "' cannot drive closed loop: " +
-                                            probe->closed_loop_refusal());
+    throw core::InputError(
+        "--planner",
+        "planner '" + args.planner + "' cannot drive closed loop: " + probe->closed_loop_refusal());
   const bool cameras = probe->needs_cameras();
   sensor_options.back = probe->needs_back_view();
   if (!cameras && (!sensor_options.views.perturbation.identity() || !args.views.degrade.empty()))
@@ -476,9 +519,10 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite, const s
   std::vector<scenarios::Scenario> todo = suite.scenarios;
   if (args.limit > 0 && static_cast<size_t>(args.limit) < todo.size()) todo.resize(args.limit);
 
-  const fs::path dir = args.out_dir.empty()
-                           ? fs::path("results") / (suite.name + "_" + args.planner + "_" + args.mode)
-                           : fs::path(args.out_dir);
+  const fs::path dir =
+      args.out_dir.empty()
+          ? fs::path("results") / (suite.name + "_" + args.planner + "_" + args.mode)
+          : fs::path(args.out_dir);
   const fs::path work = dir / ".work";
   fs::create_directories(work);
 
@@ -500,12 +544,16 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite, const s
     sim::EvalOptions o = options;
     o.checkpoint_dir = (work / ("ckpt_" + std::to_string(i))).string();
     std::unique_ptr<planner::Planner> p = MakePlanner(args.planner, planner_args);
-    if (rig) o.cameras = [&rig](const core::Scene& scene, bool synthetic) { return rig->Render(scene, synthetic); };
+    if (rig)
+      o.cameras = [&rig](const core::Scene& scene, bool synthetic) {
+        return rig->Render(scene, synthetic);
+      };
     return closed ? ClosedLoopToJson(sim::RunClosedLoop(todo[i], factory, *p, o))
                   : ResultToJson(sim::RunTwoStage(todo[i], factory, *p, o));
   };
   std::vector<std::string> crash;
-  const std::vector<std::string> texts = RunWorkers(todo.size(), args.jobs, work, task, args.progress, out, progress, &crash);
+  const std::vector<std::string> texts =
+      RunWorkers(todo.size(), args.jobs, work, task, args.progress, out, progress, &crash);
   fs::remove_all(work);
 
   Totals totals;
@@ -514,21 +562,23 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite, const s
     run.scenes.insert(run.scenes.end(), rows.begin(), rows.end());
   };
   if (!closed) {
-    const std::vector<sim::ScenarioResult> results = Collect(todo, texts, crash, ResultFromJson, &totals);
+    const std::vector<sim::ScenarioResult> results =
+        Collect(todo, texts, crash, ResultFromJson, &totals);
     for (const sim::ScenarioResult& r : results) add_rows(r.rows);
     run.summary = SummaryJson(results, suite.name, args.planner);
     out << TableText(results, args.planner);
   } else {
-    const std::vector<sim::ClosedLoopResult> results = Collect(todo, texts, crash, ClosedLoopFromJson, &totals);
+    const std::vector<sim::ClosedLoopResult> results =
+        Collect(todo, texts, crash, ClosedLoopFromJson, &totals);
     for (const sim::ClosedLoopResult& r : results) add_rows(r.rows);
     metrics::MetricRow mean;
     sim::DrivenOutcome total;
     run.summary = ClosedLoopSummary(results, suite.name, args.planner, &mean, &total);
     out << TableHeader(args.planner) << TableLine("  per plan", mean, true);
-    out << std::fixed << "  driven: " << total.at_fault_collision_windows << " at-fault collision windows, "
-        << std::setprecision(1) << total.off_road_s << " s off road, " << total.red_light_windows
-        << " red-light windows, route completion " << std::setprecision(3) << total.route_completion
-        << ", CLS " << total.cls.score << "\n";
+    out << std::fixed << "  driven: " << total.at_fault_collision_windows
+        << " at-fault collision windows, " << std::setprecision(1) << total.off_road_s
+        << " s off road, " << total.red_light_windows << " red-light windows, route completion "
+        << std::setprecision(3) << total.route_completion << ", CLS " << total.cls.score << "\n";
   }
   ordered_json manifest = Manifest(args, suite, todo, options, built.config);
   const render::ViewOptions& v = sensor_options.views;
@@ -543,52 +593,61 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite, const s
                        {"shift_m", {v.perturbation.dx, v.perturbation.dy, v.perturbation.dz}},
                        {"degrade_stage1", sensor_options.stage1.ToString()},
                        {"degrade_stage2", sensor_options.stage2.ToString()},
-                       {"bev", {{"size_px", sensor_options.bev.size_px},
-                                {"resolution_m", sensor_options.bev.resolution_m}}}};
+                       {"bev",
+                        {{"size_px", sensor_options.bev.size_px},
+                         {"resolution_m", sensor_options.bev.resolution_m}}}};
   run.manifest = std::move(manifest);
   const double sim_s = totals.sim_s, planner_s = totals.planner_s, metrics_s = totals.metrics_s,
                render_s = totals.render_s, simulated_s = totals.simulated_s, wall_s = totals.wall_s;
   const int harness = totals.harness;
-  ordered_json timing = {{"sim_s", sim_s}, {"planner_s", planner_s}, {"metrics_s", metrics_s},
-                         {"render_s", render_s}};
+  ordered_json timing = {
+      {"sim_s", sim_s}, {"planner_s", planner_s}, {"metrics_s", metrics_s}, {"render_s", render_s}};
   if (closed) {
     timing["simulated_s"] = simulated_s;
     timing["wall_s"] = wall_s;
     timing["real_time_factor"] = wall_s > 0 ? simulated_s / wall_s : 0.0;
   }
-  const double run_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  const double run_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   timing["run_wall_s"] = run_s;
   run.timing = std::move(timing);
   results::WriteRunFolder(dir.string(), run);
   const size_t scenes = run.scenes.size();
   const double busy = sim_s + planner_s + metrics_s + render_s;
-  out << std::fixed << std::setprecision(1) << "time: " << run_s << " s wall on " << args.jobs << " job(s), "
-      << std::setprecision(2) << (run_s > 0 ? scenes / run_s : 0.0) << " scenes/s";
-  if (closed) out << ", real-time factor " << (wall_s > 0 ? simulated_s / wall_s : 0.0) << " per job";
+  out << std::fixed << std::setprecision(1) << "time: " << run_s << " s wall on " << args.jobs
+      << " job(s), " << std::setprecision(2) << (run_s > 0 ? scenes / run_s : 0.0) << " scenes/s";
+  if (closed)
+    out << ", real-time factor " << (wall_s > 0 ? simulated_s / wall_s : 0.0) << " per job";
   if (busy > 0)
-    out << std::setprecision(0) << "; sim " << 100 * sim_s / busy << "%, planner " << 100 * planner_s / busy
-        << "%, metrics " << 100 * metrics_s / busy << "%";
+    out << std::setprecision(0) << "; sim " << 100 * sim_s / busy << "%, planner "
+        << 100 * planner_s / busy << "%, metrics " << 100 * metrics_s / busy << "%";
   if (busy > 0 && cameras) out << ", rendering " << 100 * render_s / busy << "%";
   out << "\n";
-  out << todo.size() << " scenarios, " << harness << " harness failures; results in " << dir.string() << "\n";
+  out << todo.size() << " scenarios, " << harness << " harness failures; results in "
+      << dir.string() << "\n";
   return dir.string();
 }
 
 // The camera-view flags `run` and `render` share.
 void AddViewOptions(CLI::App& cmd, ViewArgs& v) {
-  cmd.add_option("--rotation", v.rotation_deg, "Turn the camera rig by DEG about the vertical axis (positive: left)");
+  cmd.add_option("--rotation", v.rotation_deg,
+                 "Turn the camera rig by DEG about the vertical axis (positive: left)");
   cmd.add_option("--pitch", v.pitch_deg, "Tilt the rig by DEG (positive: up)");
   cmd.add_option("--roll", v.roll_deg, "Roll the rig by DEG (positive: left side up)");
-  cmd.add_option("--shift", v.shift, "Move the rig by DX,DY,DZ metres (ego frame: forward, left, up)");
-  cmd.add_option("--degrade", v.degrade,
-                  "Degradation spec for every scene's views, e.g. 'gauss:sigma=2,jpeg:quality=30,seed=1' "
-                  "(default: the suite's per-stage specs; sim/render/degrade.h)");
-  cmd.add_option("--view-size", v.view_size, "Stitched view size WIDTHxHEIGHT")->capture_default_str();
+  cmd.add_option("--shift", v.shift,
+                 "Move the rig by DX,DY,DZ metres (ego frame: forward, left, up)");
+  cmd.add_option(
+      "--degrade", v.degrade,
+      "Degradation spec for every scene's views, e.g. 'gauss:sigma=2,jpeg:quality=30,seed=1' "
+      "(default: the suite's per-stage specs; sim/render/degrade.h)");
+  cmd.add_option("--view-size", v.view_size, "Stitched view size WIDTHxHEIGHT")
+      ->capture_default_str();
 }
 
 void AddRunCommand(CLI::App& app, const sim::WorldFactory& factory) {
   auto run = std::make_shared<RunArgs>();
-  CLI::App* run_cmd = app.add_subcommand("run", "Run a planner on a scenario suite with SUMO traffic");
+  CLI::App* run_cmd =
+      app.add_subcommand("run", "Run a planner on a scenario suite with SUMO traffic");
   run_cmd->add_option("--suite", run->suite_path, "Suite file (gtrs-suite/1 JSON)")->required();
   run_cmd->add_option("--planner", run->planner, "A registered planner (planner/README.md)")
       ->check(CLI::IsMember(PlannerNames()))
@@ -600,23 +659,33 @@ void AddRunCommand(CLI::App& app, const sim::WorldFactory& factory) {
       ->check(CLI::IsMember({"reactive", "log-replay"}))
       ->capture_default_str();
   run_cmd->add_option("--jobs", run->jobs, "Worker processes")->capture_default_str();
-  run_cmd->add_option("--out", run->out_dir, "Results folder (default: results/<suite>_<planner>_<mode>)");
+  run_cmd->add_option("--out", run->out_dir,
+                      "Results folder (default: results/<suite>_<planner>_<mode>)");
   run_cmd->add_option("--limit", run->limit, "Only the first N scenarios");
   run_cmd->add_flag("!--no-human-filter", run->human_filter, "Do not apply NAVSIM's human filter");
   run_cmd->add_flag("!--no-progress", run->progress, "No progress bar");
   run_cmd->add_option("--diagnostics", run->diagnostics_dir,
-                      "Closed loop: per-plan pose, SUMO lane, route and failure details in DIR/<scenario>/plans.csv, "
+                      "Closed loop: per-plan pose, SUMO lane, route and failure details in "
+                      "DIR/<scenario>/plans.csv, "
                       "failing plans as scene files");
   AddViewOptions(*run_cmd, run->views);
-  run_cmd->add_option("--checkpoint", run->planner_args.checkpoint, "gtrs-dense: a `gtrs-bench train` folder")
+  run_cmd
+      ->add_option("--checkpoint", run->planner_args.checkpoint,
+                   "gtrs-dense: a `gtrs-bench train` folder")
       ->capture_default_str();
-  run_cmd->add_option("--vocab", run->planner_args.vocab, "gtrs-dense, random-vocab: the candidate vocabulary (V_L)")
+  run_cmd
+      ->add_option("--vocab", run->planner_args.vocab,
+                   "gtrs-dense, random-vocab: the candidate vocabulary (V_L)")
       ->capture_default_str();
-  run_cmd->add_option("--variant", run->planner_args.variant, "gtrs-dense: hydra-mdp, gtrs-dense or gtrs-aug weights")
+  run_cmd
+      ->add_option("--variant", run->planner_args.variant,
+                   "gtrs-dense: hydra-mdp, gtrs-dense or gtrs-aug weights")
       ->capture_default_str();
-  run_cmd->add_option("--candidate-block", run->planner_args.candidate_block,
-                      "gtrs-dense: candidates attend within strided blocks of this size (-1: as many as the "
-                      "checkpoint was trained on, 0: the whole set)")
+  run_cmd
+      ->add_option(
+          "--candidate-block", run->planner_args.candidate_block,
+          "gtrs-dense: candidates attend within strided blocks of this size (-1: as many as the "
+          "checkpoint was trained on, 0: the whole set)")
       ->capture_default_str();
   run_cmd->callback([run, factory] {
     RunSuite(*run, scenarios::LoadSuite(run->suite_path), factory, std::cout, std::cerr);

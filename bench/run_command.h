@@ -17,10 +17,9 @@
 #include "bench/planners.h"
 #include "bench/workers.h"
 #include "planner/planner.h"
-#include "sim/render/sensors.h"
 #include "scenarios/scenario.h"
 #include "sim/evaluation.h"
-
+#include "sim/render/sensors.h"
 
 namespace CLI {
 class App;
@@ -30,11 +29,11 @@ namespace gtrs::bench {
 
 // How the camera views are made, for planners that need cameras (sim/render).
 struct ViewArgs {
-  double rotation_deg = 0.0;         // the rig's yaw perturbation (positive: left)
+  double rotation_deg = 0.0;  // the rig's yaw perturbation (positive: left)
   double pitch_deg = 0.0, roll_deg = 0.0;
-  std::string shift;                 // "DX,DY,DZ" metres in the ego frame; empty: none
-  std::string degrade;               // a spec for every scene; empty: the suite's per-stage specs
-  std::string view_size = "512x128"; // stitched views, WIDTHxHEIGHT
+  std::string shift;                  // "DX,DY,DZ" metres in the ego frame; empty: none
+  std::string degrade;                // a spec for every scene; empty: the suite's per-stage specs
+  std::string view_size = "512x128";  // stitched views, WIDTHxHEIGHT
 };
 
 struct RunArgs {
@@ -42,16 +41,15 @@ struct RunArgs {
   std::string planner = "pdm-closed";
   std::string mode = "two-stage";
   std::string traffic = "reactive";  // or "log-replay"
-  int jobs = DefaultJobs();  // worker processes: the machine's cores
+  int jobs = DefaultJobs();          // worker processes: the machine's cores
   std::string out_dir;               // default: results/<suite>_<planner>_<mode>
   bool human_filter = true;
-  int limit = 0;                     // first N scenarios only (0: all)
-  bool progress = true;              // a progress bar on standard error
-  std::string diagnostics_dir;       // closed loop: per-plan diagnostics (sim::EvalOptions)
+  int limit = 0;                // first N scenarios only (0: all)
+  bool progress = true;         // a progress bar on standard error
+  std::string diagnostics_dir;  // closed loop: per-plan diagnostics (sim::EvalOptions)
   ViewArgs views;
   PlannerArgs planner_args;
 };
-
 
 // The camera-view settings of a run: the rig rotation, the view size and
 // each stage's degradation spec (the suite's unless --degrade overrides
@@ -60,13 +58,13 @@ render::SensorOptions SensorOptionsFor(const ViewArgs& args, const scenarios::Su
 
 // Checks the arguments (throws core::InputError), runs the suite with worlds
 // from `factory` and writes the results folder; returns it.
-std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite, const sim::WorldFactory& factory,
-                     std::ostream& out, std::ostream& progress);
+std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite,
+                     const sim::WorldFactory& factory, std::ostream& out, std::ostream& progress);
 
 // A two-stage run's summary and printed table, from scenario results in
 // suite order (the folder itself: bench/results/run_folder.h).
-nlohmann::ordered_json SummaryJson(const std::vector<sim::ScenarioResult>& results, const std::string& suite_name,
-                                   const std::string& planner);
+nlohmann::ordered_json SummaryJson(const std::vector<sim::ScenarioResult>& results,
+                                   const std::string& suite_name, const std::string& planner);
 std::string TableText(const std::vector<sim::ScenarioResult>& results, const std::string& planner);
 
 // The camera-view flags `run` and `render` share.

@@ -1,14 +1,13 @@
 #include "bench/score_command.h"
 
+#include <CLI/CLI.hpp>
 #include <charconv>
 #include <fstream>
+#include <iostream>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <ostream>
 #include <sstream>
-
-#include <CLI/CLI.hpp>
-#include <iostream>
-#include <memory>
 
 #include "core/error.h"
 #include "core/scene_io.h"
@@ -69,7 +68,8 @@ std::string ScoresToCsv(const metrics::SceneScores& s) {
 
 void RunScore(const ScoreArgs& args, std::ostream& out) {
   if (args.format != "json" && args.format != "csv")
-    throw core::InputError("--format", "unknown format '" + args.format + "' (expected json or csv)");
+    throw core::InputError("--format",
+                           "unknown format '" + args.format + "' (expected json or csv)");
   if (args.threads < 1)
     throw core::InputError("--threads", "must be at least 1, got " + std::to_string(args.threads));
 
@@ -85,12 +85,12 @@ void RunScore(const ScoreArgs& args, std::ostream& out) {
     if (prev->candidates.size() != scene.candidates.size())
       throw core::InputError(args.prev_path + ": candidates",
                              "has " + std::to_string(prev->candidates.size()) + " candidates but " +
-                                 args.scene_path + " has " + std::to_string(scene.candidates.size()) +
+                                 args.scene_path + " has " +
+                                 std::to_string(scene.candidates.size()) +
                                  " (EC pairs candidate i with candidate i)");
   }
 
-  const metrics::SceneScores scores =
-      metrics::ScoreScene(scene, options, prev ? &*prev : nullptr);
+  const metrics::SceneScores scores = metrics::ScoreScene(scene, options, prev ? &*prev : nullptr);
   const std::string text = args.format == "json" ? ScoresToJson(scores) : ScoresToCsv(scores);
   if (args.out_path.empty()) {
     out << text;
@@ -104,11 +104,14 @@ void RunScore(const ScoreArgs& args, std::ostream& out) {
 
 void AddScoreCommand(CLI::App& app) {
   auto score = std::make_shared<ScoreArgs>();
-  CLI::App* score_cmd = app.add_subcommand("score", "Score a scene's candidate trajectories with EPDMS");
+  CLI::App* score_cmd =
+      app.add_subcommand("score", "Score a scene's candidate trajectories with EPDMS");
   score_cmd->add_option("scene", score->scene_path, "Scene file (epdms-scene/1 JSON)")->required();
-  score_cmd->add_option("--prev", score->prev_path, "The scene 0.5 s earlier with the same candidates, for EC");
+  score_cmd->add_option("--prev", score->prev_path,
+                        "The scene 0.5 s earlier with the same candidates, for EC");
   score_cmd->add_option("--threads", score->threads, "Scoring threads")->capture_default_str();
-  score_cmd->add_option("--format", score->format, "Output format: json or csv")->capture_default_str();
+  score_cmd->add_option("--format", score->format, "Output format: json or csv")
+      ->capture_default_str();
   score_cmd->add_option("--out", score->out_path, "Output file (default: standard output)");
   score_cmd->add_flag("!--no-human-filter", score->human_filter,
                       "Do not apply NAVSIM's human filter to original scenes");

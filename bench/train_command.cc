@@ -14,15 +14,16 @@ void RunTrain(const TrainArgs& args, std::ostream& out, std::ostream& progress) 
   gtrs_scorer::TrainRunConfig c = gtrs_scorer::ReadTrainConfig(args.config_path);
   c.revision = HarnessRevision();
   const auto s = gtrs_scorer::RunTraining(c, progress, args.progress);
-  out << "trained " << s.steps << " steps (" << s.resumed_from << " resumed) in " << s.seconds << " s, "
-      << s.frames_per_s << " frames/s; loss " << s.first_loss << " -> " << s.last_loss << "; checkpoint in "
-      << c.out_dir << "\n";
+  out << "trained " << s.steps << " steps (" << s.resumed_from << " resumed) in " << s.seconds
+      << " s, " << s.frames_per_s << " frames/s; loss " << s.first_loss << " -> " << s.last_loss
+      << "; checkpoint in " << c.out_dir << "\n";
 }
 
 void AddTrainCommand(CLI::App& app) {
   auto train = std::make_shared<TrainArgs>();
   CLI::App* cmd = app.add_subcommand("train", "Train the GTRS-Dense scorer on a collected dataset");
-  cmd->add_option("--config", train->config_path, "Training config (JSON; see planner/gtrs/train_run.h)")
+  cmd->add_option("--config", train->config_path,
+                  "Training config (JSON; see planner/gtrs/train_run.h)")
       ->required();
   cmd->add_flag("!--no-progress", train->progress, "No progress bar");
   cmd->callback([train] { RunTrain(*train, std::cout, std::cerr); });

@@ -1,16 +1,15 @@
 #include "bench/vocab_command.h"
 
+#include <CLI/CLI.hpp>
 #include <chrono>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <iomanip>
-#include <nlohmann/json.hpp>
-#include <ostream>
-
-#include <CLI/CLI.hpp>
 #include <iostream>
 #include <memory>
+#include <nlohmann/json.hpp>
+#include <ostream>
 
 #include "bench/revision.h"
 #include "bench/workers.h"
@@ -29,11 +28,12 @@ constexpr size_t kDims = core::kHorizonSteps * 3;
 
 }  // namespace
 
-size_t RunVocab(const VocabArgs& args, const scenarios::Suite& suite, const sim::WorldFactory& factory,
-                std::ostream& out, std::ostream& progress) {
+size_t RunVocab(const VocabArgs& args, const scenarios::Suite& suite,
+                const sim::WorldFactory& factory, std::ostream& out, std::ostream& progress) {
   core::Require(args.k >= 1, "--k", "must be at least 1, got " + std::to_string(args.k));
   core::Require(args.jobs >= 1, "--jobs", "must be at least 1, got " + std::to_string(args.jobs));
-  core::Require(args.threads >= 1, "--threads", "must be at least 1, got " + std::to_string(args.threads));
+  core::Require(args.threads >= 1, "--threads",
+                "must be at least 1, got " + std::to_string(args.threads));
   core::Require(args.iterations >= 0, "--iterations", "must not be negative");
   const int stride = static_cast<int>(std::lround(args.stride_s / sim::kStepS));
   core::Require(stride >= 1 && std::abs(stride * sim::kStepS - args.stride_s) < 1e-9, "--stride-s",
@@ -63,14 +63,16 @@ size_t RunVocab(const VocabArgs& args, const scenarios::Suite& suite, const sim:
     return bytes;
   };
   std::vector<std::string> crash;
-  const std::vector<std::string> texts = RunWorkers(todo.size(), args.jobs, work, task, args.progress, out, progress, &crash);
+  const std::vector<std::string> texts =
+      RunWorkers(todo.size(), args.jobs, work, task, args.progress, out, progress, &crash);
   fs::remove_all(work);
   std::vector<float> data;
   for (size_t i = 0; i < todo.size(); ++i) {
     if (!crash[i].empty()) throw sim::SimulatorError("scenario " + todo[i].name + ": " + crash[i]);
     if (texts[i].empty() || texts[i][0] != 'D') {
       // A scenario the simulator fails on is left out, and said so.
-      out << "skipped " << todo[i].name << ": " << texts[i].substr(std::min<size_t>(1, texts[i].size())) << "\n";
+      out << "skipped " << todo[i].name << ": "
+          << texts[i].substr(std::min<size_t>(1, texts[i].size())) << "\n";
       continue;
     }
     const size_t n = (texts[i].size() - 1) / sizeof(float);
@@ -79,10 +81,12 @@ size_t RunVocab(const VocabArgs& args, const scenarios::Suite& suite, const sim:
     std::memcpy(data.data() + at, texts[i].data() + 1, n * sizeof(float));
   }
   const size_t n = data.size() / kDims;
-  const double collect_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  const double collect_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   core::Require(n >= static_cast<size_t>(args.k), "--k",
                 "the suite's drives give " + std::to_string(n) + " trajectories, fewer than the " +
-                    std::to_string(args.k) + " centres asked for (a longer or larger suite, or a smaller --stride-s)");
+                    std::to_string(args.k) +
+                    " centres asked for (a longer or larger suite, or a smaller --stride-s)");
 
   vocab::KMeansOptions options;
   options.k = args.k;
@@ -91,7 +95,8 @@ size_t RunVocab(const VocabArgs& args, const scenarios::Suite& suite, const sim:
   options.threads = args.threads;
   const auto t_kmeans = std::chrono::steady_clock::now();
   const vocab::KMeansResult km = vocab::KMeans(data, n, kDims, options);
-  const double kmeans_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_kmeans).count();
+  const double kmeans_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_kmeans).count();
   const vocab::Vocabulary v = vocab::FromCentres(km.centres, static_cast<size_t>(args.k));
   vocab::WriteVocabulary(args.out_path, v);
 
@@ -102,28 +107,38 @@ size_t RunVocab(const VocabArgs& args, const scenarios::Suite& suite, const sim:
   j["suite"] = {{"name", suite.name}, {"hash", suite.hash}, {"scenarios", todo.size()}};
   j["trajectories"] = n;
   j["stride_s"] = args.stride_s;
-  j["kmeans"] = {{"init", "k-means++"}, {"seed", args.seed}, {"max_iterations", args.iterations},
-                 {"iterations", km.iterations}, {"inertia", km.inertia}};
+  j["kmeans"] = {{"init", "k-means++"},
+                 {"seed", args.seed},
+                 {"max_iterations", args.iterations},
+                 {"iterations", km.iterations},
+                 {"inertia", km.inertia}};
   j["harness_revision"] = HarnessRevision();
   WriteFile(args.out_path + ".json", j.dump(1) + "\n");
-  out << std::fixed << std::setprecision(1) << "vocabulary " << args.out_path << ": " << args.k << " centres of " << n
-      << " trajectories from " << todo.size() << " scenarios; drives " << collect_s << " s, k-means " << kmeans_s
-      << " s (" << km.iterations << " iterations)\n";
+  out << std::fixed << std::setprecision(1) << "vocabulary " << args.out_path << ": " << args.k
+      << " centres of " << n << " trajectories from " << todo.size() << " scenarios; drives "
+      << collect_s << " s, k-means " << kmeans_s << " s (" << km.iterations << " iterations)\n";
   return n;
 }
 
 void AddVocabCommand(CLI::App& app, const sim::WorldFactory& factory) {
   auto voc = std::make_shared<VocabArgs>();
-  CLI::App* vocab_cmd = app.add_subcommand("vocab", "Build a GTRS trajectory vocabulary by k-means++ over a suite's drives");
+  CLI::App* vocab_cmd = app.add_subcommand(
+      "vocab", "Build a GTRS trajectory vocabulary by k-means++ over a suite's drives");
   vocab_cmd->add_option("--suite", voc->suite_path, "Suite file (gtrs-suite/1 JSON)")->required();
   vocab_cmd->add_option("--k", voc->k, "Number of trajectories (centres)")->capture_default_str();
   vocab_cmd->add_option("--seed", voc->seed, "k-means++ seed")->capture_default_str();
-  vocab_cmd->add_option("--out", voc->out_path, "Vocabulary file to write (.npy, (K, 40, 3) float32)")->required();
-  vocab_cmd->add_option("--jobs", voc->jobs, "Worker processes for the drives")->capture_default_str();
-  vocab_cmd->add_option("--threads", voc->threads, "k-means threads")->capture_default_str();
-  vocab_cmd->add_option("--stride-s", voc->stride_s, "A trajectory starts every this many seconds of a drive")
+  vocab_cmd
+      ->add_option("--out", voc->out_path, "Vocabulary file to write (.npy, (K, 40, 3) float32)")
+      ->required();
+  vocab_cmd->add_option("--jobs", voc->jobs, "Worker processes for the drives")
       ->capture_default_str();
-  vocab_cmd->add_option("--iterations", voc->iterations, "Most Lloyd iterations")->capture_default_str();
+  vocab_cmd->add_option("--threads", voc->threads, "k-means threads")->capture_default_str();
+  vocab_cmd
+      ->add_option("--stride-s", voc->stride_s,
+                   "A trajectory starts every this many seconds of a drive")
+      ->capture_default_str();
+  vocab_cmd->add_option("--iterations", voc->iterations, "Most Lloyd iterations")
+      ->capture_default_str();
   vocab_cmd->add_option("--limit", voc->limit, "Only the first N scenarios");
   vocab_cmd->add_flag("!--no-progress", voc->progress, "No progress bar");
   vocab_cmd->callback([voc, factory] {

@@ -17,7 +17,6 @@
 #include "scenarios/scenario.h"
 #include "sim/evaluation.h"
 
-
 namespace CLI {
 class App;
 }
@@ -30,7 +29,7 @@ struct VocabArgs {
   int k = 8192;
   uint64_t seed = 0;
   int jobs = DefaultJobs();  // worker processes: the machine's cores
-  int threads = 2;          // k-means threads (the result does not depend on it)
+  int threads = 2;           // k-means threads (the result does not depend on it)
   double stride_s = 0.5;
   int iterations = 30;
   int limit = 0;
@@ -38,8 +37,8 @@ struct VocabArgs {
 };
 
 // Returns the number of trajectories clustered.
-size_t RunVocab(const VocabArgs& args, const scenarios::Suite& suite, const sim::WorldFactory& factory,
-                std::ostream& out, std::ostream& progress);
+size_t RunVocab(const VocabArgs& args, const scenarios::Suite& suite,
+                const sim::WorldFactory& factory, std::ostream& out, std::ostream& progress);
 
 // Adds `gtrs-bench vocab` and its flags to `app`; its runs use worlds from `factory`.
 void AddVocabCommand(CLI::App& app, const sim::WorldFactory& factory);

@@ -8,8 +8,8 @@
 #include <fstream>
 #include <map>
 #include <ostream>
-#include <thread>
 #include <sstream>
+#include <thread>
 
 #include "core/error.h"
 #include "core/files.h"
@@ -19,7 +19,6 @@ namespace fs = std::filesystem;
 namespace gtrs::bench {
 
 int DefaultJobs() { return std::max(1, static_cast<int>(std::thread::hardware_concurrency())); }
-
 
 void WriteFile(const std::filesystem::path& path, const std::string& text) {
   core::WriteFileAtomic(path.string(), text);
@@ -45,8 +44,8 @@ std::vector<std::string> RunWorkers(size_t n, int jobs, const std::filesystem::p
     if (!show) return;
     const int width = 30;
     const int filled = n == 0 ? width : static_cast<int>(width * done / n);
-    progress << "\r[" << std::string(filled, '#') << std::string(width - filled, '.') << "] " << done << "/" << n
-             << " scenarios" << std::flush;
+    progress << "\r[" << std::string(filled, '#') << std::string(width - filled, '.') << "] "
+             << done << "/" << n << " scenarios" << std::flush;
   };
   draw();
   crash->assign(n, "");
@@ -74,7 +73,9 @@ std::vector<std::string> RunWorkers(size_t n, int jobs, const std::filesystem::p
     const size_t i = running[pid];
     running.erase(pid);
     if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
-      (*crash)[i] = WIFSIGNALED(status) ? "worker killed by signal " + std::to_string(WTERMSIG(status)) : "worker failed";
+      (*crash)[i] = WIFSIGNALED(status)
+                        ? "worker killed by signal " + std::to_string(WTERMSIG(status))
+                        : "worker failed";
     ++done;
     draw();
   }
@@ -82,8 +83,10 @@ std::vector<std::string> RunWorkers(size_t n, int jobs, const std::filesystem::p
   std::vector<std::string> texts(n);
   for (size_t i = 0; i < n; ++i) {
     const fs::path file = work / (std::to_string(i) + ".json");
-    if ((*crash)[i].empty() && fs::exists(file)) texts[i] = ReadFile(file);
-    else if ((*crash)[i].empty()) (*crash)[i] = "worker wrote no result";
+    if ((*crash)[i].empty() && fs::exists(file))
+      texts[i] = ReadFile(file);
+    else if ((*crash)[i].empty())
+      (*crash)[i] = "worker wrote no result";
   }
   return texts;
 }

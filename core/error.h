@@ -11,7 +11,9 @@ namespace gtrs::core {
 class InputError : public std::runtime_error {
  public:
   InputError(const std::string& where, const std::string& what)
-      : std::runtime_error(where.empty() ? what : where + ": " + what), where_(where), what_(what) {}
+      : std::runtime_error(where.empty() ? what : where + ": " + what),
+        where_(where),
+        what_(what) {}
 
   const std::string& where() const { return where_; }
   const std::string& problem() const { return what_; }

@@ -221,10 +221,10 @@ Polyline::Polyline(std::vector<Vec2> points) : points_(std::move(points)) {
   for (size_t i = 0; i < boxes.size(); ++i) {
     const int64_t x0 = static_cast<int64_t>(std::floor((boxes[i].min_x - origin_.x) / cell_));
     const int64_t y0 = static_cast<int64_t>(std::floor((boxes[i].min_y - origin_.y) / cell_));
-    const int64_t x1 =
-        std::min(cells_x_ - 1, static_cast<int64_t>(std::floor((boxes[i].max_x - origin_.x) / cell_)));
-    const int64_t y1 =
-        std::min(cells_y_ - 1, static_cast<int64_t>(std::floor((boxes[i].max_y - origin_.y) / cell_)));
+    const int64_t x1 = std::min(
+        cells_x_ - 1, static_cast<int64_t>(std::floor((boxes[i].max_x - origin_.x) / cell_)));
+    const int64_t y1 = std::min(
+        cells_y_ - 1, static_cast<int64_t>(std::floor((boxes[i].max_y - origin_.y) / cell_)));
     for (int64_t y = y0; y <= y1; ++y)
       for (int64_t x = x0; x <= x1; ++x)
         cells[static_cast<size_t>(y * cells_x_ + x)].push_back(static_cast<uint32_t>(i));
@@ -260,7 +260,8 @@ Polyline::Nearest Polyline::FindNearest(Vec2 p) const {
       for (int64_t x = cx - r; x <= cx + r; x += (edge_row || r == 0) ? 1 : 2 * r) {
         if (x < 0 || x >= cells_x_) continue;
         const size_t c = static_cast<size_t>(y * cells_x_ + x);
-        for (uint32_t k = start_[c]; k < start_[c + 1]; ++k) Consider(static_cast<int>(items_[k]), p, &best);
+        for (uint32_t k = start_[c]; k < start_[c + 1]; ++k)
+          Consider(static_cast<int>(items_[k]), p, &best);
       }
     }
     if (best.segment >= 0) {
@@ -295,10 +296,14 @@ bool Polyline::WithinDistance(Vec2 p, double radius, int* hint) const {
     }
   }
   // Only cells the disc of `radius` around p touches can hold such a segment.
-  const int64_t x0 = std::max<int64_t>(0, static_cast<int64_t>(std::floor((p.x - radius - origin_.x) / cell_)));
-  const int64_t y0 = std::max<int64_t>(0, static_cast<int64_t>(std::floor((p.y - radius - origin_.y) / cell_)));
-  const int64_t x1 = std::min(cells_x_ - 1, static_cast<int64_t>(std::floor((p.x + radius - origin_.x) / cell_)));
-  const int64_t y1 = std::min(cells_y_ - 1, static_cast<int64_t>(std::floor((p.y + radius - origin_.y) / cell_)));
+  const int64_t x0 =
+      std::max<int64_t>(0, static_cast<int64_t>(std::floor((p.x - radius - origin_.x) / cell_)));
+  const int64_t y0 =
+      std::max<int64_t>(0, static_cast<int64_t>(std::floor((p.y - radius - origin_.y) / cell_)));
+  const int64_t x1 =
+      std::min(cells_x_ - 1, static_cast<int64_t>(std::floor((p.x + radius - origin_.x) / cell_)));
+  const int64_t y1 =
+      std::min(cells_y_ - 1, static_cast<int64_t>(std::floor((p.y + radius - origin_.y) / cell_)));
   for (int64_t y = y0; y <= y1; ++y) {
     for (int64_t x = x0; x <= x1; ++x) {
       const size_t c = static_cast<size_t>(y * cells_x_ + x);

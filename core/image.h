@@ -21,7 +21,9 @@ struct Image {
   Image(int w, int h) : width(w), height(h), rgb(static_cast<size_t>(w) * h * 3, 0) {}
   bool empty() const { return width == 0 || height == 0; }
   uint8_t* pixel(int x, int y) { return rgb.data() + (static_cast<size_t>(y) * width + x) * 3; }
-  const uint8_t* pixel(int x, int y) const { return rgb.data() + (static_cast<size_t>(y) * width + x) * 3; }
+  const uint8_t* pixel(int x, int y) const {
+    return rgb.data() + (static_cast<size_t>(y) * width + x) * 3;
+  }
   bool operator==(const Image&) const = default;
 };
 
@@ -29,7 +31,7 @@ struct Image {
 // raster; the classes are the producer's (sim/render/bev.h).
 struct LabelImage {
   int width = 0, height = 0;
-  double resolution_m = 0.0;  // metres per pixel, when the raster is metric
+  double resolution_m = 0.0;    // metres per pixel, when the raster is metric
   std::vector<uint8_t> labels;  // height * width
   bool empty() const { return width == 0 || height == 0; }
   uint8_t at(int x, int y) const { return labels[static_cast<size_t>(y) * width + x]; }

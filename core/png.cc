@@ -30,12 +30,12 @@ std::vector<uint8_t> Encode(const uint8_t* pixels, int width, int height, png_ui
 
 // Decodes into `format`; `require_gray` refuses a PNG that is not 8-bit
 // grayscale (a label raster must not be a converted colour picture).
-std::vector<uint8_t> Decode(const std::vector<uint8_t>& bytes, png_uint_32 format, bool require_gray,
-                            const std::string& where, int* width, int* height) {
+std::vector<uint8_t> Decode(const std::vector<uint8_t>& bytes, png_uint_32 format,
+                            bool require_gray, const std::string& where, int* width, int* height) {
   png_image image{};
   image.version = PNG_IMAGE_VERSION;
-  Require(!bytes.empty() && png_image_begin_read_from_memory(&image, bytes.data(), bytes.size()), where,
-          require_gray ? "not a readable 8-bit label PNG" : "not a readable PNG image");
+  Require(!bytes.empty() && png_image_begin_read_from_memory(&image, bytes.data(), bytes.size()),
+          where, require_gray ? "not a readable 8-bit label PNG" : "not a readable PNG image");
   if (require_gray && (image.format != PNG_FORMAT_GRAY || image.width == 0)) {
     png_image_free(&image);
     throw InputError(where, "not a readable 8-bit label PNG");
@@ -68,7 +68,8 @@ Image DecodePng(const std::vector<uint8_t>& bytes, const std::string& where) {
   return out;
 }
 
-LabelImage DecodeLabelPng(const std::vector<uint8_t>& bytes, double resolution_m, const std::string& where) {
+LabelImage DecodeLabelPng(const std::vector<uint8_t>& bytes, double resolution_m,
+                          const std::string& where) {
   LabelImage out;
   out.labels = Decode(bytes, PNG_FORMAT_GRAY, true, where, &out.width, &out.height);
   out.resolution_m = resolution_m;
@@ -79,14 +80,16 @@ void WritePng(const Image& image, const std::string& path) {
   Require(!image.empty(), path, "nothing to write: the image is empty");
   const std::vector<uint8_t> bytes = EncodePng(image);
   std::ofstream out(path, std::ios::binary);
-  out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  out.write(reinterpret_cast<const char*>(bytes.data()),
+            static_cast<std::streamsize>(bytes.size()));
   Require(static_cast<bool>(out), path, "cannot write the PNG (is the folder there and writable?)");
 }
 
 Image ReadPng(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   Require(static_cast<bool>(in), path, "cannot read an image from this file");
-  const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)),
+                                   std::istreambuf_iterator<char>());
   return DecodePng(bytes, path);
 }
 

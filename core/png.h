@@ -18,7 +18,8 @@ std::vector<uint8_t> EncodePng(const LabelImage& labels);
 // the expected kind (an RGB image takes any colour PNG, converted to RGB;
 // a label raster needs an 8-bit grayscale PNG).
 Image DecodePng(const std::vector<uint8_t>& bytes, const std::string& where);
-LabelImage DecodeLabelPng(const std::vector<uint8_t>& bytes, double resolution_m, const std::string& where);
+LabelImage DecodeLabelPng(const std::vector<uint8_t>& bytes, double resolution_m,
+                          const std::string& where);
 
 // Files; errors name the file.
 void WritePng(const Image& image, const std::string& path);

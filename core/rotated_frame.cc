@@ -22,6 +22,8 @@ CandidateSet ToRotatedFrame(const CandidateSet& candidates, double yaw_deg) {
   return out;
 }
 
-Trajectory FromRotatedFrame(const Trajectory& trajectory, double yaw_deg) { return ToRotatedFrame(trajectory, -yaw_deg); }
+Trajectory FromRotatedFrame(const Trajectory& trajectory, double yaw_deg) {
+  return ToRotatedFrame(trajectory, -yaw_deg);
+}
 
 }  // namespace gtrs::core

@@ -12,8 +12,8 @@
 namespace gtrs::core {
 
 inline constexpr const char* kSceneFormat = "epdms-scene/1";
-inline constexpr double kSceneDt = 0.1;     // s, the scoring grid
-inline constexpr int kHorizonSteps = 40;    // 41 states, t = 0 ... 4.0 s
+inline constexpr double kSceneDt = 0.1;   // s, the scoring grid
+inline constexpr int kHorizonSteps = 40;  // 41 states, t = 0 ... 4.0 s
 inline constexpr double kHorizonS = 4.0;
 
 // nuPlan's Chrysler Pacifica, the NAVSIM ego.
@@ -86,7 +86,7 @@ inline bool IsAgent(ObjectType type) { return type != ObjectType::kStatic; }
 
 struct ObjectState {
   double t = 0.0;
-  Pose2 pose;  // box centre, global
+  Pose2 pose;                 // box centre, global
   double vx = 0.0, vy = 0.0;  // global frame, m/s
 };
 

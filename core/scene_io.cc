@@ -17,20 +17,28 @@ using nlohmann::json;
 
 const char* ObjectTypeName(ObjectType type) {
   switch (type) {
-    case ObjectType::kVehicle: return "vehicle";
-    case ObjectType::kPedestrian: return "pedestrian";
-    case ObjectType::kBicycle: return "bicycle";
-    case ObjectType::kStatic: return "static";
+    case ObjectType::kVehicle:
+      return "vehicle";
+    case ObjectType::kPedestrian:
+      return "pedestrian";
+    case ObjectType::kBicycle:
+      return "bicycle";
+    case ObjectType::kStatic:
+      return "static";
   }
   return "?";
 }
 
 const char* LightStateName(LightState state) {
   switch (state) {
-    case LightState::kRed: return "red";
-    case LightState::kYellow: return "yellow";
-    case LightState::kGreen: return "green";
-    case LightState::kUnknown: return "unknown";
+    case LightState::kRed:
+      return "red";
+    case LightState::kYellow:
+      return "yellow";
+    case LightState::kGreen:
+      return "green";
+    case LightState::kUnknown:
+      return "unknown";
   }
   return "?";
 }
@@ -141,7 +149,8 @@ Polygon ParsePolygon(const Node& node) {
   if (pts.size() < 3)
     node.Fail("a polygon needs at least 3 points, got " + std::to_string(pts.size()));
   // Tolerate an explicitly closed ring; the format says not closed.
-  if (pts.size() > 3 && pts.front().x == pts.back().x && pts.front().y == pts.back().y) pts.pop_back();
+  if (pts.size() > 3 && pts.front().x == pts.back().x && pts.front().y == pts.back().y)
+    pts.pop_back();
   double twice_area = 0.0;
   for (size_t i = 0, j = pts.size() - 1; i < pts.size(); j = i++)
     twice_area += pts[j].x * pts[i].y - pts[i].x * pts[j].y;
@@ -151,7 +160,8 @@ Polygon ParsePolygon(const Node& node) {
 
 Pose2 ParsePoseArray(const Node& node) {
   const auto v = node.Array();
-  if (v.size() != 3) node.Fail("expected [x, y, heading], got " + std::to_string(v.size()) + " values");
+  if (v.size() != 3)
+    node.Fail("expected [x, y, heading], got " + std::to_string(v.size()) + " values");
   return {v[0].Number(), v[1].Number(), v[2].Number()};
 }
 
@@ -218,9 +228,11 @@ CandidateSet ParseCandidates(const Node& node, const std::string& base_dir) {
     } catch (const InputError& e) {
       npy.Fail(e.what());  // "<scene>: candidates.npy: <npy file>: <problem>"
     }
-    if (array.shape.size() != 3 || array.shape[2] != 3 || array.shape[0] == 0 || array.shape[1] == 0) {
+    if (array.shape.size() != 3 || array.shape[2] != 3 || array.shape[0] == 0 ||
+        array.shape[1] == 0) {
       std::string shape = "(";
-      for (size_t i = 0; i < array.shape.size(); ++i) shape += (i ? ", " : "") + std::to_string(array.shape[i]);
+      for (size_t i = 0; i < array.shape.size(); ++i)
+        shape += (i ? ", " : "") + std::to_string(array.shape[i]);
       shape += array.shape.size() == 1 ? ",)" : ")";
       npy.Fail(file.string() + ": candidates must have shape (N, P, 3), got " + shape);
     }
@@ -335,13 +347,17 @@ Scene ParseRoot(const Node& root, const std::string& base_dir) {
   Scene scene;
   const Node format = root["format"];
   if (format.String() != kSceneFormat)
-    format.Fail("unknown format '" + format.String() + "' (this reader reads '" + kSceneFormat + "')");
+    format.Fail("unknown format '" + format.String() + "' (this reader reads '" + kSceneFormat +
+                "')");
   scene.token = root["token"].String();
   const Node kind = root["kind"];
   const std::string k = kind.String();
-  if (k == "original") scene.kind = SceneKind::kOriginal;
-  else if (k == "synthetic") scene.kind = SceneKind::kSynthetic;
-  else kind.Fail("unknown kind '" + k + "' (expected original or synthetic)");
+  if (k == "original")
+    scene.kind = SceneKind::kOriginal;
+  else if (k == "synthetic")
+    scene.kind = SceneKind::kSynthetic;
+  else
+    kind.Fail("unknown kind '" + k + "' (expected original or synthetic)");
   const Node dt = root["dt"];
   if (std::abs(dt.Number() - kSceneDt) > 1e-9) dt.Fail("dt must be 0.1");
   const Node steps = root["horizon_steps"];
@@ -530,20 +546,37 @@ std::string SceneToJson(const Scene& s) {
   j["dt"] = kSceneDt;
   j["horizon_steps"] = kHorizonSteps;
   const EgoState& e = s.ego;
-  j["ego"] = {{"x", e.pose.x}, {"y", e.pose.y}, {"heading", e.pose.heading}, {"vx", e.vx},
-              {"vy", e.vy}, {"ax", e.ax}, {"ay", e.ay}, {"steering_angle", e.steering_angle},
+  j["ego"] = {{"x", e.pose.x},
+              {"y", e.pose.y},
+              {"heading", e.pose.heading},
+              {"vx", e.vx},
+              {"vy", e.vy},
+              {"ax", e.ax},
+              {"ay", e.ay},
+              {"steering_angle", e.steering_angle},
               {"vehicle",
-               {{"width", e.vehicle.width}, {"front_length", e.vehicle.front_length},
-                {"rear_length", e.vehicle.rear_length}, {"wheel_base", e.vehicle.wheel_base}}}};
+               {{"width", e.vehicle.width},
+                {"front_length", e.vehicle.front_length},
+                {"rear_length", e.vehicle.rear_length},
+                {"wheel_base", e.vehicle.wheel_base}}}};
   json history = json::array();
   for (const HistoryState& h : s.history)
-    history.push_back({{"t", h.t}, {"x", h.pose.x}, {"y", h.pose.y}, {"heading", h.pose.heading},
-                       {"vx", h.vx}, {"vy", h.vy}, {"ax", h.ax}, {"ay", h.ay}});
+    history.push_back({{"t", h.t},
+                       {"x", h.pose.x},
+                       {"y", h.pose.y},
+                       {"heading", h.pose.heading},
+                       {"vx", h.vx},
+                       {"vy", h.vy},
+                       {"ax", h.ax},
+                       {"ay", h.ay}});
   j["history"] = history;
   json lanes = json::array();
   for (const Lane& l : s.map.lanes) {
-    json lane = {{"id", l.id}, {"roadblock", l.roadblock}, {"connector", l.connector},
-                 {"polygon", PointsJson(l.polygon.ring)}, {"centerline", PointsJson(l.centerline)},
+    json lane = {{"id", l.id},
+                 {"roadblock", l.roadblock},
+                 {"connector", l.connector},
+                 {"polygon", PointsJson(l.polygon.ring)},
+                 {"centerline", PointsJson(l.centerline)},
                  {"successors", l.successors}};
     lane["speed_limit"] = l.speed_limit_mps ? json(*l.speed_limit_mps) : json(nullptr);
     lanes.push_back(lane);
@@ -552,7 +585,8 @@ std::string SceneToJson(const Scene& s) {
   for (const Roadblock& r : s.map.roadblocks)
     roadblocks.push_back(
         {{"id", r.id}, {"connector", r.connector}, {"polygon", PointsJson(r.polygon.ring)}});
-  j["map"] = {{"lanes", lanes}, {"roadblocks", roadblocks},
+  j["map"] = {{"lanes", lanes},
+              {"roadblocks", roadblocks},
               {"intersections", AreasJson(s.map.intersections)},
               {"carparks", AreasJson(s.map.carparks)},
               {"drivable_areas", AreasJson(s.map.drivable_areas)},
@@ -568,16 +602,24 @@ std::string SceneToJson(const Scene& s) {
   for (const SceneObject& o : s.objects) {
     json states = json::array();
     for (const ObjectState& st : o.states)
-      states.push_back({{"t", st.t}, {"x", st.pose.x}, {"y", st.pose.y},
-                        {"heading", st.pose.heading}, {"vx", st.vx}, {"vy", st.vy}});
-    objects.push_back({{"id", o.id}, {"type", ObjectTypeName(o.type)}, {"length", o.length},
-                       {"width", o.width}, {"states", states}});
+      states.push_back({{"t", st.t},
+                        {"x", st.pose.x},
+                        {"y", st.pose.y},
+                        {"heading", st.pose.heading},
+                        {"vx", st.vx},
+                        {"vy", st.vy}});
+    objects.push_back({{"id", o.id},
+                       {"type", ObjectTypeName(o.type)},
+                       {"length", o.length},
+                       {"width", o.width},
+                       {"states", states}});
   }
   j["objects"] = objects;
   json lights = json::array();
   for (const TrafficLight& l : s.traffic_lights) {
     json states = json::array();
-    for (const auto& st : l.states) states.push_back({{"t", st.t}, {"state", LightStateName(st.state)}});
+    for (const auto& st : l.states)
+      states.push_back({{"t", st.t}, {"state", LightStateName(st.state)}});
     lights.push_back({{"lane", l.lane}, {"states", states}});
   }
   j["traffic_lights"] = lights;
@@ -585,7 +627,8 @@ std::string SceneToJson(const Scene& s) {
   for (int i = 0; i < s.candidates.size(); ++i) {
     json poses = json::array();
     for (int k = 0; k < s.candidates.num_poses; ++k)
-      poses.push_back(PoseJson(s.candidates.poses[static_cast<size_t>(i) * s.candidates.num_poses + k]));
+      poses.push_back(
+          PoseJson(s.candidates.poses[static_cast<size_t>(i) * s.candidates.num_poses + k]));
     cands.push_back(poses);
   }
   j["candidates"] = {{"interval", s.candidates.interval}, {"poses", cands}};

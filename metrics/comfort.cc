@@ -15,8 +15,8 @@ namespace {
 constexpr double kDelta = kDt;
 
 struct Filters {
-  SavgolFilter accel{8, 2};              // min(8, n), order 2
-  SavgolFilter jerk{15, 2, 1, kDelta};   // min(15, n), order 2, first derivative
+  SavgolFilter accel{8, 2};             // min(8, n), order 2
+  SavgolFilter jerk{15, 2, 1, kDelta};  // min(15, n), order 2, first derivative
   SavgolFilter yaw_rate{5, 2, 1, kDelta};
   SavgolFilter yaw_accel_hc{5, 3, 2, kDelta};  // HC: order 3
   SavgolFilter yaw_accel_ec{5, 2, 2, kDelta};  // EC: order 2

@@ -18,7 +18,7 @@ struct EpdmsWeights {
 struct EpdmsConfig {
   EpdmsWeights weights;
 
-  double map_radius_m = 100.0;          // map polygons considered around the ego
+  double map_radius_m = 100.0;  // map polygons considered around the ego
   // The ego box the sub-metrics check: NAVSIM's PDMScorer is built with the
   // Pacifica's parameters whatever the ego is (its tracker's bicycle uses the
   // ego's own); true scores the scene's ego.vehicle box instead.
@@ -29,19 +29,19 @@ struct EpdmsConfig {
   double ahead_angle_deg = 30.0;
   double behind_angle_deg = 150.0;
   // DDC
-  int ddc_window_steps = 10;            // 1.0 s: displacements t-10 ... t
+  int ddc_window_steps = 10;  // 1.0 s: displacements t-10 ... t
   double ddc_compliance_m = 2.0;
   double ddc_violation_m = 6.0;
   // TTC
   double ttc_stopped_speed_mps = 5e-3;
-  int ttc_last_state = 31;              // states 0 ... 31
-  int ttc_lookahead_stride = 3;         // look-aheads 0, 0.3, 0.6, 0.9 s
+  int ttc_last_state = 31;       // states 0 ... 31
+  int ttc_lookahead_stride = 3;  // look-aheads 0, 0.3, 0.6, 0.9 s
   int ttc_lookaheads = 4;
   // EP
   double ep_distance_threshold_m = 5.0;
   // LK
   double lk_deviation_m = 0.5;
-  int lk_steps = 20;                    // 2.0 s
+  int lk_steps = 20;  // 2.0 s
   // HC bounds (strict)
   double hc_min_lon_accel = -4.05;
   double hc_max_lon_accel = 2.40;

@@ -95,13 +95,15 @@ void ParallelFor(int n, int threads, const std::function<void(int)>& f) {
   if (error) std::rethrow_exception(error);
 }
 
-void RequireScorable(const core::Scene& scene, const ScoreOptions& options, const std::string& where) {
+void RequireScorable(const core::Scene& scene, const ScoreOptions& options,
+                     const std::string& where) {
   if (scene.route.centerline.empty()) {
     try {
       BuildRouteCenterline(scene);
     } catch (const core::InputError& e) {
-      throw core::InputError(where + ": route.centerline",
-                             std::string("absent, and none can be built from the route: ") + e.what());
+      throw core::InputError(
+          where + ": route.centerline",
+          std::string("absent, and none can be built from the route: ") + e.what());
     }
   }
   if (!scene.pdm_closed)
@@ -177,8 +179,8 @@ SceneScores ScoreScene(const core::Scene& scene, const ScoreOptions& options,
     if (prev_scorer) {
       const core::CandidateSet& pc = previous->candidates;
       TrackedStates prev;
-      prev_scorer->Track(&pc.poses[static_cast<size_t>(i) * pc.num_poses], pc.num_poses, pc.interval,
-                         &prev);
+      prev_scorer->Track(&pc.poses[static_cast<size_t>(i) * pc.num_poses], pc.num_poses,
+                         pc.interval, &prev);
       m.ec = ExtendedComfort(cur, prev, cfg, options.previous_interval_s);
     }
     m.epdms = CombineEpdms(m, cfg.weights);

@@ -44,7 +44,7 @@ struct SceneScores {
   std::string token;
   bool human_filter = false;  // whether the filter was applied to this scene
   std::vector<MetricScores> candidates;
-  RawScores reference;             // PDM-Closed
+  RawScores reference;  // PDM-Closed
   std::optional<MetricScores> human;
 };
 
@@ -52,7 +52,8 @@ struct SceneScores {
 // can be built from the route as PDM-Closed builds it), a PDM-Closed
 // reference, and a human trajectory when the human filter applies. `where`
 // names the scene in messages (its file).
-void RequireScorable(const core::Scene& scene, const ScoreOptions& options, const std::string& where);
+void RequireScorable(const core::Scene& scene, const ScoreOptions& options,
+                     const std::string& where);
 
 // Tracks and scores every candidate of `scene`. With `previous` (the same
 // candidate list 0.5 s earlier), candidate i is paired with previous

@@ -22,7 +22,9 @@ Path::Path(std::vector<core::Pose2> poses) {
   std::vector<core::Vec2> pts;
   for (size_t i = 0; i < poses_.size(); ++i) {
     pts.push_back({poses_[i].x, poses_[i].y});
-    if (i > 0) progress_[i] = progress_[i - 1] + std::hypot(poses_[i].x - poses_[i - 1].x, poses_[i].y - poses_[i - 1].y);
+    if (i > 0)
+      progress_[i] = progress_[i - 1] +
+                     std::hypot(poses_[i].x - poses_[i - 1].x, poses_[i].y - poses_[i - 1].y);
   }
   line_ = core::Polyline(std::move(pts));
 }
@@ -33,7 +35,8 @@ Path Path::FromPoints(const std::vector<core::Vec2>& points) {
     if (pts.empty() || pts.back().x != p.x || pts.back().y != p.y) pts.push_back(p);
   std::vector<core::Pose2> poses;
   for (size_t i = 0; i < pts.size(); ++i) {
-    const core::Vec2 a = pts[i == 0 ? 0 : i - 1], b = pts[i == 0 ? std::min<size_t>(1, pts.size() - 1) : i];
+    const core::Vec2 a = pts[i == 0 ? 0 : i - 1],
+                     b = pts[i == 0 ? std::min<size_t>(1, pts.size() - 1) : i];
     const core::Vec2 d = b - a;
     poses.push_back({pts[i].x, pts[i].y, std::atan2(d.y, d.x)});
   }
@@ -46,7 +49,8 @@ core::Pose2 Path::Interpolate(double progress) const {
   if (poses_.empty()) return {};
   if (poses_.size() == 1) return poses_[0];
   const double s = std::clamp(progress, 1e-5, length());
-  size_t k = static_cast<size_t>(std::upper_bound(progress_.begin(), progress_.end(), s) - progress_.begin());
+  size_t k = static_cast<size_t>(std::upper_bound(progress_.begin(), progress_.end(), s) -
+                                 progress_.begin());
   k = std::clamp<size_t>(k, 1, poses_.size() - 1);
   const double f = (s - progress_[k - 1]) / (progress_[k] - progress_[k - 1]);
   const core::Pose2& a = poses_[k - 1];

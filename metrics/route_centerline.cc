@@ -45,7 +45,8 @@ const Lane* StartingLane(const core::Scene& scene, const std::vector<const Lane*
         nearest = i;
       }
     }
-    const double error = std::abs(core::NormalizeAngle(path.poses()[nearest].heading - ego.heading));
+    const double error =
+        std::abs(core::NormalizeAngle(path.poses()[nearest].heading - ego.heading));
     if (error < best_error) {
       best_error = error;
       best = lane;
@@ -61,7 +62,9 @@ const Lane* StartingLane(const core::Scene& scene, const std::vector<const Lane*
   for (const Lane* lane : route_lanes) {
     if (lane->centerline.size() < 2) continue;
     if (core::PolygonContainsStrict(lane->polygon, center)) return lane;
-    double dist = core::QuadIntersectsPolygon(box, lane->polygon) ? 0.0 : std::numeric_limits<double>::infinity();
+    double dist = core::QuadIntersectsPolygon(box, lane->polygon)
+                      ? 0.0
+                      : std::numeric_limits<double>::infinity();
     for (const Vec2& c : box) dist = std::min(dist, core::DistanceToPolygon(lane->polygon, c));
     if (dist < closest) {
       closest = dist;
@@ -73,7 +76,8 @@ const Lane* StartingLane(const core::Scene& scene, const std::vector<const Lane*
 
 }  // namespace
 
-RouteCenterline BuildRouteCenterline(const core::Scene& scene, int search_depth, const std::string& start_lane) {
+RouteCenterline BuildRouteCenterline(const core::Scene& scene, int search_depth,
+                                     const std::string& start_lane) {
   // Route roadblocks in order, first occurrence kept (dict.fromkeys).
   std::vector<std::string> blocks;
   std::unordered_set<std::string> seen;
@@ -86,19 +90,22 @@ RouteCenterline BuildRouteCenterline(const core::Scene& scene, int search_depth,
     route_lanes.push_back(&lane);
     by_id[lane.id] = &lane;
   }
-  if (route_lanes.empty()) throw core::InputError("route", "no lane of the map lies on the route roadblocks");
+  if (route_lanes.empty())
+    throw core::InputError("route", "no lane of the map lies on the route roadblocks");
 
   RouteCenterline out;
   if (!start_lane.empty()) {
     const auto it = by_id.find(start_lane);
-    if (it == by_id.end()) throw core::InputError("route", "start lane '" + start_lane + "' is not a route lane");
+    if (it == by_id.end())
+      throw core::InputError("route", "start lane '" + start_lane + "' is not a route lane");
     out.start_lane = it->second;
   } else {
     out.start_lane = StartingLane(scene, route_lanes);
   }
   if (!out.start_lane) throw core::InputError("map.lanes", "no lane of the route has a centerline");
   const auto start_it = std::find(blocks.begin(), blocks.end(), out.start_lane->roadblock);
-  const size_t start_idx = start_it == blocks.end() ? 0 : static_cast<size_t>(start_it - blocks.begin());
+  const size_t start_idx =
+      start_it == blocks.end() ? 0 : static_cast<size_t>(start_it - blocks.begin());
   const size_t end_idx = std::min(blocks.size(), start_idx + static_cast<size_t>(search_depth)) - 1;
   const std::string& target = blocks[end_idx];
 

@@ -41,7 +41,8 @@ constexpr double kIndexCellM = 8.0;
 
 // Some polygon strictly contains p; `hint` (in/out, may be null) is tried
 // first and set to the polygon found.
-bool AnyContaining(const std::vector<Polygon>& polys, const core::GridIndex& index, Vec2 p, int* hint) {
+bool AnyContaining(const std::vector<Polygon>& polys, const core::GridIndex& index, Vec2 p,
+                   int* hint) {
   if (hint && *hint >= 0 && core::PolygonContainsStrict(polys[*hint], p)) return true;
   int found = -1;
   index.ForEachNear(p, [&](int i) {
@@ -57,13 +58,15 @@ void SceneContext::BuildMap() {
   const core::Map& map = scene_->map;
   const core::EgoState& e = scene_->ego;
   const double d = e.vehicle.rear_axle_to_center();
-  const Vec2 center{e.pose.x + d * std::cos(e.pose.heading), e.pose.y + d * std::sin(e.pose.heading)};
+  const Vec2 center{e.pose.x + d * std::cos(e.pose.heading),
+                    e.pose.y + d * std::sin(e.pose.heading)};
   const double radius = config_.map_radius_m;
   const auto near = [&](const Polygon& p) {
     return p.box.DistanceTo(center) <= radius && core::DistanceToPolygon(p, center) <= radius;
   };
 
-  std::unordered_set<std::string> route(scene_->route.roadblocks.begin(), scene_->route.roadblocks.end());
+  std::unordered_set<std::string> route(scene_->route.roadblocks.begin(),
+                                        scene_->route.roadblocks.end());
   // Drivable area: roadblocks (not connectors), intersections, car parks and
   // generic drivable areas; connector polygons never count (as NAVSIM).
   for (const core::Roadblock& r : map.roadblocks)
@@ -89,9 +92,11 @@ void SceneContext::BuildMap() {
 
   // A scene without a centerline gets PDM-Closed's, built from the route as
   // NAVSIM's metric cache builds it (docs/scene-format.md).
-  const std::vector<core::Pose2> built =
-      scene_->route.centerline.empty() ? BuildRouteCenterline(*scene_).path.poses() : std::vector<core::Pose2>{};
-  const std::vector<core::Pose2>& line = scene_->route.centerline.empty() ? built : scene_->route.centerline;
+  const std::vector<core::Pose2> built = scene_->route.centerline.empty()
+                                             ? BuildRouteCenterline(*scene_).path.poses()
+                                             : std::vector<core::Pose2>{};
+  const std::vector<core::Pose2>& line =
+      scene_->route.centerline.empty() ? built : scene_->route.centerline;
   std::vector<Vec2> pts;
   for (const core::Pose2& p : line) pts.push_back({p.x, p.y});
   centerline_ = core::Polyline(std::move(pts));
@@ -136,13 +141,14 @@ void SceneContext::BuildObjects() {
       }
       track.present[t] = true;
       track.center[t] = {s.pose.x, s.pose.y};
-      track.box[t] = core::BoxCorners(track.center[t], s.pose.heading, 0.5 * obj.length, 0.5 * obj.width);
+      track.box[t] =
+          core::BoxCorners(track.center[t], s.pose.heading, 0.5 * obj.length, 0.5 * obj.width);
       track.aabb[t] = core::QuadBox(track.box[t]);
       track.swept.Extend(track.aabb[t]);
       if (!first_seen) {
         first_seen = true;
-        track.stopped = !core::IsAgent(obj.type) ||
-                        std::hypot(s.vx, s.vy) <= config_.nc_stopped_speed_mps;
+        track.stopped =
+            !core::IsAgent(obj.type) || std::hypot(s.vx, s.vy) <= config_.nc_stopped_speed_mps;
       }
     }
     if (!first_seen) continue;
@@ -154,7 +160,8 @@ void SceneContext::BuildObjects() {
 
 void SceneContext::BuildLights() {
   constexpr double kEps = 1e-9;
-  std::unordered_set<std::string> route(scene_->route.roadblocks.begin(), scene_->route.roadblocks.end());
+  std::unordered_set<std::string> route(scene_->route.roadblocks.begin(),
+                                        scene_->route.roadblocks.end());
   std::vector<std::pair<const core::TrafficLight*, const core::Lane*>> on_route;
   for (const core::TrafficLight& light : scene_->traffic_lights) {
     for (const core::Lane& lane : scene_->map.lanes) {

@@ -97,7 +97,8 @@ class IgnoreList {
 
 RawScores EvaluateTracked(const SceneContext& ctx, const TrackedStates& s, bool with_history) {
   const EpdmsConfig& cfg = ctx.config();
-  const core::VehicleParams vehicle = cfg.box_from_scene_vehicle ? ctx.ego().vehicle : core::VehicleParams{};
+  const core::VehicleParams vehicle =
+      cfg.box_from_scene_vehicle ? ctx.ego().vehicle : core::VehicleParams{};
   RawScores r;
 
   // Ego geometry per state.
@@ -111,7 +112,8 @@ RawScores EvaluateTracked(const SceneContext& ctx, const TrackedStates& s, bool 
     cos_h[t] = std::cos(s.heading[t]);
     sin_h[t] = std::sin(s.heading[t]);
     center[t] = {s.x[t] + d * cos_h[t], s.y[t] + d * sin_h[t]};
-    box[t] = core::BoxCorners(center[t], cos_h[t], sin_h[t], vehicle.half_length(), vehicle.half_width());
+    box[t] = core::BoxCorners(center[t], cos_h[t], sin_h[t], vehicle.half_length(),
+                              vehicle.half_width());
     aabb[t] = core::QuadBox(box[t]);
     speed[t] = std::hypot(s.vx[t], s.vy[t]);
     swept.Extend(aabb[t]);
@@ -150,7 +152,8 @@ RawScores EvaluateTracked(const SceneContext& ctx, const TrackedStates& s, bool 
           at_fault = false;  // stopped ego
         } else if (o.stopped) {
           at_fault = true;
-        } else if (core::RelativeAngle(s.x[t], s.y[t], s.heading[t], o.center[t], cfg.clamp_relative_angle) >
+        } else if (core::RelativeAngle(s.x[t], s.y[t], s.heading[t], o.center[t],
+                                       cfg.clamp_relative_angle) >
                    cfg.behind_angle_deg * kDegToRad) {
           at_fault = false;  // rear-ended
         } else if (core::SegmentIntersectsQuad(box[t][0], box[t][3], o.box[t])) {
@@ -195,7 +198,8 @@ RawScores EvaluateTracked(const SceneContext& ctx, const TrackedStates& s, bool 
   // Centre in an intersection, shared by DDC and LK.
   std::array<bool, kNumStates> in_intersection;
   int intersection_hint = -1, lane_hint = -1;
-  for (int t = 0; t < kNumStates; ++t) in_intersection[t] = ctx.InIntersection(center[t], &intersection_hint);
+  for (int t = 0; t < kNumStates; ++t)
+    in_intersection[t] = ctx.InIntersection(center[t], &intersection_hint);
 
   // --- DDC: oncoming displacement over a sliding 1 s window. ---
   {
@@ -243,8 +247,8 @@ RawScores EvaluateTracked(const SceneContext& ctx, const TrackedStates& s, bool 
           const ObjectTrack& o = objects[i];
           if (!o.present[step] || !o.aabb[step].Overlaps(moved_box) || ignored.Has(i)) continue;
           if (!core::QuadsIntersect(moved, o.box[step])) continue;
-          const double angle =
-              core::RelativeAngle(s.x[t], s.y[t], s.heading[t], o.center[step], cfg.clamp_relative_angle);
+          const double angle = core::RelativeAngle(s.x[t], s.y[t], s.heading[t], o.center[step],
+                                                   cfg.clamp_relative_angle);
           const bool ahead = angle < cfg.ahead_angle_deg * kDegToRad;
           const bool behind = angle > cfg.behind_angle_deg * kDegToRad;
           if (ahead || (!behind && (areas.MultipleLanesOrNonDrivable(t) ||
@@ -266,8 +270,10 @@ RawScores EvaluateTracked(const SceneContext& ctx, const TrackedStates& s, bool 
     int consecutive = 0, segment_hint = -1;
     for (int t = 0; t < kNumStates; ++t) {
       if (in_intersection[t]) continue;
-      if (!line.WithinDistance(center[t], cfg.lk_deviation_m, &segment_hint)) ++consecutive;
-      else consecutive = 0;
+      if (!line.WithinDistance(center[t], cfg.lk_deviation_m, &segment_hint))
+        ++consecutive;
+      else
+        consecutive = 0;
       if (consecutive >= cfg.lk_steps) {
         r.lk = 0.0;
         r.lk_step = t;

@@ -11,24 +11,24 @@
 namespace gtrs::metrics {
 
 struct RawScores {
-  double nc = 1.0;   // {0, 0.5, 1}
-  double dac = 1.0;  // {0, 1}
-  double ddc = 1.0;  // {0, 0.5, 1}
-  double tlc = 1.0;  // {0, 1}
-  double progress_m = 0.0;  // raw progress along the route centerline, >= 0
-  double ttc = 1.0;  // {0, 1}
-  double lk = 1.0;   // {0, 1}
-  double hc = 1.0;   // {0, 1}
+  double nc = 1.0;               // {0, 0.5, 1}
+  double dac = 1.0;              // {0, 1}
+  double ddc = 1.0;              // {0, 0.5, 1}
+  double tlc = 1.0;              // {0, 1}
+  double progress_m = 0.0;       // raw progress along the route centerline, >= 0
+  double ttc = 1.0;              // {0, 1}
+  double lk = 1.0;               // {0, 1}
+  double hc = 1.0;               // {0, 1}
   int first_at_fault_step = -1;  // state index of the first at-fault collision, -1 if none
   // Where failing sub-metrics failed first, for diagnostics (state index, or
   // -1 where the sub-metric passed) and what they met.
-  int nc_object = -1;   // index into SceneContext::objects()
+  int nc_object = -1;  // index into SceneContext::objects()
   int dac_step = -1;
   int tlc_step = -1;
-  int tlc_light = -1;   // index into SceneContext::red_light()
+  int tlc_light = -1;  // index into SceneContext::red_light()
   int ttc_step = -1;
-  int ttc_object = -1;  // index into SceneContext::objects()
-  int lk_step = -1;     // the step at which 2 s off the centerline were reached
+  int ttc_object = -1;          // index into SceneContext::objects()
+  int lk_step = -1;             // the step at which 2 s off the centerline were reached
   double ddc_oncoming_m = 0.0;  // worst 1-s displacement outside on-route lanes
 
   double Multiplicative() const { return nc * dac * ddc * tlc; }

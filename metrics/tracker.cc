@@ -90,7 +90,8 @@ Tracker::Tracker(const TrackerParams& params) : p_(params) {
     for (int j = 0; j < kM; ++j) velocity_fit_inverse_[i][j] = pinv(i, j);
 }
 
-void Tracker::Track(const core::EgoState& ego, const ReferenceStates& ref, TrackedStates* out) const {
+void Tracker::Track(const core::EgoState& ego, const ReferenceStates& ref,
+                    TrackedStates* out) const {
   TrackedStates& s = *out;
   const double dt = kDt;
   const int horizon = p_.tracking_horizon;
@@ -252,7 +253,8 @@ void Tracker::Track(const core::EgoState& ego, const ReferenceStates& ref, Track
     const double accel = s.ax[k], steer = s.steering[k];
     const double ideal_steer = dt * steer_rate_cmd + steer;
     const double upd_accel = dt / (dt + p_.accel_time_constant_s) * (accel_cmd - accel) + accel;
-    const double upd_steer = dt / (dt + p_.steering_time_constant_s) * (ideal_steer - steer) + steer;
+    const double upd_steer =
+        dt / (dt + p_.steering_time_constant_s) * (ideal_steer - steer) + steer;
     const double upd_steer_rate = (upd_steer - steer) / dt;
     const double h = s.heading[k];
     s.x[k + 1] = s.x[k] + v * std::cos(h) * dt;

@@ -64,14 +64,14 @@ TwoStageResult AggregateTwoStage(const std::vector<TwoStageGroup>& groups, doubl
     if (g.followups_now.empty())
       throw core::InputError(g.token, "group has no stage-2 follow-up scenes");
     if (g.followups_now.size() != g.followups_previous.size())
-      throw core::InputError(g.token, "group has " + std::to_string(g.followups_now.size()) +
-                                          " follow-ups but " +
-                                          std::to_string(g.followups_previous.size()) +
-                                          " predecessors");
+      throw core::InputError(
+          g.token, "group has " + std::to_string(g.followups_now.size()) + " follow-ups but " +
+                       std::to_string(g.followups_previous.size()) + " predecessors");
     GroupResult r;
     r.token = g.token;
     r.weights_now = EndpointWeights(g.now_endpoint, Starts(g.followups_now), sigma_sq);
-    r.weights_previous = EndpointWeights(g.previous_endpoint, Starts(g.followups_previous), sigma_sq);
+    r.weights_previous =
+        EndpointWeights(g.previous_endpoint, Starts(g.followups_previous), sigma_sq);
     r.stage_two_now = WeightedAverage(g.followups_now, r.weights_now);
     r.stage_two_previous = WeightedAverage(g.followups_previous, r.weights_previous);
     const MetricRow a = CheckedRow(g.now, g.token);

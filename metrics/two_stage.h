@@ -39,8 +39,8 @@ struct StageTwoScene {
 };
 
 struct TwoStageGroup {
-  std::string token;              // stage-1 scene a
-  MetricScores now, previous;     // S(a), S(b)
+  std::string token;           // stage-1 scene a
+  MetricScores now, previous;  // S(a), S(b)
   // Final planned pose of the planner in a (and in b), global: the raw last
   // output pose, not the tracked endpoint.
   core::Vec2 now_endpoint, previous_endpoint;

@@ -7,10 +7,14 @@ namespace gtrs::planner {
 
 const char* DrivingCommandName(DrivingCommand c) {
   switch (c) {
-    case DrivingCommand::kLeft: return "left";
-    case DrivingCommand::kStraight: return "straight";
-    case DrivingCommand::kRight: return "right";
-    case DrivingCommand::kUnknown: return "unknown";
+    case DrivingCommand::kLeft:
+      return "left";
+    case DrivingCommand::kStraight:
+      return "straight";
+    case DrivingCommand::kRight:
+      return "right";
+    case DrivingCommand::kUnknown:
+      return "unknown";
   }
   return "unknown";
 }

@@ -17,11 +17,13 @@ class ExpertPlanner : public Planner {
   bool drives_closed_loop() const override { return false; }
   bool is_simulator_driver() const override { return true; }
   std::string closed_loop_refusal() const override {
-    return "it replays the scene's logged future, and a closed-loop drive has none (the ego's future is the "
+    return "it replays the scene's logged future, and a closed-loop drive has none (the ego's "
+           "future is the "
            "planner's own); use --mode two-stage";
   }
   core::Trajectory Plan(const PlannerInput& input) override {
-    if (!input.scene.human) throw std::runtime_error("the expert needs the scene's logged future (human)");
+    if (!input.scene.human)
+      throw std::runtime_error("the expert needs the scene's logged future (human)");
     return *input.scene.human;
   }
 };

@@ -7,8 +7,8 @@
 #include <unordered_map>
 
 #include "metrics/epdms.h"
-#include "metrics/scene_context.h"
 #include "metrics/route_centerline.h"
+#include "metrics/scene_context.h"
 
 namespace gtrs::planner {
 
@@ -34,7 +34,8 @@ double RingDistance(const std::vector<Vec2>& a, const std::vector<Vec2>& b) {
   for (size_t i = 0, j = a.size() - 1; i < a.size(); j = i++)
     for (size_t k = 0, l = b.size() - 1; k < b.size(); l = k++)
       if (core::SegmentsIntersect(a[j], a[i], b[l], b[k])) return 0.0;
-  if (core::DistanceToPolygon(pa, b[0]) == 0.0 || core::DistanceToPolygon(pb, a[0]) == 0.0) return 0.0;
+  if (core::DistanceToPolygon(pa, b[0]) == 0.0 || core::DistanceToPolygon(pb, a[0]) == 0.0)
+    return 0.0;
   double best = std::numeric_limits<double>::infinity();
   for (size_t i = 0, j = a.size() - 1; i < a.size(); j = i++)
     for (const Vec2& p : b) best = std::min(best, SegmentPointDistance(a[j], a[i], p));
@@ -83,8 +84,8 @@ LaneIndex LanesById(const core::Scene& scene) {
 // lane: nothing in the corridor (no object, no light connector of the route)
 // within `queue_gap` metres ahead of it. A car queued behind others or at a
 // light is waiting, not blocking.
-bool StoppedObjectAhead(const metrics::SceneContext& ctx, const metrics::Path& path, const core::EgoState& ego,
-                        double reach, double queue_gap) {
+bool StoppedObjectAhead(const metrics::SceneContext& ctx, const metrics::Path& path,
+                        const core::EgoState& ego, double reach, double queue_gap) {
   if (path.empty()) return false;
   const double half_width = ego.vehicle.half_width();
   const double front = path.Project({ego.pose.x, ego.pose.y}) + ego.vehicle.front_length;
@@ -129,7 +130,8 @@ bool StoppedObjectAhead(const metrics::SceneContext& ctx, const metrics::Path& p
 // Paths that change to a lane beside the current one (same roadblock, the
 // route reachable from it): a smoothstep from the current centerline to that
 // lane's route centerline over max(lane_change_min_m, v x lane_change_time_s).
-std::vector<metrics::Path> LaneChangePaths(const core::Scene& scene, const metrics::RouteCenterline& route,
+std::vector<metrics::Path> LaneChangePaths(const core::Scene& scene,
+                                           const metrics::RouteCenterline& route,
                                            const PdmClosedConfig& config) {
   std::vector<metrics::Path> out;
   const core::Lane* from = route.start_lane;
@@ -137,18 +139,23 @@ std::vector<metrics::Path> LaneChangePaths(const core::Scene& scene, const metri
   if (!from || from->connector || current.empty()) return out;
   const core::EgoState& ego = scene.ego;
   const Vec2 at{ego.pose.x, ego.pose.y};
-  const double full = std::max(config.lane_change_min_m, std::max(0.0, ego.vx) * config.lane_change_time_s);
+  const double full =
+      std::max(config.lane_change_min_m, std::max(0.0, ego.vx) * config.lane_change_time_s);
   std::vector<double> changes = {full};
-  if (config.lane_change_short_m > 0.0 && config.lane_change_short_m < full) changes.push_back(config.lane_change_short_m);
+  if (config.lane_change_short_m > 0.0 && config.lane_change_short_m < full)
+    changes.push_back(config.lane_change_short_m);
   const double s_current = current.Project(at);
   if (current.length() - s_current < config.lane_change_short_m) return out;
   for (const core::Lane& lane : scene.map.lanes) {
-    if (lane.roadblock != from->roadblock || lane.id == from->id || lane.connector || lane.centerline.size() < 2)
+    if (lane.roadblock != from->roadblock || lane.id == from->id || lane.connector ||
+        lane.centerline.size() < 2)
       continue;
     const metrics::Path beside = metrics::Path::FromPoints(lane.centerline);
     const core::Pose2 foot = beside.Interpolate(beside.Project(at));
     const double gap = std::hypot(foot.x - at.x, foot.y - at.y);
-    if (gap < 2.0 || gap > 5.0 || std::abs(core::NormalizeAngle(foot.heading - ego.pose.heading)) > 0.5) continue;
+    if (gap < 2.0 || gap > 5.0 ||
+        std::abs(core::NormalizeAngle(foot.heading - ego.pose.heading)) > 0.5)
+      continue;
     const metrics::RouteCenterline target = metrics::BuildRouteCenterline(scene, 30, lane.id);
     if (!target.reached_target) continue;
     const metrics::Path& to = target.path;
@@ -157,12 +164,14 @@ std::vector<metrics::Path> LaneChangePaths(const core::Scene& scene, const metri
     // lane beside it, over the share of a full change still to go: a change
     // begun at the last plan goes on from where it got to.
     const core::Pose2 c0 = current.Interpolate(s_current), t0 = to.Interpolate(s_to);
-    const double offset = -(at.x - c0.x) * std::sin(c0.heading) + (at.y - c0.y) * std::cos(c0.heading);
+    const double offset =
+        -(at.x - c0.x) * std::sin(c0.heading) + (at.y - c0.y) * std::cos(c0.heading);
     const double lanes_apart = std::hypot(t0.x - c0.x, t0.y - c0.y);
     const double to_go = std::hypot(t0.x - at.x, t0.y - at.y);
     for (double change : changes) {
       if (current.length() - s_current < change) continue;
-      const double length = change * std::clamp(lanes_apart > 0.0 ? to_go / lanes_apart : 1.0, 0.3, 1.0);
+      const double length =
+          change * std::clamp(lanes_apart > 0.0 ? to_go / lanes_apart : 1.0, 0.3, 1.0);
       std::vector<Vec2> points;
       for (double d = -std::min({5.0, s_current, s_to}); s_to + d <= to.length(); d += 1.0) {
         const double u = std::clamp(d / length, 0.0, 1.0), w = u * u * (3.0 - 2.0 * u);
@@ -179,8 +188,8 @@ std::vector<metrics::Path> LaneChangePaths(const core::Scene& scene, const metri
 // The lowest speed limit among the route lanes ahead that the ego has to
 // start slowing for now, braking as gently as its IDM accelerates (1.5
 // m/s^2; infinity if none).
-double LimitAhead(const core::Scene& scene, const metrics::RouteCenterline& route, const LaneIndex& lane_by_id,
-                  const PdmClosedConfig& config) {
+double LimitAhead(const core::Scene& scene, const metrics::RouteCenterline& route,
+                  const LaneIndex& lane_by_id, const PdmClosedConfig& config) {
   double limit = std::numeric_limits<double>::infinity();
   const metrics::Path& path = route.path;
   if (path.empty()) return limit;
@@ -189,11 +198,13 @@ double LimitAhead(const core::Scene& scene, const metrics::RouteCenterline& rout
   const double front = path.Project({ego.pose.x, ego.pose.y}) + ego.vehicle.front_length;
   for (const std::string& id : route.lanes) {
     const auto it = lane_by_id.find(id);
-    if (it == lane_by_id.end() || !it->second->speed_limit_mps || it->second->centerline.empty()) continue;
+    if (it == lane_by_id.end() || !it->second->speed_limit_mps || it->second->centerline.empty())
+      continue;
     const double lane_limit = *it->second->speed_limit_mps;
     const double ahead = path.Project(it->second->centerline.front()) - front;
     if (ahead <= 0.0 || lane_limit >= v) continue;
-    if (ahead <= (v * v - lane_limit * lane_limit) / (2.0 * config.accel_max_mps2)) limit = std::min(limit, lane_limit);
+    if (ahead <= (v * v - lane_limit * lane_limit) / (2.0 * config.accel_max_mps2))
+      limit = std::min(limit, lane_limit);
   }
   return limit;
 }
@@ -207,7 +218,8 @@ double LimitAhead(const core::Scene& scene, const metrics::RouteCenterline& rout
 // its light turns red).
 std::optional<std::vector<Vec2>> BlockedJunctionEntry(
     const core::Scene& scene, const metrics::RouteCenterline& route, const LaneIndex& lane_by_id,
-    const metrics::SceneContext& ctx, const std::unordered_map<std::string, const core::SceneObject*>& objects,
+    const metrics::SceneContext& ctx,
+    const std::unordered_map<std::string, const core::SceneObject*>& objects,
     const PdmClosedConfig& config) {
   const metrics::Path& path = route.path;
   if (path.empty()) return std::nullopt;
@@ -217,18 +229,24 @@ std::optional<std::vector<Vec2>> BlockedJunctionEntry(
   std::vector<std::pair<double, double>> runs;
   for (const std::string& id : route.lanes) {
     const auto it = lane_by_id.find(id);
-    if (it == lane_by_id.end() || !it->second->connector || it->second->centerline.size() < 2) continue;
-    const double s0 = path.Project(it->second->centerline.front()), s1 = path.Project(it->second->centerline.back());
-    if (!runs.empty() && s0 <= runs.back().second + 0.5) runs.back().second = std::max(runs.back().second, s1);
-    else runs.push_back({s0, s1});
+    if (it == lane_by_id.end() || !it->second->connector || it->second->centerline.size() < 2)
+      continue;
+    const double s0 = path.Project(it->second->centerline.front()),
+                 s1 = path.Project(it->second->centerline.back());
+    if (!runs.empty() && s0 <= runs.back().second + 0.5)
+      runs.back().second = std::max(runs.back().second, s1);
+    else
+      runs.push_back({s0, s1});
   }
-  const auto next = std::find_if(runs.begin(), runs.end(), [&](const auto& r) { return r.first > front; });
+  const auto next =
+      std::find_if(runs.begin(), runs.end(), [&](const auto& r) { return r.first > front; });
   if (next == runs.end()) return std::nullopt;
   const auto [entry, exit] = *next;
   const double room = entry - front - config.min_gap_m;
   const double v = std::max(0.0, ego.vx);
   if (room <= 0.0 || v * v > 2.0 * config.decel_max_mps2 * room) return std::nullopt;
-  const double needed = exit + ego.vehicle.front_length + ego.vehicle.rear_length + config.min_gap_m;
+  const double needed =
+      exit + ego.vehicle.front_length + ego.vehicle.rear_length + config.min_gap_m;
   constexpr int kLast = kNumStates - 1;
   bool blocked = false;
   for (const metrics::ObjectTrack& o : ctx.objects()) {
@@ -238,8 +256,10 @@ std::optional<std::vector<Vec2>> BlockedJunctionEntry(
     const double at = path.Project(o.center[kLast]);
     if (at <= entry || at > needed + 10.0) continue;
     const core::Pose2 p = path.Interpolate(at);
-    if (std::hypot(o.center[kLast].x - p.x, o.center[kLast].y - p.y) > 2.0) continue;  // not on the path
-    if (std::abs(core::NormalizeAngle(so->second->states.front().pose.heading - p.heading)) > 0.8) continue;
+    if (std::hypot(o.center[kLast].x - p.x, o.center[kLast].y - p.y) > 2.0)
+      continue;  // not on the path
+    if (std::abs(core::NormalizeAngle(so->second->states.front().pose.heading - p.heading)) > 0.8)
+      continue;
     double rear = at;
     for (const Vec2& c : o.box[kLast]) rear = std::min(rear, path.Project(c));
     if (rear < needed) blocked = true;
@@ -252,15 +272,16 @@ std::optional<std::vector<Vec2>> BlockedJunctionEntry(
 
 }  // namespace
 
-core::Scene ForecastScene(const core::Scene& scene, double radius_m, const metrics::Path& centerline,
-                          bool yellow_as_red) {
+core::Scene ForecastScene(const core::Scene& scene, double radius_m,
+                          const metrics::Path& centerline, bool yellow_as_red) {
   core::Scene out = scene;
   out.history.clear();
   out.human.reset();
   out.route.centerline = centerline.poses();
   const core::EgoState& e = scene.ego;
   const double d = e.vehicle.rear_axle_to_center();
-  const Vec2 ego_center{e.pose.x + d * std::cos(e.pose.heading), e.pose.y + d * std::sin(e.pose.heading)};
+  const Vec2 ego_center{e.pose.x + d * std::cos(e.pose.heading),
+                        e.pose.y + d * std::sin(e.pose.heading)};
   out.objects.clear();
   constexpr double kEps = 1e-9;
   for (const core::SceneObject& o : scene.objects) {
@@ -276,7 +297,8 @@ core::Scene ForecastScene(const core::Scene& scene, double radius_m, const metri
       const double f = std::clamp((0.0 - st[k].t) / (st[k + 1].t - st[k].t), 0.0, 1.0);
       now.pose = {st[k].pose.x + f * (st[k + 1].pose.x - st[k].pose.x),
                   st[k].pose.y + f * (st[k + 1].pose.y - st[k].pose.y),
-                  st[k].pose.heading + f * core::NormalizeAngle(st[k + 1].pose.heading - st[k].pose.heading)};
+                  st[k].pose.heading +
+                      f * core::NormalizeAngle(st[k + 1].pose.heading - st[k].pose.heading)};
       now.vx = st[k].vx + f * (st[k + 1].vx - st[k].vx);
       now.vy = st[k].vy + f * (st[k + 1].vy - st[k].vy);
     }
@@ -286,8 +308,11 @@ core::Scene ForecastScene(const core::Scene& scene, double radius_m, const metri
     const bool moving = core::IsAgent(o.type);
     for (int i = 0; i < kNumStates; ++i) {
       const double held = moving ? 2 * (i / 2) * kDt : 0.0;  // samples every 0.2 s
-      f.states.push_back({i * kDt, {now.pose.x + now.vx * held, now.pose.y + now.vy * held, now.pose.heading},
-                          now.vx, now.vy});
+      f.states.push_back(
+          {i * kDt,
+           {now.pose.x + now.vx * held, now.pose.y + now.vy * held, now.pose.heading},
+           now.vx,
+           now.vy});
     }
     out.objects.push_back(std::move(f));
   }
@@ -314,7 +339,8 @@ core::Trajectory PdmClosedPlanner::Plan(const PlannerInput& input) {
                            ? *route.start_lane->speed_limit_mps
                            : config_.fallback_speed_mps;
   const LaneIndex lane_by_id = LanesById(scene);
-  if (config_.slow_for_lanes_ahead) speed_limit = std::min(speed_limit, LimitAhead(scene, route, lane_by_id, config_));
+  if (config_.slow_for_lanes_ahead)
+    speed_limit = std::min(speed_limit, LimitAhead(scene, route, lane_by_id, config_));
 
   const core::Scene forecast = ForecastScene(scene, config_.map_radius_m, centerline_);
   metrics::EpdmsConfig scoring = config_.scoring;
@@ -327,7 +353,8 @@ core::Trajectory PdmClosedPlanner::Plan(const PlannerInput& input) {
   // Lane changes only out of a lane that a stopped object blocks ahead.
   const size_t n_kept_lane = paths.size();
   const bool blocked =
-      config_.lane_change_paths && StoppedObjectAhead(ctx, centerline_, ego, config_.lane_change_trigger_m, config_.queue_gap_m);
+      config_.lane_change_paths &&
+      StoppedObjectAhead(ctx, centerline_, ego, config_.lane_change_trigger_m, config_.queue_gap_m);
   if (blocked)
     for (metrics::Path& p : LaneChangePaths(scene, route, config_)) paths.push_back(std::move(p));
   std::vector<double> targets;
@@ -340,7 +367,8 @@ core::Trajectory PdmClosedPlanner::Plan(const PlannerInput& input) {
   std::vector<bool> inside_light(static_cast<size_t>(ctx.red_light_count()), true);
   for (int k = 0; k < ctx.red_light_count(); ++k)
     for (const Vec2& c : ego_box_now)
-      if (!core::PolygonContainsStrict(ctx.red_light(k), c)) inside_light[static_cast<size_t>(k)] = false;
+      if (!core::PolygonContainsStrict(ctx.red_light(k), c))
+        inside_light[static_cast<size_t>(k)] = false;
   const auto red_ignored = [&](int k) { return inside_light[static_cast<size_t>(k)]; };
 
   // Route connectors lit yellow now, the ego not inside: leads only for the
@@ -351,7 +379,8 @@ core::Trajectory PdmClosedPlanner::Plan(const PlannerInput& input) {
     for (const core::TrafficLight& l : forecast.traffic_lights) {
       if (l.states.empty() || l.states.front().state != core::LightState::kYellow) continue;
       for (int k = 0; k < ctx.red_light_count(); ++k)
-        if (ctx.red_light_lane(k) == l.lane && !red_ignored(k)) yellow[static_cast<size_t>(k)] = yellow_ahead = true;
+        if (ctx.red_light_lane(k) == l.lane && !red_ignored(k))
+          yellow[static_cast<size_t>(k)] = yellow_ahead = true;
     }
   }
   // Longitudinal variants of every (path, target speed): NAVSIM's IDM; one
@@ -363,7 +392,8 @@ core::Trajectory PdmClosedPlanner::Plan(const PlannerInput& input) {
   };
   std::vector<Variant> variants = {{config_.decel_max_mps2, false}};
   if (yellow_ahead) variants.push_back({config_.yellow_decel_max_mps2, true});
-  if (config_.hard_brake_decel_mps2 > config_.decel_max_mps2) variants.push_back({config_.hard_brake_decel_mps2, false});
+  if (config_.hard_brake_decel_mps2 > config_.decel_max_mps2)
+    variants.push_back({config_.hard_brake_decel_mps2, false});
   const size_t n_variants = variants.size();
 
   // The context's objects by id (it drops some, so indexes differ).
@@ -372,7 +402,8 @@ core::Trajectory PdmClosedPlanner::Plan(const PlannerInput& input) {
   // A junction ahead that the forecast leaves no room behind (not in NAVSIM's
   // PDM-Closed): its entry is a stop for every proposal.
   std::optional<std::vector<Vec2>> hold_line;
-  if (config_.hold_before_blocked_junction) hold_line = BlockedJunctionEntry(scene, route, lane_by_id, ctx, forecast_object, config_);
+  if (config_.hold_before_blocked_junction)
+    hold_line = BlockedJunctionEntry(scene, route, lane_by_id, ctx, forecast_object, config_);
 
   proposals_.clear();
   for (size_t lat = 0; lat < paths.size(); ++lat) {
@@ -389,7 +420,8 @@ core::Trajectory PdmClosedPlanner::Plan(const PlannerInput& input) {
       speed[p][0] = ego.vx;
       poses[p][0] = path.Interpolate(start);
     }
-    const std::vector<Vec2> corridor = path.Substring(start, start + std::abs(max_target) * config_.corridor_horizon_s);
+    const std::vector<Vec2> corridor =
+        path.Substring(start, start + std::abs(max_target) * config_.corridor_horizon_s);
     const double half_width = vehicle.half_width();
     for (int t = 1; t < kNumStates; ++t) {
       if (t % config_.lead_update_steps == 0 || (t == 1 && config_.lead_from_first_step)) {
@@ -400,7 +432,7 @@ core::Trajectory PdmClosedPlanner::Plan(const PlannerInput& input) {
           double speed_along;  // filled per policy (depends on ego heading)
           int object = -1;     // -1: red light or static
           double heading = 0.0, speed = 0.0;
-          bool yellow = false;  // a yellow light, held as red
+          bool yellow = false;   // a yellow light, held as red
           bool stopped = false;  // a stopped object (SceneContext's nuPlan rule)
         };
         std::vector<Candidate> in_corridor;
@@ -409,7 +441,8 @@ core::Trajectory PdmClosedPlanner::Plan(const PlannerInput& input) {
           if (!o.present[t]) continue;
           const std::vector<Vec2> ring = QuadRing(o.box[t]);
           if (RingLineDistance(ring, corridor) > half_width) continue;
-          Candidate c{ring, path.Project(o.center[t]), 0.0, core::IsAgent(o.type) ? static_cast<int>(i) : -1};
+          Candidate c{ring, path.Project(o.center[t]), 0.0,
+                      core::IsAgent(o.type) ? static_cast<int>(i) : -1};
           // Velocity and heading of the object now (its first record, as NAVSIM's unique objects).
           const core::SceneObject& so = *forecast_object.at(o.id);
           c.heading = so.states.front().pose.heading;
@@ -434,7 +467,8 @@ core::Trajectory PdmClosedPlanner::Plan(const PlannerInput& input) {
           double nearest = std::numeric_limits<double>::infinity();
           const Candidate* lead_obj = nullptr;
           const Pose2& prev = poses[p][t - 1];
-          const std::vector<Vec2> ego_ring = QuadRing(metrics::EgoBox(vehicle, prev.x, prev.y, prev.heading));
+          const std::vector<Vec2> ego_ring =
+              QuadRing(metrics::EgoBox(vehicle, prev.x, prev.y, prev.heading));
           const bool stops_for_yellow = variants[p / n_targets].stops_for_yellow;
           for (const Candidate& c : in_corridor) {
             if (!(c.progress > ego_progress)) continue;
@@ -447,7 +481,9 @@ core::Trajectory PdmClosedPlanner::Plan(const PlannerInput& input) {
           }
           if (lead_obj) {
             double v = 0.0;
-            if (lead_obj->object >= 0) v = lead_obj->speed * std::cos(core::NormalizeAngle(lead_obj->heading - prev.heading));
+            if (lead_obj->object >= 0)
+              v = lead_obj->speed *
+                  std::cos(core::NormalizeAngle(lead_obj->heading - prev.heading));
             double margin = lead_obj->yellow ? config_.yellow_stop_margin_m : 0.0;
             if (blocked && lat < n_kept_lane && lead_obj->stopped)
               margin = config_.blocked_standoff_m;
@@ -460,10 +496,11 @@ core::Trajectory PdmClosedPlanner::Plan(const PlannerInput& input) {
       for (size_t p = 0; p < n_pol; ++p) {
         // IDM (batch_idm_policy.py::propagate), explicit Euler.
         const double x = progress[p][t - 1], v = speed[p][t - 1];
-        const double s_star = config_.min_gap_m + v * config_.headway_s + v * (v - lead[p][1]) / (2.0 * sqrt_ab);
+        const double s_star =
+            config_.min_gap_m + v * config_.headway_s + v * (v - lead[p][1]) / (2.0 * sqrt_ab);
         const double s_alpha = std::max(lead[p][0] - x - lead[p][2], config_.min_gap_m);
-        double a = config_.accel_max_mps2 *
-                   (1.0 - std::pow(v / targets[p % n_targets], 10.0) - (s_star / s_alpha) * (s_star / s_alpha));
+        double a = config_.accel_max_mps2 * (1.0 - std::pow(v / targets[p % n_targets], 10.0) -
+                                             (s_star / s_alpha) * (s_star / s_alpha));
         const double decel = variants[p / n_targets].decel_mps2;
         a = std::clamp(a, -decel, config_.accel_max_mps2);
         progress[p][t] = x + kDt * v;
@@ -485,14 +522,16 @@ core::Trajectory PdmClosedPlanner::Plan(const PlannerInput& input) {
   // Track and score every proposal (HC = 1 inside the planner, no EC), from
   // the ego's steering angle: the planner forecasts the car it drives.
   std::vector<metrics::TrackedStates> tracked(proposals_.size());
-  for (size_t i = 0; i < proposals_.size(); ++i) metrics::DrivingTracker().Track(ego, proposals_[i].poses, &tracked[i]);
+  for (size_t i = 0; i < proposals_.size(); ++i)
+    metrics::DrivingTracker().Track(ego, proposals_[i].poses, &tracked[i]);
   // PDM scores of all proposals by one scorer: EP against the best masked
   // progress, then the argmax.
   const auto score_all = [&](const metrics::TrajectoryScorer& by) {
     double best_masked = 0.0;
     for (size_t i = 0; i < proposals_.size(); ++i) {
       proposals_[i].raw = by.Evaluate(tracked[i], /*with_history=*/false);
-      best_masked = std::max(best_masked, proposals_[i].raw.progress_m * proposals_[i].raw.Multiplicative());
+      best_masked =
+          std::max(best_masked, proposals_[i].raw.progress_m * proposals_[i].raw.Multiplicative());
     }
     choice_ = 0;
     for (size_t i = 0; i < proposals_.size(); ++i) {
@@ -512,8 +551,8 @@ core::Trajectory PdmClosedPlanner::Plan(const PlannerInput& input) {
       m.hc = prop.raw.hc;
       prop.score = metrics::CombineEpdms(m, scoring.weights);
       const Proposal& best = proposals_[choice_];
-      if (prop.score > best.score ||
-          (config_.progress_breaks_ties && prop.score == best.score && prop.raw.progress_m > best.raw.progress_m))
+      if (prop.score > best.score || (config_.progress_breaks_ties && prop.score == best.score &&
+                                      prop.raw.progress_m > best.raw.progress_m))
         choice_ = static_cast<int>(i);
     }
   };
@@ -522,7 +561,8 @@ core::Trajectory PdmClosedPlanner::Plan(const PlannerInput& input) {
   // ego goes on.
   bool decided = false;
   if (yellow_ahead) {
-    const metrics::TrajectoryScorer as_red(ForecastScene(scene, config_.map_radius_m, centerline_, true), scoring);
+    const metrics::TrajectoryScorer as_red(
+        ForecastScene(scene, config_.map_radius_m, centerline_, true), scoring);
     score_all(as_red);
     decided = proposals_[choice_].score > 0.0;
   }
@@ -533,14 +573,17 @@ core::Trajectory PdmClosedPlanner::Plan(const PlannerInput& input) {
   const Proposal& pick = proposals_[choice_];
   const int hit = pick.raw.first_at_fault_step;
   const double ego_speed = std::hypot(ego.vx, ego.vy);
-  if (hit >= 0 && hit * kDt <= config_.emergency_time_s && ego_speed <= config_.emergency_max_speed_mps) {
+  if (hit >= 0 && hit * kDt <= config_.emergency_time_s &&
+      ego_speed <= config_.emergency_max_speed_mps) {
     // pdm_emergency_brake.py: a constant correcting speed straight ahead.
     double correcting;
     if (ego.vx > 0.2) {
-      const double u = std::clamp(10.0 * -ego.vx, config_.scoring.hc_min_lon_accel, config_.scoring.hc_max_lon_accel);
+      const double u = std::clamp(10.0 * -ego.vx, config_.scoring.hc_min_lon_accel,
+                                  config_.scoring.hc_max_lon_accel);
       correcting = 11.0 / 10.0 * (ego.vx + u);
     } else {
-      correcting = std::clamp(4.0 * -ego.vx - ego.ax, config_.scoring.hc_min_lon_accel, config_.scoring.hc_max_lon_accel);
+      correcting = std::clamp(4.0 * -ego.vx - ego.ax, config_.scoring.hc_min_lon_accel,
+                              config_.scoring.hc_max_lon_accel);
     }
     for (int t = 1; t < kNumStates; ++t) out.poses.push_back({correcting * t * kDt, 0.0, 0.0});
     choice_ = -1;
@@ -551,7 +594,8 @@ core::Trajectory PdmClosedPlanner::Plan(const PlannerInput& input) {
   for (int t = 1; t < kNumStates; ++t) {
     const Pose2& g = pick.poses[t];
     const double dx = g.x - ego.pose.x, dy = g.y - ego.pose.y;
-    out.poses.push_back({c * dx + s * dy, -s * dx + c * dy, core::NormalizeAngle(g.heading - ego.pose.heading)});
+    out.poses.push_back(
+        {c * dx + s * dy, -s * dx + c * dy, core::NormalizeAngle(g.heading - ego.pose.heading)});
   }
   return out;
 }

@@ -9,9 +9,9 @@
 #include <vector>
 
 #include "metrics/config.h"
+#include "metrics/path.h"
 #include "metrics/sub_metrics.h"
 #include "metrics/tracker.h"
-#include "metrics/path.h"
 #include "planner/planner.h"
 
 namespace gtrs::planner {
@@ -27,7 +27,7 @@ struct PdmClosedConfig {
   double headway_s = 1.5;
   double accel_max_mps2 = 1.5;
   double decel_max_mps2 = 3.0;
-  int lead_update_steps = 2;        // the lead is refreshed every 2 steps
+  int lead_update_steps = 2;  // the lead is refreshed every 2 steps
   // NAVSIM first looks for a lead at step 2, so step 1 brakes as if a car
   // stood 1 m ahead (0.3 m/s lost); replanned every 0.5 s that is a constant
   // drag. Here the lead is looked for at step 1 too.
@@ -63,7 +63,8 @@ struct PdmClosedConfig {
   // their LK counts as kept (the change is the point).
   bool lane_change_paths = true;
   double lane_change_trigger_m = 60.0;
-  double queue_gap_m = 12.0;  // a stopped car with anything this close ahead is queued, not blocking
+  double queue_gap_m =
+      12.0;  // a stopped car with anything this close ahead is queued, not blocking
   double lane_change_min_m = 20.0;
   double lane_change_time_s = 3.0;
   // Also a short change (12 m) for an ego already close behind the blocker,
@@ -106,10 +107,10 @@ class PdmClosedPlanner : public Planner {
 
   // What the last Plan call considered, for tests and debugging.
   struct Proposal {
-    int lateral = 0;       // 0: centerline, then the offsets in order, then lane changes
+    int lateral = 0;  // 0: centerline, then the offsets in order, then lane changes
     double target_speed_mps = 0.0;
     bool stops_for_yellow = false;
-    double decel_max_mps2 = 0.0;  // the IDM's braking limit
+    double decel_max_mps2 = 0.0;     // the IDM's braking limit
     metrics::ReferenceStates poses;  // global, 41 states
     metrics::RawScores raw;
     double ep = 1.0;
@@ -133,7 +134,7 @@ class PdmClosedPlanner : public Planner {
 // their current state, objects beyond `radius_m` of the ego dropped, no
 // history, the given centerline as the route centerline; with
 // `yellow_as_red`, yellow lights held as red.
-core::Scene ForecastScene(const core::Scene& scene, double radius_m, const metrics::Path& centerline,
-                          bool yellow_as_red = false);
+core::Scene ForecastScene(const core::Scene& scene, double radius_m,
+                          const metrics::Path& centerline, bool yellow_as_red = false);
 
 }  // namespace gtrs::planner

@@ -25,26 +25,26 @@ struct EgoSpec {
 };
 
 struct Scenario {
-  std::string name;                  // unique in the suite; scene tokens derive from it
-  std::vector<std::string> tags;     // e.g. "signalised", "left-turn", "merge", "pedestrians"
+  std::string name;               // unique in the suite; scene tokens derive from it
+  std::vector<std::string> tags;  // e.g. "signalised", "left-turn", "merge", "pedestrians"
   // Absolute paths (the loader resolves them against the suite file).
   std::string net_file;
   std::vector<std::string> route_files;
   std::vector<std::string> additional_files;
-  uint64_t seed = 1;                 // SUMO --seed and every random choice of the harness
+  uint64_t seed = 1;  // SUMO --seed and every random choice of the harness
   EgoSpec ego;
   // Stage-1 scene time t0 (simulation seconds). SUMO's driver drives the ego
   // from its departure to t0 (at least 1.5 s, for the history) and beyond.
   double t0_s = 0.0;
-  int followups = 4;                 // stage-2 synthetic scenes per stage-1 scene
-  double duration_s = 15.0;          // closed-loop length after t0
+  int followups = 4;         // stage-2 synthetic scenes per stage-1 scene
+  double duration_s = 15.0;  // closed-loop length after t0
 };
 
 struct Suite {
   std::string name;
   int version = 1;
-  std::string file;       // the suite file as given
-  std::string hash;       // hex digest over the suite file and every file it names
+  std::string file;  // the suite file as given
+  std::string hash;  // hex digest over the suite file and every file it names
   std::vector<Scenario> scenarios;
   // Camera-view degradation specs (sim/render/degrade.h) per stage, for
   // sensor-based planners: stage-2 scenes are synthetic renders in NAVSIM,

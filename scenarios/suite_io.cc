@@ -871,7 +871,8 @@ Suite LoadSuite(const std::string& path) {
     p.Add("", "expected a JSON object at the top, got " + TypeName(root));
     throw core::InputError(path, p.Report());
   }
-  CheckKeys(root, "", {"format", "name", "version", "description", "defaults", "views", "scenarios"}, p);
+  CheckKeys(root, "",
+            {"format", "name", "version", "description", "defaults", "views", "scenarios"}, p);
   if (!root.contains("format")) {
     p.Add("format", std::string("missing field (expected \"") + kSuiteFormat + "\")");
   } else if (!root["format"].is_string() || root["format"].get<std::string>() != kSuiteFormat) {

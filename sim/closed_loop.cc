@@ -3,17 +3,17 @@
 #include <unistd.h>
 
 #include <chrono>
-#include <optional>
-#include <unordered_set>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <optional>
+#include <unordered_set>
 
 #include "core/error.h"
 #include "core/scene_io.h"
-#include "planner/pdm_closed.h"
 #include "metrics/route_centerline.h"
+#include "planner/pdm_closed.h"
 #include "sim/scene_assembly.h"
 
 namespace gtrs::sim {
@@ -25,7 +25,9 @@ constexpr int kHorizon = core::kHorizonSteps;
 constexpr int kReplanSteps = 5;  // 0.5 s
 constexpr int kHandover = 20;    // t0 is 2 s after the world is handed over
 
-double Seconds(Clock::time_point a) { return std::chrono::duration<double>(Clock::now() - a).count(); }
+double Seconds(Clock::time_point a) {
+  return std::chrono::duration<double>(Clock::now() - a).count();
+}
 
 core::Vec2 EgoCenter(const core::Pose2& p) {
   const double d = core::VehicleParams{}.rear_axle_to_center();
@@ -61,21 +63,27 @@ class Diagnostics {
     std::filesystem::create_directories(dir_);
     csv_.open(dir_ / "plans.csv");
     csv_ << "plan,t_s,x,y,heading_rad,speed_mps,sumo_edge,sumo_lane,route,nc,dac,ddc,tlc,ep,ttc,lk,"
-            "planner_failure,nc_step,nc_object,dac_step,tlc_step,tlc_connector,ttc_step,ttc_object,lk_step,"
+            "planner_failure,nc_step,nc_object,dac_step,tlc_step,tlc_connector,ttc_step,ttc_object,"
+            "lk_step,"
             "ddc_oncoming_m,expert_x,expert_y,expert_speed_mps,scene_file\n";
   }
 
   // `expert`: SUMO's own drive of the ego at the same time (the route-completion reference).
-  void Add(int plan, const Snapshot& now, const Snapshot& expert, const core::Scene& scored, const SceneRow& row) {
+  void Add(int plan, const Snapshot& now, const Snapshot& expert, const core::Scene& scored,
+           const SceneRow& row) {
     // The failure details come from the plan's raw sub-scores.
     metrics::TrajectoryScorer scorer(scored, metrics::EpdmsConfig{});
     metrics::TrackedStates st;
-    scorer.Track(&scored.candidates.poses[0], scored.candidates.num_poses, scored.candidates.interval, &st);
+    scorer.Track(&scored.candidates.poses[0], scored.candidates.num_poses,
+                 scored.candidates.interval, &st);
     const metrics::RawScores raw = scorer.Evaluate(st, false);
     const auto& objects = scorer.context().objects();
-    const auto object = [&](int i) { return i < 0 ? std::string() : objects[static_cast<size_t>(i)].id; };
+    const auto object = [&](int i) {
+      return i < 0 ? std::string() : objects[static_cast<size_t>(i)].id;
+    };
     const metrics::MetricScores& m = row.scores;
-    const bool failing = row.planner_failure || m.Multiplicative() < 1.0 || m.ttc < 1.0 || m.lk < 1.0;
+    const bool failing =
+        row.planner_failure || m.Multiplicative() < 1.0 || m.ttc < 1.0 || m.lk < 1.0;
     std::string file;
     if (failing) {
       char name[32];
@@ -88,16 +96,17 @@ class Diagnostics {
       route += (i ? " " : "") + scored.route.roadblocks[i];
     const core::Pose2& e = now.ego.rear_axle;
     char buf[256];
-    std::snprintf(buf, sizeof buf, "%d,%.1f,%.3f,%.3f,%.4f,%.3f,", plan, now.time_s, e.x, e.y, e.heading,
-                  std::hypot(now.ego.vx, now.ego.vy));
-    csv_ << buf << now.ego.edge << "," << now.ego.lane_index << "," << route << "," << m.nc << "," << m.dac << ","
-         << m.ddc << "," << m.tlc << "," << m.ep << "," << m.ttc << "," << m.lk << "," << row.planner_failure
-         << "," << raw.first_at_fault_step << "," << object(raw.nc_object) << "," << raw.dac_step << ","
-         << raw.tlc_step << "," << (raw.tlc_light < 0 ? "" : scorer.context().red_light_lane(raw.tlc_light))
-         << "," << raw.ttc_step << "," << object(raw.ttc_object) << "," << raw.lk_step << ","
+    std::snprintf(buf, sizeof buf, "%d,%.1f,%.3f,%.3f,%.4f,%.3f,", plan, now.time_s, e.x, e.y,
+                  e.heading, std::hypot(now.ego.vx, now.ego.vy));
+    csv_ << buf << now.ego.edge << "," << now.ego.lane_index << "," << route << "," << m.nc << ","
+         << m.dac << "," << m.ddc << "," << m.tlc << "," << m.ep << "," << m.ttc << "," << m.lk
+         << "," << row.planner_failure << "," << raw.first_at_fault_step << ","
+         << object(raw.nc_object) << "," << raw.dac_step << "," << raw.tlc_step << ","
+         << (raw.tlc_light < 0 ? "" : scorer.context().red_light_lane(raw.tlc_light)) << ","
+         << raw.ttc_step << "," << object(raw.ttc_object) << "," << raw.lk_step << ","
          << raw.ddc_oncoming_m << ",";
-    std::snprintf(buf, sizeof buf, "%.3f,%.3f,%.3f,", expert.ego.rear_axle.x, expert.ego.rear_axle.y,
-                  std::hypot(expert.ego.vx, expert.ego.vy));
+    std::snprintf(buf, sizeof buf, "%.3f,%.3f,%.3f,", expert.ego.rear_axle.x,
+                  expert.ego.rear_axle.y, std::hypot(expert.ego.vx, expert.ego.vy));
     csv_ << buf << file << "\n";
   }
 
@@ -114,8 +123,8 @@ namespace {
 // else at each 0.1-s step from t0, the map the plans saw (their union), and
 // the expert's drive from the same state as the progress reference.
 template <typename PlanList>
-metrics::ClsInput ClsDrive(const std::vector<Snapshot>& timeline, int first, int steps, const PlanList& plans,
-                           const std::vector<Snapshot>& expert) {
+metrics::ClsInput ClsDrive(const std::vector<Snapshot>& timeline, int first, int steps,
+                           const PlanList& plans, const std::vector<Snapshot>& expert) {
   metrics::ClsInput in;
   for (int k = first; k <= first + steps; ++k) {
     const Snapshot& s = timeline[k];
@@ -127,12 +136,16 @@ metrics::ClsInput ClsDrive(const std::vector<Snapshot>& timeline, int first, int
     e.ax_mps2 = s.ego.ax;
     e.ay_mps2 = s.ego.ay;
     if (k > first)
-      e.yaw_rate_radps = core::NormalizeAngle(s.ego.rear_axle.heading - timeline[k - 1].ego.rear_axle.heading) / kStepS;
-    if (!in.ego.empty()) e.yaw_accel_radps2 = (e.yaw_rate_radps - in.ego.back().yaw_rate_radps) / kStepS;
+      e.yaw_rate_radps =
+          core::NormalizeAngle(s.ego.rear_axle.heading - timeline[k - 1].ego.rear_axle.heading) /
+          kStepS;
+    if (!in.ego.empty())
+      e.yaw_accel_radps2 = (e.yaw_rate_radps - in.ego.back().yaw_rate_radps) / kStepS;
     in.ego.push_back(e);
     std::vector<metrics::ClsObject> objects;
     objects.reserve(s.objects.size());
-    for (const ObjectSnapshot& o : s.objects) objects.push_back({o.id, o.type, o.length, o.width, o.center, o.vx, o.vy});
+    for (const ObjectSnapshot& o : s.objects)
+      objects.push_back({o.id, o.type, o.length, o.width, o.center, o.vx, o.vy});
     in.objects.push_back(std::move(objects));
   }
   // Union of the plans' maps, each element once by id.
@@ -164,8 +177,9 @@ ClosedLoopResult RunClosedLoop(const scenarios::Scenario& scenario, const WorldF
   result.scenario = scenario.name;
   const auto t_wall = Clock::now();
   namespace fs = std::filesystem;
-  const fs::path dir = options.checkpoint_dir.empty() ? fs::temp_directory_path() / ("gtrs_cl_" + std::to_string(::getpid()))
-                                                      : fs::path(options.checkpoint_dir);
+  const fs::path dir = options.checkpoint_dir.empty()
+                           ? fs::temp_directory_path() / ("gtrs_cl_" + std::to_string(::getpid()))
+                           : fs::path(options.checkpoint_dir);
   try {
     fs::create_directories(dir);
     scenarios::Scenario handover = scenario;
@@ -208,7 +222,8 @@ ClosedLoopResult RunClosedLoop(const scenarios::Scenario& scenario, const WorldF
     while (static_cast<int>(timeline.size()) - 1 < kHandover + plan_steps + kHorizon) {
       const int now = static_cast<int>(timeline.size()) - 1;
       t_sim = Clock::now();
-      const core::Map map = world->MapNear(EgoCenter(timeline[now].ego.rear_axle), options.map_radius_m);
+      const core::Map map =
+          world->MapNear(EgoCenter(timeline[now].ego.rear_axle), options.map_radius_m);
       const std::vector<std::string> route = world->EgoRouteRoadblocks();
       result.sim_s += Seconds(t_sim);
       const std::string token = scenario.name + "/cl" + std::to_string(plans.size());
@@ -225,7 +240,8 @@ ClosedLoopResult RunClosedLoop(const scenarios::Scenario& scenario, const WorldF
       result.metrics_s += Seconds(t_metrics);
       Plan p{now, scene, {}};
       // Closed-loop scenes are what the simulator shows now: stage-1 views.
-      const PlanOutcome o = PlanChecked(planner, scene, options.planner_budget_s, options.cameras, false);
+      const PlanOutcome o =
+          PlanChecked(planner, scene, options.planner_budget_s, options.cameras, false);
       p.plan = o.plan;
       p.failed = o.failed;
       p.failure = o.failure;
@@ -235,8 +251,9 @@ ClosedLoopResult RunClosedLoop(const scenarios::Scenario& scenario, const WorldF
       const core::Trajectory& drive = p.failed ? *scene.pdm_closed : p.plan;
       metrics::TrackedStates st;
       metrics::DrivingTracker().Track(
-          scene.ego, metrics::InterpolateTrajectory(scene.ego.pose, drive.poses.data(),
-                                                    static_cast<int>(drive.poses.size()), drive.interval),
+          scene.ego,
+          metrics::InterpolateTrajectory(scene.ego.pose, drive.poses.data(),
+                                         static_cast<int>(drive.poses.size()), drive.interval),
           &st);
       steering = st.steering[kReplanSteps];
       t_sim = Clock::now();
@@ -255,11 +272,12 @@ ClosedLoopResult RunClosedLoop(const scenarios::Scenario& scenario, const WorldF
     so.human_filter = false;
     std::optional<core::Scene> previous;
     std::optional<Diagnostics> diag;
-    if (!options.diagnostics_dir.empty()) diag.emplace(fs::path(options.diagnostics_dir) / scenario.name);
+    if (!options.diagnostics_dir.empty())
+      diag.emplace(fs::path(options.diagnostics_dir) / scenario.name);
     for (const Plan& p : plans) {
       if (p.index >= kHandover + plan_steps) break;
-      core::Scene scored = AssembleScene({p.scene.token, core::SceneKind::kSynthetic, true, false}, timeline,
-                                         p.index, p.scene.map, p.scene.route.roadblocks);
+      core::Scene scored = AssembleScene({p.scene.token, core::SceneKind::kSynthetic, true, false},
+                                         timeline, p.index, p.scene.map, p.scene.route.roadblocks);
       scored.route.centerline = p.scene.route.centerline;
       scored.pdm_closed = p.scene.pdm_closed;
       const core::Trajectory& cand = p.failed ? *p.scene.pdm_closed : p.plan;
@@ -282,7 +300,8 @@ ClosedLoopResult RunClosedLoop(const scenarios::Scenario& scenario, const WorldF
       }
       if (diag)
         diag->Add(static_cast<int>(result.rows.size()), timeline[p.index],
-                  expert[std::min(expert.size() - 1, static_cast<size_t>(p.index - kHandover))], scored, row);
+                  expert[std::min(expert.size() - 1, static_cast<size_t>(p.index - kHandover))],
+                  scored, row);
       result.rows.push_back(row);
       previous = std::move(scored);
     }
@@ -292,12 +311,13 @@ ClosedLoopResult RunClosedLoop(const scenarios::Scenario& scenario, const WorldF
     const core::Scene& first = plans.front().scene;
     // The map of the plan made at (or last before) timeline index k.
     auto plan_at = [&](int k) -> const core::Scene& {
-      return plans[std::min(plans.size() - 1, static_cast<size_t>((k - kHandover) / kReplanSteps))].scene;
+      return plans[std::min(plans.size() - 1, static_cast<size_t>((k - kHandover) / kReplanSteps))]
+          .scene;
     };
     for (int w = kHandover; w < kHandover + plan_steps; w += kHorizon) {
       const core::Scene& at = plan_at(w);
-      core::Scene window = AssembleScene({"window", core::SceneKind::kSynthetic, false, false}, timeline, w,
-                                         at.map, at.route.roadblocks);
+      core::Scene window = AssembleScene({"window", core::SceneKind::kSynthetic, false, false},
+                                         timeline, w, at.map, at.route.roadblocks);
       window.route.centerline = at.route.centerline;
       metrics::SceneContext ctx(window, metrics::EpdmsConfig{});
       const metrics::RawScores raw = metrics::EvaluateTracked(ctx, Driven(timeline, w), false);
@@ -311,16 +331,21 @@ ClosedLoopResult RunClosedLoop(const scenarios::Scenario& scenario, const WorldF
         for (int k = plans[p].index; k < plans[p].index + kReplanSteps; ++k) {
           const core::Pose2& e = timeline[k].ego.rear_axle;
           const core::Quad box = metrics::EgoBox(v, e.x, e.y, e.heading);
-          if (metrics::ComputeEgoArea(ctx, box, EgoCenter(e)).non_drivable) out.off_road_s += kStepS;
+          if (metrics::ComputeEgoArea(ctx, box, EgoCenter(e)).non_drivable)
+            out.off_road_s += kStepS;
         }
       }
       metrics::SceneContext ctx(first, metrics::EpdmsConfig{});
       const core::Polyline& line = ctx.centerline();
-      out.progress_m = std::max(0.0, line.Project(EgoCenter(timeline[kHandover + plan_steps].ego.rear_axle)) -
-                                         line.Project(EgoCenter(timeline[kHandover].ego.rear_axle)));
+      out.progress_m =
+          std::max(0.0, line.Project(EgoCenter(timeline[kHandover + plan_steps].ego.rear_axle)) -
+                            line.Project(EgoCenter(timeline[kHandover].ego.rear_axle)));
       out.expert_progress_m =
-          std::max(0.0, line.Project(EgoCenter(expert.back().ego.rear_axle)) - line.Project(EgoCenter(expert.front().ego.rear_axle)));
-      out.route_completion = out.expert_progress_m > 1e-6 ? std::min(1.0, out.progress_m / out.expert_progress_m) : 1.0;
+          std::max(0.0, line.Project(EgoCenter(expert.back().ego.rear_axle)) -
+                            line.Project(EgoCenter(expert.front().ego.rear_axle)));
+      out.route_completion = out.expert_progress_m > 1e-6
+                                 ? std::min(1.0, out.progress_m / out.expert_progress_m)
+                                 : 1.0;
     }
     out.cls = metrics::ClosedLoopScore(ClsDrive(timeline, kHandover, plan_steps, plans, expert));
     result.metrics_s += Seconds(t_metrics);

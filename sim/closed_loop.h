@@ -32,7 +32,7 @@ struct ClosedLoopResult {
   DrivenOutcome outcome;
   bool harness_failure = false;
   std::string error;
-  double simulated_s = 0.0;    // closed-loop time driven
+  double simulated_s = 0.0;  // closed-loop time driven
   double wall_s = 0.0;
   double sim_s = 0.0, planner_s = 0.0, metrics_s = 0.0, render_s = 0.0;
 };

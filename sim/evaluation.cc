@@ -3,25 +3,25 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <array>
 #include <cctype>
 #include <chrono>
 #include <cmath>
-#include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <functional>
-#include <sstream>
 #include <map>
 #include <optional>
 #include <random>
+#include <sstream>
 #include <stdexcept>
 
 #include "core/error.h"
 #include "core/scene_io.h"
+#include "metrics/route_centerline.h"
 #include "planner/pdm_closed.h"
 #include "sim/expert_drive.h"
-#include "metrics/route_centerline.h"
 #include "sim/scene_assembly.h"
 
 namespace gtrs::sim {
@@ -31,7 +31,8 @@ namespace {
 using Clock = std::chrono::steady_clock;
 constexpr int kHorizon = core::kHorizonSteps;
 // Indices into the expert timeline, which starts at t0 - 2.0 s.
-constexpr int kPrev = 15, kNow = 20, kFollowPrev = 55, kFollowNow = 60, kExpertEnd = kFollowNow + 1 + kHorizon;
+constexpr int kPrev = 15, kNow = 20, kFollowPrev = 55, kFollowNow = 60,
+              kExpertEnd = kFollowNow + 1 + kHorizon;
 
 // A file-name-safe form of a scenario name.
 std::string Safe(const std::string& name) {
@@ -41,11 +42,14 @@ std::string Safe(const std::string& name) {
   return out;
 }
 
-double Seconds(Clock::time_point a) { return std::chrono::duration<double>(Clock::now() - a).count(); }
+double Seconds(Clock::time_point a) {
+  return std::chrono::duration<double>(Clock::now() - a).count();
+}
 
 core::Vec2 EgoCenter(const EgoSnapshot& e) {
   const double d = core::VehicleParams{}.rear_axle_to_center();
-  return {e.rear_axle.x + d * std::cos(e.rear_axle.heading), e.rear_axle.y + d * std::sin(e.rear_axle.heading)};
+  return {e.rear_axle.x + d * std::cos(e.rear_axle.heading),
+          e.rear_axle.y + d * std::sin(e.rear_axle.heading)};
 }
 
 void FillCenterline(core::Scene* scene) {
@@ -90,7 +94,8 @@ void CheckPlan(const core::Trajectory& plan) {
                         (plan.poses.size() == 8 && std::abs(plan.interval - 0.5) < 1e-9);
   if (!shape_ok)
     throw std::runtime_error("plan has " + std::to_string(plan.poses.size()) + " poses at " +
-                             std::to_string(plan.interval) + " s; expected 40 at 0.1 s or 8 at 0.5 s");
+                             std::to_string(plan.interval) +
+                             " s; expected 40 at 0.1 s or 8 at 0.5 s");
   for (size_t i = 0; i < plan.poses.size(); ++i) {
     const core::Pose2& p = plan.poses[i];
     if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.heading))
@@ -127,9 +132,11 @@ void InChild(const std::filesystem::path& out, const std::function<void()>& work
     std::ifstream in(out / "error.txt");
     std::stringstream ss;
     ss << in.rdbuf();
-    const std::string why = ss.str().empty() ? (WIFSIGNALED(status) ? "killed by signal " + std::to_string(WTERMSIG(status))
-                                                                     : "failed")
-                                             : ss.str();
+    const std::string why =
+        ss.str().empty()
+            ? (WIFSIGNALED(status) ? "killed by signal " + std::to_string(WTERMSIG(status))
+                                   : "failed")
+            : ss.str();
     if (why.find("SimulatorError: ") == 0) throw SimulatorError(why.substr(16));
     throw SimulatorError("rollout worker: " + why);
   }
@@ -147,8 +154,12 @@ struct Meta {
 void WriteMeta(const std::filesystem::path& path, const Meta& m) {
   std::ofstream out(path);
   out.precision(17);
-  out << m.failed << "\n" << m.failure.size() << "\n" << m.failure << "\n" << m.start.x << " " << m.start.y << "\n"
- << m.sim_s << " " << m.planner_s << " " << m.metrics_s << " " << m.render_s << "\n" << m.plan.interval << " " << m.plan.poses.size() << "\n";
+  out << m.failed << "\n"
+      << m.failure.size() << "\n"
+      << m.failure << "\n"
+      << m.start.x << " " << m.start.y << "\n"
+      << m.sim_s << " " << m.planner_s << " " << m.metrics_s << " " << m.render_s << "\n"
+      << m.plan.interval << " " << m.plan.poses.size() << "\n";
   for (const core::Pose2& p : m.plan.poses) out << p.x << " " << p.y << " " << p.heading << "\n";
 }
 
@@ -160,7 +171,8 @@ Meta ReadMeta(const std::filesystem::path& path) {
   in.get();
   m.failure.resize(len);
   in.read(m.failure.data(), static_cast<std::streamsize>(len));
-  in >> m.start.x >> m.start.y >> m.sim_s >> m.planner_s >> m.metrics_s >> m.render_s >> m.plan.interval >> n;
+  in >> m.start.x >> m.start.y >> m.sim_s >> m.planner_s >> m.metrics_s >> m.render_s >>
+      m.plan.interval >> n;
   m.plan.poses.resize(n);
   for (core::Pose2& p : m.plan.poses) in >> p.x >> p.y >> p.heading;
   if (!in) throw SimulatorError("rollout worker left an unreadable result: " + path.string());
@@ -212,7 +224,8 @@ ScenarioResult RunTwoStage(const scenarios::Scenario& scenario, const WorldFacto
   result.scenario = scenario.name;
   const std::string a_token = scenario.name + "/a", b_token = scenario.name + "/b";
   namespace fs = std::filesystem;
-  const fs::path dir = (options.checkpoint_dir.empty() ? fs::temp_directory_path() : fs::path(options.checkpoint_dir)) /
+  const fs::path dir = (options.checkpoint_dir.empty() ? fs::temp_directory_path()
+                                                       : fs::path(options.checkpoint_dir)) /
                        ("gtrs_" + std::to_string(::getpid()) + "_" + Safe(scenario.name));
   try {
     fs::create_directories(dir);
@@ -237,12 +250,14 @@ ScenarioResult RunTwoStage(const scenarios::Scenario& scenario, const WorldFacto
                                   plan_scene->kind == core::SceneKind::kSynthetic);
       meta->failed = o.failed;
       meta->failure = o.failure;
-      meta->plan = o.failed ? *plan_scene->pdm_closed : o.plan;  // a failed plan: the ego still has to move
+      meta->plan =
+          o.failed ? *plan_scene->pdm_closed : o.plan;  // a failed plan: the ego still has to move
       meta->planner_s += o.seconds;
       meta->render_s += o.render_seconds;
     };
     // Drives the tracked `plan` for 4 s from the world's current state.
-    auto roll_out = [&](const core::Scene& from, const core::Trajectory& plan, std::vector<Snapshot>* timeline, Meta* meta) {
+    auto roll_out = [&](const core::Scene& from, const core::Trajectory& plan,
+                        std::vector<Snapshot>* timeline, Meta* meta) {
       auto t = Clock::now();
       metrics::TrajectoryScorer tracker(from, score_options.config);
       metrics::TrackedStates st;
@@ -270,10 +285,13 @@ ScenarioResult RunTwoStage(const scenarios::Scenario& scenario, const WorldFacto
       std::seed_seq seq{static_cast<uint64_t>(scenario.seed), static_cast<uint64_t>(i)};
       std::mt19937_64 rng(seq);
       std::uniform_real_distribution<double> u(-1.0, 1.0);
-      offsets.push_back({u(rng) * options.perturb_longitudinal_m, u(rng) * options.perturb_lateral_m,
-                         u(rng) * options.perturb_heading_rad, u(rng) * options.perturb_speed_mps});
+      offsets.push_back({u(rng) * options.perturb_longitudinal_m,
+                         u(rng) * options.perturb_lateral_m, u(rng) * options.perturb_heading_rad,
+                         u(rng) * options.perturb_speed_mps});
     }
-    auto follow_dir = [&](int g, int i) { return dir / ("f" + std::to_string(i) + (g == kFollowNow ? "_now" : "_prev")); };
+    auto follow_dir = [&](int g, int i) {
+      return dir / ("f" + std::to_string(i) + (g == kFollowNow ? "_now" : "_prev"));
+    };
     auto follow_token = [&](int g, int i) {
       return scenario.name + "/f" + std::to_string(i) + (g == kFollowNow ? "/now" : "/prev");
     };
@@ -290,7 +308,8 @@ ScenarioResult RunTwoStage(const scenarios::Scenario& scenario, const WorldFacto
       if ((k == kPrev || k == kNow) && options.reactive && !expert_planner) {
         const fs::path out = dir / (k == kPrev ? "b" : "a");
         InChild(out, [&, k, out] {
-          const SceneSpec spec{k == kPrev ? b_token : a_token, core::SceneKind::kOriginal, true, false};
+          const SceneSpec spec{k == kPrev ? b_token : a_token, core::SceneKind::kOriginal, true,
+                               false};
           core::Scene plan_scene = PlanningScene(spec, expert[k], maps[k], routes[k]);
           for (int h = -15; h <= 0; h += 5) {
             const EgoSnapshot& e = expert[k + h].ego;
@@ -340,8 +359,9 @@ ScenarioResult RunTwoStage(const scenarios::Scenario& scenario, const WorldFacto
               plan_on(&plan_scene, &meta);
               if (options.reactive) roll_out(plan_scene, meta.plan, &timeline, &meta);
             }
-            core::Scene scene = options.reactive || expert_planner ? AssembleScene(spec, timeline, 0, map, route)
-                                                                   : plan_scene;  // replay: built by the parent
+            core::Scene scene = options.reactive || expert_planner
+                                    ? AssembleScene(spec, timeline, 0, map, route)
+                                    : plan_scene;  // replay: built by the parent
             scene.route.centerline = plan_scene.route.centerline;
             scene.pdm_closed = plan_scene.pdm_closed;
             write_result(out, scene, meta);
@@ -402,7 +422,8 @@ ScenarioResult RunTwoStage(const scenarios::Scenario& scenario, const WorldFacto
       if (!options.reactive && !expert_planner) {
         // Log replay: traffic as in the expert run after the placement step.
         const SceneSpec spec{follow_token(g, i), core::SceneKind::kSynthetic, false, false};
-        core::Scene replay = AssembleScene(spec, expert, g + 1, p.scene.map, p.scene.route.roadblocks);
+        core::Scene replay =
+            AssembleScene(spec, expert, g + 1, p.scene.map, p.scene.route.roadblocks);
         replay.ego = p.scene.ego;
         replay.route = p.scene.route;
         replay.pdm_closed = p.scene.pdm_closed;
@@ -431,7 +452,8 @@ ScenarioResult RunTwoStage(const scenarios::Scenario& scenario, const WorldFacto
       if (now.failed || prev.failed) {
         // No EC without both plans; a failed plan scores 0.
         *s_now = now.failed ? Failed() : metrics::ScoreScene(now.scene, raw_options).candidates[0];
-        *s_prev = prev.failed ? Failed() : metrics::ScoreScene(prev.scene, raw_options).candidates[0];
+        *s_prev =
+            prev.failed ? Failed() : metrics::ScoreScene(prev.scene, raw_options).candidates[0];
         s_now->ec = s_prev->ec = 0.0;
         if (!now.failed) {
           s_now->epdms = metrics::CombineEpdms(*s_now, w);
@@ -483,8 +505,10 @@ ScenarioResult RunTwoStage(const scenarios::Scenario& scenario, const WorldFacto
     result.rows.push_back(row(b, group.previous, 1, 1.0));
     result.rows.push_back(row(a, group.now, 1, 1.0));
     for (int i = 0; i < scenario.followups; ++i) {
-      result.rows.push_back(row(fprev[i].planned, group.followups_previous[i].scores, 2, agg.groups[0].weights_previous[i]));
-      result.rows.push_back(row(fnow[i].planned, group.followups_now[i].scores, 2, agg.groups[0].weights_now[i]));
+      result.rows.push_back(row(fprev[i].planned, group.followups_previous[i].scores, 2,
+                                agg.groups[0].weights_previous[i]));
+      result.rows.push_back(
+          row(fnow[i].planned, group.followups_now[i].scores, 2, agg.groups[0].weights_now[i]));
     }
   } catch (const core::InputError& e) {
     result.harness_failure = true;
@@ -505,12 +529,14 @@ ScenarioResult RunTwoStage(const scenarios::Scenario& scenario, const WorldFacto
 
 namespace gtrs::sim {
 
-std::vector<core::Scene> StageOneScenes(const scenarios::Scenario& scenario, const WorldFactory& open_world,
+std::vector<core::Scene> StageOneScenes(const scenarios::Scenario& scenario,
+                                        const WorldFactory& open_world,
                                         const EvalOptions& options) {
-  const ExpertDrive drive = RecordExpertDrive(scenario, open_world, 0.0, {kPrev, kNow}, options.map_radius_m);
+  const ExpertDrive drive =
+      RecordExpertDrive(scenario, open_world, 0.0, {kPrev, kNow}, options.map_radius_m);
   std::vector<core::Scene> out;
-  for (const auto& [k, token] : std::vector<std::pair<int, std::string>>{{kPrev, scenario.name + "/b"},
-                                                                       {kNow, scenario.name + "/a"}}) {
+  for (const auto& [k, token] : std::vector<std::pair<int, std::string>>{
+           {kPrev, scenario.name + "/b"}, {kNow, scenario.name + "/a"}}) {
     core::Scene scene = ExpertFrame(drive, k, token);
     SetCandidate(&scene, *scene.pdm_closed);
     scene.candidates.names = {"pdm-closed"};

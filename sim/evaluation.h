@@ -34,7 +34,7 @@ namespace gtrs::sim {
 using CameraProvider = std::function<core::CameraViews(const core::Scene& scene, bool synthetic)>;
 
 struct EvalOptions {
-  bool reactive = true;        // false: log replay (non-reactive traffic)
+  bool reactive = true;  // false: log replay (non-reactive traffic)
   bool human_filter = true;
   double map_radius_m = 100.0;
   // Stage-2 start perturbations, uniform in [-x, x] (seeded by the scenario).
@@ -47,7 +47,7 @@ struct EvalOptions {
   // (planner::Planner::needs_cameras); `synthetic` is true for stage-2
   // follow-ups. Unset: such a planner's every plan fails.
   CameraProvider cameras;
-  std::string checkpoint_dir;     // where SUMO states go (default: a temp folder)
+  std::string checkpoint_dir;  // where SUMO states go (default: a temp folder)
   // Closed loop: when set, <dir>/<scenario>/plans.csv gets one row per plan
   // (ego pose, SUMO edge and lane, route, every sub-score and where and on
   // what it failed) and every plan that fails a sub-metric is written as
@@ -59,12 +59,12 @@ struct EvalOptions {
 struct SceneRow {
   std::string token;
   std::string scenario;
-  int stage = 1;              // 1 or 2
-  std::string group;          // the stage-1 scene a's token
-  double weight = 1.0;        // stage-2 endpoint weight, 1 for stage 1
+  int stage = 1;        // 1 or 2
+  std::string group;    // the stage-1 scene a's token
+  double weight = 1.0;  // stage-2 endpoint weight, 1 for stage 1
   metrics::MetricScores scores;
   bool planner_failure = false;
-  std::string failure;        // what went wrong, for planner failures
+  std::string failure;  // what went wrong, for planner failures
 };
 
 struct ScenarioResult {
@@ -74,7 +74,7 @@ struct ScenarioResult {
   bool harness_failure = false;  // the simulator failed: no scores at all
   std::string error;
   double sim_s = 0.0, planner_s = 0.0, metrics_s = 0.0;  // where the time went
-  double render_s = 0.0;                                  // camera views (sensor planners)
+  double render_s = 0.0;                                 // camera views (sensor planners)
 };
 
 // `open_world` starts the simulator for a scenario copy whose t0_s is the
@@ -109,7 +109,7 @@ namespace gtrs::sim {
 // drove them (log replay), each with its route centerline, PDM-Closed's
 // trajectory as `pdm_closed` and as the single candidate, and the expert's
 // future as `human`: what `gtrs-bench export-scenes` writes.
-std::vector<core::Scene> StageOneScenes(const scenarios::Scenario& scenario, const WorldFactory& open_world,
-                                        const EvalOptions& options);
+std::vector<core::Scene> StageOneScenes(const scenarios::Scenario& scenario,
+                                        const WorldFactory& open_world, const EvalOptions& options);
 
 }  // namespace gtrs::sim

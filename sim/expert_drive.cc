@@ -5,8 +5,8 @@
 #include <set>
 #include <unordered_map>
 
-#include "planner/pdm_closed.h"
 #include "metrics/route_centerline.h"
+#include "planner/pdm_closed.h"
 #include "sim/scene_assembly.h"
 
 namespace gtrs::sim {
@@ -18,7 +18,8 @@ constexpr int kHorizon = core::kHorizonSteps;
 
 core::Vec2 EgoCenter(const core::Pose2& rear_axle) {
   const double d = core::VehicleParams{}.rear_axle_to_center();
-  return {rear_axle.x + d * std::cos(rear_axle.heading), rear_axle.y + d * std::sin(rear_axle.heading)};
+  return {rear_axle.x + d * std::cos(rear_axle.heading),
+          rear_axle.y + d * std::sin(rear_axle.heading)};
 }
 
 core::Pose2 ToLocal(const core::Pose2& origin, const core::Pose2& p) {
@@ -29,8 +30,8 @@ core::Pose2 ToLocal(const core::Pose2& origin, const core::Pose2& p) {
 
 }  // namespace
 
-ExpertDrive RecordExpertDrive(const scenarios::Scenario& scenario, const WorldFactory& open_world, double until_s,
-                              const std::vector<int>& frames, double map_radius_m) {
+ExpertDrive RecordExpertDrive(const scenarios::Scenario& scenario, const WorldFactory& open_world,
+                              double until_s, const std::vector<int>& frames, double map_radius_m) {
   scenarios::Scenario handover = scenario;
   handover.t0_s = scenario.t0_s - kHandoverSteps * kStepS;
   std::unique_ptr<World> world = open_world(handover);
@@ -74,8 +75,8 @@ std::vector<core::Trajectory> DriveTrajectories(const std::vector<Snapshot>& tim
     for (const ObjectSnapshot& o : timeline[k].objects) {
       if (o.type != core::ObjectType::kVehicle) continue;
       const double back = 0.282 * o.length;
-      add(o.id, {o.center.x - back * std::cos(o.center.heading), o.center.y - back * std::sin(o.center.heading),
-                 o.center.heading});
+      add(o.id, {o.center.x - back * std::cos(o.center.heading),
+                 o.center.y - back * std::sin(o.center.heading), o.center.heading});
     }
   }
   std::vector<core::Trajectory> out;
@@ -86,7 +87,8 @@ std::vector<core::Trajectory> DriveTrajectories(const std::vector<Snapshot>& tim
       if (track[i + kHorizon].first != track[i].first + kHorizon) continue;  // a gap in view
       core::Trajectory t;
       t.interval = kStepS;
-      for (int j = 1; j <= kHorizon; ++j) t.poses.push_back(ToLocal(track[i].second, track[i + j].second));
+      for (int j = 1; j <= kHorizon; ++j)
+        t.poses.push_back(ToLocal(track[i].second, track[i + j].second));
       out.push_back(std::move(t));
     }
   }

@@ -27,8 +27,8 @@ struct ExpertDrive {
 // Drives the expert from t0 - 2 s to t0 + `until_s` + 4 s (so that a frame
 // at t0 + until_s has its 4-s future); maps and routes at `frames`
 // (timeline indices). Throws SimulatorError when the world fails.
-ExpertDrive RecordExpertDrive(const scenarios::Scenario& scenario, const WorldFactory& open_world, double until_s,
-                              const std::vector<int>& frames, double map_radius_m);
+ExpertDrive RecordExpertDrive(const scenarios::Scenario& scenario, const WorldFactory& open_world,
+                              double until_s, const std::vector<int>& frames, double map_radius_m);
 
 // The scene at frame `k` (one of those asked for): history, the expert's
 // future as human, the route centerline, PDM-Closed's trajectory as the EP

@@ -26,7 +26,8 @@ core::Trajectory EgoFuture(const std::vector<Snapshot>& timeline, int now) {
   core::Trajectory t;
   t.interval = 0.5;
   const core::Pose2& origin = timeline[now].ego.rear_axle;
-  for (int k = 1; k <= 8; ++k) t.poses.push_back(ToEgoFrame(origin, timeline[now + 5 * k].ego.rear_axle));
+  for (int k = 1; k <= 8; ++k)
+    t.poses.push_back(ToEgoFrame(origin, timeline[now + 5 * k].ego.rear_axle));
   return t;
 }
 
@@ -76,12 +77,14 @@ core::Scene AssembleScene(const SceneSpec& spec, const std::vector<Snapshot>& ti
   // Reach: the map radius plus the ego's travel over the horizon at its
   // current speed; an object's own motion is in its recorded states, and its
   // box may reach half its diagonal beyond its centre.
-  const double reach_m = spec.map_radius_m + kHorizon * core::kSceneDt * std::hypot(cur.ego.vx, cur.ego.vy);
+  const double reach_m =
+      spec.map_radius_m + kHorizon * core::kSceneDt * std::hypot(cur.ego.vx, cur.ego.vy);
   const core::Vec2 ego_xy{cur.ego.rear_axle.x, cur.ego.rear_axle.y};
   const auto within_reach = [&](const core::SceneObject& o) {
     const double half_diag = 0.5 * std::hypot(o.length, o.width);
     for (const core::ObjectState& st : o.states)
-      if (std::hypot(st.pose.x - ego_xy.x, st.pose.y - ego_xy.y) - half_diag <= reach_m) return true;
+      if (std::hypot(st.pose.x - ego_xy.x, st.pose.y - ego_xy.y) - half_diag <= reach_m)
+        return true;
     return false;
   };
   std::vector<core::SceneObject> kept;
@@ -100,7 +103,8 @@ core::Scene AssembleScene(const SceneSpec& spec, const std::vector<Snapshot>& ti
       if (!connectors.count(l.connector)) continue;
       core::TrafficLight& tl = lights[l.connector];
       tl.lane = l.connector;
-      if (tl.states.empty() || tl.states.back().state != l.state) tl.states.push_back({k * 0.1, l.state});
+      if (tl.states.empty() || tl.states.back().state != l.state)
+        tl.states.push_back({k * 0.1, l.state});
     }
   }
   for (auto& [id, tl] : lights) scene.traffic_lights.push_back(std::move(tl));

@@ -24,7 +24,7 @@ struct EgoSnapshot {
   core::Pose2 rear_axle;
   double vx = 0.0, vy = 0.0;  // rear axle, ego frame
   double ax = 0.0, ay = 0.0;
-  std::string edge;           // current SUMO edge and lane
+  std::string edge;  // current SUMO edge and lane
   int lane_index = 0;
 };
 
@@ -32,7 +32,7 @@ struct ObjectSnapshot {
   std::string id;
   core::ObjectType type = core::ObjectType::kVehicle;
   double length = 0.0, width = 0.0;
-  core::Pose2 center;     // box centre
+  core::Pose2 center;         // box centre
   double vx = 0.0, vy = 0.0;  // global frame
 };
 

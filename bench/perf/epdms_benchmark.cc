@@ -1,7 +1,8 @@
 // Scoring speed on the shipped example scene: a 3 x 3 grid city, 52 road
 // users, the GTRS authors' 8192-trajectory vocabulary as candidates.
 //
-//   build/bench/perf/epdms_benchmark --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+//   build/bench/perf/epdms_benchmark --benchmark_repetitions=5
+//   --benchmark_report_aggregates_only=true
 //
 // Reports candidates per second (items_per_second) for the whole scene
 // (tracking, every sub-metric, EP against PDM-Closed, human filter, EC) on 1
@@ -72,7 +73,8 @@ void BM_SubMetricsOnly(benchmark::State& state) {
   const core::CandidateSet& c = scene.candidates;
   std::vector<metrics::TrackedStates> tracked(c.size());
   for (int i = 0; i < c.size(); ++i)
-    scorer.Track(&c.poses[static_cast<size_t>(i) * c.num_poses], c.num_poses, c.interval, &tracked[i]);
+    scorer.Track(&c.poses[static_cast<size_t>(i) * c.num_poses], c.num_poses, c.interval,
+                 &tracked[i]);
   for (auto _ : state) {
     for (const auto& s : tracked) benchmark::DoNotOptimize(scorer.Evaluate(s));
   }

@@ -2,7 +2,8 @@
 // users, 105 lanes within 100 m), on one core (the renderer never uses
 // more):
 //
-//   build/bench/perf/render_benchmark --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+//   build/bench/perf/render_benchmark --benchmark_repetitions=5
+//   --benchmark_report_aggregates_only=true
 //
 // Reports stitched front views per second (items_per_second) at the default
 // 512 x 128 and the paper's 2048 x 512, with 2x supersampling (the default)
@@ -42,8 +43,13 @@ void BM_StitchedFront(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations());
 }
-BENCHMARK(BM_StitchedFront)->Args({512, 2})->Args({512, 1})->Args({2048, 2})->Args({2048, 1})
-    ->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_StitchedFront)
+    ->Args({512, 2})
+    ->Args({512, 1})
+    ->Args({2048, 2})
+    ->Args({2048, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 void BM_SceneMesh(benchmark::State& state) {
   for (auto _ : state) {

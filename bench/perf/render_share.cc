@@ -38,17 +38,20 @@ class PdmClosedWithCameras : public gtrs::planner::Planner {
 }  // namespace
 
 int main(int argc, char** argv) {
-  gtrs::bench::RegisterPlanner("pdm-closed-with-cameras", [] { return std::make_unique<PdmClosedWithCameras>(); });
+  gtrs::bench::RegisterPlanner("pdm-closed-with-cameras",
+                               [] { return std::make_unique<PdmClosedWithCameras>(); });
   gtrs::bench::RunArgs args;
-  args.suite_path = argc > 1 ? argv[1] : std::string(GTRS_SOURCE_DIR) + "/scenarios/suites/default.json";
+  args.suite_path =
+      argc > 1 ? argv[1] : std::string(GTRS_SOURCE_DIR) + "/scenarios/suites/default.json";
   args.jobs = argc > 2 ? std::atoi(argv[2]) : 1;
   args.limit = argc > 3 ? std::atoi(argv[3]) : 0;
   PdmClosedWithCameras::back = argc > 4 && std::string(argv[4]) == "back";
   args.planner = "pdm-closed-with-cameras";
   args.out_dir = "results/benchmark_render_share";
   args.progress = false;
-  gtrs::bench::RunSuite(args, gtrs::scenarios::LoadSuite(args.suite_path),
-                        [](const gtrs::scenarios::Scenario& s) { return gtrs::sim::OpenSumoWorld(s); }, std::cout,
-                        std::cerr);
+  gtrs::bench::RunSuite(
+      args, gtrs::scenarios::LoadSuite(args.suite_path),
+      [](const gtrs::scenarios::Scenario& s) { return gtrs::sim::OpenSumoWorld(s); }, std::cout,
+      std::cerr);
   return 0;
 }

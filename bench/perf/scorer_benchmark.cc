@@ -2,7 +2,8 @@
 // planner/gtrs/configs/default.json: 512 x 128 view, d = 64, 2 decoder
 // layers), on 1 and 2 threads:
 //
-//   build/bench/perf/scorer_benchmark --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
+//   build/bench/perf/scorer_benchmark --benchmark_repetitions=3
+//   --benchmark_report_aggregates_only=true
 //
 // Scene latency at 1024, 2048 and 8192 candidates (arguments: candidates,
 // threads, candidate block; block 0 is full self-attention across the set,
@@ -43,10 +44,16 @@ void BM_ScoreScene(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
 }
 BENCHMARK(BM_ScoreScene)
-    ->Args({1024, 2, 0})->Args({2048, 2, 0})->Args({8192, 2, 0})
-    ->Args({2048, 2, 1024})->Args({8192, 2, 1024})->Args({16384, 2, 1024})
-    ->Args({2048, 1, 0})->Args({8192, 1, 1024})
-    ->Unit(benchmark::kMillisecond)->UseRealTime();
+    ->Args({1024, 2, 0})
+    ->Args({2048, 2, 0})
+    ->Args({8192, 2, 0})
+    ->Args({2048, 2, 1024})
+    ->Args({8192, 2, 1024})
+    ->Args({16384, 2, 1024})
+    ->Args({2048, 1, 0})
+    ->Args({8192, 1, 1024})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 // Arguments: vocabulary size (half kept per step), candidate block (0: the
 // kept half attends at once). 16384 / 1024 is GTRS's V_XL regime.
@@ -68,8 +75,16 @@ void BM_TrainStep(benchmark::State& state) {
   for (auto _ : state) trainer.Step(b);
   state.SetItemsProcessed(state.iterations() * 4);  // frames
 }
-BENCHMARK(BM_TrainStep)->Args({2048, 0})->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(5);
-BENCHMARK(BM_TrainStep)->Args({16384, 1024})->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
+BENCHMARK(BM_TrainStep)
+    ->Args({2048, 0})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(5);
+BENCHMARK(BM_TrainStep)
+    ->Args({16384, 1024})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(2);
 
 }  // namespace
 

@@ -70,7 +70,8 @@ double Number(const std::string& s, const std::string& where, const char* column
   double v = 0.0;
   const auto res = std::from_chars(s.data(), s.data() + s.size(), v);
   if (s.empty() || res.ec != std::errc() || res.ptr != s.data() + s.size())
-    throw core::InputError(where, std::string("column '") + column + "': not a number: '" + s + "'");
+    throw core::InputError(where,
+                           std::string("column '") + column + "': not a number: '" + s + "'");
   return v;
 }
 
@@ -84,16 +85,17 @@ nlohmann::ordered_json ReadJson(const fs::path& path) {
   try {
     return nlohmann::ordered_json::parse(text);
   } catch (const nlohmann::json::parse_error& e) {
-    throw core::InputError(path.string(), std::string("not valid JSON (cut short or edited?): ") + e.what());
+    throw core::InputError(path.string(),
+                           std::string("not valid JSON (cut short or edited?): ") + e.what());
   }
 }
 
 // `obj` has `key` of the given kind, else an error naming file and field path.
-void RequireField(const nlohmann::ordered_json& obj, const std::string& key, nlohmann::json::value_t type,
-                  const std::string& file, const std::string& path) {
+void RequireField(const nlohmann::ordered_json& obj, const std::string& key,
+                  nlohmann::json::value_t type, const std::string& file, const std::string& path) {
   const bool ok = obj.is_object() && obj.contains(key) &&
-                  (obj.at(key).type() == type ||
-                   (type == nlohmann::json::value_t::number_integer && obj.at(key).is_number_integer()));
+                  (obj.at(key).type() == type || (type == nlohmann::json::value_t::number_integer &&
+                                                  obj.at(key).is_number_integer()));
   core::Require(ok, file + ": " + path + key, "missing or of the wrong type");
 }
 
@@ -109,7 +111,8 @@ std::string ScenesCsv(const std::vector<sim::SceneRow>& rows) {
       const std::optional<double> v = metrics::Get(row.scores, info.metric);
       os << ',' << (v ? FormatNumber(*v) : "");
     }
-    os << ',' << (row.planner_failure ? 1 : 0) << ',' << (row.failure.empty() ? "" : Quoted(row.failure)) << '\n';
+    os << ',' << (row.planner_failure ? 1 : 0) << ','
+       << (row.failure.empty() ? "" : Quoted(row.failure)) << '\n';
   }
   return os.str();
 }
@@ -130,7 +133,8 @@ std::vector<sim::SceneRow> ParseScenesCsv(const std::string& text, const std::st
     sim::SceneRow r;
     r.token = f[0];
     r.scenario = f[1];
-    core::Require(f[2] == "1" || f[2] == "2", at, "column 'stage': expected 1 or 2, got '" + f[2] + "'");
+    core::Require(f[2] == "1" || f[2] == "2", at,
+                  "column 'stage': expected 1 or 2, got '" + f[2] + "'");
     r.stage = f[2] == "1" ? 1 : 2;
     r.group = f[3];
     r.weight = Number(f[4], at, "weight");
@@ -143,7 +147,8 @@ std::vector<sim::SceneRow> ParseScenesCsv(const std::string& text, const std::st
         metrics::Set(r.scores, info.metric, Number(cell, at, info.key));
       }
     }
-    core::Require(f[k] == "0" || f[k] == "1", at, "column 'planner_failure': expected 0 or 1, got '" + f[k] + "'");
+    core::Require(f[k] == "0" || f[k] == "1", at,
+                  "column 'planner_failure': expected 0 or 1, got '" + f[k] + "'");
     r.planner_failure = f[k] == "1";
     r.failure = f[k + 1];
     rows.push_back(std::move(r));
@@ -167,7 +172,8 @@ RunFolder ReadRunFolder(const std::string& dir) {
   run.manifest = ReadJson(manifest);
   using T = nlohmann::json::value_t;
   RequireField(run.manifest, "suite", T::object, manifest, "");
-  for (const char* k : {"name", "hash"}) RequireField(run.manifest["suite"], k, T::string, manifest, "suite.");
+  for (const char* k : {"name", "hash"})
+    RequireField(run.manifest["suite"], k, T::string, manifest, "suite.");
   RequireField(run.manifest, "planner", T::object, manifest, "");
   RequireField(run.manifest["planner"], "name", T::string, manifest, "planner.");
   RequireField(run.manifest, "options", T::object, manifest, "");

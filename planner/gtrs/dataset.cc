@@ -8,9 +8,9 @@
 
 #include "core/error.h"
 #include "core/files.h"
+#include "core/png.h"
 #include "core/sha256.h"
 #include "planner/gtrs/json_file.h"
-#include "core/png.h"
 
 namespace gtrs::dataset {
 
@@ -46,7 +46,8 @@ class In {
  public:
   In(const char* p, size_t n, std::string where) : p_(p), end_(p + n), where_(std::move(where)) {}
   void Bytes(void* out, size_t n) {
-    if (static_cast<size_t>(end_ - p_) < n) throw core::InputError(where_, "truncated: a record ends early");
+    if (static_cast<size_t>(end_ - p_) < n)
+      throw core::InputError(where_, "truncated: a record ends early");
     std::memcpy(out, p_, n);
     p_ += n;
   }
@@ -69,7 +70,8 @@ class In {
     return s;
   }
   void Skip(size_t n) {
-    if (static_cast<size_t>(end_ - p_) < n) throw core::InputError(where_, "truncated: a record ends early");
+    if (static_cast<size_t>(end_ - p_) < n)
+      throw core::InputError(where_, "truncated: a record ends early");
     p_ += n;
   }
   bool done() const { return p_ == end_; }
@@ -138,13 +140,19 @@ ShardHeader ReadHeader(In& in, const std::string& path) {
 }  // namespace
 
 uint16_t ToHalf(float value) { return Eigen::numext::bit_cast<uint16_t>(Eigen::half(value)); }
-float FromHalf(uint16_t bits) { return static_cast<float>(Eigen::numext::bit_cast<Eigen::half>(bits)); }
+float FromHalf(uint16_t bits) {
+  return static_cast<float>(Eigen::numext::bit_cast<Eigen::half>(bits));
+}
 
 float Frame::Label(size_t view, size_t candidate, int metric) const {
   return FromHalf(views.at(view).labels.at(candidate * kNumLabels + metric));
 }
-core::Image Frame::Front(size_t view) const { return core::DecodePng(views.at(view).front_png, token + ": front"); }
-core::Image Frame::Back(size_t view) const { return core::DecodePng(views.at(view).back_png, token + ": back"); }
+core::Image Frame::Front(size_t view) const {
+  return core::DecodePng(views.at(view).front_png, token + ": front");
+}
+core::Image Frame::Back(size_t view) const {
+  return core::DecodePng(views.at(view).back_png, token + ": back");
+}
 core::LabelImage Frame::Bev(size_t view) const {
   return core::DecodeLabelPng(views.at(view).bev_png, 0.0, token + ": bev");
 }
@@ -199,7 +207,10 @@ void WriteManifest(const std::string& dir, const Manifest& m) {
                   {"back_view", m.back_view}};
   nlohmann::ordered_json shards = nlohmann::ordered_json::array();
   for (const ShardEntry& s : m.shards)
-    shards.push_back({{"scenario", s.scenario}, {"file", s.file}, {"frames", s.frames}, {"bytes", s.bytes},
+    shards.push_back({{"scenario", s.scenario},
+                      {"file", s.file},
+                      {"frames", s.frames},
+                      {"bytes", s.bytes},
                       {"sha256", s.sha256}});
   j["shards"] = shards;
   core::WriteFileAtomic((fs::path(dir) / "dataset.json").string(), j.dump(1) + "\n");
@@ -211,7 +222,8 @@ Manifest ReadManifest(const std::string& dir) {
   try {
     Manifest m;
     m.format = j.at("format");
-    core::Require(m.format == kDatasetFormat, path, "format " + m.format + ", expected " + kDatasetFormat);
+    core::Require(m.format == kDatasetFormat, path,
+                  "format " + m.format + ", expected " + kDatasetFormat);
     m.suite_name = j.at("suite").at("name");
     m.suite_hash = j.at("suite").at("hash");
     m.vocab_file = j.at("vocabulary").at("file");
@@ -225,7 +237,8 @@ Manifest ReadManifest(const std::string& dir) {
     m.view_height = o.at("view_size").at(1);
     m.back_view = o.at("back_view");
     for (const auto& s : j.at("shards"))
-      m.shards.push_back({s.at("scenario"), s.at("file"), s.at("frames"), s.at("bytes"), s.at("sha256")});
+      m.shards.push_back(
+          {s.at("scenario"), s.at("file"), s.at("frames"), s.at("bytes"), s.at("sha256")});
     return m;
   } catch (const nlohmann::json::exception& e) {
     throw core::InputError(path, std::string("missing or mistyped field: ") + e.what());
@@ -242,7 +255,8 @@ Reader Reader::Open(const std::string& dir, const Expected& expected) {
   if (!expected_vocab_hash.empty())
     core::Require(r.manifest_.vocab_hash == expected_vocab_hash, manifest_path,
                   "labelled with vocabulary " + r.manifest_.vocab_hash.substr(0, 12) + "... (" +
-                      r.manifest_.vocab_file + "), not the given one " + expected_vocab_hash.substr(0, 12) + "...");
+                      r.manifest_.vocab_file + "), not the given one " +
+                      expected_vocab_hash.substr(0, 12) + "...");
   if (!expected.suite_hash.empty())
     core::Require(r.manifest_.suite_hash == expected.suite_hash, manifest_path,
                   "collected from suite " + r.manifest_.suite_name + " with hash " +
@@ -255,10 +269,11 @@ Reader Reader::Open(const std::string& dir, const Expected& expected) {
     const uintmax_t size = fs::file_size(path, ec);
     core::Require(!ec, path, "shard missing");
     core::Require(size == e.bytes, path,
-                  "has " + std::to_string(size) + " bytes, the manifest says " + std::to_string(e.bytes) +
-                      " (truncated or rewritten)");
+                  "has " + std::to_string(size) + " bytes, the manifest says " +
+                      std::to_string(e.bytes) + " (truncated or rewritten)");
     if (verify)
-      core::Require(core::Sha256Hex(core::ReadFileBytes(path)) == e.sha256, path, "SHA-256 differs from the manifest's");
+      core::Require(core::Sha256Hex(core::ReadFileBytes(path)) == e.sha256, path,
+                    "SHA-256 differs from the manifest's");
     // The index needs the header and each record's length only: seek past the records.
     std::ifstream file(path, std::ios::binary);
     char head[8 + 3 * sizeof(uint32_t)];
@@ -273,15 +288,16 @@ Reader Reader::Open(const std::string& dir, const Expected& expected) {
     for (uint32_t i = 0; i < h.frames; ++i) {
       uint64_t n = 0;
       file.read(reinterpret_cast<char*>(&n), sizeof n);
-      core::Require(static_cast<bool>(file) && offset + sizeof n + n <= size, path, "truncated: a record ends early");
+      core::Require(static_cast<bool>(file) && offset + sizeof n + n <= size, path,
+                    "truncated: a record ends early");
       r.index_.push_back({s, offset + sizeof n, n});
       offset += sizeof n + n;
       file.seekg(static_cast<std::streamoff>(offset));
     }
     char end[8];
     file.read(end, 8);
-    core::Require(static_cast<bool>(file) && std::memcmp(end, kEnd, 8) == 0 && offset + 8 == size, path,
-                  "truncated or over-long shard");
+    core::Require(static_cast<bool>(file) && std::memcmp(end, kEnd, 8) == 0 && offset + 8 == size,
+                  path, "truncated or over-long shard");
   }
   return r;
 }
@@ -294,9 +310,11 @@ Frame Reader::Get(size_t i) const {
   in.seekg(static_cast<std::streamoff>(w.offset));
   std::string rec(w.bytes, '\0');
   in.read(rec.data(), static_cast<std::streamsize>(w.bytes));
-  core::Require(static_cast<bool>(in), path, "truncated: frame " + std::to_string(i) + " cannot be read");
+  core::Require(static_cast<bool>(in), path,
+                "truncated: frame " + std::to_string(i) + " cannot be read");
   In r(rec.data(), rec.size(), path);
-  return DecodeFrame(r, manifest_.candidates, static_cast<uint32_t>(manifest_.rotations_deg.size() + 1));
+  return DecodeFrame(r, manifest_.candidates,
+                     static_cast<uint32_t>(manifest_.rotations_deg.size() + 1));
 }
 
 }  // namespace gtrs::dataset

@@ -44,16 +44,16 @@ inline constexpr std::array<const char*, kNumLabels> kLabelNames = [] {
 struct FrameView {
   double rotation_deg = 0.0;  // the rig's yaw; labels are for the vocabulary in that frame
   std::vector<uint8_t> front_png, back_png, bev_png;  // back may be empty
-  std::vector<uint16_t> labels;  // float16 bits, candidates x kNumLabels
+  std::vector<uint16_t> labels;                       // float16 bits, candidates x kNumLabels
 };
 
 struct Frame {
   std::string token, scenario;
-  double time_s = 0.0;                 // simulation time of the frame
+  double time_s = 0.0;                            // simulation time of the frame
   double vx = 0.0, vy = 0.0, ax = 0.0, ay = 0.0;  // ego status, rear axle, ego frame
-  int command = 3;                     // planner::DrivingCommand
-  std::vector<core::Pose2> future;     // the expert's 8 poses at 0.5 s, ego frame
-  std::vector<FrameView> views;        // views[0] is the unrotated rig
+  int command = 3;                                // planner::DrivingCommand
+  std::vector<core::Pose2> future;                // the expert's 8 poses at 0.5 s, ego frame
+  std::vector<FrameView> views;                   // views[0] is the unrotated rig
 
   float Label(size_t view, size_t candidate, int metric) const;
   core::Image Front(size_t view) const;

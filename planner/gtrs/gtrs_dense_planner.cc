@@ -1,11 +1,10 @@
 #include "planner/gtrs/gtrs_dense_planner.h"
 
-#include "planner/gtrs/scorer_net.h"
-
 #include <filesystem>
 
 #include "core/error.h"
 #include "planner/driving_command.h"
+#include "planner/gtrs/scorer_net.h"
 #include "planner/gtrs/train_run.h"
 #include "planner/gtrs/vocabulary.h"
 
@@ -22,16 +21,20 @@ struct GtrsDensePlanner::State {
 GtrsDensePlanner::GtrsDensePlanner(const GtrsDenseOptions& o) {
   core::Require(!o.checkpoint_dir.empty(), "gtrs-dense", "a checkpoint folder is required");
   core::Require(!o.vocab_path.empty(), "gtrs-dense", "a vocabulary file is required");
-  core::Require(o.candidate_block >= -1, "gtrs-dense", "the candidate block must be -1 (as trained), 0 (whole set) or a size");
+  core::Require(o.candidate_block >= -1, "gtrs-dense",
+                "the candidate block must be -1 (as trained), 0 (whole set) or a size");
   ConfigureRuntime(o.threads);
   const vocab::Vocabulary v = vocab::ReadVocabulary(o.vocab_path);
-  Checkpoint checkpoint =
-      std::filesystem::is_regular_file(o.checkpoint_dir)
-          ? Checkpoint{Scorer::LoadTorchScript(o.checkpoint_dir, o.torchscript_width, o.torchscript_height)}
-          : LoadCheckpoint(o.checkpoint_dir);
+  Checkpoint checkpoint = std::filesystem::is_regular_file(o.checkpoint_dir)
+                              ? Checkpoint{Scorer::LoadTorchScript(
+                                    o.checkpoint_dir, o.torchscript_width, o.torchscript_height)}
+                              : LoadCheckpoint(o.checkpoint_dir);
   const int block = o.candidate_block >= 0 ? o.candidate_block : checkpoint.trained_candidates;
-  state_ = std::make_unique<State>(State{std::move(checkpoint), SelectionWeights::Named(o.variant),
-                                         std::vector<float>(v.poses.begin(), v.poses.end()), {}, block});
+  state_ = std::make_unique<State>(State{std::move(checkpoint),
+                                         SelectionWeights::Named(o.variant),
+                                         std::vector<float>(v.poses.begin(), v.poses.end()),
+                                         {},
+                                         block});
 }
 
 int GtrsDensePlanner::candidate_block() const { return state_->block; }
@@ -39,28 +42,34 @@ int GtrsDensePlanner::candidate_block() const { return state_->block; }
 GtrsDensePlanner::~GtrsDensePlanner() = default;
 
 void GtrsDensePlanner::SetExtraCandidates(const core::CandidateSet& extra) {
-  core::Require(extra.num_poses == core::kHorizonSteps && std::abs(extra.interval - 0.1) < 1e-9, "gtrs-dense",
-                "extra candidates must have 40 poses at 0.1 s");
+  core::Require(extra.num_poses == core::kHorizonSteps && std::abs(extra.interval - 0.1) < 1e-9,
+                "gtrs-dense", "extra candidates must have 40 poses at 0.1 s");
   state_->extra.clear();
   for (const core::Pose2& p : extra.poses)
-    state_->extra.insert(state_->extra.end(), {static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.heading)});
+    state_->extra.insert(state_->extra.end(), {static_cast<float>(p.x), static_cast<float>(p.y),
+                                               static_cast<float>(p.heading)});
 }
 
-size_t GtrsDensePlanner::candidate_count() const { return (state_->vocabulary.size() + state_->extra.size()) / 120; }
+size_t GtrsDensePlanner::candidate_count() const {
+  return (state_->vocabulary.size() + state_->extra.size()) / 120;
+}
 
 core::Trajectory GtrsDensePlanner::Plan(const planner::PlannerInput& input) {
-  if (!input.cameras || input.cameras->front.empty()) throw std::runtime_error("gtrs-dense needs the front view");
+  if (!input.cameras || input.cameras->front.empty())
+    throw std::runtime_error("gtrs-dense needs the front view");
   const ScorerConfig& sc = state_->checkpoint.scorer.config();
-  if (input.cameras->front.width != sc.image_width || input.cameras->front.height != sc.image_height)
+  if (input.cameras->front.width != sc.image_width ||
+      input.cameras->front.height != sc.image_height)
     throw std::runtime_error("gtrs-dense was trained on " + std::to_string(sc.image_width) + "x" +
                              std::to_string(sc.image_height) + " views, got " +
                              std::to_string(input.cameras->front.width) + "x" +
-                             std::to_string(input.cameras->front.height) + " (run with --view-size)");
+                             std::to_string(input.cameras->front.height) +
+                             " (run with --view-size)");
   const core::Scene& scene = input.scene;
   ScorerInput in;
   in.image_chw = core::ToChwFloat(input.cameras->front);
-  in.status = StatusVector(static_cast<int>(planner::CommandFromRoute(scene)), scene.ego.vx, scene.ego.vy,
-                           scene.ego.ax, scene.ego.ay);
+  in.status = StatusVector(static_cast<int>(planner::CommandFromRoute(scene)), scene.ego.vx,
+                           scene.ego.vy, scene.ego.ax, scene.ego.ay);
   in.candidates = state_->vocabulary;
   in.candidates.insert(in.candidates.end(), state_->extra.begin(), state_->extra.end());
   last_ = state_->checkpoint.scorer.Score(in, state_->block);
@@ -68,7 +77,8 @@ core::Trajectory GtrsDensePlanner::Plan(const planner::PlannerInput& input) {
   core::Trajectory t;
   t.interval = 0.1;
   const float* p = in.candidates.data() + static_cast<size_t>(last_pick_) * 120;
-  for (int k = 0; k < core::kHorizonSteps; ++k) t.poses.push_back({p[3 * k], p[3 * k + 1], p[3 * k + 2]});
+  for (int k = 0; k < core::kHorizonSteps; ++k)
+    t.poses.push_back({p[3 * k], p[3 * k + 1], p[3 * k + 2]});
   return t;
 }
 

@@ -16,11 +16,12 @@
 namespace gtrs::gtrs_scorer {
 
 struct GtrsDenseOptions {
-  std::string checkpoint_dir;  // a `gtrs-bench train` output folder, or a TorchScript file (scorer.h)
+  std::string
+      checkpoint_dir;  // a `gtrs-bench train` output folder, or a TorchScript file (scorer.h)
   int torchscript_width = 512, torchscript_height = 128;  // the views a TorchScript scorer takes
-  std::string vocab_path;      // the candidates (V_L); the scorer is vocabulary-agnostic
+  std::string vocab_path;              // the candidates (V_L); the scorer is vocabulary-agnostic
   std::string variant = "gtrs-dense";  // selection weights (selection.h)
-  int threads = 1;             // libtorch threads (1 keeps it safe in the harness' forked rollouts)
+  int threads = 1;  // libtorch threads (1 keeps it safe in the harness' forked rollouts)
   // Candidates attend to each other in strided blocks of about this many
   // (Scorer::Score): -1 takes the number the checkpoint was trained on
   // (whole set for a TorchScript scorer), 0 scores the whole set at once.

@@ -7,7 +7,6 @@
 #include "planner/gtrs/kmeans.h"
 
 #include <Eigen/Core>
-
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -28,9 +27,9 @@ namespace {
 constexpr const char* kWhere = "k-means";
 
 // Rows per chunk. The chunking, not the thread count, fixes every rounding.
-constexpr std::size_t kSeedChunkRows = 1024;    // one distance per row and new centre
-constexpr std::size_t kAssignChunkRows = 256;   // rows of one distance product
-constexpr std::size_t kCentreBlock = 1024;      // centres per product: 256 x 1024 floats = 1 MiB
+constexpr std::size_t kSeedChunkRows = 1024;   // one distance per row and new centre
+constexpr std::size_t kAssignChunkRows = 256;  // rows of one distance product
+constexpr std::size_t kCentreBlock = 1024;     // centres per product: 256 x 1024 floats = 1 MiB
 
 // --- SIMD helpers -----------------------------------------------------------------
 // GCC/Clang vector extensions: each lane is defined arithmetic, so unlike
@@ -207,15 +206,17 @@ std::size_t ChunkCount(std::size_t n, std::size_t rows) { return (n + rows - 1) 
 void Validate(const std::vector<float>& data, std::size_t n, std::size_t d,
               const KMeansOptions& options) {
   using core::InputError;
-  if (options.k < 1) throw InputError(kWhere, "k must be at least 1, got " + std::to_string(options.k));
+  if (options.k < 1)
+    throw InputError(kWhere, "k must be at least 1, got " + std::to_string(options.k));
   if (d == 0) throw InputError(kWhere, "points have dimension 0");
   if (n < static_cast<std::size_t>(options.k)) {
     throw InputError(kWhere, std::to_string(n) + " points are fewer than the " +
                                  std::to_string(options.k) + " centres asked for");
   }
   if (n > std::numeric_limits<std::size_t>::max() / d || data.size() != n * d) {
-    throw InputError(kWhere, "data holds " + std::to_string(data.size()) + " values, expected n * d = " +
-                                 std::to_string(n) + " * " + std::to_string(d));
+    throw InputError(kWhere, "data holds " + std::to_string(data.size()) +
+                                 " values, expected n * d = " + std::to_string(n) + " * " +
+                                 std::to_string(d));
   }
   if (n > static_cast<std::size_t>(std::numeric_limits<int>::max())) {
     throw InputError(kWhere, std::to_string(n) + " points are more than an int index holds");
@@ -224,11 +225,12 @@ void Validate(const std::vector<float>& data, std::size_t n, std::size_t d,
     throw InputError(kWhere, "threads must be at least 1, got " + std::to_string(options.threads));
   }
   if (options.max_iterations < 0) {
-    throw InputError(kWhere, "max_iterations must be at least 0, got " +
-                                 std::to_string(options.max_iterations));
+    throw InputError(
+        kWhere, "max_iterations must be at least 0, got " + std::to_string(options.max_iterations));
   }
   if (!(options.tolerance >= 0.0)) {
-    throw InputError(kWhere, "tolerance must be a number >= 0, got " + std::to_string(options.tolerance));
+    throw InputError(kWhere,
+                     "tolerance must be a number >= 0, got " + std::to_string(options.tolerance));
   }
   for (std::size_t i = 0; i < data.size(); ++i) {
     if (!std::isfinite(data[i])) {
@@ -266,11 +268,13 @@ Seeding SeedPlusPlus(const float* data, std::size_t n, std::size_t d, std::size_
   std::vector<double> norm(n);
   for (std::size_t i = 0; i < n; ++i) {
     double sum = 0.0;
-    for (std::size_t j = 0; j < d; ++j) sum += static_cast<double>(data[i * d + j]) * data[i * d + j];
+    for (std::size_t j = 0; j < d; ++j)
+      sum += static_cast<double>(data[i * d + j]) * data[i * d + j];
     norm[i] = std::sqrt(sum);
   }
 
-  std::size_t index = std::min(n - 1, static_cast<std::size_t>(Uniform(rng) * static_cast<double>(n)));
+  std::size_t index =
+      std::min(n - 1, static_cast<std::size_t>(Uniform(rng) * static_cast<double>(n)));
   for (std::size_t c = 0;; ++c) {
     chosen[index] = 1;
     float* centre = &out.centres[c * d];
@@ -382,15 +386,16 @@ void Assign(const float* data, std::size_t n, std::size_t d, const std::vector<f
       const std::size_t m = std::min(kCentreBlock, k - b);
       const Eigen::Map<const RowMatrix> c(&centres[b * d], static_cast<Eigen::Index>(m),
                                           static_cast<Eigen::Index>(d));
-      Eigen::Map<RowMatrix> gm(g.data(), static_cast<Eigen::Index>(rows), static_cast<Eigen::Index>(m));
+      Eigen::Map<RowMatrix> gm(g.data(), static_cast<Eigen::Index>(rows),
+                               static_cast<Eigen::Index>(m));
       gm.noalias() = x * c.transpose();
       for (std::size_t r = 0; r < rows; ++r) {
         const float min = Scores(&norms[b], g.data() + r * m, m, s.data());
         // Strict: on equal scores the lower centre index, from an earlier block, stays.
         if (min < best[r]) {
           best[r] = min;
-          best_index[r] = static_cast<int>(b + static_cast<std::size_t>(
-                                                   std::find(s.begin(), s.begin() + m, min) - s.begin()));
+          best_index[r] = static_cast<int>(
+              b + static_cast<std::size_t>(std::find(s.begin(), s.begin() + m, min) - s.begin()));
         }
       }
     }
@@ -401,7 +406,8 @@ void Assign(const float* data, std::size_t n, std::size_t d, const std::vector<f
       double da = SquaredDistanceDouble(point, &centres[static_cast<std::size_t>(a) * d], d);
       const int p = previous[i];
       if (p != a) {
-        const double dp = SquaredDistanceDouble(point, &centres[static_cast<std::size_t>(p) * d], d);
+        const double dp =
+            SquaredDistanceDouble(point, &centres[static_cast<std::size_t>(p) * d], d);
         if (dp < da || (dp == da && p < a)) {
           a = p;
           da = dp;
@@ -441,7 +447,8 @@ void UpdateCentres(const float* data, std::size_t n, std::size_t d, std::size_t 
       continue;
     }
     const double count = static_cast<double>(counts[c]);
-    for (std::size_t j = 0; j < d; ++j) centres[c * d + j] = static_cast<float>(sums[c * d + j] / count);
+    for (std::size_t j = 0; j < d; ++j)
+      centres[c * d + j] = static_cast<float>(sums[c * d + j] / count);
   }
   if (empty.empty()) return;
   std::vector<std::size_t> order(n);
@@ -463,7 +470,8 @@ std::vector<float> KMeansPlusPlus(const std::vector<float>& data, std::size_t n,
                                   const KMeansOptions& options) {
   Validate(data, n, d, options);
   ChunkRunner runner(options.threads);
-  return SeedPlusPlus(data.data(), n, d, static_cast<std::size_t>(options.k), options.seed, runner).centres;
+  return SeedPlusPlus(data.data(), n, d, static_cast<std::size_t>(options.k), options.seed, runner)
+      .centres;
 }
 
 KMeansResult KMeans(const std::vector<float>& data, std::size_t n, std::size_t d,
@@ -478,7 +486,8 @@ KMeansResult KMeans(const std::vector<float>& data, std::size_t n, std::size_t d
   result.assignment.resize(n);
   std::vector<double> distance(n);
   // The seeding's own nearest centres are the fallback of the first assignment.
-  Assign(data.data(), n, d, result.centres, k, seeding.nearest, result.assignment, distance, runner);
+  Assign(data.data(), n, d, result.centres, k, seeding.nearest, result.assignment, distance,
+         runner);
   result.inertia = Sum(distance);
   result.inertia_history.push_back(result.inertia);
   if (options.on_iteration) options.on_iteration(0, result.inertia);

@@ -18,7 +18,8 @@ core::Trajectory RandomVocabPlanner::Plan(const planner::PlannerInput& input) {
   core::Trajectory t;
   t.interval = 0.1;
   const float* p = poses_.data() + pick * 120;
-  for (int k = 0; k < core::kHorizonSteps; ++k) t.poses.push_back({p[3 * k], p[3 * k + 1], p[3 * k + 2]});
+  for (int k = 0; k < core::kHorizonSteps; ++k)
+    t.poses.push_back({p[3 * k], p[3 * k + 1], p[3 * k + 2]});
   return t;
 }
 

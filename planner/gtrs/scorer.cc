@@ -24,10 +24,17 @@ torch::nn::Sequential Mlp(const std::vector<int64_t>& sizes) {
 }
 
 nlohmann::json ConfigJson(const ScorerConfig& c) {
-  return {{"image_width", c.image_width}, {"image_height", c.image_height}, {"cnn_channels", c.cnn_channels},
-          {"d_model", c.d_model},         {"heads", c.heads},               {"ffn", c.ffn},
-          {"decoder_layers", c.decoder_layers}, {"tokenizer_hidden", c.tokenizer_hidden},
-          {"head_hidden", c.head_hidden}, {"hc_head", c.hc_head},           {"seed", c.seed}};
+  return {{"image_width", c.image_width},
+          {"image_height", c.image_height},
+          {"cnn_channels", c.cnn_channels},
+          {"d_model", c.d_model},
+          {"heads", c.heads},
+          {"ffn", c.ffn},
+          {"decoder_layers", c.decoder_layers},
+          {"tokenizer_hidden", c.tokenizer_hidden},
+          {"head_hidden", c.head_hidden},
+          {"hc_head", c.hc_head},
+          {"seed", c.seed}};
 }
 
 ScorerConfig ConfigFrom(const nlohmann::json& j) {
@@ -47,7 +54,8 @@ ScorerConfig ConfigFrom(const nlohmann::json& j) {
 }
 
 void CheckConfig(const ScorerConfig& c) {
-  core::Require(c.image_width >= 16 && c.image_height >= 16, "scorer config", "image must be at least 16 x 16");
+  core::Require(c.image_width >= 16 && c.image_height >= 16, "scorer config",
+                "image must be at least 16 x 16");
   core::Require(!c.cnn_channels.empty(), "scorer config", "cnn_channels must not be empty");
   core::Require(c.d_model > 0 && c.heads > 0 && c.d_model % c.heads == 0, "scorer config",
                 "d_model must be a positive multiple of heads");
@@ -60,7 +68,8 @@ void CheckConfig(const ScorerConfig& c) {
 
 void ConfigureRuntime(int threads) {
   using SetBlasThreads = void (*)(int);
-  if (auto f = reinterpret_cast<SetBlasThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) f(1);
+  if (auto f = reinterpret_cast<SetBlasThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads")))
+    f(1);
   torch::set_num_threads(std::max(1, threads));
   mallopt(M_MMAP_THRESHOLD, 32 << 20);  // glibc's largest
   mallopt(M_TRIM_THRESHOLD, 256 << 20);
@@ -96,14 +105,17 @@ ScorerNetImpl::ScorerNetImpl(const ScorerConfig& c) : config(c) {
   status_embed = register_module("status_embed", torch::nn::Linear(8, c.d_model));
   tokenizer = register_module("tokenizer", Mlp({kPoseValues, c.tokenizer_hidden, c.d_model}));
   candidate_attention = register_module(
-      "candidate_attention",
-      torch::nn::TransformerEncoderLayer(
-          torch::nn::TransformerEncoderLayerOptions(c.d_model, c.heads).dim_feedforward(c.ffn).dropout(0.0)));
-  decoder = register_module(
-      "decoder", torch::nn::TransformerDecoder(torch::nn::TransformerDecoderOptions(
-                     torch::nn::TransformerDecoderLayer(
-                         torch::nn::TransformerDecoderLayerOptions(c.d_model, c.heads).dim_feedforward(c.ffn).dropout(0.0)),
-                     c.decoder_layers)));
+      "candidate_attention", torch::nn::TransformerEncoderLayer(
+                                 torch::nn::TransformerEncoderLayerOptions(c.d_model, c.heads)
+                                     .dim_feedforward(c.ffn)
+                                     .dropout(0.0)));
+  decoder = register_module("decoder",
+                            torch::nn::TransformerDecoder(torch::nn::TransformerDecoderOptions(
+                                torch::nn::TransformerDecoderLayer(
+                                    torch::nn::TransformerDecoderLayerOptions(c.d_model, c.heads)
+                                        .dim_feedforward(c.ffn)
+                                        .dropout(0.0)),
+                                c.decoder_layers)));
   heads = torch::nn::ModuleList();
   for (int m = 0; m < kNumMetrics; ++m) heads->push_back(Mlp({c.d_model, c.head_hidden, 1}));
   heads->push_back(Mlp({c.d_model, c.head_hidden, c.head_hidden, 1}));
@@ -116,8 +128,8 @@ torch::Tensor ScorerNetImpl::forward(const torch::Tensor& images, const torch::T
 }
 
 torch::Tensor ScorerNetImpl::encode(const torch::Tensor& images) {
-  torch::Tensor f = to_d->forward(cnn->forward(images));      // B, d, h, w
-  return f.flatten(2).permute({2, 0, 1}) + image_pos;         // S, B, d
+  torch::Tensor f = to_d->forward(cnn->forward(images));  // B, d, h, w
+  return f.flatten(2).permute({2, 0, 1}) + image_pos;     // S, B, d
 }
 
 torch::Tensor ScorerNetImpl::decode(const torch::Tensor& memory, const torch::Tensor& status,
@@ -125,7 +137,7 @@ torch::Tensor ScorerNetImpl::decode(const torch::Tensor& memory, const torch::Te
   // Candidate tokens (N, B, d).
   torch::Tensor q = tokenizer->forward(candidates).permute({1, 0, 2});
   q = candidate_attention->forward(q);
-  torch::Tensor out = decoder->forward(q, memory);            // N, B, d
+  torch::Tensor out = decoder->forward(q, memory);  // N, B, d
   out = out + status_embed->forward(status).unsqueeze(0);
   std::vector<torch::Tensor> logits;
   for (size_t m = 0; m < heads->size(); ++m) {
@@ -133,7 +145,7 @@ torch::Tensor ScorerNetImpl::decode(const torch::Tensor& memory, const torch::Te
     if (m == kHc && !config.hc_head) l = torch::zeros_like(l);
     logits.push_back(l);
   }
-  return torch::cat(logits, 2).permute({1, 0, 2});             // B, N, 9
+  return torch::cat(logits, 2).permute({1, 0, 2});  // B, N, 9
 }
 
 Scorer::Scorer(const ScorerConfig& config) : impl_(std::make_unique<Impl>()) {
@@ -161,41 +173,46 @@ ScorerOutput Scorer::Score(const ScorerInput& input, int block) const {
   const ScorerConfig& c = impl_->config;
   const size_t pixels = static_cast<size_t>(3) * c.image_width * c.image_height;
   core::Require(input.image_chw.size() == pixels, "scorer input",
-                "image has " + std::to_string(input.image_chw.size()) + " values, the scorer takes 3 x " +
-                    std::to_string(c.image_height) + " x " + std::to_string(c.image_width));
-  core::Require(!input.candidates.empty() && input.candidates.size() % kPoseValues == 0, "scorer input",
-                "candidates must be N x 40 x 3 values");
+                "image has " + std::to_string(input.image_chw.size()) +
+                    " values, the scorer takes 3 x " + std::to_string(c.image_height) + " x " +
+                    std::to_string(c.image_width));
+  core::Require(!input.candidates.empty() && input.candidates.size() % kPoseValues == 0,
+                "scorer input", "candidates must be N x 40 x 3 values");
   const int64_t n = static_cast<int64_t>(input.candidates.size() / kPoseValues);
   torch::NoGradGuard no_grad;
-  const torch::Tensor images =
-      torch::from_blob(const_cast<float*>(input.image_chw.data()), {1, 3, c.image_height, c.image_width});
+  const torch::Tensor images = torch::from_blob(const_cast<float*>(input.image_chw.data()),
+                                                {1, 3, c.image_height, c.image_width});
   const torch::Tensor status = torch::from_blob(const_cast<float*>(input.status.data()), {1, 8});
-  const torch::Tensor cands = torch::from_blob(const_cast<float*>(input.candidates.data()), {1, n, kPoseValues});
+  const torch::Tensor cands =
+      torch::from_blob(const_cast<float*>(input.candidates.data()), {1, n, kPoseValues});
   core::Require(block >= 0, "scorer input", "the candidate block must not be negative");
   if (!impl_->script) impl_->net->eval();
   const torch::Tensor memory = impl_->script ? torch::Tensor() : impl_->net->encode(images);
-  const torch::Tensor out = ScoreInBlocks(n, block, [&](const torch::Tensor& index) {
-    const torch::Tensor part = cands.index_select(1, index);
-    if (!impl_->script) return impl_->net->decode(memory, status, part);
-    torch::Tensor o;
-    try {
-      o = impl_->script->forward({images, status, part}).toTensor().to(torch::kFloat);
-    } catch (const c10::Error& e) {
-      throw core::InputError("torchscript scorer", std::string("forward failed: ") + e.what_without_backtrace());
-    }
-    core::Require(o.dim() == 3 && o.size(0) == 1 && o.size(1) == part.size(1) && o.size(2) == 9,
-                  "torchscript scorer",
-                  "forward returned shape " + c10::str(o.sizes()) + ", expected [1, " +
-                      std::to_string(part.size(1)) + ", 9]");
-    return o;
-  }).contiguous();
+  const torch::Tensor out =
+      ScoreInBlocks(n, block, [&](const torch::Tensor& index) {
+        const torch::Tensor part = cands.index_select(1, index);
+        if (!impl_->script) return impl_->net->decode(memory, status, part);
+        torch::Tensor o;
+        try {
+          o = impl_->script->forward({images, status, part}).toTensor().to(torch::kFloat);
+        } catch (const c10::Error& e) {
+          throw core::InputError("torchscript scorer",
+                                 std::string("forward failed: ") + e.what_without_backtrace());
+        }
+        core::Require(o.dim() == 3 && o.size(0) == 1 && o.size(1) == part.size(1) && o.size(2) == 9,
+                      "torchscript scorer",
+                      "forward returned shape " + c10::str(o.sizes()) + ", expected [1, " +
+                          std::to_string(part.size(1)) + ", 9]");
+        return o;
+      }).contiguous();
   ScorerOutput o;
   o.candidates = static_cast<int>(n);
   o.logits.assign(out.data_ptr<float>(), out.data_ptr<float>() + out.numel());
   return o;
 }
 
-torch::Tensor ScoreInBlocks(int64_t n, int block, const std::function<torch::Tensor(const torch::Tensor&)>& part) {
+torch::Tensor ScoreInBlocks(int64_t n, int block,
+                            const std::function<torch::Tensor(const torch::Tensor&)>& part) {
   const int blocks = CandidateBlocks(n, block);
   if (blocks == 1) return part(torch::arange(n, torch::kLong));
   // Block k holds candidates k, k + blocks, k + 2 * blocks, ...: each a
@@ -223,7 +240,8 @@ Scorer Scorer::LoadTorchScript(const std::string& path, int image_width, int ima
   try {
     s.impl_->script = std::make_shared<torch::jit::Module>(torch::jit::load(path));
   } catch (const c10::Error& e) {
-    throw core::InputError(path, std::string("not a loadable TorchScript module: ") + e.what_without_backtrace());
+    throw core::InputError(
+        path, std::string("not a loadable TorchScript module: ") + e.what_without_backtrace());
   }
   s.impl_->script->eval();
   return s;
@@ -237,7 +255,8 @@ void Scorer::Save(const std::string& path) const {
   try {
     archive.save_to(path);
   } catch (const c10::Error& e) {
-    throw core::InputError(path, std::string("cannot write the checkpoint: ") + e.what_without_backtrace());
+    throw core::InputError(
+        path, std::string("cannot write the checkpoint: ") + e.what_without_backtrace());
   }
 }
 
@@ -246,7 +265,8 @@ Scorer Scorer::Load(const std::string& path) {
   try {
     archive.load_from(path);
   } catch (const c10::Error& e) {
-    throw core::InputError(path, std::string("not a readable scorer checkpoint: ") + e.what_without_backtrace());
+    throw core::InputError(
+        path, std::string("not a readable scorer checkpoint: ") + e.what_without_backtrace());
   }
   c10::IValue config_text;
   core::Require(archive.try_read("gtrs_scorer_config", config_text) && config_text.isString(), path,
@@ -261,7 +281,8 @@ Scorer Scorer::Load(const std::string& path) {
   try {
     s.impl_->net->load(archive);
   } catch (const c10::Error& e) {
-    throw core::InputError(path, std::string("weights do not fit the config: ") + e.what_without_backtrace());
+    throw core::InputError(
+        path, std::string("weights do not fit the config: ") + e.what_without_backtrace());
   }
   return s;
 }

@@ -44,7 +44,8 @@ struct ScorerConfig {
 // heading) flattened: candidates.size() == N * 120.
 struct ScorerInput {
   std::vector<float> image_chw;
-  std::array<float, 8> status{};  // command one-hot (left, straight, right, unknown), vx, vy, ax, ay
+  std::array<float, 8>
+      status{};  // command one-hot (left, straight, right, unknown), vx, vy, ax, ay
   std::vector<float> candidates;
 };
 
@@ -60,7 +61,8 @@ struct ScorerOutput {
 // How many blocks Score splits `candidates` into for a block size.
 int CandidateBlocks(int64_t candidates, int block);
 
-// The status vector of a frame: command (0..3, planner::DrivingCommand) one-hot, then vx, vy, ax, ay.
+// The status vector of a frame: command (0..3, planner::DrivingCommand) one-hot, then vx, vy, ax,
+// ay.
 std::array<float, 8> StatusVector(int command, double vx, double vy, double ax, double ay);
 
 class Scorer {
@@ -87,7 +89,8 @@ class Scorer {
   void Save(const std::string& path) const;
   static Scorer Load(const std::string& path);
   // A scorer trained elsewhere (PyTorch), as TorchScript: a module whose
-  //   forward(images: Tensor[B, 3, H, W], status: Tensor[B, 8], candidates: Tensor[B, N, 120]) -> Tensor[B, N, 9]
+  //   forward(images: Tensor[B, 3, H, W], status: Tensor[B, 8], candidates: Tensor[B, N, 120]) ->
+  //   Tensor[B, N, 9]
   // returns, per candidate, the logits of NC, DAC, DDC, TLC, EP, TTC, LK,
   // HC and the imitation logit (in that order), for views of
   // image_width x image_height. Such a scorer scores; it does not train.

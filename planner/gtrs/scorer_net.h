@@ -3,10 +3,10 @@
 // The scorer's libtorch module (internal to planner/gtrs/: scorer.cc and
 // training.cc share it; nothing else sees torch).
 
-#include <functional>
-
 #include <torch/script.h>
 #include <torch/torch.h>
+
+#include <functional>
 
 #include "planner/gtrs/scorer.h"
 
@@ -15,11 +15,13 @@ namespace gtrs::gtrs_scorer {
 struct ScorerNetImpl : torch::nn::Module {
   explicit ScorerNetImpl(const ScorerConfig& config);
   // images (B, 3, H, W), status (B, 8), candidates (B, N, 120) -> (B, N, 9)
-  torch::Tensor forward(const torch::Tensor& images, const torch::Tensor& status, const torch::Tensor& candidates);
+  torch::Tensor forward(const torch::Tensor& images, const torch::Tensor& status,
+                        const torch::Tensor& candidates);
   // The two halves of forward: image tokens (S, B, d) once per view, then
   // the candidates against them (so a view's blocks share one encoding).
   torch::Tensor encode(const torch::Tensor& images);
-  torch::Tensor decode(const torch::Tensor& memory, const torch::Tensor& status, const torch::Tensor& candidates);
+  torch::Tensor decode(const torch::Tensor& memory, const torch::Tensor& status,
+                       const torch::Tensor& candidates);
 
   ScorerConfig config;
   torch::nn::Sequential cnn{nullptr};
@@ -43,7 +45,8 @@ struct Scorer::Impl {
 // candidates k, k + B, ...): `part(index)` scores the candidates at `index`
 // as one attending set, (batch, |index|, 9); the blocks' results are put
 // back in candidate order, (batch, n, 9), differentiably.
-torch::Tensor ScoreInBlocks(int64_t n, int block, const std::function<torch::Tensor(const torch::Tensor&)>& part);
+torch::Tensor ScoreInBlocks(int64_t n, int block,
+                            const std::function<torch::Tensor(const torch::Tensor&)>& part);
 
 // libtorch's intra-op threads; the BLAS below it (OpenBLAS, when it is the
 // system's) runs on one, as two thread pools on two cores slow each other.

@@ -9,20 +9,29 @@ namespace gtrs::gtrs_scorer {
 
 namespace {
 
-double LogSigmoid(double x) { return x >= 0 ? -std::log1p(std::exp(-x)) : x - std::log1p(std::exp(x)); }
+double LogSigmoid(double x) {
+  return x >= 0 ? -std::log1p(std::exp(-x)) : x - std::log1p(std::exp(x));
+}
 double Sigmoid(double x) { return 1.0 / (1.0 + std::exp(-x)); }
 
 }  // namespace
 
-SelectionWeights SelectionWeights::HydraMdp() { return {0.03, 0.1, 0.1, 0.9, 0.2, 6.0, 7.0, 7.0, 3.0, 0.0}; }
-SelectionWeights SelectionWeights::GtrsDense() { return {0.01, 0.1, 0.5, 0.5, 0.5, 3.0, 5.0, 5.0, 2.0, 0.0}; }
-SelectionWeights SelectionWeights::GtrsAug() { return {0.02, 0.1, 0.5, 0.5, 0.3, 6.0, 5.0, 5.0, 2.0, 1.0}; }
+SelectionWeights SelectionWeights::HydraMdp() {
+  return {0.03, 0.1, 0.1, 0.9, 0.2, 6.0, 7.0, 7.0, 3.0, 0.0};
+}
+SelectionWeights SelectionWeights::GtrsDense() {
+  return {0.01, 0.1, 0.5, 0.5, 0.5, 3.0, 5.0, 5.0, 2.0, 0.0};
+}
+SelectionWeights SelectionWeights::GtrsAug() {
+  return {0.02, 0.1, 0.5, 0.5, 0.3, 6.0, 5.0, 5.0, 2.0, 1.0};
+}
 
 SelectionWeights SelectionWeights::Named(const std::string& variant) {
   if (variant == "hydra-mdp") return HydraMdp();
   if (variant == "gtrs-dense") return GtrsDense();
   if (variant == "gtrs-aug") return GtrsAug();
-  throw core::InputError("selection", "unknown variant '" + variant + "' (hydra-mdp, gtrs-dense, gtrs-aug)");
+  throw core::InputError("selection",
+                         "unknown variant '" + variant + "' (hydra-mdp, gtrs-dense, gtrs-aug)");
 }
 
 std::vector<double> SelectionScores(const ScorerOutput& o, const SelectionWeights& w) {
@@ -37,8 +46,9 @@ std::vector<double> SelectionScores(const ScorerOutput& o, const SelectionWeight
   const double log_z = top + std::log(sum);
   for (int c = 0; c < n; ++c) {
     const double imi = o.imitation(c) - log_z;
-    const double hard = w.tlc * LogSigmoid(o.metric(c, kTlc)) + w.nc * LogSigmoid(o.metric(c, kNc)) +
-                        w.dac * LogSigmoid(o.metric(c, kDac)) + w.ddc * LogSigmoid(o.metric(c, kDdc));
+    const double hard =
+        w.tlc * LogSigmoid(o.metric(c, kTlc)) + w.nc * LogSigmoid(o.metric(c, kNc)) +
+        w.dac * LogSigmoid(o.metric(c, kDac)) + w.ddc * LogSigmoid(o.metric(c, kDdc));
     double soft = w.ttc * Sigmoid(o.metric(c, kTtc)) + w.ep * Sigmoid(o.metric(c, kEp)) +
                   w.lk * Sigmoid(o.metric(c, kLk));
     if (w.hc != 0.0) soft += w.hc * Sigmoid(o.metric(c, kHc));

@@ -2,7 +2,8 @@
 
 // GTRS's selection formula over a scored candidate set:
 //   score = w_imi * log_softmax(l_imi) + sum over m in TLC, NC, DAC, DDC of w_m * log sigmoid(l_m)
-//           + W * log(a * sigmoid(l_TTC) + b * sigmoid(l_EP) + c * sigmoid(l_LK) [+ d * sigmoid(l_HC)])
+//           + W * log(a * sigmoid(l_TTC) + b * sigmoid(l_EP) + c * sigmoid(l_LK) [+ d *
+//           sigmoid(l_HC)])
 // with the softmax over the whole candidate set; the plan is the argmax.
 
 #include <string>
@@ -19,7 +20,8 @@ struct SelectionWeights {
   static SelectionWeights HydraMdp();   // 0.03, 0.1, 0.1, 0.9, 0.2, 6, 7, 7, 3
   static SelectionWeights GtrsDense();  // 0.01, 0.1, 0.5, 0.5, 0.5, 3, 5, 5, 2
   static SelectionWeights GtrsAug();    // 0.02, 0.1, 0.5, 0.5, 0.3, 6, 5, 5, 2, HC 1
-  static SelectionWeights Named(const std::string& variant);  // "hydra-mdp", "gtrs-dense", "gtrs-aug"
+  static SelectionWeights Named(
+      const std::string& variant);  // "hydra-mdp", "gtrs-dense", "gtrs-aug"
 };
 
 std::vector<double> SelectionScores(const ScorerOutput& output, const SelectionWeights& weights);

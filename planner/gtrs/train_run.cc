@@ -34,14 +34,26 @@ json ToJson(const TrainRunConfig& c) {
   j["dataset"] = c.dataset_dir;
   j["vocab"] = c.vocab_path;
   j["out"] = c.out_dir;
-  j["scorer"] = {{"image_width", s.image_width}, {"image_height", s.image_height}, {"cnn_channels", s.cnn_channels},
-                 {"d_model", s.d_model}, {"heads", s.heads}, {"ffn", s.ffn}, {"decoder_layers", s.decoder_layers},
-                 {"tokenizer_hidden", s.tokenizer_hidden}, {"head_hidden", s.head_hidden}, {"hc_head", s.hc_head},
+  j["scorer"] = {{"image_width", s.image_width},
+                 {"image_height", s.image_height},
+                 {"cnn_channels", s.cnn_channels},
+                 {"d_model", s.d_model},
+                 {"heads", s.heads},
+                 {"ffn", s.ffn},
+                 {"decoder_layers", s.decoder_layers},
+                 {"tokenizer_hidden", s.tokenizer_hidden},
+                 {"head_hidden", s.head_hidden},
+                 {"hc_head", s.hc_head},
                  {"seed", s.seed}};
-  j["train"] = {{"learning_rate", t.learning_rate}, {"weight_decay", t.weight_decay},
-                {"keep_fraction", t.keep_fraction}, {"candidate_block", t.candidate_block}, {"seed", t.seed},
+  j["train"] = {{"learning_rate", t.learning_rate},
+                {"weight_decay", t.weight_decay},
+                {"keep_fraction", t.keep_fraction},
+                {"candidate_block", t.candidate_block},
+                {"seed", t.seed},
                 {"threads", t.threads},
-                {"batch_frames", c.batch_frames}, {"epochs", c.epochs}, {"rotated_views", c.rotated_views},
+                {"batch_frames", c.batch_frames},
+                {"epochs", c.epochs},
+                {"rotated_views", c.rotated_views},
                 {"loss_weights", nlohmann::ordered_json::object()}};
   for (const LossWeightField& f : kLossWeightFields) j["train"]["loss_weights"][f.key] = w.*f.field;
   return j;
@@ -58,7 +70,8 @@ void Field(const nlohmann::json& obj, const char* key, const std::string& where,
   }
 }
 
-void OnlyKeys(const nlohmann::json& obj, const std::string& where, const std::vector<std::string>& keys) {
+void OnlyKeys(const nlohmann::json& obj, const std::string& where,
+              const std::vector<std::string>& keys) {
   for (auto it = obj.begin(); it != obj.end(); ++it) {
     bool known = false;
     for (const std::string& k : keys) known |= it.key() == k;
@@ -84,16 +97,20 @@ TrainRunConfig ReadTrainConfig(const std::string& path) {
   TrainRunConfig c;
   try {
     OnlyKeys(j, "", {"dataset", "vocab", "out", "scorer", "train"});
-    for (const char* k : {"dataset", "vocab", "out"}) core::Require(j.contains(k), k, "missing field");
+    for (const char* k : {"dataset", "vocab", "out"})
+      core::Require(j.contains(k), k, "missing field");
     const fs::path base = fs::path(path).parent_path();
-    auto resolve = [&](const std::string& p) { return fs::path(p).is_absolute() ? p : (base / p).lexically_normal().string(); };
+    auto resolve = [&](const std::string& p) {
+      return fs::path(p).is_absolute() ? p : (base / p).lexically_normal().string();
+    };
     c.dataset_dir = resolve(j.at("dataset").get<std::string>());
     c.vocab_path = resolve(j.at("vocab").get<std::string>());
     c.out_dir = resolve(j.at("out").get<std::string>());
     if (j.contains("scorer")) {
       const auto& s = j["scorer"];
-      OnlyKeys(s, "scorer", {"image_width", "image_height", "cnn_channels", "d_model", "heads", "ffn",
-                             "decoder_layers", "tokenizer_hidden", "head_hidden", "hc_head", "seed"});
+      OnlyKeys(s, "scorer",
+               {"image_width", "image_height", "cnn_channels", "d_model", "heads", "ffn",
+                "decoder_layers", "tokenizer_hidden", "head_hidden", "hc_head", "seed"});
       Field(s, "image_width", "scorer", &c.scorer.image_width);
       Field(s, "image_height", "scorer", &c.scorer.image_height);
       Field(s, "cnn_channels", "scorer", &c.scorer.cnn_channels);
@@ -108,8 +125,9 @@ TrainRunConfig ReadTrainConfig(const std::string& path) {
     }
     if (j.contains("train")) {
       const auto& t = j["train"];
-      OnlyKeys(t, "train", {"learning_rate", "weight_decay", "keep_fraction", "candidate_block", "seed", "threads",
-                            "batch_frames", "epochs", "rotated_views", "loss_weights"});
+      OnlyKeys(t, "train",
+               {"learning_rate", "weight_decay", "keep_fraction", "candidate_block", "seed",
+                "threads", "batch_frames", "epochs", "rotated_views", "loss_weights"});
       Field(t, "learning_rate", "train", &c.train.learning_rate);
       Field(t, "weight_decay", "train", &c.train.weight_decay);
       Field(t, "keep_fraction", "train", &c.train.keep_fraction);
@@ -125,7 +143,8 @@ TrainRunConfig ReadTrainConfig(const std::string& path) {
         std::vector<std::string> keys;
         for (const LossWeightField& f : kLossWeightFields) keys.push_back(f.key);
         OnlyKeys(w, "train.loss_weights", keys);
-        for (const LossWeightField& f : kLossWeightFields) Field(w, f.key, "train.loss_weights", &(lw.*f.field));
+        for (const LossWeightField& f : kLossWeightFields)
+          Field(w, f.key, "train.loss_weights", &(lw.*f.field));
       }
     }
   } catch (const core::InputError& e) {
@@ -137,7 +156,8 @@ TrainRunConfig ReadTrainConfig(const std::string& path) {
   core::Require(c.epochs >= 1, path, "train.epochs must be at least 1");
   core::Require(c.train.keep_fraction > 0.0 && c.train.keep_fraction <= 1.0, path,
                 "train.keep_fraction must be in (0, 1]");
-  core::Require(c.train.candidate_block >= 0, path, "train.candidate_block must be 0 (no blocks) or a size");
+  core::Require(c.train.candidate_block >= 0, path,
+                "train.candidate_block must be 0 (no blocks) or a size");
   return c;
 }
 
@@ -150,32 +170,36 @@ TrainSummary RunTraining(const TrainRunConfig& config, std::ostream& progress, b
   const dataset::Reader reader = dataset::Reader::Open(config.dataset_dir, {vocab_hash});
   const dataset::Manifest& m = reader.manifest();
   const std::string manifest_path = (fs::path(config.dataset_dir) / "dataset.json").string();
-  core::Require(m.view_width == config.scorer.image_width && m.view_height == config.scorer.image_height,
-                manifest_path,
-                "views are " + std::to_string(m.view_width) + " x " + std::to_string(m.view_height) +
-                    ", the scorer takes " + std::to_string(config.scorer.image_width) + " x " +
-                    std::to_string(config.scorer.image_height));
+  core::Require(
+      m.view_width == config.scorer.image_width && m.view_height == config.scorer.image_height,
+      manifest_path,
+      "views are " + std::to_string(m.view_width) + " x " + std::to_string(m.view_height) +
+          ", the scorer takes " + std::to_string(config.scorer.image_width) + " x " +
+          std::to_string(config.scorer.image_height));
   core::Require(reader.size() > 0, manifest_path, "the dataset has no frames");
   const std::string dataset_hash = core::Sha256Hex(core::ReadFileBytes(manifest_path));
 
   const fs::path out(config.out_dir);
   fs::create_directories(out);
-  const fs::path weights = out / "checkpoint.pt", state = out / "optimizer.pt", info = out / "checkpoint.json",
-                 log = out / "loss.csv";
+  const fs::path weights = out / "checkpoint.pt", state = out / "optimizer.pt",
+                 info = out / "checkpoint.json", log = out / "loss.csv";
   const json config_json = ToJson(config);
   // A checkpoint in the folder: continue it, if it is this run's.
   const bool resume = fs::exists(info);
   if (resume) {
     // The same run, perhaps with more epochs: continue it.
     const json done = ReadJsonFile<json>(info.string(), "checkpoint manifest");
-    core::Require(done.contains("config") && done["config"].contains("train") && done.contains("dataset_hash"),
+    core::Require(done.contains("config") && done["config"].contains("train") &&
+                      done.contains("dataset_hash"),
                   info.string(), "incomplete checkpoint manifest: no config or dataset hash");
     json a = done["config"], b = config_json;
-    if (!a["train"].contains("candidate_block")) a["train"]["candidate_block"] = 0;  // runs from before blocks
+    if (!a["train"].contains("candidate_block"))
+      a["train"]["candidate_block"] = 0;  // runs from before blocks
     a["train"].erase("epochs");
     b["train"].erase("epochs");
-    core::Require(a == b && done["dataset_hash"] == dataset_hash, info.string(),
-                  "this folder holds a run of another config or dataset; train into a fresh folder");
+    core::Require(
+        a == b && done["dataset_hash"] == dataset_hash, info.string(),
+        "this folder holds a run of another config or dataset; train into a fresh folder");
   }
   Scorer scorer = resume ? Scorer::Load(weights.string()) : Scorer(config.scorer);
   Trainer trainer(scorer, config.train);
@@ -184,14 +208,16 @@ TrainSummary RunTraining(const TrainRunConfig& config, std::ostream& progress, b
     trainer.LoadState(state.string());
     summary.resumed_from = trainer.steps();
   }
-  const int64_t per_epoch = static_cast<int64_t>((reader.size() + config.batch_frames - 1) / config.batch_frames);
+  const int64_t per_epoch =
+      static_cast<int64_t>((reader.size() + config.batch_frames - 1) / config.batch_frames);
   const int64_t total = per_epoch * config.epochs;
   // The log keeps the steps the checkpoint has (an interrupted run may have logged more).
   {
     std::vector<std::string> kept;
     if (fs::exists(log)) {
       std::ifstream in(log);
-      for (std::string line; std::getline(in, line) && static_cast<int64_t>(kept.size()) <= summary.resumed_from;)
+      for (std::string line;
+           std::getline(in, line) && static_cast<int64_t>(kept.size()) <= summary.resumed_from;)
         kept.push_back(line);
     }
     std::ofstream rewrite(log, std::ios::trunc);
@@ -213,10 +239,12 @@ TrainSummary RunTraining(const TrainRunConfig& config, std::ostream& progress, b
     json j;
     j["format"] = kCheckpointFormat;
     j["config"] = config_json;
-    j["vocabulary"] = {{"file", fs::path(config.vocab_path).filename().string()}, {"hash", vocab_hash},
+    j["vocabulary"] = {{"file", fs::path(config.vocab_path).filename().string()},
+                       {"hash", vocab_hash},
                        {"candidates", vocabulary.size()}};
     j["dataset_hash"] = dataset_hash;
-    j["dataset"] = {{"suite", m.suite_name}, {"suite_hash", m.suite_hash}, {"frames", reader.size()}};
+    j["dataset"] = {
+        {"suite", m.suite_name}, {"suite_hash", m.suite_hash}, {"frames", reader.size()}};
     j["steps"] = trainer.steps();
     j["epochs_done"] = trainer.steps() / per_epoch;
     j["last_loss"] = last_loss;
@@ -232,24 +260,31 @@ TrainSummary RunTraining(const TrainRunConfig& config, std::ostream& progress, b
   int64_t order_epoch = -1;
   for (int64_t step = trainer.steps(); step < total; ++step) {
     const int64_t epoch = step / per_epoch, in_epoch = step % per_epoch;
-    if (epoch != order_epoch) order = EpochOrder(reader.size(), config.train.seed, epoch), order_epoch = epoch;
+    if (epoch != order_epoch)
+      order = EpochOrder(reader.size(), config.train.seed, epoch), order_epoch = epoch;
     TrainBatch b;
     b.candidates = static_cast<int>(vocabulary.size());
     b.candidate_poses = candidates;
     for (int64_t k = in_epoch * config.batch_frames;
-         k < std::min<int64_t>((in_epoch + 1) * config.batch_frames, static_cast<int64_t>(reader.size())); ++k) {
+         k < std::min<int64_t>((in_epoch + 1) * config.batch_frames,
+                               static_cast<int64_t>(reader.size()));
+         ++k) {
       const dataset::Frame f = reader.Get(order[k]);
       size_t view = 0;
       if (config.rotated_views && f.views.size() > 1)
-        view = (std::mt19937_64(config.train.seed ^ (static_cast<uint64_t>(step) << 20) ^ order[k])()) % f.views.size();
+        view = (std::mt19937_64(config.train.seed ^ (static_cast<uint64_t>(step) << 20) ^
+                                order[k])()) %
+               f.views.size();
       const std::vector<float> chw = core::ToChwFloat(f.Front(view));
       b.images.insert(b.images.end(), chw.begin(), chw.end());
       const auto st = StatusVector(f.command, f.vx, f.vy, f.ax, f.ay);
       b.status.insert(b.status.end(), st.begin(), st.end());
       // The expert's future in the view's frame (GTRS-Aug rotates the ground truth by -angle).
-      const core::Trajectory future = core::ToRotatedFrame({0.5, f.future}, f.views[view].rotation_deg);
+      const core::Trajectory future =
+          core::ToRotatedFrame({0.5, f.future}, f.views[view].rotation_deg);
       for (const core::Pose2& p : future.poses)
-        b.future.insert(b.future.end(), {static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.heading)});
+        b.future.insert(b.future.end(), {static_cast<float>(p.x), static_cast<float>(p.y),
+                                         static_cast<float>(p.heading)});
       for (uint16_t h : f.views[view].labels) b.labels.push_back(dataset::FromHalf(h));
       ++b.frames;
     }
@@ -261,9 +296,9 @@ TrainSummary RunTraining(const TrainRunConfig& config, std::ostream& progress, b
     log_out << "\n";
     if (show) {
       const int width = 30, filled = static_cast<int>(width * (step + 1) / total);
-      progress << "\r[" << std::string(filled, '#') << std::string(width - filled, '.') << "] step " << step + 1 << "/"
-               << total << " epoch " << epoch + 1 << " loss " << std::fixed << std::setprecision(3) << l.total
-               << std::flush;
+      progress << "\r[" << std::string(filled, '#') << std::string(width - filled, '.') << "] step "
+               << step + 1 << "/" << total << " epoch " << epoch + 1 << " loss " << std::fixed
+               << std::setprecision(3) << l.total << std::flush;
     }
     if ((step + 1) % per_epoch == 0 || step + 1 == total) {
       log_out.flush();
@@ -273,9 +308,11 @@ TrainSummary RunTraining(const TrainRunConfig& config, std::ostream& progress, b
   if (show) progress << "\n";
   summary.steps = trainer.steps();
   summary.last_loss = last;
-  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  summary.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   const int64_t new_steps = summary.steps - summary.resumed_from;
-  summary.frames_per_s = summary.seconds > 0 ? new_steps * config.batch_frames / summary.seconds : 0.0;
+  summary.frames_per_s =
+      summary.seconds > 0 ? new_steps * config.batch_frames / summary.seconds : 0.0;
   if (!fs::exists(info)) save(last);
   return summary;
 }
@@ -293,15 +330,17 @@ Checkpoint LoadCheckpoint(const std::string& dir, const std::string& expected_vo
     c.dataset_hash = j.at("dataset_hash");
     c.steps = j.at("steps");
     const nlohmann::json& train = j.at("config").at("train");
-    const int kept = std::max(1, static_cast<int>(std::lround(j.at("vocabulary").at("candidates").get<double>() *
-                                                               train.at("keep_fraction").get<double>())));
+    const int kept =
+        std::max(1, static_cast<int>(std::lround(j.at("vocabulary").at("candidates").get<double>() *
+                                                 train.at("keep_fraction").get<double>())));
     const int blocks = CandidateBlocks(kept, train.value("candidate_block", 0));
     c.trained_candidates = (kept + blocks - 1) / blocks;  // the largest block
     // The stored config must be the one the weights were built with.
     const nlohmann::json& s = j.at("config").at("scorer");
     const ScorerConfig& stored = c.scorer.config();
     fits = s.at("d_model") == stored.d_model && s.at("image_width") == stored.image_width &&
-           s.at("image_height") == stored.image_height && s.at("decoder_layers") == stored.decoder_layers;
+           s.at("image_height") == stored.image_height &&
+           s.at("decoder_layers") == stored.decoder_layers;
   } catch (const nlohmann::json::exception& e) {
     throw core::InputError(info_path, std::string("incomplete checkpoint manifest: ") + e.what());
   }
@@ -309,7 +348,8 @@ Checkpoint LoadCheckpoint(const std::string& dir, const std::string& expected_vo
     core::Require(c.vocab_hash == expected_vocab_hash, info_path,
                   "trained with vocabulary " + c.vocab_file + " (" + c.vocab_hash.substr(0, 12) +
                       "...), not the given one (" + expected_vocab_hash.substr(0, 12) + "...)");
-  core::Require(fits, info_path, "the manifest's scorer config does not match the weights in checkpoint.pt");
+  core::Require(fits, info_path,
+                "the manifest's scorer config does not match the weights in checkpoint.pt");
   return c;
 }
 

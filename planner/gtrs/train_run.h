@@ -44,7 +44,8 @@ struct TrainSummary {
   double first_loss = 0.0, last_loss = 0.0, seconds = 0.0, frames_per_s = 0.0;
 };
 
-TrainSummary RunTraining(const TrainRunConfig& config, std::ostream& progress, bool show_progress = true);
+TrainSummary RunTraining(const TrainRunConfig& config, std::ostream& progress,
+                         bool show_progress = true);
 
 // A trained scorer with what it was trained on; refuses a checkpoint whose
 // vocabulary hash differs from `expected_vocab_hash` (when given).

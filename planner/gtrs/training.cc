@@ -15,7 +15,6 @@ namespace {
 
 constexpr int kPoseValues = 120;
 
-
 struct Tensors {
   torch::Tensor images, status, candidates, labels, future;
 };
@@ -23,9 +22,10 @@ struct Tensors {
 Tensors ToTensors(const TrainBatch& b, const ScorerConfig& c) {
   core::Require(b.frames > 0 && b.candidates > 0, "train batch", "empty batch");
   const int64_t B = b.frames, N = b.candidates;
-  core::Require(b.images.size() == static_cast<size_t>(B) * 3 * c.image_height * c.image_width, "train batch",
-                "images do not match the scorer's image size");
-  core::Require(b.status.size() == static_cast<size_t>(B) * 8 && b.future.size() == static_cast<size_t>(B) * 24 &&
+  core::Require(b.images.size() == static_cast<size_t>(B) * 3 * c.image_height * c.image_width,
+                "train batch", "images do not match the scorer's image size");
+  core::Require(b.status.size() == static_cast<size_t>(B) * 8 &&
+                    b.future.size() == static_cast<size_t>(B) * 24 &&
                     b.candidate_poses.size() == static_cast<size_t>(N) * kPoseValues &&
                     b.labels.size() == static_cast<size_t>(B) * N * kNumMetrics,
                 "train batch", "status, future, candidates or labels have the wrong size");
@@ -41,7 +41,8 @@ Tensors ToTensors(const TrainBatch& b, const ScorerConfig& c) {
   return t;
 }
 
-std::pair<torch::Tensor, StepLosses> Losses(ScorerNet& net, const Tensors& t, const TrainConfig& config, bool hc) {
+std::pair<torch::Tensor, StepLosses> Losses(ScorerNet& net, const Tensors& t,
+                                            const TrainConfig& config, bool hc) {
   const LossWeights& w = config.weights;
   const torch::Tensor memory = net->encode(t.images);
   const torch::Tensor logits =
@@ -50,7 +51,8 @@ std::pair<torch::Tensor, StepLosses> Losses(ScorerNet& net, const Tensors& t, co
       });  // B, N, 9
   StepLosses out;
   double weights[kNumMetrics];
-  for (int m = 0; m < kNumMetrics; ++m) weights[m] = w.*kLossWeightFields[static_cast<size_t>(m)].field;
+  for (int m = 0; m < kNumMetrics; ++m)
+    weights[m] = w.*kLossWeightFields[static_cast<size_t>(m)].field;
   torch::Tensor total = torch::zeros({});
   for (int m = 0; m < kNumMetrics; ++m) {
     if (m == kHc && !hc) continue;
@@ -65,7 +67,7 @@ std::pair<torch::Tensor, StepLosses> Losses(ScorerNet& net, const Tensors& t, co
   const torch::Tensor idx = torch::arange(4, 40, 5, torch::kLong);
   const torch::Tensor poses = t.candidates.view({t.candidates.size(0), t.candidates.size(1), 40, 3})
                                   .index_select(2, idx)
-                                  .slice(3, 0, 2);                 // B, N, 8, 2
+                                  .slice(3, 0, 2);                // B, N, 8, 2
   const torch::Tensor gt = t.future.slice(2, 0, 2).unsqueeze(1);  // B, 1, 8, 2
   const torch::Tensor err = (poses - gt).pow(2).sum({2, 3});      // B, N
   const torch::Tensor soft = torch::softmax(-err / w.imitation_temperature, 1);
@@ -102,13 +104,15 @@ TrainBatch GatherCandidates(const TrainBatch& b, const std::vector<int>& indices
   out.labels.clear();
   for (int i : indices) {
     core::Require(i >= 0 && i < b.candidates, "vocabulary dropout", "index out of range");
-    out.candidate_poses.insert(out.candidate_poses.end(), b.candidate_poses.begin() + static_cast<size_t>(i) * kPoseValues,
-                               b.candidate_poses.begin() + static_cast<size_t>(i + 1) * kPoseValues);
+    out.candidate_poses.insert(
+        out.candidate_poses.end(), b.candidate_poses.begin() + static_cast<size_t>(i) * kPoseValues,
+        b.candidate_poses.begin() + static_cast<size_t>(i + 1) * kPoseValues);
   }
   for (int f = 0; f < b.frames; ++f)
     for (int i : indices) {
       const size_t at = (static_cast<size_t>(f) * b.candidates + i) * kNumMetrics;
-      out.labels.insert(out.labels.end(), b.labels.begin() + at, b.labels.begin() + at + kNumMetrics);
+      out.labels.insert(out.labels.end(), b.labels.begin() + at,
+                        b.labels.begin() + at + kNumMetrics);
     }
   return out;
 }
@@ -118,10 +122,12 @@ struct Trainer::Impl {
   std::unique_ptr<torch::optim::AdamW> optimizer;
 };
 
-Trainer::Trainer(Scorer& scorer, const TrainConfig& config) : impl_(std::make_unique<Impl>()), config_(config) {
+Trainer::Trainer(Scorer& scorer, const TrainConfig& config)
+    : impl_(std::make_unique<Impl>()), config_(config) {
   core::Require(config.keep_fraction > 0.0 && config.keep_fraction <= 1.0, "train config",
                 "keep_fraction must be in (0, 1]");
-  core::Require(config.candidate_block >= 0, "train config", "candidate_block must be 0 (no blocks) or a size");
+  core::Require(config.candidate_block >= 0, "train config",
+                "candidate_block must be 0 (no blocks) or a size");
   ConfigureRuntime(config.threads);
   impl_->scorer = &scorer;
   impl_->optimizer = std::make_unique<torch::optim::AdamW>(
@@ -132,8 +138,10 @@ Trainer::Trainer(Scorer& scorer, const TrainConfig& config) : impl_(std::make_un
 Trainer::~Trainer() = default;
 
 StepLosses Trainer::Step(const TrainBatch& batch) {
-  const int keep = std::max(1, static_cast<int>(std::lround(batch.candidates * config_.keep_fraction)));
-  const TrainBatch kept = GatherCandidates(batch, DropoutIndices(batch.candidates, keep, config_.seed, steps_));
+  const int keep =
+      std::max(1, static_cast<int>(std::lround(batch.candidates * config_.keep_fraction)));
+  const TrainBatch kept =
+      GatherCandidates(batch, DropoutIndices(batch.candidates, keep, config_.seed, steps_));
   ScorerNet& net = impl_->scorer->impl().net;
   net->train();
   const Tensors t = ToTensors(kept, impl_->scorer->config());
@@ -161,7 +169,8 @@ void Trainer::LoadState(const std::string& path) {
     archive.read("steps", steps);
     steps_ = steps.toInt();
   } catch (const c10::Error& e) {
-    throw core::InputError(path, std::string("not a readable optimiser state: ") + e.what_without_backtrace());
+    throw core::InputError(
+        path, std::string("not a readable optimiser state: ") + e.what_without_backtrace());
   }
 }
 
@@ -169,7 +178,8 @@ StepLosses Trainer::Evaluate(const TrainBatch& batch) const {
   torch::NoGradGuard no_grad;
   ScorerNet& net = impl_->scorer->impl().net;
   net->eval();
-  return Losses(net, ToTensors(batch, impl_->scorer->config()), config_, impl_->scorer->config().hc_head)
+  return Losses(net, ToTensors(batch, impl_->scorer->config()), config_,
+                impl_->scorer->config().hc_head)
       .second;
 }
 

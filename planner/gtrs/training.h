@@ -45,7 +45,8 @@ inline constexpr std::array<LossWeightField, 10> kLossWeightFields = {{
     {"imitation", &LossWeights::imitation},
     {"imitation_temperature", &LossWeights::imitation_temperature},
 }};
-static_assert(kLossWeightFields.size() == kNumMetrics + 2, "one weight per scorer head, then imitation's two");
+static_assert(kLossWeightFields.size() == kNumMetrics + 2,
+              "one weight per scorer head, then imitation's two");
 
 struct TrainConfig {
   double learning_rate = 1e-3;

@@ -13,7 +13,8 @@ namespace gtrs::vocab {
 namespace {
 
 // The hash feeds the floats' memory to SHA-256 as their little-endian bytes.
-static_assert(std::endian::native == std::endian::little, "vocabulary.cc assumes a little-endian host");
+static_assert(std::endian::native == std::endian::little,
+              "vocabulary.cc assumes a little-endian host");
 static_assert(std::numeric_limits<float>::is_iec559 && sizeof(float) == 4);
 
 const char* kValueNames[kPoseValues] = {"x", "y", "heading"};
@@ -26,8 +27,8 @@ std::string DescribeValue(std::size_t flat) {
   const std::size_t pose = flat % kTrajectoryValues / kPoseValues;
   char t[32];
   std::snprintf(t, sizeof t, "%.1f", static_cast<double>(pose + 1) * kVocabInterval);
-  return "trajectory " + std::to_string(trajectory) + ", pose " + std::to_string(pose) + " (t = " + t +
-         " s), " + kValueNames[flat % kPoseValues];
+  return "trajectory " + std::to_string(trajectory) + ", pose " + std::to_string(pose) +
+         " (t = " + t + " s), " + kValueNames[flat % kPoseValues];
 }
 
 std::string FormatValue(double v) {
@@ -39,14 +40,16 @@ std::string FormatValue(double v) {
 void CheckLayout(const std::string& where, std::size_t values) {
   if (values == 0) throw core::InputError(where, "a vocabulary needs at least one trajectory");
   if (values % kTrajectoryValues != 0) {
-    throw core::InputError(where, std::to_string(values) + " values are not whole trajectories of 40 x 3");
+    throw core::InputError(where,
+                           std::to_string(values) + " values are not whole trajectories of 40 x 3");
   }
 }
 
 void CheckFinite(const std::string& where, const std::vector<float>& values) {
   for (std::size_t i = 0; i < values.size(); ++i) {
     if (!std::isfinite(values[i])) {
-      throw core::InputError(where, DescribeValue(i) + " is not finite (" + FormatValue(values[i]) + ")");
+      throw core::InputError(where,
+                             DescribeValue(i) + " is not finite (" + FormatValue(values[i]) + ")");
     }
   }
 }
@@ -78,13 +81,14 @@ Vocabulary ReadVocabulary(const std::string& path) {
   for (std::size_t i = 0; i < array.data.size(); ++i) {
     const double value = array.data[i];
     if (!std::isfinite(value)) {
-      throw core::InputError(path, DescribeValue(i) + " is not finite (" + FormatValue(value) + ")");
+      throw core::InputError(path,
+                             DescribeValue(i) + " is not finite (" + FormatValue(value) + ")");
     }
     v.poses[i] = static_cast<float>(value);
     // A float64 file may hold values beyond float32's range.
     if (!std::isfinite(v.poses[i])) {
-      throw core::InputError(path, DescribeValue(i) + " = " + FormatValue(value) +
-                                       " does not fit in float32");
+      throw core::InputError(
+          path, DescribeValue(i) + " = " + FormatValue(value) + " does not fit in float32");
     }
   }
   return v;
@@ -108,8 +112,8 @@ Vocabulary FromCentres(const std::vector<float>& centres, std::size_t k) {
   const std::string where = "vocabulary";
   if (k == 0) throw core::InputError(where, "a vocabulary needs at least one centre");
   if (centres.size() != k * kTrajectoryValues) {
-    throw core::InputError(where, std::to_string(centres.size()) + " values for " + std::to_string(k) +
-                                      " centres, expected k * 120 = " +
+    throw core::InputError(where, std::to_string(centres.size()) + " values for " +
+                                      std::to_string(k) + " centres, expected k * 120 = " +
                                       std::to_string(k * kTrajectoryValues) + " (40 poses x 3)");
   }
   CheckFinite(where, centres);

@@ -15,7 +15,8 @@ namespace gtrs::vocab {
 
 inline constexpr std::size_t kVocabPoses = 40;
 inline constexpr std::size_t kPoseValues = 3;  // x, y, heading
-inline constexpr std::size_t kTrajectoryValues = kVocabPoses * kPoseValues;  // 120, the k-means dimension
+inline constexpr std::size_t kTrajectoryValues =
+    kVocabPoses * kPoseValues;                 // 120, the k-means dimension
 inline constexpr double kVocabInterval = 0.1;  // s
 
 struct Vocabulary {

@@ -14,7 +14,8 @@ constexpr int kShift = 4;  // OpenCV fixed-point bits: sub-pixel polygon corners
 
 class Painter {
  public:
-  Painter(const core::Scene& scene, const BevOptions& o, cv::Mat* canvas) : canvas_(canvas), options_(o) {
+  Painter(const core::Scene& scene, const BevOptions& o, cv::Mat* canvas)
+      : canvas_(canvas), options_(o) {
     const double yaw = scene.ego.pose.heading + o.yaw_deg * M_PI / 180.0;
     c_ = std::cos(yaw), s_ = std::sin(yaw);
     origin_ = {scene.ego.pose.x, scene.ego.pose.y};
@@ -92,8 +93,8 @@ core::LabelImage RasterizeBev(const core::Scene& scene, const BevOptions& option
 
 core::Image ColorizeBev(const core::LabelImage& bev) {
   static const uint8_t kColours[kBevNumClasses][3] = {
-      {28, 28, 30},   {96, 96, 104},  {200, 200, 120}, {240, 240, 240}, {230, 120, 30},
-      {60, 130, 230}, {230, 60, 60},  {200, 80, 220},  {60, 220, 90}};
+      {28, 28, 30},   {96, 96, 104}, {200, 200, 120}, {240, 240, 240}, {230, 120, 30},
+      {60, 130, 230}, {230, 60, 60}, {200, 80, 220},  {60, 220, 90}};
   core::Image out(bev.width, bev.height);
   for (size_t i = 0; i < bev.labels.size(); ++i) {
     const uint8_t* c = kColours[bev.labels[i] < kBevNumClasses ? bev.labels[i] : 0];
@@ -102,11 +103,13 @@ core::Image ColorizeBev(const core::LabelImage& bev) {
   return out;
 }
 
-void DrawBevPaths(const core::Scene& scene, const BevOptions& options, const std::vector<BevPath>& paths,
-                  core::Image* colour_bev) {
-  core::Require(colour_bev->width == options.size_px && colour_bev->height == options.size_px, "bev paths",
-                "the image is " + std::to_string(colour_bev->width) + " x " + std::to_string(colour_bev->height) +
-                    " px, the raster options " + std::to_string(options.size_px) + " px");
+void DrawBevPaths(const core::Scene& scene, const BevOptions& options,
+                  const std::vector<BevPath>& paths, core::Image* colour_bev) {
+  core::Require(colour_bev->width == options.size_px && colour_bev->height == options.size_px,
+                "bev paths",
+                "the image is " + std::to_string(colour_bev->width) + " x " +
+                    std::to_string(colour_bev->height) + " px, the raster options " +
+                    std::to_string(options.size_px) + " px");
   cv::Mat canvas(colour_bev->height, colour_bev->width, CV_8UC3, colour_bev->rgb.data());
   Painter paint(scene, options, &canvas);
   for (const BevPath& p : paths) paint.Line(p.points, cv::Scalar(p.r, p.g, p.b));

@@ -16,9 +16,9 @@ namespace gtrs::render {
 // Later classes paint over earlier ones.
 enum BevClass : uint8_t {
   kBevBackground = 0,
-  kBevDrivable = 1,    // roadblocks, connectors, intersections, car parks
+  kBevDrivable = 1,  // roadblocks, connectors, intersections, car parks
   kBevCrosswalk = 2,
-  kBevMarking = 3,     // painted lane lines (scene_layout.h)
+  kBevMarking = 3,  // painted lane lines (scene_layout.h)
   kBevStatic = 4,
   kBevVehicle = 5,
   kBevPedestrian = 6,
@@ -44,7 +44,7 @@ struct BevPath {
   std::vector<core::Vec2> points;
   uint8_t r = 255, g = 255, b = 255;
 };
-void DrawBevPaths(const core::Scene& scene, const BevOptions& options, const std::vector<BevPath>& paths,
-                  core::Image* colour_bev);
+void DrawBevPaths(const core::Scene& scene, const BevOptions& options,
+                  const std::vector<BevPath>& paths, core::Image* colour_bev);
 
 }  // namespace gtrs::render

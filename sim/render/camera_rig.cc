@@ -25,9 +25,11 @@ void RotationMatrix(double yaw_deg, double pitch_deg, double roll_deg, double r[
   const double rx[3][3] = {{1, 0, 0}, {0, cr, -sr}, {0, sr, cr}};
   double ryx[3][3];
   for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) ryx[i][j] = ry[i][0] * rx[0][j] + ry[i][1] * rx[1][j] + ry[i][2] * rx[2][j];
+    for (int j = 0; j < 3; ++j)
+      ryx[i][j] = ry[i][0] * rx[0][j] + ry[i][1] * rx[1][j] + ry[i][2] * rx[2][j];
   for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) r[i][j] = rz[i][0] * ryx[0][j] + rz[i][1] * ryx[1][j] + rz[i][2] * ryx[2][j];
+    for (int j = 0; j < 3; ++j)
+      r[i][j] = rz[i][0] * ryx[0][j] + rz[i][1] * ryx[1][j] + rz[i][2] * ryx[2][j];
 }
 
 Camera MakeCamera(const char* name, double x, double y, double z, double yaw_deg) {
@@ -46,10 +48,14 @@ Camera MakeCamera(const char* name, double x, double y, double z, double yaw_deg
 }  // namespace
 
 std::vector<Camera> NavsimRig() {
-  return {MakeCamera("CAM_F0", 1.70, 0.00, 1.55, 0.0),     MakeCamera("CAM_L0", 1.55, 0.45, 1.55, 55.0),
-          MakeCamera("CAM_R0", 1.55, -0.45, 1.55, -55.0),  MakeCamera("CAM_L1", 1.10, 0.90, 1.55, 90.0),
-          MakeCamera("CAM_R1", 1.10, -0.90, 1.55, -90.0),  MakeCamera("CAM_L2", 0.30, 0.85, 1.55, 125.0),
-          MakeCamera("CAM_R2", 0.30, -0.85, 1.55, -125.0), MakeCamera("CAM_B0", -0.90, 0.00, 1.60, 180.0)};
+  return {MakeCamera("CAM_F0", 1.70, 0.00, 1.55, 0.0),
+          MakeCamera("CAM_L0", 1.55, 0.45, 1.55, 55.0),
+          MakeCamera("CAM_R0", 1.55, -0.45, 1.55, -55.0),
+          MakeCamera("CAM_L1", 1.10, 0.90, 1.55, 90.0),
+          MakeCamera("CAM_R1", 1.10, -0.90, 1.55, -90.0),
+          MakeCamera("CAM_L2", 0.30, 0.85, 1.55, 125.0),
+          MakeCamera("CAM_R2", 0.30, -0.85, 1.55, -125.0),
+          MakeCamera("CAM_B0", -0.90, 0.00, 1.60, 180.0)};
 }
 
 const Camera& FindCamera(const std::vector<Camera>& rig, const std::string& name) {
@@ -81,7 +87,8 @@ CameraPose CameraPoseInEgo(const Camera& camera, const RigPerturbation& p) {
   return pose;
 }
 
-CameraPose CameraPoseInWorld(const CameraPose& in_ego, const core::Pose2& rear_axle, core::Vec2 origin) {
+CameraPose CameraPoseInWorld(const CameraPose& in_ego, const core::Pose2& rear_axle,
+                             core::Vec2 origin) {
   const double c = std::cos(rear_axle.heading), s = std::sin(rear_axle.heading);
   auto turn = [&](const double in[3], double out[3]) {
     out[0] = c * in[0] - s * in[1];
@@ -98,8 +105,10 @@ CameraPose CameraPoseInWorld(const CameraPose& in_ego, const core::Pose2& rear_a
   return w;
 }
 
-bool ProjectToPixel(const Camera& camera, const CameraPose& pose, const double point[3], double* u, double* v) {
-  const double d[3] = {point[0] - pose.position[0], point[1] - pose.position[1], point[2] - pose.position[2]};
+bool ProjectToPixel(const Camera& camera, const CameraPose& pose, const double point[3], double* u,
+                    double* v) {
+  const double d[3] = {point[0] - pose.position[0], point[1] - pose.position[1],
+                       point[2] - pose.position[2]};
   const double depth = d[0] * pose.forward[0] + d[1] * pose.forward[1] + d[2] * pose.forward[2];
   if (depth <= 1e-6) return false;
   const double left = d[0] * pose.left[0] + d[1] * pose.left[1] + d[2] * pose.left[2];

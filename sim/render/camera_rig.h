@@ -19,10 +19,10 @@
 namespace gtrs::render {
 
 struct Camera {
-  std::string name;  // OpenScene's channel name, e.g. "CAM_F0"
-  int width = 1920, height = 1080;  // the full sensor image, pixels
+  std::string name;                               // OpenScene's channel name, e.g. "CAM_F0"
+  int width = 1920, height = 1080;                // the full sensor image, pixels
   double fx = 0.0, fy = 0.0, cx = 0.0, cy = 0.0;  // pinhole intrinsics, pixels
-  double x = 0.0, y = 0.0, z = 0.0;  // position in the ego frame, m
+  double x = 0.0, y = 0.0, z = 0.0;               // position in the ego frame, m
   double yaw_deg = 0.0, pitch_deg = 0.0, roll_deg = 0.0;
 };
 
@@ -45,7 +45,8 @@ struct RigPerturbation {
   double roll_deg = 0.0;   // positive: the rig's left side goes up
   double dx = 0.0, dy = 0.0, dz = 0.0;  // m, ego frame
   bool identity() const {
-    return yaw_deg == 0.0 && pitch_deg == 0.0 && roll_deg == 0.0 && dx == 0.0 && dy == 0.0 && dz == 0.0;
+    return yaw_deg == 0.0 && pitch_deg == 0.0 && roll_deg == 0.0 && dx == 0.0 && dy == 0.0 &&
+           dz == 0.0;
   }
 };
 
@@ -59,10 +60,12 @@ struct CameraPose {
 CameraPose CameraPoseInEgo(const Camera& camera, const RigPerturbation& perturbation);
 // The same pose in the world (ground at z = 0), for an ego at `rear_axle`,
 // relative to `origin` (the renderer works near the ego for float precision).
-CameraPose CameraPoseInWorld(const CameraPose& in_ego, const core::Pose2& rear_axle, core::Vec2 origin);
+CameraPose CameraPoseInWorld(const CameraPose& in_ego, const core::Pose2& rear_axle,
+                             core::Vec2 origin);
 
 // Where a world point (relative to `origin`) lands in a camera's full
 // image: pixel (u right, v down); false if it is behind the camera.
-bool ProjectToPixel(const Camera& camera, const CameraPose& pose, const double point[3], double* u, double* v);
+bool ProjectToPixel(const Camera& camera, const CameraPose& pose, const double point[3], double* u,
+                    double* v);
 
 }  // namespace gtrs::render

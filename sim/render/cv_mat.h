@@ -12,9 +12,12 @@
 namespace gtrs::render {
 
 // Shares the pixels: the Mat is valid while the image lives and keeps its size.
-inline cv::Mat AsMat(core::Image& image) { return cv::Mat(image.height, image.width, CV_8UC3, image.rgb.data()); }
+inline cv::Mat AsMat(core::Image& image) {
+  return cv::Mat(image.height, image.width, CV_8UC3, image.rgb.data());
+}
 inline cv::Mat AsMat(const core::Image& image) {
-  return cv::Mat(image.height, image.width, CV_8UC3, const_cast<uint8_t*>(image.rgb.data())).clone();
+  return cv::Mat(image.height, image.width, CV_8UC3, const_cast<uint8_t*>(image.rgb.data()))
+      .clone();
 }
 
 }  // namespace gtrs::render

@@ -5,13 +5,12 @@
 #include <cmath>
 #include <cstddef>
 #include <numbers>
-#include <random>
-#include <string_view>
-#include <system_error>
-
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <random>
+#include <string_view>
+#include <system_error>
 
 #include "core/error.h"
 #include "core/random.h"
@@ -57,7 +56,9 @@ const std::vector<OpDef>& Ops() {
         {"size", 40, 1, 4096, false},
         {"stretch", 1.5, 1, 10, false}}},
       {"floaters",
-       {{"count", 4, 0, 1000, true}, {"opacity", 0.35, 0, 1, false}, {"radius", 12, 0.5, 1000, false}}},
+       {{"count", 4, 0, 1000, true},
+        {"opacity", 0.35, 0, 1, false},
+        {"radius", 12, 0.5, 1000, false}}},
   };
   return ops;
 }
@@ -101,7 +102,8 @@ std::vector<std::string_view> Split(std::string_view s, char sep) {
   size_t start = 0;
   while (true) {
     const size_t pos = s.find(sep, start);
-    parts.push_back(s.substr(start, pos == std::string_view::npos ? std::string_view::npos : pos - start));
+    parts.push_back(
+        s.substr(start, pos == std::string_view::npos ? std::string_view::npos : pos - start));
     if (pos == std::string_view::npos) break;
     start = pos + 1;
   }
@@ -118,7 +120,8 @@ std::string AcceptedOps() {
 
 std::string AcceptedKeys(const OpDef& def) {
   std::string out = "accepted keys: ";
-  for (size_t i = 0; i < def.params.size(); ++i) out += (i ? ", " : "") + std::string(def.params[i].key);
+  for (size_t i = 0; i < def.params.size(); ++i)
+    out += (i ? ", " : "") + std::string(def.params[i].key);
   return out;
 }
 
@@ -137,7 +140,8 @@ DegradeOp Normalize(const DegradeOp& op) {
     const bool known = std::any_of(def->params.begin(), def->params.end(),
                                    [&](const ParamDef& p) { return key == p.key; });
     if (!known)
-      throw core::InputError(kWhere, op.name + ": unknown key '" + key + "'; " + AcceptedKeys(*def));
+      throw core::InputError(kWhere,
+                             op.name + ": unknown key '" + key + "'; " + AcceptedKeys(*def));
   }
   DegradeOp out{op.name, {}};
   for (const ParamDef& p : def->params) {
@@ -148,7 +152,8 @@ DegradeOp Normalize(const DegradeOp& op) {
     if (!std::isfinite(v) || v < p.lo || v > p.hi)
       throw core::InputError(kWhere, name + " = " + FormatNumber(v) + " is out of range " + range);
     if (p.integer && v != std::floor(v))
-      throw core::InputError(kWhere, name + " = " + FormatNumber(v) + " must be an integer in " + range);
+      throw core::InputError(kWhere,
+                             name + " = " + FormatNumber(v) + " must be an integer in " + range);
     out.params[p.key] = v;
   }
   return out;
@@ -158,7 +163,8 @@ double ParseNumber(std::string_view text, const std::string& name) {
   double v = 0;
   const auto res = std::from_chars(text.data(), text.data() + text.size(), v);
   // from_chars accepts "inf"/"nan"; a spec value must be an ordinary number.
-  if (text.empty() || res.ec != std::errc() || res.ptr != text.data() + text.size() || !std::isfinite(v))
+  if (text.empty() || res.ec != std::errc() || res.ptr != text.data() + text.size() ||
+      !std::isfinite(v))
     throw core::InputError(kWhere, name + ": '" + std::string(text) + "' is not a number");
   return v;
 }
@@ -173,15 +179,17 @@ DegradeOp ParseOp(std::string_view item) {
     const std::string_view kv = Trim(parts[i]);
     const size_t eq = kv.find('=');
     if (eq == std::string_view::npos)
-      throw core::InputError(kWhere, name + ": '" + std::string(kv) + "' is not key=value; " +
-                                         AcceptedKeys(*def));
+      throw core::InputError(
+          kWhere, name + ": '" + std::string(kv) + "' is not key=value; " + AcceptedKeys(*def));
     const std::string key(Trim(kv.substr(0, eq)));
     // Unknown keys are reported before their values are read, so that a
     // misspelt key is named as such.
     const bool known = std::any_of(def->params.begin(), def->params.end(),
                                    [&](const ParamDef& p) { return key == p.key; });
-    if (!known) throw core::InputError(kWhere, name + ": unknown key '" + key + "'; " + AcceptedKeys(*def));
-    if (op.params.count(key)) throw core::InputError(kWhere, name + ": key '" + key + "' given twice");
+    if (!known)
+      throw core::InputError(kWhere, name + ": unknown key '" + key + "'; " + AcceptedKeys(*def));
+    if (op.params.count(key))
+      throw core::InputError(kWhere, name + ": key '" + key + "' given twice");
     op.params[key] = ParseNumber(Trim(kv.substr(eq + 1)), name + ":" + key);
   }
   return Normalize(op);
@@ -194,18 +202,21 @@ void ParseItems(std::string_view text, bool allow_presets, DegradeSpec& spec, bo
   for (size_t i = 0; i < items.size(); ++i) {
     const std::string_view item = Trim(items[i]);
     if (item.empty())
-      throw core::InputError(kWhere, "empty item " + std::to_string(i + 1) + " in '" + std::string(text) + "'");
+      throw core::InputError(
+          kWhere, "empty item " + std::to_string(i + 1) + " in '" + std::string(text) + "'");
     if (item == "none") continue;
     if (item.substr(0, 5) == "seed=" || item.substr(0, 4) == "seed") {
       const size_t eq = item.find('=');
-      const std::string_view value = eq == std::string_view::npos ? std::string_view() : Trim(item.substr(eq + 1));
+      const std::string_view value =
+          eq == std::string_view::npos ? std::string_view() : Trim(item.substr(eq + 1));
       if (eq == std::string_view::npos || Trim(item.substr(0, eq)) != "seed") {
         throw core::InputError(kWhere, "unknown op '" + std::string(item) + "'; " + AcceptedOps());
       }
       uint64_t seed = 0;
       const auto res = std::from_chars(value.data(), value.data() + value.size(), seed);
       if (value.empty() || res.ec != std::errc() || res.ptr != value.data() + value.size())
-        throw core::InputError(kWhere, "seed: '" + std::string(value) + "' is not an unsigned 64-bit integer");
+        throw core::InputError(
+            kWhere, "seed: '" + std::string(value) + "' is not an unsigned 64-bit integer");
       if (seed_seen) throw core::InputError(kWhere, "seed given twice");
       seed_seen = true;
       spec.seed = seed;
@@ -216,7 +227,8 @@ void ParseItems(std::string_view text, bool allow_presets, DegradeSpec& spec, bo
                                      [&](const Preset& p) { return head == p.name; });
     if (allow_presets && preset != Presets().end()) {
       if (item.find(':') != std::string_view::npos)
-        throw core::InputError(kWhere, "preset '" + head + "' takes no keys; write its ops out to change them");
+        throw core::InputError(
+            kWhere, "preset '" + head + "' takes no keys; write its ops out to change them");
       ParseItems(preset->text, false, spec, seed_seen);
       continue;
     }
@@ -260,7 +272,9 @@ class Draw {
 uint8_t ToByte(double v) { return static_cast<uint8_t>(std::clamp(v, 0.0, 255.0) + 0.5); }
 
 // Views the image's buffer as an RGB cv::Mat (no copy).
-cv::Mat Wrap(core::Image& image) { return cv::Mat(image.height, image.width, CV_8UC3, image.rgb.data()); }
+cv::Mat Wrap(core::Image& image) {
+  return cv::Mat(image.height, image.width, CV_8UC3, image.rgb.data());
+}
 
 // Copies src into dst's existing buffer; fails loudly rather than letting
 // OpenCV reallocate dst away from the image.
@@ -513,21 +527,30 @@ void ApplyDegradations(core::Image& image, const DegradeSpec& spec, uint64_t str
       image.rgb.size() != static_cast<size_t>(image.width) * image.height * 3)
     throw core::InputError("degrade image", "rgb holds " + std::to_string(image.rgb.size()) +
                                                 " bytes, expected width * height * 3 for " +
-                                                std::to_string(image.width) + "x" + std::to_string(image.height));
+                                                std::to_string(image.width) + "x" +
+                                                std::to_string(image.height));
   if (image.empty()) return;
   const double scale = image.width / kReferenceWidth;
   const uint64_t base = SplitMix64(SplitMix64(spec.seed) ^ stream);
   for (size_t i = 0; i < ops.size(); ++i) {
     const DegradeOp& op = ops[i];
     Draw draw(SplitMix64(base ^ static_cast<uint64_t>(i)));
-    if (op.name == "gauss") Gauss(image, op, scale);
-    else if (op.name == "motion") Motion(image, op, scale);
-    else if (op.name == "noise") Noise(image, op, draw);
-    else if (op.name == "jpeg") Jpeg(image, op);
-    else if (op.name == "color") Color(image, op, draw);
-    else if (op.name == "warp") Warp(image, op, scale, draw);
-    else if (op.name == "smear") Smear(image, op, scale, draw);
-    else if (op.name == "floaters") Floaters(image, op, scale, draw);
+    if (op.name == "gauss")
+      Gauss(image, op, scale);
+    else if (op.name == "motion")
+      Motion(image, op, scale);
+    else if (op.name == "noise")
+      Noise(image, op, draw);
+    else if (op.name == "jpeg")
+      Jpeg(image, op);
+    else if (op.name == "color")
+      Color(image, op, draw);
+    else if (op.name == "warp")
+      Warp(image, op, scale, draw);
+    else if (op.name == "smear")
+      Smear(image, op, scale, draw);
+    else if (op.name == "floaters")
+      Floaters(image, op, scale, draw);
   }
 }
 

@@ -68,8 +68,8 @@ struct Renderer::Gl {
   void MakeCurrent(int w, int h) {
     buffer.resize(static_cast<size_t>(w) * h * 4);  // glClear fills it; reuse avoids page faults
     if (!OSMesaMakeCurrent(context, buffer.data(), GL_UNSIGNED_BYTE, w, h))
-      throw std::runtime_error("OSMesa could not bind a " + std::to_string(w) + " x " + std::to_string(h) +
-                               " buffer");
+      throw std::runtime_error("OSMesa could not bind a " + std::to_string(w) + " x " +
+                               std::to_string(h) + " buffer");
   }
 
   // Draws the chunks for which `visible` holds, consecutive ones in one call.
@@ -85,10 +85,12 @@ struct Renderer::Gl {
         count += c.count;
         continue;
       }
-      if (count) DrawArrays(GL_TRIANGLES, static_cast<GLint>(first * 3), static_cast<GLsizei>(count * 3));
+      if (count)
+        DrawArrays(GL_TRIANGLES, static_cast<GLint>(first * 3), static_cast<GLsizei>(count * 3));
       count = 0;
     }
-    if (count) DrawArrays(GL_TRIANGLES, static_cast<GLint>(first * 3), static_cast<GLsizei>(count * 3));
+    if (count)
+      DrawArrays(GL_TRIANGLES, static_cast<GLint>(first * 3), static_cast<GLsizei>(count * 3));
   }
 };
 
@@ -99,8 +101,9 @@ namespace {
 constexpr double kCropTop = 28.0, kCropSide = 416.0;
 
 void CheckSize(int w, int h, const char* what) {
-  core::Require(w >= 8 && h >= 8 && w <= 8192 && h <= 8192, what,
-                "image size " + std::to_string(w) + " x " + std::to_string(h) + " is outside 8 ... 8192");
+  core::Require(
+      w >= 8 && h >= 8 && w <= 8192 && h <= 8192, what,
+      "image size " + std::to_string(w) + " x " + std::to_string(h) + " is outside 8 ... 8192");
 }
 
 }  // namespace
@@ -130,8 +133,8 @@ std::vector<Renderer::Viewport> Renderer::StitchedViewports(StitchedView view, i
   return out;
 }
 
-core::Image Renderer::Draw(const SceneMesh& mesh, const core::Scene& scene, const std::vector<Viewport>& viewports,
-                           const ViewOptions& options) {
+core::Image Renderer::Draw(const SceneMesh& mesh, const core::Scene& scene,
+                           const std::vector<Viewport>& viewports, const ViewOptions& options) {
   CheckSize(options.width, options.height, "view options");
   core::Require(options.supersample >= 1 && options.supersample <= 4, "view options",
                 "supersample " + std::to_string(options.supersample) + " is outside 1 ... 4");
@@ -155,9 +158,22 @@ core::Image Renderer::Draw(const SceneMesh& mesh, const core::Scene& scene, cons
     // Off-axis frustum over the crop (pixel v grows downwards).
     const double l = (v.crop_x0 - c.cx) / c.fx * near, r = (v.crop_x1 - c.cx) / c.fx * near;
     const double t = (c.cy - v.crop_y0) / c.fy * near, b = (c.cy - v.crop_y1) / c.fy * near;
-    const double proj[16] = {2 * near / (r - l), 0, 0, 0, 0, 2 * near / (t - b), 0, 0,
-                             (r + l) / (r - l), (t + b) / (t - b), -(far + near) / (far - near), -1,
-                             0, 0, -2 * far * near / (far - near), 0};
+    const double proj[16] = {2 * near / (r - l),
+                             0,
+                             0,
+                             0,
+                             0,
+                             2 * near / (t - b),
+                             0,
+                             0,
+                             (r + l) / (r - l),
+                             (t + b) / (t - b),
+                             -(far + near) / (far - near),
+                             -1,
+                             0,
+                             0,
+                             -2 * far * near / (far - near),
+                             0};
     // GL eye axes: x right (= -left), y up, z backwards (= -forward).
     const double* axes[3] = {pose.left, pose.up, pose.forward};
     const double sign[3] = {-1.0, 1.0, -1.0};
@@ -185,7 +201,8 @@ core::Image Renderer::Draw(const SceneMesh& mesh, const core::Scene& scene, cons
                            ch.centre[2] - pose.position[2]};
       const double depth = d[0] * pose.forward[0] + d[1] * pose.forward[1] + d[2] * pose.forward[2];
       const double left = d[0] * pose.left[0] + d[1] * pose.left[1] + d[2] * pose.left[2];
-      return depth > -ch.radius && (left - a * depth) / na < ch.radius && (bnd * depth - left) / nb < ch.radius;
+      return depth > -ch.radius && (left - a * depth) / na < ch.radius &&
+             (bnd * depth - left) / nb < ch.radius;
     };
     gl_->Disable(GL_DEPTH_TEST);  // ground layers: painter's order on z = 0
     gl_->DrawMesh(mesh.ground, visible);
@@ -209,22 +226,28 @@ core::Image Renderer::Draw(const SceneMesh& mesh, const core::Scene& scene, cons
   return out;
 }
 
-core::Image Renderer::Stitched(const core::Scene& scene, StitchedView view, const ViewOptions& options) {
+core::Image Renderer::Stitched(const core::Scene& scene, StitchedView view,
+                               const ViewOptions& options) {
   const SceneMesh mesh = BuildSceneMesh(scene, options.mesh);
   return Draw(mesh, scene, StitchedViewports(view, options.width), options);
 }
 
-std::pair<core::Image, core::Image> Renderer::FrontAndBack(const core::Scene& scene, const ViewOptions& options) {
+std::pair<core::Image, core::Image> Renderer::FrontAndBack(const core::Scene& scene,
+                                                           const ViewOptions& options) {
   const SceneMesh mesh = BuildSceneMesh(scene, options.mesh);
-  core::Image front = Draw(mesh, scene, StitchedViewports(StitchedView::kFront, options.width), options);
-  core::Image back = Draw(mesh, scene, StitchedViewports(StitchedView::kBack, options.width), options);
+  core::Image front =
+      Draw(mesh, scene, StitchedViewports(StitchedView::kFront, options.width), options);
+  core::Image back =
+      Draw(mesh, scene, StitchedViewports(StitchedView::kBack, options.width), options);
   return {std::move(front), std::move(back)};
 }
 
-core::Image Renderer::SingleCamera(const core::Scene& scene, const std::string& camera, const ViewOptions& options) {
+core::Image Renderer::SingleCamera(const core::Scene& scene, const std::string& camera,
+                                   const ViewOptions& options) {
   const Camera& c = FindCamera(rig_, camera);
   const SceneMesh mesh = BuildSceneMesh(scene, options.mesh);
-  return Draw(mesh, scene, {{&c, 0.0, double(c.width), 0.0, double(c.height), 0, options.width}}, options);
+  return Draw(mesh, scene, {{&c, 0.0, double(c.width), 0.0, double(c.height), 0, options.width}},
+              options);
 }
 
 }  // namespace gtrs::render

@@ -46,9 +46,11 @@ class Renderer {
   // GTRS's stitched view.
   core::Image Stitched(const core::Scene& scene, StitchedView view, const ViewOptions& options);
   // Both stitched views from one scene mesh (front, back).
-  std::pair<core::Image, core::Image> FrontAndBack(const core::Scene& scene, const ViewOptions& options);
+  std::pair<core::Image, core::Image> FrontAndBack(const core::Scene& scene,
+                                                   const ViewOptions& options);
   // One camera's full, uncropped image at width x height of options.
-  core::Image SingleCamera(const core::Scene& scene, const std::string& camera, const ViewOptions& options);
+  core::Image SingleCamera(const core::Scene& scene, const std::string& camera,
+                           const ViewOptions& options);
 
  private:
   struct Viewport {
@@ -56,8 +58,8 @@ class Renderer {
     double crop_x0, crop_x1, crop_y0, crop_y1;  // pixels of the camera's full image
     int x, width;                               // in the output, before supersampling
   };
-  core::Image Draw(const SceneMesh& mesh, const core::Scene& scene, const std::vector<Viewport>& viewports,
-                   const ViewOptions& options);
+  core::Image Draw(const SceneMesh& mesh, const core::Scene& scene,
+                   const std::vector<Viewport>& viewports, const ViewOptions& options);
   std::vector<Viewport> StitchedViewports(StitchedView view, int width) const;
 
   std::vector<Camera> rig_;

@@ -1,11 +1,11 @@
 #include "sim/render/scene_layout.h"
 
-#include "core/random.h"
-
 #include <algorithm>
 #include <cmath>
 #include <map>
 #include <unordered_map>
+
+#include "core/random.h"
 
 namespace gtrs::render {
 
@@ -57,7 +57,8 @@ Vec2 PointAt(const std::vector<Vec2>& line, double s) {
 
 bool InsideAny(const std::vector<const core::Lane*>& lanes, const core::Lane* self, Vec2 p) {
   for (const core::Lane* l : lanes)
-    if (l != self && l->polygon.box.Contains(p) && core::PolygonContainsStrict(l->polygon, p)) return true;
+    if (l != self && l->polygon.box.Contains(p) && core::PolygonContainsStrict(l->polygon, p))
+      return true;
   return false;
 }
 
@@ -183,7 +184,9 @@ std::vector<LightHead> LightHeads(const core::Scene& scene) {
       if (rb != roadblock_by_id.end()) {
         const Vec2 back = start - 1.0 * dir;
         reach = 0.5;
-        while (reach < 25.0 && core::PolygonContainsStrict(rb->second->polygon, back + reach * right)) reach += 0.5;
+        while (reach < 25.0 &&
+               core::PolygonContainsStrict(rb->second->polygon, back + reach * right))
+          reach += 0.5;
         reach += 0.8;
       }
     }
@@ -207,7 +210,8 @@ std::vector<Building> Buildings(const core::Map& map, Vec2 ego, double radius_m)
   std::vector<const core::Polygon*> surfaces;
   for (const core::Lane& l : map.lanes) surfaces.push_back(&l.polygon);
   for (const core::Roadblock& r : map.roadblocks) surfaces.push_back(&r.polygon);
-  for (const auto* areas : {&map.intersections, &map.carparks, &map.drivable_areas, &map.crosswalks})
+  for (const auto* areas :
+       {&map.intersections, &map.carparks, &map.drivable_areas, &map.crosswalks})
     for (const core::Area& a : *areas) surfaces.push_back(&a.polygon);
 
   std::vector<Building> out;
@@ -218,7 +222,8 @@ std::vector<Building> Buildings(const core::Map& map, Vec2 ego, double radius_m)
   const int64_t y1 = static_cast<int64_t>(std::floor((ego.y + keep) / kCell));
   for (int64_t ix = x0; ix <= x1; ++ix) {
     for (int64_t iy = y0; iy <= y1; ++iy) {
-      uint64_t h = Mix64(Mix64(static_cast<uint64_t>(ix)) ^ static_cast<uint64_t>(iy) * 0x9E3779B97F4A7C15ull);
+      uint64_t h = Mix64(Mix64(static_cast<uint64_t>(ix)) ^
+                         static_cast<uint64_t>(iy) * 0x9E3779B97F4A7C15ull);
       auto unit = [&h] {
         h = Mix64(h);
         return static_cast<double>(h >> 11) * 0x1.0p-53;
@@ -232,7 +237,8 @@ std::vector<Building> Buildings(const core::Map& map, Vec2 ego, double radius_m)
       const auto& c = kFacades[static_cast<size_t>(unit() * 6.0) % 6];
       std::copy(c, c + 3, b.rgb);
       if (core::Norm(b.center - ego) > keep) continue;
-      const core::Quad grown = core::BoxCorners(b.center, 0.0, 0.5 * b.length + kClear, 0.5 * b.width + kClear);
+      const core::Quad grown =
+          core::BoxCorners(b.center, 0.0, 0.5 * b.length + kClear, 0.5 * b.width + kClear);
       const core::Aabb box = core::QuadBox(grown);
       bool clear = true, near_road = false;
       for (const core::Polygon* p : surfaces) {

@@ -43,7 +43,7 @@ struct LightHead {
   core::Vec2 position;  // below the head's centre
   double facing = 0.0;  // heading of the direction the lamps shine
   core::LightState state = core::LightState::kUnknown;
-  core::Vec2 pole;      // the pole's foot at the roadside
+  core::Vec2 pole;  // the pole's foot at the roadside
 };
 inline constexpr double kHeadBottomM = 4.6, kHeadHeightM = 1.0, kArmHeightM = 5.7;
 std::vector<LightHead> LightHeads(const core::Scene& scene);

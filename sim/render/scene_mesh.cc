@@ -17,7 +17,8 @@ using core::Vec2;
 
 // Palette. The sun shines from the south-west, high: every face gets
 // ambient + diffuse by its normal, so boxes read as 3-D.
-constexpr Rgb kGrass{92, 114, 74}, kAsphalt{70, 70, 74}, kJunction{76, 76, 80}, kCarpark{96, 96, 100};
+constexpr Rgb kGrass{92, 114, 74}, kAsphalt{70, 70, 74}, kJunction{76, 76, 80},
+    kCarpark{96, 96, 100};
 constexpr Rgb kPaint{226, 226, 222}, kGlass{38, 52, 66}, kTyre{24, 24, 24}, kPole{118, 118, 120};
 constexpr Rgb kHead{32, 32, 32}, kSkin{214, 170, 140}, kFrame{40, 40, 44};
 constexpr Rgb kSkyTop{118, 162, 218}, kSkyHorizon{206, 216, 228};
@@ -33,18 +34,24 @@ Rgb Shade(Rgb c, const double n[3]) {
 
 const double kUp[3] = {0.0, 0.0, 1.0};
 
-Rgb HashColor(const std::string& id, const Rgb* palette, size_t n) { return palette[HashString(id) % n]; }
+Rgb HashColor(const std::string& id, const Rgb* palette, size_t n) {
+  return palette[HashString(id) % n];
+}
 
-constexpr Rgb kCarColours[] = {{200, 200, 204}, {30, 30, 34},  {150, 20, 24},  {24, 54, 120}, {235, 235, 235},
-                               {110, 112, 118}, {20, 90, 60},  {190, 150, 40}, {90, 60, 40},  {60, 120, 170}};
-constexpr Rgb kClothes[] = {{40, 40, 90}, {160, 40, 40}, {60, 60, 60}, {200, 180, 60}, {40, 110, 70}, {230, 230, 230}};
+constexpr Rgb kCarColours[] = {{200, 200, 204}, {30, 30, 34},    {150, 20, 24}, {24, 54, 120},
+                               {235, 235, 235}, {110, 112, 118}, {20, 90, 60},  {190, 150, 40},
+                               {90, 60, 40},    {60, 120, 170}};
+constexpr Rgb kClothes[] = {{40, 40, 90},   {160, 40, 40}, {60, 60, 60},
+                            {200, 180, 60}, {40, 110, 70}, {230, 230, 230}};
 
 // Builds meshes relative to the origin.
 class Builder {
  public:
   explicit Builder(Vec2 origin) : origin_(origin) {}
 
-  void Flat(Mesh& m, const std::vector<Vec2>& ring, Rgb colour) { Tessellate(m, ring, Shade(colour, kUp)); }
+  void Flat(Mesh& m, const std::vector<Vec2>& ring, Rgb colour) {
+    Tessellate(m, ring, Shade(colour, kUp));
+  }
 
   // A strip of width w along a polyline, on the ground.
   void Strip(Mesh& m, const std::vector<Vec2>& line, double w, Rgb colour) {
@@ -72,16 +79,17 @@ class Builder {
     for (int i = 0; i < 4; ++i)
       for (int k = 0; k < 3; ++k) centre[k] += (b[i][k] + t[i][k]) / 8.0;
     // Corner indices: 0 FL, 1 RL, 2 RR, 3 FR.
-    const double* faces[6][4] = {{b[0], b[1], b[2], b[3]}, {t[0], t[1], t[2], t[3]}, {b[3], b[0], t[0], t[3]},
-                                 {b[1], b[2], t[2], t[1]}, {b[0], b[1], t[1], t[0]}, {b[2], b[3], t[3], t[2]}};
+    const double* faces[6][4] = {{b[0], b[1], b[2], b[3]}, {t[0], t[1], t[2], t[3]},
+                                 {b[3], b[0], t[0], t[3]}, {b[1], b[2], t[2], t[1]},
+                                 {b[0], b[1], t[1], t[0]}, {b[2], b[3], t[3], t[2]}};
     for (int f = 0; f < 6; ++f) {
       const Rgb base = colours[num_colours == 6 ? f : 0];
       Face(m, faces[f], centre, base, emissive);
     }
   }
 
-  void Box(Mesh& m, Vec2 centre, double heading, double length, double width, double z0, double z1, Rgb colour,
-           bool emissive = false) {
+  void Box(Mesh& m, Vec2 centre, double heading, double length, double width, double z0, double z1,
+           Rgb colour, bool emissive = false) {
     const core::Quad q = core::BoxCorners(centre, heading, 0.5 * length, 0.5 * width);
     Hexahedron(m, q, z0, q, z1, &colour, 1, emissive);
   }
@@ -103,8 +111,10 @@ class Builder {
 
  private:
   void Quad(Mesh& m, Vec2 a, Vec2 b, Vec2 c, Vec2 d, double z, Rgb colour) {
-    const double pa[3] = {a.x - origin_.x, a.y - origin_.y, z}, pb[3] = {b.x - origin_.x, b.y - origin_.y, z};
-    const double pc[3] = {c.x - origin_.x, c.y - origin_.y, z}, pd[3] = {d.x - origin_.x, d.y - origin_.y, z};
+    const double pa[3] = {a.x - origin_.x, a.y - origin_.y, z},
+                 pb[3] = {b.x - origin_.x, b.y - origin_.y, z};
+    const double pc[3] = {c.x - origin_.x, c.y - origin_.y, z},
+                 pd[3] = {d.x - origin_.x, d.y - origin_.y, z};
     m.Triangle(pa, pb, pc, colour);
     m.Triangle(pa, pc, pd, colour);
   }
@@ -141,7 +151,8 @@ class Builder {
       std::deque<std::array<double, 3>> extra;  // vertices GLU creates at crossings
     } st{&m, colour, {}, {}};
     std::vector<std::array<double, 3>> pts(ring.size());
-    for (size_t i = 0; i < ring.size(); ++i) pts[i] = {ring[i].x - origin_.x, ring[i].y - origin_.y, 0.0};
+    for (size_t i = 0; i < ring.size(); ++i)
+      pts[i] = {ring[i].x - origin_.x, ring[i].y - origin_.y, 0.0};
     GLUtesselator* tess = gluNewTess();
     if (!tess) throw std::runtime_error("GLU could not make a tessellator");
     using Fn = _GLUfuncptr;
@@ -158,12 +169,13 @@ class Builder {
     gluTessCallback(tess, GLU_TESS_END_DATA, reinterpret_cast<Fn>(+[](void* user) {
                       static_cast<State*>(user)->pending.clear();
                     }));
-    gluTessCallback(tess, GLU_TESS_COMBINE_DATA,
-                    reinterpret_cast<Fn>(+[](GLdouble c[3], void*[4], GLfloat[4], void** out, void* user) {
-                      auto* s = static_cast<State*>(user);
-                      s->extra.push_back({c[0], c[1], c[2]});
-                      *out = s->extra.back().data();
-                    }));
+    gluTessCallback(
+        tess, GLU_TESS_COMBINE_DATA,
+        reinterpret_cast<Fn>(+[](GLdouble c[3], void* [4], GLfloat[4], void** out, void* user) {
+          auto* s = static_cast<State*>(user);
+          s->extra.push_back({c[0], c[1], c[2]});
+          *out = s->extra.back().data();
+        }));
     gluTessProperty(tess, GLU_TESS_WINDING_RULE, GLU_TESS_WINDING_NONZERO);
     gluTessNormal(tess, 0.0, 0.0, 1.0);
     gluTessBeginPolygon(tess, &st);
@@ -181,7 +193,9 @@ class Builder {
 // length, a fraction of its width.
 core::Quad Section(const core::Pose2& pose, double s0, double s1, double half_width) {
   const double c = std::cos(pose.heading), s = std::sin(pose.heading);
-  auto at = [&](double along, double left) { return Vec2{pose.x + c * along - s * left, pose.y + s * along + c * left}; };
+  auto at = [&](double along, double left) {
+    return Vec2{pose.x + c * along - s * left, pose.y + s * along + c * left};
+  };
   return {at(s1, half_width), at(s0, half_width), at(s0, -half_width), at(s1, -half_width)};
 }
 
@@ -190,10 +204,13 @@ void AddVehicle(Builder& b, Mesh& m, const ObjectNow& o) {
   const core::Pose2& p = o.pose;
   const Rgb body = HashColor(o.object->id, kCarColours, std::size(kCarColours));
   const double c = std::cos(p.heading), s = std::sin(p.heading);
-  auto at = [&](double along, double left) { return Vec2{p.x + c * along - s * left, p.y + s * along + c * left}; };
+  auto at = [&](double along, double left) {
+    return Vec2{p.x + c * along - s * left, p.y + s * along + c * left};
+  };
   // Wheels.
   for (double along : {0.33 * l, -0.33 * l})
-    for (double side : {0.5 * w - 0.15, -0.5 * w + 0.15}) b.Box(m, at(along, side), p.heading, 0.66, 0.28, 0.0, 0.62, kTyre);
+    for (double side : {0.5 * w - 0.15, -0.5 * w + 0.15})
+      b.Box(m, at(along, side), p.heading, 0.66, 0.28, 0.0, 0.62, kTyre);
   const bool truck = l > 6.5;
   const double h = truck ? 3.2 : 1.0;
   if (truck) {
@@ -214,8 +231,10 @@ void AddVehicle(Builder& b, Mesh& m, const ObjectNow& o) {
   // Head lamps at the front, tail lamps at the back (emissive).
   const double lamp_z0 = truck ? 0.7 : 0.62, lamp_z1 = lamp_z0 + 0.2;
   for (double side : {0.5 * w - 0.22, -0.5 * w + 0.22}) {
-    b.Box(m, at(0.5 * l + 0.01, side), p.heading, 0.06, 0.34, lamp_z0, lamp_z1, {255, 248, 214}, true);
-    b.Box(m, at(-0.5 * l - 0.01, side), p.heading, 0.06, 0.34, lamp_z0, lamp_z1, {210, 24, 24}, true);
+    b.Box(m, at(0.5 * l + 0.01, side), p.heading, 0.06, 0.34, lamp_z0, lamp_z1, {255, 248, 214},
+          true);
+    b.Box(m, at(-0.5 * l - 0.01, side), p.heading, 0.06, 0.34, lamp_z0, lamp_z1, {210, 24, 24},
+          true);
   }
 }
 
@@ -254,8 +273,8 @@ void AddLight(Builder& b, Mesh& m, const LightHead& head) {
   const Vec2 d = head.position - head.pole;
   const double reach = core::Norm(d);
   if (reach > 0.05)
-    b.Box(m, head.pole + 0.5 * d, std::atan2(d.y, d.x), reach + 0.2, 0.14, kArmHeightM - 0.07, kArmHeightM + 0.07,
-          kPole);
+    b.Box(m, head.pole + 0.5 * d, std::atan2(d.y, d.x), reach + 0.2, 0.14, kArmHeightM - 0.07,
+          kArmHeightM + 0.07, kPole);
   b.Box(m, head.position, facing, 0.08, 0.08, kHeadBottomM + kHeadHeightM, kArmHeightM, kPole);
   b.Box(m, head.pole, 0.0, 0.24, 0.24, 0.0, kArmHeightM + 0.15, kPole);
   struct Lamp {
@@ -270,8 +289,8 @@ void AddLight(Builder& b, Mesh& m, const LightHead& head) {
     const bool lit = head.state == lamp.state;
     const double size = lit ? 0.34 : 0.26;
     const double z = kHeadBottomM + lamp.z * kHeadHeightM;
-    b.Box(m, head.position + 0.17 * f, facing, 0.05, size, z - 0.5 * size, z + 0.5 * size, lit ? lamp.on : lamp.off,
-          true);
+    b.Box(m, head.position + 0.17 * f, facing, 0.05, size, z - 0.5 * size, z + 0.5 * size,
+          lit ? lamp.on : lamp.off, true);
   }
 }
 
@@ -295,7 +314,9 @@ void AddZebra(Builder& b, Mesh& m, const core::Area& crossing) {
   const double inset = 0.1 * (t_max - t_min);
   for (double s = s_min + 0.25; s + 0.5 <= s_max; s += 1.0) {
     auto pt = [&](double ss, double tt) { return ss * axis + tt * across; };
-    b.Flat(m, {pt(s, t_min + inset), pt(s + 0.5, t_min + inset), pt(s + 0.5, t_max - inset), pt(s, t_max - inset)},
+    b.Flat(m,
+           {pt(s, t_min + inset), pt(s + 0.5, t_min + inset), pt(s + 0.5, t_max - inset),
+            pt(s, t_max - inset)},
            kPaint);
   }
 }
@@ -304,7 +325,8 @@ void AddZebra(Builder& b, Mesh& m, const core::Area& crossing) {
 
 void Mesh::Triangle(const double a[3], const double b[3], const double c[3], Rgb color) {
   for (const double* p : {a, b, c}) {
-    xyz.insert(xyz.end(), {static_cast<float>(p[0]), static_cast<float>(p[1]), static_cast<float>(p[2])});
+    xyz.insert(xyz.end(),
+               {static_cast<float>(p[0]), static_cast<float>(p[1]), static_cast<float>(p[2])});
     rgb.insert(rgb.end(), {color.r, color.g, color.b});
   }
 }
@@ -318,12 +340,14 @@ void Mesh::EndChunk() {
   c.count = end - first;
   float lo[3] = {1e30f, 1e30f, 1e30f}, hi[3] = {-1e30f, -1e30f, -1e30f};
   for (size_t v = first * 3; v < end * 3; ++v)
-    for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], xyz[v * 3 + k]), hi[k] = std::max(hi[k], xyz[v * 3 + k]);
+    for (int k = 0; k < 3; ++k)
+      lo[k] = std::min(lo[k], xyz[v * 3 + k]), hi[k] = std::max(hi[k], xyz[v * 3 + k]);
   float r2 = 0;
   for (int k = 0; k < 3; ++k) c.centre[k] = 0.5f * (lo[k] + hi[k]);
   for (size_t v = first * 3; v < end * 3; ++v) {
     float d2 = 0;
-    for (int k = 0; k < 3; ++k) d2 += (xyz[v * 3 + k] - c.centre[k]) * (xyz[v * 3 + k] - c.centre[k]);
+    for (int k = 0; k < 3; ++k)
+      d2 += (xyz[v * 3 + k] - c.centre[k]) * (xyz[v * 3 + k] - c.centre[k]);
     r2 = std::max(r2, d2);
   }
   c.radius = std::sqrt(r2);
@@ -337,7 +361,12 @@ SceneMesh BuildSceneMesh(const core::Scene& scene, const MeshOptions& options) {
   const double far = options.far_m;
   const Vec2 o = out.origin;
   Mesh& g = out.ground;
-  b.Flat(g, {{o.x - far, o.y - far}, {o.x + far, o.y - far}, {o.x + far, o.y + far}, {o.x - far, o.y + far}}, kGrass);
+  b.Flat(g,
+         {{o.x - far, o.y - far},
+          {o.x + far, o.y - far},
+          {o.x + far, o.y + far},
+          {o.x - far, o.y + far}},
+         kGrass);
   g.EndChunk();
   const core::Map& map = scene.map;
   for (const core::Area& a : map.drivable_areas) b.Flat(g, a.polygon.ring, kCarpark), g.EndChunk();
@@ -347,7 +376,8 @@ SceneMesh BuildSceneMesh(const core::Scene& scene, const MeshOptions& options) {
   for (const core::Area& a : map.intersections) b.Flat(g, a.polygon.ring, kJunction), g.EndChunk();
   for (const core::Area& a : map.crosswalks) AddZebra(b, g, a), g.EndChunk();
   for (const Marking& mk : LaneMarkings(map))
-    for (const auto& piece : MarkingPieces(mk)) b.Strip(g, piece, kMarkingWidthM, kPaint), g.EndChunk();
+    for (const auto& piece : MarkingPieces(mk))
+      b.Strip(g, piece, kMarkingWidthM, kPaint), g.EndChunk();
 
   Mesh& s = out.solid;
   // The sky ring in slices, so that each camera draws the part it faces.
@@ -366,10 +396,18 @@ SceneMesh BuildSceneMesh(const core::Scene& scene, const MeshOptions& options) {
   for (const LightHead& h : LightHeads(scene)) AddLight(b, s, h), s.EndChunk();
   for (const ObjectNow& on : ObjectsNow(scene)) {
     switch (on.object->type) {
-      case core::ObjectType::kVehicle: AddVehicle(b, out.solid, on); break;
-      case core::ObjectType::kPedestrian: AddPedestrian(b, out.solid, on); break;
-      case core::ObjectType::kBicycle: AddCyclist(b, out.solid, on); break;
-      case core::ObjectType::kStatic: AddStatic(b, out.solid, on); break;
+      case core::ObjectType::kVehicle:
+        AddVehicle(b, out.solid, on);
+        break;
+      case core::ObjectType::kPedestrian:
+        AddPedestrian(b, out.solid, on);
+        break;
+      case core::ObjectType::kBicycle:
+        AddCyclist(b, out.solid, on);
+        break;
+      case core::ObjectType::kStatic:
+        AddStatic(b, out.solid, on);
+        break;
     }
     s.EndChunk();
   }

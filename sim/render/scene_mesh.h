@@ -26,8 +26,8 @@ struct Chunk {
 };
 
 struct Mesh {
-  std::vector<float> xyz;    // 3 per vertex, 3 vertices per triangle
-  std::vector<uint8_t> rgb;  // 3 per vertex
+  std::vector<float> xyz;     // 3 per vertex, 3 vertices per triangle
+  std::vector<uint8_t> rgb;   // 3 per vertex
   std::vector<Chunk> chunks;  // cover every triangle, in order
   void Triangle(const double a[3], const double b[3], const double c[3], Rgb color);
   // Closes the chunk of the triangles added since the last call.

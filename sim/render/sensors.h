@@ -18,11 +18,11 @@
 namespace gtrs::render {
 
 struct SensorOptions {
-  ViewOptions views;       // size, supersampling, rig perturbation
-  BevOptions bev;          // its yaw follows views.perturbation.yaw_deg
-  DegradeSpec stage1;      // for original scenes (stage 1, closed loop)
-  DegradeSpec stage2;      // for synthetic scenes (stage-2 follow-ups)
-  bool back = true;        // render the back view too
+  ViewOptions views;   // size, supersampling, rig perturbation
+  BevOptions bev;      // its yaw follows views.perturbation.yaw_deg
+  DegradeSpec stage1;  // for original scenes (stage 1, closed loop)
+  DegradeSpec stage2;  // for synthetic scenes (stage-2 follow-ups)
+  bool back = true;    // render the back view too
 };
 
 class SensorRig {

@@ -4,7 +4,8 @@
 // through libsumo when a world opens: road lanes with their polygons and
 // successors, roadblocks (edges), intersections (junction outlines grown to
 // their connectors), the connectors between consecutive edges and each
-// traffic light's via lanes, and pedestrian crossings for the renderer. No SUMO types in this header.
+// traffic light's via lanes, and pedestrian crossings for the renderer. No SUMO types in this
+// header.
 
 #include <map>
 #include <optional>

@@ -443,9 +443,10 @@ void SumoWorld::RunToT0() {
                                                            "' was loaded from the demand by t=" +
                                                            Text(now_ms / 1000.0) + " s");
     }
-    return core::InputError(
-        Where("t0_s"), "the ego '" + ego_id_ + "' has not departed by the handover at " +
-                           Text(latest_depart_ms / 1000.0) + " s (SUMO may have delayed its insertion)");
+    return core::InputError(Where("t0_s"), "the ego '" + ego_id_ +
+                                               "' has not departed by the handover at " +
+                                               Text(latest_depart_ms / 1000.0) +
+                                               " s (SUMO may have delayed its insertion)");
   };
   Guard("running to t0", [&] {
     while (true) {

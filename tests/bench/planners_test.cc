@@ -16,19 +16,23 @@ namespace {
 
 TEST(Planners, EveryShippedPlannerIsRegistered) {
   const std::vector<std::string> names = PlannerNames();
-  for (const char* n : {"constant-velocity", "expert", "gtrs-dense", "pdm-closed", "pdm-closed-navsim", "random-vocab"})
+  for (const char* n : {"constant-velocity", "expert", "gtrs-dense", "pdm-closed",
+                        "pdm-closed-navsim", "random-vocab"})
     EXPECT_NE(std::find(names.begin(), names.end(), n), names.end()) << n;
   EXPECT_TRUE(std::is_sorted(names.begin(), names.end()));
-  testing::ExpectInputError([] { BuildPlanner("no-such-planner"); }, "--planner", {"pdm-closed-navsim", "expert"});
+  testing::ExpectInputError([] { BuildPlanner("no-such-planner"); }, "--planner",
+                            {"pdm-closed-navsim", "expert"});
 }
 
 TEST(Planners, ANameRegisteredTwiceIsRefused) {
-  RegisterPlanner("planners-test-once", [] { return std::make_unique<planner::ConstantVelocityPlanner>(); });
+  RegisterPlanner("planners-test-once",
+                  [] { return std::make_unique<planner::ConstantVelocityPlanner>(); });
   EXPECT_EQ(MakePlanner("planners-test-once")->name(), "constant-velocity");
-  EXPECT_THROW(
-      RegisterPlanner("planners-test-once", [] { return std::make_unique<planner::ConstantVelocityPlanner>(); }),
-      std::logic_error);
-  EXPECT_THROW(RegisterPlanner("pdm-closed", [] { return std::make_unique<planner::ConstantVelocityPlanner>(); }),
+  EXPECT_THROW(RegisterPlanner("planners-test-once",
+                               [] { return std::make_unique<planner::ConstantVelocityPlanner>(); }),
+               std::logic_error);
+  EXPECT_THROW(RegisterPlanner("pdm-closed",
+                               [] { return std::make_unique<planner::ConstantVelocityPlanner>(); }),
                std::logic_error);
 }
 

@@ -58,7 +58,8 @@ TEST_F(RunCommand, WritesTheResultsFolderReproduciblyForAnyJobCount) {
   RunSuite(args, FakeSuite(), Factory(), out2, progress);
   for (const char* f : {"scenes.csv", "summary.json"})
     EXPECT_EQ(Read(Temp(std::string("one/") + f)), Read(Temp(std::string("two/") + f))) << f;
-  EXPECT_EQ(out1.str().substr(0, out1.str().find("time:")), out2.str().substr(0, out2.str().find("time:")));
+  EXPECT_EQ(out1.str().substr(0, out1.str().find("time:")),
+            out2.str().substr(0, out2.str().find("time:")));
   const auto summary = nlohmann::json::parse(Read(Temp("one/summary.json")));
   EXPECT_EQ(summary["scenarios"], 4);
   EXPECT_EQ(summary["scenes"], 3 * (2 + 2 * 2));
@@ -74,7 +75,9 @@ TEST_F(RunCommand, WritesTheResultsFolderReproduciblyForAnyJobCount) {
   std::istringstream csv(Read(Temp("one/scenes.csv")));
   std::string header;
   std::getline(csv, header);
-  EXPECT_EQ(header, "token,scenario,stage,group,weight,nc,dac,ddc,tlc,ep,ttc,lk,hc,ec,epdms,planner_failure,failure");
+  EXPECT_EQ(header,
+            "token,scenario,stage,group,weight,nc,dac,ddc,tlc,ep,ttc,lk,hc,ec,epdms,planner_"
+            "failure,failure");
   int rows = 0;
   for (std::string line; std::getline(csv, line);) ++rows;
   EXPECT_EQ(rows, 18);
@@ -97,7 +100,8 @@ TEST_F(RunCommand, PdmClosedAboveConstantVelocityAndExpertRowRuns) {
     args.out_dir = Temp(planner);
     std::ostringstream out, progress;
     RunSuite(args, FakeSuite(), Factory(), out, progress);
-    score[planner] = nlohmann::json::parse(Read(Temp(planner + "/summary.json")))["epdms"].get<double>();
+    score[planner] =
+        nlohmann::json::parse(Read(Temp(planner + "/summary.json")))["epdms"].get<double>();
   }
   EXPECT_GT(score["pdm-closed"], score["constant-velocity"]);
   EXPECT_GT(score["expert"], 0.0);
@@ -138,7 +142,8 @@ TEST_F(RunCommand, SensorPlannersGetRenderedViewsAndTheManifestSaysHow) {
   EXPECT_EQ(manifest["views"]["back_view"], true);
   EXPECT_EQ(manifest["views"]["shift_m"], nlohmann::json::parse("[0.2, 0.0, 0.1]"));
   EXPECT_EQ(manifest["views"]["degrade_stage1"], "none,seed=0");
-  EXPECT_NE(manifest["views"]["degrade_stage2"].get<std::string>().find("warp:"), std::string::npos);
+  EXPECT_NE(manifest["views"]["degrade_stage2"].get<std::string>().find("warp:"),
+            std::string::npos);
   const std::string csv = Read(Temp("views/scenes.csv"));
   EXPECT_EQ(csv.find(",1,\""), std::string::npos) << csv;  // no planner failure
   const auto timing = nlohmann::json::parse(Read(Temp("views/timing.json")));
@@ -146,18 +151,20 @@ TEST_F(RunCommand, SensorPlannersGetRenderedViewsAndTheManifestSaysHow) {
   EXPECT_NE(out.str().find("rendering"), std::string::npos);
 
   args.views.degrade = "gauss:sigma=-1";
-  testing::ExpectInputError([&] { RunSuite(args, FakeSuite(), Factory(), out, progress); }, "--degrade",
-                            {"sigma"});
+  testing::ExpectInputError([&] { RunSuite(args, FakeSuite(), Factory(), out, progress); },
+                            "--degrade", {"sigma"});
   args.views.degrade = "";
   args.views.view_size = "256by64";
-  testing::ExpectInputError([&] { RunSuite(args, FakeSuite(), Factory(), out, progress); }, "--view-size",
-                            {"WIDTHxHEIGHT"});
+  testing::ExpectInputError([&] { RunSuite(args, FakeSuite(), Factory(), out, progress); },
+                            "--view-size", {"WIDTHxHEIGHT"});
   args.views.view_size = "256x64";
   args.views.shift = "0.5,0.1";
-  testing::ExpectInputError([&] { RunSuite(args, FakeSuite(), Factory(), out, progress); }, "--shift", {"DX,DY,DZ"});
+  testing::ExpectInputError([&] { RunSuite(args, FakeSuite(), Factory(), out, progress); },
+                            "--shift", {"DX,DY,DZ"});
   args.views.shift = "";
   args.views.pitch_deg = 60.0;
-  testing::ExpectInputError([&] { RunSuite(args, FakeSuite(), Factory(), out, progress); }, "--pitch", {"[-45, 45]"});
+  testing::ExpectInputError([&] { RunSuite(args, FakeSuite(), Factory(), out, progress); },
+                            "--pitch", {"[-45, 45]"});
 }
 
 // The shipped GTRS-Dense model drives from the command line's defaults:
@@ -197,8 +204,8 @@ TEST_F(RunCommand, BadArgumentsAreRefusedBeforeAnyWork) {
   EXPECT_THROW(RunSuite(args, FakeSuite(), Factory(), out, progress), core::InputError);
   args.jobs = 1;
   args.diagnostics_dir = Temp("diag");  // closed loop only
-  testing::ExpectInputError([&] { RunSuite(args, FakeSuite(), Factory(), out, progress); }, "--diagnostics",
-                            {"--mode closed-loop only"});
+  testing::ExpectInputError([&] { RunSuite(args, FakeSuite(), Factory(), out, progress); },
+                            "--diagnostics", {"--mode closed-loop only"});
   EXPECT_FALSE(std::filesystem::exists(Temp("diag")));
   EXPECT_FALSE(std::filesystem::exists(Temp("x/summary.json")));
 }
@@ -229,7 +236,8 @@ TEST_F(RunCommand, ClosedLoopResultsAreReproducibleForAnyJobCount) {
   EXPECT_TRUE(summary["driven"].contains("mean_route_completion"));
   // nuPlan's CLS for the suite and per scenario.
   EXPECT_GE(summary["driven"]["cls"]["score"].get<double>(), 0.0);
-  ASSERT_EQ(summary["driven_per_scenario"].size(), suite.scenarios.size() - summary["harness_failures"].size());
+  ASSERT_EQ(summary["driven_per_scenario"].size(),
+            suite.scenarios.size() - summary["harness_failures"].size());
   ASSERT_FALSE(summary["driven_per_scenario"].empty());
   EXPECT_TRUE(summary["driven_per_scenario"][0]["cls"].contains("ego_progress_along_expert_route"));
   const auto timing = nlohmann::json::parse(Read(Temp("cl1/timing.json")));
@@ -247,8 +255,9 @@ TEST_F(RunCommand, PlannersThatCannotDriveClosedLoopAreRefusedBeforeAnyWork) {
   args.planner = "expert";
   args.out_dir = Temp("expert-cl");
   std::ostringstream out, progress;
-  testing::ExpectInputError([&] { RunSuite(args, FakeSuite(), Factory(), out, progress); }, "--planner",
-                            {"'expert' cannot drive closed loop", "logged future", "--mode two-stage"});
+  testing::ExpectInputError(
+      [&] { RunSuite(args, FakeSuite(), Factory(), out, progress); }, "--planner",
+      {"'expert' cannot drive closed loop", "logged future", "--mode two-stage"});
   EXPECT_FALSE(std::filesystem::exists(Temp("expert-cl")));
 }
 

@@ -59,7 +59,6 @@ class ScoreCli : public testing::TempDirTest {
     core::WriteScene(b.scene, Path(name));
     return Path(name);
   }
-
 };
 
 TEST_F(ScoreCli, ScoresAndPrintsJson) {
@@ -71,13 +70,15 @@ TEST_F(ScoreCli, ScoresAndPrintsJson) {
   EXPECT_EQ(j["human_filter"], true);
   ASSERT_EQ(j["candidates"].size(), 3u);
   const auto& c0 = j["candidates"][0];
-  for (const char* key : {"index", "nc", "dac", "ddc", "tlc", "ep", "ttc", "lk", "hc", "ec", "epdms"})
+  for (const char* key :
+       {"index", "nc", "dac", "ddc", "tlc", "ep", "ttc", "lk", "hc", "ec", "epdms"})
     EXPECT_TRUE(c0.contains(key)) << key;
   EXPECT_TRUE(c0["ec"].is_null());
   EXPECT_EQ(j["candidates"][2]["dac"], 0);  // swerved off the road
   // Same numbers as the library.
   const metrics::SceneScores lib = metrics::ScoreScene(core::ReadScene(scene), {});
-  for (int i = 0; i < 3; ++i) EXPECT_EQ(j["candidates"][i]["epdms"].template get<double>(), lib.candidates[i].epdms);
+  for (int i = 0; i < 3; ++i)
+    EXPECT_EQ(j["candidates"][i]["epdms"].template get<double>(), lib.candidates[i].epdms);
 }
 
 TEST_F(ScoreCli, CsvHasTheSameColumns) {
@@ -96,8 +97,10 @@ TEST_F(ScoreCli, CsvHasTheSameColumns) {
 TEST_F(ScoreCli, PrevGivesEcAndThreadsDoNotChangeResults) {
   const std::string scene = WriteScene("scene.json");
   const std::string prev = WriteScene("prev.json", -5.0);
-  const CliRun one = Exec("score " + scene + " --prev " + prev + " --threads 1 --out " + Path("one.json"));
-  const CliRun two = Exec("score " + scene + " --prev " + prev + " --threads 2 --out " + Path("two.json"));
+  const CliRun one =
+      Exec("score " + scene + " --prev " + prev + " --threads 1 --out " + Path("one.json"));
+  const CliRun two =
+      Exec("score " + scene + " --prev " + prev + " --threads 2 --out " + Path("two.json"));
   ASSERT_EQ(one.status, 0) << one.err;
   ASSERT_EQ(two.status, 0) << two.err;
   EXPECT_TRUE(one.out.empty());
@@ -159,7 +162,8 @@ TEST_F(ScoreCli, BadInputGetsAClearErrorAndNoScore) {
   std::ofstream(Path("bad.json")) << text;
   const CliRun bad = Exec("score " + Path("bad.json"));
   EXPECT_EQ(bad.status, 2);
-  EXPECT_NE(bad.err.find("bad.json: format: unknown format 'epdms-scene/9'"), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("bad.json: format: unknown format 'epdms-scene/9'"), std::string::npos)
+      << bad.err;
 
   const CliRun fmt = Exec("score " + scene + " --format xml");
   EXPECT_NE(fmt.status, 0);
@@ -198,7 +202,8 @@ TEST_F(RunCli, RefusesUnknownChoicesNamingTheAllowedOnes) {
   CliRun r = Exec("run --suite " + suite + " --planner nope");
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.err.find("--planner"), std::string::npos) << r.err;
-  for (const char* name : {"pdm-closed", "pdm-closed-navsim", "constant-velocity", "expert", "random-vocab", "gtrs-dense"})
+  for (const char* name : {"pdm-closed", "pdm-closed-navsim", "constant-velocity", "expert",
+                           "random-vocab", "gtrs-dense"})
     EXPECT_NE(r.err.find(name), std::string::npos) << name << " missing in: " << r.err;
   r = Exec("run --suite " + suite + " --mode open");
   EXPECT_NE(r.status, 0);

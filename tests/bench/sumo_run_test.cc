@@ -101,7 +101,8 @@ TEST_F(SumoRun, ClosedLoopAndLogReplayRun) {
 }
 
 scenarios::Suite DefaultSuite(const std::set<std::string>& names) {
-  scenarios::Suite suite = scenarios::LoadSuite(std::string(GTRS_SOURCE_DIR) + "/scenarios/suites/default.json");
+  scenarios::Suite suite =
+      scenarios::LoadSuite(std::string(GTRS_SOURCE_DIR) + "/scenarios/suites/default.json");
   std::vector<scenarios::Scenario> kept;
   for (const scenarios::Scenario& s : suite.scenarios)
     if (names.count(s.name)) kept.push_back(s);
@@ -115,8 +116,9 @@ scenarios::Suite DefaultSuite(const std::set<std::string>& names) {
 // 16-m lane-drop connector) put its front corner outside the lanes in left
 // turns and the lane drop: the first harness cause of issue 19.
 TEST(ShippedNetworks, TheCarFitsEveryConnector) {
-  const scenarios::Suite suite = DefaultSuite({"sig-left-east-north-01", "spider-left-01", "unprotected-left-major-01",
-                                               "lane-drop-right-01", "merge-on-ramp-01", "pedestrians-left-01"});
+  const scenarios::Suite suite =
+      DefaultSuite({"sig-left-east-north-01", "spider-left-01", "unprotected-left-major-01",
+                    "lane-drop-right-01", "merge-on-ramp-01", "pedestrians-left-01"});
   ASSERT_EQ(suite.scenarios.size(), 6u);
   const core::VehicleParams car;
   int checked = 0;
@@ -143,7 +145,8 @@ TEST(ShippedNetworks, TheCarFitsEveryConnector) {
         for (const core::Vec2& c : box) {
           if (on_road(c)) continue;
           double off = std::numeric_limits<double>::infinity();
-          for (const core::Polygon* poly : drivable) off = std::min(off, core::DistanceToPolygon(*poly, c));
+          for (const core::Polygon* poly : drivable)
+            off = std::min(off, core::DistanceToPolygon(*poly, c));
           worst = std::max(worst, off);
         }
         // 8.5 cm at most remain, at the exits of left turns onto one-lane
@@ -161,9 +164,9 @@ TEST(ShippedNetworks, TheCarFitsEveryConnector) {
 // left, a right turn whose light turns yellow on the approach, and a lane
 // blocked by a parked car.
 TEST_F(SumoRun, PdmClosedDrivesTheClosedLoopSubsetCleanly) {
-  const scenarios::Suite suite =
-      DefaultSuite({"sig-left-east-north-01", "lane-drop-right-01", "dense-queue-east-01", "unprotected-left-major-01",
-                    "sig-right-south-west-02", "blocked-lane-east-02"});
+  const scenarios::Suite suite = DefaultSuite({"sig-left-east-north-01", "lane-drop-right-01",
+                                               "dense-queue-east-01", "unprotected-left-major-01",
+                                               "sig-right-south-west-02", "blocked-lane-east-02"});
   ASSERT_EQ(suite.scenarios.size(), 6u);
   std::ostringstream out, progress;
   RunArgs args;
@@ -236,7 +239,8 @@ TEST_F(SumoRun, CrossingsReachTheSceneMap) {
   ExportArgs args;
   args.progress = false;
   args.out_dir = Temp("scenes");
-  scenarios::Suite suite = scenarios::LoadSuite(std::string(GTRS_SOURCE_DIR) + "/scenarios/suites/default.json");
+  scenarios::Suite suite =
+      scenarios::LoadSuite(std::string(GTRS_SOURCE_DIR) + "/scenarios/suites/default.json");
   std::vector<scenarios::Scenario> keep;
   for (const auto& s : suite.scenarios)
     if (s.name == "pedestrians-right-01") keep.push_back(s);
@@ -269,14 +273,16 @@ TEST_F(SumoRun, VocabularyFromDrivesIsReproducible) {
   const auto info = nlohmann::json::parse(Read(Temp("v1.npy.json")));
   EXPECT_EQ(info["trajectories"], n);
   args.k = static_cast<int>(n) + 1;
-  testing::ExpectInputError([&] { RunVocab(args, GridSuite(), Sumo(), out, progress); }, "--k", {"fewer than"});
+  testing::ExpectInputError([&] { RunVocab(args, GridSuite(), Sumo(), out, progress); }, "--k",
+                            {"fewer than"});
 }
 
 class SumoCollect : public testing::TempDirTest {
  protected:
   // The first 300 trajectories of the GTRS authors' vocabulary.
   std::string SmallVocab() {
-    vocab::Vocabulary v = vocab::ReadVocabulary(std::string(GTRS_SOURCE_DIR) + "/data/vocab/gtrs_8192.npy");
+    vocab::Vocabulary v =
+        vocab::ReadVocabulary(std::string(GTRS_SOURCE_DIR) + "/data/vocab/gtrs_8192.npy");
     v.poses.resize(300 * 40 * 3);
     vocab::WriteVocabulary(Temp("small.npy"), v);
     return Temp("small.npy");
@@ -320,7 +326,8 @@ TEST_F(SumoCollect, LabelsAreTheScoresOfTheMetricsEngine) {
   for (int c = 0; c < 300; ++c) {
     const metrics::MetricScores& m = s.candidates[c];
     const double expect[8] = {m.nc, m.dac, m.ddc, m.tlc, m.ep, m.ttc, m.lk, m.hc};
-    for (int k = 0; k < 8; ++k) ASSERT_NEAR(f.Label(0, c, k), expect[k], 1e-3) << "candidate " << c << " metric " << k;
+    for (int k = 0; k < 8; ++k)
+      ASSERT_NEAR(f.Label(0, c, k), expect[k], 1e-3) << "candidate " << c << " metric " << k;
     passed_all += m.nc * m.dac * m.ddc * m.tlc * m.ttc * m.lk == 1.0;
   }
   EXPECT_GT(passed_all, 0);

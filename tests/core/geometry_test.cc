@@ -251,13 +251,13 @@ TEST(SegmentsIntersectTest, Cases) {
 }
 
 TEST(QuadsIntersectTest, Cases) {
-  const Quad a = Box(0, 0, 0, 2, 1);  // x in [-2, 2], y in [-1, 1]
-  EXPECT_TRUE(QuadsIntersect(a, Box(3, 0, 0, 2, 1)));    // overlap
+  const Quad a = Box(0, 0, 0, 2, 1);                       // x in [-2, 2], y in [-1, 1]
+  EXPECT_TRUE(QuadsIntersect(a, Box(3, 0, 0, 2, 1)));      // overlap
   EXPECT_TRUE(QuadsIntersect(a, Box(0, 0, 0, 0.5, 0.5)));  // one inside the other
   EXPECT_TRUE(QuadsIntersect(Box(0, 0, 0, 0.5, 0.5), a));
-  EXPECT_TRUE(QuadsIntersect(a, Box(4, 0, 0, 2, 1)));    // edges touch at x = 2
-  EXPECT_TRUE(QuadsIntersect(a, Box(0, 2, 0, 2, 1)));    // edges touch at y = 1
-  EXPECT_TRUE(QuadsIntersect(a, Box(4, 2, 0, 2, 1)));    // corners touch
+  EXPECT_TRUE(QuadsIntersect(a, Box(4, 0, 0, 2, 1)));  // edges touch at x = 2
+  EXPECT_TRUE(QuadsIntersect(a, Box(0, 2, 0, 2, 1)));  // edges touch at y = 1
+  EXPECT_TRUE(QuadsIntersect(a, Box(4, 2, 0, 2, 1)));  // corners touch
   EXPECT_FALSE(QuadsIntersect(a, Box(4.001, 0, 0, 2, 1)));
   EXPECT_FALSE(QuadsIntersect(a, Box(0, -2.5, 0, 2, 1)));
   EXPECT_FALSE(QuadsIntersect(a, Box(10, 10, 0.3, 2, 1)));

@@ -80,7 +80,6 @@ class NpyTest : public gtrs::testing::TempDirTest {
     WriteBytes(path, bytes);
     return path;
   }
-
 };
 
 // --- Files written by NumPy (tools/make_npy_fixtures.py) ---------------------

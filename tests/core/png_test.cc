@@ -12,7 +12,8 @@ Image Gradient(int w, int h) {
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
       uint8_t* p = im.pixel(x, y);
-      p[0] = static_cast<uint8_t>(x * 7), p[1] = static_cast<uint8_t>(y * 13), p[2] = static_cast<uint8_t>(x ^ y);
+      p[0] = static_cast<uint8_t>(x * 7), p[1] = static_cast<uint8_t>(y * 13),
+      p[2] = static_cast<uint8_t>(x ^ y);
     }
   return im;
 }
@@ -35,10 +36,16 @@ TEST(Png, ImagesAndLabelRastersRoundTripExactly) {
 }
 
 TEST(Png, BadBytesAreRefusedNamingWhere) {
-  testing::ExpectInputError([] { DecodePng({1, 2, 3}, "frame 7: front"); }, "frame 7: front", {"not a readable PNG"});
-  testing::ExpectInputError([] { DecodePng({}, "frame 7: back"); }, "frame 7: back", {"not a readable PNG"});
+  testing::ExpectInputError(
+      [] {
+        DecodePng({1, 2, 3}, "frame 7: front");
+      },
+      "frame 7: front", {"not a readable PNG"});
+  testing::ExpectInputError([] { DecodePng({}, "frame 7: back"); }, "frame 7: back",
+                            {"not a readable PNG"});
   // A colour picture is not a label raster.
-  testing::ExpectInputError([] { DecodeLabelPng(EncodePng(Gradient(4, 4)), 0.0, "bev"); }, "bev", {"8-bit label"});
+  testing::ExpectInputError([] { DecodeLabelPng(EncodePng(Gradient(4, 4)), 0.0, "bev"); }, "bev",
+                            {"8-bit label"});
   // A truncated file is refused, not half-read.
   std::vector<uint8_t> cut = EncodePng(Gradient(64, 64));
   cut.resize(cut.size() / 2);

@@ -80,7 +80,6 @@ class SceneIoTest : public gtrs::testing::TempDirTest {
     SCOPED_TRACE(field);
     ExpectInputError([&] { ReadScene(path); }, path + ": " + field, fragments);
   }
-
 };
 
 // --- Top-level fields ------------------------------------------------------------
@@ -137,16 +136,18 @@ TEST_F(SceneIoTest, RejectsMistypedFields) {
       {[](json& j) { j["history"] = json::object(); }, "history",
        "expected an array, got an object"},
       {[](json& j) { j["ego"] = json::array(); }, "ego", "expected an object, got an array"},
-      {[](json& j) { j["map"]["lanes"][0]["polygon"][1] = {1.0, 2.0, 3.0}; },
+      {[](json& j) {
+         j["map"]["lanes"][0]["polygon"][1] = {1.0, 2.0, 3.0};
+       },
        "map.lanes[0].polygon[1]", "expected [x, y], got 3 values"},
-      {[](json& j) { j["candidates"]["poses"][2][7] = {1.0, 2.0}; }, "candidates.poses[2][7]",
-       "expected [x, y, heading], got 2 values"},
+      {[](json& j) {
+         j["candidates"]["poses"][2][7] = {1.0, 2.0};
+       },
+       "candidates.poses[2][7]", "expected [x, y, heading], got 2 values"},
       {[](json& j) { j["candidates"]["poses"][1][3][2] = true; }, "candidates.poses[1][3][2]",
        "expected a number, got a boolean"},
-      {[](json& j) { j["objects"][1]["width"] = -0.6; }, "objects[1].width",
-       "must be positive"},
-      {[](json& j) { j["ego"]["vehicle"]["width"] = 0; }, "ego.vehicle.width",
-       "must be positive"},
+      {[](json& j) { j["objects"][1]["width"] = -0.6; }, "objects[1].width", "must be positive"},
+      {[](json& j) { j["ego"]["vehicle"]["width"] = 0; }, "ego.vehicle.width", "must be positive"},
   };
   for (const Case& c : cases) {
     json j = BaseJson();
@@ -165,9 +166,8 @@ TEST_F(SceneIoTest, RejectsNanAndInfinityLiterals) {
     const std::string text = pretty ? j.dump(1) : j.dump();
     const std::size_t pos = text.find(marker);
     ASSERT_NE(pos, std::string::npos);
-    const std::size_t line_start = text.rfind('\n', pos) == std::string::npos
-                                       ? 0
-                                       : text.rfind('\n', pos) + 1;
+    const std::size_t line_start =
+        text.rfind('\n', pos) == std::string::npos ? 0 : text.rfind('\n', pos) + 1;
     const std::size_t line = 1 + std::count(text.begin(), text.begin() + pos, '\n');
     const std::size_t column = pos - line_start + 1;
     for (const std::string literal : {"NaN", "Infinity", "-Infinity"}) {
@@ -177,10 +177,10 @@ TEST_F(SceneIoTest, RejectsNanAndInfinityLiterals) {
       const std::string path = WriteText(bad);
       // For "-Infinity" the parser stops at the 'I' after the sign.
       const std::size_t col = literal[0] == '-' ? column + 1 : column;
-      ExpectInputError([&] { ReadScene(path); }, path,
-                       {"invalid JSON at line " + std::to_string(line) + ", column " +
-                            std::to_string(col) + ":",
-                        "(NaN and Infinity are not JSON numbers)"});
+      ExpectInputError(
+          [&] { ReadScene(path); }, path,
+          {"invalid JSON at line " + std::to_string(line) + ", column " + std::to_string(col) + ":",
+           "(NaN and Infinity are not JSON numbers)"});
       // ParseScene names the file it is given.
       ExpectInputError([&] { ParseScene(bad, "inline.json", dir_.string()); }, "inline.json",
                        {"invalid JSON at line " + std::to_string(line)});
@@ -295,8 +295,7 @@ TEST_F(SceneIoTest, RejectsPolygonsWithFewerThanThreePoints) {
   ExpectSceneError(j, "map.roadblocks[0].polygon", {"a polygon needs at least 3 points, got 0"});
   j = BaseJson();
   j["map"]["intersections"][0]["polygon"] = {{0.0, 0.0}};
-  ExpectSceneError(j, "map.intersections[0].polygon",
-                   {"a polygon needs at least 3 points, got 1"});
+  ExpectSceneError(j, "map.intersections[0].polygon", {"a polygon needs at least 3 points, got 1"});
 }
 
 TEST_F(SceneIoTest, RejectsPolygonsEnclosingNoArea) {
@@ -461,8 +460,8 @@ TEST_F(SceneIoTest, RejectsNpyWithWrongShape) {
 }
 
 TEST_F(SceneIoTest, RejectsNonFiniteValuesInNpy) {
-  for (const double bad : {std::numeric_limits<double>::quiet_NaN(),
-                           std::numeric_limits<double>::infinity()}) {
+  for (const double bad :
+       {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity()}) {
     std::vector<double> data(3 * 40 * 3, 1.0);
     data[(2 * 40 + 17) * 3 + 1] = bad;  // candidate 2, pose 17, y
     WriteNpy(Temp("c.npy"), {3, 40, 3}, data, /*as_float32=*/true);
@@ -470,7 +469,7 @@ TEST_F(SceneIoTest, RejectsNonFiniteValuesInNpy) {
     j["candidates"] = {{"interval", 0.1}, {"npy", "c.npy"}};
     const std::string path = WriteJson(j);
     ExpectInputError([&] { ReadScene(path); }, path + ": candidates.npy",
-                   {Temp("c.npy"), "candidate 2, pose 17: value is not finite"});
+                     {Temp("c.npy"), "candidate 2, pose 17: value is not finite"});
   }
 }
 
@@ -676,7 +675,8 @@ TEST_F(SceneIoTest, StaticObjectsMayOmitVelocitiesAgentsMayNot) {
     EXPECT_EQ(st.vy, 0.0);
   }
   j["objects"][agent_index]["states"][0].erase("vy");
-  ExpectSceneError(j, "objects[" + std::to_string(agent_index) + "].states[0].vy", {"missing field"});
+  ExpectSceneError(j, "objects[" + std::to_string(agent_index) + "].states[0].vy",
+                   {"missing field"});
 }
 
 TEST_F(SceneIoTest, AcceptsObjectWithSingleStateAndScenesWithoutOptionals) {

@@ -31,8 +31,10 @@ MetricScores Scores(double nc, double dac, double ddc, double tlc, double ep, do
 
 TEST(EpdmsFormula, FourteenWithoutEcSixteenWithIt) {
   const EpdmsWeights w;
-  EXPECT_DOUBLE_EQ(CombineEpdms(Scores(1, 1, 1, 1, 0.93, 1, 1, 1), w), (5 * 0.93 + 5 + 2 + 2) / 14.0);
-  EXPECT_DOUBLE_EQ(CombineEpdms(Scores(1, 1, 1, 1, 0.93, 1, 1, 1, 0.0), w), (5 * 0.93 + 5 + 2 + 2) / 16.0);
+  EXPECT_DOUBLE_EQ(CombineEpdms(Scores(1, 1, 1, 1, 0.93, 1, 1, 1), w),
+                   (5 * 0.93 + 5 + 2 + 2) / 14.0);
+  EXPECT_DOUBLE_EQ(CombineEpdms(Scores(1, 1, 1, 1, 0.93, 1, 1, 1, 0.0), w),
+                   (5 * 0.93 + 5 + 2 + 2) / 16.0);
   EXPECT_DOUBLE_EQ(CombineEpdms(Scores(1, 1, 1, 1, 1, 0, 1, 0, 1.0), w), (5 + 2 + 2) / 16.0);
   // Multiplicative metrics scale the whole score.
   EXPECT_DOUBLE_EQ(CombineEpdms(Scores(0.5, 1, 0.5, 1, 1, 1, 1, 1), w), 0.25);

@@ -80,13 +80,15 @@ TEST_P(NavsimParity, SubScoresMatchNavsim) {
     worst_ep = std::max(worst_ep, std::abs(m.ep - e["ep"].get<double>()));
     worst_score = std::max(worst_score, std::abs(m.epdms - e["epdms"].get<double>()));
   }
-  std::printf("%s: %zu candidates, %d discrete differences, worst |dEP| %.2g, worst |dEPDMS| %.2g\n",
-              c["name"].get<std::string>().c_str(), indices.size(), flips, worst_ep, worst_score);
+  std::printf(
+      "%s: %zu candidates, %d discrete differences, worst |dEP| %.2g, worst |dEPDMS| %.2g\n",
+      c["name"].get<std::string>().c_str(), indices.size(), flips, worst_ep, worst_score);
 }
 
 TEST(NavsimParityFixtures, CoverEnoughCandidates) {
   size_t total = 0;
-  for (const auto& c : Cases()) total += ReadJson(kDir + c["expected"].get<std::string>())["indices"].size();
+  for (const auto& c : Cases())
+    total += ReadJson(kDir + c["expected"].get<std::string>())["indices"].size();
   EXPECT_GE(total, 20000u);
 }
 

@@ -64,7 +64,8 @@ TEST(NoAtFaultCollision, LateralHitCountsOnlyAcrossLanes) {
   SceneBuilder straddling(10.0);
   straddling.scene.ego.pose.y = 1.75;
   straddling.scene.route.centerline.clear();
-  for (int x = -100; x <= 300; x += 2) straddling.scene.route.centerline.push_back({double(x), 1.75, 0.0});
+  for (int x = -100; x <= 300; x += 2)
+    straddling.scene.route.centerline.push_back({double(x), 1.75, 0.0});
   straddling.AddObject("side", ObjectType::kVehicle, 1.461, 5.25, -1.5707963, 10.0, -1.0);
   EXPECT_EQ(Score(straddling.scene, StraightTrajectory(10.0)).nc, 0.0);
 }

@@ -16,9 +16,10 @@ using testing::StraightTrajectory;
 
 TrackedStates TrackFrom(const core::EgoState& ego, const core::Trajectory& t) {
   TrackedStates s;
-  DefaultTracker().Track(ego, InterpolateTrajectory(ego.pose, t.poses.data(),
-                                                    static_cast<int>(t.poses.size()), t.interval),
-                         &s);
+  DefaultTracker().Track(
+      ego,
+      InterpolateTrajectory(ego.pose, t.poses.data(), static_cast<int>(t.poses.size()), t.interval),
+      &s);
   return s;
 }
 
@@ -148,7 +149,9 @@ TEST(Tracker, DrivingTrackerStartsFromTheEgosSteering) {
   EXPECT_DOUBLE_EQ(driven.steering[0], ego.steering_angle);
   EXPECT_NEAR(driven.yaw_rate[0], kSpeed / kRadius, 1e-9);
   // Distance from the arc after the 0.5 s a closed-loop plan is driven.
-  const auto off_arc = [&](const TrackedStates& s, int k) { return std::abs(std::hypot(s.x[k], s.y[k] - kRadius) - kRadius); };
+  const auto off_arc = [&](const TrackedStates& s, int k) {
+    return std::abs(std::hypot(s.x[k], s.y[k] - kRadius) - kRadius);
+  };
   EXPECT_LT(off_arc(driven, 5), 0.25);
   EXPECT_GT(off_arc(straight, 5), 0.5);
   EXPECT_LT(off_arc(driven, 5), 0.3 * off_arc(straight, 5));
@@ -181,13 +184,14 @@ TEST(Tracker, MatchesNavsimsOwnSimulator) {
     TrackedStates s;
     DefaultTracker().Track(ego, ref, &s);
     const std::array<const std::array<double, kNumStates>*, 11> cols = {
-        &s.x, &s.y, &s.heading, &s.vx, &s.vy, &s.ax, &s.ay,
-        &s.steering, &s.steering_rate, &s.yaw_rate, &s.yaw_acc};
+        &s.x,  &s.y,        &s.heading,       &s.vx,       &s.vy,     &s.ax,
+        &s.ay, &s.steering, &s.steering_rate, &s.yaw_rate, &s.yaw_acc};
     for (int i = 0; i < kNumStates; ++i) {
       for (int k = 0; k < 11; ++k) {
         const double expected = c["states"][i][k];
         const double got = (*cols[k])[i];
-        const double err = k == 2 ? std::abs(core::NormalizeAngle(got - expected)) : std::abs(got - expected);
+        const double err =
+            k == 2 ? std::abs(core::NormalizeAngle(got - expected)) : std::abs(got - expected);
         worst = std::max(worst, err);
         ASSERT_LT(err, 1e-7) << c["name"] << " state " << i << " column " << doc["columns"][k];
       }

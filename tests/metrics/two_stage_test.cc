@@ -26,7 +26,8 @@ TEST(EndpointWeights, GaussianWithSigmaSquaredPointOne) {
 
 TEST(EndpointWeights, UniformWhenAllFollowUpsAreFarAway) {
   // exp(-100 / 0.2) underflows: sum <= 1e-8 gives uniform weights.
-  const std::vector<double> w = EndpointWeights({0.0, 0.0}, {{10.0, 0.0}, {0.0, 20.0}, {-15.0, 0.0}, {8, 8}});
+  const std::vector<double> w =
+      EndpointWeights({0.0, 0.0}, {{10.0, 0.0}, {0.0, 20.0}, {-15.0, 0.0}, {8, 8}});
   for (double x : w) EXPECT_DOUBLE_EQ(x, 0.25);
   // NaN endpoint (a planner output that is not a number) also falls back.
   const std::vector<double> n = EndpointWeights({NAN, 0.0}, {{1.0, 0.0}, {2.0, 0.0}});

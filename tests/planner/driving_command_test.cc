@@ -18,7 +18,8 @@ core::Scene RouteScene(double turn_sign) {
   for (int i = 0; i <= 20; ++i) b.scene.route.centerline.push_back({double(i), 0.0, 0.0});
   for (int i = 1; i <= 30; ++i) {
     const double a = i * (M_PI / 2) / 30;
-    b.scene.route.centerline.push_back({20.0 + 15.0 * std::sin(a), turn_sign * 15.0 * (1 - std::cos(a)), turn_sign * a});
+    b.scene.route.centerline.push_back(
+        {20.0 + 15.0 * std::sin(a), turn_sign * 15.0 * (1 - std::cos(a)), turn_sign * a});
   }
   return b.scene;
 }

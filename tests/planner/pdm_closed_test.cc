@@ -104,14 +104,16 @@ TEST(PdmClosed, GoesOnAtAYellowItCannotStopFor) {
 TEST(PdmClosed, HoldsBeforeAJunctionItCannotLeave) {
   // A stopped car 1 m past the junction's exit: no room for the ego there.
   SceneBuilder b(8.0);
-  b.WithJunction(25.0, 35.0).AddObject("queue", ObjectType::kVehicle, 35.0 + 1.0 + 2.25, 0.0, 0.0, 0.0);
+  b.WithJunction(25.0, 35.0)
+      .AddObject("queue", ObjectType::kVehicle, 35.0 + 1.0 + 2.25, 0.0, 0.0, 0.0);
   PdmClosedPlanner planner;
   EXPECT_LT(planner.Plan({b.scene}).poses.back().x + 4.049, 25.0);
   PdmClosedPlanner navsim(PdmClosedConfig::Navsim());
   EXPECT_GT(navsim.Plan({b.scene}).poses.back().x + 4.049, 25.0);
   // With room for the ego behind the car, it goes in.
   SceneBuilder room(8.0);
-  room.WithJunction(25.0, 35.0).AddObject("queue", ObjectType::kVehicle, 35.0 + 9.0 + 2.25, 0.0, 0.0, 0.0);
+  room.WithJunction(25.0, 35.0)
+      .AddObject("queue", ObjectType::kVehicle, 35.0 + 9.0 + 2.25, 0.0, 0.0, 0.0);
   EXPECT_GT(planner.Plan({room.scene}).poses.back().x + 4.049, 25.0);
 }
 
@@ -134,7 +136,7 @@ TEST(PdmClosed, ChangesLaneAroundAParkedCar) {
   PdmClosedPlanner planner;
   const core::Trajectory plan = planner.Plan({b.scene});
   EXPECT_GE(planner.last_proposals()[planner.last_choice()].lateral, 3);  // a lane-change path
-  EXPECT_GT(plan.poses.back().y, 2.5);                                   // into lane e1_1 (y = 3.5)
+  EXPECT_GT(plan.poses.back().y, 2.5);  // into lane e1_1 (y = 3.5)
   EXPECT_GT(plan.poses.back().x, 30.0);
   EXPECT_EQ(ScorePlan(b.scene, plan).nc, 1.0);
   PdmClosedPlanner navsim(PdmClosedConfig::Navsim());
@@ -248,7 +250,9 @@ TEST(PdmClosed, UsesOnlyTheCurrentStateOfObjects) {
   o.id = "leaving";
   o.length = 4.5;
   o.width = 1.8;
-  o.states = {{0.0, {35.0, 0.0, 0.0}, 0.0, 0.0}, {1.0, {35.0, 20.0, 0.0}, 0.0, 0.0}, {4.0, {35.0, 20.0, 0.0}, 0.0, 0.0}};
+  o.states = {{0.0, {35.0, 0.0, 0.0}, 0.0, 0.0},
+              {1.0, {35.0, 20.0, 0.0}, 0.0, 0.0},
+              {4.0, {35.0, 20.0, 0.0}, 0.0, 0.0}};
   b.scene.objects.push_back(o);
   PdmClosedPlanner planner(PdmClosedConfig::Navsim());  // no lane change around it
   EXPECT_LT(planner.Plan({b.scene}).poses.back().x + 4.049, 35.0 - 2.25);

@@ -348,12 +348,15 @@ TEST_F(SuiteFiles, ViewDegradationsPerStage) {
   EXPECT_EQ(LoadSuite(WriteSuite(kGood)).degrade_stage2, "synthetic");
   EXPECT_EQ(LoadSuite(WriteSuite(kGood)).degrade_stage1, "none");
   const Suite s = LoadSuite(
-      WriteSuite(kGood, "views.json", R"("views": {"degrade_stage1": "jpeg:quality=50", "degrade_stage2": "heavy"}, )"));
+      WriteSuite(kGood, "views.json",
+                 R"("views": {"degrade_stage1": "jpeg:quality=50", "degrade_stage2": "heavy"}, )"));
   EXPECT_EQ(s.degrade_stage1, "jpeg:quality=50");
   EXPECT_EQ(s.degrade_stage2, "heavy");
-  const std::string bad = WriteSuite(kGood, "bad.json", R"("views": {"degrade_stage2": 3, "blur": "x"}, )");
-  gtrs::testing::ExpectInputError([&] { LoadSuite(bad); }, bad,
-                                  {"views.degrade_stage2: expected a degradation spec string", "views.blur: unknown field"});
+  const std::string bad =
+      WriteSuite(kGood, "bad.json", R"("views": {"degrade_stage2": 3, "blur": "x"}, )");
+  gtrs::testing::ExpectInputError(
+      [&] { LoadSuite(bad); }, bad,
+      {"views.degrade_stage2: expected a degradation spec string", "views.blur: unknown field"});
 }
 
 TEST_F(SuiteFiles, TopLevelProblems) {

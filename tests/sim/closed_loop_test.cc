@@ -5,9 +5,9 @@
 #include <fstream>
 #include <sstream>
 
+#include "core/scene_io.h"
 #include "planner/constant_velocity.h"
 #include "planner/pdm_closed.h"
-#include "core/scene_io.h"
 #include "tests/support/fake_world.h"
 #include "tests/support/test_support.h"
 
@@ -92,13 +92,15 @@ TEST_F(ClosedLoopDiagnostics, EveryPlanIsARowAndFailingPlansAreSceneFiles) {
   EvalOptions options;
   options.diagnostics_dir = Temp("diag");
   planner::ConstantVelocityPlanner cv;
-  const ClosedLoopResult r = RunClosedLoop(Scenario(), Factory({{"stopped", 100.0, 0.0, 0.0}}), cv, options);
+  const ClosedLoopResult r =
+      RunClosedLoop(Scenario(), Factory({{"stopped", 100.0, 0.0, 0.0}}), cv, options);
   ASSERT_FALSE(r.harness_failure) << r.error;
   std::ifstream in(Temp("diag/cl/plans.csv"));
   ASSERT_TRUE(in);
   std::string header, line;
   std::getline(in, header);
-  EXPECT_EQ(header.rfind("plan,t_s,x,y,heading_rad,speed_mps,sumo_edge,sumo_lane,route,nc,", 0), 0u) << header;
+  EXPECT_EQ(header.rfind("plan,t_s,x,y,heading_rad,speed_mps,sumo_edge,sumo_lane,route,nc,", 0), 0u)
+      << header;
   int rows = 0, collisions = 0, files = 0;
   while (std::getline(in, line)) {
     ++rows;
@@ -113,7 +115,8 @@ TEST_F(ClosedLoopDiagnostics, EveryPlanIsARowAndFailingPlansAreSceneFiles) {
   EXPECT_EQ(rows, static_cast<int>(r.rows.size()));
   EXPECT_GT(collisions, 0);
   int failing = 0;
-  for (const SceneRow& row : r.rows) failing += row.scores.Multiplicative() < 1.0 || row.scores.ttc < 1.0 || row.scores.lk < 1.0;
+  for (const SceneRow& row : r.rows)
+    failing += row.scores.Multiplicative() < 1.0 || row.scores.ttc < 1.0 || row.scores.lk < 1.0;
   EXPECT_EQ(files, failing);
   EXPECT_GT(files, 0);
 }

@@ -38,12 +38,16 @@ TEST(SceneAssembly, ObjectsHistoryHumanAndLights) {
     s.time_s = k * 0.1;
     s.ego.rear_axle = {k * 1.0, 0.0, 0.0};
     s.ego.vx = 10.0;
-    if (k >= 20 && k <= 50) s.objects.push_back({"car", core::ObjectType::kVehicle, 4.5, 1.8, {k * 0.5 + 30, 3.5, 0.0}, 5.0, 0.0});
-    if (k == 40) s.objects.push_back({"blink", core::ObjectType::kVehicle, 4.5, 1.8, {0, 0, 0}, 0, 0});
+    if (k >= 20 && k <= 50)
+      s.objects.push_back(
+          {"car", core::ObjectType::kVehicle, 4.5, 1.8, {k * 0.5 + 30, 3.5, 0.0}, 5.0, 0.0});
+    if (k == 40)
+      s.objects.push_back({"blink", core::ObjectType::kVehicle, 4.5, 1.8, {0, 0, 0}, 0, 0});
     timeline.push_back(s);
   }
   const core::Map map = testing::SceneBuilder().scene.map;
-  const core::Scene scene = AssembleScene({"tok", core::SceneKind::kOriginal, true, true}, timeline, 20, map, {"e1", "gone"});
+  const core::Scene scene = AssembleScene({"tok", core::SceneKind::kOriginal, true, true}, timeline,
+                                          20, map, {"e1", "gone"});
   EXPECT_EQ(scene.ego.pose.x, 20.0);
   ASSERT_EQ(scene.history.size(), 4u);
   EXPECT_DOUBLE_EQ(scene.history[0].t, -1.5);
@@ -65,14 +69,18 @@ TEST(SceneAssembly, KeepsOnlyObjectsThatCanMatterWithinTheHorizon) {
     s.time_s = k * 0.1;
     s.ego.vx = 10.0;
     // 4.5 x 1.8 boxes: half diagonal 2.42 m.
-    s.objects.push_back({"near", core::ObjectType::kVehicle, 4.5, 1.8, {139.0, 0.0, 0.0}, 0.0, 0.0});
-    s.objects.push_back({"far", core::ObjectType::kVehicle, 4.5, 1.8, {0.0, -145.0, 0.0}, 0.0, 0.0});
+    s.objects.push_back(
+        {"near", core::ObjectType::kVehicle, 4.5, 1.8, {139.0, 0.0, 0.0}, 0.0, 0.0});
+    s.objects.push_back(
+        {"far", core::ObjectType::kVehicle, 4.5, 1.8, {0.0, -145.0, 0.0}, 0.0, 0.0});
     // Starts 200 m away and drives into reach by the end of the horizon.
-    s.objects.push_back({"coming", core::ObjectType::kVehicle, 4.5, 1.8, {-200.0 + k * 2.0, 0.0, 0.0}, 20.0, 0.0});
+    s.objects.push_back(
+        {"coming", core::ObjectType::kVehicle, 4.5, 1.8, {-200.0 + k * 2.0, 0.0, 0.0}, 20.0, 0.0});
     timeline.push_back(s);
   }
   const core::Map map = testing::SceneBuilder().scene.map;
-  const core::Scene scene = AssembleScene({"tok", core::SceneKind::kOriginal, false, false}, timeline, 0, map, {"e1"});
+  const core::Scene scene =
+      AssembleScene({"tok", core::SceneKind::kOriginal, false, false}, timeline, 0, map, {"e1"});
   std::vector<std::string> ids;
   for (const core::SceneObject& o : scene.objects) ids.push_back(o.id);
   EXPECT_EQ(ids, (std::vector<std::string>{"near", "coming"}));
@@ -164,7 +172,8 @@ class CameraCheckingPlanner : public planner::Planner {
   core::Trajectory Plan(const planner::PlannerInput& in) override {
     if (!in.cameras) throw std::runtime_error("no cameras");
     const bool synthetic = in.scene.kind == core::SceneKind::kSynthetic;
-    if (in.cameras->front.width != (synthetic ? 9 : 7)) throw std::runtime_error("wrong views for " + in.scene.token);
+    if (in.cameras->front.width != (synthetic ? 9 : 7))
+      throw std::runtime_error("wrong views for " + in.scene.token);
     return cv_.Plan(in);
   }
 

@@ -16,7 +16,7 @@ std::vector<Snapshot> Timeline() {
     Snapshot s;
     s.time_s = 0.1 * k;
     s.ego.rear_axle = {1.0 * k, 0.0, 0.0};  // 10 m/s east
-    if (k != 30) {  // the car drops out of view for one step
+    if (k != 30) {                          // the car drops out of view for one step
       ObjectSnapshot car;
       car.id = "car";
       car.length = 4.0;

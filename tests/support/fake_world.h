@@ -45,7 +45,8 @@ class FakeWorld : public sim::World {
     }
     for (Car& c : s_.cars) {
       // Reactive: a car behind the ego in its lane keeps a 8 m gap.
-      if (std::abs(c.y - s_.ego.y) < 1.5 && c.x < s_.ego.x && s_.ego.x - c.x < 8.0) c.v = std::min(c.v, s_.ego_v);
+      if (std::abs(c.y - s_.ego.y) < 1.5 && c.x < s_.ego.x && s_.ego.x - c.x < 8.0)
+        c.v = std::min(c.v, s_.ego_v);
       c.x += c.v * sim::kStepS;
     }
   }
@@ -62,7 +63,8 @@ class FakeWorld : public sim::World {
     snap.ego.vx = s_.ego_v;
     snap.ego.edge = "e1";
     for (const Car& c : s_.cars)
-      snap.objects.push_back({c.id, core::ObjectType::kVehicle, 4.5, 1.8, {c.x, c.y, 0.0}, c.v, 0.0});
+      snap.objects.push_back(
+          {c.id, core::ObjectType::kVehicle, 4.5, 1.8, {c.x, c.y, 0.0}, c.v, 0.0});
     return snap;
   }
   core::Map MapNear(core::Vec2, double) const override { return map_; }

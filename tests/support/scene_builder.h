@@ -52,7 +52,8 @@ inline core::Trajectory StraightTrajectory(double v, double a = 0.0, double y = 
 }
 
 // Smooth lateral move of `dy` metres over `duration` seconds at speed v.
-inline core::Trajectory LaneChangeTrajectory(double v, double dy, double duration, double start = 0.0) {
+inline core::Trajectory LaneChangeTrajectory(double v, double dy, double duration,
+                                             double start = 0.0) {
   return TrajectoryFrom([=](double t) {
     const double s = std::clamp((t - start) / duration, 0.0, 1.0);
     return core::Vec2{v * t, dy * (s * s * (3.0 - 2.0 * s))};
@@ -69,9 +70,12 @@ struct SceneBuilder {
     core::Map& m = scene.map;
     m.roadblocks.push_back({"e1", false, Rect(-100, -1.75, 300, 5.25)});
     m.roadblocks.push_back({"e2", false, Rect(-100, 5.25, 300, 8.75)});
-    core::Lane l0{"e1_0", "e1", false, Rect(-100, -1.75, 300, 1.75), {{-100, 0}, {300, 0}}, 13.9, {}};
-    core::Lane l1{"e1_1", "e1", false, Rect(-100, 1.75, 300, 5.25), {{-100, 3.5}, {300, 3.5}}, 13.9, {}};
-    core::Lane l2{"e2_0", "e2", false, Rect(-100, 5.25, 300, 8.75), {{300, 7}, {-100, 7}}, 13.9, {}};
+    core::Lane l0{"e1_0", "e1", false, Rect(-100, -1.75, 300, 1.75), {{-100, 0}, {300, 0}},
+                  13.9,   {}};
+    core::Lane l1{"e1_1", "e1", false, Rect(-100, 1.75, 300, 5.25), {{-100, 3.5}, {300, 3.5}},
+                  13.9,   {}};
+    core::Lane l2{"e2_0", "e2", false, Rect(-100, 5.25, 300, 8.75), {{300, 7}, {-100, 7}},
+                  13.9,   {}};
     m.lanes = {l0, l1, l2};
     scene.route.roadblocks = {"e1"};
     for (int x = -100; x <= 300; x += 2) scene.route.centerline.push_back({double(x), 0.0, 0.0});
@@ -90,15 +94,25 @@ struct SceneBuilder {
     m.roadblocks.push_back({"e2", false, Rect(-100, 5.25, x0, 8.75)});
     m.roadblocks.push_back({"e3", false, Rect(x1, -1.75, 300, 5.25)});
     m.roadblocks.push_back({"j_c", true, Rect(x0, -1.75, x1, 5.25)});
-    m.lanes.push_back({"e1_0", "e1", false, Rect(-100, -1.75, x0, 1.75), {{-100, 0}, {x0, 0}}, 13.9, {"j_c0"}});
-    m.lanes.push_back({"e1_1", "e1", false, Rect(-100, 1.75, x0, 5.25), {{-100, 3.5}, {x0, 3.5}}, 13.9, {}});
-    m.lanes.push_back({"e2_0", "e2", false, Rect(-100, 5.25, x0, 8.75), {{x0, 7}, {-100, 7}}, 13.9, {}});
-    m.lanes.push_back({"e3_0", "e3", false, Rect(x1, -1.75, 300, 1.75), {{x1, 0}, {300, 0}}, 13.9, {}});
-    m.lanes.push_back({"j_c0", "j_c", true, Rect(x0, -1.75, x1, 1.75), {{x0, 0}, {x1, 0}}, 13.9, {"e3_0"}});
+    m.lanes.push_back(
+        {"e1_0", "e1", false, Rect(-100, -1.75, x0, 1.75), {{-100, 0}, {x0, 0}}, 13.9, {"j_c0"}});
+    m.lanes.push_back(
+        {"e1_1", "e1", false, Rect(-100, 1.75, x0, 5.25), {{-100, 3.5}, {x0, 3.5}}, 13.9, {}});
+    m.lanes.push_back(
+        {"e2_0", "e2", false, Rect(-100, 5.25, x0, 8.75), {{x0, 7}, {-100, 7}}, 13.9, {}});
+    m.lanes.push_back(
+        {"e3_0", "e3", false, Rect(x1, -1.75, 300, 1.75), {{x1, 0}, {300, 0}}, 13.9, {}});
+    m.lanes.push_back(
+        {"j_c0", "j_c", true, Rect(x0, -1.75, x1, 1.75), {{x0, 0}, {x1, 0}}, 13.9, {"e3_0"}});
     // Left turn: leaves the mouth of the junction and bends to +y.
-    m.lanes.push_back({"j_c1", "j_c", true,
-                       core::Polygon({{x0, -1.75}, {x0 + 6, -1.75}, {x0 + 9, 12}, {x0 + 5.5, 12}, {x0, 1.75}}),
-                       {{x0, 0}, {x0 + 7, 12}}, 13.9, {}});
+    m.lanes.push_back(
+        {"j_c1",
+         "j_c",
+         true,
+         core::Polygon({{x0, -1.75}, {x0 + 6, -1.75}, {x0 + 9, 12}, {x0 + 5.5, 12}, {x0, 1.75}}),
+         {{x0, 0}, {x0 + 7, 12}},
+         13.9,
+         {}});
     m.intersections.push_back({"j", Rect(x0, -1.75, x1, 12)});
     scene.route.roadblocks = {"e1", "j_c", "e3"};
     return *this;
@@ -140,7 +154,8 @@ struct SceneBuilder {
     scene.candidates = {};
     scene.candidates.interval = trajs.at(0).interval;
     scene.candidates.num_poses = static_cast<int>(trajs[0].poses.size());
-    for (const auto& t : trajs) scene.candidates.poses.insert(scene.candidates.poses.end(), t.poses.begin(), t.poses.end());
+    for (const auto& t : trajs)
+      scene.candidates.poses.insert(scene.candidates.poses.end(), t.poses.begin(), t.poses.end());
     return *this;
   }
 };

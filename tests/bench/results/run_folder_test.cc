@@ -94,10 +94,12 @@ TEST_F(RunFolderTest, ReadsBackWhatItWroteExactly) {
 TEST_F(RunFolderTest, ADamagedFolderIsRefusedNamingFileLineAndColumn) {
   const std::string dir = Written();
   Edit(kScenesFile, "0.5,", "half,");
-  testing::ExpectInputError([&] { ReadRunFolder(dir); }, Temp("run/scenes.csv") + ":2", {"column 'nc'", "half"});
+  testing::ExpectInputError([&] { ReadRunFolder(dir); }, Temp("run/scenes.csv") + ":2",
+                            {"column 'nc'", "half"});
   Edit(kScenesFile, "half,", "0.5,");
   Edit(kScenesFile, ",2,s1/a,", ",3,s1/a,");
-  testing::ExpectInputError([&] { ReadRunFolder(dir); }, Temp("run/scenes.csv") + ":3", {"column 'stage'"});
+  testing::ExpectInputError([&] { ReadRunFolder(dir); }, Temp("run/scenes.csv") + ":3",
+                            {"column 'stage'"});
   Edit(kScenesFile, ",3,s1/a,", ",2,s1/a,");
   Edit(kScenesFile, "token,scenario", "token,scene");
   testing::ExpectInputError([&] { ReadRunFolder(dir); }, Temp("run/scenes.csv") + ":1", {"header"});
@@ -105,24 +107,29 @@ TEST_F(RunFolderTest, ADamagedFolderIsRefusedNamingFileLineAndColumn) {
   // A row cut short.
   std::string csv = ReadAll(Temp("run/scenes.csv"));
   std::ofstream(Temp("run/scenes.csv")) << csv.substr(0, csv.size() - 30);
-  testing::ExpectInputError([&] { ReadRunFolder(dir); }, Temp("run/scenes.csv") + ":3", {"columns"});
+  testing::ExpectInputError([&] { ReadRunFolder(dir); }, Temp("run/scenes.csv") + ":3",
+                            {"columns"});
   std::ofstream(Temp("run/scenes.csv")) << csv;
   ASSERT_NO_THROW(ReadRunFolder(dir));
   // The summary counts another number of rows.
   Edit(kSummaryFile, "\"scenes\": 2", "\"scenes\": 3");
-  testing::ExpectInputError([&] { ReadRunFolder(dir); }, Temp("run/summary.json"), {"scenes is 3", "2 rows"});
+  testing::ExpectInputError([&] { ReadRunFolder(dir); }, Temp("run/summary.json"),
+                            {"scenes is 3", "2 rows"});
   Edit(kSummaryFile, "\"scenes\": 3", "\"scenes\": 2");
   // Invalid JSON, a missing field, a missing file.
   const std::string manifest = ReadAll(Temp("run/manifest.json"));
   std::ofstream(Temp("run/manifest.json")) << manifest.substr(0, manifest.size() / 2);
-  testing::ExpectInputError([&] { ReadRunFolder(dir); }, Temp("run/manifest.json"), {"not valid JSON"});
+  testing::ExpectInputError([&] { ReadRunFolder(dir); }, Temp("run/manifest.json"),
+                            {"not valid JSON"});
   std::ofstream(Temp("run/manifest.json")) << manifest;
   Edit(kManifestFile, "\"hash\"", "\"hush\"");
-  testing::ExpectInputError([&] { ReadRunFolder(dir); }, Temp("run/manifest.json") + ": suite.hash", {"missing"});
+  testing::ExpectInputError([&] { ReadRunFolder(dir); }, Temp("run/manifest.json") + ": suite.hash",
+                            {"missing"});
   Edit(kManifestFile, "\"hush\"", "\"hash\"");
   std::filesystem::remove(Temp("run/timing.json"));
   testing::ExpectInputError([&] { ReadRunFolder(dir); }, Temp("run/timing.json"), {"missing"});
-  testing::ExpectInputError([&] { ReadRunFolder(Temp("nowhere")); }, Temp("nowhere"), {"not a folder"});
+  testing::ExpectInputError([&] { ReadRunFolder(Temp("nowhere")); }, Temp("nowhere"),
+                            {"not a folder"});
 }
 
 }  // namespace

@@ -8,8 +8,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "core/sha256.h"
 #include "core/png.h"
+#include "core/sha256.h"
 #include "tests/support/test_support.h"
 
 namespace gtrs::dataset {
@@ -62,9 +62,10 @@ class DatasetTest : public testing::TempDirTest {
       const std::string file = "shards/s" + std::to_string(s) + ".gds";
       WriteShard(Temp(file), frames, 5);
       std::ifstream in(Temp(file), std::ios::binary);
-      const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-      m.shards.push_back({"s" + std::to_string(s), file, static_cast<uint32_t>(frames.size()), bytes.size(),
-                          core::Sha256Hex(bytes)});
+      const std::string bytes((std::istreambuf_iterator<char>(in)),
+                              std::istreambuf_iterator<char>());
+      m.shards.push_back({"s" + std::to_string(s), file, static_cast<uint32_t>(frames.size()),
+                          bytes.size(), core::Sha256Hex(bytes)});
     }
     WriteManifest(dir_.string(), m);
     return m;
@@ -118,12 +119,18 @@ TEST_F(DatasetTest, ReaderGivesRandomAccessAcrossShards) {
 TEST_F(DatasetTest, MismatchedOrDamagedDatasetsAreRefused) {
   MakeDataset();
   const std::string manifest = (dir_ / "dataset.json").string();
-  testing::ExpectInputError([&] { Reader::Open(dir_.string(), {"otherhash"}); }, manifest, {"vocabulary"});
-  testing::ExpectInputError([&] { Reader::Open(dir_.string(), {"", "othersuite"}); }, manifest, {"suite t"});
+  testing::ExpectInputError([&] { Reader::Open(dir_.string(), {"otherhash"}); }, manifest,
+                            {"vocabulary"});
+  testing::ExpectInputError(
+      [&] {
+        Reader::Open(dir_.string(), {"", "othersuite"});
+      },
+      manifest, {"suite t"});
   // A shard cut short: the manifest's size catches it before any frame is read.
   const std::string shard = Temp("shards/s1.gds");
   fs::resize_file(shard, fs::file_size(shard) - 1);
-  testing::ExpectInputError([&] { Reader::Open(dir_.string()); }, shard, {"truncated or rewritten"});
+  testing::ExpectInputError([&] { Reader::Open(dir_.string()); }, shard,
+                            {"truncated or rewritten"});
   // Same size, other bytes: only the hash check sees it.
   MakeDataset();
   {
@@ -132,7 +139,11 @@ TEST_F(DatasetTest, MismatchedOrDamagedDatasetsAreRefused) {
     f.put('\x7f');
   }
   EXPECT_NO_THROW(Reader::Open(dir_.string()));
-  testing::ExpectInputError([&] { Reader::Open(dir_.string(), {"", "", true}); }, shard, {"SHA-256"});
+  testing::ExpectInputError(
+      [&] {
+        Reader::Open(dir_.string(), {"", "", true});
+      },
+      shard, {"SHA-256"});
   {
     std::ofstream out(manifest);
     out << R"({"format": "gtrs-dataset/9"})";

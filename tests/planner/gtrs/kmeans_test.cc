@@ -51,7 +51,8 @@ std::vector<float> Blobs() {
   Noise noise(2024);
   std::vector<float> data;
   for (std::size_t i = 0; i < kBlobPoints; ++i) {
-    for (int j = 0; j < 2; ++j) data.push_back(static_cast<float>(kBlobCentres[i % 4][j] + 0.3 * noise.Gaussian()));
+    for (int j = 0; j < 2; ++j)
+      data.push_back(static_cast<float>(kBlobCentres[i % 4][j] + 0.3 * noise.Gaussian()));
   }
   return data;
 }
@@ -66,14 +67,16 @@ KMeansOptions Options(int k, std::uint64_t seed, int threads = 1) {
 
 double SquaredDistance(const float* a, const float* b, std::size_t d) {
   double sum = 0.0;
-  for (std::size_t j = 0; j < d; ++j) sum += (static_cast<double>(a[j]) - b[j]) * (static_cast<double>(a[j]) - b[j]);
+  for (std::size_t j = 0; j < d; ++j)
+    sum += (static_cast<double>(a[j]) - b[j]) * (static_cast<double>(a[j]) - b[j]);
   return sum;
 }
 
 // Byte equality, so that -0 / 0 and the last bit of every float count.
 template <class T>
 bool SameBytes(const std::vector<T>& a, const std::vector<T>& b) {
-  return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
+  return a.size() == b.size() &&
+         (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
 }
 
 void ExpectIdentical(const KMeansResult& a, const KMeansResult& b) {
@@ -214,7 +217,8 @@ TEST(KMeans, AssignsTheNearestCentreAcrossBlocks) {
     for (std::size_t i = 0; i < n; ++i) {
       const double assigned = SquaredDistance(&data[i * d], &r.centres[r.assignment[i] * d], d);
       double nearest = std::numeric_limits<double>::infinity();
-      for (int c = 0; c < k; ++c) nearest = std::min(nearest, SquaredDistance(&data[i * d], &r.centres[c * d], d));
+      for (int c = 0; c < k; ++c)
+        nearest = std::min(nearest, SquaredDistance(&data[i * d], &r.centres[c * d], d));
       // Float distances may pick a centre that is nearer only in the last bits.
       if (assigned > nearest + 1e-5) ++off;
     }
@@ -283,7 +287,8 @@ TEST(KMeans, AsManyCentresAsPoints) {
   std::set<int> centres(r.assignment.begin(), r.assignment.end());
   EXPECT_EQ(centres.size(), n);
   for (std::size_t i = 0; i < n; ++i) {
-    EXPECT_EQ(std::memcmp(&r.centres[r.assignment[i] * d], &data[i * d], d * sizeof(float)), 0) << i;
+    EXPECT_EQ(std::memcmp(&r.centres[r.assignment[i] * d], &data[i * d], d * sizeof(float)), 0)
+        << i;
   }
 }
 
@@ -310,7 +315,8 @@ TEST(KMeans, DuplicatePointsAndEmptyClusters) {
 
 TEST(KMeans, RejectsBadInput) {
   const std::vector<float> data = UniformData(10, 3, 1);
-  ExpectInputError([&] { KMeans(data, 10, 3, Options(0, 1)); }, "k-means", {"k must be at least 1, got 0"});
+  ExpectInputError([&] { KMeans(data, 10, 3, Options(0, 1)); }, "k-means",
+                   {"k must be at least 1, got 0"});
   ExpectInputError([&] { KMeans(data, 10, 3, Options(-2, 1)); }, "k-means", {"got -2"});
   ExpectInputError([&] { KMeans(data, 10, 3, Options(11, 1)); }, "k-means",
                    {"10 points are fewer than the 11 centres asked for"});
@@ -319,14 +325,17 @@ TEST(KMeans, RejectsBadInput) {
   ExpectInputError([&] { KMeans(data, 10, 0, Options(2, 1)); }, "k-means", {"dimension 0"});
   ExpectInputError([&] { KMeans(data, 10, 4, Options(2, 1)); }, "k-means",
                    {"data holds 30 values, expected n * d = 10 * 4"});
-  ExpectInputError([&] { KMeansPlusPlus(data, 9, 3, Options(2, 1)); }, "k-means", {"data holds 30 values"});
+  ExpectInputError([&] { KMeansPlusPlus(data, 9, 3, Options(2, 1)); }, "k-means",
+                   {"data holds 30 values"});
   std::vector<float> bad = data;
   bad[3 * 3 + 2] = std::numeric_limits<float>::quiet_NaN();
   ExpectInputError([&] { KMeans(bad, 10, 3, Options(2, 1)); }, "k-means",
                    {"point 3, coordinate 2 is not finite"});
   bad[3 * 3 + 2] = -std::numeric_limits<float>::infinity();
-  ExpectInputError([&] { KMeansPlusPlus(bad, 10, 3, Options(2, 1)); }, "k-means", {"point 3, coordinate 2"});
-  ExpectInputError([&] { KMeans(data, 10, 3, Options(2, 1, 0)); }, "k-means", {"threads must be at least 1"});
+  ExpectInputError([&] { KMeansPlusPlus(bad, 10, 3, Options(2, 1)); }, "k-means",
+                   {"point 3, coordinate 2"});
+  ExpectInputError([&] { KMeans(data, 10, 3, Options(2, 1, 0)); }, "k-means",
+                   {"threads must be at least 1"});
   KMeansOptions o = Options(2, 1);
   o.max_iterations = -1;
   ExpectInputError([&] { KMeans(data, 10, 3, o); }, "k-means", {"max_iterations"});

@@ -79,10 +79,9 @@ TEST(Scorer, InferenceIsDeterministicAndCheckpointsRoundTripBitForBit) {
   const Scorer back = Scorer::Load(path);
   EXPECT_EQ(back.config(), a.config());
   EXPECT_EQ(back.Score(in).logits, oa.logits);
-  {
-    std::ofstream(path + ".bad") << "not a checkpoint";
-  }
-  testing::ExpectInputError([&] { Scorer::Load(path + ".bad"); }, path + ".bad", {"not a readable"});
+  { std::ofstream(path + ".bad") << "not a checkpoint"; }
+  testing::ExpectInputError([&] { Scorer::Load(path + ".bad"); }, path + ".bad",
+                            {"not a readable"});
 }
 
 TEST(Scorer, BlockedScoringAttendsWithinStridedBlocks) {
@@ -95,9 +94,9 @@ TEST(Scorer, BlockedScoringAttendsWithinStridedBlocks) {
   const ScorerInput in = Input(s.config(), n);
   const ScorerOutput blocked = s.Score(in, 8);
   ASSERT_EQ(blocked.candidates, n);
-  EXPECT_EQ(blocked.logits, s.Score(in, 8).logits);          // deterministic
-  EXPECT_EQ(s.Score(in, n).logits, s.Score(in, 0).logits);    // one block is the whole set
-  EXPECT_NE(blocked.logits, s.Score(in, 0).logits);           // attention differs across blocks
+  EXPECT_EQ(blocked.logits, s.Score(in, 8).logits);         // deterministic
+  EXPECT_EQ(s.Score(in, n).logits, s.Score(in, 0).logits);  // one block is the whole set
+  EXPECT_NE(blocked.logits, s.Score(in, 0).logits);         // attention differs across blocks
   // Each block scored on its own (candidates k, k + 3, k + 6, ...) gives
   // the same logits at the same positions.
   for (int k = 0; k < 3; ++k) {
@@ -139,7 +138,8 @@ TEST(Training, DropoutKeepsExactlyHalfAndGathersTheMatchingLabels) {
   for (int j = 0; j < 50; ++j) {
     EXPECT_EQ(g.candidate_poses[j * 120], static_cast<float>(idx[j]));
     for (int f = 0; f < 2; ++f)
-      for (int m = 0; m < 8; ++m) EXPECT_EQ(g.labels[(f * 50 + j) * 8 + m], f * 1000 + idx[j] * 10 + m);
+      for (int m = 0; m < 8; ++m)
+        EXPECT_EQ(g.labels[(f * 50 + j) * 8 + m], f * 1000 + idx[j] * 10 + m);
   }
 }
 
@@ -147,17 +147,16 @@ TEST(Selection, FormulaOnHandMadeLogits) {
   ScorerOutput o;
   o.candidates = 2;
   // Candidate 0 safe but unlikely under imitation; candidate 1 likely but off the road.
-  o.logits = {5, 5, 5, 5, 2, 5, 5, 0, /*imi*/ 0,
-              5, -5, 5, 5, 2, 5, 5, 0, /*imi*/ 3};
+  o.logits = {5, 5, 5, 5, 2, 5, 5, 0, /*imi*/ 0, 5, -5, 5, 5, 2, 5, 5, 0, /*imi*/ 3};
   const SelectionWeights w = SelectionWeights::GtrsDense();
   const std::vector<double> s = SelectionScores(o, w);
   auto ls = [](double x) { return -std::log1p(std::exp(-x)); };
   auto sg = [](double x) { return 1.0 / (1.0 + std::exp(-x)); };
   const double log_z = std::log(std::exp(0.0) + std::exp(3.0));
-  const double expect0 = 0.01 * (0.0 - log_z) + 0.1 * ls(5) + 0.5 * ls(5) + 0.5 * ls(5) + 0.5 * ls(5) +
-                         3.0 * std::log(5 * sg(5) + 5 * sg(2) + 2 * sg(5));
-  const double expect1 = 0.01 * (3.0 - log_z) + 0.1 * ls(5) + 0.5 * ls(5) + 0.5 * ls(-5) + 0.5 * ls(5) +
-                         3.0 * std::log(5 * sg(5) + 5 * sg(2) + 2 * sg(5));
+  const double expect0 = 0.01 * (0.0 - log_z) + 0.1 * ls(5) + 0.5 * ls(5) + 0.5 * ls(5) +
+                         0.5 * ls(5) + 3.0 * std::log(5 * sg(5) + 5 * sg(2) + 2 * sg(5));
+  const double expect1 = 0.01 * (3.0 - log_z) + 0.1 * ls(5) + 0.5 * ls(5) + 0.5 * ls(-5) +
+                         0.5 * ls(5) + 3.0 * std::log(5 * sg(5) + 5 * sg(2) + 2 * sg(5));
   EXPECT_NEAR(s[0], expect0, 1e-9);
   EXPECT_NEAR(s[1], expect1, 1e-9);
   EXPECT_EQ(SelectBest(o, w), 0);
@@ -210,12 +209,13 @@ TEST(Scorer, LoadsATorchScriptModuleWithTheDocumentedSignature) {
     double sum = 0.0;
     for (int v = 0; v < 120; ++v) sum += in.candidates[n * 120 + v];
     for (int k = 0; k < 9; ++k)
-      EXPECT_NEAR(o.logits[n * 9 + k], 0.01 * (k + 1) * sum + 0.25 + in.status[k % 8], 1e-4) << n << " " << k;
+      EXPECT_NEAR(o.logits[n * 9 + k], 0.01 * (k + 1) * sum + 0.25 + in.status[k % 8], 1e-4)
+          << n << " " << k;
   }
   // Scored in blocks (of 2, 2 and 1 candidates), each logit lands back at its candidate.
   EXPECT_EQ(s.Score(in, 2).logits, o.logits);
-  testing::ExpectInputError([&] { Scorer::LoadTorchScript(path + ".missing", 64, 32); }, path + ".missing",
-                            {"not a loadable TorchScript"});
+  testing::ExpectInputError([&] { Scorer::LoadTorchScript(path + ".missing", 64, 32); },
+                            path + ".missing", {"not a loadable TorchScript"});
 }
 
 }  // namespace

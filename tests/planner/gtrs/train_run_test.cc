@@ -10,12 +10,12 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
+#include "core/png.h"
 #include "core/sha256.h"
 #include "planner/gtrs/dataset.h"
 #include "planner/gtrs/gtrs_dense_planner.h"
 #include "planner/gtrs/random_vocab_planner.h"
 #include "planner/gtrs/vocabulary.h"
-#include "core/png.h"
 #include "tests/support/scene_builder.h"
 #include "tests/support/test_support.h"
 
@@ -29,7 +29,8 @@ class TrainRunTest : public testing::TempDirTest {
   // 32 vocabulary trajectories, 6 frames of 64 x 32 views in two shards.
   void SetUp() override {
     TempDirTest::SetUp();
-    vocab::Vocabulary v = vocab::ReadVocabulary(std::string(GTRS_SOURCE_DIR) + "/data/vocab/gtrs_8192.npy");
+    vocab::Vocabulary v =
+        vocab::ReadVocabulary(std::string(GTRS_SOURCE_DIR) + "/data/vocab/gtrs_8192.npy");
     v.poses.resize(32 * 120);
     vocab::WriteVocabulary(Temp("v.npy"), v);
     fs::create_directories(dir_ / "ds" / "shards");
@@ -57,14 +58,16 @@ class TrainRunTest : public testing::TempDirTest {
         bev.width = bev.height = 8;
         bev.labels.assign(64, 1);
         view.bev_png = core::EncodePng(bev);
-        for (int c = 0; c < 32 * 8; ++c) view.labels.push_back(dataset::ToHalf((rng() & 1) ? 1.0f : 0.0f));
+        for (int c = 0; c < 32 * 8; ++c)
+          view.labels.push_back(dataset::ToHalf((rng() & 1) ? 1.0f : 0.0f));
         f.views.push_back(std::move(view));
         frames.push_back(std::move(f));
       }
       const std::string file = "shards/s" + std::to_string(s) + ".gds";
       dataset::WriteShard(Temp("ds/" + file), frames, 32);
       std::ifstream in(Temp("ds/" + file), std::ios::binary);
-      const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      const std::string bytes((std::istreambuf_iterator<char>(in)),
+                              std::istreambuf_iterator<char>());
       m.shards.push_back({f_name(s), file, 3, bytes.size(), core::Sha256Hex(bytes)});
     }
     dataset::WriteManifest(Temp("ds"), m);
@@ -76,8 +79,9 @@ class TrainRunTest : public testing::TempDirTest {
     std::ofstream(path) << R"({"dataset": "ds", "vocab": "v.npy", "out": ")" << out << R"(",
       "scorer": {"image_width": 64, "image_height": 32, "cnn_channels": [8, 16, 16, 16], "d_model": 32,
                  "heads": 4, "ffn": 64, "decoder_layers": 1, "tokenizer_hidden": 64, "head_hidden": 64},
-      "train": {"batch_frames": 2, "epochs": )" << epochs << R"(, "threads": 1, "learning_rate": 0.003)" << extra_train
-                    << "}}";
+      "train": {"batch_frames": 2, "epochs": )"
+                        << epochs << R"(, "threads": 1, "learning_rate": 0.003)" << extra_train
+                        << "}}";
     return path;
   }
 };
@@ -106,45 +110,45 @@ TEST_F(TrainRunTest, TrainsWritesACheckpointAndResumesBitForBit) {
 
 TEST_F(TrainRunTest, BadConfigsAndMismatchesAreRefused) {
   {
-    std::ofstream(Temp("bad.json")) << R"({"dataset": "ds", "vocab": "v.npy", "out": "x", "train": {"epoch": 2}})";
+    std::ofstream(Temp("bad.json"))
+        << R"({"dataset": "ds", "vocab": "v.npy", "out": "x", "train": {"epoch": 2}})";
   }
-  testing::ExpectInputError([&] { ReadTrainConfig(Temp("bad.json")); }, Temp("bad.json"), {"train.epoch", "unknown field"});
+  testing::ExpectInputError([&] { ReadTrainConfig(Temp("bad.json")); }, Temp("bad.json"),
+                            {"train.epoch", "unknown field"});
   std::ostringstream progress;
   TrainRunConfig c = ReadTrainConfig(Config("c", 1));
   c.scorer.image_width = 128;
-  testing::ExpectInputError([&] { RunTraining(c, progress, false); }, Temp("ds/dataset.json"), {"64 x 32"});
+  testing::ExpectInputError([&] { RunTraining(c, progress, false); }, Temp("ds/dataset.json"),
+                            {"64 x 32"});
   RunTraining(ReadTrainConfig(Config("c", 1)), progress, false);
-  testing::ExpectInputError([&] { LoadCheckpoint(Temp("c"), "another-hash"); }, Temp("c/checkpoint.json"),
-                            {"trained with vocabulary v.npy"});
+  testing::ExpectInputError([&] { LoadCheckpoint(Temp("c"), "another-hash"); },
+                            Temp("c/checkpoint.json"), {"trained with vocabulary v.npy"});
   // A manifest whose config is not the weights' is refused.
   std::ifstream in(Temp("c/checkpoint.json"));
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   const size_t at = text.find("\"d_model\": 32");
   ASSERT_NE(at, std::string::npos);
   text.replace(at, 13, "\"d_model\": 64");
-  {
-    std::ofstream(Temp("c/checkpoint.json")) << text;
-  }
-  testing::ExpectInputError([&] { LoadCheckpoint(Temp("c")); }, Temp("c/checkpoint.json"), {"does not match"});
+  { std::ofstream(Temp("c/checkpoint.json")) << text; }
+  testing::ExpectInputError([&] { LoadCheckpoint(Temp("c")); }, Temp("c/checkpoint.json"),
+                            {"does not match"});
   // Damaged manifests: refused when loading and when a rerun would resume from them.
-  {
-    std::ofstream(Temp("c/checkpoint.json")) << "{\"format\": ";
-  }
+  { std::ofstream(Temp("c/checkpoint.json")) << "{\"format\": "; }
   testing::ExpectInputError([&] { LoadCheckpoint(Temp("c")); }, Temp("c/checkpoint.json"),
                             {"not a valid checkpoint manifest"});
   testing::ExpectInputError([&] { RunTraining(ReadTrainConfig(Config("c", 1)), progress, false); },
                             Temp("c/checkpoint.json"), {"not a valid checkpoint manifest"});
   {
-    std::ofstream(Temp("c/checkpoint.json")) << R"({"format": "gtrs-scorer-checkpoint/1", "steps": 3})";
+    std::ofstream(Temp("c/checkpoint.json"))
+        << R"({"format": "gtrs-scorer-checkpoint/1", "steps": 3})";
   }
   testing::ExpectInputError([&] { LoadCheckpoint(Temp("c")); }, Temp("c/checkpoint.json"),
                             {"incomplete checkpoint manifest"});
   testing::ExpectInputError([&] { RunTraining(ReadTrainConfig(Config("c", 1)), progress, false); },
                             Temp("c/checkpoint.json"), {"incomplete checkpoint manifest"});
-  {
-    std::ofstream(Temp("c/checkpoint.json")) << "[1, 2]";
-  }
-  testing::ExpectInputError([&] { LoadCheckpoint(Temp("c")); }, Temp("c/checkpoint.json"), {"expected format"});
+  { std::ofstream(Temp("c/checkpoint.json")) << "[1, 2]"; }
+  testing::ExpectInputError([&] { LoadCheckpoint(Temp("c")); }, Temp("c/checkpoint.json"),
+                            {"expected format"});
 }
 
 TEST_F(TrainRunTest, GtrsDensePlansAVocabularyTrajectoryFromTheFrontView) {
@@ -183,7 +187,8 @@ TEST_F(TrainRunTest, GtrsDensePlansAVocabularyTrajectoryFromTheFrontView) {
     EXPECT_EQ(one_set.candidate_block(), 0);
     EXPECT_NE(one_set.last_output().logits, planner.last_output().logits);
     whole.candidate_block = -2;
-    testing::ExpectInputError([&] { GtrsDensePlanner bad(whole); }, "gtrs-dense", {"candidate block"});
+    testing::ExpectInputError([&] { GtrsDensePlanner bad(whole); }, "gtrs-dense",
+                              {"candidate block"});
   }
   EXPECT_THROW(planner.Plan({b.scene, nullptr}), std::runtime_error);
   views.front = core::Image(128, 32);
@@ -194,7 +199,8 @@ TEST_F(TrainRunTest, GtrsDensePlansAVocabularyTrajectoryFromTheFrontView) {
 // records it, learns, and the planner scores in blocks of 8 by default.
 TEST_F(TrainRunTest, TrainsWithCandidateBlocksAndThePlannerScoresAlike) {
   std::ostringstream progress;
-  const TrainSummary s = RunTraining(ReadTrainConfig(Config("blocks", 4, R"(, "candidate_block": 8)")), progress, false);
+  const TrainSummary s = RunTraining(
+      ReadTrainConfig(Config("blocks", 4, R"(, "candidate_block": 8)")), progress, false);
   EXPECT_LT(s.last_loss, s.first_loss);
   const auto info = nlohmann::json::parse(testing::Read(Temp("blocks/checkpoint.json")));
   EXPECT_EQ(info["config"]["train"]["candidate_block"], 8);
@@ -204,11 +210,14 @@ TEST_F(TrainRunTest, TrainsWithCandidateBlocksAndThePlannerScoresAlike) {
   o.vocab_path = Temp("v.npy");
   EXPECT_EQ(GtrsDensePlanner(o).candidate_block(), 8);
   const std::string bad = Config("bad", 1, R"(, "candidate_block": "big")");
-  testing::ExpectInputError([&] { ReadTrainConfig(bad); }, bad, {"train.candidate_block", "wrong type"});
+  testing::ExpectInputError([&] { ReadTrainConfig(bad); }, bad,
+                            {"train.candidate_block", "wrong type"});
   const std::string negative = Config("negative", 1, R"(, "candidate_block": -4)");
-  testing::ExpectInputError([&] { ReadTrainConfig(negative); }, negative, {"train.candidate_block", "or a size"});
+  testing::ExpectInputError([&] { ReadTrainConfig(negative); }, negative,
+                            {"train.candidate_block", "or a size"});
   const std::string none_kept = Config("none", 1, R"(, "keep_fraction": 0)");
-  testing::ExpectInputError([&] { ReadTrainConfig(none_kept); }, none_kept, {"train.keep_fraction"});
+  testing::ExpectInputError([&] { ReadTrainConfig(none_kept); }, none_kept,
+                            {"train.keep_fraction"});
 }
 
 TEST(RandomVocab, PicksAVocabularyTrajectoryPerSceneReproducibly) {

@@ -28,10 +28,14 @@ using gtrs::testing::ExpectInputError;
 using Bytes = std::vector<char>;
 
 // Printed by tools/make_vocab_fixtures.py (hashlib on the NumPy arrays).
-constexpr const char* kShippedHash = "b89d0cf867e31e9f8320969e041c1121ca9f9b16fe68065b9843e7dc7ffab4c3";
-constexpr const char* kCurvesHash = "814c980ed9e4ed55e858144a7979fb918e85651c89179eb291a3cc2f67b16c0d";
+constexpr const char* kShippedHash =
+    "b89d0cf867e31e9f8320969e041c1121ca9f9b16fe68065b9843e7dc7ffab4c3";
+constexpr const char* kCurvesHash =
+    "814c980ed9e4ed55e858144a7979fb918e85651c89179eb291a3cc2f67b16c0d";
 
-std::string Fixture(const std::string& name) { return std::string(GTRS_TEST_FIXTURES) + "/" + name; }
+std::string Fixture(const std::string& name) {
+  return std::string(GTRS_TEST_FIXTURES) + "/" + name;
+}
 std::string Shipped() { return std::string(GTRS_SOURCE_DIR) + "/data/vocab/gtrs_8192.npy"; }
 
 Bytes ReadBytes(const std::string& path) {
@@ -61,7 +65,8 @@ class VocabularyTest : public gtrs::testing::TempDirTest {};
 
 TEST_F(VocabularyTest, RoundTrips) {
   Vocabulary v;
-  for (int i = 0; i < 5 * 120; ++i) v.poses.push_back(static_cast<float>(std::sqrt(i + 0.5) * (i % 3 ? 1 : -1)));
+  for (int i = 0; i < 5 * 120; ++i)
+    v.poses.push_back(static_cast<float>(std::sqrt(i + 0.5) * (i % 3 ? 1 : -1)));
   v.poses[7] = -0.0f;
   WriteVocabulary(Temp("v.npy"), v);
   const Vocabulary back = ReadVocabulary(Temp("v.npy"));
@@ -119,22 +124,26 @@ TEST_F(VocabularyTest, RefusesOtherShapesAndDtypes) {
 TEST_F(VocabularyTest, RefusesNonFiniteValues) {
   const std::string path = Temp("nan.npy");
   std::vector<double> values(2 * 120, 1.0);
-  values[120 + 2 * 3 + 2] = std::numeric_limits<double>::quiet_NaN();  // trajectory 1, pose 2, heading
+  values[120 + 2 * 3 + 2] =
+      std::numeric_limits<double>::quiet_NaN();  // trajectory 1, pose 2, heading
   core::WriteNpy(path, {2, 40, 3}, values, /*as_float32=*/true);
   ExpectInputError([&] { ReadVocabulary(path); }, path,
                    {"trajectory 1, pose 2 (t = 0.3 s), heading is not finite (nan)"});
   values[120 + 2 * 3 + 2] = 1.0;
   values[5] = -std::numeric_limits<double>::infinity();
   core::WriteNpy(path, {2, 40, 3}, values, /*as_float32=*/false);
-  ExpectInputError([&] { ReadVocabulary(path); }, path, {"trajectory 0, pose 1 (t = 0.2 s), heading", "-inf"});
+  ExpectInputError([&] { ReadVocabulary(path); }, path,
+                   {"trajectory 0, pose 1 (t = 0.2 s), heading", "-inf"});
   values[5] = 1e300;  // finite in float64, not in float32
   core::WriteNpy(path, {2, 40, 3}, values, /*as_float32=*/false);
-  ExpectInputError([&] { ReadVocabulary(path); }, path, {"trajectory 0, pose 1", "does not fit in float32"});
+  ExpectInputError([&] { ReadVocabulary(path); }, path,
+                   {"trajectory 0, pose 1", "does not fit in float32"});
 
   Vocabulary v = Curves();
   v.poses[4] = std::numeric_limits<float>::quiet_NaN();
   const std::string out = Temp("out.npy");
-  ExpectInputError([&] { WriteVocabulary(out, v); }, out, {"trajectory 0, pose 1 (t = 0.2 s), y is not finite"});
+  ExpectInputError([&] { WriteVocabulary(out, v); }, out,
+                   {"trajectory 0, pose 1 (t = 0.2 s), y is not finite"});
 }
 
 TEST_F(VocabularyTest, WritesWhatNumPyWrites) {
@@ -197,7 +206,8 @@ TEST_F(VocabularyTest, FromKMeansCentres) {
   std::vector<float> data;
   for (int i = 0; i < 30; ++i) {
     for (std::size_t j = 0; j < 120; ++j) {
-      data.push_back(truth.poses[(i % 3) * 120 + j] + 0.01f * static_cast<float>((i * 7 + j * 13) % 5 - 2));
+      data.push_back(truth.poses[(i % 3) * 120 + j] +
+                     0.01f * static_cast<float>((i * 7 + j * 13) % 5 - 2));
     }
   }
   KMeansOptions o;
@@ -215,7 +225,8 @@ TEST_F(VocabularyTest, FromKMeansCentres) {
   ExpectInputError([&] { FromCentres({}, 0); }, "vocabulary", {"at least one centre"});
   std::vector<float> bad = r.centres;
   bad[125] = std::numeric_limits<float>::infinity();
-  ExpectInputError([&] { FromCentres(bad, 3); }, "vocabulary", {"trajectory 1, pose 1 (t = 0.2 s), heading is not finite"});
+  ExpectInputError([&] { FromCentres(bad, 3); }, "vocabulary",
+                   {"trajectory 1, pose 1 (t = 0.2 s), heading is not finite"});
 }
 
 }  // namespace
@@ -227,8 +238,8 @@ namespace {
 // The vocabularies this project ships, built from the train suite.
 TEST(ShippedVocabularies, HaveTheirSizesAndMoveForward) {
   for (size_t k : {1024u, 2048u, 8192u, 16384u}) {
-    const Vocabulary v =
-        ReadVocabulary(std::string(GTRS_SOURCE_DIR) + "/data/vocab/train_" + std::to_string(k) + ".npy");
+    const Vocabulary v = ReadVocabulary(std::string(GTRS_SOURCE_DIR) + "/data/vocab/train_" +
+                                        std::to_string(k) + ".npy");
     ASSERT_EQ(v.size(), k);
     size_t forward = 0;
     for (size_t i = 0; i < k; ++i) forward += v.poses[(i * 40 + 39) * 3] > 1.0;

@@ -6,11 +6,10 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <opencv2/core.hpp>
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <opencv2/core.hpp>
 
 #include "core/error.h"
 #include "core/image.h"
@@ -103,8 +102,10 @@ TEST(DegradeSpecTest, ToStringIsCanonicalAndRoundTrips) {
       "synthetic",
       "heavy,seed=18446744073709551615",
       "gauss:sigma=0.3333333333333333,motion:angle=-37.5:length=12.25,noise:sigma=1e-3:shot=0.07,"
-      "jpeg:quality=1,color:brightness=-0.1:contrast=1.2:saturation=0.8:r=1.1:g=0.9:b=1.05:jitter=0.01,"
-      "warp:amp=0.1:cell=4,smear:count=100:size=1:length=0:stretch=10,floaters:count=0:radius=0.5:opacity=1,"
+      "jpeg:quality=1,color:brightness=-0.1:contrast=1.2:saturation=0.8:r=1.1:g=0.9:b=1.05:jitter="
+      "0.01,"
+      "warp:amp=0.1:cell=4,smear:count=100:size=1:length=0:stretch=10,floaters:count=0:radius=0.5:"
+      "opacity=1,"
       "gauss,seed=12345",
   };
   for (const std::string& text : texts) {
@@ -122,13 +123,15 @@ TEST(DegradeSpecTest, PresetsExpand) {
     return out;
   };
   const DegradeSpec synthetic = ParseDegradeSpec("synthetic,seed=7");
-  EXPECT_EQ(names(synthetic), (std::vector<std::string>{"warp", "smear", "floaters", "gauss", "jpeg"}));
+  EXPECT_EQ(names(synthetic),
+            (std::vector<std::string>{"warp", "smear", "floaters", "gauss", "jpeg"}));
   EXPECT_EQ(synthetic.seed, 7u);
   EXPECT_EQ(synthetic.ops[4].params.at("quality"), 70);
   EXPECT_EQ(synthetic.ops[1].params.at("count"), 2);
 
   const DegradeSpec heavy = ParseDegradeSpec("heavy");
-  EXPECT_EQ(names(heavy), (std::vector<std::string>{"warp", "smear", "floaters", "gauss", "noise", "jpeg"}));
+  EXPECT_EQ(names(heavy),
+            (std::vector<std::string>{"warp", "smear", "floaters", "gauss", "noise", "jpeg"}));
   EXPECT_GT(heavy.ops[0].params.at("amp"), synthetic.ops[0].params.at("amp"));
   EXPECT_GT(heavy.ops[1].params.at("count"), synthetic.ops[1].params.at("count"));
   EXPECT_GT(heavy.ops[3].params.at("sigma"), synthetic.ops[3].params.at("sigma"));
@@ -147,8 +150,8 @@ TEST(DegradeSpecTest, NoneAndEmptyHaveNoOps) {
   const DegradeSpec seeded = ParseDegradeSpec("none,seed=4");
   EXPECT_TRUE(seeded.empty());
   EXPECT_EQ(seeded.seed, 4u);
-  EXPECT_EQ(DegradeOpNames(),
-            (std::vector<std::string>{"gauss", "motion", "noise", "jpeg", "color", "warp", "smear", "floaters"}));
+  EXPECT_EQ(DegradeOpNames(), (std::vector<std::string>{"gauss", "motion", "noise", "jpeg", "color",
+                                                        "warp", "smear", "floaters"}));
 }
 
 TEST(DegradeSpecTest, ErrorsNameTheProblem) {
@@ -156,7 +159,8 @@ TEST(DegradeSpecTest, ErrorsNameTheProblem) {
   const auto parse = [](const std::string& text) { return [text] { ParseDegradeSpec(text); }; };
   ExpectInputError(parse("gaus"), kWhere, {"'gaus'", "gauss", "floaters", "synthetic"});
   ExpectInputError(parse("gauss:sigm=1"), kWhere, {"gauss", "'sigm'", "sigma"});
-  ExpectInputError(parse("smear:radius=3"), kWhere, {"smear", "'radius'", "count", "length", "size", "stretch"});
+  ExpectInputError(parse("smear:radius=3"), kWhere,
+                   {"smear", "'radius'", "count", "length", "size", "stretch"});
   ExpectInputError(parse("gauss:sigma=abc"), kWhere, {"gauss:sigma", "'abc'", "not a number"});
   ExpectInputError(parse("gauss:sigma=nan"), kWhere, {"gauss:sigma", "'nan'"});
   ExpectInputError(parse("gauss:sigma=1x"), kWhere, {"gauss:sigma", "'1x'"});
@@ -181,14 +185,21 @@ TEST(DegradeSpecTest, ErrorsNameTheProblem) {
 TEST(DegradeSpecTest, ApplyValidatesHandBuiltSpecs) {
   using gtrs::testing::ExpectInputError;
   core::Image im = TestImage();
-  ExpectInputError([&] { ApplyDegradations(im, DegradeSpec{{DegradeOp{"blur", {}}}, 0}, 0); }, kWhere,
-                   {"'blur'", "gauss"});
   ExpectInputError(
-      [&] { ApplyDegradations(im, DegradeSpec{{DegradeOp{"gauss", {{"sigma", -1}}}}, 0}, 0); }, kWhere,
-      {"gauss:sigma", "[0, 50]"});
+      [&] {
+        ApplyDegradations(im, DegradeSpec{{DegradeOp{"blur", {}}}, 0}, 0);
+      },
+      kWhere, {"'blur'", "gauss"});
   ExpectInputError(
-      [&] { ApplyDegradations(im, DegradeSpec{{DegradeOp{"jpeg", {{"q", 5}}}}, 0}, 0); }, kWhere,
-      {"jpeg", "'q'", "quality"});
+      [&] {
+        ApplyDegradations(im, DegradeSpec{{DegradeOp{"gauss", {{"sigma", -1}}}}, 0}, 0);
+      },
+      kWhere, {"gauss:sigma", "[0, 50]"});
+  ExpectInputError(
+      [&] {
+        ApplyDegradations(im, DegradeSpec{{DegradeOp{"jpeg", {{"q", 5}}}}, 0}, 0);
+      },
+      kWhere, {"jpeg", "'q'", "quality"});
   EXPECT_EQ(im, TestImage());  // nothing applied before the error
 
   // Missing keys take defaults, as in parsing.
@@ -199,14 +210,16 @@ TEST(DegradeSpecTest, ApplyValidatesHandBuiltSpecs) {
 
   core::Image broken(4, 4);
   broken.rgb.resize(10);
-  ExpectInputError([&] { ApplyDegradations(broken, ParseDegradeSpec("gauss"), 0); }, "degrade image",
-                   {"10 bytes", "4x4"});
+  ExpectInputError([&] { ApplyDegradations(broken, ParseDegradeSpec("gauss"), 0); },
+                   "degrade image", {"10 bytes", "4x4"});
 }
 
 // ---- Applying ----
 
 // Each op with parameters that are not the identity.
-std::string ActiveSpec(const std::string& op) { return op == "color" ? "color:brightness=0.1" : op; }
+std::string ActiveSpec(const std::string& op) {
+  return op == "color" ? "color:brightness=0.1" : op;
+}
 
 TEST(DegradeApplyTest, EachOpKeepsSizeAndChangesTheImage) {
   const core::Image original = TestImage();
@@ -217,7 +230,8 @@ TEST(DegradeApplyTest, EachOpKeepsSizeAndChangesTheImage) {
     EXPECT_EQ(out.rgb.size(), original.rgb.size()) << name;
     EXPECT_NE(out, original) << name;
   }
-  for (const std::string preset : {"synthetic", "heavy"}) EXPECT_NE(Degraded(preset), original) << preset;
+  for (const std::string preset : {"synthetic", "heavy"})
+    EXPECT_NE(Degraded(preset), original) << preset;
 }
 
 TEST(DegradeApplyTest, NoneAndIdentityParamsLeaveTheImageUntouched) {
@@ -230,13 +244,15 @@ TEST(DegradeApplyTest, NoneAndIdentityParamsLeaveTheImageUntouched) {
 }
 
 TEST(DegradeApplyTest, SameSeedAndStreamGiveIdenticalBytes) {
-  for (const std::string spec : {"heavy,seed=5", "synthetic", "noise:shot=0.1", "color:jitter=0.3"}) {
+  for (const std::string spec :
+       {"heavy,seed=5", "synthetic", "noise:shot=0.1", "color:jitter=0.3"}) {
     EXPECT_EQ(Degraded(spec, 77), Degraded(spec, 77)) << spec;
   }
 }
 
 TEST(DegradeApplyTest, SeedAndStreamChangeRandomOps) {
-  for (const std::string op : {"noise", "warp", "smear", "floaters", "color:jitter=0.2", "synthetic"}) {
+  for (const std::string op :
+       {"noise", "warp", "smear", "floaters", "color:jitter=0.2", "synthetic"}) {
     EXPECT_NE(Degraded(op + ",seed=1", 3), Degraded(op + ",seed=2", 3)) << op;
     EXPECT_NE(Degraded(op + ",seed=1", 3), Degraded(op + ",seed=1", 4)) << op;
   }
@@ -357,7 +373,8 @@ TEST(DegradeApplyTest, PixelParamsScaleWithWidth) {
   // The same draws at twice the resolution cover the same share of the view.
   for (const std::string spec : {"floaters:count=8", "smear:count=3"}) {
     const double small = ChangedFraction(Degraded(spec, 2, TestImage(256, 64)), TestImage(256, 64));
-    const double large = ChangedFraction(Degraded(spec, 2, TestImage(512, 128)), TestImage(512, 128));
+    const double large =
+        ChangedFraction(Degraded(spec, 2, TestImage(512, 128)), TestImage(512, 128));
     EXPECT_GT(small, 0.01) << spec;
     EXPECT_NEAR(large / small, 1.0, 0.3) << spec << ": " << small << " vs " << large;
   }

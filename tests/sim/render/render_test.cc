@@ -44,7 +44,9 @@ class RenderTest : public ::testing::Test {
  protected:
   Renderer renderer_;
   ViewOptions options_;
-  core::Image Front(const core::Scene& s) { return renderer_.Stitched(s, StitchedView::kFront, options_); }
+  core::Image Front(const core::Scene& s) {
+    return renderer_.Stitched(s, StitchedView::kFront, options_);
+  }
 };
 
 TEST_F(RenderTest, ImageIsNotBlank) {
@@ -96,8 +98,9 @@ TEST_F(RenderTest, PositiveRotationMovesTheWorldRight) {
   // Where the car's centre projects in the rotated front camera, in
   // stitched pixels: the centre camera spans [1088, 3008) of 4096.
   const Camera& f0 = FindCamera(renderer_.rig(), "CAM_F0");
-  const CameraPose pose = CameraPoseInWorld(CameraPoseInEgo(f0, options_.perturbation), ahead.scene.ego.pose,
-                                            {ahead.scene.ego.pose.x, ahead.scene.ego.pose.y});
+  const CameraPose pose =
+      CameraPoseInWorld(CameraPoseInEgo(f0, options_.perturbation), ahead.scene.ego.pose,
+                        {ahead.scene.ego.pose.x, ahead.scene.ego.pose.y});
   const double centre[3] = {25.0, 0.0, 0.8};
   double u = 0, v = 0;
   ASSERT_TRUE(ProjectToPixel(f0, pose, centre, &u, &v));
@@ -137,7 +140,9 @@ TEST_F(RenderTest, FrontAndBackDiffer_AndPaperResolutionWorks) {
   EXPECT_NE(front, back);
   SceneBuilder empty;
   // The car behind shows in the middle of the back view.
-  EXPECT_NEAR(ChangedCentroidX(renderer_.Stitched(empty.scene, StitchedView::kBack, options_), back), 256.0, 8.0);
+  EXPECT_NEAR(
+      ChangedCentroidX(renderer_.Stitched(empty.scene, StitchedView::kBack, options_), back), 256.0,
+      8.0);
   options_.width = 2048, options_.height = 512, options_.supersample = 1;
   const core::Image big = Front(b.scene);
   EXPECT_EQ(big.width, 2048);
@@ -163,7 +168,8 @@ TEST_F(RenderTest, ViewsAsMatAndAsChwFloats) {
   const std::vector<float> chw = core::ToChwFloat(im);
   ASSERT_EQ(chw.size(), 3u * 128 * 512);
   const int x = 100, y = 20;
-  for (int c = 0; c < 3; ++c) EXPECT_FLOAT_EQ(chw[c * 128 * 512 + y * 512 + x], m.at<cv::Vec3b>(y, x)[c] / 255.0f);
+  for (int c = 0; c < 3; ++c)
+    EXPECT_FLOAT_EQ(chw[c * 128 * 512 + y * 512 + x], m.at<cv::Vec3b>(y, x)[c] / 255.0f);
   for (float v : chw) ASSERT_TRUE(v >= 0.0f && v <= 1.0f);
 }
 
@@ -199,7 +205,8 @@ TEST(BevTest, EgoLaneIsDrivableAndObjectsAreMarked) {
   EXPECT_EQ(at(0.0, -20.0), kBevBackground);  // off the road
   // The lane divider at y = 1.75 is painted somewhere along x.
   int marks = 0;
-  for (double x = -30; x < 30; x += 0.5) marks += at(x, 1.75) == kBevMarking || at(x, 1.5) == kBevMarking;
+  for (double x = -30; x < 30; x += 0.5)
+    marks += at(x, 1.75) == kBevMarking || at(x, 1.5) == kBevMarking;
   EXPECT_GT(marks, 5);
   // Rotated with the rig: the car ahead-left moves to the right of "up".
   const core::LabelImage turned = RasterizeBev(b.scene, {128, 0.5, 30.0});
@@ -229,7 +236,8 @@ TEST(LayoutTest, BuildingsStayOffTheRoad) {
   EXPECT_GT(buildings.size(), 3u);
   for (const Building& bd : buildings) {
     const core::Quad q = core::BoxCorners(bd.center, 0.0, 0.5 * bd.length, 0.5 * bd.width);
-    for (const core::Lane& l : b.scene.map.lanes) EXPECT_FALSE(core::QuadIntersectsPolygon(q, l.polygon));
+    for (const core::Lane& l : b.scene.map.lanes)
+      EXPECT_FALSE(core::QuadIntersectsPolygon(q, l.polygon));
   }
   // World-fixed: the same buildings seen from 10 m further on.
   const auto later = Buildings(b.scene.map, {10.0, 0.0}, 100.0);

@@ -404,12 +404,14 @@ TEST(SumoWorldTest, AnExternalEgoCuttingAJunctionCornerKeepsItsRoute) {
   sc.ego.route = {"A1B1", "B1B2"};
   sc.ego.depart_lane = 1;
   auto world = OpenSumoWorld(sc);
-  const core::Vec2 centre{84.0, 111.0};  // arc from (84, 98.4) heading east to (96.6, 111) heading north
+  const core::Vec2 centre{84.0,
+                          111.0};  // arc from (84, 98.4) heading east to (96.6, 111) heading north
   const double radius = 12.6;
   bool on_connector = false;
   for (int k = 0; k <= 30; ++k) {
     const double a = -std::numbers::pi / 2 + (std::numbers::pi / 2) * k / 30.0;
-    const core::Pose2 rear{centre.x + radius * std::cos(a), centre.y + radius * std::sin(a), a + std::numbers::pi / 2};
+    const core::Pose2 rear{centre.x + radius * std::cos(a), centre.y + radius * std::sin(a),
+                           a + std::numbers::pi / 2};
     world->SetEgoExternal(rear, 4.0);
     world->Step();
     const Snapshot s = world->Observe();
