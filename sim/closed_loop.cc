@@ -180,186 +180,183 @@ ClosedLoopResult RunClosedLoop(const scenarios::Scenario& scenario, const WorldF
   const fs::path dir = options.checkpoint_dir.empty()
                            ? fs::temp_directory_path() / ("gtrs_cl_" + std::to_string(::getpid()))
                            : fs::path(options.checkpoint_dir);
-  try {
-    fs::create_directories(dir);
-    scenarios::Scenario handover = scenario;
-    handover.t0_s = scenario.t0_s - 2.0;
-    auto t_sim = Clock::now();
-    std::unique_ptr<World> world = open_world(handover);
-    std::vector<Snapshot> timeline = {world->Observe()};
-    for (int k = 1; k <= kHandover; ++k) {
-      world->Step();
-      timeline.push_back(world->Observe());
-    }
-    const int plan_steps = static_cast<int>(std::lround(scenario.duration_s / kStepS));
-    // The expert's drive over the same time, for route completion.
-    const std::string ckpt = (dir / "t0.xml").string();
-    world->SaveState(ckpt);
-    std::vector<Snapshot> expert = {timeline.back()};
-    for (int k = 1; k <= plan_steps; ++k) {
-      world->Step();
-      expert.push_back(world->Observe());
-    }
-    world->LoadState(ckpt);
-    world->SetEgoExpert();
-    std::error_code rm;
-    fs::remove(ckpt, rm);
-    result.sim_s += Seconds(t_sim);
-
-    struct Plan {
-      int index;  // timeline index of its t = 0
-      core::Scene scene;
-      core::Trajectory plan;
-      bool failed = false;
-      std::string failure;
-    };
-    std::vector<Plan> plans;
-    planner::PdmClosedPlanner reference(planner::PdmClosedConfig::Navsim());
-    // The ego's steering angle, carried from one plan's drive to the next
-    // (the controller is one vehicle, not a fresh one every 0.5 s).
-    double steering = 0.0;
-    // Plan and drive; 4 s past the duration so every scored plan has a future.
-    while (static_cast<int>(timeline.size()) - 1 < kHandover + plan_steps + kHorizon) {
-      const int now = static_cast<int>(timeline.size()) - 1;
-      t_sim = Clock::now();
-      const core::Map map =
-          world->MapNear(EgoCenter(timeline[now].ego.rear_axle), options.map_radius_m);
-      const std::vector<std::string> route = world->EgoRouteRoadblocks();
-      result.sim_s += Seconds(t_sim);
-      const std::string token = scenario.name + "/cl" + std::to_string(plans.size());
-      const SceneSpec spec{token, core::SceneKind::kSynthetic, true, false};
-      core::Scene scene = PlanningScene(spec, timeline[now], map, route);
-      scene.ego.steering_angle = steering;
-      for (int k = -15; k <= 0 && now >= 15; k += 5) {
-        const EgoSnapshot& e = timeline[now + k].ego;
-        scene.history.push_back({k * 0.1, e.rear_axle, e.vx, e.vy, e.ax, e.ay});
-      }
-      auto t_metrics = Clock::now();
-      scene.route.centerline = metrics::BuildRouteCenterline(scene).path.poses();
-      scene.pdm_closed = reference.Plan({scene});
-      result.metrics_s += Seconds(t_metrics);
-      Plan p{now, scene, {}};
-      // Closed-loop scenes are what the simulator shows now: stage-1 views.
-      const PlanOutcome o =
-          PlanChecked(planner, scene, options.planner_budget_s, options.cameras, false);
-      p.plan = o.plan;
-      p.failed = o.failed;
-      p.failure = o.failure;
-      result.planner_s += o.seconds;
-      result.render_s += o.render_seconds;
-      // A failed plan still has to move the car: PDM-Closed's stands in.
-      const core::Trajectory& drive = p.failed ? *scene.pdm_closed : p.plan;
-      metrics::TrackedStates st;
-      metrics::DrivingTracker().Track(
-          scene.ego,
-          metrics::InterpolateTrajectory(scene.ego.pose, drive.poses.data(),
-                                         static_cast<int>(drive.poses.size()), drive.interval),
-          &st);
-      steering = st.steering[kReplanSteps];
-      t_sim = Clock::now();
-      for (int k = 1; k <= kReplanSteps; ++k) {
-        world->SetEgoExternal({st.x[k], st.y[k], st.heading[k]}, std::max(0.0, st.vx[k]));
-        world->Step();
-        timeline.push_back(world->Observe());
-      }
-      result.sim_s += Seconds(t_sim);
-      plans.push_back(std::move(p));
-    }
-
-    // Score each plan within the duration against what happened next.
-    auto t_metrics = Clock::now();
-    metrics::ScoreOptions so;
-    so.human_filter = false;
-    std::optional<core::Scene> previous;
-    std::optional<Diagnostics> diag;
-    if (!options.diagnostics_dir.empty())
-      diag.emplace(fs::path(options.diagnostics_dir) / scenario.name);
-    for (const Plan& p : plans) {
-      if (p.index >= kHandover + plan_steps) break;
-      core::Scene scored = AssembleScene({p.scene.token, core::SceneKind::kSynthetic, true, false},
-                                         timeline, p.index, p.scene.map, p.scene.route.roadblocks);
-      scored.route.centerline = p.scene.route.centerline;
-      scored.pdm_closed = p.scene.pdm_closed;
-      const core::Trajectory& cand = p.failed ? *p.scene.pdm_closed : p.plan;
-      scored.candidates = {};
-      scored.candidates.interval = cand.interval;
-      scored.candidates.num_poses = static_cast<int>(cand.poses.size());
-      scored.candidates.poses = cand.poses;
-      SceneRow row;
-      row.token = p.scene.token;
-      row.scenario = scenario.name;
-      row.group = scenario.name;
-      row.planner_failure = p.failed;
-      row.failure = p.failure;
-      if (p.failed) {
-        row.scores.nc = row.scores.dac = row.scores.ddc = row.scores.tlc = 0.0;
-        row.scores.ep = row.scores.ttc = row.scores.lk = row.scores.hc = 0.0;
-        row.scores.epdms = 0.0;
-      } else {
-        row.scores = metrics::ScoreScene(scored, so, previous ? &*previous : nullptr).candidates[0];
-      }
-      if (diag)
-        diag->Add(static_cast<int>(result.rows.size()), timeline[p.index],
-                  expert[std::min(expert.size() - 1, static_cast<size_t>(p.index - kHandover))],
-                  scored, row);
-      result.rows.push_back(row);
-      previous = std::move(scored);
-    }
-
-    // The drive: 4-s windows from t0, per-step drivable area, progress.
-    DrivenOutcome& out = result.outcome;
-    const core::Scene& first = plans.front().scene;
-    // The map of the plan made at (or last before) timeline index k.
-    auto plan_at = [&](int k) -> const core::Scene& {
-      return plans[std::min(plans.size() - 1, static_cast<size_t>((k - kHandover) / kReplanSteps))]
-          .scene;
-    };
-    for (int w = kHandover; w < kHandover + plan_steps; w += kHorizon) {
-      const core::Scene& at = plan_at(w);
-      core::Scene window = AssembleScene({"window", core::SceneKind::kSynthetic, false, false},
-                                         timeline, w, at.map, at.route.roadblocks);
-      window.route.centerline = at.route.centerline;
-      metrics::SceneContext ctx(window, metrics::EpdmsConfig{});
-      const metrics::RawScores raw = metrics::EvaluateTracked(ctx, Driven(timeline, w), false);
-      out.at_fault_collision_windows += raw.nc < 1.0;
-      out.red_light_windows += raw.tlc < 1.0;
-    }
-    {
-      const core::VehicleParams v;
-      for (size_t p = 0; p < plans.size() && plans[p].index < kHandover + plan_steps; ++p) {
-        metrics::SceneContext ctx(plans[p].scene, metrics::EpdmsConfig{});
-        for (int k = plans[p].index; k < plans[p].index + kReplanSteps; ++k) {
-          const core::Pose2& e = timeline[k].ego.rear_axle;
-          const core::Quad box = metrics::EgoBox(v, e.x, e.y, e.heading);
-          if (metrics::ComputeEgoArea(ctx, box, EgoCenter(e)).non_drivable)
-            out.off_road_s += kStepS;
+  AsHarnessFailure(
+      [&] {
+        fs::create_directories(dir);
+        scenarios::Scenario handover = scenario;
+        handover.t0_s = scenario.t0_s - 2.0;
+        auto t_sim = Clock::now();
+        std::unique_ptr<World> world = open_world(handover);
+        std::vector<Snapshot> timeline = {world->Observe()};
+        for (int k = 1; k <= kHandover; ++k) {
+          world->Step();
+          timeline.push_back(world->Observe());
         }
-      }
-      metrics::SceneContext ctx(first, metrics::EpdmsConfig{});
-      const core::Polyline& line = ctx.centerline();
-      out.progress_m =
-          std::max(0.0, line.Project(EgoCenter(timeline[kHandover + plan_steps].ego.rear_axle)) -
-                            line.Project(EgoCenter(timeline[kHandover].ego.rear_axle)));
-      out.expert_progress_m =
-          std::max(0.0, line.Project(EgoCenter(expert.back().ego.rear_axle)) -
-                            line.Project(EgoCenter(expert.front().ego.rear_axle)));
-      out.route_completion = out.expert_progress_m > 1e-6
-                                 ? std::min(1.0, out.progress_m / out.expert_progress_m)
-                                 : 1.0;
-    }
-    out.cls = metrics::ClosedLoopScore(ClsDrive(timeline, kHandover, plan_steps, plans, expert));
-    result.metrics_s += Seconds(t_metrics);
-    result.simulated_s = plan_steps * kStepS;
-  } catch (const core::InputError& e) {
-    result.harness_failure = true;
-    result.error = e.what();
-  } catch (const SimulatorError& e) {
-    result.harness_failure = true;
-    result.error = e.what();
-  } catch (const std::exception& e) {
-    result.harness_failure = true;
-    result.error = std::string("harness: ") + e.what();
-  }
+        const int plan_steps = static_cast<int>(std::lround(scenario.duration_s / kStepS));
+        // The expert's drive over the same time, for route completion.
+        const std::string ckpt = (dir / "t0.xml").string();
+        world->SaveState(ckpt);
+        std::vector<Snapshot> expert = {timeline.back()};
+        for (int k = 1; k <= plan_steps; ++k) {
+          world->Step();
+          expert.push_back(world->Observe());
+        }
+        world->LoadState(ckpt);
+        world->SetEgoExpert();
+        std::error_code rm;
+        fs::remove(ckpt, rm);
+        result.sim_s += Seconds(t_sim);
+
+        struct Plan {
+          int index;  // timeline index of its t = 0
+          core::Scene scene;
+          core::Trajectory plan;
+          bool failed = false;
+          std::string failure;
+        };
+        std::vector<Plan> plans;
+        planner::PdmClosedPlanner reference(planner::PdmClosedConfig::Navsim());
+        // The ego's steering angle, carried from one plan's drive to the next
+        // (the controller is one vehicle, not a fresh one every 0.5 s).
+        double steering = 0.0;
+        // Plan and drive; 4 s past the duration so every scored plan has a future.
+        while (static_cast<int>(timeline.size()) - 1 < kHandover + plan_steps + kHorizon) {
+          const int now = static_cast<int>(timeline.size()) - 1;
+          t_sim = Clock::now();
+          const core::Map map =
+              world->MapNear(EgoCenter(timeline[now].ego.rear_axle), options.map_radius_m);
+          const std::vector<std::string> route = world->EgoRouteRoadblocks();
+          result.sim_s += Seconds(t_sim);
+          const std::string token = scenario.name + "/cl" + std::to_string(plans.size());
+          const SceneSpec spec{token, core::SceneKind::kSynthetic, true, false};
+          core::Scene scene = PlanningScene(spec, timeline[now], map, route);
+          scene.ego.steering_angle = steering;
+          for (int k = -15; k <= 0 && now >= 15; k += 5) {
+            const EgoSnapshot& e = timeline[now + k].ego;
+            scene.history.push_back({k * 0.1, e.rear_axle, e.vx, e.vy, e.ax, e.ay});
+          }
+          auto t_metrics = Clock::now();
+          scene.route.centerline = metrics::BuildRouteCenterline(scene).path.poses();
+          scene.pdm_closed = reference.Plan({scene});
+          result.metrics_s += Seconds(t_metrics);
+          Plan p{now, scene, {}};
+          // Closed-loop scenes are what the simulator shows now: stage-1 views.
+          const PlanOutcome o =
+              PlanChecked(planner, scene, options.planner_budget_s, options.cameras, false);
+          p.plan = o.plan;
+          p.failed = o.failed;
+          p.failure = o.failure;
+          result.planner_s += o.seconds;
+          result.render_s += o.render_seconds;
+          // A failed plan still has to move the car: PDM-Closed's stands in.
+          const core::Trajectory& drive = p.failed ? *scene.pdm_closed : p.plan;
+          metrics::TrackedStates st;
+          metrics::DrivingTracker().Track(
+              scene.ego,
+              metrics::InterpolateTrajectory(scene.ego.pose, drive.poses.data(),
+                                             static_cast<int>(drive.poses.size()), drive.interval),
+              &st);
+          steering = st.steering[kReplanSteps];
+          t_sim = Clock::now();
+          for (int k = 1; k <= kReplanSteps; ++k) {
+            world->SetEgoExternal({st.x[k], st.y[k], st.heading[k]}, std::max(0.0, st.vx[k]));
+            world->Step();
+            timeline.push_back(world->Observe());
+          }
+          result.sim_s += Seconds(t_sim);
+          plans.push_back(std::move(p));
+        }
+
+        // Score each plan within the duration against what happened next.
+        auto t_metrics = Clock::now();
+        metrics::ScoreOptions so;
+        so.human_filter = false;
+        std::optional<core::Scene> previous;
+        std::optional<Diagnostics> diag;
+        if (!options.diagnostics_dir.empty())
+          diag.emplace(fs::path(options.diagnostics_dir) / scenario.name);
+        for (const Plan& p : plans) {
+          if (p.index >= kHandover + plan_steps) break;
+          core::Scene scored =
+              AssembleScene({p.scene.token, core::SceneKind::kSynthetic, true, false}, timeline,
+                            p.index, p.scene.map, p.scene.route.roadblocks);
+          scored.route.centerline = p.scene.route.centerline;
+          scored.pdm_closed = p.scene.pdm_closed;
+          const core::Trajectory& cand = p.failed ? *p.scene.pdm_closed : p.plan;
+          scored.candidates = {};
+          scored.candidates.interval = cand.interval;
+          scored.candidates.num_poses = static_cast<int>(cand.poses.size());
+          scored.candidates.poses = cand.poses;
+          SceneRow row;
+          row.token = p.scene.token;
+          row.scenario = scenario.name;
+          row.group = scenario.name;
+          row.planner_failure = p.failed;
+          row.failure = p.failure;
+          if (p.failed) {
+            row.scores.nc = row.scores.dac = row.scores.ddc = row.scores.tlc = 0.0;
+            row.scores.ep = row.scores.ttc = row.scores.lk = row.scores.hc = 0.0;
+            row.scores.epdms = 0.0;
+          } else {
+            row.scores =
+                metrics::ScoreScene(scored, so, previous ? &*previous : nullptr).candidates[0];
+          }
+          if (diag)
+            diag->Add(static_cast<int>(result.rows.size()), timeline[p.index],
+                      expert[std::min(expert.size() - 1, static_cast<size_t>(p.index - kHandover))],
+                      scored, row);
+          result.rows.push_back(row);
+          previous = std::move(scored);
+        }
+
+        // The drive: 4-s windows from t0, per-step drivable area, progress.
+        DrivenOutcome& out = result.outcome;
+        const core::Scene& first = plans.front().scene;
+        // The map of the plan made at (or last before) timeline index k.
+        auto plan_at = [&](int k) -> const core::Scene& {
+          return plans[std::min(plans.size() - 1,
+                                static_cast<size_t>((k - kHandover) / kReplanSteps))]
+              .scene;
+        };
+        for (int w = kHandover; w < kHandover + plan_steps; w += kHorizon) {
+          const core::Scene& at = plan_at(w);
+          core::Scene window = AssembleScene({"window", core::SceneKind::kSynthetic, false, false},
+                                             timeline, w, at.map, at.route.roadblocks);
+          window.route.centerline = at.route.centerline;
+          metrics::SceneContext ctx(window, metrics::EpdmsConfig{});
+          const metrics::RawScores raw = metrics::EvaluateTracked(ctx, Driven(timeline, w), false);
+          out.at_fault_collision_windows += raw.nc < 1.0;
+          out.red_light_windows += raw.tlc < 1.0;
+        }
+        {
+          const core::VehicleParams v;
+          for (size_t p = 0; p < plans.size() && plans[p].index < kHandover + plan_steps; ++p) {
+            metrics::SceneContext ctx(plans[p].scene, metrics::EpdmsConfig{});
+            for (int k = plans[p].index; k < plans[p].index + kReplanSteps; ++k) {
+              const core::Pose2& e = timeline[k].ego.rear_axle;
+              const core::Quad box = metrics::EgoBox(v, e.x, e.y, e.heading);
+              if (metrics::ComputeEgoArea(ctx, box, EgoCenter(e)).non_drivable)
+                out.off_road_s += kStepS;
+            }
+          }
+          metrics::SceneContext ctx(first, metrics::EpdmsConfig{});
+          const core::Polyline& line = ctx.centerline();
+          out.progress_m = std::max(
+              0.0, line.Project(EgoCenter(timeline[kHandover + plan_steps].ego.rear_axle)) -
+                       line.Project(EgoCenter(timeline[kHandover].ego.rear_axle)));
+          out.expert_progress_m =
+              std::max(0.0, line.Project(EgoCenter(expert.back().ego.rear_axle)) -
+                                line.Project(EgoCenter(expert.front().ego.rear_axle)));
+          out.route_completion = out.expert_progress_m > 1e-6
+                                     ? std::min(1.0, out.progress_m / out.expert_progress_m)
+                                     : 1.0;
+        }
+        out.cls =
+            metrics::ClosedLoopScore(ClsDrive(timeline, kHandover, plan_steps, plans, expert));
+        result.metrics_s += Seconds(t_metrics);
+        result.simulated_s = plan_steps * kStepS;
+      },
+      &result.harness_failure, &result.error);
   result.wall_s = Seconds(t_wall);
   return result;
 }

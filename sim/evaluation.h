@@ -101,6 +101,12 @@ struct PlanOutcome {
 PlanOutcome PlanChecked(planner::Planner& planner, const core::Scene& scene, double budget_s,
                         const CameraProvider& cameras = {}, bool synthetic = false);
 
+// Runs one scenario's `body`; bad input, a simulator failure or any other
+// error ends the scenario as a harness failure (`*failed`, `*error`, the
+// last prefixed "harness: ") instead of escaping: a failed scenario is
+// listed, never scored, and the run goes on.
+void AsHarnessFailure(const std::function<void()>& body, bool* failed, std::string* error);
+
 }  // namespace gtrs::sim
 
 namespace gtrs::sim {
