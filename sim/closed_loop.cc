@@ -183,10 +183,8 @@ ClosedLoopResult RunClosedLoop(const scenarios::Scenario& scenario, const WorldF
   AsHarnessFailure(
       [&] {
         fs::create_directories(dir);
-        scenarios::Scenario handover = scenario;
-        handover.t0_s = scenario.t0_s - 2.0;
         auto t_sim = Clock::now();
-        std::unique_ptr<World> world = open_world(handover);
+        std::unique_ptr<World> world = OpenBeforeT0(scenario, open_world);
         std::vector<Snapshot> timeline = {world->Observe()};
         for (int k = 1; k <= kHandover; ++k) {
           world->Step();

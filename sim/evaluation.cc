@@ -103,6 +103,13 @@ void CheckPlan(const core::Trajectory& plan) {
   }
 }
 
+std::unique_ptr<World> OpenBeforeT0(const scenarios::Scenario& scenario,
+                                    const WorldFactory& open_world) {
+  scenarios::Scenario handover = scenario;
+  handover.t0_s = scenario.t0_s - 2.0;
+  return open_world(handover);
+}
+
 void AsHarnessFailure(const std::function<void()>& body, bool* failed, std::string* error) {
   try {
     body();
@@ -245,10 +252,8 @@ ScenarioResult RunTwoStage(const scenarios::Scenario& scenario, const WorldFacto
   AsHarnessFailure(
       [&] {
         fs::create_directories(dir);
-        scenarios::Scenario handover = scenario;
-        handover.t0_s = scenario.t0_s - 2.0;
         auto t_sim = Clock::now();
-        std::unique_ptr<World> world = open_world(handover);
+        std::unique_ptr<World> world = OpenBeforeT0(scenario, open_world);
         result.sim_s += Seconds(t_sim);
 
         metrics::ScoreOptions score_options;

@@ -107,6 +107,11 @@ PlanOutcome PlanChecked(planner::Planner& planner, const core::Scene& scene, dou
 // listed, never scored, and the run goes on.
 void AsHarnessFailure(const std::function<void()>& body, bool* failed, std::string* error);
 
+// The scenario's world, stepped to 2 s before t0: both runners record the
+// expert from there (history and the b scene need the seconds before t0).
+std::unique_ptr<World> OpenBeforeT0(const scenarios::Scenario& scenario,
+                                    const WorldFactory& open_world);
+
 }  // namespace gtrs::sim
 
 namespace gtrs::sim {
