@@ -542,7 +542,7 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite,
   }
   auto task = [&](size_t i) {
     sim::EvalOptions o = options;
-    o.checkpoint_dir = (work / ("ckpt_" + std::to_string(i))).string();
+    o.scratch_dir = (work / ("scratch_" + std::to_string(i))).string();
     std::unique_ptr<planner::Planner> p = MakePlanner(args.planner, planner_args);
     if (rig)
       o.cameras = [&rig](const core::Scene& scene, bool synthetic) {

@@ -177,9 +177,9 @@ ClosedLoopResult RunClosedLoop(const scenarios::Scenario& scenario, const WorldF
   result.scenario = scenario.name;
   const auto t_wall = Clock::now();
   namespace fs = std::filesystem;
-  const fs::path dir = options.checkpoint_dir.empty()
+  const fs::path dir = options.scratch_dir.empty()
                            ? fs::temp_directory_path() / ("gtrs_cl_" + std::to_string(::getpid()))
-                           : fs::path(options.checkpoint_dir);
+                           : fs::path(options.scratch_dir);
   AsHarnessFailure(
       [&] {
         fs::create_directories(dir);

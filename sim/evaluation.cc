@@ -246,8 +246,8 @@ ScenarioResult RunTwoStage(const scenarios::Scenario& scenario, const WorldFacto
   result.scenario = scenario.name;
   const std::string a_token = scenario.name + "/a", b_token = scenario.name + "/b";
   namespace fs = std::filesystem;
-  const fs::path dir = (options.checkpoint_dir.empty() ? fs::temp_directory_path()
-                                                       : fs::path(options.checkpoint_dir)) /
+  const fs::path dir = (options.scratch_dir.empty() ? fs::temp_directory_path()
+                                                       : fs::path(options.scratch_dir)) /
                        ("gtrs_" + std::to_string(::getpid()) + "_" + Safe(scenario.name));
   AsHarnessFailure(
       [&] {

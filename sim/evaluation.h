@@ -47,7 +47,8 @@ struct EvalOptions {
   // (planner::Planner::needs_cameras); `synthetic` is true for stage-2
   // follow-ups. Unset: such a planner's every plan fails.
   CameraProvider cameras;
-  std::string checkpoint_dir;  // where SUMO states go (default: a temp folder)
+  std::string scratch_dir;  // the run's scratch files: SUMO states, rollout results (default: a
+                            // temp folder)
   // Closed loop: when set, <dir>/<scenario>/plans.csv gets one row per plan
   // (ego pose, SUMO edge and lane, route, every sub-score and where and on
   // what it failed) and every plan that fails a sub-metric is written as
