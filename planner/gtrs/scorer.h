@@ -19,11 +19,21 @@
 #include <string>
 #include <vector>
 
+#include "planner/gtrs/dataset.h"
+
 namespace gtrs::gtrs_scorer {
 
-// The eight learned metrics, in dataset label order (planner/gtrs/dataset.h).
-inline constexpr int kNumMetrics = 8;
+// The eight learned metrics: the scorer's heads, in dataset label order
+// (planner/gtrs/dataset.h), which is metrics::kMetrics' order.
+inline constexpr int kNumMetrics = dataset::kNumLabels;
 enum Metric { kNc = 0, kDac, kDdc, kTlc, kEp, kTtc, kLk, kHc };
+constexpr bool HeadsFollowTheLabels() {
+  constexpr Metric heads[] = {kNc, kDac, kDdc, kTlc, kEp, kTtc, kLk, kHc};
+  for (int i = 0; i < kNumMetrics; ++i)
+    if (heads[i] != i || metrics::Index(dataset::kLabelMetrics[i]) != i) return false;
+  return true;
+}
+static_assert(HeadsFollowTheLabels(), "scorer heads, dataset labels and the metric table agree");
 
 struct ScorerConfig {
   int image_width = 512, image_height = 128;
