@@ -104,7 +104,7 @@ std::map<std::string, PlannerFactory>& Registry() {
 
 void RegisterPlanner(const std::string& name, PlannerFactory make) {
   if (!Registry().emplace(name, std::move(make)).second)
-    throw std::logic_error("planner '" + name + "' is registered twice");
+    throw core::ProgrammerError("planner '" + name + "' is registered twice");
 }
 
 void RegisterPlanner(const std::string& name,

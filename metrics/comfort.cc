@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "core/error.h"
 #include "metrics/savgol.h"
 
 namespace gtrs::metrics {
@@ -135,11 +136,11 @@ double RmsDifference(const double* a, const double* b, int n) {
 double ExtendedComfort(const TrackedStates& current, const TrackedStates& previous,
                        const EpdmsConfig& c, double interval_s) {
   if (!(interval_s > 0.0 && interval_s < 0.55))
-    throw std::invalid_argument("EC needs frames 0 < dt < 0.55 s apart, got " +
+    throw core::ProgrammerError("EC needs frames 0 < dt < 0.55 s apart, got " +
                                 std::to_string(interval_s));
   // Python's round: half to even.
   const int o = static_cast<int>(std::nearbyint(interval_s / kDt));
-  if (o < 1) throw std::invalid_argument("EC frames overlap by less than one step");
+  if (o < 1) throw core::ProgrammerError("EC frames overlap by less than one step");
   const int n = kNumStates - o;
   EcFeatures cur, prev;
   ExtractEcFeatures(current, 0, n, &cur);

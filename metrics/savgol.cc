@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "core/error.h"
+
 namespace gtrs::metrics {
 namespace {
 
@@ -91,16 +93,16 @@ SavgolFilter::SavgolFilter(int window_length, int polyorder, int deriv, double d
       delta_(delta),
       halflen_(window_length / 2) {
   if (window_length < 1) {
-    throw std::invalid_argument("SavgolFilter: window_length must be >= 1, got " +
+    throw core::ProgrammerError("SavgolFilter: window_length must be >= 1, got " +
                                 std::to_string(window_length));
   }
   if (polyorder < 0 || polyorder >= window_length) {
-    throw std::invalid_argument("SavgolFilter: polyorder must be in [0, window_length), got " +
+    throw core::ProgrammerError("SavgolFilter: polyorder must be in [0, window_length), got " +
                                 std::to_string(polyorder) + " with window_length " +
                                 std::to_string(window_length));
   }
   if (deriv < 0) {
-    throw std::invalid_argument("SavgolFilter: deriv must be >= 0, got " + std::to_string(deriv));
+    throw core::ProgrammerError("SavgolFilter: deriv must be >= 0, got " + std::to_string(deriv));
   }
 
   const int w = window_length;
@@ -124,7 +126,7 @@ SavgolFilter::SavgolFilter(int window_length, int polyorder, int deriv, double d
 void SavgolFilter::Apply(const double* x, int n, double* out) const {
   const int w = window_length_;
   if (n < w) {
-    throw std::invalid_argument("SavgolFilter::Apply: signal length n=" + std::to_string(n) +
+    throw core::ProgrammerError("SavgolFilter::Apply: signal length n=" + std::to_string(n) +
                                 " is shorter than window_length=" + std::to_string(w));
   }
   const int h = halflen_;

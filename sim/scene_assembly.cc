@@ -6,6 +6,8 @@
 #include <unordered_map>
 #include <unordered_set>
 
+#include "core/error.h"
+
 namespace gtrs::sim {
 
 namespace {
@@ -22,7 +24,7 @@ core::Pose2 ToEgoFrame(const core::Pose2& origin, const core::Pose2& p) {
 
 core::Trajectory EgoFuture(const std::vector<Snapshot>& timeline, int now) {
   if (now < 0 || now + kHorizon >= static_cast<int>(timeline.size()))
-    throw std::out_of_range("EgoFuture: the timeline needs 4 s after now");
+    throw core::ProgrammerError("EgoFuture: the timeline needs 4 s after now");
   core::Trajectory t;
   t.interval = 0.5;
   const core::Pose2& origin = timeline[now].ego.rear_axle;
@@ -34,7 +36,7 @@ core::Trajectory EgoFuture(const std::vector<Snapshot>& timeline, int now) {
 core::Scene AssembleScene(const SceneSpec& spec, const std::vector<Snapshot>& timeline, int now,
                           const core::Map& map, const std::vector<std::string>& route_roadblocks) {
   if (now < 0 || now + kHorizon >= static_cast<int>(timeline.size()))
-    throw std::out_of_range("AssembleScene: the timeline needs 4 s after now");
+    throw core::ProgrammerError("AssembleScene: the timeline needs 4 s after now");
   core::Scene scene;
   scene.token = spec.token;
   scene.kind = spec.kind;

@@ -92,7 +92,8 @@ void EncodeFrame(Out& o, const Frame& f, uint32_t candidates) {
     for (double v : {p.x, p.y, p.heading}) o.Pod(v);
   for (const FrameView& v : f.views) {
     if (v.labels.size() != static_cast<size_t>(candidates) * kNumLabels)
-      throw std::logic_error("frame " + f.token + ": labels for the wrong number of candidates");
+      throw core::ProgrammerError("frame " + f.token +
+                                  ": labels for the wrong number of candidates");
     o.Pod(v.rotation_deg);
     o.Blob(v.front_png);
     o.Blob(v.back_png);
@@ -165,7 +166,8 @@ void WriteShard(const std::string& path, const std::vector<Frame>& frames, uint3
   o.Pod(candidates);
   o.Pod(views);
   for (const Frame& f : frames) {
-    if (f.views.size() != views) throw std::logic_error("frames of one shard need the same views");
+    if (f.views.size() != views)
+      throw core::ProgrammerError("frames of one shard need the same views");
     Out rec;
     EncodeFrame(rec, f, candidates);
     o.Pod<uint64_t>(rec.buf().size());

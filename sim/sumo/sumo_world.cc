@@ -502,7 +502,7 @@ void SumoWorld::Step() {
 void SumoWorld::SetEgoExternal(const core::Pose2& rear_axle, double speed_mps) {
   if (!std::isfinite(rear_axle.x) || !std::isfinite(rear_axle.y) ||
       !std::isfinite(rear_axle.heading) || !std::isfinite(speed_mps)) {
-    throw std::invalid_argument("SetEgoExternal: pose and speed must be finite");
+    throw core::ProgrammerError("SetEgoExternal: pose and speed must be finite");
   }
   RequireRunning();
   Guard("SetEgoExternal", [&] {
@@ -620,7 +620,7 @@ Snapshot SumoWorld::Observe() const {
 
 core::Map SumoWorld::MapNear(Vec2 center, double radius_m) const {
   if (!std::isfinite(center.x) || !std::isfinite(center.y) || !(radius_m >= 0.0))
-    throw std::invalid_argument("MapNear: centre must be finite and radius >= 0");
+    throw core::ProgrammerError("MapNear: centre must be finite and radius >= 0");
   RequireRunning();
   return Guard("MapNear", [&] { return network_.Near(center, radius_m); });
 }
@@ -660,7 +660,7 @@ std::vector<std::string> SumoWorld::EgoRouteRoadblocks() const {
 
 void SumoWorld::SaveState(const std::string& path) {
   if (path.ends_with(".gz"))
-    throw std::invalid_argument("SaveState: state files are plain XML; '" + path + "' ends in .gz");
+    throw core::ProgrammerError("SaveState: state files are plain XML; '" + path + "' ends in .gz");
   RequireRunning();
   Guard("SaveState('" + path + "')", [&] {
     if (EgoPresent()) {

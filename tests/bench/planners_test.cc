@@ -30,10 +30,10 @@ TEST(Planners, ANameRegisteredTwiceIsRefused) {
   EXPECT_EQ(MakePlanner("planners-test-once")->name(), "constant-velocity");
   EXPECT_THROW(RegisterPlanner("planners-test-once",
                                [] { return std::make_unique<planner::ConstantVelocityPlanner>(); }),
-               std::logic_error);
+               core::ProgrammerError);
   EXPECT_THROW(RegisterPlanner("pdm-closed",
                                [] { return std::make_unique<planner::ConstantVelocityPlanner>(); }),
-               std::logic_error);
+               core::ProgrammerError);
 }
 
 TEST(Planners, EntriesDescribeTheirConfiguration) {

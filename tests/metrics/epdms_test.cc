@@ -151,8 +151,8 @@ TEST(ExtendedComfort, WeavingPlanFailsYawRate) {
 
 TEST(ExtendedComfort, RejectsFramesTooFarApart) {
   TrackedStates a{};
-  EXPECT_THROW(ExtendedComfort(a, a, EpdmsConfig{}, 0.6), std::invalid_argument);
-  EXPECT_THROW(ExtendedComfort(a, a, EpdmsConfig{}, 0.0), std::invalid_argument);
+  EXPECT_THROW(ExtendedComfort(a, a, EpdmsConfig{}, 0.6), core::ProgrammerError);
+  EXPECT_THROW(ExtendedComfort(a, a, EpdmsConfig{}, 0.0), core::ProgrammerError);
 }
 
 TEST(ScoreScene, RefusesMissingReferenceAndMismatchedPrevious) {

@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "core/error.h"
+
 #ifndef GTRS_TEST_FIXTURES
 #error "GTRS_TEST_FIXTURES must be defined as the absolute path of tests/fixtures"
 #endif
@@ -161,8 +163,8 @@ TEST(SavgolFilterTest, RejectsShortSignals) {
   const std::vector<double> x(14, 1.0);
   try {
     filter.Apply(x);
-    FAIL() << "expected std::invalid_argument";
-  } catch (const std::invalid_argument& e) {
+    FAIL() << "expected gtrs::core::ProgrammerError";
+  } catch (const gtrs::core::ProgrammerError& e) {
     const std::string msg = e.what();
     EXPECT_NE(msg.find("14"), std::string::npos) << msg;
     EXPECT_NE(msg.find("15"), std::string::npos) << msg;
@@ -170,10 +172,10 @@ TEST(SavgolFilterTest, RejectsShortSignals) {
 }
 
 TEST(SavgolFilterTest, RejectsBadParameters) {
-  EXPECT_THROW(SavgolFilter(0, 0), std::invalid_argument);
-  EXPECT_THROW(SavgolFilter(5, 5), std::invalid_argument);
-  EXPECT_THROW(SavgolFilter(5, -1), std::invalid_argument);
-  EXPECT_THROW(SavgolFilter(5, 2, -1), std::invalid_argument);
+  EXPECT_THROW(SavgolFilter(0, 0), gtrs::core::ProgrammerError);
+  EXPECT_THROW(SavgolFilter(5, 5), gtrs::core::ProgrammerError);
+  EXPECT_THROW(SavgolFilter(5, -1), gtrs::core::ProgrammerError);
+  EXPECT_THROW(SavgolFilter(5, 2, -1), gtrs::core::ProgrammerError);
   EXPECT_NO_THROW(SavgolFilter(1, 0));
 }
 

@@ -368,8 +368,8 @@ TEST(SumoWorldTest, TheFrontBumperIs4049mAheadOfTheRearAxle) {
 
 TEST(SumoWorldTest, RejectsNonFiniteCommands) {
   auto world = OpenSumoWorld(EastScenario());
-  EXPECT_THROW(world->SetEgoExternal({NAN, 0.0, 0.0}, 1.0), std::invalid_argument);
-  EXPECT_THROW(world->SetEgoExternal({0.0, 0.0, 0.0}, INFINITY), std::invalid_argument);
+  EXPECT_THROW(world->SetEgoExternal({NAN, 0.0, 0.0}, 1.0), core::ProgrammerError);
+  EXPECT_THROW(world->SetEgoExternal({0.0, 0.0, 0.0}, INFINITY), core::ProgrammerError);
 }
 
 TEST(SumoWorldTest, EgoRouteRoadblocksIncludeTheConnectorsBetweenEdges) {
@@ -554,7 +554,7 @@ TEST_F(SumoStateTest, RefusesStatesOfAnotherScenario) {
   other.seed = 9;
   auto world = OpenSumoWorld(other);
   EXPECT_THROW(world->LoadState(Temp("east.xml")), SimulatorError);
-  EXPECT_THROW(world->SaveState(Temp("x.xml.gz")), std::invalid_argument);
+  EXPECT_THROW(world->SaveState(Temp("x.xml.gz")), core::ProgrammerError);
 }
 
 TEST_F(SumoStateTest, LoadStateOfAMissingFileThrows) {
