@@ -83,7 +83,9 @@ render::SensorOptions SensorOptionsFor(const ViewArgs& args, const scenarios::Su
 
 namespace {
 
-ordered_json ScoresJson(const metrics::MetricScores& m) {
+// Scores in the JSON that a worker process sends home (null for an absent
+// EC); WorkerScoresFrom reads them back.
+ordered_json WorkerScoresJson(const metrics::MetricScores& m) {
   ordered_json j;
   for (const metrics::MetricInfo& info : metrics::kMetrics) {
     const std::optional<double> v = metrics::Get(m, info.metric);
@@ -92,7 +94,7 @@ ordered_json ScoresJson(const metrics::MetricScores& m) {
   return j;
 }
 
-metrics::MetricScores ScoresFrom(const nlohmann::json& j) {
+metrics::MetricScores WorkerScoresFrom(const nlohmann::json& j) {
   metrics::MetricScores m;
   for (const metrics::MetricInfo& info : metrics::kMetrics) {
     const nlohmann::json& v = j.at(info.key);
@@ -120,7 +122,7 @@ ordered_json RowsJson(const std::vector<sim::SceneRow>& rows) {
                  {"stage", row.stage},
                  {"group", row.group},
                  {"weight", row.weight},
-                 {"scores", ScoresJson(row.scores)},
+                 {"scores", WorkerScoresJson(row.scores)},
                  {"planner_failure", row.planner_failure},
                  {"failure", row.failure}});
   return a;
@@ -135,7 +137,7 @@ std::vector<sim::SceneRow> RowsFrom(const nlohmann::json& a) {
     s.stage = row["stage"];
     s.group = row["group"];
     s.weight = row["weight"];
-    s.scores = ScoresFrom(row["scores"]);
+    s.scores = WorkerScoresFrom(row["scores"]);
     s.planner_failure = row["planner_failure"];
     s.failure = row["failure"];
     rows.push_back(std::move(s));
@@ -234,12 +236,12 @@ std::string ResultToJson(const sim::ScenarioResult& r) {
     ordered_json a = ordered_json::array();
     for (const metrics::StageTwoScene& s : v)
       a.push_back(
-          {{"token", s.token}, {"scores", ScoresJson(s.scores)}, {"start", Vec(s.start_position)}});
+          {{"token", s.token}, {"scores", WorkerScoresJson(s.scores)}, {"start", Vec(s.start_position)}});
     return a;
   };
   j["group"] = {{"token", g.token},
-                {"now", ScoresJson(g.now)},
-                {"previous", ScoresJson(g.previous)},
+                {"now", WorkerScoresJson(g.now)},
+                {"previous", WorkerScoresJson(g.previous)},
                 {"now_endpoint", Vec(g.now_endpoint)},
                 {"previous_endpoint", Vec(g.previous_endpoint)},
                 {"followups_now", followups(g.followups_now)},
@@ -260,13 +262,13 @@ sim::ScenarioResult ResultFromJson(const std::string& text) {
   r.rows = RowsFrom(j["rows"]);
   const auto& g = j["group"];
   r.group.token = g["token"];
-  r.group.now = ScoresFrom(g["now"]);
-  r.group.previous = ScoresFrom(g["previous"]);
+  r.group.now = WorkerScoresFrom(g["now"]);
+  r.group.previous = WorkerScoresFrom(g["previous"]);
   r.group.now_endpoint = VecFrom(g["now_endpoint"]);
   r.group.previous_endpoint = VecFrom(g["previous_endpoint"]);
   auto followups = [](const nlohmann::json& a) {
     std::vector<metrics::StageTwoScene> v;
-    for (const auto& s : a) v.push_back({s["token"], ScoresFrom(s["scores"]), VecFrom(s["start"])});
+    for (const auto& s : a) v.push_back({s["token"], WorkerScoresFrom(s["scores"]), VecFrom(s["start"])});
     return v;
   };
   r.group.followups_now = followups(g["followups_now"]);
