@@ -11,6 +11,7 @@
 #include <sstream>
 #include <thread>
 
+#include "core/child_process.h"
 #include "core/error.h"
 #include "core/files.h"
 
@@ -49,45 +50,30 @@ std::vector<std::string> RunWorkers(size_t n, int jobs, const std::filesystem::p
   };
   draw();
   crash->assign(n, "");
+  std::vector<std::string> texts(n);
+  const auto result_file = [&work](size_t i) { return work / (std::to_string(i) + ".json"); };
   while (next < n || !running.empty()) {
     while (running.size() < static_cast<size_t>(jobs) && next < n) {
-      out.flush();
+      out.flush();  // children must not inherit unwritten output
       progress.flush();
-      std::fflush(nullptr);  // children must not inherit unwritten output
-      const pid_t pid = fork();
-      if (pid < 0) throw std::runtime_error("fork failed");
-      if (pid == 0) {
-        int code = 0;
-        try {
-          WriteFile(work / (std::to_string(next) + ".json"), task(next));
-        } catch (...) {
-          code = 1;
-        }
-        _exit(code);
-      }
-      running[pid] = next++;
+      const size_t i = next++;
+      running[core::StartChild(result_file(i), [&task, i] { return task(i); })] = i;
     }
     int status = 0;
     const pid_t pid = waitpid(-1, &status, 0);
     if (pid < 0) break;
     const size_t i = running[pid];
     running.erase(pid);
-    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
-      (*crash)[i] = WIFSIGNALED(status)
-                        ? "worker killed by signal " + std::to_string(WTERMSIG(status))
-                        : "worker failed";
+    const core::ChildResult r = core::ChildOutcome(status, result_file(i));
+    if (r.ok) {
+      texts[i] = r.text;
+    } else {
+      (*crash)[i] = "worker: " + r.error;
+    }
     ++done;
     draw();
   }
   if (show) progress << "\n";
-  std::vector<std::string> texts(n);
-  for (size_t i = 0; i < n; ++i) {
-    const fs::path file = work / (std::to_string(i) + ".json");
-    if ((*crash)[i].empty() && fs::exists(file))
-      texts[i] = ReadFile(file);
-    else if ((*crash)[i].empty())
-      (*crash)[i] = "worker wrote no result";
-  }
   return texts;
 }
 

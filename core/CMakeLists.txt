@@ -1,4 +1,5 @@
 add_library(gtrs_core
+  child_process.cc
   geometry.cc
   npy.cc
   png.cc

@@ -17,6 +17,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "core/child_process.h"
 #include "core/error.h"
 #include "core/scene_io.h"
 #include "metrics/route_centerline.h"
@@ -132,36 +133,11 @@ namespace {
 // and leaves its results in `out`; the parent waits and goes on unchanged.
 void InChild(const std::filesystem::path& out, const std::function<void()>& work) {
   std::filesystem::create_directories(out);
-  std::fflush(nullptr);
-  const pid_t pid = fork();
-  if (pid < 0) throw SimulatorError("fork failed");
-  if (pid == 0) {
-    int code = 0;
-    try {
-      work();
-    } catch (const std::exception& e) {
-      std::ofstream(out / "error.txt") << e.what();
-      code = 1;
-    } catch (...) {
-      code = 1;
-    }
-    std::fflush(nullptr);
-    _exit(code);
-  }
-  int status = 0;
-  waitpid(pid, &status, 0);
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-    std::ifstream in(out / "error.txt");
-    std::stringstream ss;
-    ss << in.rdbuf();
-    const std::string why =
-        ss.str().empty()
-            ? (WIFSIGNALED(status) ? "killed by signal " + std::to_string(WTERMSIG(status))
-                                   : "failed")
-            : ss.str();
-    if (why.find("SimulatorError: ") == 0) throw SimulatorError(why.substr(16));
-    throw SimulatorError("rollout worker: " + why);
-  }
+  const core::ChildResult r = core::RunChild(out / "done.txt", [&work] {
+    work();
+    return std::string("done");
+  });
+  if (!r.ok) throw SimulatorError("rollout worker: " + r.error);
 }
 
 // What a rollout child hands back besides the scene file.
@@ -246,9 +222,9 @@ ScenarioResult RunTwoStage(const scenarios::Scenario& scenario, const WorldFacto
   result.scenario = scenario.name;
   const std::string a_token = scenario.name + "/a", b_token = scenario.name + "/b";
   namespace fs = std::filesystem;
-  const fs::path dir = (options.scratch_dir.empty() ? fs::temp_directory_path()
-                                                       : fs::path(options.scratch_dir)) /
-                       ("gtrs_" + std::to_string(::getpid()) + "_" + Safe(scenario.name));
+  const fs::path dir =
+      (options.scratch_dir.empty() ? fs::temp_directory_path() : fs::path(options.scratch_dir)) /
+      ("gtrs_" + std::to_string(::getpid()) + "_" + Safe(scenario.name));
   AsHarnessFailure(
       [&] {
         fs::create_directories(dir);

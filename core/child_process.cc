@@ -1,0 +1,76 @@
+#include "core/child_process.h"
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include "core/files.h"
+
+namespace gtrs::core {
+
+namespace {
+
+std::filesystem::path ErrorFile(const std::filesystem::path& result_file) {
+  return result_file.string() + ".error";
+}
+
+bool ReadWhole(const std::filesystem::path& path, std::string* text) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return false;
+  std::stringstream ss;
+  ss << in.rdbuf();
+  *text = ss.str();
+  return true;
+}
+
+}  // namespace
+
+pid_t StartChild(const std::filesystem::path& result_file,
+                 const std::function<std::string()>& work) {
+  std::fflush(nullptr);
+  const pid_t pid = fork();
+  if (pid < 0) throw std::runtime_error("fork failed");
+  if (pid > 0) return pid;
+  int code = 0;
+  try {
+    WriteFileAtomic(result_file.string(), work());
+  } catch (const std::exception& e) {
+    std::ofstream(ErrorFile(result_file)) << e.what();
+    code = 1;
+  } catch (...) {
+    std::ofstream(ErrorFile(result_file)) << "an exception that is not a std::exception";
+    code = 1;
+  }
+  std::fflush(nullptr);
+  _exit(code);
+}
+
+ChildResult ChildOutcome(int status, const std::filesystem::path& result_file) {
+  ChildResult r;
+  if (WIFSIGNALED(status)) {
+    r.error = "killed by signal " + std::to_string(WTERMSIG(status));
+  } else if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    if (!ReadWhole(ErrorFile(result_file), &r.error) || r.error.empty())
+      r.error =
+          "exited with status " + std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1);
+  } else if (!ReadWhole(result_file, &r.text)) {
+    r.error = "wrote no result";
+  } else {
+    r.ok = true;
+  }
+  return r;
+}
+
+ChildResult RunChild(const std::filesystem::path& result_file,
+                     const std::function<std::string()>& work) {
+  const pid_t pid = StartChild(result_file, work);
+  int status = 0;
+  if (waitpid(pid, &status, 0) < 0) return {false, "", "could not wait for the child"};
+  return ChildOutcome(status, result_file);
+}
+
+}  // namespace gtrs::core

@@ -1,0 +1,42 @@
+#include "core/child_process.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <csignal>
+#include <stdexcept>
+
+#include "tests/support/test_support.h"
+
+namespace gtrs::core {
+namespace {
+
+class ChildProcess : public testing::TempDirTest {};
+
+TEST_F(ChildProcess, HandsBackTheTextTheWorkReturns) {
+  int touched = 0;
+  const ChildResult r = RunChild(Temp("r.txt"), [&] {
+    touched = 1;  // the child's copy: the parent's stays 0
+    return std::string("hello\nworld");
+  });
+  EXPECT_TRUE(r.ok) << r.error;
+  EXPECT_EQ(r.text, "hello\nworld");
+  EXPECT_EQ(touched, 0);
+}
+
+TEST_F(ChildProcess, SaysWhyAChildFailed) {
+  ChildResult r = RunChild(Temp("a.txt"), []() -> std::string { throw std::runtime_error("no map here"); });
+  EXPECT_FALSE(r.ok);
+  EXPECT_EQ(r.error, "no map here");
+  r = RunChild(Temp("b.txt"), []() -> std::string {
+    std::raise(SIGKILL);
+    return "";
+  });
+  EXPECT_FALSE(r.ok);
+  EXPECT_EQ(r.error, "killed by signal " + std::to_string(SIGKILL));
+  r = RunChild(Temp("c.txt"), []() -> std::string { _exit(7); });
+  EXPECT_EQ(r.error, "exited with status 7");
+}
+
+}  // namespace
+}  // namespace gtrs::core
