@@ -48,7 +48,7 @@ ordered_json PdmClosedJson(const planner::PdmClosedConfig& c) {
 }
 
 BuiltPlanner PdmClosed(const planner::PdmClosedConfig& c, const std::string& name) {
-  return {std::make_unique<planner::PdmClosedPlanner>(c, name), PdmClosedJson(c)};
+  return {std::make_unique<planner::PdmClosedPlanner>(c, name), [c] { return PdmClosedJson(c); }};
 }
 
 // A checkpoint's identity: a TorchScript file by its bytes; a training
@@ -79,7 +79,9 @@ std::map<std::string, PlannerFactory>& Registry() {
       {"random-vocab",
        [](const PlannerArgs& a) {
          return BuiltPlanner{std::make_unique<gtrs_scorer::RandomVocabPlanner>(a.vocab),
-                             {{"vocab", a.vocab}}};
+                             [vocab = a.vocab] {
+                               return ordered_json{{"vocab", vocab}};
+                             }};
        }},
       {"gtrs-dense", [](const PlannerArgs& a) {
          gtrs_scorer::GtrsDenseOptions o;
@@ -90,12 +92,16 @@ std::map<std::string, PlannerFactory>& Registry() {
          o.torchscript_width = a.view_width;
          o.torchscript_height = a.view_height;
          auto p = std::make_unique<gtrs_scorer::GtrsDensePlanner>(o);
-         ordered_json config = {{"checkpoint", a.checkpoint},
-                                {"vocab", a.vocab},
-                                {"variant", a.variant},
-                                {"candidate_block", p->candidate_block()}};
-         config.update(CheckpointIdentity(a.checkpoint));
-         return BuiltPlanner{std::move(p), std::move(config)};
+         const gtrs_scorer::GtrsDensePlanner* dense = p.get();
+         return BuiltPlanner{std::move(p), [a, dense] {
+                               ordered_json config = {
+                                   {"checkpoint", a.checkpoint},
+                                   {"vocab", a.vocab},
+                                   {"variant", a.variant},
+                                   {"candidate_block", dense->candidate_block()}};
+                               config.update(CheckpointIdentity(a.checkpoint));
+                               return config;
+                             }};
        }}};
   return registry;
 }

@@ -26,11 +26,17 @@ struct PlannerArgs {
   int view_width = 512, view_height = 128;  // the run's views (a TorchScript scorer takes these)
 };
 
-// A built planner and its configuration as the manifest records it (an
-// empty object: nothing to record).
+// A built planner and how to describe its configuration for the manifest.
+// The description is made only when asked (a checkpoint's is a SHA-256 of
+// its weights): the workers build a planner per scenario and never ask.
 struct BuiltPlanner {
   std::unique_ptr<planner::Planner> planner;
-  nlohmann::ordered_json config = nlohmann::ordered_json::object();
+  std::function<nlohmann::ordered_json()> describe;  // may read `planner`; empty: nothing to record
+
+  // The configuration to record (an empty object: nothing); while `planner` lives.
+  nlohmann::ordered_json Config() const {
+    return describe ? describe() : nlohmann::ordered_json::object();
+  }
 };
 using PlannerFactory = std::function<BuiltPlanner(const PlannerArgs&)>;
 

@@ -1,17 +1,13 @@
 #include "bench/run_command.h"
 
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
-#include <functional>
 #include <iomanip>
 #include <iostream>
-#include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <ostream>
@@ -582,7 +578,7 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite,
         << " s off road, " << total.red_light_windows << " red-light windows, route completion "
         << std::setprecision(3) << total.route_completion << ", CLS " << total.cls.score << "\n";
   }
-  ordered_json manifest = Manifest(args, suite, todo, options, built.config);
+  ordered_json manifest = Manifest(args, suite, todo, options, built.Config());
   const render::ViewOptions& v = sensor_options.views;
   manifest["views"] = {{"rendered", cameras},
                        {"rig", "navsim-8 (sim/render/camera_rig.h)"},

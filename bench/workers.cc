@@ -1,10 +1,8 @@
 #include "bench/workers.h"
 
 #include <sys/wait.h>
-#include <unistd.h>
 
 #include <algorithm>
-#include <cstdio>
 #include <fstream>
 #include <map>
 #include <ostream>

@@ -8,7 +8,9 @@
 
 #include <array>
 #include <optional>
+#include <string>
 
+#include "core/error.h"
 #include "metrics/config.h"
 
 namespace gtrs::metrics {
@@ -78,9 +80,10 @@ inline void Set(MetricScores& s, Metric m, std::optional<double> v) {
   const MetricInfo& info = Info(m);
   if (!info.field) {
     s.ec = v;
-  } else {
-    s.*info.field = v.value_or(0.0);
+    return;
   }
+  core::Check(v.has_value(), std::string(info.key) + " cannot be absent (only EC can)");
+  s.*info.field = *v;
 }
 
 }  // namespace gtrs::metrics

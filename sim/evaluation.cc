@@ -1,20 +1,17 @@
 #include "sim/evaluation.h"
 
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <array>
 #include <cctype>
 #include <chrono>
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <map>
 #include <optional>
 #include <random>
-#include <sstream>
 #include <stdexcept>
 
 #include "core/child_process.h"

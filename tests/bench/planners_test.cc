@@ -42,28 +42,30 @@ TEST(Planners, EntriesDescribeTheirConfiguration) {
   const BuiltPlanner navsim = BuildPlanner("pdm-closed-navsim");
   EXPECT_EQ(rules.planner->name(), "pdm-closed");
   EXPECT_EQ(navsim.planner->name(), "pdm-closed-navsim");
-  const auto& r = rules.config["closed_loop_rules"];
-  const auto& n = navsim.config["closed_loop_rules"];
+  const nlohmann::ordered_json rules_config = rules.Config(), navsim_config = navsim.Config();
+  const auto& r = rules_config["closed_loop_rules"];
+  const auto& n = navsim_config["closed_loop_rules"];
   for (const char* key : {"stop_for_yellow", "lane_change_paths", "progress_breaks_ties"}) {
     EXPECT_EQ(r[key], true) << key;
     EXPECT_EQ(n[key], false) << key;
   }
   EXPECT_EQ(r["blocked_standoff_m"], 4.0);
-  EXPECT_EQ(navsim.config["idm"]["min_gap_m"], 1.0);
-  EXPECT_TRUE(BuildPlanner("constant-velocity").config.empty());
+  EXPECT_EQ(navsim_config["idm"]["min_gap_m"], 1.0);
+  EXPECT_TRUE(BuildPlanner("constant-velocity").Config().empty());
 }
 
 TEST(Planners, ALearnedPlannerRecordsItsCheckpointsIdentity) {
   PlannerArgs args;
   args.checkpoint = std::string(GTRS_SOURCE_DIR) + "/data/models/gtrs_dense";
   args.vocab = std::string(GTRS_SOURCE_DIR) + "/" + PlannerArgs{}.vocab;
-  const BuiltPlanner dense = BuildPlanner("gtrs-dense", args);
+  const BuiltPlanner built = BuildPlanner("gtrs-dense", args);
+  const nlohmann::ordered_json config = built.Config();
   std::ifstream in(args.checkpoint + "/checkpoint.pt", std::ios::binary);
   std::stringstream bytes;
   bytes << in.rdbuf();
-  EXPECT_EQ(dense.config["weights_sha256"], core::Sha256Hex(bytes.str()));
-  EXPECT_EQ(dense.config["checkpoint_manifest"]["format"], "gtrs-scorer-checkpoint/1");
-  EXPECT_EQ(dense.config["candidate_block"], 1024);
+  EXPECT_EQ(config["weights_sha256"], core::Sha256Hex(bytes.str()));
+  EXPECT_EQ(config["checkpoint_manifest"]["format"], "gtrs-scorer-checkpoint/1");
+  EXPECT_EQ(config["candidate_block"], 1024);
 }
 
 TEST(Planners, OnlyTheExpertIsTheSimulatorsDriver) {

@@ -37,6 +37,9 @@ TEST(MetricTable, GetAndSetReachEveryField) {
   for (const MetricInfo& m : kMetrics) EXPECT_DOUBLE_EQ(*Get(s, m.metric), v += 0.05) << m.key;
   Set(s, Metric::kEc, std::nullopt);
   EXPECT_FALSE(Get(s, Metric::kEc));
+  // Only EC may be absent.
+  EXPECT_THROW(Set(s, Metric::kNc, std::nullopt), core::ProgrammerError);
+  EXPECT_DOUBLE_EQ(s.nc, 0.15);
 }
 
 TEST(MetricTable, RolesAndWeightsMakeTheScore) {
