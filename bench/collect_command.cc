@@ -74,7 +74,7 @@ std::vector<int> FrameIndices(const scenarios::Scenario& s, int interval_steps, 
 }
 
 // Identity of a collection: what a resumed run must agree on.
-bool SameCollection(const dataset::Manifest& a, const dataset::Manifest& b) {
+bool SameCollection(const planner::DatasetManifest& a, const planner::DatasetManifest& b) {
   return a.suite_hash == b.suite_hash && a.vocab_hash == b.vocab_hash &&
          a.candidates == b.candidates && a.frame_interval_s == b.frame_interval_s &&
          a.rotations_deg == b.rotations_deg && a.view_width == b.view_width &&
@@ -102,17 +102,17 @@ CollectStats RunCollect(const CollectArgs& args, const scenarios::Suite& suite,
   core::Require(sensor_options.views.perturbation.identity(), "--rotation",
                 "collect renders the unrotated rig and the --rotations views; give angles there");
   sensor_options.back = args.back;
-  const vocab::Vocabulary vocabulary = vocab::ReadVocabulary(args.vocab_path);
+  const planner::Vocabulary vocabulary = planner::ReadVocabulary(args.vocab_path);
   const uint32_t candidates = static_cast<uint32_t>(vocabulary.size());
 
   std::vector<scenarios::Scenario> todo = suite.scenarios;
   if (args.limit > 0 && static_cast<size_t>(args.limit) < todo.size()) todo.resize(args.limit);
 
-  dataset::Manifest manifest;
+  planner::DatasetManifest manifest;
   manifest.suite_name = suite.name;
   manifest.suite_hash = suite.hash;
   manifest.vocab_file = fs::path(args.vocab_path).filename().string();
-  manifest.vocab_hash = vocab::VocabularyHash(vocabulary);
+  manifest.vocab_hash = planner::VocabularyHash(vocabulary);
   manifest.candidates = candidates;
   manifest.revision = HarnessRevision();
   manifest.frame_interval_s = args.frame_interval_s;
@@ -123,15 +123,15 @@ CollectStats RunCollect(const CollectArgs& args, const scenarios::Suite& suite,
 
   const fs::path dir(args.out_dir);
   if (fs::exists(dir / "dataset.json")) {
-    const dataset::Manifest existing = dataset::ReadManifest(dir.string());
+    const planner::DatasetManifest existing = planner::ReadDatasetManifest(dir.string());
     core::Require(SameCollection(existing, manifest), (dir / "dataset.json").string(),
                   "this folder holds a dataset of another suite, vocabulary or options; collect "
                   "into a fresh folder");
   }
   fs::create_directories(dir / "shards");
   if (args.scenes) fs::create_directories(dir / "scenes");
-  dataset::WriteManifest(dir.string(),
-                         manifest);  // no shards yet: marks the folder as this collection's
+  planner::WriteDatasetManifest(dir.string(),
+                                manifest);  // no shards yet: marks the folder as this collection's
 
   const auto t_start = Clock::now();
   // One rig per view, warmed here so that every worker inherits compiled
@@ -167,7 +167,7 @@ CollectStats RunCollect(const CollectArgs& args, const scenarios::Suite& suite,
     const std::vector<int> frames = FrameIndices(s, interval, 20);
     if (fs::exists(path)) {
       try {
-        const auto existing = dataset::ReadShard(path.string());
+        const auto existing = planner::ReadDatasetShard(path.string());
         if (existing.size() == frames.size()) {
           stats["resumed"] = true;
           stats["frames"] = existing.size();
@@ -188,11 +188,11 @@ CollectStats RunCollect(const CollectArgs& args, const scenarios::Suite& suite,
     score.human_filter = true;
     score.threads = args.threads;
     double label_s = 0.0, render_s = 0.0;
-    std::vector<dataset::Frame> out_frames;
+    std::vector<planner::DatasetFrame> out_frames;
     for (size_t j = 0; j < frames.size(); ++j) {
       const std::string token = s.name + "/d" + std::to_string(j);
       core::Scene scene = sim::ExpertFrame(drive, frames[j], token);
-      dataset::Frame f;
+      planner::DatasetFrame f;
       f.token = token;
       f.scenario = s.name;
       f.time_s = drive.timeline[frames[j]].time_s;
@@ -200,7 +200,7 @@ CollectStats RunCollect(const CollectArgs& args, const scenarios::Suite& suite,
       f.command = static_cast<int>(planner::CommandFromRoute(scene));
       f.future = scene.human->poses;
       for (size_t v = 0; v < view_candidates.size(); ++v) {
-        dataset::FrameView view;
+        planner::DatasetFrameView view;
         view.rotation_deg = v == 0 ? 0.0 : rotations[v - 1];
         auto t = Clock::now();
         const core::CameraViews cams = rigs[v]->Render(scene, false);
@@ -213,17 +213,17 @@ CollectStats RunCollect(const CollectArgs& args, const scenarios::Suite& suite,
         if (args.scenes && v == 0)
           core::WriteScene(scene, (dir / "scenes" / (SafeName(token) + ".json")).string());
         const metrics::SceneScores scores = metrics::ScoreScene(scene, score);
-        view.labels.reserve(static_cast<size_t>(candidates) * dataset::kNumLabels);
+        view.labels.reserve(static_cast<size_t>(candidates) * planner::kNumLabels);
         for (const metrics::MetricScores& m : scores.candidates)
-          for (metrics::Metric label : dataset::kLabelMetrics)
+          for (metrics::Metric label : planner::kLabelMetrics)
             view.labels.push_back(
-                dataset::ToHalf(static_cast<float>(m.*metrics::Info(label).field)));
+                planner::ToHalf(static_cast<float>(m.*metrics::Info(label).field)));
         label_s += Seconds(t);
         f.views.push_back(std::move(view));
       }
       out_frames.push_back(std::move(f));
     }
-    dataset::WriteShard(path.string(), out_frames, candidates);
+    planner::WriteDatasetShard(path.string(), out_frames, candidates);
     stats["frames"] = out_frames.size();
     stats["label_s"] = label_s;
     stats["render_s"] = render_s;
@@ -259,7 +259,7 @@ CollectStats RunCollect(const CollectArgs& args, const scenarios::Suite& suite,
     manifest.shards.push_back({todo[i].name, "shards/" + path.filename().string(),
                                j["frames"].get<uint32_t>(), bytes.size(), core::Sha256Hex(bytes)});
   }
-  dataset::WriteManifest(dir.string(), manifest);
+  planner::WriteDatasetManifest(dir.string(), manifest);
   st.wall_s = Seconds(t_start);
   uint64_t total = 0;
   for (const auto& e : manifest.shards) total += e.bytes;

@@ -78,21 +78,21 @@ std::map<std::string, PlannerFactory>& Registry() {
        [](const PlannerArgs&) { return BuiltPlanner{std::make_unique<planner::ExpertPlanner>()}; }},
       {"random-vocab",
        [](const PlannerArgs& a) {
-         return BuiltPlanner{std::make_unique<gtrs_scorer::RandomVocabPlanner>(a.vocab),
+         return BuiltPlanner{std::make_unique<planner::RandomVocabPlanner>(a.vocab),
                              [vocab = a.vocab] {
                                return ordered_json{{"vocab", vocab}};
                              }};
        }},
       {"gtrs-dense", [](const PlannerArgs& a) {
-         gtrs_scorer::GtrsDenseOptions o;
+         planner::GtrsDenseOptions o;
          o.checkpoint_dir = a.checkpoint;
          o.vocab_path = a.vocab;
          o.variant = a.variant;
          o.candidate_block = a.candidate_block;
          o.torchscript_width = a.view_width;
          o.torchscript_height = a.view_height;
-         auto p = std::make_unique<gtrs_scorer::GtrsDensePlanner>(o);
-         const gtrs_scorer::GtrsDensePlanner* dense = p.get();
+         auto p = std::make_unique<planner::GtrsDensePlanner>(o);
+         const planner::GtrsDensePlanner* dense = p.get();
          return BuiltPlanner{std::move(p), [a, dense] {
                                ordered_json config = {
                                    {"checkpoint", a.checkpoint},

@@ -11,9 +11,9 @@
 namespace gtrs::bench {
 
 void RunTrain(const TrainArgs& args, std::ostream& out, std::ostream& progress) {
-  gtrs_scorer::TrainRunConfig c = gtrs_scorer::ReadTrainConfig(args.config_path);
+  planner::TrainRunConfig c = planner::ReadTrainConfig(args.config_path);
   c.revision = HarnessRevision();
-  const auto s = gtrs_scorer::RunTraining(c, progress, args.progress);
+  const auto s = planner::RunTraining(c, progress, args.progress);
   out << "trained " << s.steps << " steps (" << s.resumed_from << " resumed) in " << s.seconds
       << " s, " << s.frames_per_s << " frames/s; loss " << s.first_loss << " -> " << s.last_loss
       << "; checkpoint in " << c.out_dir << "\n";

@@ -88,21 +88,21 @@ size_t RunVocab(const VocabArgs& args, const scenarios::Suite& suite,
                     std::to_string(args.k) +
                     " centres asked for (a longer or larger suite, or a smaller --stride-s)");
 
-  vocab::KMeansOptions options;
+  planner::KMeansOptions options;
   options.k = args.k;
   options.seed = args.seed;
   options.max_iterations = args.iterations;
   options.threads = args.threads;
   const auto t_kmeans = std::chrono::steady_clock::now();
-  const vocab::KMeansResult km = vocab::KMeans(data, n, kDims, options);
+  const planner::KMeansResult km = planner::KMeans(data, n, kDims, options);
   const double kmeans_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_kmeans).count();
-  const vocab::Vocabulary v = vocab::FromCentres(km.centres, static_cast<size_t>(args.k));
-  vocab::WriteVocabulary(args.out_path, v);
+  const planner::Vocabulary v = planner::FromCentres(km.centres, static_cast<size_t>(args.k));
+  planner::WriteVocabulary(args.out_path, v);
 
   nlohmann::ordered_json j;
   j["vocabulary"] = fs::path(args.out_path).filename().string();
-  j["hash"] = vocab::VocabularyHash(v);
+  j["hash"] = planner::VocabularyHash(v);
   j["shape"] = {args.k, core::kHorizonSteps, 3};
   j["suite"] = {{"name", suite.name}, {"hash", suite.hash}, {"scenarios", todo.size()}};
   j["trajectories"] = n;

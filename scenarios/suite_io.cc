@@ -24,6 +24,7 @@
 
 #include "core/error.h"
 #include "core/sha256.h"
+#include "scenarios/vehicle_classes.h"
 
 namespace gtrs::scenarios {
 namespace {
@@ -486,18 +487,6 @@ std::vector<std::string> SplitSpaces(const char* text) {
   return out;
 }
 
-bool PermitsPassenger(const tinyxml2::XMLElement& lane) {
-  auto has = [](const char* list, const char* what) {
-    for (const std::string& token : SplitSpaces(list)) {
-      if (token == what || token == "all") return true;
-    }
-    return false;
-  };
-  if (const char* allow = lane.Attribute("allow")) return has(allow, "passenger");
-  if (const char* disallow = lane.Attribute("disallow")) return !has(disallow, "passenger");
-  return true;
-}
-
 NetInfo ReadNet(const std::string& path) {
   NetInfo info;
   tinyxml2::XMLDocument doc;
@@ -524,7 +513,8 @@ NetInfo ReadNet(const std::string& path) {
          lane = lane->NextSiblingElement("lane")) {
       LaneInfo li;
       li.length_m = lane->DoubleAttribute("length", 0.0);
-      li.allows_passenger = PermitsPassenger(*lane);
+      li.allows_passenger =
+          PassengerCarMayUse(AllowedClasses(lane->Attribute("allow"), lane->Attribute("disallow")));
       lanes.emplace_back(lane->IntAttribute("index", static_cast<int>(lanes.size())), li);
     }
     std::sort(lanes.begin(), lanes.end(),

@@ -59,7 +59,7 @@ gtrs_add_test(gtrs_sumo_run_tests
   LABELS sumo)
 
 gtrs_add_test(gtrs_scenarios_tests
-  SOURCES scenarios/suite_io_test.cc
+  SOURCES scenarios/suite_io_test.cc scenarios/vehicle_classes_test.cc
   LIBS gtrs_scenarios)
 
 gtrs_add_test(gtrs_scenarios_sumo_tests

@@ -20,7 +20,7 @@
 
 namespace {
 
-using namespace gtrs::gtrs_scorer;
+using namespace gtrs::planner;
 
 std::vector<float> Random(size_t n, uint64_t seed, float scale) {
   std::mt19937_64 rng(seed);

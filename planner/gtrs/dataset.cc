@@ -12,7 +12,7 @@
 #include "core/sha256.h"
 #include "planner/gtrs/json_file.h"
 
-namespace gtrs::dataset {
+namespace gtrs::planner {
 
 namespace {
 
@@ -82,7 +82,7 @@ class In {
   std::string where_;
 };
 
-void EncodeFrame(Out& o, const Frame& f, uint32_t candidates) {
+void EncodeFrame(Out& o, const DatasetFrame& f, uint32_t candidates) {
   o.Str(f.token);
   o.Str(f.scenario);
   for (double v : {f.time_s, f.vx, f.vy, f.ax, f.ay}) o.Pod(v);
@@ -90,7 +90,7 @@ void EncodeFrame(Out& o, const Frame& f, uint32_t candidates) {
   o.Pod<uint32_t>(static_cast<uint32_t>(f.future.size()));
   for (const core::Pose2& p : f.future)
     for (double v : {p.x, p.y, p.heading}) o.Pod(v);
-  for (const FrameView& v : f.views) {
+  for (const DatasetFrameView& v : f.views) {
     if (v.labels.size() != static_cast<size_t>(candidates) * kNumLabels)
       throw core::ProgrammerError("frame " + f.token +
                                   ": labels for the wrong number of candidates");
@@ -102,8 +102,8 @@ void EncodeFrame(Out& o, const Frame& f, uint32_t candidates) {
   }
 }
 
-Frame DecodeFrame(In& in, uint32_t candidates, uint32_t views) {
-  Frame f;
+DatasetFrame DecodeFrame(In& in, uint32_t candidates, uint32_t views) {
+  DatasetFrame f;
   f.token = in.Str();
   f.scenario = in.Str();
   for (double* v : {&f.time_s, &f.vx, &f.vy, &f.ax, &f.ay}) *v = in.Pod<double>();
@@ -112,7 +112,7 @@ Frame DecodeFrame(In& in, uint32_t candidates, uint32_t views) {
   for (core::Pose2& p : f.future)
     for (double* v : {&p.x, &p.y, &p.heading}) *v = in.Pod<double>();
   f.views.resize(views);
-  for (FrameView& v : f.views) {
+  for (DatasetFrameView& v : f.views) {
     v.rotation_deg = in.Pod<double>();
     v.front_png = in.Blob();
     v.back_png = in.Blob();
@@ -145,27 +145,28 @@ float FromHalf(uint16_t bits) {
   return static_cast<float>(Eigen::numext::bit_cast<Eigen::half>(bits));
 }
 
-float Frame::Label(size_t view, size_t candidate, int metric) const {
+float DatasetFrame::Label(size_t view, size_t candidate, int metric) const {
   return FromHalf(views.at(view).labels.at(candidate * kNumLabels + metric));
 }
-core::Image Frame::Front(size_t view) const {
+core::Image DatasetFrame::Front(size_t view) const {
   return core::DecodePng(views.at(view).front_png, token + ": front");
 }
-core::Image Frame::Back(size_t view) const {
+core::Image DatasetFrame::Back(size_t view) const {
   return core::DecodePng(views.at(view).back_png, token + ": back");
 }
-core::LabelImage Frame::Bev(size_t view) const {
+core::LabelImage DatasetFrame::Bev(size_t view) const {
   return core::DecodeLabelPng(views.at(view).bev_png, 0.0, token + ": bev");
 }
 
-void WriteShard(const std::string& path, const std::vector<Frame>& frames, uint32_t candidates) {
+void WriteDatasetShard(const std::string& path, const std::vector<DatasetFrame>& frames,
+                       uint32_t candidates) {
   Out o;
   o.Bytes(kMagic, 8);
   const uint32_t views = frames.empty() ? 0 : static_cast<uint32_t>(frames[0].views.size());
   o.Pod<uint32_t>(static_cast<uint32_t>(frames.size()));
   o.Pod(candidates);
   o.Pod(views);
-  for (const Frame& f : frames) {
+  for (const DatasetFrame& f : frames) {
     if (f.views.size() != views)
       throw core::ProgrammerError("frames of one shard need the same views");
     Out rec;
@@ -177,11 +178,11 @@ void WriteShard(const std::string& path, const std::vector<Frame>& frames, uint3
   core::WriteFileAtomic(path, o.buf());
 }
 
-std::vector<Frame> ReadShard(const std::string& path) {
+std::vector<DatasetFrame> ReadDatasetShard(const std::string& path) {
   const std::string bytes = core::ReadFileBytes(path);
   In in(bytes.data(), bytes.size(), path);
   const ShardHeader h = ReadHeader(in, path);
-  std::vector<Frame> frames;
+  std::vector<DatasetFrame> frames;
   for (uint32_t i = 0; i < h.frames; ++i) {
     const uint64_t n = in.Pod<uint64_t>();
     std::string rec(n, '\0');
@@ -196,7 +197,7 @@ std::vector<Frame> ReadShard(const std::string& path) {
   return frames;
 }
 
-void WriteManifest(const std::string& dir, const Manifest& m) {
+void WriteDatasetManifest(const std::string& dir, const DatasetManifest& m) {
   nlohmann::ordered_json j;
   j["format"] = m.format;
   j["suite"] = {{"name", m.suite_name}, {"hash", m.suite_hash}};
@@ -208,7 +209,7 @@ void WriteManifest(const std::string& dir, const Manifest& m) {
                   {"view_size", {m.view_width, m.view_height}},
                   {"back_view", m.back_view}};
   nlohmann::ordered_json shards = nlohmann::ordered_json::array();
-  for (const ShardEntry& s : m.shards)
+  for (const DatasetShardEntry& s : m.shards)
     shards.push_back({{"scenario", s.scenario},
                       {"file", s.file},
                       {"frames", s.frames},
@@ -218,11 +219,11 @@ void WriteManifest(const std::string& dir, const Manifest& m) {
   core::WriteFileAtomic((fs::path(dir) / "dataset.json").string(), j.dump(1) + "\n");
 }
 
-Manifest ReadManifest(const std::string& dir) {
+DatasetManifest ReadDatasetManifest(const std::string& dir) {
   const std::string path = (fs::path(dir) / "dataset.json").string();
   const nlohmann::json j = ReadJsonFile(path, "dataset manifest");
   try {
-    Manifest m;
+    DatasetManifest m;
     m.format = j.at("format");
     core::Require(m.format == kDatasetFormat, path,
                   "format " + m.format + ", expected " + kDatasetFormat);
@@ -247,12 +248,12 @@ Manifest ReadManifest(const std::string& dir) {
   }
 }
 
-Reader Reader::Open(const std::string& dir, const Expected& expected) {
+DatasetReader DatasetReader::Open(const std::string& dir, const DatasetExpectation& expected) {
   const std::string& expected_vocab_hash = expected.vocab_hash;
   const bool verify = expected.verify;
-  Reader r;
+  DatasetReader r;
   r.dir_ = dir;
-  r.manifest_ = ReadManifest(dir);
+  r.manifest_ = ReadDatasetManifest(dir);
   const std::string manifest_path = (fs::path(dir) / "dataset.json").string();
   if (!expected_vocab_hash.empty())
     core::Require(r.manifest_.vocab_hash == expected_vocab_hash, manifest_path,
@@ -265,7 +266,7 @@ Reader Reader::Open(const std::string& dir, const Expected& expected) {
                       r.manifest_.suite_hash.substr(0, 12) + "..., not the given suite " +
                       expected.suite_hash.substr(0, 12) + "...");
   for (size_t s = 0; s < r.manifest_.shards.size(); ++s) {
-    const ShardEntry& e = r.manifest_.shards[s];
+    const DatasetShardEntry& e = r.manifest_.shards[s];
     const std::string path = (fs::path(dir) / e.file).string();
     std::error_code ec;
     const uintmax_t size = fs::file_size(path, ec);
@@ -304,9 +305,9 @@ Reader Reader::Open(const std::string& dir, const Expected& expected) {
   return r;
 }
 
-Frame Reader::Get(size_t i) const {
+DatasetFrame DatasetReader::Get(size_t i) const {
   const Where& w = index_.at(i);
-  const ShardEntry& e = manifest_.shards[w.shard];
+  const DatasetShardEntry& e = manifest_.shards[w.shard];
   const std::string path = (fs::path(dir_) / e.file).string();
   std::ifstream in(path, std::ios::binary);
   in.seekg(static_cast<std::streamoff>(w.offset));
@@ -319,4 +320,4 @@ Frame Reader::Get(size_t i) const {
                      static_cast<uint32_t>(manifest_.rotations_deg.size() + 1));
 }
 
-}  // namespace gtrs::dataset
+}  // namespace gtrs::planner

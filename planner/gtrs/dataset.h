@@ -26,7 +26,7 @@
 #include "core/image.h"
 #include "metrics/metric_table.h"
 
-namespace gtrs::dataset {
+namespace gtrs::planner {
 
 inline constexpr const char* kDatasetFormat = "gtrs-dataset/1";
 // The labelled sub-metrics: every one the human filter covers (EC needs a
@@ -41,19 +41,19 @@ inline constexpr std::array<const char*, kNumLabels> kLabelNames = [] {
   return names;
 }();
 
-struct FrameView {
+struct DatasetFrameView {
   double rotation_deg = 0.0;  // the rig's yaw; labels are for the vocabulary in that frame
   std::vector<uint8_t> front_png, back_png, bev_png;  // back may be empty
   std::vector<uint16_t> labels;                       // float16 bits, candidates x kNumLabels
 };
 
-struct Frame {
+struct DatasetFrame {
   std::string token, scenario;
   double time_s = 0.0;                            // simulation time of the frame
   double vx = 0.0, vy = 0.0, ax = 0.0, ay = 0.0;  // ego status, rear axle, ego frame
   int command = 3;                                // planner::DrivingCommand
   std::vector<core::Pose2> future;                // the expert's 8 poses at 0.5 s, ego frame
-  std::vector<FrameView> views;                   // views[0] is the unrotated rig
+  std::vector<DatasetFrameView> views;            // views[0] is the unrotated rig
 
   float Label(size_t view, size_t candidate, int metric) const;
   core::Image Front(size_t view) const;
@@ -65,19 +65,20 @@ uint16_t ToHalf(float value);
 float FromHalf(uint16_t bits);
 
 // Writes a shard atomically (a temporary file, then a rename).
-void WriteShard(const std::string& path, const std::vector<Frame>& frames, uint32_t candidates);
+void WriteDatasetShard(const std::string& path, const std::vector<DatasetFrame>& frames,
+                       uint32_t candidates);
 // Reads a whole shard; throws core::InputError naming the file on a bad
 // magic, a truncated or over-long file, or records of the wrong size.
-std::vector<Frame> ReadShard(const std::string& path);
+std::vector<DatasetFrame> ReadDatasetShard(const std::string& path);
 
-struct ShardEntry {
+struct DatasetShardEntry {
   std::string scenario, file;  // file relative to the dataset folder
   uint32_t frames = 0;
   uint64_t bytes = 0;
   std::string sha256;
 };
 
-struct Manifest {
+struct DatasetManifest {
   std::string format = kDatasetFormat;
   std::string suite_name, suite_hash;
   std::string vocab_file, vocab_hash;
@@ -87,15 +88,15 @@ struct Manifest {
   std::vector<double> rotations_deg;  // the extra views (0 is always views[0])
   int view_width = 0, view_height = 0;
   bool back_view = false;
-  std::vector<ShardEntry> shards;
+  std::vector<DatasetShardEntry> shards;
 };
 
-void WriteManifest(const std::string& dir, const Manifest& manifest);
-Manifest ReadManifest(const std::string& dir);
+void WriteDatasetManifest(const std::string& dir, const DatasetManifest& manifest);
+DatasetManifest ReadDatasetManifest(const std::string& dir);
 
 // What a user of a dataset expects of it; empty hashes are not checked.
-struct Expected {
-  std::string vocab_hash;  // vocab::VocabularyHash of the vocabulary to train with
+struct DatasetExpectation {
+  std::string vocab_hash;  // VocabularyHash of the vocabulary to train with
   std::string suite_hash;  // scenarios::Suite::hash
   bool verify = false;     // also check every shard's SHA-256 (reads everything)
 };
@@ -103,12 +104,12 @@ struct Expected {
 // Random access to a collected dataset. Opening checks the manifest, that
 // every shard is there with the recorded size and header (and, with
 // `verify`, its SHA-256), and the expected hashes.
-class Reader {
+class DatasetReader {
  public:
-  static Reader Open(const std::string& dir, const Expected& expected = {});
+  static DatasetReader Open(const std::string& dir, const DatasetExpectation& expected = {});
   size_t size() const { return index_.size(); }
-  const Manifest& manifest() const { return manifest_; }
-  Frame Get(size_t i) const;
+  const DatasetManifest& manifest() const { return manifest_; }
+  DatasetFrame Get(size_t i) const;
 
  private:
   struct Where {
@@ -116,8 +117,8 @@ class Reader {
     uint64_t offset, bytes;
   };
   std::string dir_;
-  Manifest manifest_;
+  DatasetManifest manifest_;
   std::vector<Where> index_;
 };
 
-}  // namespace gtrs::dataset
+}  // namespace gtrs::planner

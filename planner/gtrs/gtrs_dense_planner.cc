@@ -8,7 +8,7 @@
 #include "planner/gtrs/train_run.h"
 #include "planner/gtrs/vocabulary.h"
 
-namespace gtrs::gtrs_scorer {
+namespace gtrs::planner {
 
 struct GtrsDensePlanner::State {
   Checkpoint checkpoint;
@@ -24,7 +24,7 @@ GtrsDensePlanner::GtrsDensePlanner(const GtrsDenseOptions& o) {
   core::Require(o.candidate_block >= -1, "gtrs-dense",
                 "the candidate block must be -1 (as trained), 0 (whole set) or a size");
   ConfigureRuntime(o.threads);
-  const vocab::Vocabulary v = vocab::ReadVocabulary(o.vocab_path);
+  const Vocabulary v = ReadVocabulary(o.vocab_path);
   Checkpoint checkpoint = std::filesystem::is_regular_file(o.checkpoint_dir)
                               ? Checkpoint{Scorer::LoadTorchScript(
                                     o.checkpoint_dir, o.torchscript_width, o.torchscript_height)}
@@ -82,4 +82,4 @@ core::Trajectory GtrsDensePlanner::Plan(const planner::PlannerInput& input) {
   return t;
 }
 
-}  // namespace gtrs::gtrs_scorer
+}  // namespace gtrs::planner

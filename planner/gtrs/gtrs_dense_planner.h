@@ -13,7 +13,7 @@
 #include "planner/gtrs/selection.h"
 #include "planner/planner.h"
 
-namespace gtrs::gtrs_scorer {
+namespace gtrs::planner {
 
 struct GtrsDenseOptions {
   std::string
@@ -52,4 +52,4 @@ class GtrsDensePlanner : public planner::Planner {
   int last_pick_ = -1;
 };
 
-}  // namespace gtrs::gtrs_scorer
+}  // namespace gtrs::planner

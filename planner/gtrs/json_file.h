@@ -10,7 +10,7 @@
 #include "core/error.h"
 #include "core/files.h"
 
-namespace gtrs {
+namespace gtrs::planner {
 
 template <typename Json = nlohmann::json>
 Json ReadJsonFile(const std::string& path, const std::string& what) {
@@ -21,4 +21,4 @@ Json ReadJsonFile(const std::string& path, const std::string& what) {
   }
 }
 
-}  // namespace gtrs
+}  // namespace gtrs::planner

@@ -21,7 +21,7 @@
 
 #include "core/error.h"
 
-namespace gtrs::vocab {
+namespace gtrs::planner {
 namespace {
 
 constexpr const char* kWhere = "k-means";
@@ -509,4 +509,4 @@ KMeansResult KMeans(const std::vector<float>& data, std::size_t n, std::size_t d
   return result;
 }
 
-}  // namespace gtrs::vocab
+}  // namespace gtrs::planner

@@ -14,7 +14,7 @@
 #include <functional>
 #include <vector>
 
-namespace gtrs::vocab {
+namespace gtrs::planner {
 
 struct KMeansOptions {
   int k = 0;
@@ -57,4 +57,4 @@ KMeansResult KMeans(const std::vector<float>& data, std::size_t n, std::size_t d
 std::vector<float> KMeansPlusPlus(const std::vector<float>& data, std::size_t n, std::size_t d,
                                   const KMeansOptions& options);
 
-}  // namespace gtrs::vocab
+}  // namespace gtrs::planner

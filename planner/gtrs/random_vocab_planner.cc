@@ -3,10 +3,10 @@
 #include "core/sha256.h"
 #include "planner/gtrs/vocabulary.h"
 
-namespace gtrs::gtrs_scorer {
+namespace gtrs::planner {
 
 RandomVocabPlanner::RandomVocabPlanner(const std::string& vocab_path, uint64_t seed) : seed_(seed) {
-  const vocab::Vocabulary v = vocab::ReadVocabulary(vocab_path);
+  const Vocabulary v = ReadVocabulary(vocab_path);
   poses_ = v.poses;
   size_ = v.size();
 }
@@ -23,4 +23,4 @@ core::Trajectory RandomVocabPlanner::Plan(const planner::PlannerInput& input) {
   return t;
 }
 
-}  // namespace gtrs::gtrs_scorer
+}  // namespace gtrs::planner

@@ -11,7 +11,7 @@
 
 #include "planner/planner.h"
 
-namespace gtrs::gtrs_scorer {
+namespace gtrs::planner {
 
 class RandomVocabPlanner : public planner::Planner {
  public:
@@ -25,4 +25,4 @@ class RandomVocabPlanner : public planner::Planner {
   uint64_t seed_ = 0;
 };
 
-}  // namespace gtrs::gtrs_scorer
+}  // namespace gtrs::planner

@@ -8,7 +8,7 @@
 #include "core/error.h"
 #include "planner/gtrs/scorer_net.h"
 
-namespace gtrs::gtrs_scorer {
+namespace gtrs::planner {
 
 namespace {
 
@@ -287,4 +287,4 @@ Scorer Scorer::Load(const std::string& path) {
   return s;
 }
 
-}  // namespace gtrs::gtrs_scorer
+}  // namespace gtrs::planner

@@ -21,16 +21,16 @@
 
 #include "planner/gtrs/dataset.h"
 
-namespace gtrs::gtrs_scorer {
+namespace gtrs::planner {
 
 // The eight learned metrics: the scorer's heads, in dataset label order
 // (planner/gtrs/dataset.h), which is metrics::kMetrics' order.
-inline constexpr int kNumMetrics = dataset::kNumLabels;
+inline constexpr int kNumMetrics = kNumLabels;
 enum Metric { kNc = 0, kDac, kDdc, kTlc, kEp, kTtc, kLk, kHc };
 constexpr bool HeadsFollowTheLabels() {
   constexpr Metric heads[] = {kNc, kDac, kDdc, kTlc, kEp, kTtc, kLk, kHc};
   for (int i = 0; i < kNumMetrics; ++i)
-    if (heads[i] != i || metrics::Index(dataset::kLabelMetrics[i]) != i) return false;
+    if (heads[i] != i || metrics::Index(kLabelMetrics[i]) != i) return false;
   return true;
 }
 static_assert(HeadsFollowTheLabels(), "scorer heads, dataset labels and the metric table agree");
@@ -114,4 +114,4 @@ class Scorer {
   std::unique_ptr<Impl> impl_;
 };
 
-}  // namespace gtrs::gtrs_scorer
+}  // namespace gtrs::planner

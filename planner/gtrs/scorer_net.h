@@ -10,7 +10,7 @@
 
 #include "planner/gtrs/scorer.h"
 
-namespace gtrs::gtrs_scorer {
+namespace gtrs::planner {
 
 struct ScorerNetImpl : torch::nn::Module {
   explicit ScorerNetImpl(const ScorerConfig& config);
@@ -59,4 +59,4 @@ void ConfigureRuntime(int threads);
 // The feature map size the CNN gives for the config's image.
 std::pair<int, int> FeatureSize(const ScorerConfig& config);
 
-}  // namespace gtrs::gtrs_scorer
+}  // namespace gtrs::planner

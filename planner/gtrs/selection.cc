@@ -5,7 +5,7 @@
 
 #include "core/error.h"
 
-namespace gtrs::gtrs_scorer {
+namespace gtrs::planner {
 
 namespace {
 
@@ -62,4 +62,4 @@ int SelectBest(const ScorerOutput& o, const SelectionWeights& w) {
   return static_cast<int>(std::max_element(s.begin(), s.end()) - s.begin());
 }
 
-}  // namespace gtrs::gtrs_scorer
+}  // namespace gtrs::planner

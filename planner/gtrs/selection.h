@@ -11,7 +11,7 @@
 
 #include "planner/gtrs/scorer.h"
 
-namespace gtrs::gtrs_scorer {
+namespace gtrs::planner {
 
 struct SelectionWeights {
   double imitation = 0.01, tlc = 0.1, nc = 0.5, dac = 0.5, ddc = 0.5;
@@ -28,4 +28,4 @@ std::vector<double> SelectionScores(const ScorerOutput& output, const SelectionW
 // Index of the best candidate (the first on ties).
 int SelectBest(const ScorerOutput& output, const SelectionWeights& weights);
 
-}  // namespace gtrs::gtrs_scorer
+}  // namespace gtrs::planner

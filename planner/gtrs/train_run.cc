@@ -18,7 +18,7 @@
 #include "planner/gtrs/json_file.h"
 #include "planner/gtrs/vocabulary.h"
 
-namespace gtrs::gtrs_scorer {
+namespace gtrs::planner {
 
 namespace {
 
@@ -165,10 +165,10 @@ std::string TrainConfigJson(const TrainRunConfig& c) { return ToJson(c).dump(1);
 
 TrainSummary RunTraining(const TrainRunConfig& config, std::ostream& progress, bool show) {
   const auto t_start = std::chrono::steady_clock::now();
-  const vocab::Vocabulary vocabulary = vocab::ReadVocabulary(config.vocab_path);
-  const std::string vocab_hash = vocab::VocabularyHash(vocabulary);
-  const dataset::Reader reader = dataset::Reader::Open(config.dataset_dir, {vocab_hash});
-  const dataset::Manifest& m = reader.manifest();
+  const Vocabulary vocabulary = ReadVocabulary(config.vocab_path);
+  const std::string vocab_hash = VocabularyHash(vocabulary);
+  const DatasetReader reader = DatasetReader::Open(config.dataset_dir, {vocab_hash});
+  const DatasetManifest& m = reader.manifest();
   const std::string manifest_path = (fs::path(config.dataset_dir) / "dataset.json").string();
   core::Require(
       m.view_width == config.scorer.image_width && m.view_height == config.scorer.image_height,
@@ -223,7 +223,7 @@ TrainSummary RunTraining(const TrainRunConfig& config, std::ostream& progress, b
     std::ofstream rewrite(log, std::ios::trunc);
     if (kept.empty()) {
       rewrite << "step,epoch,total,imitation";
-      for (const char* n : dataset::kLabelNames) rewrite << "," << n;
+      for (const char* n : kLabelNames) rewrite << "," << n;
       rewrite << "\n";
     }
     for (const std::string& l : kept) rewrite << l << "\n";
@@ -269,7 +269,7 @@ TrainSummary RunTraining(const TrainRunConfig& config, std::ostream& progress, b
          k < std::min<int64_t>((in_epoch + 1) * config.batch_frames,
                                static_cast<int64_t>(reader.size()));
          ++k) {
-      const dataset::Frame f = reader.Get(order[k]);
+      const DatasetFrame f = reader.Get(order[k]);
       size_t view = 0;
       if (config.rotated_views && f.views.size() > 1)
         view = (std::mt19937_64(config.train.seed ^ (static_cast<uint64_t>(step) << 20) ^
@@ -285,7 +285,7 @@ TrainSummary RunTraining(const TrainRunConfig& config, std::ostream& progress, b
       for (const core::Pose2& p : future.poses)
         b.future.insert(b.future.end(), {static_cast<float>(p.x), static_cast<float>(p.y),
                                          static_cast<float>(p.heading)});
-      for (uint16_t h : f.views[view].labels) b.labels.push_back(dataset::FromHalf(h));
+      for (uint16_t h : f.views[view].labels) b.labels.push_back(FromHalf(h));
       ++b.frames;
     }
     const StepLosses l = trainer.Step(b);
@@ -353,4 +353,4 @@ Checkpoint LoadCheckpoint(const std::string& dir, const std::string& expected_vo
   return c;
 }
 
-}  // namespace gtrs::gtrs_scorer
+}  // namespace gtrs::planner

@@ -19,7 +19,7 @@
 #include "planner/gtrs/scorer.h"
 #include "planner/gtrs/training.h"
 
-namespace gtrs::gtrs_scorer {
+namespace gtrs::planner {
 
 struct TrainRunConfig {
   ScorerConfig scorer;
@@ -60,4 +60,4 @@ struct Checkpoint {
 };
 Checkpoint LoadCheckpoint(const std::string& dir, const std::string& expected_vocab_hash = "");
 
-}  // namespace gtrs::gtrs_scorer
+}  // namespace gtrs::planner

@@ -9,7 +9,7 @@
 #include "core/random.h"
 #include "planner/gtrs/scorer_net.h"
 
-namespace gtrs::gtrs_scorer {
+namespace gtrs::planner {
 
 namespace {
 
@@ -183,4 +183,4 @@ StepLosses Trainer::Evaluate(const TrainBatch& batch) const {
       .second;
 }
 
-}  // namespace gtrs::gtrs_scorer
+}  // namespace gtrs::planner

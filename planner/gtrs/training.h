@@ -19,7 +19,7 @@
 #include "metrics/metric_table.h"
 #include "planner/gtrs/scorer.h"
 
-namespace gtrs::gtrs_scorer {
+namespace gtrs::planner {
 
 struct LossWeights {
   double nc = 3.0, dac = 3.0, ddc = 1.0, tlc = 3.0, ep = 2.0, ttc = 4.0, lk = 2.0, hc = 1.0;
@@ -102,4 +102,4 @@ class Trainer {
   int64_t steps_ = 0;
 };
 
-}  // namespace gtrs::gtrs_scorer
+}  // namespace gtrs::planner

@@ -9,7 +9,7 @@
 #include "core/npy.h"
 #include "core/sha256.h"
 
-namespace gtrs::vocab {
+namespace gtrs::planner {
 namespace {
 
 // The hash feeds the floats' memory to SHA-256 as their little-endian bytes.
@@ -120,4 +120,4 @@ Vocabulary FromCentres(const std::vector<float>& centres, std::size_t k) {
   return Vocabulary{centres};
 }
 
-}  // namespace gtrs::vocab
+}  // namespace gtrs::planner

@@ -11,7 +11,7 @@
 
 #include "core/scene.h"
 
-namespace gtrs::vocab {
+namespace gtrs::planner {
 
 inline constexpr std::size_t kVocabPoses = 40;
 inline constexpr std::size_t kPoseValues = 3;  // x, y, heading
@@ -48,4 +48,4 @@ std::string VocabularyHash(const Vocabulary& vocabulary);
 // "vocabulary" if the sizes disagree, k == 0 or a value is not finite.
 Vocabulary FromCentres(const std::vector<float>& centres, std::size_t k);
 
-}  // namespace gtrs::vocab
+}  // namespace gtrs::planner

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cstdlib>
 
+#include "scenarios/vehicle_classes.h"
 #include "sim/sumo/map_geometry.h"
 
 namespace gtrs::sim::internal {
@@ -13,18 +14,6 @@ namespace {
 
 namespace sumo = libsumo;
 using core::Vec2;
-
-// Vehicle classes that make a lane part of the road (not a sidewalk, bike
-// path, crossing, walking area, rail or waterway).
-bool IsRoadLane(const std::vector<std::string>& allowed) {
-  static const std::unordered_set<std::string> kRoadClasses = {
-      "passenger", "private", "taxi",      "bus",        "coach",  "delivery",
-      "truck",     "trailer", "emergency", "motorcycle", "moped",  "evehicle",
-      "authority", "army",    "vip",       "custom1",    "custom2"};
-  if (allowed.empty()) return true;  // libsumo lists nothing when all may use it
-  return std::any_of(allowed.begin(), allowed.end(),
-                     [](const std::string& c) { return kRoadClasses.count(c) > 0; });
-}
 
 bool Contains(const std::vector<std::string>& ids, const std::string& id) {
   return std::find(ids.begin(), ids.end(), id) != ids.end();
@@ -69,7 +58,7 @@ void SumoNetwork::ReadLanes() {
     const std::string edge = sumo::Lane::getEdgeID(id);
     edge_of_lane_[id] = edge;
     all_edges_.insert(edge);
-    if (!IsRoadLane(sumo::Lane::getAllowed(id))) {
+    if (!scenarios::IsRoadLane(sumo::Lane::getAllowed(id))) {
       // netconvert names crossings ":<junction>_c<index>" (walking areas "_w").
       const size_t u = edge.rfind('_');
       if (IsInternalId(edge) && u != std::string::npos && edge.compare(u, 2, "_c") == 0) {

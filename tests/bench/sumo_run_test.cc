@@ -260,7 +260,7 @@ TEST_F(SumoRun, VocabularyFromDrivesIsReproducible) {
   args.out_path = Temp("v1.npy");
   const size_t n = RunVocab(args, GridSuite(), Sumo(), out, progress);
   EXPECT_GT(n, 48u);
-  const vocab::Vocabulary v = vocab::ReadVocabulary(args.out_path);
+  const planner::Vocabulary v = planner::ReadVocabulary(args.out_path);
   ASSERT_EQ(v.size(), 48u);
   // Drives go forward: most centres end well ahead of the start.
   int ahead = 0;
@@ -281,10 +281,10 @@ class SumoCollect : public testing::TempDirTest {
  protected:
   // The first 300 trajectories of the GTRS authors' vocabulary.
   std::string SmallVocab() {
-    vocab::Vocabulary v =
-        vocab::ReadVocabulary(std::string(GTRS_SOURCE_DIR) + "/data/vocab/gtrs_8192.npy");
+    planner::Vocabulary v =
+        planner::ReadVocabulary(std::string(GTRS_SOURCE_DIR) + "/data/vocab/gtrs_8192.npy");
     v.poses.resize(300 * 40 * 3);
-    vocab::WriteVocabulary(Temp("small.npy"), v);
+    planner::WriteVocabulary(Temp("small.npy"), v);
     return Temp("small.npy");
   }
   CollectArgs Args(const std::string& out_dir) {
@@ -310,10 +310,11 @@ TEST_F(SumoCollect, LabelsAreTheScoresOfTheMetricsEngine) {
   args.scenes = true;
   const CollectStats st = RunCollect(args, Suite(), Sumo(), out, progress);
   EXPECT_EQ(st.frames, 2u * 3u);  // t0, t0 + 2, t0 + 4 for each scenario
-  const vocab::Vocabulary v = vocab::ReadVocabulary(args.vocab_path);
-  const dataset::Reader r = dataset::Reader::Open(Temp("ds"), {vocab::VocabularyHash(v), "", true});
+  const planner::Vocabulary v = planner::ReadVocabulary(args.vocab_path);
+  const planner::DatasetReader r =
+      planner::DatasetReader::Open(Temp("ds"), {planner::VocabularyHash(v), "", true});
   ASSERT_EQ(r.size(), 6u);
-  const dataset::Frame f = r.Get(1);
+  const planner::DatasetFrame f = r.Get(1);
   ASSERT_EQ(f.views.size(), 2u);
   EXPECT_EQ(f.future.size(), 8u);
   EXPECT_EQ(f.Front(0).width, 128);

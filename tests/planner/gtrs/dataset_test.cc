@@ -12,13 +12,13 @@
 #include "core/sha256.h"
 #include "tests/support/test_support.h"
 
-namespace gtrs::dataset {
+namespace gtrs::planner {
 namespace {
 
 namespace fs = std::filesystem;
 
-Frame MakeFrame(int i, uint32_t candidates, int views) {
-  Frame f;
+DatasetFrame MakeFrame(int i, uint32_t candidates, int views) {
+  DatasetFrame f;
   f.token = "s/d" + std::to_string(i);
   f.scenario = "s";
   f.time_s = 10.0 + i;
@@ -26,7 +26,7 @@ Frame MakeFrame(int i, uint32_t candidates, int views) {
   f.command = i % 4;
   for (int k = 1; k <= 8; ++k) f.future.push_back({2.5 * k, 0.1 * k, 0.01 * k});
   for (int v = 0; v < views; ++v) {
-    FrameView view;
+    DatasetFrameView view;
     view.rotation_deg = v * 15.0;
     core::Image im(16, 8);
     for (size_t p = 0; p < im.rgb.size(); ++p) im.rgb[p] = static_cast<uint8_t>(p * 7 + i + v);
@@ -45,9 +45,9 @@ Frame MakeFrame(int i, uint32_t candidates, int views) {
 class DatasetTest : public testing::TempDirTest {
  protected:
   // A two-shard dataset of 3 + 2 frames, 5 candidates, 2 views.
-  Manifest MakeDataset() {
+  DatasetManifest MakeDataset() {
     fs::create_directories(dir_ / "shards");
-    Manifest m;
+    DatasetManifest m;
     m.suite_name = "t";
     m.suite_hash = "suitehash";
     m.vocab_file = "v.npy";
@@ -57,17 +57,17 @@ class DatasetTest : public testing::TempDirTest {
     m.rotations_deg = {15.0};
     m.view_width = 16, m.view_height = 8;
     for (int s = 0; s < 2; ++s) {
-      std::vector<Frame> frames;
+      std::vector<DatasetFrame> frames;
       for (int i = 0; i < 3 - s; ++i) frames.push_back(MakeFrame(10 * s + i, 5, 2));
       const std::string file = "shards/s" + std::to_string(s) + ".gds";
-      WriteShard(Temp(file), frames, 5);
+      WriteDatasetShard(Temp(file), frames, 5);
       std::ifstream in(Temp(file), std::ios::binary);
       const std::string bytes((std::istreambuf_iterator<char>(in)),
                               std::istreambuf_iterator<char>());
       m.shards.push_back({"s" + std::to_string(s), file, static_cast<uint32_t>(frames.size()),
                           bytes.size(), core::Sha256Hex(bytes)});
     }
-    WriteManifest(dir_.string(), m);
+    WriteDatasetManifest(dir_.string(), m);
     return m;
   }
 };
@@ -78,9 +78,9 @@ TEST(HalfTest, DiscreteLabelsExactEpClose) {
 }
 
 TEST_F(DatasetTest, ShardRoundTrip) {
-  const std::vector<Frame> frames = {MakeFrame(0, 7, 2), MakeFrame(1, 7, 2)};
-  WriteShard(Temp("a.gds"), frames, 7);
-  const std::vector<Frame> back = ReadShard(Temp("a.gds"));
+  const std::vector<DatasetFrame> frames = {MakeFrame(0, 7, 2), MakeFrame(1, 7, 2)};
+  WriteDatasetShard(Temp("a.gds"), frames, 7);
+  const std::vector<DatasetFrame> back = ReadDatasetShard(Temp("a.gds"));
   ASSERT_EQ(back.size(), 2u);
   EXPECT_EQ(back[1].token, "s/d1");
   EXPECT_EQ(back[1].future.size(), 8u);
@@ -94,42 +94,42 @@ TEST_F(DatasetTest, ShardRoundTrip) {
 }
 
 TEST_F(DatasetTest, TruncatedOrForeignShardsAreRefused) {
-  WriteShard(Temp("a.gds"), {MakeFrame(0, 7, 1)}, 7);
+  WriteDatasetShard(Temp("a.gds"), {MakeFrame(0, 7, 1)}, 7);
   const auto size = fs::file_size(Temp("a.gds"));
   fs::resize_file(Temp("a.gds"), size - 20);
-  testing::ExpectInputError([&] { ReadShard(Temp("a.gds")); }, Temp("a.gds"), {"truncated"});
+  testing::ExpectInputError([&] { ReadDatasetShard(Temp("a.gds")); }, Temp("a.gds"), {"truncated"});
   {
     std::ofstream out(Temp("b.gds"), std::ios::binary);
     out << "NOTASHARD........";
   }
-  testing::ExpectInputError([&] { ReadShard(Temp("b.gds")); }, Temp("b.gds"), {"bad magic"});
+  testing::ExpectInputError([&] { ReadDatasetShard(Temp("b.gds")); }, Temp("b.gds"), {"bad magic"});
 }
 
 TEST_F(DatasetTest, ReaderGivesRandomAccessAcrossShards) {
-  const Manifest m = MakeDataset();
-  const Reader r = Reader::Open(dir_.string(), {"vocabhash", "suitehash", true});
+  const DatasetManifest m = MakeDataset();
+  const DatasetReader r = DatasetReader::Open(dir_.string(), {"vocabhash", "suitehash", true});
   ASSERT_EQ(r.size(), 5u);
   EXPECT_EQ(r.Get(4).token, "s/d11");
   EXPECT_EQ(r.Get(0).token, "s/d0");
   EXPECT_EQ(r.Get(3).views[1].labels, MakeFrame(10, 5, 2).views[1].labels);
   EXPECT_EQ(r.manifest().rotations_deg, std::vector<double>{15.0});
-  EXPECT_EQ(ReadManifest(dir_.string()).shards[1].sha256, m.shards[1].sha256);
+  EXPECT_EQ(ReadDatasetManifest(dir_.string()).shards[1].sha256, m.shards[1].sha256);
 }
 
 TEST_F(DatasetTest, MismatchedOrDamagedDatasetsAreRefused) {
   MakeDataset();
   const std::string manifest = (dir_ / "dataset.json").string();
-  testing::ExpectInputError([&] { Reader::Open(dir_.string(), {"otherhash"}); }, manifest,
+  testing::ExpectInputError([&] { DatasetReader::Open(dir_.string(), {"otherhash"}); }, manifest,
                             {"vocabulary"});
   testing::ExpectInputError(
       [&] {
-        Reader::Open(dir_.string(), {"", "othersuite"});
+        DatasetReader::Open(dir_.string(), {"", "othersuite"});
       },
       manifest, {"suite t"});
   // A shard cut short: the manifest's size catches it before any frame is read.
   const std::string shard = Temp("shards/s1.gds");
   fs::resize_file(shard, fs::file_size(shard) - 1);
-  testing::ExpectInputError([&] { Reader::Open(dir_.string()); }, shard,
+  testing::ExpectInputError([&] { DatasetReader::Open(dir_.string()); }, shard,
                             {"truncated or rewritten"});
   // Same size, other bytes: only the hash check sees it.
   MakeDataset();
@@ -138,18 +138,19 @@ TEST_F(DatasetTest, MismatchedOrDamagedDatasetsAreRefused) {
     f.seekp(40);
     f.put('\x7f');
   }
-  EXPECT_NO_THROW(Reader::Open(dir_.string()));
+  EXPECT_NO_THROW(DatasetReader::Open(dir_.string()));
   testing::ExpectInputError(
       [&] {
-        Reader::Open(dir_.string(), {"", "", true});
+        DatasetReader::Open(dir_.string(), {"", "", true});
       },
       shard, {"SHA-256"});
   {
     std::ofstream out(manifest);
     out << R"({"format": "gtrs-dataset/9"})";
   }
-  testing::ExpectInputError([&] { Reader::Open(dir_.string()); }, manifest, {"gtrs-dataset/1"});
+  testing::ExpectInputError([&] { DatasetReader::Open(dir_.string()); }, manifest,
+                            {"gtrs-dataset/1"});
 }
 
 }  // namespace
-}  // namespace gtrs::dataset
+}  // namespace gtrs::planner

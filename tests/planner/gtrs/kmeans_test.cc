@@ -14,7 +14,7 @@
 
 #include "tests/support/test_support.h"
 
-namespace gtrs::vocab {
+namespace gtrs::planner {
 namespace {
 
 using gtrs::testing::ExpectInputError;
@@ -345,4 +345,4 @@ TEST(KMeans, RejectsBadInput) {
 }
 
 }  // namespace
-}  // namespace gtrs::vocab
+}  // namespace gtrs::planner

@@ -15,7 +15,7 @@
 #include "planner/gtrs/training.h"
 #include "tests/support/test_support.h"
 
-namespace gtrs::gtrs_scorer {
+namespace gtrs::planner {
 namespace {
 
 ScorerConfig Small() {
@@ -219,4 +219,4 @@ TEST(Scorer, LoadsATorchScriptModuleWithTheDocumentedSignature) {
 }
 
 }  // namespace
-}  // namespace gtrs::gtrs_scorer
+}  // namespace gtrs::planner

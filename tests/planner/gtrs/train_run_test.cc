@@ -19,7 +19,7 @@
 #include "tests/support/scene_builder.h"
 #include "tests/support/test_support.h"
 
-namespace gtrs::gtrs_scorer {
+namespace gtrs::planner {
 namespace {
 
 namespace fs = std::filesystem;
@@ -29,28 +29,28 @@ class TrainRunTest : public testing::TempDirTest {
   // 32 vocabulary trajectories, 6 frames of 64 x 32 views in two shards.
   void SetUp() override {
     TempDirTest::SetUp();
-    vocab::Vocabulary v =
-        vocab::ReadVocabulary(std::string(GTRS_SOURCE_DIR) + "/data/vocab/gtrs_8192.npy");
+    planner::Vocabulary v =
+        planner::ReadVocabulary(std::string(GTRS_SOURCE_DIR) + "/data/vocab/gtrs_8192.npy");
     v.poses.resize(32 * 120);
-    vocab::WriteVocabulary(Temp("v.npy"), v);
+    planner::WriteVocabulary(Temp("v.npy"), v);
     fs::create_directories(dir_ / "ds" / "shards");
-    dataset::Manifest m;
+    planner::DatasetManifest m;
     m.suite_name = "t";
     m.vocab_file = "v.npy";
-    m.vocab_hash = vocab::VocabularyHash(v);
+    m.vocab_hash = planner::VocabularyHash(v);
     m.candidates = 32;
     m.view_width = 64, m.view_height = 32;
     std::mt19937_64 rng(5);
     for (int s = 0; s < 2; ++s) {
-      std::vector<dataset::Frame> frames;
+      std::vector<planner::DatasetFrame> frames;
       for (int i = 0; i < 3; ++i) {
-        dataset::Frame f;
+        planner::DatasetFrame f;
         f.token = "s" + std::to_string(s) + "/d" + std::to_string(i);
         f.scenario = "s" + std::to_string(s);
         f.vx = 5.0 + i;
         f.command = 1;
         for (int k = 1; k <= 8; ++k) f.future.push_back({2.5 * k, 0.0, 0.0});
-        dataset::FrameView view;
+        planner::DatasetFrameView view;
         core::Image im(64, 32);
         for (uint8_t& p : im.rgb) p = static_cast<uint8_t>(rng());
         view.front_png = core::EncodePng(im);
@@ -59,18 +59,18 @@ class TrainRunTest : public testing::TempDirTest {
         bev.labels.assign(64, 1);
         view.bev_png = core::EncodePng(bev);
         for (int c = 0; c < 32 * 8; ++c)
-          view.labels.push_back(dataset::ToHalf((rng() & 1) ? 1.0f : 0.0f));
+          view.labels.push_back(planner::ToHalf((rng() & 1) ? 1.0f : 0.0f));
         f.views.push_back(std::move(view));
         frames.push_back(std::move(f));
       }
       const std::string file = "shards/s" + std::to_string(s) + ".gds";
-      dataset::WriteShard(Temp("ds/" + file), frames, 32);
+      planner::WriteDatasetShard(Temp("ds/" + file), frames, 32);
       std::ifstream in(Temp("ds/" + file), std::ios::binary);
       const std::string bytes((std::istreambuf_iterator<char>(in)),
                               std::istreambuf_iterator<char>());
       m.shards.push_back({f_name(s), file, 3, bytes.size(), core::Sha256Hex(bytes)});
     }
-    dataset::WriteManifest(Temp("ds"), m);
+    planner::WriteDatasetManifest(Temp("ds"), m);
   }
   static std::string f_name(int s) { return "s" + std::to_string(s); }
 
@@ -100,7 +100,7 @@ TEST_F(TrainRunTest, TrainsWritesACheckpointAndResumesBitForBit) {
   const Checkpoint ca = LoadCheckpoint(Temp("a")), cb = LoadCheckpoint(Temp("b"));
   ScorerInput in;
   in.image_chw.assign(3 * 64 * 32, 0.5f);
-  in.candidates = vocab::ReadVocabulary(Temp("v.npy")).poses;
+  in.candidates = planner::ReadVocabulary(Temp("v.npy")).poses;
   EXPECT_EQ(ca.scorer.Score(in).logits, cb.scorer.Score(in).logits);
   std::ifstream log(Temp("b/loss.csv"));
   int lines = 0;
@@ -167,7 +167,7 @@ TEST_F(TrainRunTest, GtrsDensePlansAVocabularyTrajectoryFromTheFrontView) {
   views.front = core::Image(64, 32);
   const core::Trajectory t = planner.Plan({b.scene, &views});
   ASSERT_EQ(t.poses.size(), 40u);
-  const vocab::Vocabulary v = vocab::ReadVocabulary(Temp("v.npy"));
+  const planner::Vocabulary v = planner::ReadVocabulary(Temp("v.npy"));
   const int pick = planner.last_pick();
   ASSERT_GE(pick, 0);
   EXPECT_FLOAT_EQ(t.poses[39].x, v.poses[(pick * 40 + 39) * 3]);
@@ -237,4 +237,4 @@ TEST(RandomVocab, PicksAVocabularyTrajectoryPerSceneReproducibly) {
 }
 
 }  // namespace
-}  // namespace gtrs::gtrs_scorer
+}  // namespace gtrs::planner

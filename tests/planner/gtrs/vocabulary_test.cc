@@ -21,7 +21,7 @@
 #error "GTRS_SOURCE_DIR must be defined as the absolute path of the repository"
 #endif
 
-namespace gtrs::vocab {
+namespace gtrs::planner {
 namespace {
 
 using gtrs::testing::ExpectInputError;
@@ -230,9 +230,9 @@ TEST_F(VocabularyTest, FromKMeansCentres) {
 }
 
 }  // namespace
-}  // namespace gtrs::vocab
+}  // namespace gtrs::planner
 
-namespace gtrs::vocab {
+namespace gtrs::planner {
 namespace {
 
 // The vocabularies this project ships, built from the train suite.
@@ -248,4 +248,4 @@ TEST(ShippedVocabularies, HaveTheirSizesAndMoveForward) {
 }
 
 }  // namespace
-}  // namespace gtrs::vocab
+}  // namespace gtrs::planner
