@@ -4,6 +4,7 @@ add_library(gtrs_core
   npy.cc
   png.cc
   rotated_frame.cc
+  json_reader.cc
   scene_io.cc
   files.cc
   sha256.cc
@@ -11,4 +12,4 @@ add_library(gtrs_core
 add_library(gtrs::core ALIAS gtrs_core)
 target_include_directories(gtrs_core PUBLIC ${GTRS_ROOT})
 find_package(PNG REQUIRED)
-target_link_libraries(gtrs_core PUBLIC Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json OpenSSL::Crypto PNG::PNG)
+target_link_libraries(gtrs_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE OpenSSL::Crypto PNG::PNG)

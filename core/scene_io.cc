@@ -1,5 +1,7 @@
 #include "core/scene_io.h"
 
+#include "core/json_reader.h"
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -53,90 +55,9 @@ Trajectory CandidateSet::Get(int i) const {
 
 namespace {
 
-// A JSON value with its path, so that every error says where it is.
-class Node {
- public:
-  Node(const json& value, std::string file, std::string path)
-      : value_(&value), file_(std::move(file)), path_(std::move(path)) {}
-
-  [[noreturn]] void Fail(const std::string& what) const {
-    throw InputError(path_.empty() ? file_ : file_ + ": " + path_, what);
-  }
-  const std::string& path() const { return path_; }
-  bool IsNull() const { return value_->is_null(); }
-
-  Node operator[](const std::string& key) const {
-    RequireObject();
-    auto it = value_->find(key);
-    if (it == value_->end()) Child(key, kNullJson).Fail("missing field");
-    return Child(key, *it);
-  }
-  // A field that may be absent or null.
-  std::optional<Node> Optional(const std::string& key) const {
-    RequireObject();
-    auto it = value_->find(key);
-    if (it == value_->end() || it->is_null()) return std::nullopt;
-    return Child(key, *it);
-  }
-  bool Has(const std::string& key) const {
-    RequireObject();
-    return value_->contains(key);
-  }
-
-  std::vector<Node> Array() const {
-    if (!value_->is_array()) Fail("expected an array, got " + TypeName());
-    std::vector<Node> out;
-    out.reserve(value_->size());
-    for (size_t i = 0; i < value_->size(); ++i)
-      out.emplace_back((*value_)[i], file_, path_ + "[" + std::to_string(i) + "]");
-    return out;
-  }
-  double Number() const {
-    if (!value_->is_number()) Fail("expected a number, got " + TypeName());
-    const double v = value_->get<double>();
-    if (!std::isfinite(v)) Fail("number is not finite");
-    return v;
-  }
-  int Int() const {
-    if (!value_->is_number_integer()) Fail("expected an integer, got " + TypeName());
-    if (value_->get<int64_t>() != value_->get<int>()) Fail("integer out of range");
-    return value_->get<int>();
-  }
-  std::string String() const {
-    if (!value_->is_string()) Fail("expected a string, got " + TypeName());
-    return value_->get<std::string>();
-  }
-  bool Bool() const {
-    if (!value_->is_boolean()) Fail("expected true or false, got " + TypeName());
-    return value_->get<bool>();
-  }
-
- private:
-  static inline const json kNullJson = nullptr;
-
-  Node Child(const std::string& key, const json& v) const {
-    return Node(v, file_, path_.empty() ? key : path_ + "." + key);
-  }
-  void RequireObject() const {
-    if (!value_->is_object()) Fail("expected an object, got " + TypeName());
-  }
-  std::string TypeName() const {
-    if (value_->is_null()) return "null";
-    if (value_->is_boolean()) return "a boolean";
-    if (value_->is_number()) return "a number";
-    if (value_->is_string()) return "a string";
-    if (value_->is_array()) return "an array";
-    return "an object";
-  }
-
-  const json* value_;
-  std::string file_;
-  std::string path_;
-};
-
-std::vector<Vec2> ParsePoints(const Node& node) {
+std::vector<Vec2> ParsePoints(const JsonField& node) {
   std::vector<Vec2> out;
-  for (const Node& p : node.Array()) {
+  for (const JsonField& p : node.Array()) {
     const auto xy = p.Array();
     if (xy.size() != 2) p.Fail("expected [x, y], got " + std::to_string(xy.size()) + " values");
     out.push_back({xy[0].Number(), xy[1].Number()});
@@ -144,7 +65,7 @@ std::vector<Vec2> ParsePoints(const Node& node) {
   return out;
 }
 
-Polygon ParsePolygon(const Node& node) {
+Polygon ParsePolygon(const JsonField& node) {
   std::vector<Vec2> pts = ParsePoints(node);
   if (pts.size() < 3)
     node.Fail("a polygon needs at least 3 points, got " + std::to_string(pts.size()));
@@ -158,21 +79,21 @@ Polygon ParsePolygon(const Node& node) {
   return Polygon(std::move(pts));
 }
 
-Pose2 ParsePoseArray(const Node& node) {
+Pose2 ParsePoseArray(const JsonField& node) {
   const auto v = node.Array();
   if (v.size() != 3)
     node.Fail("expected [x, y, heading], got " + std::to_string(v.size()) + " values");
   return {v[0].Number(), v[1].Number(), v[2].Number()};
 }
 
-void RequireIncreasing(const std::vector<Node>& items, const std::vector<double>& times) {
+void RequireIncreasing(const std::vector<JsonField>& items, const std::vector<double>& times) {
   for (size_t i = 1; i < times.size(); ++i) {
     if (!(times[i] > times[i - 1])) items[i]["t"].Fail("times must increase");
   }
 }
 
 // Trajectory timing shared by candidates, the human and PDM-Closed.
-void CheckInterval(const Node& where, double interval, size_t num_poses) {
+void CheckInterval(const JsonField& where, double interval, size_t num_poses) {
   if (!(interval > 0.0)) where.Fail("interval must be positive, got " + std::to_string(interval));
   const double span = interval * static_cast<double>(num_poses);
   if (std::abs(span - kHorizonS) > 1e-6) {
@@ -189,17 +110,17 @@ void CheckInterval(const Node& where, double interval, size_t num_poses) {
     where.Fail("interval " + std::to_string(interval) + " s is not a multiple or divisor of 0.1 s");
 }
 
-Trajectory ParseTrajectory(const Node& node) {
+Trajectory ParseTrajectory(const JsonField& node) {
   Trajectory t;
   t.interval = node["interval"].Number();
-  const Node poses = node["poses"];
-  for (const Node& p : poses.Array()) t.poses.push_back(ParsePoseArray(p));
+  const JsonField poses = node["poses"];
+  for (const JsonField& p : poses.Array()) t.poses.push_back(ParsePoseArray(p));
   if (t.poses.empty()) poses.Fail("a trajectory needs at least one pose");
   CheckInterval(node["interval"], t.interval, t.poses.size());
   return t;
 }
 
-CandidateSet ParseCandidates(const Node& node, const std::string& base_dir) {
+CandidateSet ParseCandidates(const JsonField& node, const std::string& base_dir) {
   CandidateSet set;
   set.interval = node["interval"].Number();
   const bool inline_poses = node.Has("poses"), from_npy = node.Has("npy");
@@ -208,18 +129,18 @@ CandidateSet ParseCandidates(const Node& node, const std::string& base_dir) {
     const auto trajs = node["poses"].Array();
     if (trajs.empty()) node["poses"].Fail("no candidates");
     size_t p = 0;
-    for (const Node& traj : trajs) {
+    for (const JsonField& traj : trajs) {
       const auto poses = traj.Array();
       if (poses.empty()) traj.Fail("a candidate needs at least one pose");
       if (p == 0) p = poses.size();
       if (poses.size() != p)
         traj.Fail("expected " + std::to_string(p) + " poses like candidate 0, got " +
                   std::to_string(poses.size()));
-      for (const Node& pose : poses) set.poses.push_back(ParsePoseArray(pose));
+      for (const JsonField& pose : poses) set.poses.push_back(ParsePoseArray(pose));
     }
     set.num_poses = static_cast<int>(p);
   } else {
-    const Node npy = node["npy"];
+    const JsonField npy = node["npy"];
     std::filesystem::path file(npy.String());
     if (file.is_relative()) file = std::filesystem::path(base_dir) / file;
     NpyArray array;
@@ -253,12 +174,12 @@ CandidateSet ParseCandidates(const Node& node, const std::string& base_dir) {
     if (static_cast<int>(list.size()) != set.size())
       names->Fail("expected " + std::to_string(set.size()) + " names (one per candidate), got " +
                   std::to_string(list.size()));
-    for (const Node& n : list) set.names.push_back(n.String());
+    for (const JsonField& n : list) set.names.push_back(n.String());
   }
   return set;
 }
 
-ObjectType ParseObjectType(const Node& node) {
+ObjectType ParseObjectType(const JsonField& node) {
   const std::string s = node.String();
   if (s == "vehicle") return ObjectType::kVehicle;
   if (s == "pedestrian") return ObjectType::kPedestrian;
@@ -267,7 +188,7 @@ ObjectType ParseObjectType(const Node& node) {
   node.Fail("unknown object type '" + s + "' (expected vehicle, pedestrian, bicycle or static)");
 }
 
-LightState ParseLightState(const Node& node) {
+LightState ParseLightState(const JsonField& node) {
   const std::string s = node.String();
   if (s == "red") return LightState::kRed;
   if (s == "yellow") return LightState::kYellow;
@@ -276,21 +197,21 @@ LightState ParseLightState(const Node& node) {
   node.Fail("unknown light state '" + s + "' (expected red, yellow, green or unknown)");
 }
 
-double PositiveNumber(const Node& node) {
+double PositiveNumber(const JsonField& node) {
   const double v = node.Number();
   if (!(v > 0.0)) node.Fail("must be positive, got " + std::to_string(v));
   return v;
 }
 
-std::vector<Area> ParseAreas(const Node& node) {
+std::vector<Area> ParseAreas(const JsonField& node) {
   std::vector<Area> out;
-  for (const Node& a : node.Array()) out.push_back({a["id"].String(), ParsePolygon(a["polygon"])});
+  for (const JsonField& a : node.Array()) out.push_back({a["id"].String(), ParsePolygon(a["polygon"])});
   return out;
 }
 
-Map ParseMap(const Node& node) {
+Map ParseMap(const JsonField& node) {
   Map map;
-  for (const Node& l : node["lanes"].Array()) {
+  for (const JsonField& l : node["lanes"].Array()) {
     Lane lane;
     lane.id = l["id"].String();
     lane.roadblock = l["roadblock"].String();
@@ -299,10 +220,10 @@ Map ParseMap(const Node& node) {
     if (auto c = l.Optional("centerline")) lane.centerline = ParsePoints(*c);
     if (auto s = l.Optional("speed_limit")) lane.speed_limit_mps = s->Number();
     if (auto s = l.Optional("successors"))
-      for (const Node& id : s->Array()) lane.successors.push_back(id.String());
+      for (const JsonField& id : s->Array()) lane.successors.push_back(id.String());
     map.lanes.push_back(std::move(lane));
   }
-  for (const Node& r : node["roadblocks"].Array())
+  for (const JsonField& r : node["roadblocks"].Array())
     map.roadblocks.push_back({r["id"].String(), r["connector"].Bool(), ParsePolygon(r["polygon"])});
   map.intersections = ParseAreas(node["intersections"]);
   if (auto c = node.Optional("carparks")) map.carparks = ParseAreas(*c);
@@ -326,7 +247,7 @@ Map ParseMap(const Node& node) {
   return map;
 }
 
-EgoState ParseEgo(const Node& node) {
+EgoState ParseEgo(const JsonField& node) {
   EgoState ego;
   ego.pose = {node["x"].Number(), node["y"].Number(), node["heading"].Number()};
   ego.vx = node["vx"].Number();
@@ -343,14 +264,14 @@ EgoState ParseEgo(const Node& node) {
   return ego;
 }
 
-Scene ParseRoot(const Node& root, const std::string& base_dir) {
+Scene ParseRoot(const JsonField& root, const std::string& base_dir) {
   Scene scene;
-  const Node format = root["format"];
+  const JsonField format = root["format"];
   if (format.String() != kSceneFormat)
     format.Fail("unknown format '" + format.String() + "' (this reader reads '" + kSceneFormat +
                 "')");
   scene.token = root["token"].String();
-  const Node kind = root["kind"];
+  const JsonField kind = root["kind"];
   const std::string k = kind.String();
   if (k == "original")
     scene.kind = SceneKind::kOriginal;
@@ -358,16 +279,16 @@ Scene ParseRoot(const Node& root, const std::string& base_dir) {
     scene.kind = SceneKind::kSynthetic;
   else
     kind.Fail("unknown kind '" + k + "' (expected original or synthetic)");
-  const Node dt = root["dt"];
+  const JsonField dt = root["dt"];
   if (std::abs(dt.Number() - kSceneDt) > 1e-9) dt.Fail("dt must be 0.1");
-  const Node steps = root["horizon_steps"];
+  const JsonField steps = root["horizon_steps"];
   if (steps.Int() != kHorizonSteps) steps.Fail("horizon_steps must be 40");
 
   scene.ego = ParseEgo(root["ego"]);
 
   const auto history = root["history"].Array();
   std::vector<double> times;
-  for (const Node& h : history) {
+  for (const JsonField& h : history) {
     HistoryState s;
     s.t = h["t"].Number();
     s.pose = {h["x"].Number(), h["y"].Number(), h["heading"].Number()};
@@ -392,19 +313,19 @@ Scene ParseRoot(const Node& root, const std::string& base_dir) {
     if (l.connector) connector_ids.insert(l.id);
   }
 
-  const Node route = root["route"];
+  const JsonField route = root["route"];
   const auto route_blocks = route["roadblocks"].Array();
-  for (const Node& r : route_blocks) {
+  for (const JsonField& r : route_blocks) {
     scene.route.roadblocks.push_back(r.String());
     if (!roadblock_ids.count(scene.route.roadblocks.back()))
       r.Fail("unknown roadblock '" + scene.route.roadblocks.back() + "'");
   }
   if (auto c = route.Optional("centerline")) {
-    for (const Node& p : c->Array()) scene.route.centerline.push_back(ParsePoseArray(p));
+    for (const JsonField& p : c->Array()) scene.route.centerline.push_back(ParsePoseArray(p));
     if (scene.route.centerline.size() < 2) c->Fail("a centerline needs at least 2 points");
   }
 
-  for (const Node& o : root["objects"].Array()) {
+  for (const JsonField& o : root["objects"].Array()) {
     SceneObject obj;
     obj.id = o["id"].String();
     obj.type = ParseObjectType(o["type"]);
@@ -413,7 +334,7 @@ Scene ParseRoot(const Node& root, const std::string& base_dir) {
     const auto states = o["states"].Array();
     if (states.empty()) o["states"].Fail("an object needs at least one state");
     std::vector<double> ts;
-    for (const Node& s : states) {
+    for (const JsonField& s : states) {
       ObjectState st;
       st.t = s["t"].Number();
       st.pose = {s["x"].Number(), s["y"].Number(), s["heading"].Number()};
@@ -433,16 +354,16 @@ Scene ParseRoot(const Node& root, const std::string& base_dir) {
     scene.objects.push_back(std::move(obj));
   }
 
-  for (const Node& l : root["traffic_lights"].Array()) {
+  for (const JsonField& l : root["traffic_lights"].Array()) {
     TrafficLight light;
-    const Node lane = l["lane"];
+    const JsonField lane = l["lane"];
     light.lane = lane.String();
     if (!lane_ids.count(light.lane)) lane.Fail("unknown lane '" + light.lane + "'");
     if (!connector_ids.count(light.lane))
       lane.Fail("'" + light.lane + "' is not a lane connector (lights control connectors)");
     const auto states = l["states"].Array();
     std::vector<double> ts;
-    for (const Node& s : states) {
+    for (const JsonField& s : states) {
       light.states.push_back({s["t"].Number(), ParseLightState(s["state"])});
       ts.push_back(light.states.back().t);
     }
@@ -454,19 +375,6 @@ Scene ParseRoot(const Node& root, const std::string& base_dir) {
   if (auto h = root.Optional("human")) scene.human = ParseTrajectory(*h);
   if (auto p = root.Optional("pdm_closed")) scene.pdm_closed = ParseTrajectory(*p);
   return scene;
-}
-
-std::string LineColumn(const std::string& text, size_t byte) {
-  size_t line = 1, col = 1;
-  for (size_t i = 0; i < byte && i < text.size(); ++i) {
-    if (text[i] == '\n') {
-      ++line;
-      col = 1;
-    } else {
-      ++col;
-    }
-  }
-  return "line " + std::to_string(line) + ", column " + std::to_string(col);
 }
 
 }  // namespace
@@ -485,23 +393,8 @@ void ValidateCandidates(const CandidateSet& set, const std::string& where) {
 }
 
 Scene ParseScene(const std::string& text, const std::string& name, const std::string& base_dir) {
-  json doc;
-  try {
-    doc = json::parse(text);
-  } catch (const json::parse_error& e) {
-    std::string what = e.what();
-    // nlohmann's message: "[json.exception.parse_error.101] parse error at line L, column C: ..."
-    const size_t colon = what.find(": ", what.find("parse error"));
-    std::string detail = colon == std::string::npos ? what : what.substr(colon + 2);
-    std::string hint;
-    if (detail.find("N'") != std::string::npos || detail.find("I'") != std::string::npos)
-      hint = " (NaN and Infinity are not JSON numbers)";
-    throw InputError(name, "invalid JSON at " + LineColumn(text, e.byte == 0 ? 0 : e.byte - 1) +
-                               ": " + detail + hint);
-  } catch (const json::out_of_range& e) {  // 1e999: "number overflow parsing '1e999'"
-    throw InputError(name, std::string("invalid JSON: ") + e.what() + " (numbers must be finite)");
-  }
-  return ParseRoot(Node(doc, name, ""), base_dir);
+  const json doc = ParseJson(text, name);
+  return ParseRoot(JsonField(doc, name, ""), base_dir);
 }
 
 Scene ReadScene(const std::string& path) {

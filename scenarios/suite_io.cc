@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "core/json_reader.h"
 #include "core/sha256.h"
 #include "scenarios/vehicle_classes.h"
 
@@ -36,72 +37,16 @@ constexpr int64_t kMaxSeed = 2147483647;  // SUMO's --seed is an int
 constexpr int kMaxRepeat = 1000;
 constexpr int kMaxFollowups = 1000;
 
-// Every problem found, each "where: what", reported together at the end.
-class Problems {
- public:
-  void Add(const std::string& where, const std::string& what) {
-    lines_.push_back(where.empty() ? what : where + ": " + what);
-  }
-  // A problem of a file many scenarios name is reported once, at the first
-  // of them, with the count of the others.
-  void AddForFile(const std::string& file, const std::string& where, const std::string& what) {
-    auto [it, fresh] = by_file_.emplace(file, std::pair<size_t, int>{lines_.size(), 0});
-    if (fresh) {
-      Add(where, what);
-    } else {
-      ++it->second.second;
-    }
-  }
-  bool empty() const { return lines_.empty(); }
-  std::string Report() const {
-    std::vector<std::string> lines = lines_;
-    for (const auto& [file, first_and_more] : by_file_) {
-      const auto [first, more] = first_and_more;
-      if (more > 0) {
-        lines[first] +=
-            " (also named by " + std::to_string(more) + " more scenario" + (more == 1 ? ")" : "s)");
-      }
-    }
-    std::string out =
-        std::to_string(lines.size()) + (lines.size() == 1 ? " problem:" : " problems:");
-    for (const std::string& line : lines) out += "\n  " + line;
-    return out;
-  }
-
- private:
-  std::vector<std::string> lines_;
-  std::map<std::string, std::pair<size_t, int>> by_file_;  // file -> first line, repeats
-};
-
-std::string Join(const std::string& where, const std::string& field) {
-  return where.empty() ? field : where + "." + field;
-}
-
-std::string Index(const std::string& where, size_t i) {
-  return where + "[" + std::to_string(i) + "]";
-}
-
-std::string TypeName(const json& v) {
-  switch (v.type()) {
-    case json::value_t::null:
-      return "null";
-    case json::value_t::boolean:
-      return "a boolean";
-    case json::value_t::number_integer:
-    case json::value_t::number_unsigned:
-      return "an integer";
-    case json::value_t::number_float:
-      return "a number";
-    case json::value_t::string:
-      return "a string";
-    case json::value_t::array:
-      return "an array";
-    case json::value_t::object:
-      return "an object";
-    default:
-      return "an unsupported value";
-  }
-}
+using core::CheckKeys;
+using core::JsonIndex;
+using core::JsonPath;
+using core::JsonTypeName;
+using core::Problems;
+using core::ReadBoundedInteger;
+using core::ReadInteger;
+using core::ReadNumber;
+using core::ReadString;
+using core::ReadStringList;
 
 std::string Num(double v) {
   std::ostringstream out;
@@ -116,68 +61,6 @@ double RoundMs(double t) { return std::round(t * 1000.0) / 1000.0; }
 bool IsStepMultiple(double t) {
   const double steps = t * 10.0;
   return std::abs(steps - std::round(steps)) < 1e-6;
-}
-
-// ---- JSON field readers: each returns nothing and records a problem when
-// the value has the wrong type.
-
-std::optional<std::string> ReadString(const json& v, const std::string& where, Problems& p) {
-  if (!v.is_string()) {
-    p.Add(where, "expected a string, got " + TypeName(v));
-    return std::nullopt;
-  }
-  const std::string s = v.get<std::string>();
-  if (s.empty()) {
-    p.Add(where, "must not be empty");
-    return std::nullopt;
-  }
-  return s;
-}
-
-std::optional<double> ReadNumber(const json& v, const std::string& where, Problems& p) {
-  if (!v.is_number()) {
-    p.Add(where, "expected a number, got " + TypeName(v));
-    return std::nullopt;
-  }
-  return v.get<double>();
-}
-
-std::optional<int64_t> ReadInteger(const json& v, const std::string& where, Problems& p) {
-  if (v.is_number_unsigned()) {
-    const uint64_t u = v.get<uint64_t>();
-    if (u > static_cast<uint64_t>(std::numeric_limits<int64_t>::max())) {
-      p.Add(where, "integer too large");
-      return std::nullopt;
-    }
-    return static_cast<int64_t>(u);
-  }
-  if (v.is_number_integer()) return v.get<int64_t>();
-  if (v.is_number_float()) {
-    const double d = v.get<double>();
-    if (std::floor(d) == d && std::abs(d) < 9e15) return static_cast<int64_t>(d);
-  }
-  p.Add(where, "expected an integer, got " + TypeName(v) + (v.is_number() ? " " + v.dump() : ""));
-  return std::nullopt;
-}
-
-std::optional<std::vector<std::string>> ReadStringList(const json& v, const std::string& where,
-                                                       Problems& p) {
-  if (!v.is_array()) {
-    p.Add(where, "expected an array of strings, got " + TypeName(v));
-    return std::nullopt;
-  }
-  std::vector<std::string> out;
-  bool ok = true;
-  for (size_t i = 0; i < v.size(); ++i) {
-    auto s = ReadString(v[i], Index(where, i), p);
-    if (s) {
-      out.push_back(*s);
-    } else {
-      ok = false;
-    }
-  }
-  if (!ok) return std::nullopt;
-  return out;
 }
 
 // A simulation time: >= 0 and on the 0.1 s step grid.
@@ -195,32 +78,12 @@ std::optional<double> ReadTime(const json& v, const std::string& where, Problems
   return RoundMs(*t);
 }
 
-std::optional<int64_t> ReadBoundedInteger(const json& v, const std::string& where, int64_t lo,
-                                          int64_t hi, Problems& p) {
-  auto n = ReadInteger(v, where, p);
-  if (!n) return std::nullopt;
-  if (*n < lo || *n > hi) {
-    p.Add(where, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " +
-                     std::to_string(*n));
-    return std::nullopt;
-  }
-  return n;
-}
-
 bool IsNameChar(char c) {
   return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' ||
          c == '-' || c == '.';
 }
 
 bool IsTagChar(char c) { return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '-'; }
-
-// Unknown keys are reported (they are usually typos).
-void CheckKeys(const json& obj, const std::string& where, const std::set<std::string>& allowed,
-               Problems& p) {
-  for (auto it = obj.begin(); it != obj.end(); ++it) {
-    if (!allowed.count(it.key())) p.Add(Join(where, it.key()), "unknown field");
-  }
-}
 
 // ---- One scenario entry (or the defaults) as written: every field optional.
 
@@ -276,10 +139,10 @@ std::optional<std::vector<std::string>> ReadTags(const json& v, const std::strin
   for (size_t i = 0; i < tags->size(); ++i) {
     const std::string& tag = (*tags)[i];
     if (!std::all_of(tag.begin(), tag.end(), IsTagChar)) {
-      p.Add(Index(where, i), "'" + tag + "': tags use a-z 0-9 -");
+      p.Add(JsonIndex(where, i), "'" + tag + "': tags use a-z 0-9 -");
       ok = false;
     } else if (!seen.insert(tag).second) {
-      p.Add(Index(where, i), "duplicate tag '" + tag + "'");
+      p.Add(JsonIndex(where, i), "duplicate tag '" + tag + "'");
       ok = false;
     }
   }
@@ -290,14 +153,14 @@ std::optional<std::vector<std::string>> ReadTags(const json& v, const std::strin
 EgoDraft ParseEgo(const json& v, const std::string& where, Problems& p) {
   EgoDraft ego;
   if (!v.is_object()) {
-    p.Add(where, "expected an object, got " + TypeName(v));
+    p.Add(where, "expected an object, got " + JsonTypeName(v));
     return ego;
   }
   CheckKeys(v, where,
             {"vehicle_id", "route", "depart_s", "depart_lane", "depart_pos_m", "depart_speed_mps"},
             p);
   if (v.contains("vehicle_id")) {
-    const std::string w = Join(where, "vehicle_id");
+    const std::string w = JsonPath(where, "vehicle_id");
     auto id = ReadString(v["vehicle_id"], w, p);
     if (id && std::any_of(id->begin(), id->end(), [](char c) {
           return std::isspace(static_cast<unsigned char>(c)) || c == ',';
@@ -307,16 +170,16 @@ EgoDraft ParseEgo(const json& v, const std::string& where, Problems& p) {
     }
     ego.vehicle_id = id;
   }
-  if (v.contains("route")) ego.route = ReadStringList(v["route"], Join(where, "route"), p);
-  if (v.contains("depart_s")) ego.depart_s = ReadTime(v["depart_s"], Join(where, "depart_s"), p);
+  if (v.contains("route")) ego.route = ReadStringList(v["route"], JsonPath(where, "route"), p);
+  if (v.contains("depart_s")) ego.depart_s = ReadTime(v["depart_s"], JsonPath(where, "depart_s"), p);
   if (v.contains("depart_lane")) {
-    auto lane = ReadBoundedInteger(v["depart_lane"], Join(where, "depart_lane"), 0, 99, p);
+    auto lane = ReadBoundedInteger(v["depart_lane"], JsonPath(where, "depart_lane"), 0, 99, p);
     if (lane) ego.depart_lane = static_cast<int>(*lane);
   }
   for (auto [key, out] : {std::pair{"depart_pos_m", &ego.depart_pos_m},
                           std::pair{"depart_speed_mps", &ego.depart_speed_mps}}) {
     if (!v.contains(key)) continue;
-    const std::string w = Join(where, key);
+    const std::string w = JsonPath(where, key);
     auto x = ReadNumber(v[key], w, p);
     if (x && *x < 0.0) {
       p.Add(w, "must be >= 0, got " + Num(*x));
@@ -329,29 +192,29 @@ EgoDraft ParseEgo(const json& v, const std::string& where, Problems& p) {
 
 std::optional<RepeatSpec> ParseRepeat(const json& v, const std::string& where, Problems& p) {
   if (!v.is_object()) {
-    p.Add(where, "expected an object, got " + TypeName(v));
+    p.Add(where, "expected an object, got " + JsonTypeName(v));
     return std::nullopt;
   }
   CheckKeys(v, where, {"count", "t0_step_s", "seed_step"}, p);
   RepeatSpec r;
   bool ok = true;
   if (!v.contains("count")) {
-    p.Add(Join(where, "count"), "missing field");
+    p.Add(JsonPath(where, "count"), "missing field");
     ok = false;
-  } else if (auto n = ReadBoundedInteger(v["count"], Join(where, "count"), 1, kMaxRepeat, p)) {
+  } else if (auto n = ReadBoundedInteger(v["count"], JsonPath(where, "count"), 1, kMaxRepeat, p)) {
     r.count = static_cast<int>(*n);
   } else {
     ok = false;
   }
   if (v.contains("t0_step_s")) {
-    if (auto t = ReadTime(v["t0_step_s"], Join(where, "t0_step_s"), p)) {
+    if (auto t = ReadTime(v["t0_step_s"], JsonPath(where, "t0_step_s"), p)) {
       r.t0_step_s = *t;
     } else {
       ok = false;
     }
   }
   if (v.contains("seed_step")) {
-    if (auto s = ReadBoundedInteger(v["seed_step"], Join(where, "seed_step"), 0, kMaxSeed, p)) {
+    if (auto s = ReadBoundedInteger(v["seed_step"], JsonPath(where, "seed_step"), 0, kMaxSeed, p)) {
       r.seed_step = *s;
     } else {
       ok = false;
@@ -369,7 +232,7 @@ std::optional<RepeatSpec> ParseRepeat(const json& v, const std::string& where, P
 Draft ParseDraft(const json& v, const std::string& where, bool is_defaults, Problems& p) {
   Draft d;
   if (!v.is_object()) {
-    p.Add(where, "expected an object, got " + TypeName(v));
+    p.Add(where, "expected an object, got " + JsonTypeName(v));
     return d;
   }
   std::set<std::string> keys = {"tags", "net",  "routes",    "additional", "seed",
@@ -379,32 +242,32 @@ Draft ParseDraft(const json& v, const std::string& where, bool is_defaults, Prob
 
   if (!is_defaults) {
     if (v.contains("name")) {
-      d.name = ReadName(v["name"], Join(where, "name"), p);
+      d.name = ReadName(v["name"], JsonPath(where, "name"), p);
     } else {
-      p.Add(Join(where, "name"), "missing field");
+      p.Add(JsonPath(where, "name"), "missing field");
     }
     if (v.contains("description") && !v["description"].is_string()) {
-      p.Add(Join(where, "description"), "expected a string, got " + TypeName(v["description"]));
+      p.Add(JsonPath(where, "description"), "expected a string, got " + JsonTypeName(v["description"]));
     }
-    if (v.contains("repeat")) d.repeat = ParseRepeat(v["repeat"], Join(where, "repeat"), p);
+    if (v.contains("repeat")) d.repeat = ParseRepeat(v["repeat"], JsonPath(where, "repeat"), p);
   }
-  if (v.contains("tags")) d.tags = ReadTags(v["tags"], Join(where, "tags"), p);
-  if (v.contains("net")) d.net = ReadString(v["net"], Join(where, "net"), p);
-  if (v.contains("routes")) d.routes = ReadStringList(v["routes"], Join(where, "routes"), p);
+  if (v.contains("tags")) d.tags = ReadTags(v["tags"], JsonPath(where, "tags"), p);
+  if (v.contains("net")) d.net = ReadString(v["net"], JsonPath(where, "net"), p);
+  if (v.contains("routes")) d.routes = ReadStringList(v["routes"], JsonPath(where, "routes"), p);
   if (v.contains("additional")) {
-    d.additional = ReadStringList(v["additional"], Join(where, "additional"), p);
+    d.additional = ReadStringList(v["additional"], JsonPath(where, "additional"), p);
   }
   if (v.contains("seed")) {
-    if (auto s = ReadBoundedInteger(v["seed"], Join(where, "seed"), 0, kMaxSeed, p)) d.seed = *s;
+    if (auto s = ReadBoundedInteger(v["seed"], JsonPath(where, "seed"), 0, kMaxSeed, p)) d.seed = *s;
   }
-  if (v.contains("ego")) d.ego = ParseEgo(v["ego"], Join(where, "ego"), p);
-  if (v.contains("t0_s")) d.t0_s = ReadTime(v["t0_s"], Join(where, "t0_s"), p);
+  if (v.contains("ego")) d.ego = ParseEgo(v["ego"], JsonPath(where, "ego"), p);
+  if (v.contains("t0_s")) d.t0_s = ReadTime(v["t0_s"], JsonPath(where, "t0_s"), p);
   if (v.contains("followups")) {
-    auto n = ReadBoundedInteger(v["followups"], Join(where, "followups"), 0, kMaxFollowups, p);
+    auto n = ReadBoundedInteger(v["followups"], JsonPath(where, "followups"), 0, kMaxFollowups, p);
     if (n) d.followups = static_cast<int>(*n);
   }
   if (v.contains("duration_s")) {
-    const std::string w = Join(where, "duration_s");
+    const std::string w = JsonPath(where, "duration_s");
     auto t = ReadNumber(v["duration_s"], w, p);
     if (t && *t <= 0.0) {
       p.Add(w, "must be > 0, got " + Num(*t));
@@ -685,13 +548,13 @@ Entry BuildEntry(const Draft& d, const Draft& defaults, const std::string& where
   auto net = Pick(d.net, defaults.net);
   const NetInfo* net_info = nullptr;
   if (!net) {
-    if (!Invalid(d, defaults, "net")) p.Add(Join(where, "net"), "missing field");
+    if (!Invalid(d, defaults, "net")) p.Add(JsonPath(where, "net"), "missing field");
   } else {
     s.net_file = Resolve(base_dir, *net);
-    if (CheckFile(*net, s.net_file, Join(where, "net"), p)) {
+    if (CheckFile(*net, s.net_file, JsonPath(where, "net"), p)) {
       net_info = &cache.Net(s.net_file);
       if (!net_info->error.empty()) {
-        p.AddForFile(s.net_file, Join(where, "net"), FileName(s.net_file) + ": " + net_info->error);
+        p.AddForFile(s.net_file, JsonPath(where, "net"), FileName(s.net_file) + ": " + net_info->error);
         net_info = nullptr;
       }
     }
@@ -702,7 +565,7 @@ Entry BuildEntry(const Draft& d, const Draft& defaults, const std::string& where
                        std::vector<std::string>& out) {
     if (!list) return;
     for (size_t i = 0; i < list->size(); ++i) {
-      const std::string w = Index(Join(where, field), i);
+      const std::string w = JsonIndex(JsonPath(where, field), i);
       const std::string resolved = Resolve(base_dir, (*list)[i]);
       out.push_back(resolved);
       if (!CheckFile((*list)[i], resolved, w, p)) continue;
@@ -723,7 +586,7 @@ Entry BuildEntry(const Draft& d, const Draft& defaults, const std::string& where
   const EgoDraft& de = defaults.ego;
   s.ego.vehicle_id = Pick(e.vehicle_id, de.vehicle_id).value_or("ego");
   s.ego.route = Pick(e.route, de.route).value_or(std::vector<std::string>{});
-  const std::string ego_where = Join(where, "ego");
+  const std::string ego_where = JsonPath(where, "ego");
   const bool ego_usable =
       !Invalid(d, defaults, "ego.route") && !Invalid(d, defaults, "ego.vehicle_id");
   if (!ego_usable) {
@@ -737,7 +600,7 @@ Entry BuildEntry(const Draft& d, const Draft& defaults, const std::string& where
     if (net_info) {
       for (size_t i = 0; i < s.ego.route.size(); ++i) {
         if (!net_info->edges.count(s.ego.route[i])) {
-          p.Add(Index(Join(ego_where, "route"), i),
+          p.Add(JsonIndex(JsonPath(ego_where, "route"), i),
                 "unknown edge '" + s.ego.route[i] + "' in " + FileName(s.net_file));
         }
       }
@@ -746,15 +609,15 @@ Entry BuildEntry(const Draft& d, const Draft& defaults, const std::string& where
         const std::vector<LaneInfo>& lanes = first->second;
         const int lane = s.ego.depart_lane;
         if (lane >= static_cast<int>(lanes.size())) {
-          p.Add(Join(ego_where, "depart_lane"), std::to_string(lane) + " but edge '" +
+          p.Add(JsonPath(ego_where, "depart_lane"), std::to_string(lane) + " but edge '" +
                                                     first->first + "' has " +
                                                     std::to_string(lanes.size()) + " lane(s)");
         } else if (!lanes[lane].allows_passenger) {
-          p.Add(Join(ego_where, "depart_lane"), "lane " + first->first + "_" +
+          p.Add(JsonPath(ego_where, "depart_lane"), "lane " + first->first + "_" +
                                                     std::to_string(lane) +
                                                     " does not allow passenger cars");
         } else if (s.ego.depart_pos_m > lanes[lane].length_m) {
-          p.Add(Join(ego_where, "depart_pos_m"),
+          p.Add(JsonPath(ego_where, "depart_pos_m"),
                 Num(s.ego.depart_pos_m) + " m is beyond the end of lane " + first->first + "_" +
                     std::to_string(lane) + " (" + Num(lanes[lane].length_m) + " m)");
         }
@@ -763,7 +626,7 @@ Entry BuildEntry(const Draft& d, const Draft& defaults, const std::string& where
     for (size_t f = 0; f < demand.size(); ++f) {
       if (demand[f]->vehicles.count(s.ego.vehicle_id) ||
           IsFlowVehicle(s.ego.vehicle_id, *demand[f])) {
-        p.Add(Join(ego_where, "vehicle_id"), "'" + s.ego.vehicle_id + "' is already a vehicle in " +
+        p.Add(JsonPath(ego_where, "vehicle_id"), "'" + s.ego.vehicle_id + "' is already a vehicle in " +
                                                  demand_names[f] +
                                                  "; an inserted ego needs an id of its own");
       }
@@ -776,13 +639,13 @@ Entry BuildEntry(const Draft& d, const Draft& defaults, const std::string& where
         {"depart_speed_mps", e.depart_speed_mps.has_value()}};
     for (const auto& [field, given] : inserted_only) {
       if (given) {
-        p.Add(Join(ego_where, field),
+        p.Add(JsonPath(ego_where, field),
               "only for an inserted ego (with ego.route); a demand vehicle departs as its "
               "route file says");
       }
     }
     if (d.repeat && d.repeat->count > 1) {
-      p.Add(Join(where, "repeat"),
+      p.Add(JsonPath(where, "repeat"),
             "not for an ego taken from the demand (give each its own entry)");
     }
     const DemandVehicle* found = nullptr;
@@ -796,7 +659,7 @@ Entry BuildEntry(const Draft& d, const Draft& defaults, const std::string& where
     }
     const bool files_ok = demand.size() == s.route_files.size() + s.additional_files.size();
     if (!found && files_ok) {
-      p.Add(Join(ego_where, "vehicle_id"),
+      p.Add(JsonPath(ego_where, "vehicle_id"),
             "no <vehicle> or <trip> '" + s.ego.vehicle_id +
                 "' in the route or additional files (vehicles of a <flow> are not looked up); "
                 "give ego.route to insert an ego");
@@ -804,26 +667,26 @@ Entry BuildEntry(const Draft& d, const Draft& defaults, const std::string& where
       char* end = nullptr;
       const double depart = std::strtod(found->depart.c_str(), &end);
       if (found->depart.empty() || *end != '\0' || !(depart >= 0.0)) {
-        p.Add(Join(ego_where, "vehicle_id"), "'" + s.ego.vehicle_id + "' in " + found_in +
+        p.Add(JsonPath(ego_where, "vehicle_id"), "'" + s.ego.vehicle_id + "' in " + found_in +
                                                  " has depart '" + found->depart +
                                                  "', not a time in seconds");
       } else {
         s.ego.depart_s = RoundMs(depart);
         if (e.depart_s && std::abs(*e.depart_s - s.ego.depart_s) > 1e-6) {
-          p.Add(Join(ego_where, "depart_s"), Num(*e.depart_s) + " but '" + s.ego.vehicle_id +
+          p.Add(JsonPath(ego_where, "depart_s"), Num(*e.depart_s) + " but '" + s.ego.vehicle_id +
                                                  "' departs at " + Num(s.ego.depart_s) + " in " +
                                                  found_in);
         }
       }
       const std::set<std::string> classes = TypeClasses(found->type, demand);
       if (classes.empty()) {
-        p.Add(Join(ego_where, "vehicle_id"),
+        p.Add(JsonPath(ego_where, "vehicle_id"),
               "'" + s.ego.vehicle_id + "' has type '" + found->type +
                   "', defined in none of the route or additional files");
       } else if (classes != std::set<std::string>{"passenger"}) {
         std::string list;
         for (const std::string& c : classes) list += (list.empty() ? "" : ", ") + c;
-        p.Add(Join(ego_where, "vehicle_id"), "'" + s.ego.vehicle_id + "' (type '" + found->type +
+        p.Add(JsonPath(ego_where, "vehicle_id"), "'" + s.ego.vehicle_id + "' (type '" + found->type +
                                                  "', vClass " + list + ") is not a passenger car");
       }
     }
@@ -832,11 +695,11 @@ Entry BuildEntry(const Draft& d, const Draft& defaults, const std::string& where
   // Times.
   auto t0 = Pick(d.t0_s, defaults.t0_s);
   if (!t0) {
-    if (!Invalid(d, defaults, "t0_s")) p.Add(Join(where, "t0_s"), "missing field");
+    if (!Invalid(d, defaults, "t0_s")) p.Add(JsonPath(where, "t0_s"), "missing field");
   } else {
     s.t0_s = *t0;
     if (s.t0_s < s.ego.depart_s + kMinHistoryS - 1e-9) {
-      p.Add(Join(where, "t0_s"), Num(s.t0_s) + " is before ego depart_s " + Num(s.ego.depart_s) +
+      p.Add(JsonPath(where, "t0_s"), Num(s.t0_s) + " is before ego depart_s " + Num(s.ego.depart_s) +
                                      " + " + Num(kMinHistoryS) + " s of history");
     }
   }
@@ -850,15 +713,15 @@ Suite LoadSuite(const std::string& path) {
   if (!bytes) throw core::InputError(path, "cannot read the suite file");
   json root;
   try {
-    root = json::parse(*bytes);
-  } catch (const json::parse_error& e) {
-    throw core::InputError(path, std::string("1 problem:\n  not valid JSON: ") + e.what());
+    root = core::ParseJson(*bytes, path);
+  } catch (const core::InputError& e) {
+    throw core::InputError(path, "1 problem:\n  not valid JSON: " + e.problem());
   }
   Problems p;
   Suite suite;
   suite.file = path;
   if (!root.is_object()) {
-    p.Add("", "expected a JSON object at the top, got " + TypeName(root));
+    p.Add("", "expected a JSON object at the top, got " + JsonTypeName(root));
     throw core::InputError(path, p.Report());
   }
   CheckKeys(root, "",
@@ -880,14 +743,14 @@ Suite LoadSuite(const std::string& path) {
     }
   }
   if (root.contains("description") && !root["description"].is_string()) {
-    p.Add("description", "expected a string, got " + TypeName(root["description"]));
+    p.Add("description", "expected a string, got " + JsonTypeName(root["description"]));
   }
   // "views": {"degrade_stage1": SPEC, "degrade_stage2": SPEC}; the specs
   // themselves are checked by the renderer's parser when a run uses them.
   if (root.contains("views")) {
     const json& v = root["views"];
     if (!v.is_object()) {
-      p.Add("views", "expected an object, got " + TypeName(v));
+      p.Add("views", "expected an object, got " + JsonTypeName(v));
     } else {
       CheckKeys(v, "views", {"degrade_stage1", "degrade_stage2"}, p);
       for (const auto& [key, field] : {std::pair{"degrade_stage1", &suite.degrade_stage1},
@@ -896,7 +759,7 @@ Suite LoadSuite(const std::string& path) {
         if (v[key].is_string())
           *field = v[key].get<std::string>();
         else
-          p.Add(Join("views", key), "expected a degradation spec string, got " + TypeName(v[key]));
+          p.Add(JsonPath("views", key), "expected a degradation spec string, got " + JsonTypeName(v[key]));
       }
     }
   }
@@ -909,13 +772,13 @@ Suite LoadSuite(const std::string& path) {
   if (!root.contains("scenarios")) {
     p.Add("scenarios", "missing field");
   } else if (!root["scenarios"].is_array()) {
-    p.Add("scenarios", "expected an array, got " + TypeName(root["scenarios"]));
+    p.Add("scenarios", "expected an array, got " + JsonTypeName(root["scenarios"]));
   } else if (root["scenarios"].empty()) {
     p.Add("scenarios", "no scenarios");
   } else {
     const json& list = root["scenarios"];
     for (size_t i = 0; i < list.size(); ++i) {
-      std::string where = Index("scenarios", i);
+      std::string where = JsonIndex("scenarios", i);
       if (list[i].is_object() && list[i].contains("name") && list[i]["name"].is_string()) {
         where += "(" + list[i]["name"].get<std::string>() + ")";
       }
@@ -938,7 +801,7 @@ Suite LoadSuite(const std::string& path) {
         s.t0_s = RoundMs(s.t0_s + k * r.t0_step_s);
         s.seed += static_cast<uint64_t>(k) * static_cast<uint64_t>(r.seed_step);
         if (s.seed > static_cast<uint64_t>(kMaxSeed)) {
-          p.Add(Join(entry.where, "repeat.seed_step"), "copy " + std::to_string(k) + " gets seed " +
+          p.Add(JsonPath(entry.where, "repeat.seed_step"), "copy " + std::to_string(k) + " gets seed " +
                                                            std::to_string(s.seed) + " > " +
                                                            std::to_string(kMaxSeed));
         }
@@ -946,7 +809,7 @@ Suite LoadSuite(const std::string& path) {
       if (!s.name.empty()) {
         auto [it, fresh] = first_use.emplace(s.name, entry.where);
         if (!fresh) {
-          p.Add(Join(entry.where, "name"),
+          p.Add(JsonPath(entry.where, "name"),
                 "scenario name '" + s.name + "' is already used by " + it->second);
         }
       }

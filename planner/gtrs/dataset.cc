@@ -10,7 +10,7 @@
 #include "core/files.h"
 #include "core/png.h"
 #include "core/sha256.h"
-#include "planner/gtrs/json_file.h"
+#include "core/json_reader.h"
 
 namespace gtrs::planner {
 
@@ -221,7 +221,7 @@ void WriteDatasetManifest(const std::string& dir, const DatasetManifest& m) {
 
 DatasetManifest ReadDatasetManifest(const std::string& dir) {
   const std::string path = (fs::path(dir) / "dataset.json").string();
-  const nlohmann::json j = ReadJsonFile(path, "dataset manifest");
+  const nlohmann::json j = core::ReadJsonFile(path, "dataset manifest");
   try {
     DatasetManifest m;
     m.format = j.at("format");

@@ -12,10 +12,10 @@
 
 #include "core/error.h"
 #include "core/files.h"
+#include "core/json_reader.h"
 #include "core/rotated_frame.h"
 #include "core/sha256.h"
 #include "planner/gtrs/dataset.h"
-#include "planner/gtrs/json_file.h"
 #include "planner/gtrs/vocabulary.h"
 
 namespace gtrs::planner {
@@ -59,26 +59,6 @@ json ToJson(const TrainRunConfig& c) {
   return j;
 }
 
-// Reads `key` of `obj` into `out` if present, refusing a wrong type.
-template <typename T>
-void Field(const nlohmann::json& obj, const char* key, const std::string& where, T* out) {
-  if (!obj.contains(key)) return;
-  try {
-    *out = obj.at(key).get<T>();
-  } catch (const nlohmann::json::exception&) {
-    throw core::InputError(where + "." + key, "wrong type: " + obj.at(key).dump());
-  }
-}
-
-void OnlyKeys(const nlohmann::json& obj, const std::string& where,
-              const std::vector<std::string>& keys) {
-  for (auto it = obj.begin(); it != obj.end(); ++it) {
-    bool known = false;
-    for (const std::string& k : keys) known |= it.key() == k;
-    core::Require(known, where.empty() ? it.key() : where + "." + it.key(), "unknown field");
-  }
-}
-
 // A permutation of [0, n) for an epoch; our own draws, so the order is the
 // same with any standard library.
 std::vector<size_t> EpochOrder(size_t n, uint64_t seed, int64_t epoch) {
@@ -92,65 +72,51 @@ std::vector<size_t> EpochOrder(size_t n, uint64_t seed, int64_t epoch) {
 }  // namespace
 
 TrainRunConfig ReadTrainConfig(const std::string& path) {
-  const nlohmann::json j = ReadJsonFile(path, "training config");
-  core::Require(j.is_object(), path, "expected a JSON object");
+  const nlohmann::json doc = core::ReadJsonFile(path, "training config");
+  const core::JsonField j(doc, path);
   TrainRunConfig c;
-  try {
-    OnlyKeys(j, "", {"dataset", "vocab", "out", "scorer", "train"});
-    for (const char* k : {"dataset", "vocab", "out"})
-      core::Require(j.contains(k), k, "missing field");
-    const fs::path base = fs::path(path).parent_path();
-    auto resolve = [&](const std::string& p) {
-      return fs::path(p).is_absolute() ? p : (base / p).lexically_normal().string();
-    };
-    c.dataset_dir = resolve(j.at("dataset").get<std::string>());
-    c.vocab_path = resolve(j.at("vocab").get<std::string>());
-    c.out_dir = resolve(j.at("out").get<std::string>());
-    if (j.contains("scorer")) {
-      const auto& s = j["scorer"];
-      OnlyKeys(s, "scorer",
-               {"image_width", "image_height", "cnn_channels", "d_model", "heads", "ffn",
-                "decoder_layers", "tokenizer_hidden", "head_hidden", "hc_head", "seed"});
-      Field(s, "image_width", "scorer", &c.scorer.image_width);
-      Field(s, "image_height", "scorer", &c.scorer.image_height);
-      Field(s, "cnn_channels", "scorer", &c.scorer.cnn_channels);
-      Field(s, "d_model", "scorer", &c.scorer.d_model);
-      Field(s, "heads", "scorer", &c.scorer.heads);
-      Field(s, "ffn", "scorer", &c.scorer.ffn);
-      Field(s, "decoder_layers", "scorer", &c.scorer.decoder_layers);
-      Field(s, "tokenizer_hidden", "scorer", &c.scorer.tokenizer_hidden);
-      Field(s, "head_hidden", "scorer", &c.scorer.head_hidden);
-      Field(s, "hc_head", "scorer", &c.scorer.hc_head);
-      Field(s, "seed", "scorer", &c.scorer.seed);
+  j.OnlyKeys({"dataset", "vocab", "out", "scorer", "train"});
+  const fs::path base = fs::path(path).parent_path();
+  auto resolve = [&](const std::string& key) {
+    const std::string p = j[key].String();
+    return fs::path(p).is_absolute() ? p : (base / p).lexically_normal().string();
+  };
+  c.dataset_dir = resolve("dataset");
+  c.vocab_path = resolve("vocab");
+  c.out_dir = resolve("out");
+  if (auto s = j.Optional("scorer")) {
+    s->OnlyKeys({"image_width", "image_height", "cnn_channels", "d_model", "heads", "ffn",
+                 "decoder_layers", "tokenizer_hidden", "head_hidden", "hc_head", "seed"});
+    s->Read("image_width", &c.scorer.image_width);
+    s->Read("image_height", &c.scorer.image_height);
+    s->Read("cnn_channels", &c.scorer.cnn_channels);
+    s->Read("d_model", &c.scorer.d_model);
+    s->Read("heads", &c.scorer.heads);
+    s->Read("ffn", &c.scorer.ffn);
+    s->Read("decoder_layers", &c.scorer.decoder_layers);
+    s->Read("tokenizer_hidden", &c.scorer.tokenizer_hidden);
+    s->Read("head_hidden", &c.scorer.head_hidden);
+    s->Read("hc_head", &c.scorer.hc_head);
+    s->Read("seed", &c.scorer.seed);
+  }
+  if (auto t = j.Optional("train")) {
+    t->OnlyKeys({"learning_rate", "weight_decay", "keep_fraction", "candidate_block", "seed",
+                 "threads", "batch_frames", "epochs", "rotated_views", "loss_weights"});
+    t->Read("learning_rate", &c.train.learning_rate);
+    t->Read("weight_decay", &c.train.weight_decay);
+    t->Read("keep_fraction", &c.train.keep_fraction);
+    t->Read("candidate_block", &c.train.candidate_block);
+    t->Read("seed", &c.train.seed);
+    t->Read("threads", &c.train.threads);
+    t->Read("batch_frames", &c.batch_frames);
+    t->Read("epochs", &c.epochs);
+    t->Read("rotated_views", &c.rotated_views);
+    if (auto w = t->Optional("loss_weights")) {
+      std::vector<std::string> keys;
+      for (const LossWeightField& f : kLossWeightFields) keys.push_back(f.key);
+      w->OnlyKeys(keys);
+      for (const LossWeightField& f : kLossWeightFields) w->Read(f.key, &(c.train.weights.*f.field));
     }
-    if (j.contains("train")) {
-      const auto& t = j["train"];
-      OnlyKeys(t, "train",
-               {"learning_rate", "weight_decay", "keep_fraction", "candidate_block", "seed",
-                "threads", "batch_frames", "epochs", "rotated_views", "loss_weights"});
-      Field(t, "learning_rate", "train", &c.train.learning_rate);
-      Field(t, "weight_decay", "train", &c.train.weight_decay);
-      Field(t, "keep_fraction", "train", &c.train.keep_fraction);
-      Field(t, "candidate_block", "train", &c.train.candidate_block);
-      Field(t, "seed", "train", &c.train.seed);
-      Field(t, "threads", "train", &c.train.threads);
-      Field(t, "batch_frames", "train", &c.batch_frames);
-      Field(t, "epochs", "train", &c.epochs);
-      Field(t, "rotated_views", "train", &c.rotated_views);
-      if (t.contains("loss_weights")) {
-        const auto& w = t["loss_weights"];
-        LossWeights& lw = c.train.weights;
-        std::vector<std::string> keys;
-        for (const LossWeightField& f : kLossWeightFields) keys.push_back(f.key);
-        OnlyKeys(w, "train.loss_weights", keys);
-        for (const LossWeightField& f : kLossWeightFields)
-          Field(w, f.key, "train.loss_weights", &(lw.*f.field));
-      }
-    }
-  } catch (const core::InputError& e) {
-    throw core::InputError(path, e.what());
-  } catch (const nlohmann::json::exception& e) {
-    throw core::InputError(path, e.what());
   }
   core::Require(c.batch_frames >= 1, path, "train.batch_frames must be at least 1");
   core::Require(c.epochs >= 1, path, "train.epochs must be at least 1");
@@ -188,11 +154,11 @@ TrainSummary RunTraining(const TrainRunConfig& config, std::ostream& progress, b
   const bool resume = fs::exists(info);
   if (resume) {
     // The same run, perhaps with more epochs: continue it.
-    const json done = ReadJsonFile<json>(info.string(), "checkpoint manifest");
+    const nlohmann::json done = core::ReadJsonFile(info.string(), "checkpoint manifest");
     core::Require(done.contains("config") && done["config"].contains("train") &&
                       done.contains("dataset_hash"),
                   info.string(), "incomplete checkpoint manifest: no config or dataset hash");
-    json a = done["config"], b = config_json;
+    nlohmann::json a = done["config"], b = config_json;
     if (!a["train"].contains("candidate_block"))
       a["train"]["candidate_block"] = 0;  // runs from before blocks
     a["train"].erase("epochs");
@@ -319,7 +285,7 @@ TrainSummary RunTraining(const TrainRunConfig& config, std::ostream& progress, b
 
 Checkpoint LoadCheckpoint(const std::string& dir, const std::string& expected_vocab_hash) {
   const std::string info_path = (fs::path(dir) / "checkpoint.json").string();
-  const nlohmann::json j = ReadJsonFile(info_path, "checkpoint manifest");
+  const nlohmann::json j = core::ReadJsonFile(info_path, "checkpoint manifest");
   core::Require(j.is_object() && j.value("format", "") == kCheckpointFormat, info_path,
                 std::string("expected format ") + kCheckpointFormat);
   Checkpoint c{Scorer::Load((fs::path(dir) / "checkpoint.pt").string())};

@@ -90,7 +90,7 @@ TEST_F(SceneIoTest, RejectsUnknownFormat) {
   ExpectSceneError(j, "format",
                    {"unknown format 'epdms-scene/2'", "this reader reads 'epdms-scene/1'"});
   j["format"] = 1;
-  ExpectSceneError(j, "format", {"expected a string, got a number"});
+  ExpectSceneError(j, "format", {"expected a string, got an integer"});
 }
 
 TEST_F(SceneIoTest, RejectsMissingFields) {
@@ -128,9 +128,9 @@ TEST_F(SceneIoTest, RejectsMistypedFields) {
       {[](json& j) { j["objects"][0]["length"] = "4.5"; }, "objects[0].length",
        "expected a number, got a string"},
       {[](json& j) { j["ego"]["x"] = nullptr; }, "ego.x", "expected a number, got null"},
-      {[](json& j) { j["token"] = 5; }, "token", "expected a string, got a number"},
+      {[](json& j) { j["token"] = 5; }, "token", "expected a string, got an integer"},
       {[](json& j) { j["map"]["lanes"][2]["connector"] = 1; }, "map.lanes[2].connector",
-       "expected true or false, got a number"},
+       "expected true or false, got an integer"},
       {[](json& j) { j["horizon_steps"] = 40.5; }, "horizon_steps",
        "expected an integer, got a number"},
       {[](json& j) { j["history"] = json::object(); }, "history",

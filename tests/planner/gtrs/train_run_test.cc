@@ -113,8 +113,8 @@ TEST_F(TrainRunTest, BadConfigsAndMismatchesAreRefused) {
     std::ofstream(Temp("bad.json"))
         << R"({"dataset": "ds", "vocab": "v.npy", "out": "x", "train": {"epoch": 2}})";
   }
-  testing::ExpectInputError([&] { ReadTrainConfig(Temp("bad.json")); }, Temp("bad.json"),
-                            {"train.epoch", "unknown field"});
+  testing::ExpectInputError([&] { ReadTrainConfig(Temp("bad.json")); },
+                            Temp("bad.json") + ": train.epoch", {"unknown field"});
   std::ostringstream progress;
   TrainRunConfig c = ReadTrainConfig(Config("c", 1));
   c.scorer.image_width = 128;
@@ -210,8 +210,8 @@ TEST_F(TrainRunTest, TrainsWithCandidateBlocksAndThePlannerScoresAlike) {
   o.vocab_path = Temp("v.npy");
   EXPECT_EQ(GtrsDensePlanner(o).candidate_block(), 8);
   const std::string bad = Config("bad", 1, R"(, "candidate_block": "big")");
-  testing::ExpectInputError([&] { ReadTrainConfig(bad); }, bad,
-                            {"train.candidate_block", "wrong type"});
+  testing::ExpectInputError([&] { ReadTrainConfig(bad); },
+                            bad + ": train.candidate_block", {"wrong type"});
   const std::string negative = Config("negative", 1, R"(, "candidate_block": -4)");
   testing::ExpectInputError([&] { ReadTrainConfig(negative); }, negative,
                             {"train.candidate_block", "or a size"});
