@@ -41,7 +41,7 @@ class JsonField {
   const nlohmann::json& value() const { return *value_; }
   bool IsNull() const { return value_->is_null(); }
 
-  JsonField operator[](const std::string& key) const;  // missing: an error
+  JsonField operator[](const std::string& key) const;               // missing: an error
   std::optional<JsonField> Optional(const std::string& key) const;  // absent or null: nothing
   bool Has(const std::string& key) const;
   std::vector<JsonField> Array() const;

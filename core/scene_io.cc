@@ -1,7 +1,5 @@
 #include "core/scene_io.h"
 
-#include "core/json_reader.h"
-
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -11,6 +9,7 @@
 #include <unordered_set>
 
 #include "core/error.h"
+#include "core/json_reader.h"
 #include "core/npy.h"
 
 namespace gtrs::core {
@@ -205,7 +204,8 @@ double PositiveNumber(const JsonField& node) {
 
 std::vector<Area> ParseAreas(const JsonField& node) {
   std::vector<Area> out;
-  for (const JsonField& a : node.Array()) out.push_back({a["id"].String(), ParsePolygon(a["polygon"])});
+  for (const JsonField& a : node.Array())
+    out.push_back({a["id"].String(), ParsePolygon(a["polygon"])});
   return out;
 }
 

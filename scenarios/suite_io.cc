@@ -171,7 +171,8 @@ EgoDraft ParseEgo(const json& v, const std::string& where, Problems& p) {
     ego.vehicle_id = id;
   }
   if (v.contains("route")) ego.route = ReadStringList(v["route"], JsonPath(where, "route"), p);
-  if (v.contains("depart_s")) ego.depart_s = ReadTime(v["depart_s"], JsonPath(where, "depart_s"), p);
+  if (v.contains("depart_s"))
+    ego.depart_s = ReadTime(v["depart_s"], JsonPath(where, "depart_s"), p);
   if (v.contains("depart_lane")) {
     auto lane = ReadBoundedInteger(v["depart_lane"], JsonPath(where, "depart_lane"), 0, 99, p);
     if (lane) ego.depart_lane = static_cast<int>(*lane);
@@ -247,7 +248,8 @@ Draft ParseDraft(const json& v, const std::string& where, bool is_defaults, Prob
       p.Add(JsonPath(where, "name"), "missing field");
     }
     if (v.contains("description") && !v["description"].is_string()) {
-      p.Add(JsonPath(where, "description"), "expected a string, got " + JsonTypeName(v["description"]));
+      p.Add(JsonPath(where, "description"),
+            "expected a string, got " + JsonTypeName(v["description"]));
     }
     if (v.contains("repeat")) d.repeat = ParseRepeat(v["repeat"], JsonPath(where, "repeat"), p);
   }
@@ -258,7 +260,8 @@ Draft ParseDraft(const json& v, const std::string& where, bool is_defaults, Prob
     d.additional = ReadStringList(v["additional"], JsonPath(where, "additional"), p);
   }
   if (v.contains("seed")) {
-    if (auto s = ReadBoundedInteger(v["seed"], JsonPath(where, "seed"), 0, kMaxSeed, p)) d.seed = *s;
+    if (auto s = ReadBoundedInteger(v["seed"], JsonPath(where, "seed"), 0, kMaxSeed, p))
+      d.seed = *s;
   }
   if (v.contains("ego")) d.ego = ParseEgo(v["ego"], JsonPath(where, "ego"), p);
   if (v.contains("t0_s")) d.t0_s = ReadTime(v["t0_s"], JsonPath(where, "t0_s"), p);
@@ -554,7 +557,8 @@ Entry BuildEntry(const Draft& d, const Draft& defaults, const std::string& where
     if (CheckFile(*net, s.net_file, JsonPath(where, "net"), p)) {
       net_info = &cache.Net(s.net_file);
       if (!net_info->error.empty()) {
-        p.AddForFile(s.net_file, JsonPath(where, "net"), FileName(s.net_file) + ": " + net_info->error);
+        p.AddForFile(s.net_file, JsonPath(where, "net"),
+                     FileName(s.net_file) + ": " + net_info->error);
         net_info = nullptr;
       }
     }
@@ -610,12 +614,12 @@ Entry BuildEntry(const Draft& d, const Draft& defaults, const std::string& where
         const int lane = s.ego.depart_lane;
         if (lane >= static_cast<int>(lanes.size())) {
           p.Add(JsonPath(ego_where, "depart_lane"), std::to_string(lane) + " but edge '" +
-                                                    first->first + "' has " +
-                                                    std::to_string(lanes.size()) + " lane(s)");
+                                                        first->first + "' has " +
+                                                        std::to_string(lanes.size()) + " lane(s)");
         } else if (!lanes[lane].allows_passenger) {
           p.Add(JsonPath(ego_where, "depart_lane"), "lane " + first->first + "_" +
-                                                    std::to_string(lane) +
-                                                    " does not allow passenger cars");
+                                                        std::to_string(lane) +
+                                                        " does not allow passenger cars");
         } else if (s.ego.depart_pos_m > lanes[lane].length_m) {
           p.Add(JsonPath(ego_where, "depart_pos_m"),
                 Num(s.ego.depart_pos_m) + " m is beyond the end of lane " + first->first + "_" +
@@ -626,9 +630,9 @@ Entry BuildEntry(const Draft& d, const Draft& defaults, const std::string& where
     for (size_t f = 0; f < demand.size(); ++f) {
       if (demand[f]->vehicles.count(s.ego.vehicle_id) ||
           IsFlowVehicle(s.ego.vehicle_id, *demand[f])) {
-        p.Add(JsonPath(ego_where, "vehicle_id"), "'" + s.ego.vehicle_id + "' is already a vehicle in " +
-                                                 demand_names[f] +
-                                                 "; an inserted ego needs an id of its own");
+        p.Add(JsonPath(ego_where, "vehicle_id"),
+              "'" + s.ego.vehicle_id + "' is already a vehicle in " + demand_names[f] +
+                  "; an inserted ego needs an id of its own");
       }
     }
   } else {
@@ -668,14 +672,14 @@ Entry BuildEntry(const Draft& d, const Draft& defaults, const std::string& where
       const double depart = std::strtod(found->depart.c_str(), &end);
       if (found->depart.empty() || *end != '\0' || !(depart >= 0.0)) {
         p.Add(JsonPath(ego_where, "vehicle_id"), "'" + s.ego.vehicle_id + "' in " + found_in +
-                                                 " has depart '" + found->depart +
-                                                 "', not a time in seconds");
+                                                     " has depart '" + found->depart +
+                                                     "', not a time in seconds");
       } else {
         s.ego.depart_s = RoundMs(depart);
         if (e.depart_s && std::abs(*e.depart_s - s.ego.depart_s) > 1e-6) {
           p.Add(JsonPath(ego_where, "depart_s"), Num(*e.depart_s) + " but '" + s.ego.vehicle_id +
-                                                 "' departs at " + Num(s.ego.depart_s) + " in " +
-                                                 found_in);
+                                                     "' departs at " + Num(s.ego.depart_s) +
+                                                     " in " + found_in);
         }
       }
       const std::set<std::string> classes = TypeClasses(found->type, demand);
@@ -686,8 +690,9 @@ Entry BuildEntry(const Draft& d, const Draft& defaults, const std::string& where
       } else if (classes != std::set<std::string>{"passenger"}) {
         std::string list;
         for (const std::string& c : classes) list += (list.empty() ? "" : ", ") + c;
-        p.Add(JsonPath(ego_where, "vehicle_id"), "'" + s.ego.vehicle_id + "' (type '" + found->type +
-                                                 "', vClass " + list + ") is not a passenger car");
+        p.Add(JsonPath(ego_where, "vehicle_id"), "'" + s.ego.vehicle_id + "' (type '" +
+                                                     found->type + "', vClass " + list +
+                                                     ") is not a passenger car");
       }
     }
   }
@@ -699,8 +704,9 @@ Entry BuildEntry(const Draft& d, const Draft& defaults, const std::string& where
   } else {
     s.t0_s = *t0;
     if (s.t0_s < s.ego.depart_s + kMinHistoryS - 1e-9) {
-      p.Add(JsonPath(where, "t0_s"), Num(s.t0_s) + " is before ego depart_s " + Num(s.ego.depart_s) +
-                                     " + " + Num(kMinHistoryS) + " s of history");
+      p.Add(JsonPath(where, "t0_s"), Num(s.t0_s) + " is before ego depart_s " +
+                                         Num(s.ego.depart_s) + " + " + Num(kMinHistoryS) +
+                                         " s of history");
     }
   }
   return entry;
@@ -759,7 +765,8 @@ Suite LoadSuite(const std::string& path) {
         if (v[key].is_string())
           *field = v[key].get<std::string>();
         else
-          p.Add(JsonPath("views", key), "expected a degradation spec string, got " + JsonTypeName(v[key]));
+          p.Add(JsonPath("views", key),
+                "expected a degradation spec string, got " + JsonTypeName(v[key]));
       }
     }
   }
@@ -801,9 +808,9 @@ Suite LoadSuite(const std::string& path) {
         s.t0_s = RoundMs(s.t0_s + k * r.t0_step_s);
         s.seed += static_cast<uint64_t>(k) * static_cast<uint64_t>(r.seed_step);
         if (s.seed > static_cast<uint64_t>(kMaxSeed)) {
-          p.Add(JsonPath(entry.where, "repeat.seed_step"), "copy " + std::to_string(k) + " gets seed " +
-                                                           std::to_string(s.seed) + " > " +
-                                                           std::to_string(kMaxSeed));
+          p.Add(JsonPath(entry.where, "repeat.seed_step"),
+                "copy " + std::to_string(k) + " gets seed " + std::to_string(s.seed) + " > " +
+                    std::to_string(kMaxSeed));
         }
       }
       if (!s.name.empty()) {

@@ -213,303 +213,351 @@ PlanOutcome PlanChecked(planner::Planner& planner, const core::Scene& scene, dou
   return out;
 }
 
+namespace {
+
+namespace fs = std::filesystem;
+
+// One scenario's two-stage evaluation: the expert drive with the rollouts
+// forked from it (RollOutStageOne, RollOutFollowUp), then stage 1, stage 2
+// and the scores. The forked children see the parent's simulator exactly.
+class TwoStageRun {
+ public:
+  TwoStageRun(const scenarios::Scenario& scenario, planner::Planner& planner,
+              const EvalOptions& options, const fs::path& dir, ScenarioResult* result)
+      : scenario_(scenario),
+        planner_(planner),
+        options_(options),
+        dir_(dir),
+        result_(*result),
+        a_token_(scenario.name + "/a"),
+        b_token_(scenario.name + "/b"),
+        reference_(planner::PdmClosedConfig::Navsim()),
+        expert_planner_(planner.is_simulator_driver()) {
+    score_options_.human_filter = options.human_filter;
+    for (int i = 0; i < scenario.followups; ++i) {
+      std::seed_seq seq{static_cast<uint64_t>(scenario.seed), static_cast<uint64_t>(i)};
+      std::mt19937_64 rng(seq);
+      std::uniform_real_distribution<double> u(-1.0, 1.0);
+      offsets_.push_back(
+          {u(rng) * options.perturb_longitudinal_m, u(rng) * options.perturb_lateral_m,
+           u(rng) * options.perturb_heading_rad, u(rng) * options.perturb_speed_mps});
+    }
+  }
+
+  void Run(const WorldFactory& open_world) {
+    fs::create_directories(dir_);
+    const auto t_sim = Clock::now();
+    world_ = OpenBeforeT0(scenario_, open_world);
+    result_.sim_s += Seconds(t_sim);
+    DriveExpert();
+    const Planned b = StageOne(kPrev, b_token_);
+    const Planned a = StageOne(kNow, a_token_);
+    std::vector<FollowUp> fnow, fprev;
+    for (int i = 0; i < scenario_.followups; ++i) {
+      fprev.push_back(StageTwo(kFollowPrev, i));
+      fnow.push_back(StageTwo(kFollowNow, i));
+    }
+    Score(a, b, fnow, fprev);
+  }
+
+ private:
+  struct FollowUp {
+    Planned planned;
+    core::Vec2 start;
+  };
+
+  fs::path FollowDir(int g, int i) const {
+    return dir_ / ("f" + std::to_string(i) + (g == kFollowNow ? "_now" : "_prev"));
+  }
+  std::string FollowToken(int g, int i) const {
+    return scenario_.name + "/f" + std::to_string(i) + (g == kFollowNow ? "/now" : "/prev");
+  }
+
+  // Plans on `plan_scene` (timing and failures recorded in `meta`).
+  void PlanOn(core::Scene* plan_scene, Meta* meta) {
+    const auto t_metrics = Clock::now();
+    FillCenterline(plan_scene);
+    plan_scene->pdm_closed = reference_.Plan({*plan_scene});
+    meta->metrics_s += Seconds(t_metrics);
+    const PlanOutcome o =
+        PlanChecked(planner_, *plan_scene, options_.planner_budget_s, options_.cameras,
+                    plan_scene->kind == core::SceneKind::kSynthetic);
+    meta->failed = o.failed;
+    meta->failure = o.failure;
+    meta->plan = o.failed ? *plan_scene->pdm_closed : o.plan;  // a failed plan: the ego still moves
+    meta->planner_s += o.seconds;
+    meta->render_s += o.render_seconds;
+  }
+
+  // Drives the tracked `plan` for 4 s from the world's current state.
+  void RollOut(const core::Scene& from, const core::Trajectory& plan,
+               std::vector<Snapshot>* timeline, Meta* meta) {
+    const auto t = Clock::now();
+    metrics::TrajectoryScorer tracker(from, score_options_.config);
+    metrics::TrackedStates st;
+    tracker.Track(plan, &st);
+    for (int k = 1; k <= kHorizon; ++k) {
+      world_->SetEgoExternal({st.x[k], st.y[k], st.heading[k]}, std::max(0.0, st.vx[k]));
+      world_->Step();
+      timeline->push_back(world_->Observe());
+    }
+    meta->sim_s += Seconds(t);
+  }
+
+  static void WriteResult(const fs::path& out, core::Scene scene, const Meta& meta) {
+    SetCandidate(&scene, meta.plan);
+    core::WriteScene(scene, (out / "scene.json").string());
+    WriteMeta(out / "meta.txt", meta);
+  }
+
+  // The expert run. At b and a (reactive) and at the follow-up frames the
+  // rollouts happen in forked children that see this exact state.
+  void DriveExpert() {
+    for (int k = 0; k <= kExpertEnd; ++k) {
+      const auto t_sim = Clock::now();
+      if (k > 0) world_->Step();
+      expert_.push_back(world_->Observe());
+      const bool frame = k == kPrev || k == kNow || k == kFollowPrev || k == kFollowNow;
+      if (frame) {
+        maps_[k] = world_->MapNear(EgoCenter(expert_.back().ego), options_.map_radius_m);
+        routes_[k] = world_->EgoRouteRoadblocks();
+      }
+      result_.sim_s += Seconds(t_sim);
+      if ((k == kPrev || k == kNow) && options_.reactive && !expert_planner_) RollOutStageOne(k);
+      if (k == kFollowPrev || k == kFollowNow) {
+        for (int i = 0; i < scenario_.followups; ++i) RollOutFollowUp(k, i);
+      }
+    }
+  }
+
+  // Stage 1, reactive: the plan at frame k driven against reacting traffic.
+  void RollOutStageOne(int k) {
+    const fs::path out = dir_ / (k == kPrev ? "b" : "a");
+    InChild(out, [&] {
+      const SceneSpec spec{k == kPrev ? b_token_ : a_token_, core::SceneKind::kOriginal, true,
+                           false};
+      core::Scene plan_scene = PlanningScene(spec, expert_[k], maps_[k], routes_[k]);
+      for (int h = -15; h <= 0; h += 5) {
+        const EgoSnapshot& e = expert_[k + h].ego;
+        plan_scene.history.push_back({h * 0.1, e.rear_axle, e.vx, e.vy, e.ax, e.ay});
+      }
+      Meta meta;
+      PlanOn(&plan_scene, &meta);
+      std::vector<Snapshot> timeline(expert_.begin(), expert_.end());
+      RollOut(plan_scene, meta.plan, &timeline, &meta);
+      core::Scene scene = AssembleScene(spec, timeline, k, maps_[k], routes_[k]);
+      scene.route.centerline = plan_scene.route.centerline;
+      scene.pdm_closed = plan_scene.pdm_closed;
+      WriteResult(out, scene, meta);
+    });
+  }
+
+  // Stage 2: follow-up i from the perturbed start at frame k.
+  void RollOutFollowUp(int k, int i) {
+    const fs::path out = FollowDir(k, i);
+    InChild(out, [&] {
+      Meta meta;
+      auto t = Clock::now();
+      const EgoSnapshot& e = expert_[k].ego;
+      const auto& d = offsets_[i];
+      const core::Pose2 start = core::LocalToGlobal(e.rear_axle, {d[0], d[1], d[2]});
+      world_->SetEgoExternal(start, std::max(0.0, e.vx + d[3]));
+      world_->Step();
+      std::vector<Snapshot> timeline = {world_->Observe()};
+      const core::Map map = world_->MapNear(EgoCenter(timeline[0].ego), options_.map_radius_m);
+      const std::vector<std::string> route = world_->EgoRouteRoadblocks();
+      meta.start = {timeline[0].ego.rear_axle.x, timeline[0].ego.rear_axle.y};
+      meta.sim_s += Seconds(t);
+      const SceneSpec spec{FollowToken(k, i), core::SceneKind::kSynthetic, false, false};
+      core::Scene plan_scene = PlanningScene(spec, timeline[0], map, route);
+      if (expert_planner_) {
+        // No log here: SUMO's driver drives on from the perturbed start.
+        FillCenterline(&plan_scene);
+        plan_scene.pdm_closed = reference_.Plan({plan_scene});
+        t = Clock::now();
+        world_->SetEgoExpert();
+        for (int s = 1; s <= kHorizon; ++s) {
+          world_->Step();
+          timeline.push_back(world_->Observe());
+        }
+        meta.sim_s += Seconds(t);
+        meta.plan = EgoFuture(timeline, 0);
+      } else {
+        PlanOn(&plan_scene, &meta);
+        if (options_.reactive) RollOut(plan_scene, meta.plan, &timeline, &meta);
+      }
+      core::Scene scene = options_.reactive || expert_planner_
+                              ? AssembleScene(spec, timeline, 0, map, route)
+                              : plan_scene;  // replay: built by the parent
+      scene.route.centerline = plan_scene.route.centerline;
+      scene.pdm_closed = plan_scene.pdm_closed;
+      WriteResult(out, scene, meta);
+    });
+  }
+
+  // A child's scene and plan, its timings added to the result.
+  std::pair<Planned, Meta> Collect(const fs::path& out) {
+    Planned p;
+    const Meta meta = ReadMeta(out / "meta.txt");
+    p.scene = core::ReadScene((out / "scene.json").string());
+    p.plan = meta.plan;
+    p.failed = meta.failed;
+    p.failure = meta.failure;
+    result_.sim_s += meta.sim_s;
+    result_.planner_s += meta.planner_s;
+    result_.metrics_s += meta.metrics_s;
+    result_.render_s += meta.render_s;
+    return {p, meta};
+  }
+
+  Planned StageOne(int f, const std::string& token) {
+    const SceneSpec spec{token, core::SceneKind::kOriginal, true, true};
+    core::Scene log_scene = AssembleScene(spec, expert_, f, maps_[f], routes_[f]);
+    Planned p;
+    if (options_.reactive && !expert_planner_) {
+      p = Collect(dir_ / (f == kPrev ? "b" : "a")).first;
+    } else {
+      // Log replay, or the expert whose own drive is the reactive rollout.
+      Meta meta;
+      PlanOn(&log_scene, &meta);
+      result_.planner_s += meta.planner_s;
+      result_.metrics_s += meta.metrics_s;
+      result_.render_s += meta.render_s;
+      p.scene = log_scene;
+      p.plan = meta.plan;
+      p.failed = meta.failed;
+      p.failure = meta.failure;
+      SetCandidate(&p.scene, p.plan);
+    }
+    p.scene.human = EgoFuture(expert_, f);
+    p.log_scene = log_scene;
+    p.log_scene->route.centerline = p.scene.route.centerline;
+    p.log_scene->pdm_closed = p.scene.pdm_closed;
+    return p;
+  }
+
+  FollowUp StageTwo(int g, int i) {
+    auto [p, meta] = Collect(FollowDir(g, i));
+    if (!options_.reactive && !expert_planner_) {
+      // Log replay: traffic as in the expert run after the placement step.
+      const SceneSpec spec{FollowToken(g, i), core::SceneKind::kSynthetic, false, false};
+      core::Scene replay =
+          AssembleScene(spec, expert_, g + 1, p.scene.map, p.scene.route.roadblocks);
+      replay.ego = p.scene.ego;
+      replay.route = p.scene.route;
+      replay.pdm_closed = p.scene.pdm_closed;
+      SetCandidate(&replay, p.plan);
+      p.scene = std::move(replay);
+    }
+    return FollowUp{p, meta.start};
+  }
+
+  void Filter(const Planned& p, metrics::MetricScores* s) const {
+    if (!options_.human_filter || !p.log_scene) return;
+    const metrics::SceneScores hs = metrics::ScoreScene(*p.log_scene, score_options_);
+    if (hs.human) *s = metrics::ApplyHumanFilter(*s, *hs.human, score_options_.config.weights);
+  }
+
+  // A pair's scores, with EC from the two plans.
+  void ScorePair(const Planned& now, const Planned& prev, metrics::MetricScores* s_now,
+                 metrics::MetricScores* s_prev) const {
+    metrics::ScoreOptions raw_options = score_options_;
+    raw_options.human_filter = false;
+    const auto& w = score_options_.config.weights;
+    if (now.failed || prev.failed) {
+      // No EC without both plans; a failed plan scores 0.
+      *s_now = now.failed ? Failed() : metrics::ScoreScene(now.scene, raw_options).candidates[0];
+      *s_prev =
+          prev.failed ? Failed() : metrics::ScoreScene(prev.scene, raw_options).candidates[0];
+      s_now->ec = s_prev->ec = 0.0;
+      if (!now.failed) {
+        s_now->epdms = metrics::CombineEpdms(*s_now, w);
+        Filter(now, s_now);
+      }
+      if (!prev.failed) {
+        s_prev->epdms = metrics::CombineEpdms(*s_prev, w);
+        Filter(prev, s_prev);
+      }
+      return;
+    }
+    *s_now = metrics::ScoreScene(now.scene, raw_options, &prev.scene).candidates[0];
+    *s_prev = metrics::ScoreScene(prev.scene, raw_options).candidates[0];
+    s_prev->ec = s_now->ec;  // both frames of the pair get that EC
+    s_prev->epdms = metrics::CombineEpdms(*s_prev, w);
+    Filter(now, s_now);
+    Filter(prev, s_prev);
+  }
+
+  void Score(const Planned& a, const Planned& b, const std::vector<FollowUp>& fnow,
+             const std::vector<FollowUp>& fprev) {
+    const auto t_metrics = Clock::now();
+    metrics::TwoStageGroup& group = result_.group;
+    group.token = a_token_;
+    ScorePair(a, b, &group.now, &group.previous);
+    group.now_endpoint = a.failed ? core::Vec2{NAN, NAN} : PlannedEndpoint(a.scene, a.plan);
+    group.previous_endpoint = b.failed ? core::Vec2{NAN, NAN} : PlannedEndpoint(b.scene, b.plan);
+    for (int i = 0; i < scenario_.followups; ++i) {
+      metrics::StageTwoScene sn, sp;
+      sn.token = fnow[i].planned.scene.token;
+      sp.token = fprev[i].planned.scene.token;
+      sn.start_position = fnow[i].start;
+      sp.start_position = fprev[i].start;
+      ScorePair(fnow[i].planned, fprev[i].planned, &sn.scores, &sp.scores);
+      group.followups_now.push_back(sn);
+      group.followups_previous.push_back(sp);
+    }
+    const metrics::TwoStageResult agg = metrics::AggregateTwoStage({group});
+    result_.metrics_s += Seconds(t_metrics);
+
+    auto row = [&](const Planned& p, const metrics::MetricScores& s, int stage, double weight) {
+      SceneRow r;
+      r.token = p.scene.token;
+      r.scenario = scenario_.name;
+      r.stage = stage;
+      r.group = a_token_;
+      r.weight = weight;
+      r.scores = s;
+      r.planner_failure = p.failed;
+      r.failure = p.failure;
+      return r;
+    };
+    result_.rows.push_back(row(b, group.previous, 1, 1.0));
+    result_.rows.push_back(row(a, group.now, 1, 1.0));
+    for (int i = 0; i < scenario_.followups; ++i) {
+      result_.rows.push_back(row(fprev[i].planned, group.followups_previous[i].scores, 2,
+                                 agg.groups[0].weights_previous[i]));
+      result_.rows.push_back(
+          row(fnow[i].planned, group.followups_now[i].scores, 2, agg.groups[0].weights_now[i]));
+    }
+  }
+
+  const scenarios::Scenario& scenario_;
+  planner::Planner& planner_;
+  const EvalOptions& options_;
+  const fs::path dir_;
+  ScenarioResult& result_;
+  const std::string a_token_, b_token_;
+  metrics::ScoreOptions score_options_;
+  planner::PdmClosedPlanner reference_;
+  const bool expert_planner_;
+  std::vector<std::array<double, 4>> offsets_;  // follow-up perturbations, seeded
+  std::unique_ptr<World> world_;
+  std::vector<Snapshot> expert_;  // the expert timeline from t0 - 2.0 s
+  std::map<int, core::Map> maps_;
+  std::map<int, std::vector<std::string>> routes_;
+};
+
+}  // namespace
+
 ScenarioResult RunTwoStage(const scenarios::Scenario& scenario, const WorldFactory& open_world,
                            planner::Planner& planner, const EvalOptions& options) {
   ScenarioResult result;
   result.scenario = scenario.name;
-  const std::string a_token = scenario.name + "/a", b_token = scenario.name + "/b";
-  namespace fs = std::filesystem;
   const fs::path dir =
       (options.scratch_dir.empty() ? fs::temp_directory_path() : fs::path(options.scratch_dir)) /
       ("gtrs_" + std::to_string(::getpid()) + "_" + Safe(scenario.name));
-  AsHarnessFailure(
-      [&] {
-        fs::create_directories(dir);
-        auto t_sim = Clock::now();
-        std::unique_ptr<World> world = OpenBeforeT0(scenario, open_world);
-        result.sim_s += Seconds(t_sim);
-
-        metrics::ScoreOptions score_options;
-        score_options.human_filter = options.human_filter;
-        planner::PdmClosedPlanner reference(planner::PdmClosedConfig::Navsim());
-        const bool expert_planner = planner.is_simulator_driver();
-
-        // Plans on `plan_scene` (timing and failures recorded in `meta`).
-        auto plan_on = [&](core::Scene* plan_scene, Meta* meta) {
-          auto t_metrics = Clock::now();
-          FillCenterline(plan_scene);
-          plan_scene->pdm_closed = reference.Plan({*plan_scene});
-          meta->metrics_s += Seconds(t_metrics);
-          PlanOutcome o =
-              PlanChecked(planner, *plan_scene, options.planner_budget_s, options.cameras,
-                          plan_scene->kind == core::SceneKind::kSynthetic);
-          meta->failed = o.failed;
-          meta->failure = o.failure;
-          meta->plan = o.failed ? *plan_scene->pdm_closed
-                                : o.plan;  // a failed plan: the ego still has to move
-          meta->planner_s += o.seconds;
-          meta->render_s += o.render_seconds;
-        };
-        // Drives the tracked `plan` for 4 s from the world's current state.
-        auto roll_out = [&](const core::Scene& from, const core::Trajectory& plan,
-                            std::vector<Snapshot>* timeline, Meta* meta) {
-          auto t = Clock::now();
-          metrics::TrajectoryScorer tracker(from, score_options.config);
-          metrics::TrackedStates st;
-          tracker.Track(plan, &st);
-          for (int k = 1; k <= kHorizon; ++k) {
-            world->SetEgoExternal({st.x[k], st.y[k], st.heading[k]}, std::max(0.0, st.vx[k]));
-            world->Step();
-            timeline->push_back(world->Observe());
-          }
-          meta->sim_s += Seconds(t);
-        };
-        auto write_result = [&](const fs::path& out, core::Scene scene, const Meta& meta) {
-          SetCandidate(&scene, meta.plan);
-          core::WriteScene(scene, (out / "scene.json").string());
-          WriteMeta(out / "meta.txt", meta);
-        };
-
-        // The expert run. At b and a (reactive) and at the follow-up frames the
-        // rollouts happen in forked children that see this exact state.
-        std::vector<Snapshot> expert;
-        std::map<int, core::Map> maps;
-        std::map<int, std::vector<std::string>> routes;
-        std::vector<std::array<double, 4>> offsets;
-        for (int i = 0; i < scenario.followups; ++i) {
-          std::seed_seq seq{static_cast<uint64_t>(scenario.seed), static_cast<uint64_t>(i)};
-          std::mt19937_64 rng(seq);
-          std::uniform_real_distribution<double> u(-1.0, 1.0);
-          offsets.push_back(
-              {u(rng) * options.perturb_longitudinal_m, u(rng) * options.perturb_lateral_m,
-               u(rng) * options.perturb_heading_rad, u(rng) * options.perturb_speed_mps});
-        }
-        auto follow_dir = [&](int g, int i) {
-          return dir / ("f" + std::to_string(i) + (g == kFollowNow ? "_now" : "_prev"));
-        };
-        auto follow_token = [&](int g, int i) {
-          return scenario.name + "/f" + std::to_string(i) + (g == kFollowNow ? "/now" : "/prev");
-        };
-        for (int k = 0; k <= kExpertEnd; ++k) {
-          t_sim = Clock::now();
-          if (k > 0) world->Step();
-          expert.push_back(world->Observe());
-          const bool frame = k == kPrev || k == kNow || k == kFollowPrev || k == kFollowNow;
-          if (frame) {
-            maps[k] = world->MapNear(EgoCenter(expert.back().ego), options.map_radius_m);
-            routes[k] = world->EgoRouteRoadblocks();
-          }
-          result.sim_s += Seconds(t_sim);
-          if ((k == kPrev || k == kNow) && options.reactive && !expert_planner) {
-            const fs::path out = dir / (k == kPrev ? "b" : "a");
-            InChild(out, [&, k, out] {
-              const SceneSpec spec{k == kPrev ? b_token : a_token, core::SceneKind::kOriginal, true,
-                                   false};
-              core::Scene plan_scene = PlanningScene(spec, expert[k], maps[k], routes[k]);
-              for (int h = -15; h <= 0; h += 5) {
-                const EgoSnapshot& e = expert[k + h].ego;
-                plan_scene.history.push_back({h * 0.1, e.rear_axle, e.vx, e.vy, e.ax, e.ay});
-              }
-              Meta meta;
-              plan_on(&plan_scene, &meta);
-              std::vector<Snapshot> timeline(expert.begin(), expert.end());
-              roll_out(plan_scene, meta.plan, &timeline, &meta);
-              core::Scene scene = AssembleScene(spec, timeline, k, maps[k], routes[k]);
-              scene.route.centerline = plan_scene.route.centerline;
-              scene.pdm_closed = plan_scene.pdm_closed;
-              write_result(out, scene, meta);
-            });
-          }
-          if (k == kFollowPrev || k == kFollowNow) {
-            for (int i = 0; i < scenario.followups; ++i) {
-              const fs::path out = follow_dir(k, i);
-              InChild(out, [&, k, i, out] {
-                Meta meta;
-                auto t = Clock::now();
-                const EgoSnapshot& e = expert[k].ego;
-                const auto& d = offsets[i];
-                const core::Pose2 start = core::LocalToGlobal(e.rear_axle, {d[0], d[1], d[2]});
-                world->SetEgoExternal(start, std::max(0.0, e.vx + d[3]));
-                world->Step();
-                std::vector<Snapshot> timeline = {world->Observe()};
-                const core::Map map =
-                    world->MapNear(EgoCenter(timeline[0].ego), options.map_radius_m);
-                const std::vector<std::string> route = world->EgoRouteRoadblocks();
-                meta.start = {timeline[0].ego.rear_axle.x, timeline[0].ego.rear_axle.y};
-                meta.sim_s += Seconds(t);
-                const SceneSpec spec{follow_token(k, i), core::SceneKind::kSynthetic, false, false};
-                core::Scene plan_scene = PlanningScene(spec, timeline[0], map, route);
-                if (expert_planner) {
-                  // No log here: SUMO's driver drives on from the perturbed start.
-                  FillCenterline(&plan_scene);
-                  plan_scene.pdm_closed = reference.Plan({plan_scene});
-                  t = Clock::now();
-                  world->SetEgoExpert();
-                  for (int s = 1; s <= kHorizon; ++s) {
-                    world->Step();
-                    timeline.push_back(world->Observe());
-                  }
-                  meta.sim_s += Seconds(t);
-                  meta.plan = EgoFuture(timeline, 0);
-                } else {
-                  plan_on(&plan_scene, &meta);
-                  if (options.reactive) roll_out(plan_scene, meta.plan, &timeline, &meta);
-                }
-                core::Scene scene = options.reactive || expert_planner
-                                        ? AssembleScene(spec, timeline, 0, map, route)
-                                        : plan_scene;  // replay: built by the parent
-                scene.route.centerline = plan_scene.route.centerline;
-                scene.pdm_closed = plan_scene.pdm_closed;
-                write_result(out, scene, meta);
-              });
-            }
-          }
-        }
-
-        // Collect: stage 1.
-        auto collect = [&](const fs::path& out) {
-          Planned p;
-          const Meta meta = ReadMeta(out / "meta.txt");
-          p.scene = core::ReadScene((out / "scene.json").string());
-          p.plan = meta.plan;
-          p.failed = meta.failed;
-          p.failure = meta.failure;
-          result.sim_s += meta.sim_s;
-          result.planner_s += meta.planner_s;
-          result.metrics_s += meta.metrics_s;
-          result.render_s += meta.render_s;
-          return std::make_pair(p, meta);
-        };
-        auto stage_one = [&](int f, const std::string& token) {
-          const SceneSpec spec{token, core::SceneKind::kOriginal, true, true};
-          core::Scene log_scene = AssembleScene(spec, expert, f, maps[f], routes[f]);
-          Planned p;
-          if (options.reactive && !expert_planner) {
-            p = collect(dir / (f == kPrev ? "b" : "a")).first;
-          } else {
-            // Log replay, or the expert whose own drive is the reactive rollout.
-            Meta meta;
-            plan_on(&log_scene, &meta);
-            result.planner_s += meta.planner_s;
-            result.metrics_s += meta.metrics_s;
-            result.render_s += meta.render_s;
-            p.scene = log_scene;
-            p.plan = meta.plan;
-            p.failed = meta.failed;
-            p.failure = meta.failure;
-            SetCandidate(&p.scene, p.plan);
-          }
-          p.scene.human = EgoFuture(expert, f);
-          p.log_scene = log_scene;
-          p.log_scene->route.centerline = p.scene.route.centerline;
-          p.log_scene->pdm_closed = p.scene.pdm_closed;
-          return p;
-        };
-        Planned b = stage_one(kPrev, b_token);
-        Planned a = stage_one(kNow, a_token);
-
-        // Stage 2.
-        struct FollowUp {
-          Planned planned;
-          core::Vec2 start;
-        };
-        auto follow_up = [&](int g, int i) {
-          auto [p, meta] = collect(follow_dir(g, i));
-          if (!options.reactive && !expert_planner) {
-            // Log replay: traffic as in the expert run after the placement step.
-            const SceneSpec spec{follow_token(g, i), core::SceneKind::kSynthetic, false, false};
-            core::Scene replay =
-                AssembleScene(spec, expert, g + 1, p.scene.map, p.scene.route.roadblocks);
-            replay.ego = p.scene.ego;
-            replay.route = p.scene.route;
-            replay.pdm_closed = p.scene.pdm_closed;
-            SetCandidate(&replay, p.plan);
-            p.scene = std::move(replay);
-          }
-          return FollowUp{p, meta.start};
-        };
-        std::vector<FollowUp> fnow, fprev;
-        for (int i = 0; i < scenario.followups; ++i) {
-          fprev.push_back(follow_up(kFollowPrev, i));
-          fnow.push_back(follow_up(kFollowNow, i));
-        }
-        // Scores, with EC from each pair.
-        auto t_metrics = Clock::now();
-        metrics::ScoreOptions raw_options = score_options;
-        raw_options.human_filter = false;
-        auto filter = [&](const Planned& p, metrics::MetricScores* s) {
-          if (!options.human_filter || !p.log_scene) return;
-          const metrics::SceneScores hs = metrics::ScoreScene(*p.log_scene, score_options);
-          if (hs.human) *s = metrics::ApplyHumanFilter(*s, *hs.human, score_options.config.weights);
-        };
-        auto score_pair = [&](const Planned& now, const Planned& prev, metrics::MetricScores* s_now,
-                              metrics::MetricScores* s_prev) {
-          const auto& w = score_options.config.weights;
-          if (now.failed || prev.failed) {
-            // No EC without both plans; a failed plan scores 0.
-            *s_now =
-                now.failed ? Failed() : metrics::ScoreScene(now.scene, raw_options).candidates[0];
-            *s_prev =
-                prev.failed ? Failed() : metrics::ScoreScene(prev.scene, raw_options).candidates[0];
-            s_now->ec = s_prev->ec = 0.0;
-            if (!now.failed) {
-              s_now->epdms = metrics::CombineEpdms(*s_now, w);
-              filter(now, s_now);
-            }
-            if (!prev.failed) {
-              s_prev->epdms = metrics::CombineEpdms(*s_prev, w);
-              filter(prev, s_prev);
-            }
-            return;
-          }
-          *s_now = metrics::ScoreScene(now.scene, raw_options, &prev.scene).candidates[0];
-          *s_prev = metrics::ScoreScene(prev.scene, raw_options).candidates[0];
-          s_prev->ec = s_now->ec;  // both frames of the pair get that EC
-          s_prev->epdms = metrics::CombineEpdms(*s_prev, w);
-          filter(now, s_now);
-          filter(prev, s_prev);
-        };
-        metrics::TwoStageGroup& group = result.group;
-        group.token = a_token;
-        score_pair(a, b, &group.now, &group.previous);
-        group.now_endpoint = a.failed ? core::Vec2{NAN, NAN} : PlannedEndpoint(a.scene, a.plan);
-        group.previous_endpoint =
-            b.failed ? core::Vec2{NAN, NAN} : PlannedEndpoint(b.scene, b.plan);
-        for (int i = 0; i < scenario.followups; ++i) {
-          metrics::StageTwoScene sn, sp;
-          sn.token = fnow[i].planned.scene.token;
-          sp.token = fprev[i].planned.scene.token;
-          sn.start_position = fnow[i].start;
-          sp.start_position = fprev[i].start;
-          score_pair(fnow[i].planned, fprev[i].planned, &sn.scores, &sp.scores);
-          group.followups_now.push_back(sn);
-          group.followups_previous.push_back(sp);
-        }
-        const metrics::TwoStageResult agg = metrics::AggregateTwoStage({group});
-        result.metrics_s += Seconds(t_metrics);
-
-        auto row = [&](const Planned& p, const metrics::MetricScores& s, int stage, double weight) {
-          SceneRow r;
-          r.token = p.scene.token;
-          r.scenario = scenario.name;
-          r.stage = stage;
-          r.group = a_token;
-          r.weight = weight;
-          r.scores = s;
-          r.planner_failure = p.failed;
-          r.failure = p.failure;
-          return r;
-        };
-        result.rows.push_back(row(b, group.previous, 1, 1.0));
-        result.rows.push_back(row(a, group.now, 1, 1.0));
-        for (int i = 0; i < scenario.followups; ++i) {
-          result.rows.push_back(row(fprev[i].planned, group.followups_previous[i].scores, 2,
-                                    agg.groups[0].weights_previous[i]));
-          result.rows.push_back(
-              row(fnow[i].planned, group.followups_now[i].scores, 2, agg.groups[0].weights_now[i]));
-        }
-      },
-      &result.harness_failure, &result.error);
+  AsHarnessFailure([&] { TwoStageRun(scenario, planner, options, dir, &result).Run(open_world); },
+                   &result.harness_failure, &result.error);
   std::error_code ec;
   fs::remove_all(dir, ec);
   return result;

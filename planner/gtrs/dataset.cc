@@ -8,9 +8,9 @@
 
 #include "core/error.h"
 #include "core/files.h"
+#include "core/json_reader.h"
 #include "core/png.h"
 #include "core/sha256.h"
-#include "core/json_reader.h"
 
 namespace gtrs::planner {
 

@@ -115,7 +115,8 @@ TrainRunConfig ReadTrainConfig(const std::string& path) {
       std::vector<std::string> keys;
       for (const LossWeightField& f : kLossWeightFields) keys.push_back(f.key);
       w->OnlyKeys(keys);
-      for (const LossWeightField& f : kLossWeightFields) w->Read(f.key, &(c.train.weights.*f.field));
+      for (const LossWeightField& f : kLossWeightFields)
+        w->Read(f.key, &(c.train.weights.*f.field));
     }
   }
   core::Require(c.batch_frames >= 1, path, "train.batch_frames must be at least 1");

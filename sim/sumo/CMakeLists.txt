@@ -19,6 +19,9 @@ add_library(gtrs_sim_sumo
   network.cc
   state_file.cc
   sumo_world.cc
+  sumo_world_ego.cc
+  sumo_world_observe.cc
+  sumo_world_state.cc
 )
 add_library(gtrs::sim_sumo ALIAS gtrs_sim_sumo)
 target_link_libraries(gtrs_sim_sumo PUBLIC gtrs_world gtrs_scenario_model gtrs_core PRIVATE ${GTRS_SUMO_TARGET})

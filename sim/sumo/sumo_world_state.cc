@@ -1,0 +1,144 @@
+#include "sim/sumo/sumo_world_impl.h"
+
+namespace gtrs::sim::internal {
+
+void SumoWorld::ProbeRngBase(const std::map<std::string, long long>& loaded) {
+  sumo::Simulation::saveState(probe_path_);
+  const std::map<std::string, long long> now = ReadRngCounts(ReadTextFile(probe_path_));
+  std::error_code ec;
+  std::filesystem::remove(probe_path_, ec);
+  rng_base_.clear();
+  for (const auto& [name, count] : now) {
+    const auto it = loaded.find(name);
+    rng_base_[name] = count - (it == loaded.end() ? 0 : it->second);
+  }
+}
+
+std::string SumoWorld::ScenarioKey() const {
+  // FNV-1a over what makes the run: names of the files (not their folders,
+  // so that a suite can move), seed, t0 and the ego.
+  std::string text =
+      scenario_.name + "|" + std::filesystem::path(scenario_.net_file).filename().string();
+  for (const std::string& f : scenario_.route_files)
+    text += "|r:" + std::filesystem::path(f).filename().string();
+  for (const std::string& f : scenario_.additional_files)
+    text += "|a:" + std::filesystem::path(f).filename().string();
+  const scenarios::EgoSpec& e = scenario_.ego;
+  text += "|" + std::to_string(scenario_.seed) + "|" + Num(scenario_.t0_s) + "|" + e.vehicle_id +
+          "|" + Join(e.route, ",") + "|" + Num(e.depart_s) + "|" + std::to_string(e.depart_lane) +
+          "|" + Num(e.depart_pos_m) + "|" + Num(e.depart_speed_mps);
+  uint64_t h = 1469598103934665603ull;
+  for (const unsigned char c : text) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  char buf[20];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+void SumoWorld::SaveState(const std::string& path) {
+  if (path.ends_with(".gz"))
+    throw core::ProgrammerError("SaveState: state files are plain XML; '" + path + "' ends in .gz");
+  RequireRunning();
+  Guard("SaveState('" + path + "')", [&] {
+    if (EgoPresent()) {
+      sumo::Vehicle::setParameter(ego_id_, kParamType, sumo::Vehicle::getTypeID(ego_id_));
+      sumo::Vehicle::setParameter(ego_id_, kParamControl, external_ ? "external" : "expert");
+      sumo::Vehicle::setParameter(ego_id_, kParamSpeed, Num(commanded_speed_mps_));
+      sumo::Vehicle::setParameter(ego_id_, kParamPending,
+                                  pending_ ? Num(pending_->x) + " " + Num(pending_->y) + " " +
+                                                 Num(pending_->angle_deg) + " " +
+                                                 Num(pending_->speed_mps)
+                                           : "");
+      SumoPose pose;
+      if (pose_override_) {
+        pose = *pose_override_;
+      } else {
+        const sumo::TraCIPosition p = sumo::Vehicle::getPosition(ego_id_);
+        pose = {p.x, p.y, sumo::Vehicle::getAngle(ego_id_)};
+      }
+      sumo::Vehicle::setParameter(ego_id_, kParamPose,
+                                  Num(pose.x) + " " + Num(pose.y) + " " + Num(pose.angle_deg));
+    }
+    sumo::Simulation::saveState(path);
+    if (!std::filesystem::is_regular_file(path))
+      throw SimulatorError("SUMO (" + scenario_.name + "): SaveState wrote no file '" + path + "'" +
+                           LogTail());
+    // Counts relative to this world's start: right for a fresh SUMO. Then
+    // the replay log, which LoadState prefers (exact).
+    WriteTextFile(path, SubtractRngCounts(ReadTextFile(path), rng_base_) +
+                            (replay_valid_ ? FormatReplayLog({ScenarioKey(), replay_}) : ""));
+  });
+}
+
+void SumoWorld::LoadState(const std::string& path) {
+  RequireRunning();
+  if (!std::filesystem::is_regular_file(path))
+    throw SimulatorError("SUMO (" + scenario_.name + "): LoadState: no state file '" + path + "'");
+  const std::string where = "LoadState('" + path + "')";
+  const std::optional<ReplayLog> log =
+      Guard(where, [&] { return ParseReplayLog(ReadTextFile(path)); });
+  if (!log) {
+    LoadSumoSnapshot(path);
+    return;
+  }
+  if (log->scenario_key != ScenarioKey())
+    throw SimulatorError("SUMO (" + scenario_.name + "): " + where +
+                         ": the state was saved by another scenario (or other seed, t0 or ego)");
+  Replay(log->entries);
+}
+
+void SumoWorld::Replay(const std::vector<ReplayEntry>& entries) {
+  Guard("LoadState (replay)", [&] {
+    running_ = false;
+    sumo::Simulation::close();
+  });
+  external_ = false;
+  pending_.reset();
+  pose_override_.reset();
+  commanded_speed_mps_ = 0.0;
+  ego_front_length_m_ = kEgoFrontLengthM;
+  replay_.clear();
+  replay_valid_ = true;
+  // The same calls on a freshly started SUMO give the same world, bit for
+  // bit (SUMO is deterministic for a seed, also across restarts).
+  Boot(false);
+  for (const ReplayEntry& e : entries) {
+    switch (e.kind) {
+      case 'S':
+        for (long long k = 0; k < e.steps; ++k) Step();
+        break;
+      case 'X':
+        SetEgoExternal({e.x, e.y, e.heading}, e.speed_mps);
+        break;
+      default:
+        SetEgoExpert();
+        break;
+    }
+  }
+}
+
+void SumoWorld::LoadSumoSnapshot(const std::string& path) {
+  // SUMO 1.15's in-process loadState restores a random number generator by
+  // drawing the saved count of numbers from its *current* state, so the
+  // run after it differs from the saved one. A fresh start that loads the
+  // state (--load-state) draws from freshly seeded generators.
+  const std::string where = "LoadState('" + path + "')";
+  const std::map<std::string, long long> counts =
+      Guard(where, [&] { return ReadRngCounts(ReadTextFile(path)); });
+  Guard(where, [&] {
+    running_ = false;
+    sumo::Simulation::close();
+  });
+  StartSumo(path);
+  Guard(where, [&] {
+    ProbeRngBase(counts);
+    RestoreEgoControl();
+  });
+  // What led here is unknown: later saves are bare snapshots.
+  replay_.clear();
+  replay_valid_ = false;
+}
+
+}  // namespace gtrs::sim::internal
