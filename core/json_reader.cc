@@ -137,6 +137,42 @@ void JsonField::OnlyKeys(const std::vector<std::string>& allowed) const {
   }
 }
 
+void JsonField::ExpectShapeOf(const json& reference) const {
+  switch (reference.type()) {
+    case json::value_t::object: {
+      std::vector<std::string> keys;
+      for (auto it = reference.begin(); it != reference.end(); ++it) keys.push_back(it.key());
+      OnlyKeys(keys);
+      for (auto it = value_->begin(); it != value_->end(); ++it)
+        Child(it.key(), *it).ExpectShapeOf(reference.at(it.key()));
+      break;
+    }
+    case json::value_t::array: {
+      const std::vector<JsonField> items = Array();
+      if (!reference.empty())
+        for (const JsonField& item : items) item.ExpectShapeOf(reference.front());
+      break;
+    }
+    case json::value_t::number_unsigned:
+      if (Int64() < 0) Fail("must not be negative");
+      break;
+    case json::value_t::number_integer:
+      Int64();
+      break;
+    case json::value_t::number_float:
+      Number();
+      break;
+    case json::value_t::boolean:
+      Bool();
+      break;
+    case json::value_t::string:
+      String();
+      break;
+    default:
+      break;
+  }
+}
+
 double JsonField::Number() const {
   if (!value_->is_number()) Fail("expected a number, got " + JsonTypeName(*value_));
   const double v = value_->get<double>();

@@ -47,26 +47,17 @@ class JsonField {
   std::vector<JsonField> Array() const;
   // Refuses keys outside `allowed` ("unknown field"; they are usually typos).
   void OnlyKeys(const std::vector<std::string>& allowed) const;
+  // Checks this value against `reference` (a struct's defaults, written by its
+  // to_json): objects may have only the reference's keys, each value the
+  // reference's kind (integer, number, boolean, string, array, object);
+  // absent keys are fine. Then reference.merge_patch(value) fills defaults in.
+  void ExpectShapeOf(const nlohmann::json& reference) const;
 
   double Number() const;  // finite
   int Int() const;
   int64_t Int64() const;
   std::string String() const;
   bool Bool() const;
-  // Any type nlohmann converts to (configs' plain fields); a mismatch is "wrong type".
-  template <typename T>
-  T As() const {
-    try {
-      return value_->get<T>();
-    } catch (const nlohmann::json::exception&) {
-      Fail("wrong type: " + value_->dump());
-    }
-  }
-  // Sets *out from `key` when present.
-  template <typename T>
-  void Read(const std::string& key, T* out) const {
-    if (auto f = Optional(key)) *out = f->As<T>();
-  }
 
  private:
   JsonField Child(const std::string& key, const nlohmann::json& v) const;

@@ -23,36 +23,6 @@ torch::nn::Sequential Mlp(const std::vector<int64_t>& sizes) {
   return s;
 }
 
-nlohmann::json ConfigJson(const ScorerConfig& c) {
-  return {{"image_width", c.image_width},
-          {"image_height", c.image_height},
-          {"cnn_channels", c.cnn_channels},
-          {"d_model", c.d_model},
-          {"heads", c.heads},
-          {"ffn", c.ffn},
-          {"decoder_layers", c.decoder_layers},
-          {"tokenizer_hidden", c.tokenizer_hidden},
-          {"head_hidden", c.head_hidden},
-          {"hc_head", c.hc_head},
-          {"seed", c.seed}};
-}
-
-ScorerConfig ConfigFrom(const nlohmann::json& j) {
-  ScorerConfig c;
-  c.image_width = j.at("image_width");
-  c.image_height = j.at("image_height");
-  c.cnn_channels = j.at("cnn_channels").get<std::vector<int>>();
-  c.d_model = j.at("d_model");
-  c.heads = j.at("heads");
-  c.ffn = j.at("ffn");
-  c.decoder_layers = j.at("decoder_layers");
-  c.tokenizer_hidden = j.at("tokenizer_hidden");
-  c.head_hidden = j.at("head_hidden");
-  c.hc_head = j.at("hc_head");
-  c.seed = j.at("seed");
-  return c;
-}
-
 void CheckConfig(const ScorerConfig& c) {
   core::Require(c.image_width >= 16 && c.image_height >= 16, "scorer config",
                 "image must be at least 16 x 16");
@@ -251,7 +221,7 @@ void Scorer::Save(const std::string& path) const {
   core::Require(!impl_->script, path, "a TorchScript scorer is saved by PyTorch, not here");
   torch::serialize::OutputArchive archive;
   impl_->net->save(archive);
-  archive.write("gtrs_scorer_config", c10::IValue(ConfigJson(impl_->config).dump()));
+  archive.write("gtrs_scorer_config", c10::IValue(nlohmann::json(impl_->config).dump()));
   try {
     archive.save_to(path);
   } catch (const c10::Error& e) {
@@ -273,7 +243,7 @@ Scorer Scorer::Load(const std::string& path) {
                 "checkpoint has no scorer config");
   ScorerConfig config;
   try {
-    config = ConfigFrom(nlohmann::json::parse(config_text.toStringRef()));
+    config = nlohmann::json::parse(config_text.toStringRef()).get<ScorerConfig>();
   } catch (const nlohmann::json::exception& e) {
     throw core::InputError(path, std::string("bad scorer config in the checkpoint: ") + e.what());
   }

@@ -16,6 +16,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -48,6 +49,11 @@ struct ScorerConfig {
   uint64_t seed = 0;     // weight initialisation
   bool operator==(const ScorerConfig&) const = default;
 };
+// JSON with every field by its name (absent fields keep their defaults):
+// training configs, checkpoint manifests and the weights archive.
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ScorerConfig, image_width, image_height,
+                                                cnn_channels, d_model, heads, ffn, decoder_layers,
+                                                tokenizer_hidden, head_hidden, hc_head, seed)
 
 // One scene's inputs: the front image as float CHW in [0, 1]
 // (core::ToChwFloat), the status, and N candidates of 40 poses (x, y,

@@ -26,36 +26,17 @@ namespace fs = std::filesystem;
 using json = nlohmann::ordered_json;
 constexpr const char* kCheckpointFormat = "gtrs-scorer-checkpoint/1";
 
-json ToJson(const TrainRunConfig& c) {
-  const ScorerConfig& s = c.scorer;
-  const TrainConfig& t = c.train;
-  const LossWeights& w = t.weights;
-  json j;
-  j["dataset"] = c.dataset_dir;
-  j["vocab"] = c.vocab_path;
-  j["out"] = c.out_dir;
-  j["scorer"] = {{"image_width", s.image_width},
-                 {"image_height", s.image_height},
-                 {"cnn_channels", s.cnn_channels},
-                 {"d_model", s.d_model},
-                 {"heads", s.heads},
-                 {"ffn", s.ffn},
-                 {"decoder_layers", s.decoder_layers},
-                 {"tokenizer_hidden", s.tokenizer_hidden},
-                 {"head_hidden", s.head_hidden},
-                 {"hc_head", s.hc_head},
-                 {"seed", s.seed}};
-  j["train"] = {{"learning_rate", t.learning_rate},
-                {"weight_decay", t.weight_decay},
-                {"keep_fraction", t.keep_fraction},
-                {"candidate_block", t.candidate_block},
-                {"seed", t.seed},
-                {"threads", t.threads},
-                {"batch_frames", c.batch_frames},
-                {"epochs", c.epochs},
-                {"rotated_views", c.rotated_views},
-                {"loss_weights", nlohmann::ordered_json::object()}};
-  for (const LossWeightField& f : kLossWeightFields) j["train"]["loss_weights"][f.key] = w.*f.field;
+// The config as a checkpoint records it: the scorer's and the training's
+// fields by name, with the run's own under "train".
+nlohmann::json ToJson(const TrainRunConfig& c) {
+  nlohmann::json j = {{"dataset", c.dataset_dir},
+                      {"vocab", c.vocab_path},
+                      {"out", c.out_dir},
+                      {"scorer", c.scorer},
+                      {"train", c.train}};
+  j["train"]["batch_frames"] = c.batch_frames;
+  j["train"]["epochs"] = c.epochs;
+  j["train"]["rotated_views"] = c.rotated_views;
   return j;
 }
 
@@ -73,52 +54,26 @@ std::vector<size_t> EpochOrder(size_t n, uint64_t seed, int64_t epoch) {
 
 TrainRunConfig ReadTrainConfig(const std::string& path) {
   const nlohmann::json doc = core::ReadJsonFile(path, "training config");
-  const core::JsonField j(doc, path);
+  const core::JsonField given(doc, path);
+  // Every field is checked against the defaults' shape, then filled in.
+  nlohmann::json j = ToJson(TrainRunConfig{});
+  given.ExpectShapeOf(j);
+  for (const char* k : {"dataset", "vocab", "out"}) given[k];  // required
+  j.merge_patch(doc);
   TrainRunConfig c;
-  j.OnlyKeys({"dataset", "vocab", "out", "scorer", "train"});
   const fs::path base = fs::path(path).parent_path();
   auto resolve = [&](const std::string& key) {
-    const std::string p = j[key].String();
+    const std::string p = j[key].get<std::string>();
     return fs::path(p).is_absolute() ? p : (base / p).lexically_normal().string();
   };
   c.dataset_dir = resolve("dataset");
   c.vocab_path = resolve("vocab");
   c.out_dir = resolve("out");
-  if (auto s = j.Optional("scorer")) {
-    s->OnlyKeys({"image_width", "image_height", "cnn_channels", "d_model", "heads", "ffn",
-                 "decoder_layers", "tokenizer_hidden", "head_hidden", "hc_head", "seed"});
-    s->Read("image_width", &c.scorer.image_width);
-    s->Read("image_height", &c.scorer.image_height);
-    s->Read("cnn_channels", &c.scorer.cnn_channels);
-    s->Read("d_model", &c.scorer.d_model);
-    s->Read("heads", &c.scorer.heads);
-    s->Read("ffn", &c.scorer.ffn);
-    s->Read("decoder_layers", &c.scorer.decoder_layers);
-    s->Read("tokenizer_hidden", &c.scorer.tokenizer_hidden);
-    s->Read("head_hidden", &c.scorer.head_hidden);
-    s->Read("hc_head", &c.scorer.hc_head);
-    s->Read("seed", &c.scorer.seed);
-  }
-  if (auto t = j.Optional("train")) {
-    t->OnlyKeys({"learning_rate", "weight_decay", "keep_fraction", "candidate_block", "seed",
-                 "threads", "batch_frames", "epochs", "rotated_views", "loss_weights"});
-    t->Read("learning_rate", &c.train.learning_rate);
-    t->Read("weight_decay", &c.train.weight_decay);
-    t->Read("keep_fraction", &c.train.keep_fraction);
-    t->Read("candidate_block", &c.train.candidate_block);
-    t->Read("seed", &c.train.seed);
-    t->Read("threads", &c.train.threads);
-    t->Read("batch_frames", &c.batch_frames);
-    t->Read("epochs", &c.epochs);
-    t->Read("rotated_views", &c.rotated_views);
-    if (auto w = t->Optional("loss_weights")) {
-      std::vector<std::string> keys;
-      for (const LossWeightField& f : kLossWeightFields) keys.push_back(f.key);
-      w->OnlyKeys(keys);
-      for (const LossWeightField& f : kLossWeightFields)
-        w->Read(f.key, &(c.train.weights.*f.field));
-    }
-  }
+  c.scorer = j["scorer"].get<ScorerConfig>();
+  c.train = j["train"].get<TrainConfig>();
+  c.batch_frames = j["train"]["batch_frames"];
+  c.epochs = j["train"]["epochs"];
+  c.rotated_views = j["train"]["rotated_views"];
   core::Require(c.batch_frames >= 1, path, "train.batch_frames must be at least 1");
   core::Require(c.epochs >= 1, path, "train.epochs must be at least 1");
   core::Require(c.train.keep_fraction > 0.0 && c.train.keep_fraction <= 1.0, path,
@@ -150,7 +105,7 @@ TrainSummary RunTraining(const TrainRunConfig& config, std::ostream& progress, b
   fs::create_directories(out);
   const fs::path weights = out / "checkpoint.pt", state = out / "optimizer.pt",
                  info = out / "checkpoint.json", log = out / "loss.csv";
-  const json config_json = ToJson(config);
+  const nlohmann::json config_json = ToJson(config);
   // A checkpoint in the folder: continue it, if it is this run's.
   const bool resume = fs::exists(info);
   if (resume) {

@@ -43,7 +43,7 @@ Tensors ToTensors(const TrainBatch& b, const ScorerConfig& c) {
 
 std::pair<torch::Tensor, StepLosses> Losses(ScorerNet& net, const Tensors& t,
                                             const TrainConfig& config, bool hc) {
-  const LossWeights& w = config.weights;
+  const LossWeights& w = config.loss_weights;
   const torch::Tensor memory = net->encode(t.images);
   const torch::Tensor logits =
       ScoreInBlocks(t.candidates.size(1), config.candidate_block, [&](const torch::Tensor& index) {

@@ -47,6 +47,14 @@ inline constexpr std::array<LossWeightField, 10> kLossWeightFields = {{
 }};
 static_assert(kLossWeightFields.size() == kNumMetrics + 2,
               "one weight per scorer head, then imitation's two");
+// JSON by the keys above; absent keys keep their defaults.
+inline void to_json(nlohmann::json& j, const LossWeights& w) {
+  j = nlohmann::json::object();
+  for (const LossWeightField& f : kLossWeightFields) j[f.key] = w.*f.field;
+}
+inline void from_json(const nlohmann::json& j, LossWeights& w) {
+  for (const LossWeightField& f : kLossWeightFields) w.*f.field = j.value(f.key, w.*f.field);
+}
 
 struct TrainConfig {
   double learning_rate = 1e-3;
@@ -58,8 +66,11 @@ struct TrainConfig {
   int candidate_block = 0;
   uint64_t seed = 0;
   int threads = 2;
-  LossWeights weights;
+  LossWeights loss_weights;
 };
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(TrainConfig, learning_rate, weight_decay,
+                                                keep_fraction, candidate_block, seed, threads,
+                                                loss_weights)
 
 // B frames over one candidate set: images B x 3 x H x W (float CHW in
 // [0, 1]), status B x 8 (StatusVector), candidates N x 120, labels

@@ -211,7 +211,7 @@ TEST_F(TrainRunTest, TrainsWithCandidateBlocksAndThePlannerScoresAlike) {
   EXPECT_EQ(GtrsDensePlanner(o).candidate_block(), 8);
   const std::string bad = Config("bad", 1, R"(, "candidate_block": "big")");
   testing::ExpectInputError([&] { ReadTrainConfig(bad); }, bad + ": train.candidate_block",
-                            {"wrong type"});
+                            {"expected an integer, got a string"});
   const std::string negative = Config("negative", 1, R"(, "candidate_block": -4)");
   testing::ExpectInputError([&] { ReadTrainConfig(negative); }, negative,
                             {"train.candidate_block", "or a size"});
