@@ -8,6 +8,7 @@ add_library(gtrs_bench
   revision.cc
   planners.cc
   run_command.cc
+  worker_json.cc
   workers.cc
   score_command.cc
   train_command.cc

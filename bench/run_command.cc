@@ -18,6 +18,7 @@
 #include "bench/revision.h"
 #include "bench/score_command.h"
 #include "bench/tables.h"
+#include "bench/worker_json.h"
 #include "bench/workers.h"
 #include "core/error.h"
 #include "metrics/two_stage.h"
@@ -78,199 +79,6 @@ render::SensorOptions SensorOptionsFor(const ViewArgs& args, const scenarios::Su
 }
 
 namespace {
-
-// Scores in the JSON that a worker process sends home (null for an absent
-// EC); WorkerScoresFrom reads them back.
-ordered_json WorkerScoresJson(const metrics::MetricScores& m) {
-  ordered_json j;
-  for (const metrics::MetricInfo& info : metrics::kMetrics) {
-    const std::optional<double> v = metrics::Get(m, info.metric);
-    j[info.key] = v ? ordered_json(*v) : ordered_json(nullptr);
-  }
-  return j;
-}
-
-metrics::MetricScores WorkerScoresFrom(const nlohmann::json& j) {
-  metrics::MetricScores m;
-  for (const metrics::MetricInfo& info : metrics::kMetrics) {
-    const nlohmann::json& v = j.at(info.key);
-    metrics::Set(m, info.metric,
-                 v.is_null() ? std::nullopt : std::optional<double>(v.get<double>()));
-  }
-  return m;
-}
-
-ordered_json Vec(core::Vec2 v) {
-  // NaN (a failed plan's endpoint) is not JSON: null.
-  if (!std::isfinite(v.x) || !std::isfinite(v.y)) return nullptr;
-  return ordered_json::array({v.x, v.y});
-}
-core::Vec2 VecFrom(const nlohmann::json& j) {
-  if (j.is_null()) return {NAN, NAN};
-  return {j[0].get<double>(), j[1].get<double>()};
-}
-
-ordered_json RowsJson(const std::vector<sim::SceneRow>& rows) {
-  ordered_json a = ordered_json::array();
-  for (const sim::SceneRow& row : rows)
-    a.push_back({{"token", row.token},
-                 {"scenario", row.scenario},
-                 {"stage", row.stage},
-                 {"group", row.group},
-                 {"weight", row.weight},
-                 {"scores", WorkerScoresJson(row.scores)},
-                 {"planner_failure", row.planner_failure},
-                 {"failure", row.failure}});
-  return a;
-}
-
-std::vector<sim::SceneRow> RowsFrom(const nlohmann::json& a) {
-  std::vector<sim::SceneRow> rows;
-  for (const auto& row : a) {
-    sim::SceneRow s;
-    s.token = row["token"];
-    s.scenario = row["scenario"];
-    s.stage = row["stage"];
-    s.group = row["group"];
-    s.weight = row["weight"];
-    s.scores = WorkerScoresFrom(row["scores"]);
-    s.planner_failure = row["planner_failure"];
-    s.failure = row["failure"];
-    rows.push_back(std::move(s));
-  }
-  return rows;
-}
-
-// nuPlan's closed-loop score of a drive, every part named as nuPlan names
-// its metrics; one table serves JSON both ways and the suite mean.
-constexpr std::pair<const char*, double metrics::ClsScores::*> kClsFields[] = {
-    {"no_ego_at_fault_collisions", &metrics::ClsScores::no_at_fault_collisions},
-    {"drivable_area_compliance", &metrics::ClsScores::drivable_area_compliance},
-    {"driving_direction_compliance", &metrics::ClsScores::driving_direction_compliance},
-    {"ego_is_making_progress", &metrics::ClsScores::making_progress},
-    {"time_to_collision_within_bound", &metrics::ClsScores::ttc_within_bound},
-    {"speed_limit_compliance", &metrics::ClsScores::speed_limit_compliance},
-    {"ego_progress_along_expert_route", &metrics::ClsScores::progress_along_expert_route},
-    {"ego_is_comfortable", &metrics::ClsScores::comfortable},
-    {"score", &metrics::ClsScores::score},
-};
-
-ordered_json ClsJson(const metrics::ClsScores& c) {
-  ordered_json j = ordered_json::object();
-  for (const auto& [key, field] : kClsFields) j[key] = c.*field;
-  return j;
-}
-
-metrics::ClsScores ClsFromJson(const nlohmann::json& j) {
-  metrics::ClsScores c;
-  for (const auto& [key, field] : kClsFields) c.*field = j.at(key).get<double>();
-  return c;
-}
-
-std::string ClosedLoopToJson(const sim::ClosedLoopResult& r) {
-  const sim::DrivenOutcome& o = r.outcome;
-  ordered_json j = {{"scenario", r.scenario},
-                    {"harness_failure", r.harness_failure},
-                    {"error", r.error},
-                    {"rows", RowsJson(r.rows)},
-                    {"outcome",
-                     {{"at_fault_collision_windows", o.at_fault_collision_windows},
-                      {"off_road_s", o.off_road_s},
-                      {"red_light_windows", o.red_light_windows},
-                      {"progress_m", o.progress_m},
-                      {"expert_progress_m", o.expert_progress_m},
-                      {"route_completion", o.route_completion},
-                      {"cls", ClsJson(o.cls)}}},
-                    {"timing",
-                     {{"simulated_s", r.simulated_s},
-                      {"wall_s", r.wall_s},
-                      {"sim_s", r.sim_s},
-                      {"planner_s", r.planner_s},
-                      {"metrics_s", r.metrics_s},
-                      {"render_s", r.render_s}}}};
-  return j.dump();
-}
-
-sim::ClosedLoopResult ClosedLoopFromJson(const std::string& text) {
-  const nlohmann::json j = nlohmann::json::parse(text);
-  sim::ClosedLoopResult r;
-  r.scenario = j["scenario"];
-  r.harness_failure = j["harness_failure"];
-  r.error = j["error"];
-  r.rows = RowsFrom(j["rows"]);
-  const auto& o = j["outcome"];
-  r.outcome = {o["at_fault_collision_windows"],
-               o["off_road_s"],
-               o["red_light_windows"],
-               o["progress_m"],
-               o["expert_progress_m"],
-               o["route_completion"],
-               ClsFromJson(o["cls"])};
-  const auto& t = j["timing"];
-  r.simulated_s = t["simulated_s"];
-  r.wall_s = t["wall_s"];
-  r.sim_s = t["sim_s"];
-  r.planner_s = t["planner_s"];
-  r.metrics_s = t["metrics_s"];
-  r.render_s = t["render_s"];
-  return r;
-}
-
-// Worker -> parent: a scenario result, losslessly.
-std::string ResultToJson(const sim::ScenarioResult& r) {
-  ordered_json j;
-  j["scenario"] = r.scenario;
-  j["harness_failure"] = r.harness_failure;
-  j["error"] = r.error;
-  j["timing"] = {{"sim_s", r.sim_s},
-                 {"planner_s", r.planner_s},
-                 {"metrics_s", r.metrics_s},
-                 {"render_s", r.render_s}};
-  j["rows"] = RowsJson(r.rows);
-  const metrics::TwoStageGroup& g = r.group;
-  auto followups = [](const std::vector<metrics::StageTwoScene>& v) {
-    ordered_json a = ordered_json::array();
-    for (const metrics::StageTwoScene& s : v)
-      a.push_back(
-          {{"token", s.token}, {"scores", WorkerScoresJson(s.scores)}, {"start", Vec(s.start_position)}});
-    return a;
-  };
-  j["group"] = {{"token", g.token},
-                {"now", WorkerScoresJson(g.now)},
-                {"previous", WorkerScoresJson(g.previous)},
-                {"now_endpoint", Vec(g.now_endpoint)},
-                {"previous_endpoint", Vec(g.previous_endpoint)},
-                {"followups_now", followups(g.followups_now)},
-                {"followups_previous", followups(g.followups_previous)}};
-  return j.dump();
-}
-
-sim::ScenarioResult ResultFromJson(const std::string& text) {
-  const nlohmann::json j = nlohmann::json::parse(text);
-  sim::ScenarioResult r;
-  r.scenario = j["scenario"];
-  r.harness_failure = j["harness_failure"];
-  r.error = j["error"];
-  r.sim_s = j["timing"]["sim_s"];
-  r.planner_s = j["timing"]["planner_s"];
-  r.metrics_s = j["timing"]["metrics_s"];
-  r.render_s = j["timing"]["render_s"];
-  r.rows = RowsFrom(j["rows"]);
-  const auto& g = j["group"];
-  r.group.token = g["token"];
-  r.group.now = WorkerScoresFrom(g["now"]);
-  r.group.previous = WorkerScoresFrom(g["previous"]);
-  r.group.now_endpoint = VecFrom(g["now_endpoint"]);
-  r.group.previous_endpoint = VecFrom(g["previous_endpoint"]);
-  auto followups = [](const nlohmann::json& a) {
-    std::vector<metrics::StageTwoScene> v;
-    for (const auto& s : a) v.push_back({s["token"], WorkerScoresFrom(s["scores"]), VecFrom(s["start"])});
-    return v;
-  };
-  r.group.followups_now = followups(g["followups_now"]);
-  r.group.followups_previous = followups(g["followups_previous"]);
-  return r;
-}
 
 std::vector<metrics::TwoStageGroup> Groups(const std::vector<sim::ScenarioResult>& results) {
   std::vector<metrics::TwoStageGroup> groups;
@@ -546,8 +354,8 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite,
       o.cameras = [&rig](const core::Scene& scene, bool synthetic) {
         return rig->Render(scene, synthetic);
       };
-    return closed ? ClosedLoopToJson(sim::RunClosedLoop(todo[i], factory, *p, o))
-                  : ResultToJson(sim::RunTwoStage(todo[i], factory, *p, o));
+    return closed ? ClosedLoopResultToJson(sim::RunClosedLoop(todo[i], factory, *p, o))
+                  : ScenarioResultToJson(sim::RunTwoStage(todo[i], factory, *p, o));
   };
   std::vector<std::string> crash;
   const std::vector<std::string> texts =
@@ -561,13 +369,13 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite,
   };
   if (!closed) {
     const std::vector<sim::ScenarioResult> results =
-        Collect(todo, texts, crash, ResultFromJson, &totals);
+        Collect(todo, texts, crash, ScenarioResultFromJson, &totals);
     for (const sim::ScenarioResult& r : results) add_rows(r.rows);
     run.summary = SummaryJson(results, suite.name, args.planner);
     out << TableText(results, args.planner);
   } else {
     const std::vector<sim::ClosedLoopResult> results =
-        Collect(todo, texts, crash, ClosedLoopFromJson, &totals);
+        Collect(todo, texts, crash, ClosedLoopResultFromJson, &totals);
     for (const sim::ClosedLoopResult& r : results) add_rows(r.rows);
     metrics::MetricRow mean;
     sim::DrivenOutcome total;

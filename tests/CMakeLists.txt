@@ -32,7 +32,7 @@ gtrs_add_test(gtrs_metrics_tests
 
 gtrs_add_test(gtrs_bench_tests
   SOURCES bench/score_cli_test.cc bench/run_command_test.cc bench/planners_test.cc
-          bench/results/run_folder_test.cc
+          bench/results/run_folder_test.cc bench/worker_json_test.cc
   LIBS gtrs_bench nlohmann_json::nlohmann_json)
 add_dependencies(gtrs_bench_tests gtrs-bench)
 
