@@ -1,4 +1,5 @@
-# The scenario model (scenario.h) alone, header-only: what the simulator
+# The scenario model (scenario.h) and SUMO lane permissions
+# (vehicle_classes.h), header-only: what the simulator
 # side needs of a scenario without the suite reader's JSON and XML.
 add_library(gtrs_scenario_model INTERFACE)
 target_include_directories(gtrs_scenario_model INTERFACE ${GTRS_ROOT})

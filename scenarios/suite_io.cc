@@ -353,13 +353,16 @@ std::vector<std::string> SplitSpaces(const char* text) {
   return out;
 }
 
+// Loads `path` into `doc`; the error for the file when it is not XML.
+std::string LoadXml(const std::string& path, tinyxml2::XMLDocument& doc) {
+  if (doc.LoadFile(path.c_str()) == tinyxml2::XML_SUCCESS) return "";
+  return std::string("not readable XML: ") + doc.ErrorStr();
+}
+
 NetInfo ReadNet(const std::string& path) {
   NetInfo info;
   tinyxml2::XMLDocument doc;
-  if (doc.LoadFile(path.c_str()) != tinyxml2::XML_SUCCESS) {
-    info.error = std::string("not readable XML: ") + doc.ErrorStr();
-    return info;
-  }
+  if (info.error = LoadXml(path, doc); !info.error.empty()) return info;
   const tinyxml2::XMLElement* root = doc.RootElement();
   if (!root || std::string(root->Name()) != "net") {
     info.error = std::string("not a SUMO network (root element <") + (root ? root->Name() : "") +
@@ -402,10 +405,7 @@ void ReadTypeElement(const tinyxml2::XMLElement& vtype, DemandInfo& info) {
 DemandInfo ReadDemand(const std::string& path) {
   DemandInfo info;
   tinyxml2::XMLDocument doc;
-  if (doc.LoadFile(path.c_str()) != tinyxml2::XML_SUCCESS) {
-    info.error = std::string("not readable XML: ") + doc.ErrorStr();
-    return info;
-  }
+  if (info.error = LoadXml(path, doc); !info.error.empty()) return info;
   // SUMO does not look at the root's name (<routes>, <additional>, <add> all
   // occur); only a network given as demand is caught here.
   const tinyxml2::XMLElement* root = doc.RootElement();
