@@ -16,33 +16,27 @@ namespace gtrs::core {
 
 using nlohmann::json;
 
-const char* ObjectTypeName(ObjectType type) {
-  switch (type) {
-    case ObjectType::kVehicle:
-      return "vehicle";
-    case ObjectType::kPedestrian:
-      return "pedestrian";
-    case ObjectType::kBicycle:
-      return "bicycle";
-    case ObjectType::kStatic:
-      return "static";
+namespace {
+
+// Each enum's names in its order: written by *Name, read by ParseName.
+constexpr const char* kObjectTypeNames[] = {"vehicle", "pedestrian", "bicycle", "static"};
+constexpr const char* kLightStateNames[] = {"red", "yellow", "green", "unknown"};
+
+template <typename Enum, size_t N>
+Enum ParseName(const JsonField& node, const char* const (&names)[N], const char* what) {
+  const std::string s = node.String();
+  std::string expected;
+  for (size_t i = 0; i < N; ++i) {
+    if (s == names[i]) return static_cast<Enum>(i);
+    expected += std::string(i == 0 ? "" : i + 1 == N ? " or " : ", ") + names[i];
   }
-  return "?";
+  node.Fail(std::string("unknown ") + what + " '" + s + "' (expected " + expected + ")");
 }
 
-const char* LightStateName(LightState state) {
-  switch (state) {
-    case LightState::kRed:
-      return "red";
-    case LightState::kYellow:
-      return "yellow";
-    case LightState::kGreen:
-      return "green";
-    case LightState::kUnknown:
-      return "unknown";
-  }
-  return "?";
-}
+}  // namespace
+
+const char* ObjectTypeName(ObjectType type) { return kObjectTypeNames[static_cast<int>(type)]; }
+const char* LightStateName(LightState state) { return kLightStateNames[static_cast<int>(state)]; }
 
 Trajectory CandidateSet::Get(int i) const {
   Trajectory t;
@@ -179,21 +173,11 @@ CandidateSet ParseCandidates(const JsonField& node, const std::string& base_dir)
 }
 
 ObjectType ParseObjectType(const JsonField& node) {
-  const std::string s = node.String();
-  if (s == "vehicle") return ObjectType::kVehicle;
-  if (s == "pedestrian") return ObjectType::kPedestrian;
-  if (s == "bicycle") return ObjectType::kBicycle;
-  if (s == "static") return ObjectType::kStatic;
-  node.Fail("unknown object type '" + s + "' (expected vehicle, pedestrian, bicycle or static)");
+  return ParseName<ObjectType>(node, kObjectTypeNames, "object type");
 }
 
 LightState ParseLightState(const JsonField& node) {
-  const std::string s = node.String();
-  if (s == "red") return LightState::kRed;
-  if (s == "yellow") return LightState::kYellow;
-  if (s == "green") return LightState::kGreen;
-  if (s == "unknown") return LightState::kUnknown;
-  node.Fail("unknown light state '" + s + "' (expected red, yellow, green or unknown)");
+  return ParseName<LightState>(node, kLightStateNames, "light state");
 }
 
 double PositiveNumber(const JsonField& node) {

@@ -152,6 +152,8 @@ class SumoWorld final : public World {
   void InsertEgo();
   void RunToT0();
   bool EgoPresent() const;
+  // Where SUMO has the ego, or where it was saved until the Step after a load.
+  SumoPose EgoPose() const;
   void RestoreEgoControl();
 
   scenarios::Scenario scenario_;

@@ -22,6 +22,12 @@ core::LightState LightFromChar(char c) {
 
 }  // namespace
 
+SumoWorld::SumoPose SumoWorld::EgoPose() const {
+  if (pose_override_) return *pose_override_;
+  const sumo::TraCIPosition p = sumo::Vehicle::getPosition(ego_id_);
+  return {p.x, p.y, sumo::Vehicle::getAngle(ego_id_)};
+}
+
 Snapshot SumoWorld::Observe() const {
   RequireRunning();
   return Guard("Observe", [&] {
@@ -30,13 +36,7 @@ Snapshot SumoWorld::Observe() const {
     if (!EgoPresent())
       throw SimulatorError("Observe: the ego '" + ego_id_ + "' is not in the simulation at t=" +
                            Text(s.time_s) + " s (arrived or removed)");
-    SumoPose ego;
-    if (pose_override_) {
-      ego = *pose_override_;
-    } else {
-      const sumo::TraCIPosition p = sumo::Vehicle::getPosition(ego_id_);
-      ego = {p.x, p.y, sumo::Vehicle::getAngle(ego_id_)};
-    }
+    const SumoPose ego = EgoPose();
     const double yaw = NaviDegreesToYaw(ego.angle_deg);
     const Vec2 rear = Behind({ego.x, ego.y}, yaw, ego_front_length_m_);
     s.ego.rear_axle = {rear.x, rear.y, yaw};

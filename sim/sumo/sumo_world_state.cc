@@ -51,13 +51,7 @@ void SumoWorld::SaveState(const std::string& path) {
                                                  Num(pending_->angle_deg) + " " +
                                                  Num(pending_->speed_mps)
                                            : "");
-      SumoPose pose;
-      if (pose_override_) {
-        pose = *pose_override_;
-      } else {
-        const sumo::TraCIPosition p = sumo::Vehicle::getPosition(ego_id_);
-        pose = {p.x, p.y, sumo::Vehicle::getAngle(ego_id_)};
-      }
+      const SumoPose pose = EgoPose();
       sumo::Vehicle::setParameter(ego_id_, kParamPose,
                                   Num(pose.x) + " " + Num(pose.y) + " " + Num(pose.angle_deg));
     }
