@@ -1,6 +1,7 @@
 #include "bench/score_command.h"
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <charconv>
 #include <fstream>
 #include <iostream>
@@ -31,34 +32,57 @@ nlohmann::ordered_json Number(double v) {
 
 }  // namespace
 
-std::string ScoresToJson(const metrics::SceneScores& s) {
+namespace {
+
+nlohmann::ordered_json VersionJson(const metrics::SceneScores& s, metrics::MetricVersion version) {
+  const metrics::MetricVersionInfo& info = metrics::VersionInfo(version);
   nlohmann::ordered_json j;
   j["token"] = s.token;
+  j["metric"] = info.name;
   j["human_filter"] = s.human_filter;
   nlohmann::ordered_json list = nlohmann::ordered_json::array();
   for (size_t i = 0; i < s.candidates.size(); ++i) {
-    const metrics::MetricScores& m = s.candidates[i];
     nlohmann::ordered_json c;
     c["index"] = i;
-    for (const metrics::MetricInfo& info : metrics::kMetrics) {
-      const std::optional<double> v = metrics::Get(m, info.metric);
-      c[info.key] = v ? Number(*v) : nlohmann::ordered_json(nullptr);
+    for (int k = 0; k < info.num_columns; ++k) {
+      const metrics::VersionColumn& col = info.columns[static_cast<size_t>(k)];
+      const std::optional<double> v = metrics::Get(s.candidates[i], col.slot);
+      c[col.key] = v ? Number(*v) : nlohmann::ordered_json(nullptr);
     }
     list.push_back(std::move(c));
   }
   j["candidates"] = std::move(list);
+  return j;
+}
+
+}  // namespace
+
+std::string ScoresToJson(const metrics::SceneScores& s, metrics::MetricVersion version) {
+  return VersionJson(s, version).dump(1) + "\n";
+}
+
+std::string ScoresToJson(const std::vector<metrics::SceneScores>& scores,
+                         const std::vector<metrics::MetricVersion>& versions) {
+  if (scores.size() == 1) return ScoresToJson(scores.front(), versions.front());
+  nlohmann::ordered_json j;
+  j["token"] = scores.front().token;
+  j["versions"] = nlohmann::ordered_json::array();
+  for (size_t k = 0; k < scores.size(); ++k)
+    j["versions"].push_back(VersionJson(scores[k], versions[k]));
   return j.dump(1) + "\n";
 }
 
-std::string ScoresToCsv(const metrics::SceneScores& s) {
+std::string ScoresToCsv(const metrics::SceneScores& s, metrics::MetricVersion version) {
+  const metrics::MetricVersionInfo& info = metrics::VersionInfo(version);
   std::ostringstream os;
   os << "index";
-  for (const metrics::MetricInfo& info : metrics::kMetrics) os << ',' << info.key;
+  for (int k = 0; k < info.num_columns; ++k) os << ',' << info.columns[static_cast<size_t>(k)].key;
   os << '\n';
   for (size_t i = 0; i < s.candidates.size(); ++i) {
     os << i;
-    for (const metrics::MetricInfo& info : metrics::kMetrics) {
-      const std::optional<double> v = metrics::Get(s.candidates[i], info.metric);
+    for (int k = 0; k < info.num_columns; ++k) {
+      const std::optional<double> v =
+          metrics::Get(s.candidates[i], info.columns[static_cast<size_t>(k)].slot);
       os << ',' << (v ? FormatNumber(*v) : "");
     }
     os << '\n';
@@ -72,11 +96,27 @@ void RunScore(const ScoreArgs& args, std::ostream& out) {
                            "unknown format '" + args.format + "' (expected json or csv)");
   if (args.threads < 1)
     throw core::InputError("--threads", "must be at least 1, got " + std::to_string(args.threads));
+  const std::vector<metrics::MetricVersion> versions =
+      metrics::ParseMetricVersions(args.metric, "--metric");
+  if (versions.size() > 1 && args.format == "csv")
+    throw core::InputError("--format",
+                           "csv holds one metric version's columns; give one --metric "
+                           "or use json");
+  if (!args.prev_path.empty())
+    for (metrics::MetricVersion v : versions)
+      if (!metrics::VersionInfo(v).extended_comfort)
+        throw core::InputError("--prev", std::string(metrics::VersionInfo(v).name) +
+                                             " has no extended comfort: a previous frame "
+                                             "does not apply");
 
   const core::Scene scene = core::ReadScene(args.scene_path);
   metrics::ScoreOptions options;
   options.threads = args.threads;
-  options.human_filter = args.human_filter;
+  options.human_filter =
+      args.human_filter &&
+      std::any_of(versions.begin(), versions.end(), [](metrics::MetricVersion v) {
+        return metrics::VersionInfo(v).filter != metrics::HumanFilterRule::kNone;
+      });
   metrics::RequireScorable(scene, options, args.scene_path);
 
   std::optional<core::Scene> prev;
@@ -90,8 +130,10 @@ void RunScore(const ScoreArgs& args, std::ostream& out) {
                                  " (EC pairs candidate i with candidate i)");
   }
 
-  const metrics::SceneScores scores = metrics::ScoreScene(scene, options, prev ? &*prev : nullptr);
-  const std::string text = args.format == "json" ? ScoresToJson(scores) : ScoresToCsv(scores);
+  const std::vector<metrics::SceneScores> scores =
+      metrics::ScoreSceneVersions(scene, options, versions, prev ? &*prev : nullptr);
+  const std::string text = args.format == "json" ? ScoresToJson(scores, versions)
+                                                 : ScoresToCsv(scores.front(), versions.front());
   if (args.out_path.empty()) {
     out << text;
     return;
@@ -113,6 +155,11 @@ void AddScoreCommand(CLI::App& app) {
   score_cmd->add_option("--format", score->format, "Output format: json or csv")
       ->capture_default_str();
   score_cmd->add_option("--out", score->out_path, "Output file (default: standard output)");
+  score_cmd
+      ->add_option("--metric", score->metric,
+                   "Metric version(s), comma-separated: " + metrics::MetricVersionNames() +
+                       " (docs/epdms.md)")
+      ->capture_default_str();
   score_cmd->add_flag("!--no-human-filter", score->human_filter,
                       "Do not apply NAVSIM's human filter to original scenes");
   score_cmd->callback([score] { RunScore(*score, std::cout); });

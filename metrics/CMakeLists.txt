@@ -2,6 +2,7 @@ add_library(gtrs_metrics
   closed_loop_score.cc
   comfort.cc
   epdms.cc
+  metric_version.cc
   path.cc
   route_centerline.cc
   savgol.cc

@@ -102,6 +102,37 @@ double HistoryComfort(const std::vector<HistorySample>& history, const TrackedSt
   return 1.0;
 }
 
+double TrackedComfortV1(const TrackedStates& s, const EpdmsConfig& c) {
+  constexpr int n = kNumStates;
+  // v1.1 passes window_length = n_time to the acceleration and jerk filters
+  // (the jerk's acceleration keeps the default 8); the yaw filters ignore it.
+  static const SavgolFilter accel_all(n, 2);
+  static const SavgolFilter jerk_all(n, 2, 1, kDelta);
+  const Filters& f = GetFilters();
+  double lon[n], lat[n], mag[n], a[n], b[n], unwrapped[n];
+  for (int i = 0; i < n; ++i) {
+    lon[i] = s.ax[i];
+    lat[i] = s.ay[i];
+    mag[i] = std::hypot(s.ax[i], s.ay[i]);
+  }
+  FilterRounded(accel_all, lon, n, a);
+  if (!AllWithin(a, n, c.hc_min_lon_accel, c.hc_max_lon_accel)) return 0.0;
+  FilterRounded(accel_all, lat, n, a);
+  if (!AllWithin(a, n, -c.hc_max_abs_lat_accel, c.hc_max_abs_lat_accel)) return 0.0;
+  FilterRounded(f.accel, mag, n, a);
+  FilterRounded(jerk_all, a, n, b);
+  if (!AllWithin(b, n, -c.hc_max_abs_jerk, c.hc_max_abs_jerk)) return 0.0;
+  FilterRounded(f.accel, lon, n, a);
+  FilterRounded(jerk_all, a, n, b);
+  if (!AllWithin(b, n, -c.hc_max_abs_lon_jerk, c.hc_max_abs_lon_jerk)) return 0.0;
+  PhaseUnwrap(s.heading.data(), n, unwrapped);
+  FilterRounded(f.yaw_accel_hc, unwrapped, n, a);
+  if (!AllWithin(a, n, -c.hc_max_abs_yaw_accel, c.hc_max_abs_yaw_accel)) return 0.0;
+  FilterRounded(f.yaw_rate, unwrapped, n, a);
+  if (!AllWithin(a, n, -c.hc_max_abs_yaw_rate, c.hc_max_abs_yaw_rate)) return 0.0;
+  return 1.0;
+}
+
 namespace {
 
 struct EcFeatures {

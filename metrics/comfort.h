@@ -19,6 +19,12 @@ namespace gtrs::metrics {
 double HistoryComfort(const std::vector<HistorySample>& history, const TrackedStates& states,
                       const EpdmsConfig& config);
 
+// NAVSIM v1.1's comfort (PDMS's C): nuPlan's ego_is_comfortable on the 41
+// tracked states alone, as v1.1's pdm_comfort_metrics computes it: rear-axle
+// accelerations filtered over the whole 41-state window (jerks from an
+// 8-sample filter, differentiated over 41; yaw over 5), the same bounds.
+double TrackedComfortV1(const TrackedStates& states, const EpdmsConfig& config);
+
 // EC between the current plan and the one `interval_s` earlier
 // (0 < interval < 0.55 s): current states [0, 41 - o) against previous
 // states [o, 41), o = round(interval / 0.1).

@@ -56,6 +56,12 @@ struct EpdmsConfig {
   double ec_yaw_rate = 0.1;
   double ec_yaw_accel = 0.1;
 
+  // NAVSIM v1.1's scorer where it differs from v2's (PdmsV1Config sets these
+  // for navsim-v1-pdms): DDC counts junction steps, TTC looks from all 41
+  // states, and the HC slot holds v1.1's comfort of the tracked states.
+  bool ddc_skips_intersections = true;
+  bool tracked_comfort = false;
+
   // Documented deviation from NAVSIM: clamp the dot product before arccos in
   // the relative angle of an object (NAVSIM can get NaN for an object exactly
   // on the ego's heading line, and then sees it neither ahead nor behind).

@@ -31,12 +31,29 @@ double NormalizedProgress(double raw_m, double multiplicative, double ref_raw_m,
   return 1.0;
 }
 
-MetricScores ApplyHumanFilter(const MetricScores& c, const MetricScores& h, const EpdmsWeights& w) {
+double NormalizedProgressV1(double raw_m, double multiplicative, double ref_raw_m,
+                            double ref_multiplicative, double threshold_m) {
+  const double masked = raw_m * multiplicative;
+  const double best = std::max(ref_raw_m * ref_multiplicative, masked);
+  if (best > threshold_m) return masked / best;
+  return multiplicative == 0.0 ? 0.0 : 1.0;
+}
+
+MetricScores ApplyHumanFilter(const MetricScores& c, const MetricScores& h, const EpdmsWeights& w,
+                              bool recompute) {
   MetricScores out = c;
   for (const MetricInfo& m : kMetrics)
     if (m.human_filtered && h.*m.field == 0.0) out.*m.field = 1.0;
-  out.epdms = CombineEpdms(out, w);
+  if (recompute) out.epdms = CombineEpdms(out, w);
   return out;
+}
+
+EpdmsConfig PdmsV1Config(const EpdmsConfig& base) {
+  EpdmsConfig c = base;
+  c.ddc_skips_intersections = false;
+  c.ttc_last_state = kNumStates - 1;
+  c.tracked_comfort = true;
+  return c;
 }
 
 const Tracker& DefaultTracker() {
@@ -133,61 +150,121 @@ MetricScores FromRaw(const RawScores& r, double ep) {
 
 }  // namespace
 
-SceneScores ScoreScene(const core::Scene& scene, const ScoreOptions& options,
-                       const core::Scene* previous) {
-  RequireScorable(scene, options, scene.token);
-  const EpdmsConfig& cfg = options.config;
+std::vector<SceneScores> ScoreSceneVersions(const core::Scene& scene, const ScoreOptions& options,
+                                            const std::vector<MetricVersion>& versions,
+                                            const core::Scene* previous) {
+  core::Check(!versions.empty(), "ScoreSceneVersions: no metric version");
+  for (MetricVersion v : versions) {
+    const MetricVersionInfo& info = VersionInfo(v);
+    if (previous && !info.extended_comfort)
+      throw core::InputError(previous->token, std::string(info.name) +
+                                                  " has no extended comfort: a previous frame "
+                                                  "does not apply");
+  }
+  // The human trajectory is needed only where a version filters.
+  ScoreOptions checked = options;
+  checked.human_filter =
+      options.human_filter && std::any_of(versions.begin(), versions.end(), [](MetricVersion v) {
+        return VersionInfo(v).filter != HumanFilterRule::kNone;
+      });
+  RequireScorable(scene, checked, scene.token);
   if (previous && previous->candidates.size() != scene.candidates.size())
     throw core::InputError(previous->token + ": candidates",
                            "the previous frame has " + std::to_string(previous->candidates.size()) +
                                " candidates, the scene " + std::to_string(scene.candidates.size()) +
                                ": EC pairs candidate i with candidate i");
-
-  SceneScores out;
-  out.token = scene.token;
-  TrajectoryScorer scorer(scene, cfg);
+  // One scorer per scorer configuration (v2's, and v1.1's when asked); the
+  // tracked states are the same for all (the tracker has no version).
+  const bool any_v1 =
+      std::find(versions.begin(), versions.end(), MetricVersion::kPdmsV1) != versions.end();
+  const TrajectoryScorer scorer(scene, options.config);
+  std::optional<TrajectoryScorer> scorer_v1;
+  if (any_v1) scorer_v1.emplace(scene, PdmsV1Config(options.config));
   std::optional<TrajectoryScorer> prev_scorer;
-  if (previous) prev_scorer.emplace(*previous, cfg);
+  if (previous) prev_scorer.emplace(*previous, options.config);
+  const EpdmsConfig& cfg = options.config;
 
-  TrackedStates states;
-  scorer.Track(*scene.pdm_closed, &states);
-  out.reference = scorer.Evaluate(states);
-  const double ref_raw = out.reference.progress_m, ref_mult = out.reference.Multiplicative();
-
-  std::optional<MetricScores> human;
-  out.human_filter = options.human_filter && scene.kind == core::SceneKind::kOriginal;
-  if (scene.human) {
-    // NAVSIM scores the human alone (its own EP reference) and without history.
-    scorer.Track(*scene.human, &states);
-    const RawScores h = scorer.Evaluate(states, /*with_history=*/false);
-    human = FromRaw(h, NormalizedProgress(h.progress_m, h.Multiplicative(), 0.0, 0.0,
-                                          cfg.ep_distance_threshold_m));
-    human->epdms = CombineEpdms(*human, cfg.weights);
-    out.human = human;
+  // Per version: the reference's raw scores and how a trajectory is scored.
+  struct Plan {
+    MetricVersion version;
+    bool v1;
+    bool filter;     // human filter applies
+    bool recompute;  // the filter recomputes the score
+    RawScores reference;
+    std::optional<MetricScores> human;
+  };
+  TrackedStates ref_states, human_states;
+  scorer.Track(*scene.pdm_closed, &ref_states);
+  if (scene.human) scorer.Track(*scene.human, &human_states);
+  const auto scores_of = [&](const Plan& p, const RawScores& r, const RawScores& ref) {
+    if (!p.v1)
+      return FromRaw(r, NormalizedProgress(r.progress_m, r.Multiplicative(), ref.progress_m,
+                                           ref.Multiplicative(), cfg.ep_distance_threshold_m));
+    MetricScores m =
+        FromRaw(r, NormalizedProgressV1(r.progress_m, r.nc * r.dac, ref.progress_m,
+                                        ref.nc * ref.dac, cfg.ep_distance_threshold_m));
+    m.tlc = m.lk = 1.0;  // not v1 columns
+    return m;
+  };
+  const auto combine = [&](const Plan& p, const MetricScores& m) {
+    return p.v1 ? CombineForVersion(m, p.version) : CombineEpdms(m, cfg.weights);
+  };
+  std::vector<Plan> plans;
+  std::vector<SceneScores> out(versions.size());
+  for (size_t k = 0; k < versions.size(); ++k) {
+    const MetricVersionInfo& info = VersionInfo(versions[k]);
+    Plan p{versions[k], versions[k] == MetricVersion::kPdmsV1,
+           false,       info.filter == HumanFilterRule::kRecomputed,
+           {},          {}};
+    const TrajectoryScorer& by = p.v1 ? *scorer_v1 : scorer;
+    p.filter = options.human_filter && scene.kind == core::SceneKind::kOriginal &&
+               info.filter != HumanFilterRule::kNone;
+    p.reference = by.Evaluate(ref_states);
+    if (scene.human) {
+      // NAVSIM scores the human alone (its own EP reference) and without history.
+      const RawScores h = by.Evaluate(human_states, /*with_history=*/false);
+      p.human = scores_of(p, h, RawScores{.nc = 0.0, .progress_m = 0.0});
+      p.human->epdms = combine(p, *p.human);
+    }
+    out[k].token = scene.token;
+    out[k].human_filter = p.filter;
+    out[k].reference = p.reference;
+    out[k].human = p.human;
+    out[k].candidates.resize(scene.candidates.size());
+    plans.push_back(std::move(p));
   }
 
   const core::CandidateSet& cands = scene.candidates;
-  const int n = cands.size();
-  out.candidates.resize(n);
-  ParallelFor(n, options.threads, [&](int i) {
+  ParallelFor(cands.size(), options.threads, [&](int i) {
     TrackedStates cur;
     scorer.Track(&cands.poses[static_cast<size_t>(i) * cands.num_poses], cands.num_poses,
                  cands.interval, &cur);
-    const RawScores raw = scorer.Evaluate(cur);
-    MetricScores m = FromRaw(raw, NormalizedProgress(raw.progress_m, raw.Multiplicative(), ref_raw,
-                                                     ref_mult, cfg.ep_distance_threshold_m));
+    std::optional<double> ec;
     if (prev_scorer) {
       const core::CandidateSet& pc = previous->candidates;
       TrackedStates prev;
       prev_scorer->Track(&pc.poses[static_cast<size_t>(i) * pc.num_poses], pc.num_poses,
                          pc.interval, &prev);
-      m.ec = ExtendedComfort(cur, prev, cfg, options.previous_interval_s);
+      ec = ExtendedComfort(cur, prev, cfg, options.previous_interval_s);
     }
-    m.epdms = CombineEpdms(m, cfg.weights);
-    if (out.human_filter) m = ApplyHumanFilter(m, *human, cfg.weights);
-    out.candidates[i] = m;
+    std::optional<RawScores> raw, raw_v1;
+    for (size_t k = 0; k < plans.size(); ++k) {
+      const Plan& p = plans[k];
+      std::optional<RawScores>& r = p.v1 ? raw_v1 : raw;
+      if (!r) r = (p.v1 ? *scorer_v1 : scorer).Evaluate(cur);
+      MetricScores m = scores_of(p, *r, p.reference);
+      if (!p.v1) m.ec = ec;
+      m.epdms = combine(p, m);
+      if (p.filter) m = ApplyHumanFilter(m, *p.human, cfg.weights, p.recompute);
+      out[k].candidates[i] = m;
+    }
   });
   return out;
+}
+
+SceneScores ScoreScene(const core::Scene& scene, const ScoreOptions& options,
+                       const core::Scene* previous) {
+  return std::move(ScoreSceneVersions(scene, options, {options.version}, previous).front());
 }
 
 }  // namespace gtrs::metrics

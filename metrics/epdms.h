@@ -13,6 +13,7 @@
 #include "core/scene.h"
 #include "metrics/config.h"
 #include "metrics/metric_table.h"
+#include "metrics/metric_version.h"
 #include "metrics/scene_context.h"
 #include "metrics/sub_metrics.h"
 #include "metrics/tracker.h"
@@ -28,13 +29,27 @@ double CombineEpdms(const MetricScores& s, const EpdmsWeights& w);
 double NormalizedProgress(double raw_m, double multiplicative, double ref_raw_m,
                           double ref_multiplicative, double threshold_m);
 
+// NAVSIM v1.1's EP: progress masked by NC x DAC over the best masked
+// progress of {reference, candidate}; at most the threshold: 1, or 0 where
+// the candidate's mask is 0.
+double NormalizedProgressV1(double raw_m, double multiplicative, double ref_raw_m,
+                            double ref_multiplicative, double threshold_m);
+
 // Human filter: every sub-metric (not EC) the human fails with exactly 0 is
-// set to 1 for the candidate; the score is recomputed.
+// set to 1 for the candidate; the score is recomputed (after navsim #151),
+// or left as it was (before: `recompute` false).
 MetricScores ApplyHumanFilter(const MetricScores& candidate, const MetricScores& human,
-                              const EpdmsWeights& w);
+                              const EpdmsWeights& w, bool recompute = true);
+
+// NAVSIM v1.1's scorer settings on top of `base` (metric_version.h).
+EpdmsConfig PdmsV1Config(const EpdmsConfig& base);
 
 struct ScoreOptions {
   EpdmsConfig config;
+  // The score ScoreScene computes. navsim-v1-pdms scores with
+  // PdmsV1Config(config), no human filter and no EC; the one-stage version
+  // scores a scene as the default does (it differs in aggregation only).
+  MetricVersion version = MetricVersion::kEpdms;
   bool human_filter = true;  // NAVSIM's default; applies to original scenes only
   int threads = 1;
   double previous_interval_s = 0.5;  // time between --prev and the scene
@@ -60,6 +75,12 @@ void RequireScorable(const core::Scene& scene, const ScoreOptions& options,
 // candidate i for EC. Results do not depend on the thread count.
 SceneScores ScoreScene(const core::Scene& scene, const ScoreOptions& options,
                        const core::Scene* previous = nullptr);
+
+// The scene scored in several versions at once, from one tracking of each
+// candidate (one SceneScores per version, in the order given).
+std::vector<SceneScores> ScoreSceneVersions(const core::Scene& scene, const ScoreOptions& options,
+                                            const std::vector<MetricVersion>& versions,
+                                            const core::Scene* previous = nullptr);
 
 // Lower-level building block for harness code that scores its own
 // trajectories: one scene's context plus a tracker.

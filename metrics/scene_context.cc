@@ -122,7 +122,7 @@ void SceneContext::BuildObjects() {
     track.type = obj.type;
     const auto& st = obj.states;
     bool first_seen = false;
-    for (int t = 0; t < kNumStates; ++t) {
+    for (int t = 0; t < kObservationSteps; ++t) {
       const double time = t * kDt;
       core::ObjectState s;
       if (st.size() == 1) {

@@ -16,6 +16,11 @@
 
 namespace gtrs::metrics {
 
+// Objects are put on the 0.1 s grid to 4.9 s: NAVSIM v1's TTC looks 0.9 s
+// past the last tracked state (its metric cache held 5 s of log); v2's
+// reads steps 0 ... 40 only. A scene's states past 4.0 s count only there.
+inline constexpr int kObservationSteps = 50;
+
 // One object on the scoring grid (log replay, no extrapolation).
 struct ObjectTrack {
   std::string id;
@@ -23,10 +28,10 @@ struct ObjectTrack {
   // Stopped per nuPlan's is_track_stopped: static objects always; agents by
   // the speed at their first step on the grid (NAVSIM keeps one record).
   bool stopped = false;
-  std::array<bool, kNumStates> present{};
-  std::array<core::Quad, kNumStates> box{};
-  std::array<core::Aabb, kNumStates> aabb{};
-  std::array<core::Vec2, kNumStates> center{};
+  std::array<bool, kObservationSteps> present{};
+  std::array<core::Quad, kObservationSteps> box{};
+  std::array<core::Aabb, kObservationSteps> aabb{};
+  std::array<core::Vec2, kObservationSteps> center{};
   core::Aabb swept;  // over all present steps
 };
 

@@ -206,7 +206,9 @@ RawScores EvaluateTracked(const SceneContext& ctx, const TrackedStates& s, bool 
     std::array<double, kNumStates> progress{};
     bool any = false;
     for (int t = 1; t < kNumStates; ++t) {
-      if (in_intersection[t] || ctx.InOnRouteLane(center[t], &lane_hint)) continue;
+      if ((cfg.ddc_skips_intersections && in_intersection[t]) ||
+          ctx.InOnRouteLane(center[t], &lane_hint))
+        continue;
       progress[t] = core::Norm(center[t] - center[t - 1]);
       any = true;
     }
@@ -282,8 +284,12 @@ RawScores EvaluateTracked(const SceneContext& ctx, const TrackedStates& s, bool 
     }
   }
 
-  // --- HC. ---
-  if (with_history) r.hc = HistoryComfort(ctx.history(), s, cfg);
+  // --- HC (v1.1: C). ---
+  if (cfg.tracked_comfort) {
+    r.hc = TrackedComfortV1(s, cfg);
+  } else if (with_history) {
+    r.hc = HistoryComfort(ctx.history(), s, cfg);
+  }
   return r;
 }
 

@@ -27,7 +27,7 @@ gtrs_add_test(gtrs_metrics_tests
   SOURCES metrics/savgol_test.cc metrics/tracker_test.cc metrics/sub_metrics_test.cc
           metrics/epdms_test.cc metrics/two_stage_test.cc metrics/parity_test.cc
           metrics/route_centerline_test.cc metrics/metric_table_test.cc
-          metrics/closed_loop_score_test.cc
+          metrics/closed_loop_score_test.cc metrics/metric_version_test.cc
   LIBS gtrs_metrics nlohmann_json::nlohmann_json Eigen3::Eigen)
 
 gtrs_add_test(gtrs_bench_tests

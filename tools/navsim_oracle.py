@@ -5,7 +5,16 @@ make parity fixtures for the C++ engine (tests/fixtures/parity/).
 
     /usr/bin/python3 tools/navsim_oracle.py --navsim DIR --nuplan DIR SCENE.json
         [--prev PREV.json] [--every K | --indices i,j,...] [--jobs N]
-        [--no-human-filter] [--scorer-vehicle pacifica|scene] [--out FILE] > expected.json
+        [--no-human-filter] [--scorer-vehicle pacifica|scene] [--out FILE]
+        [--metric navsim-v2-epdms|navsim-v2-epdms-pre151|navsim-v1-pdms] [--navsim-commit C]
+        > expected.json
+
+--metric picks the NAVSIM tree's version (docs/epdms.md, "Metric
+versions"): navsim-v2-epdms wants 0a380a9 (the default), -pre151 wants
+8021f91 (359c7f7^, before the human-filter fix; the same bridge, NAVSIM's
+own pre-fix pdm_score), navsim-v1-pdms wants tag v1.1 (bridge_v1.py: v1.1's
+metric cache and pdm_score; output keys nc, dac, ddc, ep, ttc, c, pdms).
+--navsim-commit is recorded in the output.
 
 DIR are checkouts of autonomousvision/navsim at 0a380a9063d7162ec93d0f51e9990ebac585f720
 and motional/nuplan-devkit at nuplan-devkit-v1.2 (ce3c323af01c0d7ec5672f7832ef53f9c679aab0);
@@ -103,10 +112,11 @@ import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
-from navsim_oracle import bridge  # noqa: E402
+from navsim_oracle import bridge, bridge_v1  # noqa: E402
 from navsim_oracle.scene import SceneError, load_scene  # noqa: E402
 
 ORACLE = {"navsim": "0a380a9", "nuplan_devkit": "v1.2 ce3c323"}
+V1 = "navsim-v1-pdms"
 
 _G = {}  # per-process state (set before forking)
 
@@ -114,6 +124,8 @@ _G = {}  # per-process state (set before forking)
 def _score_one(i):
     scorer, mc, scene = _G["scorer"], _G["mc"], _G["scene"]
     c = scene["candidates"]
+    if _G["metric"] == V1:
+        return scorer.score(mc, c["poses"][i], c["interval"])
     row, states = scorer.score(mc, c["poses"][i], c["interval"])
     ec = None
     if _G.get("prev_mc") is not None:
@@ -170,10 +182,16 @@ def main(argv=None):
                     help="ego box PDMScorer scores: NAVSIM's default config uses the Pacifica whatever the "
                          "ego (default); `scene` passes the scene's ego.vehicle to PDMScorer")
     ap.add_argument("--out", help="write here instead of stdout")
+    ap.add_argument("--metric", choices=("navsim-v2-epdms", "navsim-v2-epdms-pre151", V1), default="navsim-v2-epdms")
+    ap.add_argument("--navsim-commit", default=ORACLE["navsim"], help="the NAVSIM tree's commit, for the record")
     args = ap.parse_args(argv)
 
-    bridge.load_navsim(args.navsim, args.nuplan)
-    human_filter = not args.no_human_filter
+    v1 = args.metric == V1
+    if v1 and args.prev:
+        print("navsim_oracle: --prev: navsim-v1-pdms has no extended comfort", file=sys.stderr)
+        return 2
+    (bridge_v1.load_navsim_v1 if v1 else bridge.load_navsim)(args.navsim, args.nuplan)
+    human_filter = not args.no_human_filter and not v1
     try:
         scene = load_scene(args.scene, need_human=human_filter)
         prev = load_scene(args.prev, need_human=False) if args.prev else None
@@ -205,12 +223,16 @@ def main(argv=None):
     if prev is not None:
         _warn_quirks(prev)
 
-    _G["scene"], _G["prev_scene"] = scene, prev
-    _G["mc"] = bridge.build_metric_cache(scene)
-    _G["prev_mc"] = bridge.build_metric_cache(prev) if prev is not None else None
+    _G["scene"], _G["prev_scene"], _G["metric"] = scene, prev, args.metric
     scorer_vehicle = bridge.vehicle_parameters(scene) if args.scorer_vehicle == "scene" else None
-    _G["scorer"] = bridge.Scorer(human_filter=human_filter, scorer_vehicle=scorer_vehicle)
-    _G["prev_scorer"] = bridge.Scorer(human_filter=False, scorer_vehicle=scorer_vehicle)
+    if v1:
+        _G["mc"] = bridge_v1.build_metric_cache_v1(scene)
+        _G["scorer"] = bridge_v1.ScorerV1(scorer_vehicle=scorer_vehicle)
+    else:
+        _G["mc"] = bridge.build_metric_cache(scene)
+        _G["prev_mc"] = bridge.build_metric_cache(prev) if prev is not None else None
+        _G["scorer"] = bridge.Scorer(human_filter=human_filter, scorer_vehicle=scorer_vehicle)
+        _G["prev_scorer"] = bridge.Scorer(human_filter=False, scorer_vehicle=scorer_vehicle)
 
     t0 = time.time()
     jobs = max(1, args.jobs)
@@ -228,7 +250,8 @@ def main(argv=None):
 
     out = {
         "token": scene["token"],
-        "oracle": ORACLE,
+        "oracle": dict(ORACLE, navsim=args.navsim_commit),
+        "metric": args.metric,
         "human_filter": bool(human_filter and scene["kind"] == "original"),
         "indices": indices,
         "candidates": results,

@@ -110,6 +110,49 @@ TEST_F(ScoreCli, PrevGivesEcAndThreadsDoNotChangeResults) {
   EXPECT_FALSE(j["candidates"][0]["ec"].is_null());
 }
 
+TEST_F(ScoreCli, MetricVersionsSideBySideWithTheirOwnColumns) {
+  const std::string scene = WriteScene("scene.json");
+  const CliRun one = Exec("score " + scene + " --metric navsim-v1-pdms --format csv");
+  ASSERT_EQ(one.status, 0) << one.err;
+  EXPECT_EQ(one.out.substr(0, one.out.find('\n')), "index,nc,dac,ep,ttc,c,ddc,pdms");
+  const CliRun both = Exec("score " + scene + " --metric navsim-v2-epdms,navsim-v1-pdms");
+  ASSERT_EQ(both.status, 0) << both.err;
+  const auto j = nlohmann::json::parse(both.out);
+  ASSERT_EQ(j["versions"].size(), 2u);
+  EXPECT_EQ(j["versions"][0]["metric"], "navsim-v2-epdms");
+  EXPECT_EQ(j["versions"][1]["metric"], "navsim-v1-pdms");
+  EXPECT_TRUE(j["versions"][0]["candidates"][0].contains("epdms"));
+  EXPECT_TRUE(j["versions"][1]["candidates"][0].contains("pdms"));
+  EXPECT_FALSE(j["versions"][1]["candidates"][0].contains("tlc"));
+  // The same numbers as each version alone, and as the library.
+  metrics::ScoreOptions v1;
+  v1.version = metrics::MetricVersion::kPdmsV1;
+  const metrics::SceneScores lib = metrics::ScoreScene(core::ReadScene(scene), v1);
+  for (int i = 0; i < 3; ++i)
+    EXPECT_EQ(j["versions"][1]["candidates"][i]["pdms"].template get<double>(),
+              lib.candidates[i].epdms);
+  const CliRun plain = Exec("score " + scene);
+  EXPECT_EQ(nlohmann::json::parse(plain.out)["candidates"], j["versions"][0]["candidates"]);
+  EXPECT_EQ(nlohmann::json::parse(plain.out)["metric"], "navsim-v2-epdms");
+}
+
+TEST_F(ScoreCli, MetricVersionsThatDoNotApplyAreRefused) {
+  const std::string scene = WriteScene("scene.json");
+  const std::string prev = WriteScene("prev.json", -5.0);
+  const CliRun unknown = Exec("score " + scene + " --metric pdms");
+  EXPECT_NE(unknown.status, 0);
+  EXPECT_NE(unknown.err.find("unknown metric version 'pdms'"), std::string::npos) << unknown.err;
+  EXPECT_NE(unknown.err.find("navsim-v2-epdms-pre151"), std::string::npos) << unknown.err;
+  const CliRun no_ec = Exec("score " + scene + " --prev " + prev + " --metric navsim-v1-pdms");
+  EXPECT_NE(no_ec.status, 0);
+  EXPECT_NE(no_ec.err.find("has no extended comfort"), std::string::npos) << no_ec.err;
+  const CliRun csv =
+      Exec("score " + scene + " --metric navsim-v2-epdms,navsim-v1-pdms --format csv");
+  EXPECT_NE(csv.status, 0);
+  EXPECT_NE(csv.err.find("one metric version"), std::string::npos) << csv.err;
+  EXPECT_TRUE(csv.out.empty());
+}
+
 TEST_F(ScoreCli, PrevWithOtherCandidateCountIsRefused) {
   const std::string scene = WriteScene("scene.json");
   const std::string prev = WriteScene("prev.json", -5.0, 4);

@@ -51,6 +51,10 @@ TEST_P(NavsimParity, SubScoresMatchNavsim) {
   // The oracle's --scorer-vehicle scene: PDMScorer given the scene's vehicle.
   options.config.box_from_scene_vehicle = c.value("scorer_vehicle", "pacifica") == "scene";
   if (c.contains("human_filter")) options.human_filter = c["human_filter"].get<bool>();
+  // Each metric version against NAVSIM at its own commit (metric_version.h).
+  options.version = ParseMetricVersion(c.value("metric", "navsim-v2-epdms"), c["name"]);
+  ASSERT_EQ(expected.value("metric", "navsim-v2-epdms"), VersionInfo(options.version).name);
+  const MetricVersionInfo& version = VersionInfo(options.version);
   const SceneScores got = ScoreScene(scene, options, prev ? &*prev : nullptr);
   EXPECT_EQ(got.human_filter, expected["human_filter"].get<bool>());
   const auto& indices = expected["indices"];
@@ -61,27 +65,25 @@ TEST_P(NavsimParity, SubScoresMatchNavsim) {
     const int i = indices[k];
     const auto& e = expected["candidates"][k];
     const MetricScores& m = got.candidates.at(i);
-    const auto same = [&](const char* key, double value) {
-      if (value == e[key].get<double>()) return;
-      ++flips;
-      ADD_FAILURE() << c["name"] << " candidate " << i << ": " << key << " " << value << ", NAVSIM "
-                    << e[key].get<double>();
-    };
-    same("nc", m.nc);
-    same("dac", m.dac);
-    same("ddc", m.ddc);
-    same("tlc", m.tlc);
-    same("ttc", m.ttc);
-    same("lk", m.lk);
-    same("hc", m.hc);
-    if (prev) same("ec", *m.ec);
-    EXPECT_NEAR(m.ep, e["ep"].get<double>(), 1e-6) << c["name"] << " candidate " << i;
-    EXPECT_NEAR(m.epdms, e["epdms"].get<double>(), 1e-6) << c["name"] << " candidate " << i;
-    worst_ep = std::max(worst_ep, std::abs(m.ep - e["ep"].get<double>()));
-    worst_score = std::max(worst_score, std::abs(m.epdms - e["epdms"].get<double>()));
+    // The version's columns: discrete ones identical, EP and the score close.
+    for (int col = 0; col < version.num_columns; ++col) {
+      const VersionColumn& column = version.columns[static_cast<size_t>(col)];
+      if (column.slot == Metric::kEc && !prev) continue;
+      const double value = *Get(m, column.slot);
+      const double want = e[column.key].get<double>();
+      if (column.slot == Metric::kEp || column.slot == Metric::kEpdms) {
+        EXPECT_NEAR(value, want, 1e-6) << c["name"] << " candidate " << i << " " << column.key;
+        double& worst = column.slot == Metric::kEp ? worst_ep : worst_score;
+        worst = std::max(worst, std::abs(value - want));
+      } else if (value != want) {
+        ++flips;
+        ADD_FAILURE() << c["name"] << " candidate " << i << ": " << column.key << " " << value
+                      << ", NAVSIM " << want;
+      }
+    }
   }
   std::printf(
-      "%s: %zu candidates, %d discrete differences, worst |dEP| %.2g, worst |dEPDMS| %.2g\n",
+      "%s: %zu candidates, %d discrete differences, worst |dEP| %.2g, worst |dscore| %.2g\n",
       c["name"].get<std::string>().c_str(), indices.size(), flips, worst_ep, worst_score);
 }
 
