@@ -80,10 +80,14 @@ render::SensorOptions SensorOptionsFor(const ViewArgs& args, const scenarios::Su
 
 namespace {
 
-std::vector<metrics::TwoStageGroup> Groups(const std::vector<sim::ScenarioResult>& results) {
+// The scenarios' groups; a two-stage version counts those with stage-2 scenes.
+std::vector<metrics::TwoStageGroup> Groups(const std::vector<sim::ScenarioResult>& results,
+                                           metrics::MetricVersion metric) {
+  const bool two_stage = metrics::VersionInfo(metric).two_stage;
   std::vector<metrics::TwoStageGroup> groups;
   for (const sim::ScenarioResult& r : results)
-    if (!r.harness_failure && !r.group.followups_now.empty()) groups.push_back(r.group);
+    if (!r.harness_failure && (!two_stage || !r.group.followups_now.empty()))
+      groups.push_back(r.group);
   return groups;
 }
 
@@ -95,12 +99,37 @@ ordered_json RowJson(const metrics::MetricRow& row) {
 
 }  // namespace
 
+std::string MetricSpec(metrics::MetricVersion v) {
+  return std::string(metrics::VersionInfo(v).name) + " (docs/epdms.md)";
+}
+
+metrics::MetricVersion RunMetric(const RunArgs& args) {
+  const std::vector<metrics::MetricVersion> versions =
+      metrics::ParseMetricVersions(args.metric, "--metric");
+  if (versions.size() > 1)
+    throw core::InputError("--metric",
+                           "a run computes one metric version so far (gtrs-bench "
+                           "score computes several at once)");
+  const metrics::MetricVersion v = versions.front();
+  if (v == metrics::MetricVersion::kPdmsV1)
+    throw core::InputError("--metric",
+                           "navsim-v1-pdms is computed by gtrs-bench score so far, "
+                           "not by run");
+  if (args.mode == "closed-loop" && v != metrics::MetricVersion::kEpdms)
+    throw core::InputError("--metric", std::string(metrics::VersionInfo(v).name) +
+                                           " does not apply to closed loop: each plan is scored "
+                                           "with navsim-v2-epdms, with no stages and no human "
+                                           "filter choice");
+  return v;
+}
+
 ordered_json SummaryJson(const std::vector<sim::ScenarioResult>& results,
-                         const std::string& suite_name, const std::string& planner) {
+                         const std::string& suite_name, const std::string& planner,
+                         metrics::MetricVersion metric) {
   ordered_json j;
   j["suite"] = suite_name;
   j["planner"] = planner;
-  j["metric_spec"] = "navsim-v2-epdms (docs/epdms.md)";
+  j["metric_spec"] = MetricSpec(metric);
   j["scenarios"] = results.size();
   int scenes = 0, planner_failures = 0;
   ordered_json harness = ordered_json::array();
@@ -114,9 +143,13 @@ ordered_json SummaryJson(const std::vector<sim::ScenarioResult>& results,
   j["scenes"] = scenes;
   j["planner_failures"] = planner_failures;
   j["harness_failures"] = harness;
-  const auto groups = Groups(results);
+  const auto groups = Groups(results, metric);
   if (groups.empty()) {
     j["epdms"] = nullptr;
+  } else if (!metrics::VersionInfo(metric).two_stage) {
+    const metrics::MetricRow one = metrics::AggregateStageOne(groups);
+    j["stage_one"] = RowJson(one);
+    j["epdms"] = one[metrics::Metric::kEpdms];
   } else {
     const metrics::TwoStageResult agg = metrics::AggregateTwoStage(groups);
     j["stage_one"] = RowJson(agg.stage_one);
@@ -127,12 +160,20 @@ ordered_json SummaryJson(const std::vector<sim::ScenarioResult>& results,
   return j;
 }
 
-std::string TableText(const std::vector<sim::ScenarioResult>& results, const std::string& planner) {
+std::string TableText(const std::vector<sim::ScenarioResult>& results, const std::string& planner,
+                      metrics::MetricVersion metric) {
   std::ostringstream os;
-  const auto groups = Groups(results);
+  const auto groups = Groups(results, metric);
   os << TableHeader(planner);
   if (groups.empty()) {
     os << "(no scenario evaluated)\n";
+    return os.str();
+  }
+  if (!metrics::VersionInfo(metric).two_stage) {
+    const metrics::MetricRow one = metrics::AggregateStageOne(groups);
+    os << TableLine("  stage 1", one, false);
+    os << TableScoreLine("  EPDMS", one[metrics::Metric::kEpdms]);
+    os << "  (" << metrics::VersionInfo(metric).name << ": stage 1 only, no stage-2 weighting)\n";
     return os.str();
   }
   const metrics::TwoStageResult agg = metrics::AggregateTwoStage(groups);
@@ -149,7 +190,7 @@ ordered_json Manifest(const RunArgs& args, const scenarios::Suite& suite,
                       const ordered_json& planner_config) {
   ordered_json manifest;
   manifest["harness_revision"] = HarnessRevision();
-  manifest["metric_spec"] = "navsim-v2-epdms (docs/epdms.md)";
+  manifest["metric_spec"] = MetricSpec(options.metric);
   manifest["suite"] = {
       {"name", suite.name}, {"version", suite.version}, {"file", suite.file}, {"hash", suite.hash}};
   manifest["planner"] = {{"name", args.planner}};
@@ -305,6 +346,7 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite,
   if (!args.diagnostics_dir.empty() && args.mode != "closed-loop")
     throw core::InputError("--diagnostics",
                            "per-plan diagnostics are written for --mode closed-loop only");
+  const metrics::MetricVersion metric = RunMetric(args);
   render::SensorOptions sensor_options = SensorOptionsFor(args.views, suite);
   PlannerArgs planner_args = args.planner_args;
   planner_args.view_width = sensor_options.views.width;
@@ -335,6 +377,7 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite,
   sim::EvalOptions options;
   options.reactive = args.traffic == "reactive";
   options.human_filter = args.human_filter;
+  options.metric = metric;
   options.diagnostics_dir = args.diagnostics_dir;
   const bool closed = args.mode == "closed-loop";
   const auto t_start = std::chrono::steady_clock::now();
@@ -371,8 +414,8 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite,
     const std::vector<sim::ScenarioResult> results =
         Collect(todo, texts, crash, ScenarioResultFromJson, &totals);
     for (const sim::ScenarioResult& r : results) add_rows(r.rows);
-    run.summary = SummaryJson(results, suite.name, args.planner);
-    out << TableText(results, args.planner);
+    run.summary = SummaryJson(results, suite.name, args.planner, options.metric);
+    out << TableText(results, args.planner, options.metric);
   } else {
     const std::vector<sim::ClosedLoopResult> results =
         Collect(todo, texts, crash, ClosedLoopResultFromJson, &totals);
@@ -469,6 +512,11 @@ void AddRunCommand(CLI::App& app, const sim::WorldFactory& factory) {
                       "Results folder (default: results/<suite>_<planner>_<mode>)");
   run_cmd->add_option("--limit", run->limit, "Only the first N scenarios");
   run_cmd->add_flag("!--no-human-filter", run->human_filter, "Do not apply NAVSIM's human filter");
+  run_cmd
+      ->add_option("--metric", run->metric,
+                   "Metric version: navsim-v2-epdms, navsim-v2-epdms-pre151 or "
+                   "navsim-v2-epdms-one-stage (docs/epdms.md)")
+      ->capture_default_str();
   run_cmd->add_flag("!--no-progress", run->progress, "No progress bar");
   run_cmd->add_option("--diagnostics", run->diagnostics_dir,
                       "Closed loop: per-plan pose, SUMO lane, route and failure details in "

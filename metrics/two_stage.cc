@@ -56,6 +56,18 @@ std::vector<core::Vec2> Starts(const std::vector<StageTwoScene>& scenes) {
 
 }  // namespace
 
+MetricRow AggregateStageOne(const std::vector<TwoStageGroup>& groups) {
+  if (groups.empty()) throw core::InputError("one-stage", "no groups to aggregate");
+  MetricRow sum;
+  for (const TwoStageGroup& g : groups) {
+    const MetricRow a = CheckedRow(g.now, g.token);
+    const MetricRow b = CheckedRow(g.previous, g.token + " (previous frame)");
+    for (int k = 0; k < MetricRow::kSize; ++k) sum[k] += a[k] + b[k];
+  }
+  for (int k = 0; k < MetricRow::kSize; ++k) sum[k] /= 2.0 * static_cast<double>(groups.size());
+  return sum;
+}
+
 TwoStageResult AggregateTwoStage(const std::vector<TwoStageGroup>& groups, double sigma_sq) {
   if (groups.empty()) throw core::InputError("two-stage", "no groups to aggregate");
   TwoStageResult out;

@@ -62,6 +62,10 @@ struct TwoStageResult {
   MetricRow combined;   // mean of the groups' combined rows; combined[epdms] is the final EPDMS
 };
 
+// navsim-v2-epdms-one-stage: the plain mean of every stage-1 scene (a and b
+// of each group), as the two-stage stage-1 row (no stage 2 needed).
+MetricRow AggregateStageOne(const std::vector<TwoStageGroup>& groups);
+
 // Throws core::InputError for a group without follow-ups, mismatched
 // follow-up lists or a scene without EC.
 TwoStageResult AggregateTwoStage(const std::vector<TwoStageGroup>& groups,

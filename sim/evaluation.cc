@@ -232,9 +232,10 @@ class TwoStageRun {
         a_token_(scenario.name + "/a"),
         b_token_(scenario.name + "/b"),
         reference_(planner::PdmClosedConfig::Navsim()),
-        expert_planner_(planner.is_simulator_driver()) {
+        expert_planner_(planner.is_simulator_driver()),
+        followups_(metrics::VersionInfo(options.metric).two_stage ? scenario.followups : 0) {
     score_options_.human_filter = options.human_filter;
-    for (int i = 0; i < scenario.followups; ++i) {
+    for (int i = 0; i < followups_; ++i) {
       std::seed_seq seq{static_cast<uint64_t>(scenario.seed), static_cast<uint64_t>(i)};
       std::mt19937_64 rng(seq);
       std::uniform_real_distribution<double> u(-1.0, 1.0);
@@ -253,7 +254,7 @@ class TwoStageRun {
     const Planned b = StageOne(kPrev, b_token_);
     const Planned a = StageOne(kNow, a_token_);
     std::vector<FollowUp> fnow, fprev;
-    for (int i = 0; i < scenario_.followups; ++i) {
+    for (int i = 0; i < followups_; ++i) {
       fprev.push_back(StageTwo(kFollowPrev, i));
       fnow.push_back(StageTwo(kFollowNow, i));
     }
@@ -325,7 +326,7 @@ class TwoStageRun {
       result_.sim_s += Seconds(t_sim);
       if ((k == kPrev || k == kNow) && options_.reactive && !expert_planner_) RollOutStageOne(k);
       if (k == kFollowPrev || k == kFollowNow) {
-        for (int i = 0; i < scenario_.followups; ++i) RollOutFollowUp(k, i);
+        for (int i = 0; i < followups_; ++i) RollOutFollowUp(k, i);
       }
     }
   }
@@ -455,7 +456,11 @@ class TwoStageRun {
   void Filter(const Planned& p, metrics::MetricScores* s) const {
     if (!options_.human_filter || !p.log_scene) return;
     const metrics::SceneScores hs = metrics::ScoreScene(*p.log_scene, score_options_);
-    if (hs.human) *s = metrics::ApplyHumanFilter(*s, *hs.human, score_options_.config.weights);
+    // Before navsim #151 the filter lifted the columns but kept the score.
+    const bool recompute =
+        metrics::VersionInfo(options_.metric).filter == metrics::HumanFilterRule::kRecomputed;
+    if (hs.human)
+      *s = metrics::ApplyHumanFilter(*s, *hs.human, score_options_.config.weights, recompute);
   }
 
   // A pair's scores, with EC from the two plans.
@@ -496,7 +501,7 @@ class TwoStageRun {
     ScorePair(a, b, &group.now, &group.previous);
     group.now_endpoint = a.failed ? core::Vec2{NAN, NAN} : PlannedEndpoint(a.scene, a.plan);
     group.previous_endpoint = b.failed ? core::Vec2{NAN, NAN} : PlannedEndpoint(b.scene, b.plan);
-    for (int i = 0; i < scenario_.followups; ++i) {
+    for (int i = 0; i < followups_; ++i) {
       metrics::StageTwoScene sn, sp;
       sn.token = fnow[i].planned.scene.token;
       sp.token = fprev[i].planned.scene.token;
@@ -506,7 +511,9 @@ class TwoStageRun {
       group.followups_now.push_back(sn);
       group.followups_previous.push_back(sp);
     }
-    const metrics::TwoStageResult agg = metrics::AggregateTwoStage({group});
+    // A one-stage version has no stage 2: stage-1 rows only.
+    const std::optional<metrics::TwoStageResult> agg =
+        followups_ > 0 ? std::optional(metrics::AggregateTwoStage({group})) : std::nullopt;
     result_.metrics_s += Seconds(t_metrics);
 
     auto row = [&](const Planned& p, const metrics::MetricScores& s, int stage, double weight) {
@@ -523,11 +530,11 @@ class TwoStageRun {
     };
     result_.rows.push_back(row(b, group.previous, 1, 1.0));
     result_.rows.push_back(row(a, group.now, 1, 1.0));
-    for (int i = 0; i < scenario_.followups; ++i) {
+    for (int i = 0; i < followups_; ++i) {
       result_.rows.push_back(row(fprev[i].planned, group.followups_previous[i].scores, 2,
-                                 agg.groups[0].weights_previous[i]));
+                                 agg->groups[0].weights_previous[i]));
       result_.rows.push_back(
-          row(fnow[i].planned, group.followups_now[i].scores, 2, agg.groups[0].weights_now[i]));
+          row(fnow[i].planned, group.followups_now[i].scores, 2, agg->groups[0].weights_now[i]));
     }
   }
 
@@ -540,6 +547,7 @@ class TwoStageRun {
   metrics::ScoreOptions score_options_;
   planner::PdmClosedPlanner reference_;
   const bool expert_planner_;
+  const int followups_;  // stage-2 pairs: the scenario's, none for a one-stage version
   std::vector<std::array<double, 4>> offsets_;  // follow-up perturbations, seeded
   std::unique_ptr<World> world_;
   std::vector<Snapshot> expert_;  // the expert timeline from t0 - 2.0 s

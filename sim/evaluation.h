@@ -36,6 +36,9 @@ using CameraProvider = std::function<core::CameraViews(const core::Scene& scene,
 struct EvalOptions {
   bool reactive = true;  // false: log replay (non-reactive traffic)
   bool human_filter = true;
+  // The score (metrics/metric_version.h). Two-stage runs take the EPDMS
+  // versions; a one-stage version skips stage 2. navsim-v1-pdms: `score` only.
+  metrics::MetricVersion metric = metrics::MetricVersion::kEpdms;
   double map_radius_m = 100.0;
   // Stage-2 start perturbations, uniform in [-x, x] (seeded by the scenario).
   double perturb_lateral_m = 0.3;  // SUMO lanes are 3.2 m: a 2.3 m car has 0.45 m each side

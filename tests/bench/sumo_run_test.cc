@@ -82,6 +82,39 @@ TEST_F(SumoRun, TwoStageIsReproducibleForOneAndTwoJobs) {
   EXPECT_GT(summary["epdms"].get<double>(), 0.0);
 }
 
+// navsim-v2-epdms-one-stage: the same stage-1 scenes as the two-stage run,
+// no stage 2, the plain stage-1 mean as the score, the version stamped.
+TEST_F(SumoRun, OneStageMetricScoresStageOneOnly) {
+  std::ostringstream out, progress;
+  RunArgs args;
+  args.progress = false;
+  args.jobs = 2;
+  args.out_dir = Temp("two");
+  RunSuite(args, GridSuite(), Sumo(), out, progress);
+  args.metric = "navsim-v2-epdms-one-stage";
+  args.out_dir = Temp("one");
+  RunSuite(args, GridSuite(), Sumo(), out, progress);
+  const auto two = nlohmann::json::parse(Read(Temp("two/summary.json")));
+  const auto one = nlohmann::json::parse(Read(Temp("one/summary.json")));
+  EXPECT_EQ(two["metric_spec"], "navsim-v2-epdms (docs/epdms.md)");
+  EXPECT_EQ(one["metric_spec"], "navsim-v2-epdms-one-stage (docs/epdms.md)");
+  EXPECT_EQ(nlohmann::json::parse(Read(Temp("one/manifest.json")))["metric_spec"],
+            one["metric_spec"]);
+  EXPECT_EQ(one["scenes"], 3 * 2);
+  EXPECT_FALSE(one.contains("stage_two"));
+  EXPECT_EQ(one["stage_one"], two["stage_one"]);  // the same stage-1 scenes and scores
+  EXPECT_EQ(one["epdms"], two["stage_one"]["epdms"]);
+  EXPECT_NE(out.str().find("stage 1 only"), std::string::npos);
+  // Versions that do not apply are refused before any work.
+  args.metric = "navsim-v1-pdms";
+  testing::ExpectInputError([&] { RunSuite(args, GridSuite(), Sumo(), out, progress); }, "--metric",
+                            {"gtrs-bench score"});
+  args.metric = "navsim-v2-epdms-pre151";
+  args.mode = "closed-loop";
+  testing::ExpectInputError([&] { RunSuite(args, GridSuite(), Sumo(), out, progress); }, "--metric",
+                            {"does not apply to closed loop"});
+}
+
 TEST_F(SumoRun, ClosedLoopAndLogReplayRun) {
   std::ostringstream out, progress;
   RunArgs args;
