@@ -49,7 +49,7 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(TwoStageGroup, token, now, previous, now_endp
 }  // namespace gtrs::metrics
 
 namespace gtrs::sim {
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(SceneRow, token, scenario, stage, group, weight, scores,
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(SceneRow, token, scenario, stage, group, weight, metric, scores,
                                    planner_failure, failure)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(ScenarioResult, scenario, rows, group, harness_failure, error,
                                    sim_s, planner_s, metrics_s, render_s)

@@ -239,9 +239,9 @@ class TwoStageRun {
       std::seed_seq seq{static_cast<uint64_t>(scenario.seed), static_cast<uint64_t>(i)};
       std::mt19937_64 rng(seq);
       std::uniform_real_distribution<double> u(-1.0, 1.0);
-      offsets_.push_back(
-          {u(rng) * options.perturb_longitudinal_m, u(rng) * options.perturb_lateral_m,
-           u(rng) * options.perturb_heading_rad, u(rng) * options.perturb_speed_mps});
+      offsets_.push_back({u(rng) * options.perturb_longitudinal_m,
+                          u(rng) * options.perturb_lateral_m, u(rng) * options.perturb_heading_rad,
+                          u(rng) * options.perturb_speed_mps});
     }
   }
 
@@ -472,8 +472,7 @@ class TwoStageRun {
     if (now.failed || prev.failed) {
       // No EC without both plans; a failed plan scores 0.
       *s_now = now.failed ? Failed() : metrics::ScoreScene(now.scene, raw_options).candidates[0];
-      *s_prev =
-          prev.failed ? Failed() : metrics::ScoreScene(prev.scene, raw_options).candidates[0];
+      *s_prev = prev.failed ? Failed() : metrics::ScoreScene(prev.scene, raw_options).candidates[0];
       s_now->ec = s_prev->ec = 0.0;
       if (!now.failed) {
         s_now->epdms = metrics::CombineEpdms(*s_now, w);
@@ -523,6 +522,7 @@ class TwoStageRun {
       r.stage = stage;
       r.group = a_token_;
       r.weight = weight;
+      r.metric = options_.metric;
       r.scores = s;
       r.planner_failure = p.failed;
       r.failure = p.failure;

@@ -66,6 +66,7 @@ struct SceneRow {
   int stage = 1;        // 1 or 2
   std::string group;    // the stage-1 scene a's token
   double weight = 1.0;  // stage-2 endpoint weight, 1 for stage 1
+  metrics::MetricVersion metric = metrics::MetricVersion::kEpdms;  // what `scores` are
   metrics::MetricScores scores;
   bool planner_failure = false;
   std::string failure;  // what went wrong, for planner failures

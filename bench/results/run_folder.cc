@@ -17,7 +17,7 @@ namespace fs = std::filesystem;
 namespace {
 
 // The leading columns, then one per metric, then the trailing two.
-constexpr const char* kLeading[] = {"token", "scenario", "stage", "group", "weight"};
+constexpr const char* kLeading[] = {"token", "scenario", "stage", "group", "weight", "metric"};
 constexpr const char* kTrailing[] = {"planner_failure", "failure"};
 
 std::string Header() {
@@ -106,7 +106,7 @@ std::string ScenesCsv(const std::vector<sim::SceneRow>& rows) {
   os << Header() << '\n';
   for (const sim::SceneRow& row : rows) {
     os << row.token << ',' << row.scenario << ',' << row.stage << ',' << row.group << ','
-       << FormatNumber(row.weight);
+       << FormatNumber(row.weight) << ',' << metrics::VersionInfo(row.metric).name;
     for (const metrics::MetricInfo& info : metrics::kMetrics) {
       const std::optional<double> v = metrics::Get(row.scores, info.metric);
       os << ',' << (v ? FormatNumber(*v) : "");
@@ -138,6 +138,7 @@ std::vector<sim::SceneRow> ParseScenesCsv(const std::string& text, const std::st
     r.stage = f[2] == "1" ? 1 : 2;
     r.group = f[3];
     r.weight = Number(f[4], at, "weight");
+    r.metric = metrics::ParseMetricVersion(f[5], at + ": column 'metric'");
     size_t k = std::size(kLeading);
     for (const metrics::MetricInfo& info : metrics::kMetrics) {
       const std::string& cell = f[k++];

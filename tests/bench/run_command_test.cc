@@ -76,8 +76,8 @@ TEST_F(RunCommand, WritesTheResultsFolderReproduciblyForAnyJobCount) {
   std::string header;
   std::getline(csv, header);
   EXPECT_EQ(header,
-            "token,scenario,stage,group,weight,nc,dac,ddc,tlc,ep,ttc,lk,hc,ec,epdms,planner_"
-            "failure,failure");
+            "token,scenario,stage,group,weight,metric,nc,dac,ddc,tlc,ep,ttc,lk,hc,ec,epdms,"
+            "planner_failure,failure");
   int rows = 0;
   for (std::string line; std::getline(csv, line);) ++rows;
   EXPECT_EQ(rows, 18);
@@ -87,6 +87,8 @@ TEST_F(RunCommand, WritesTheResultsFolderReproduciblyForAnyJobCount) {
   const results::RunFolder back = results::ReadRunFolder(Temp("one"));
   EXPECT_EQ(back.scenes.size(), 18u);
   EXPECT_EQ(back.scenes.front().scenario, "s0");
+  EXPECT_EQ(back.scenes.front().metric, metrics::MetricVersion::kEpdms);
+  EXPECT_NE(Read(Temp("one/scenes.csv")).find(",navsim-v2-epdms,"), std::string::npos);
   EXPECT_EQ(back.manifest["options"]["mode"], "two-stage");
   EXPECT_EQ(results::ScenesCsv(back.scenes), Read(Temp("one/scenes.csv")));
 }

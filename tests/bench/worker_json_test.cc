@@ -33,10 +33,11 @@ TEST(WorkerJson, TwoStageResultComesBackExactly) {
   r.error = "none \"quoted\"\nline";
   r.sim_s = 1.0 / 7.0;
   r.render_s = 1e-300;
-  r.rows.push_back(
-      {"sig-left-01/a", "sig-left-01", 1, "sig-left-01/a", 1.0, Scores(0.9, true), false, ""});
+  r.rows.push_back({"sig-left-01/a", "sig-left-01", 1, "sig-left-01/a", 1.0,
+                    metrics::MetricVersion::kEpdms, Scores(0.9, true), false, ""});
   r.rows.push_back({"sig-left-01/f0/now", "sig-left-01", 2, "sig-left-01/a", 0.25,
-                    Scores(0.3, false), true, "planning took 2 s"});
+                    metrics::MetricVersion::kEpdmsPre151, Scores(0.3, false), true,
+                    "planning took 2 s"});
   r.group.token = "sig-left-01/a";
   r.group.now = Scores(0.9, true);
   r.group.previous = Scores(0.8, false);
@@ -50,6 +51,7 @@ TEST(WorkerJson, TwoStageResultComesBackExactly) {
   EXPECT_EQ(back.render_s, r.render_s);
   ASSERT_EQ(back.rows.size(), 2u);
   EXPECT_EQ(back.rows[1].weight, 0.25);
+  EXPECT_EQ(back.rows[1].metric, metrics::MetricVersion::kEpdmsPre151);
   EXPECT_TRUE(back.rows[1].planner_failure);
   EXPECT_EQ(back.rows[1].failure, "planning took 2 s");
   ExpectSameScores(back.rows[0].scores, r.rows[0].scores);
@@ -72,7 +74,8 @@ TEST(WorkerJson, ClosedLoopResultComesBackExactly) {
   r.outcome.route_completion = 0.927;
   r.outcome.cls.score = 0.932;
   r.outcome.cls.comfortable = 0.0;
-  r.rows.push_back({"lane-drop-01/cl0", "lane-drop-01", 1, "", 1.0, Scores(1.0, true), false, ""});
+  r.rows.push_back({"lane-drop-01/cl0", "lane-drop-01", 1, "", 1.0, metrics::MetricVersion::kEpdms,
+                    Scores(1.0, true), false, ""});
   const sim::ClosedLoopResult back = ClosedLoopResultFromJson(ClosedLoopResultToJson(r));
   EXPECT_EQ(back.scenario, r.scenario);
   EXPECT_TRUE(back.harness_failure);

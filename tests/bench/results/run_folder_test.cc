@@ -101,6 +101,11 @@ TEST_F(RunFolderTest, ADamagedFolderIsRefusedNamingFileLineAndColumn) {
   testing::ExpectInputError([&] { ReadRunFolder(dir); }, Temp("run/scenes.csv") + ":3",
                             {"column 'stage'"});
   Edit(kScenesFile, ",3,s1/a,", ",2,s1/a,");
+  Edit(kScenesFile, ",navsim-v2-epdms,", ",navsim-v9,");
+  testing::ExpectInputError([&] { ReadRunFolder(dir); },
+                            Temp("run/scenes.csv") + ":2: column 'metric'",
+                            {"unknown metric version 'navsim-v9'"});
+  Edit(kScenesFile, ",navsim-v9,", ",navsim-v2-epdms,");
   Edit(kScenesFile, "token,scenario", "token,scene");
   testing::ExpectInputError([&] { ReadRunFolder(dir); }, Temp("run/scenes.csv") + ":1", {"header"});
   Edit(kScenesFile, "token,scene", "token,scenario");
