@@ -80,14 +80,16 @@ render::SensorOptions SensorOptionsFor(const ViewArgs& args, const scenarios::Su
 
 namespace {
 
-// The scenarios' groups; a two-stage version counts those with stage-2 scenes.
+// The scenarios' groups of version k (EvalOptions::metrics order); a
+// two-stage version counts those with stage-2 scenes.
 std::vector<metrics::TwoStageGroup> Groups(const std::vector<sim::ScenarioResult>& results,
-                                           metrics::MetricVersion metric) {
+                                           size_t k, metrics::MetricVersion metric) {
   const bool two_stage = metrics::VersionInfo(metric).two_stage;
   std::vector<metrics::TwoStageGroup> groups;
-  for (const sim::ScenarioResult& r : results)
-    if (!r.harness_failure && (!two_stage || !r.group.followups_now.empty()))
-      groups.push_back(r.group);
+  for (const sim::ScenarioResult& r : results) {
+    if (r.harness_failure || k >= r.groups.size()) continue;
+    if (!two_stage || !r.groups[k].followups_now.empty()) groups.push_back(r.groups[k]);
+  }
   return groups;
 }
 
@@ -99,51 +101,36 @@ ordered_json RowJson(const metrics::MetricRow& row) {
 
 }  // namespace
 
-std::string MetricSpec(metrics::MetricVersion v) {
-  return std::string(metrics::VersionInfo(v).name) + " (docs/epdms.md)";
+std::string MetricSpec(const std::vector<metrics::MetricVersion>& versions) {
+  std::string names;
+  for (metrics::MetricVersion v : versions)
+    names += (names.empty() ? "" : ", ") + std::string(metrics::VersionInfo(v).name);
+  return names + " (docs/epdms.md)";
 }
 
-metrics::MetricVersion RunMetric(const RunArgs& args) {
+std::vector<metrics::MetricVersion> RunMetrics(const RunArgs& args) {
   const std::vector<metrics::MetricVersion> versions =
       metrics::ParseMetricVersions(args.metric, "--metric");
-  if (versions.size() > 1)
-    throw core::InputError("--metric",
-                           "a run computes one metric version so far (gtrs-bench "
-                           "score computes several at once)");
-  const metrics::MetricVersion v = versions.front();
-  if (v == metrics::MetricVersion::kPdmsV1)
-    throw core::InputError("--metric",
-                           "navsim-v1-pdms is computed by gtrs-bench score so far, "
-                           "not by run");
-  if (args.mode == "closed-loop" && v != metrics::MetricVersion::kEpdms)
-    throw core::InputError("--metric", std::string(metrics::VersionInfo(v).name) +
-                                           " does not apply to closed loop: each plan is scored "
-                                           "with navsim-v2-epdms, with no stages and no human "
-                                           "filter choice");
-  return v;
+  for (metrics::MetricVersion v : versions) {
+    if (v == metrics::MetricVersion::kPdmsV1)
+      throw core::InputError("--metric",
+                             "navsim-v1-pdms is computed by gtrs-bench score so far, not by run");
+    if (args.mode == "closed-loop" && v != metrics::MetricVersion::kEpdms)
+      throw core::InputError("--metric", std::string(metrics::VersionInfo(v).name) +
+                                             " does not apply to closed loop: each plan is scored "
+                                             "with navsim-v2-epdms, with no stages and no human "
+                                             "filter choice");
+  }
+  return versions;
 }
 
-ordered_json SummaryJson(const std::vector<sim::ScenarioResult>& results,
-                         const std::string& suite_name, const std::string& planner,
-                         metrics::MetricVersion metric) {
+namespace {
+
+// One version's aggregate: stage_one, stage_two and combined, or stage_one
+// only for a one-stage version; "epdms" is the version's score.
+ordered_json VersionSummary(const std::vector<metrics::TwoStageGroup>& groups,
+                            metrics::MetricVersion metric) {
   ordered_json j;
-  j["suite"] = suite_name;
-  j["planner"] = planner;
-  j["metric_spec"] = MetricSpec(metric);
-  j["scenarios"] = results.size();
-  int scenes = 0, planner_failures = 0;
-  ordered_json harness = ordered_json::array();
-  for (const sim::ScenarioResult& r : results) {
-    if (r.harness_failure) harness.push_back({{"scenario", r.scenario}, {"error", r.error}});
-    for (const sim::SceneRow& row : r.rows) {
-      ++scenes;
-      planner_failures += row.planner_failure;
-    }
-  }
-  j["scenes"] = scenes;
-  j["planner_failures"] = planner_failures;
-  j["harness_failures"] = harness;
-  const auto groups = Groups(results, metric);
   if (groups.empty()) {
     j["epdms"] = nullptr;
   } else if (!metrics::VersionInfo(metric).two_stage) {
@@ -160,26 +147,68 @@ ordered_json SummaryJson(const std::vector<sim::ScenarioResult>& results,
   return j;
 }
 
+}  // namespace
+
+ordered_json SummaryJson(const std::vector<sim::ScenarioResult>& results,
+                         const std::string& suite_name, const std::string& planner,
+                         const std::vector<metrics::MetricVersion>& metrics) {
+  ordered_json j;
+  j["suite"] = suite_name;
+  j["planner"] = planner;
+  j["metric_spec"] = MetricSpec(metrics);
+  j["scenarios"] = results.size();
+  int scenes = 0, planner_failures = 0;
+  ordered_json harness = ordered_json::array();
+  for (const sim::ScenarioResult& r : results) {
+    if (r.harness_failure) harness.push_back({{"scenario", r.scenario}, {"error", r.error}});
+    for (const sim::SceneRow& row : r.rows) {
+      if (row.metric != metrics.front()) continue;  // each scene once
+      ++scenes;
+      planner_failures += row.planner_failure;
+    }
+  }
+  j["scenes"] = scenes;
+  j["planner_failures"] = planner_failures;
+  j["harness_failures"] = harness;
+  // The first version at the top, as a single-version run has it; with
+  // several, every version under "versions".
+  j.update(VersionSummary(Groups(results, 0, metrics.front()), metrics.front()));
+  if (metrics.size() > 1) {
+    ordered_json all = ordered_json::array();
+    for (size_t k = 0; k < metrics.size(); ++k) {
+      ordered_json v = {{"metric", metrics::VersionInfo(metrics[k]).name}};
+      v.update(VersionSummary(Groups(results, k, metrics[k]), metrics[k]));
+      all.push_back(std::move(v));
+    }
+    j["versions"] = std::move(all);
+  }
+  return j;
+}
+
 std::string TableText(const std::vector<sim::ScenarioResult>& results, const std::string& planner,
-                      metrics::MetricVersion metric) {
+                      const std::vector<metrics::MetricVersion>& metrics) {
   std::ostringstream os;
-  const auto groups = Groups(results, metric);
-  os << TableHeader(planner);
-  if (groups.empty()) {
-    os << "(no scenario evaluated)\n";
-    return os.str();
+  for (size_t k = 0; k < metrics.size(); ++k) {
+    const metrics::MetricVersionInfo& info = metrics::VersionInfo(metrics[k]);
+    const auto groups = Groups(results, k, metrics[k]);
+    if (metrics.size() > 1) os << info.name << "\n";
+    os << TableHeader(planner);
+    if (groups.empty()) {
+      os << "(no scenario evaluated)\n";
+      continue;
+    }
+    if (!info.two_stage) {
+      const metrics::MetricRow one = metrics::AggregateStageOne(groups);
+      os << TableLine("  stage 1", one, false);
+      os << TableScoreLine("  EPDMS", one[metrics::Metric::kEpdms]);
+      os << "  (" << info.name << ": stage 1 only, no stage-2 weighting)\n";
+      continue;
+    }
+    const metrics::TwoStageResult agg = metrics::AggregateTwoStage(groups);
+    os << TableLine("  stage 1", agg.stage_one, false);
+    os << TableLine("  stage 2", agg.stage_two, false);
+    os << TableScoreLine("  EPDMS", agg.combined[metrics::Metric::kEpdms]);
   }
-  if (!metrics::VersionInfo(metric).two_stage) {
-    const metrics::MetricRow one = metrics::AggregateStageOne(groups);
-    os << TableLine("  stage 1", one, false);
-    os << TableScoreLine("  EPDMS", one[metrics::Metric::kEpdms]);
-    os << "  (" << metrics::VersionInfo(metric).name << ": stage 1 only, no stage-2 weighting)\n";
-    return os.str();
-  }
-  const metrics::TwoStageResult agg = metrics::AggregateTwoStage(groups);
-  os << TableLine("  stage 1", agg.stage_one, false);
-  os << TableLine("  stage 2", agg.stage_two, false);
-  os << TableScoreLine("  EPDMS", agg.combined[metrics::Metric::kEpdms]);
   return os.str();
 }
 
@@ -190,7 +219,7 @@ ordered_json Manifest(const RunArgs& args, const scenarios::Suite& suite,
                       const ordered_json& planner_config) {
   ordered_json manifest;
   manifest["harness_revision"] = HarnessRevision();
-  manifest["metric_spec"] = MetricSpec(options.metric);
+  manifest["metric_spec"] = MetricSpec(options.metrics);
   manifest["suite"] = {
       {"name", suite.name}, {"version", suite.version}, {"file", suite.file}, {"hash", suite.hash}};
   manifest["planner"] = {{"name", args.planner}};
@@ -346,7 +375,7 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite,
   if (!args.diagnostics_dir.empty() && args.mode != "closed-loop")
     throw core::InputError("--diagnostics",
                            "per-plan diagnostics are written for --mode closed-loop only");
-  const metrics::MetricVersion metric = RunMetric(args);
+  const std::vector<metrics::MetricVersion> metrics = RunMetrics(args);
   render::SensorOptions sensor_options = SensorOptionsFor(args.views, suite);
   PlannerArgs planner_args = args.planner_args;
   planner_args.view_width = sensor_options.views.width;
@@ -377,7 +406,7 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite,
   sim::EvalOptions options;
   options.reactive = args.traffic == "reactive";
   options.human_filter = args.human_filter;
-  options.metric = metric;
+  options.metrics = metrics;
   options.diagnostics_dir = args.diagnostics_dir;
   const bool closed = args.mode == "closed-loop";
   const auto t_start = std::chrono::steady_clock::now();
@@ -414,8 +443,8 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite,
     const std::vector<sim::ScenarioResult> results =
         Collect(todo, texts, crash, ScenarioResultFromJson, &totals);
     for (const sim::ScenarioResult& r : results) add_rows(r.rows);
-    run.summary = SummaryJson(results, suite.name, args.planner, options.metric);
-    out << TableText(results, args.planner, options.metric);
+    run.summary = SummaryJson(results, suite.name, args.planner, options.metrics);
+    out << TableText(results, args.planner, options.metrics);
   } else {
     const std::vector<sim::ClosedLoopResult> results =
         Collect(todo, texts, crash, ClosedLoopResultFromJson, &totals);

@@ -44,10 +44,10 @@ struct RunArgs {
   int jobs = DefaultJobs();          // worker processes: the machine's cores
   std::string out_dir;               // default: results/<suite>_<planner>_<mode>
   bool human_filter = true;
-  std::string metric = "navsim-v2-epdms";  // metric version (metrics/metric_version.h)
-  int limit = 0;                // first N scenarios only (0: all)
-  bool progress = true;         // a progress bar on standard error
-  std::string diagnostics_dir;  // closed loop: per-plan diagnostics (sim::EvalOptions)
+  std::string metric = "navsim-v2-epdms";  // metric versions, comma-separated (metric_version.h)
+  int limit = 0;                           // first N scenarios only (0: all)
+  bool progress = true;                    // a progress bar on standard error
+  std::string diagnostics_dir;             // closed loop: per-plan diagnostics (sim::EvalOptions)
   ViewArgs views;
   PlannerArgs planner_args;
 };
@@ -64,12 +64,15 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite,
 
 // A two-stage run's summary and printed table, from scenario results in
 // suite order (the folder itself: bench/results/run_folder.h).
-// A one-stage metric version reports the stage-1 mean only.
-nlohmann::ordered_json SummaryJson(
-    const std::vector<sim::ScenarioResult>& results, const std::string& suite_name,
-    const std::string& planner, metrics::MetricVersion metric = metrics::MetricVersion::kEpdms);
+// Per metric version (EvalOptions::metrics order): a one-stage version
+// reports the stage-1 mean only; the table has one block per version.
+nlohmann::ordered_json SummaryJson(const std::vector<sim::ScenarioResult>& results,
+                                   const std::string& suite_name, const std::string& planner,
+                                   const std::vector<metrics::MetricVersion>& metrics = {
+                                       metrics::MetricVersion::kEpdms});
 std::string TableText(const std::vector<sim::ScenarioResult>& results, const std::string& planner,
-                      metrics::MetricVersion metric = metrics::MetricVersion::kEpdms);
+                      const std::vector<metrics::MetricVersion>& metrics = {
+                          metrics::MetricVersion::kEpdms});
 
 // The camera-view flags `run` and `render` share.
 void AddViewOptions(CLI::App& cmd, ViewArgs& v);

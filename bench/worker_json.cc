@@ -51,7 +51,7 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(TwoStageGroup, token, now, previous, now_endp
 namespace gtrs::sim {
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(SceneRow, token, scenario, stage, group, weight, metric, scores,
                                    planner_failure, failure)
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(ScenarioResult, scenario, rows, group, harness_failure, error,
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(ScenarioResult, scenario, rows, groups, harness_failure, error,
                                    sim_s, planner_s, metrics_s, render_s)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(DrivenOutcome, at_fault_collision_windows, off_road_s,
                                    red_light_windows, progress_m, expert_progress_m,

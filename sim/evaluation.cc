@@ -233,7 +233,11 @@ class TwoStageRun {
         b_token_(scenario.name + "/b"),
         reference_(planner::PdmClosedConfig::Navsim()),
         expert_planner_(planner.is_simulator_driver()),
-        followups_(metrics::VersionInfo(options.metric).two_stage ? scenario.followups : 0) {
+        followups_(
+            std::any_of(options.metrics.begin(), options.metrics.end(),
+                        [](metrics::MetricVersion v) { return metrics::VersionInfo(v).two_stage; })
+                ? scenario.followups
+                : 0) {
     score_options_.human_filter = options.human_filter;
     for (int i = 0; i < followups_; ++i) {
       std::seed_seq seq{static_cast<uint64_t>(scenario.seed), static_cast<uint64_t>(i)};
@@ -453,19 +457,18 @@ class TwoStageRun {
     return FollowUp{p, meta.start};
   }
 
-  void Filter(const Planned& p, metrics::MetricScores* s) const {
+  // `recompute` false: the filter before navsim #151 lifted the columns but
+  // kept the score.
+  void Filter(const Planned& p, metrics::MetricScores* s, bool recompute) const {
     if (!options_.human_filter || !p.log_scene) return;
     const metrics::SceneScores hs = metrics::ScoreScene(*p.log_scene, score_options_);
-    // Before navsim #151 the filter lifted the columns but kept the score.
-    const bool recompute =
-        metrics::VersionInfo(options_.metric).filter == metrics::HumanFilterRule::kRecomputed;
     if (hs.human)
       *s = metrics::ApplyHumanFilter(*s, *hs.human, score_options_.config.weights, recompute);
   }
 
   // A pair's scores, with EC from the two plans.
   void ScorePair(const Planned& now, const Planned& prev, metrics::MetricScores* s_now,
-                 metrics::MetricScores* s_prev) const {
+                 metrics::MetricScores* s_prev, bool recompute) const {
     metrics::ScoreOptions raw_options = score_options_;
     raw_options.human_filter = false;
     const auto& w = score_options_.config.weights;
@@ -476,11 +479,11 @@ class TwoStageRun {
       s_now->ec = s_prev->ec = 0.0;
       if (!now.failed) {
         s_now->epdms = metrics::CombineEpdms(*s_now, w);
-        Filter(now, s_now);
+        Filter(now, s_now, recompute);
       }
       if (!prev.failed) {
         s_prev->epdms = metrics::CombineEpdms(*s_prev, w);
-        Filter(prev, s_prev);
+        Filter(prev, s_prev, recompute);
       }
       return;
     }
@@ -488,54 +491,66 @@ class TwoStageRun {
     *s_prev = metrics::ScoreScene(prev.scene, raw_options).candidates[0];
     s_prev->ec = s_now->ec;  // both frames of the pair get that EC
     s_prev->epdms = metrics::CombineEpdms(*s_prev, w);
-    Filter(now, s_now);
-    Filter(prev, s_prev);
+    Filter(now, s_now, recompute);
+    Filter(prev, s_prev, recompute);
   }
 
+  // Every metric version's group and rows. Stage 2 is scored once: its
+  // synthetic scenes have no human filter, so the versions share it.
   void Score(const Planned& a, const Planned& b, const std::vector<FollowUp>& fnow,
              const std::vector<FollowUp>& fprev) {
     const auto t_metrics = Clock::now();
-    metrics::TwoStageGroup& group = result_.group;
-    group.token = a_token_;
-    ScorePair(a, b, &group.now, &group.previous);
-    group.now_endpoint = a.failed ? core::Vec2{NAN, NAN} : PlannedEndpoint(a.scene, a.plan);
-    group.previous_endpoint = b.failed ? core::Vec2{NAN, NAN} : PlannedEndpoint(b.scene, b.plan);
+    std::vector<metrics::StageTwoScene> stage_two_now, stage_two_previous;
     for (int i = 0; i < followups_; ++i) {
       metrics::StageTwoScene sn, sp;
       sn.token = fnow[i].planned.scene.token;
       sp.token = fprev[i].planned.scene.token;
       sn.start_position = fnow[i].start;
       sp.start_position = fprev[i].start;
-      ScorePair(fnow[i].planned, fprev[i].planned, &sn.scores, &sp.scores);
-      group.followups_now.push_back(sn);
-      group.followups_previous.push_back(sp);
+      ScorePair(fnow[i].planned, fprev[i].planned, &sn.scores, &sp.scores, true);
+      stage_two_now.push_back(sn);
+      stage_two_previous.push_back(sp);
     }
-    // A one-stage version has no stage 2: stage-1 rows only.
-    const std::optional<metrics::TwoStageResult> agg =
-        followups_ > 0 ? std::optional(metrics::AggregateTwoStage({group})) : std::nullopt;
+    for (const metrics::MetricVersion version : options_.metrics) {
+      const metrics::MetricVersionInfo& info = metrics::VersionInfo(version);
+      metrics::TwoStageGroup group;
+      group.token = a_token_;
+      ScorePair(a, b, &group.now, &group.previous,
+                info.filter == metrics::HumanFilterRule::kRecomputed);
+      group.now_endpoint = a.failed ? core::Vec2{NAN, NAN} : PlannedEndpoint(a.scene, a.plan);
+      group.previous_endpoint = b.failed ? core::Vec2{NAN, NAN} : PlannedEndpoint(b.scene, b.plan);
+      // A one-stage version has no stage 2: stage-1 rows only.
+      const int stage_two = info.two_stage ? followups_ : 0;
+      if (stage_two > 0) {
+        group.followups_now = stage_two_now;
+        group.followups_previous = stage_two_previous;
+      }
+      const std::optional<metrics::TwoStageResult> agg =
+          stage_two > 0 ? std::optional(metrics::AggregateTwoStage({group})) : std::nullopt;
+      auto row = [&](const Planned& p, const metrics::MetricScores& s, int stage, double weight) {
+        SceneRow r;
+        r.token = p.scene.token;
+        r.scenario = scenario_.name;
+        r.stage = stage;
+        r.group = a_token_;
+        r.weight = weight;
+        r.metric = version;
+        r.scores = s;
+        r.planner_failure = p.failed;
+        r.failure = p.failure;
+        return r;
+      };
+      result_.rows.push_back(row(b, group.previous, 1, 1.0));
+      result_.rows.push_back(row(a, group.now, 1, 1.0));
+      for (int i = 0; i < stage_two; ++i) {
+        result_.rows.push_back(row(fprev[i].planned, group.followups_previous[i].scores, 2,
+                                   agg->groups[0].weights_previous[i]));
+        result_.rows.push_back(
+            row(fnow[i].planned, group.followups_now[i].scores, 2, agg->groups[0].weights_now[i]));
+      }
+      result_.groups.push_back(std::move(group));
+    }
     result_.metrics_s += Seconds(t_metrics);
-
-    auto row = [&](const Planned& p, const metrics::MetricScores& s, int stage, double weight) {
-      SceneRow r;
-      r.token = p.scene.token;
-      r.scenario = scenario_.name;
-      r.stage = stage;
-      r.group = a_token_;
-      r.weight = weight;
-      r.metric = options_.metric;
-      r.scores = s;
-      r.planner_failure = p.failed;
-      r.failure = p.failure;
-      return r;
-    };
-    result_.rows.push_back(row(b, group.previous, 1, 1.0));
-    result_.rows.push_back(row(a, group.now, 1, 1.0));
-    for (int i = 0; i < followups_; ++i) {
-      result_.rows.push_back(row(fprev[i].planned, group.followups_previous[i].scores, 2,
-                                 agg->groups[0].weights_previous[i]));
-      result_.rows.push_back(
-          row(fnow[i].planned, group.followups_now[i].scores, 2, agg->groups[0].weights_now[i]));
-    }
   }
 
   const scenarios::Scenario& scenario_;

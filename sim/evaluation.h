@@ -36,9 +36,10 @@ using CameraProvider = std::function<core::CameraViews(const core::Scene& scene,
 struct EvalOptions {
   bool reactive = true;  // false: log replay (non-reactive traffic)
   bool human_filter = true;
-  // The score (metrics/metric_version.h). Two-stage runs take the EPDMS
-  // versions; a one-stage version skips stage 2. navsim-v1-pdms: `score` only.
-  metrics::MetricVersion metric = metrics::MetricVersion::kEpdms;
+  // The scores (metrics/metric_version.h), one group and set of rows each
+  // from the same rollouts. Two-stage runs take the EPDMS versions; stage 2
+  // is rolled out only when one of them is two-stage. navsim-v1-pdms: `score`.
+  std::vector<metrics::MetricVersion> metrics = {metrics::MetricVersion::kEpdms};
   double map_radius_m = 100.0;
   // Stage-2 start perturbations, uniform in [-x, x] (seeded by the scenario).
   double perturb_lateral_m = 0.3;  // SUMO lanes are 3.2 m: a 2.3 m car has 0.45 m each side
@@ -74,9 +75,9 @@ struct SceneRow {
 
 struct ScenarioResult {
   std::string scenario;
-  std::vector<SceneRow> rows;
-  metrics::TwoStageGroup group;
-  bool harness_failure = false;  // the simulator failed: no scores at all
+  std::vector<SceneRow> rows;  // per version in EvalOptions::metrics order, each b, a, stage 2
+  std::vector<metrics::TwoStageGroup> groups;  // one per EvalOptions::metrics
+  bool harness_failure = false;                // the simulator failed: no scores at all
   std::string error;
   double sim_s = 0.0, planner_s = 0.0, metrics_s = 0.0;  // where the time went
   double render_s = 0.0;                                 // camera views (sensor planners)

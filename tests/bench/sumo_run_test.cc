@@ -105,6 +105,30 @@ TEST_F(SumoRun, OneStageMetricScoresStageOneOnly) {
   EXPECT_EQ(one["stage_one"], two["stage_one"]);  // the same stage-1 scenes and scores
   EXPECT_EQ(one["epdms"], two["stage_one"]["epdms"]);
   EXPECT_NE(out.str().find("stage 1 only"), std::string::npos);
+  // Three versions side by side from the same rollouts: each equals its own run.
+  args.metric = "navsim-v2-epdms,navsim-v2-epdms-pre151,navsim-v2-epdms-one-stage";
+  args.out_dir = Temp("all");
+  std::ostringstream table;
+  RunSuite(args, GridSuite(), Sumo(), table, progress);
+  const auto all = nlohmann::json::parse(Read(Temp("all/summary.json")));
+  ASSERT_EQ(all["versions"].size(), 3u);
+  EXPECT_EQ(all["epdms"], two["epdms"]);
+  EXPECT_EQ(all["scenes"], two["scenes"]);
+  EXPECT_EQ(all["versions"][0]["combined"], two["combined"]);
+  EXPECT_EQ(all["versions"][2]["metric"], "navsim-v2-epdms-one-stage");
+  EXPECT_EQ(all["versions"][2]["epdms"], one["epdms"]);
+  EXPECT_TRUE(all["versions"][1].contains("stage_two"));
+  const std::string csv = Read(Temp("all/scenes.csv"));
+  const auto count = [&](const std::string& what) {
+    size_t n = 0;
+    for (size_t at = csv.find(what); at != std::string::npos; at = csv.find(what, at + 1)) ++n;
+    return n;
+  };
+  EXPECT_EQ(count(",navsim-v2-epdms,"), 3u * (2 + 2 * 2));
+  EXPECT_EQ(count(",navsim-v2-epdms-pre151,"), 3u * (2 + 2 * 2));
+  EXPECT_EQ(count(",navsim-v2-epdms-one-stage,"), 3u * 2);
+  for (const char* name : {"navsim-v2-epdms\n", "navsim-v2-epdms-pre151\n", "stage 1 only"})
+    EXPECT_NE(table.str().find(name), std::string::npos) << name;
   // Versions that do not apply are refused before any work.
   args.metric = "navsim-v1-pdms";
   testing::ExpectInputError([&] { RunSuite(args, GridSuite(), Sumo(), out, progress); }, "--metric",

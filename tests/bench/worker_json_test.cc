@@ -38,13 +38,15 @@ TEST(WorkerJson, TwoStageResultComesBackExactly) {
   r.rows.push_back({"sig-left-01/f0/now", "sig-left-01", 2, "sig-left-01/a", 0.25,
                     metrics::MetricVersion::kEpdmsPre151, Scores(0.3, false), true,
                     "planning took 2 s"});
-  r.group.token = "sig-left-01/a";
-  r.group.now = Scores(0.9, true);
-  r.group.previous = Scores(0.8, false);
-  r.group.now_endpoint = {NAN, NAN};  // a failed plan
-  r.group.previous_endpoint = {12.345678901234567, -0.1};
-  r.group.followups_now.push_back({"sig-left-01/f0/now", Scores(0.3, false), {1.0 / 3.0, 2.0}});
+  r.groups.resize(2);  // two metric versions
+  r.groups[0].token = "sig-left-01/a";
+  r.groups[0].now = Scores(0.9, true);
+  r.groups[0].previous = Scores(0.8, false);
+  r.groups[0].now_endpoint = {NAN, NAN};  // a failed plan
+  r.groups[0].previous_endpoint = {12.345678901234567, -0.1};
+  r.groups[0].followups_now.push_back({"sig-left-01/f0/now", Scores(0.3, false), {1.0 / 3.0, 2.0}});
   const sim::ScenarioResult back = ScenarioResultFromJson(ScenarioResultToJson(r));
+  ASSERT_EQ(back.groups.size(), 2u);
   EXPECT_EQ(back.scenario, r.scenario);
   EXPECT_EQ(back.error, r.error);
   EXPECT_EQ(back.sim_s, r.sim_s);
@@ -56,12 +58,13 @@ TEST(WorkerJson, TwoStageResultComesBackExactly) {
   EXPECT_EQ(back.rows[1].failure, "planning took 2 s");
   ExpectSameScores(back.rows[0].scores, r.rows[0].scores);
   ExpectSameScores(back.rows[1].scores, r.rows[1].scores);
-  ExpectSameScores(back.group.previous, r.group.previous);
-  EXPECT_TRUE(std::isnan(back.group.now_endpoint.x));
-  EXPECT_EQ(back.group.previous_endpoint.x, r.group.previous_endpoint.x);
-  ASSERT_EQ(back.group.followups_now.size(), 1u);
-  EXPECT_EQ(back.group.followups_now[0].start_position.x, 1.0 / 3.0);
-  EXPECT_TRUE(back.group.followups_previous.empty());
+  ExpectSameScores(back.groups[0].previous, r.groups[0].previous);
+  EXPECT_TRUE(std::isnan(back.groups[0].now_endpoint.x));
+  EXPECT_EQ(back.groups[0].previous_endpoint.x, r.groups[0].previous_endpoint.x);
+  ASSERT_EQ(back.groups[0].followups_now.size(), 1u);
+  EXPECT_EQ(back.groups[0].followups_now[0].start_position.x, 1.0 / 3.0);
+  EXPECT_TRUE(back.groups[0].followups_previous.empty());
+  EXPECT_TRUE(back.groups[1].followups_now.empty());
 }
 
 TEST(WorkerJson, ClosedLoopResultComesBackExactly) {

@@ -101,8 +101,8 @@ TEST(RunTwoStage, PdmClosedBeatsConstantVelocityBehindAStoppedCar) {
   ASSERT_FALSE(a.harness_failure) << a.error;
   ASSERT_FALSE(b.harness_failure) << b.error;
   ASSERT_EQ(a.rows.size(), 2u + 2u * 3u);
-  const double pdm_score = metrics::AggregateTwoStage({a.group}).combined[9];
-  const double cv_score = metrics::AggregateTwoStage({b.group}).combined[9];
+  const double pdm_score = metrics::AggregateTwoStage({a.groups.at(0)}).combined[9];
+  const double cv_score = metrics::AggregateTwoStage({b.groups.at(0)}).combined[9];
   EXPECT_GT(pdm_score, cv_score);
   std::printf("two-stage EPDMS: pdm-closed %.3f, constant velocity %.3f\n", pdm_score, cv_score);
   // Every scene has EC; stage-2 weights sum to 1 per frame.
