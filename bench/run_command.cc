@@ -93,10 +93,30 @@ std::vector<metrics::TwoStageGroup> Groups(const std::vector<sim::ScenarioResult
   return groups;
 }
 
-ordered_json RowJson(const metrics::MetricRow& row) {
+ordered_json RowJson(const metrics::MetricRow& row,
+                     metrics::MetricVersion version = metrics::MetricVersion::kEpdms) {
+  const metrics::MetricVersionInfo& info = metrics::VersionInfo(version);
   ordered_json j;
-  for (const metrics::MetricInfo& info : metrics::kMetrics) j[info.key] = row[info.metric];
+  for (int k = 0; k < info.num_columns; ++k) {
+    const metrics::VersionColumn& c = info.columns[static_cast<size_t>(k)];
+    j[c.key] = row[c.slot];
+  }
   return j;
+}
+
+// The plain mean of every stage-1 scene (a and b) in `version`'s columns;
+// PDMS scenes have no EC.
+metrics::MetricRow StageOneMean(const std::vector<metrics::TwoStageGroup>& groups,
+                                metrics::MetricVersion version) {
+  if (version != metrics::MetricVersion::kPdmsV1) return metrics::AggregateStageOne(groups);
+  metrics::MetricRow sum;
+  for (const metrics::TwoStageGroup& g : groups)
+    for (const metrics::MetricScores* s : {&g.now, &g.previous})
+      for (const metrics::MetricInfo& m : metrics::kMetrics)
+        sum[m.metric] += metrics::Get(*s, m.metric).value_or(0.0);
+  for (int k = 0; k < metrics::MetricRow::kSize; ++k)
+    sum[k] /= 2.0 * static_cast<double>(groups.size());
+  return sum;
 }
 
 }  // namespace
@@ -112,9 +132,6 @@ std::vector<metrics::MetricVersion> RunMetrics(const RunArgs& args) {
   const std::vector<metrics::MetricVersion> versions =
       metrics::ParseMetricVersions(args.metric, "--metric");
   for (metrics::MetricVersion v : versions) {
-    if (v == metrics::MetricVersion::kPdmsV1)
-      throw core::InputError("--metric",
-                             "navsim-v1-pdms is computed by gtrs-bench score so far, not by run");
     if (args.mode == "closed-loop" && v != metrics::MetricVersion::kEpdms)
       throw core::InputError("--metric", std::string(metrics::VersionInfo(v).name) +
                                              " does not apply to closed loop: each plan is scored "
@@ -134,8 +151,8 @@ ordered_json VersionSummary(const std::vector<metrics::TwoStageGroup>& groups,
   if (groups.empty()) {
     j["epdms"] = nullptr;
   } else if (!metrics::VersionInfo(metric).two_stage) {
-    const metrics::MetricRow one = metrics::AggregateStageOne(groups);
-    j["stage_one"] = RowJson(one);
+    const metrics::MetricRow one = StageOneMean(groups, metric);
+    j["stage_one"] = RowJson(one, metric);
     j["epdms"] = one[metrics::Metric::kEpdms];
   } else {
     const metrics::TwoStageResult agg = metrics::AggregateTwoStage(groups);
@@ -192,15 +209,16 @@ std::string TableText(const std::vector<sim::ScenarioResult>& results, const std
     const metrics::MetricVersionInfo& info = metrics::VersionInfo(metrics[k]);
     const auto groups = Groups(results, k, metrics[k]);
     if (metrics.size() > 1) os << info.name << "\n";
-    os << TableHeader(planner);
+    os << TableHeader(planner, metrics[k]);
     if (groups.empty()) {
       os << "(no scenario evaluated)\n";
       continue;
     }
     if (!info.two_stage) {
-      const metrics::MetricRow one = metrics::AggregateStageOne(groups);
-      os << TableLine("  stage 1", one, false);
-      os << TableScoreLine("  EPDMS", one[metrics::Metric::kEpdms]);
+      const metrics::MetricRow one = StageOneMean(groups, metrics[k]);
+      const char* score = info.columns[static_cast<size_t>(info.num_columns - 1)].header;
+      os << TableLine("  stage 1", one, false, metrics[k]);
+      os << TableScoreLine(std::string("  ") + score, one[metrics::Metric::kEpdms], metrics[k]);
       os << "  (" << info.name << ": stage 1 only, no stage-2 weighting)\n";
       continue;
     }

@@ -495,6 +495,22 @@ class TwoStageRun {
     Filter(prev, s_prev, recompute);
   }
 
+  // NAVSIM v1.1's PDMS of a pair: each frame alone (no EC, no filter).
+  void ScorePairV1(const Planned& now, const Planned& prev, metrics::MetricScores* s_now,
+                   metrics::MetricScores* s_prev) const {
+    metrics::ScoreOptions v1 = score_options_;
+    v1.human_filter = false;
+    v1.version = metrics::MetricVersion::kPdmsV1;
+    const auto one = [&](const Planned& p) {
+      if (!p.failed) return metrics::ScoreScene(p.scene, v1).candidates[0];
+      metrics::MetricScores m = Failed();
+      m.ec.reset();
+      return m;
+    };
+    *s_now = one(now);
+    *s_prev = one(prev);
+  }
+
   // Every metric version's group and rows. Stage 2 is scored once: its
   // synthetic scenes have no human filter, so the versions share it.
   void Score(const Planned& a, const Planned& b, const std::vector<FollowUp>& fnow,
@@ -515,8 +531,12 @@ class TwoStageRun {
       const metrics::MetricVersionInfo& info = metrics::VersionInfo(version);
       metrics::TwoStageGroup group;
       group.token = a_token_;
-      ScorePair(a, b, &group.now, &group.previous,
-                info.filter == metrics::HumanFilterRule::kRecomputed);
+      if (version == metrics::MetricVersion::kPdmsV1) {
+        ScorePairV1(a, b, &group.now, &group.previous);
+      } else {
+        ScorePair(a, b, &group.now, &group.previous,
+                  info.filter == metrics::HumanFilterRule::kRecomputed);
+      }
       group.now_endpoint = a.failed ? core::Vec2{NAN, NAN} : PlannedEndpoint(a.scene, a.plan);
       group.previous_endpoint = b.failed ? core::Vec2{NAN, NAN} : PlannedEndpoint(b.scene, b.plan);
       // A one-stage version has no stage 2: stage-1 rows only.

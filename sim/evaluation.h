@@ -36,9 +36,9 @@ using CameraProvider = std::function<core::CameraViews(const core::Scene& scene,
 struct EvalOptions {
   bool reactive = true;  // false: log replay (non-reactive traffic)
   bool human_filter = true;
-  // The scores (metrics/metric_version.h), one group and set of rows each
-  // from the same rollouts. Two-stage runs take the EPDMS versions; stage 2
-  // is rolled out only when one of them is two-stage. navsim-v1-pdms: `score`.
+  // The scores (metrics/metric_version.h), one group and set of rows each,
+  // from the same rollouts; stage 2 is rolled out only when one of them is
+  // two-stage.
   std::vector<metrics::MetricVersion> metrics = {metrics::MetricVersion::kEpdms};
   double map_radius_m = 100.0;
   // Stage-2 start perturbations, uniform in [-x, x] (seeded by the scenario).

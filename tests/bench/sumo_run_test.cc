@@ -130,9 +130,19 @@ TEST_F(SumoRun, OneStageMetricScoresStageOneOnly) {
   for (const char* name : {"navsim-v2-epdms\n", "navsim-v2-epdms-pre151\n", "stage 1 only"})
     EXPECT_NE(table.str().find(name), std::string::npos) << name;
   // Versions that do not apply are refused before any work.
+  // NAVSIM v1.1's PDMS of the same stage-1 scenes, in its own columns.
   args.metric = "navsim-v1-pdms";
-  testing::ExpectInputError([&] { RunSuite(args, GridSuite(), Sumo(), out, progress); }, "--metric",
-                            {"gtrs-bench score"});
+  args.out_dir = Temp("v1");
+  std::ostringstream v1_table;
+  RunSuite(args, GridSuite(), Sumo(), v1_table, progress);
+  const auto v1 = nlohmann::json::parse(Read(Temp("v1/summary.json")));
+  EXPECT_EQ(v1["scenes"], 3 * 2);
+  EXPECT_TRUE(v1["stage_one"].contains("pdms"));
+  EXPECT_TRUE(v1["stage_one"].contains("c"));
+  EXPECT_FALSE(v1["stage_one"].contains("tlc"));
+  EXPECT_EQ(v1["epdms"], v1["stage_one"]["pdms"]);
+  EXPECT_NE(v1_table.str().find("PDMS"), std::string::npos);
+  EXPECT_NE(Read(Temp("v1/scenes.csv")).find(",navsim-v1-pdms,"), std::string::npos);
   args.metric = "navsim-v2-epdms-pre151";
   args.mode = "closed-loop";
   testing::ExpectInputError([&] { RunSuite(args, GridSuite(), Sumo(), out, progress); }, "--metric",
