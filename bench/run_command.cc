@@ -104,23 +104,6 @@ ordered_json RowJson(const metrics::MetricRow& row,
   return j;
 }
 
-// The plain mean of every stage-1 scene (a and b) in `version`'s columns;
-// PDMS scenes have no EC.
-metrics::MetricRow StageOneMean(const std::vector<metrics::TwoStageGroup>& groups,
-                                metrics::MetricVersion version) {
-  if (version != metrics::MetricVersion::kPdmsV1) return metrics::AggregateStageOne(groups);
-  metrics::MetricRow sum;
-  for (const metrics::TwoStageGroup& g : groups)
-    for (const metrics::MetricScores* s : {&g.now, &g.previous})
-      for (const metrics::MetricInfo& m : metrics::kMetrics)
-        sum[m.metric] += metrics::Get(*s, m.metric).value_or(0.0);
-  for (int k = 0; k < metrics::MetricRow::kSize; ++k)
-    sum[k] /= 2.0 * static_cast<double>(groups.size());
-  return sum;
-}
-
-}  // namespace
-
 std::string MetricSpec(const std::vector<metrics::MetricVersion>& versions) {
   std::string names;
   for (metrics::MetricVersion v : versions)
@@ -141,8 +124,6 @@ std::vector<metrics::MetricVersion> RunMetrics(const RunArgs& args) {
   return versions;
 }
 
-namespace {
-
 // One version's aggregate: stage_one, stage_two and combined, or stage_one
 // only for a one-stage version; "epdms" is the version's score.
 ordered_json VersionSummary(const std::vector<metrics::TwoStageGroup>& groups,
@@ -151,7 +132,7 @@ ordered_json VersionSummary(const std::vector<metrics::TwoStageGroup>& groups,
   if (groups.empty()) {
     j["epdms"] = nullptr;
   } else if (!metrics::VersionInfo(metric).two_stage) {
-    const metrics::MetricRow one = StageOneMean(groups, metric);
+    const metrics::MetricRow one = metrics::AggregateStageOne(groups, metric);
     j["stage_one"] = RowJson(one, metric);
     j["epdms"] = one[metrics::Metric::kEpdms];
   } else {
@@ -215,7 +196,7 @@ std::string TableText(const std::vector<sim::ScenarioResult>& results, const std
       continue;
     }
     if (!info.two_stage) {
-      const metrics::MetricRow one = StageOneMean(groups, metrics[k]);
+      const metrics::MetricRow one = metrics::AggregateStageOne(groups, metrics[k]);
       const char* score = info.columns[static_cast<size_t>(info.num_columns - 1)].header;
       os << TableLine("  stage 1", one, false, metrics[k]);
       os << TableScoreLine(std::string("  ") + score, one[metrics::Metric::kEpdms], metrics[k]);

@@ -1,7 +1,6 @@
 #include "bench/score_command.h"
 
 #include <CLI/CLI.hpp>
-#include <algorithm>
 #include <charconv>
 #include <fstream>
 #include <iostream>
@@ -112,11 +111,7 @@ void RunScore(const ScoreArgs& args, std::ostream& out) {
   const core::Scene scene = core::ReadScene(args.scene_path);
   metrics::ScoreOptions options;
   options.threads = args.threads;
-  options.human_filter =
-      args.human_filter &&
-      std::any_of(versions.begin(), versions.end(), [](metrics::MetricVersion v) {
-        return metrics::VersionInfo(v).filter != metrics::HumanFilterRule::kNone;
-      });
+  options.human_filter = args.human_filter && metrics::AnyHumanFilter(versions);
   metrics::RequireScorable(scene, options, args.scene_path);
 
   std::optional<core::Scene> prev;

@@ -163,10 +163,7 @@ std::vector<SceneScores> ScoreSceneVersions(const core::Scene& scene, const Scor
   }
   // The human trajectory is needed only where a version filters.
   ScoreOptions checked = options;
-  checked.human_filter =
-      options.human_filter && std::any_of(versions.begin(), versions.end(), [](MetricVersion v) {
-        return VersionInfo(v).filter != HumanFilterRule::kNone;
-      });
+  checked.human_filter = options.human_filter && AnyHumanFilter(versions);
   RequireScorable(scene, checked, scene.token);
   if (previous && previous->candidates.size() != scene.candidates.size())
     throw core::InputError(previous->token + ": candidates",

@@ -58,6 +58,12 @@ const MetricVersionInfo& VersionInfo(MetricVersion v) {
   return kMetricVersions[static_cast<size_t>(v)];
 }
 
+bool AnyHumanFilter(const std::vector<MetricVersion>& versions) {
+  return std::any_of(versions.begin(), versions.end(), [](MetricVersion v) {
+    return VersionInfo(v).filter != HumanFilterRule::kNone;
+  });
+}
+
 std::string MetricVersionNames() {
   std::string out;
   for (int i = 0; i < kNumMetricVersions; ++i) {

@@ -68,6 +68,9 @@ const MetricVersionInfo& VersionInfo(MetricVersion v);
 MetricVersion ParseMetricVersion(const std::string& name, const std::string& where);
 // "a,b,...": at least one, no repeats, in the order given.
 std::vector<MetricVersion> ParseMetricVersions(const std::string& list, const std::string& where);
+// Whether any of `versions` has a human filter (then an original scene
+// needs its human trajectory).
+bool AnyHumanFilter(const std::vector<MetricVersion>& versions);
 // Every version's name, in table order ("a, b, c or d" for messages).
 std::string MetricVersionNames();
 

@@ -116,13 +116,17 @@ bool SceneContext::InOnRouteLane(Vec2 p, int* hint) const {
 
 void SceneContext::BuildObjects() {
   constexpr double kEps = 1e-9;
+  // As far as TTC's last look-ahead reads: state 40 for v2, 49 for v1.1.
+  const int steps = std::clamp(
+      config_.ttc_last_state + (config_.ttc_lookaheads - 1) * config_.ttc_lookahead_stride + 1,
+      kNumStates, kObservationSteps);
   for (const core::SceneObject& obj : scene_->objects) {
     ObjectTrack track;
     track.id = obj.id;
     track.type = obj.type;
     const auto& st = obj.states;
     bool first_seen = false;
-    for (int t = 0; t < kObservationSteps; ++t) {
+    for (int t = 0; t < steps; ++t) {
       const double time = t * kDt;
       core::ObjectState s;
       if (st.size() == 1) {

@@ -16,9 +16,9 @@
 
 namespace gtrs::metrics {
 
-// Objects are put on the 0.1 s grid to 4.9 s: NAVSIM v1's TTC looks 0.9 s
-// past the last tracked state (its metric cache held 5 s of log); v2's
-// reads steps 0 ... 40 only. A scene's states past 4.0 s count only there.
+// Objects are put on the 0.1 s grid as far as TTC reads: to 4.0 s for v2,
+// to 4.9 s for NAVSIM v1.1, whose TTC looks 0.9 s past the last tracked
+// state (its metric cache held 5 s of log). Steps past that stay absent.
 inline constexpr int kObservationSteps = 50;
 
 // One object on the scoring grid (log replay, no extrapolation).

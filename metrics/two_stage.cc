@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "core/error.h"
+#include "metrics/metric_version.h"
 
 namespace gtrs::metrics {
 
@@ -56,12 +57,17 @@ std::vector<core::Vec2> Starts(const std::vector<StageTwoScene>& scenes) {
 
 }  // namespace
 
-MetricRow AggregateStageOne(const std::vector<TwoStageGroup>& groups) {
+MetricRow AggregateStageOne(const std::vector<TwoStageGroup>& groups, MetricVersion version) {
   if (groups.empty()) throw core::InputError("one-stage", "no groups to aggregate");
+  const bool with_ec = VersionInfo(version).extended_comfort;
+  const auto row = [&](MetricScores s, const std::string& where) {
+    if (!with_ec) s.ec = 0.0;  // not the version's column
+    return CheckedRow(s, where);
+  };
   MetricRow sum;
   for (const TwoStageGroup& g : groups) {
-    const MetricRow a = CheckedRow(g.now, g.token);
-    const MetricRow b = CheckedRow(g.previous, g.token + " (previous frame)");
+    const MetricRow a = row(g.now, g.token);
+    const MetricRow b = row(g.previous, g.token + " (previous frame)");
     for (int k = 0; k < MetricRow::kSize; ++k) sum[k] += a[k] + b[k];
   }
   for (int k = 0; k < MetricRow::kSize; ++k) sum[k] /= 2.0 * static_cast<double>(groups.size());

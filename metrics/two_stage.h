@@ -62,9 +62,11 @@ struct TwoStageResult {
   MetricRow combined;   // mean of the groups' combined rows; combined[epdms] is the final EPDMS
 };
 
-// navsim-v2-epdms-one-stage: the plain mean of every stage-1 scene (a and b
-// of each group), as the two-stage stage-1 row (no stage 2 needed).
-MetricRow AggregateStageOne(const std::vector<TwoStageGroup>& groups);
+// A one-stage version's score: the plain mean of every stage-1 scene (a
+// and b of each group), as the two-stage stage-1 row (no stage 2 needed).
+// EC is required where the version has it (not navsim-v1-pdms).
+MetricRow AggregateStageOne(const std::vector<TwoStageGroup>& groups,
+                            MetricVersion version = MetricVersion::kEpdmsOneStage);
 
 // Throws core::InputError for a group without follow-ups, mismatched
 // follow-up lists or a scene without EC.

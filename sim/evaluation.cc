@@ -76,10 +76,10 @@ metrics::MetricScores Failed() {
 
 struct Planned {
   core::Scene scene;  // scored scene (candidate = the plan) once rolled out
-  // Original scenes: the scene as the expert drove it, where the human
-  // (the expert) is scored for the human filter, as NAVSIM scores the human
-  // against traffic reacting to the human.
-  std::optional<core::Scene> log_scene;
+  // Original scenes, with the human filter on: the human's (the expert's)
+  // scores on the scene as the expert drove it, as NAVSIM scores the human
+  // against traffic reacting to the human. The same for every metric version.
+  std::optional<metrics::MetricScores> human;
   core::Trajectory plan;
   bool failed = false;
   std::string failure;
@@ -435,9 +435,13 @@ class TwoStageRun {
       SetCandidate(&p.scene, p.plan);
     }
     p.scene.human = EgoFuture(expert_, f);
-    p.log_scene = log_scene;
-    p.log_scene->route.centerline = p.scene.route.centerline;
-    p.log_scene->pdm_closed = p.scene.pdm_closed;
+    if (options_.human_filter) {
+      const auto t_metrics = Clock::now();
+      log_scene.route.centerline = p.scene.route.centerline;
+      log_scene.pdm_closed = p.scene.pdm_closed;
+      p.human = metrics::ScoreScene(log_scene, score_options_).human;
+      result_.metrics_s += Seconds(t_metrics);
+    }
     return p;
   }
 
@@ -460,10 +464,8 @@ class TwoStageRun {
   // `recompute` false: the filter before navsim #151 lifted the columns but
   // kept the score.
   void Filter(const Planned& p, metrics::MetricScores* s, bool recompute) const {
-    if (!options_.human_filter || !p.log_scene) return;
-    const metrics::SceneScores hs = metrics::ScoreScene(*p.log_scene, score_options_);
-    if (hs.human)
-      *s = metrics::ApplyHumanFilter(*s, *hs.human, score_options_.config.weights, recompute);
+    if (p.human)
+      *s = metrics::ApplyHumanFilter(*s, *p.human, score_options_.config.weights, recompute);
   }
 
   // A pair's scores, with EC from the two plans.

@@ -233,6 +233,24 @@ def sampling(interval, n_poses):
 PROPOSAL_SAMPLING = dict(num_poses=40, interval_length=0.1)  # NAVSIM's default_common.yaml
 
 
+def drivable_map(scenario, ego_state, radius):
+    """PDMDrivableMap.from_simulation on the scene's map, plus its drivable
+    areas. nuPlan maps give NAVSIM no generic drivable-area layer
+    (from_simulation queries roadblocks, connectors, intersections, car parks
+    only); the scorer does count SemanticMapLayer.DRIVABLE_AREA polygons, so
+    the scene's are appended under that layer through the constructor."""
+    drivable = N.PDMDrivableMap.from_simulation(scenario.map_api, ego_state, radius)
+    if not scenario.scene["drivable_areas"]:
+        return drivable
+    centre = ego_state.center.point
+    patch = N.box(centre.x - radius, centre.y - radius, centre.x + radius, centre.y + radius)
+    extra = [(a["id"], N.Polygon(a["polygon"])) for a in scenario.scene["drivable_areas"]]
+    extra = [(i, p) for i, p in extra if p.intersects(patch)]
+    return N.PDMDrivableMap(list(drivable.tokens) + [i for i, _ in extra],
+                            list(drivable.map_types) + [N.SemanticMapLayer.DRIVABLE_AREA] * len(extra),
+                            list(drivable._geometries) + [p for _, p in extra])
+
+
 def build_metric_cache(scene):
     """The MetricCache NAVSIM's MetricCacheProcessor would have written for
     this scene (with the scene's PDM-Closed output, route and centerline in
@@ -252,19 +270,7 @@ def build_metric_cache(scene):
     observation = P._build_pdm_observation(processor, interpolated_detection_tracks=detections,
                                            interpolated_traffic_light_data=lights, route_lane_dict=route_lane_dict)
 
-    drivable = N.PDMDrivableMap.from_simulation(scenario.map_api, ego_state, processor._map_radius)
-    if scene["drivable_areas"]:
-        # nuPlan maps give NAVSIM no generic drivable-area layer (from_simulation
-        # queries roadblocks, connectors, intersections, car parks only); the
-        # scorer does count SemanticMapLayer.DRIVABLE_AREA polygons, so the
-        # scene's are appended under that layer through the constructor.
-        centre = ego_state.center.point
-        patch = N.box(centre.x - 100, centre.y - 100, centre.x + 100, centre.y + 100)
-        extra = [(a["id"], N.Polygon(a["polygon"])) for a in scene["drivable_areas"]]
-        extra = [(i, p) for i, p in extra if p.intersects(patch)]
-        drivable = N.PDMDrivableMap(list(drivable.tokens) + [i for i, _ in extra],
-                                    list(drivable.map_types) + [N.SemanticMapLayer.DRIVABLE_AREA] * len(extra),
-                                    list(drivable._geometries) + [p for _, p in extra])
+    drivable = drivable_map(scenario, ego_state, processor._map_radius)
 
     centerline = N.PDMPath([N.StateSE2(x, y, h) for x, y, h in scene["centerline"]])
 

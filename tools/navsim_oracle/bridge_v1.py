@@ -84,15 +84,7 @@ def build_metric_cache_v1(scene):
                                       _map_radius=MAP_RADIUS)
     observation = N.MetricCacheProcessor._interpolate_gt_observation(processor, scenario)
 
-    drivable = N.PDMDrivableMap.from_simulation(scenario.map_api, ego_state, MAP_RADIUS)
-    if scene["drivable_areas"]:
-        centre = ego_state.center.point
-        patch = N.box(centre.x - MAP_RADIUS, centre.y - MAP_RADIUS, centre.x + MAP_RADIUS, centre.y + MAP_RADIUS)
-        extra = [(a["id"], N.Polygon(a["polygon"])) for a in scene["drivable_areas"]]
-        extra = [(i, p) for i, p in extra if p.intersects(patch)]
-        drivable = N.PDMDrivableMap(list(drivable.tokens) + [i for i, _ in extra],
-                                    list(drivable.map_types) + [N.SemanticMapLayer.DRIVABLE_AREA] * len(extra),
-                                    list(drivable._geometries) + [p for _, p in extra])
+    drivable = bridge.drivable_map(scenario, ego_state, MAP_RADIUS)
 
     route_lane_ids = []
     for rb_id in scene["route_roadblocks"]:
