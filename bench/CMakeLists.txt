@@ -1,10 +1,16 @@
 find_package(CLI11 REQUIRED)
+find_package(SQLite3 REQUIRED)
 
 add_library(gtrs_bench
   collect_command.cc
+  compare_command.cc
   export_command.cc
   render_command.cc
+  results/compare.cc
+  results/paired_stats.cc
   results/run_folder.cc
+  results/run_scores.cc
+  results/store.cc
   revision.cc
   planners.cc
   run_command.cc
@@ -16,7 +22,7 @@ add_library(gtrs_bench
   vocab_command.cc
 )
 add_library(gtrs::bench ALIAS gtrs_bench)
-target_link_libraries(gtrs_bench PUBLIC gtrs_sim gtrs_scenarios gtrs_render gtrs_planner_gtrs gtrs_planner gtrs_metrics gtrs_core nlohmann_json::nlohmann_json PRIVATE CLI11::CLI11)
+target_link_libraries(gtrs_bench PUBLIC gtrs_sim gtrs_scenarios gtrs_render gtrs_planner_gtrs gtrs_planner gtrs_metrics gtrs_core nlohmann_json::nlohmann_json PRIVATE CLI11::CLI11 SQLite::SQLite3)
 execute_process(COMMAND git -C ${GTRS_ROOT} rev-parse HEAD OUTPUT_VARIABLE GTRS_GIT_REVISION OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
 if(NOT GTRS_GIT_REVISION)
   set(GTRS_GIT_REVISION unknown)

@@ -1,12 +1,13 @@
 // gtrs-bench: the command-line entry point of GTRS Bench. Each command
 // declares its own flags (bench/<name>_command.cc); this file only puts them
 // together, gives the simulator commands SUMO worlds and maps errors to exit
-// statuses (2: bad input, 3: an internal error).
+// statuses (1: compare --fail-if-worse tripped, 2: bad input, 3: an internal error).
 
 #include <CLI/CLI.hpp>
 #include <iostream>
 
 #include "bench/collect_command.h"
+#include "bench/compare_command.h"
 #include "bench/export_command.h"
 #include "bench/render_command.h"
 #include "bench/run_command.h"
@@ -30,6 +31,8 @@ int main(int argc, char** argv) {
   bench::AddVocabCommand(app, sumo);
   bench::AddCollectCommand(app, sumo);
   bench::AddTrainCommand(app);
+  int status = 0;
+  bench::AddResultsCommands(app, &status);
   try {
     app.parse(argc, argv);  // runs the chosen command
   } catch (const CLI::ParseError& e) {
@@ -41,5 +44,5 @@ int main(int argc, char** argv) {
     std::cerr << "gtrs-bench: internal error: " << e.what() << "\n";
     return 3;
   }
-  return 0;
+  return status;
 }

@@ -15,6 +15,7 @@
 #include <tuple>
 
 #include "bench/results/run_folder.h"
+#include "bench/results/store.h"
 #include "bench/revision.h"
 #include "bench/score_command.h"
 #include "bench/tables.h"
@@ -226,6 +227,10 @@ ordered_json Manifest(const RunArgs& args, const scenarios::Suite& suite,
   ordered_json seeds;
   for (const scenarios::Scenario& sc : todo) seeds[sc.name] = sc.seed;
   manifest["seeds"] = seeds;
+  // The suite's tags, for per-tag comparisons (bench/results/compare.h).
+  ordered_json tags = ordered_json::object();
+  for (const scenarios::Scenario& sc : todo) tags[sc.name] = sc.tags;
+  manifest["tags"] = tags;
   manifest["options"] = {{"mode", args.mode},
                          {"traffic", args.traffic},
                          {"human_filter", args.human_filter},
@@ -409,6 +414,7 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite,
   options.diagnostics_dir = args.diagnostics_dir;
   const bool closed = args.mode == "closed-loop";
   const auto t_start = std::chrono::steady_clock::now();
+  const std::string started_at = results::UtcTimestamp();
   // One renderer, warmed up here so that every worker and every rollout it
   // forks inherits a context with compiled GL pipelines (a fresh one costs
   // ~80 ms).
@@ -487,8 +493,11 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite,
   const double run_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   timing["run_wall_s"] = run_s;
+  timing["started_at"] = started_at;
   run.timing = std::move(timing);
   results::WriteRunFolder(dir.string(), run);
+  std::string run_id;
+  if (!args.db.empty()) run_id = results::ResultsStore(args.db).Record(run, dir.string());
   const size_t scenes = run.scenes.size();
   const double busy = sim_s + planner_s + metrics_s + render_s;
   out << std::fixed << std::setprecision(1) << "time: " << run_s << " s wall on " << args.jobs
@@ -502,6 +511,7 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite,
   out << "\n";
   out << todo.size() << " scenarios, " << harness << " harness failures; results in "
       << dir.string() << "\n";
+  if (!run_id.empty()) out << "recorded as run " << run_id << " in " << args.db << "\n";
   return dir.string();
 }
 
@@ -546,6 +556,9 @@ void AddRunCommand(CLI::App& app, const sim::WorldFactory& factory) {
                    "navsim-v2-epdms-one-stage (docs/epdms.md)")
       ->capture_default_str();
   run_cmd->add_flag("!--no-progress", run->progress, "No progress bar");
+  run->db = results::kDefaultStore;
+  run_cmd->add_option("--db", run->db, "Results store to record the run in")->capture_default_str();
+  run_cmd->add_flag_callback("--no-db", [run] { run->db.clear(); }, "Do not record the run");
   run_cmd->add_option("--diagnostics", run->diagnostics_dir,
                       "Closed loop: per-plan pose, SUMO lane, route and failure details in "
                       "DIR/<scenario>/plans.csv, "

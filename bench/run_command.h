@@ -48,6 +48,8 @@ struct RunArgs {
   int limit = 0;                           // first N scenarios only (0: all)
   bool progress = true;                    // a progress bar on standard error
   std::string diagnostics_dir;             // closed loop: per-plan diagnostics (sim::EvalOptions)
+  std::string db;  // the results store to record the run in; empty: none (the CLI's default:
+                   // results/gtrs-bench.sqlite, bench/results/store.h)
   ViewArgs views;
   PlannerArgs planner_args;
 };

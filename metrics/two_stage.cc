@@ -87,9 +87,18 @@ TwoStageResult AggregateTwoStage(const std::vector<TwoStageGroup>& groups, doubl
                        std::to_string(g.followups_previous.size()) + " predecessors");
     GroupResult r;
     r.token = g.token;
-    r.weights_now = EndpointWeights(g.now_endpoint, Starts(g.followups_now), sigma_sq);
-    r.weights_previous =
-        EndpointWeights(g.previous_endpoint, Starts(g.followups_previous), sigma_sq);
+    const auto weights = [&](const std::vector<double>& recorded, core::Vec2 endpoint,
+                             const std::vector<StageTwoScene>& followups, const char* which) {
+      if (recorded.empty()) return EndpointWeights(endpoint, Starts(followups), sigma_sq);
+      if (recorded.size() != followups.size())
+        throw core::InputError(g.token, std::to_string(recorded.size()) + " recorded weights for " +
+                                            std::to_string(followups.size()) + " follow-ups " +
+                                            which);
+      return recorded;
+    };
+    r.weights_now = weights(g.recorded_weights_now, g.now_endpoint, g.followups_now, "of now");
+    r.weights_previous = weights(g.recorded_weights_previous, g.previous_endpoint,
+                                 g.followups_previous, "of the previous frame");
     r.stage_two_now = WeightedAverage(g.followups_now, r.weights_now);
     r.stage_two_previous = WeightedAverage(g.followups_previous, r.weights_previous);
     const MetricRow a = CheckedRow(g.now, g.token);

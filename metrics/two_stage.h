@@ -46,6 +46,9 @@ struct TwoStageGroup {
   core::Vec2 now_endpoint, previous_endpoint;
   std::vector<StageTwoScene> followups_now;       // follow-ups of a (t0 + 4 s)
   std::vector<StageTwoScene> followups_previous;  // their predecessors (t0 + 3.5 s)
+  // Endpoint weights a run recorded (scenes.csv), used as they are; when
+  // empty they are computed from the endpoints and start positions.
+  std::vector<double> recorded_weights_now, recorded_weights_previous;
 };
 
 struct GroupResult {

@@ -5,7 +5,7 @@ packages=(
   cmake ninja-build g++ pkg-config
   libeigen3-dev nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  sumo sumo-tools libtinyxml2-dev libssl-dev libpng-dev
+  sumo sumo-tools libtinyxml2-dev libssl-dev libpng-dev libsqlite3-dev sqlite3
   libtorch-dev libopenblas0-pthread
   libosmesa6-dev libglu1-mesa-dev libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev
 )

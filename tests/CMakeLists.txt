@@ -1,4 +1,5 @@
 include(GoogleTest)
+find_package(SQLite3 REQUIRED)
 
 set(GTRS_FIXTURES ${CMAKE_CURRENT_SOURCE_DIR}/fixtures)
 
@@ -33,7 +34,9 @@ gtrs_add_test(gtrs_metrics_tests
 gtrs_add_test(gtrs_bench_tests
   SOURCES bench/score_cli_test.cc bench/run_command_test.cc bench/planners_test.cc
           bench/results/run_folder_test.cc bench/worker_json_test.cc
-  LIBS gtrs_bench nlohmann_json::nlohmann_json)
+          bench/results/paired_stats_test.cc bench/results/compare_test.cc
+          bench/results/store_test.cc bench/compare_cli_test.cc
+  LIBS gtrs_bench nlohmann_json::nlohmann_json SQLite::SQLite3)
 add_dependencies(gtrs_bench_tests gtrs-bench)
 
 gtrs_add_test(gtrs_planner_tests

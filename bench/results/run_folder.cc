@@ -1,5 +1,6 @@
 #include "bench/results/run_folder.h"
 
+#include <algorithm>
 #include <charconv>
 #include <filesystem>
 #include <fstream>
@@ -159,6 +160,7 @@ std::vector<sim::SceneRow> ParseScenesCsv(const std::string& text, const std::st
 
 void WriteRunFolder(const std::string& dir, const RunFolder& run) {
   const fs::path d(dir);
+  fs::create_directories(d);
   WriteFile(d / kScenesFile, ScenesCsv(run.scenes));
   WriteFile(d / kSummaryFile, run.summary.dump(1) + "\n");
   WriteFile(d / kManifestFile, run.manifest.dump(1) + "\n");
@@ -187,10 +189,20 @@ RunFolder ReadRunFolder(const std::string& dir) {
   // two files, or a hand-edited one, does not read as whole.
   const char* count = run.summary.contains("plans") ? "plans" : "scenes";
   RequireField(run.summary, count, T::number_integer, summary, "");
+  // A run of several metric versions has each scene once per version; the
+  // summary counts the first version's.
   const auto n = run.summary[count].get<int64_t>();
-  core::Require(n == static_cast<int64_t>(run.scenes.size()), summary,
+  const auto rows = run.scenes.empty()
+                        ? int64_t{0}
+                        : static_cast<int64_t>(std::count_if(
+                              run.scenes.begin(), run.scenes.end(), [&](const sim::SceneRow& r) {
+                                return r.metric == run.scenes.front().metric;
+                              }));
+  core::Require(n == rows, summary,
                 std::string(count) + " is " + std::to_string(n) + " but " + kScenesFile + " has " +
-                    std::to_string(run.scenes.size()) + " rows");
+                    std::to_string(rows) + " rows of " +
+                    (run.scenes.empty() ? "any version"
+                                        : metrics::VersionInfo(run.scenes.front().metric).name));
   return run;
 }
 

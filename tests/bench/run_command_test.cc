@@ -12,6 +12,7 @@
 #include "bench/results/run_folder.h"
 #include "core/error.h"
 #include "planner/constant_velocity.h"
+#include "tests/support/fake_suite.h"
 #include "tests/support/fake_world.h"
 #include "tests/support/test_support.h"
 
@@ -20,30 +21,9 @@ namespace {
 
 using testing::Read;
 
-scenarios::Suite FakeSuite() {
-  scenarios::Suite suite;
-  suite.name = "fake";
-  suite.hash = "0123";
-  for (int i = 0; i < 4; ++i) {
-    scenarios::Scenario s;
-    s.name = "s" + std::to_string(i);
-    s.seed = 100 + i;
-    s.t0_s = 10.0;
-    s.followups = 2;
-    suite.scenarios.push_back(s);
-  }
-  return suite;
-}
+using testing::FakeSuite;
 
-sim::WorldFactory Factory() {
-  return [](const scenarios::Scenario& s) -> std::unique_ptr<sim::World> {
-    if (s.name == "s3") throw sim::SimulatorError("SUMO failed on s3");
-    testing::FakeWorld::State st;
-    st.time = s.t0_s;
-    st.cars = {{"lead", 50.0 + 10.0 * static_cast<double>(s.seed % 7), 0.0, 5.0}};
-    return std::make_unique<testing::FakeWorld>(st);
-  };
-}
+sim::WorldFactory Factory() { return testing::FakeSuiteFactory(); }
 
 class RunCommand : public testing::TempDirTest {};
 

@@ -1,0 +1,46 @@
+#pragma once
+
+// The commands on recorded runs (bench/results/):
+//   gtrs-bench compare BASE NEW [--db FILE] [--metric V] [--resamples N]
+//     [--seed S] [--allow-option-diff] [--fail-if-worse DELTA]
+//     [--format text|json|markdown] [--out FILE] [--top N]
+//   gtrs-bench runs [--db FILE] [--suite NAME] [--planner NAME] [--limit N]
+//   gtrs-bench import DIR... [--db FILE]
+// BASE and NEW are each a results folder or a run id (or a unique prefix
+// of one) in the store.
+
+#include <iosfwd>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "bench/results/compare.h"
+
+namespace CLI {
+class App;
+}
+
+namespace gtrs::bench {
+
+struct CompareArgs {
+  std::string base, next;
+  std::string db;
+  std::string metric;  // empty: BASE's first version
+  results::ResampleOptions resample;
+  bool allow_option_diff = false;
+  std::optional<double> fail_if_worse;  // exit 1 when the CI's upper bound < -DELTA
+  std::string format = "text";
+  std::string out_path;  // empty: standard output
+  int top = 10;
+};
+
+// A results folder, or a run of the store at `db` by id or prefix.
+results::NamedRun OpenRun(const std::string& what, const std::string& db);
+
+// Writes the comparison; returns the exit status (1: --fail-if-worse tripped).
+int RunCompare(const CompareArgs& args, std::ostream& out);
+
+// Adds compare, runs and import; `exit_status` receives compare's status.
+void AddResultsCommands(CLI::App& app, int* exit_status);
+
+}  // namespace gtrs::bench
