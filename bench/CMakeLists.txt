@@ -8,6 +8,7 @@ add_library(gtrs_bench
   render_command.cc
   results/compare.cc
   results/paired_stats.cc
+  results/report_html.cc
   results/run_folder.cc
   results/run_scores.cc
   results/store.cc

@@ -7,6 +7,7 @@
 #include <iostream>
 #include <memory>
 
+#include "bench/results/report_html.h"
 #include "bench/results/store.h"
 #include "core/error.h"
 
@@ -52,12 +53,44 @@ int RunCompare(const CompareArgs& args, std::ostream& out) {
     f << text;
     core::Require(static_cast<bool>(f), args.out_path, "cannot write");
   }
+  if (!args.html_dir.empty()) {
+    fs::create_directories(args.html_dir);
+    const fs::path page = fs::path(args.html_dir) / "index.html";
+    std::ofstream f(page, std::ios::binary);
+    f << results::ComparisonHtml(c);
+    core::Require(static_cast<bool>(f), page.string(), "cannot write");
+    std::cerr << "gtrs-bench: compare: report in " << page.string() << "\n";
+  }
   if (args.fail_if_worse && c.score.ci_high < -*args.fail_if_worse) {
     std::cerr << "gtrs-bench: compare: NEW is worse than BASE by more than " << *args.fail_if_worse
               << " (CI upper bound " << c.score.ci_high << ")\n";
     return 1;
   }
   return 0;
+}
+
+std::string RunReport(const ReportArgs& args) {
+  const results::NamedRun run = OpenRun(args.run, args.db);
+  const std::vector<metrics::MetricVersion> versions = results::RowVersions(run.run);
+  core::Require(!versions.empty(), run.name, "holds no scored scenes");
+  const metrics::MetricVersion v =
+      args.metric.empty() ? versions.front() : metrics::ParseMetricVersion(args.metric, "--metric");
+  results::RunReport r;
+  r.name = run.name;
+  r.planner = run.run.manifest["planner"].value("name", "");
+  r.suite = run.run.manifest["suite"].value("name", "");
+  r.scores = results::ScoreRun(run.run, v, run.name);
+  r.resample = args.resample;
+  std::string out = args.out_path;
+  if (out.empty())
+    out = fs::is_directory(args.run) ? (fs::path(args.run) / "report.html").string()
+                                     : "results/report-" + run.name + ".html";
+  const fs::path parent = fs::path(out).parent_path();
+  if (!parent.empty()) fs::create_directories(parent);
+  std::ofstream f(out, std::ios::binary);
+  f << results::RunHtml(run.run, r);
+  core::Require(static_cast<bool>(f), out, "cannot write");
+  return out;
 }
 
 namespace {
@@ -106,7 +139,20 @@ void AddResultsCommands(CLI::App& app, int* exit_status) {
   c->add_option("--format", cmp->format, "text, json or markdown")->capture_default_str();
   c->add_option("--out", cmp->out_path, "Write to FILE instead of standard output");
   c->add_option("--top", cmp->top, "Regressions and improvements listed")->capture_default_str();
+  c->add_option("--html", cmp->html_dir, "Also write an HTML report to DIR/index.html");
   c->callback([cmp, exit_status] { *exit_status = RunCompare(*cmp, std::cout); });
+
+  auto rep = std::make_shared<ReportArgs>();
+  rep->db = results::kDefaultStore;
+  CLI::App* rc = app.add_subcommand("report", "Write a run's HTML report (self-contained)");
+  rc->add_option("RUN", rep->run, "Results folder or run id")->required();
+  rc->add_option("--db", rep->db, "Results store for run ids")->capture_default_str();
+  rc->add_option("--metric", rep->metric, "Metric version (default: the run's first)");
+  rc->add_option("--out", rep->out_path,
+                 "HTML file (default: RUN/report.html, or results/report-ID.html for a run id)");
+  rc->add_option("--resamples", rep->resample.resamples, "Bootstrap draws")->capture_default_str();
+  rc->add_option("--seed", rep->resample.seed, "Seed of the draws")->capture_default_str();
+  rc->callback([rep] { std::cout << "report in " << RunReport(*rep) << "\n"; });
 
   struct RunsArgs {
     std::string db = results::kDefaultStore;

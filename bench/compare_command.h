@@ -3,7 +3,8 @@
 // The commands on recorded runs (bench/results/):
 //   gtrs-bench compare BASE NEW [--db FILE] [--metric V] [--resamples N]
 //     [--seed S] [--allow-option-diff] [--fail-if-worse DELTA]
-//     [--format text|json|markdown] [--out FILE] [--top N]
+//     [--format text|json|markdown] [--out FILE] [--top N] [--html DIR]
+//   gtrs-bench report RUN [--db FILE] [--metric V] [--out FILE.html]
 //   gtrs-bench runs [--db FILE] [--suite NAME] [--planner NAME] [--limit N]
 //   gtrs-bench import DIR... [--db FILE]
 // BASE and NEW are each a results folder or a run id (or a unique prefix
@@ -32,7 +33,19 @@ struct CompareArgs {
   std::string format = "text";
   std::string out_path;  // empty: standard output
   int top = 10;
+  std::string html_dir;  // also DIR/index.html (report_html.h)
 };
+
+struct ReportArgs {
+  std::string run;
+  std::string db;
+  std::string metric;    // empty: the run's first version
+  std::string out_path;  // default: RUN/report.html for a folder, results/report-ID.html for an id
+  results::ResampleOptions resample;
+};
+
+// Writes the run's HTML page; returns its path.
+std::string RunReport(const ReportArgs& args);
 
 // A results folder, or a run of the store at `db` by id or prefix.
 results::NamedRun OpenRun(const std::string& what, const std::string& db);

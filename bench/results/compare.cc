@@ -55,16 +55,6 @@ bool Has(const std::vector<metrics::MetricVersion>& versions, metrics::MetricVer
   return std::find(versions.begin(), versions.end(), v) != versions.end();
 }
 
-// The suite's tags per scenario, as the manifest records them.
-std::map<std::string, std::vector<std::string>> Tags(const RunFolder& run) {
-  std::map<std::string, std::vector<std::string>> out;
-  if (!run.manifest.contains("tags") || !run.manifest["tags"].is_object()) return out;
-  for (const auto& [scenario, tags] : run.manifest["tags"].items())
-    for (const auto& t : tags)
-      if (t.is_string()) out[scenario].push_back(t.get<std::string>());
-  return out;
-}
-
 std::string HarnessFailure(const RunFolder& run, const std::string& scenario) {
   if (run.summary.contains("harness_failures"))
     for (const auto& f : run.summary["harness_failures"])
@@ -261,14 +251,13 @@ Comparison CompareRuns(const NamedRun& base, const NamedRun& next, const Compare
     }
   c.verdict = c.score.ci_low > 0.0 ? "better" : c.score.ci_high < 0.0 ? "worse" : "no difference detected";
 
-  // Per tag, each on its own resamples of the tagged scenarios.
-  std::map<std::string, std::vector<std::string>> tags = Tags(base.run);
-  if (tags.empty()) tags = Tags(next.run);
+  // Per tag, each on its own resamples of the tagged scenarios (BASE's
+  // tags; NEW's when BASE's manifest has none).
   std::map<std::string, std::vector<std::pair<int, int>>> tagged;
   for (const auto& p : pairs) {
-    const auto it = tags.find(b.scenarios[static_cast<size_t>(p.first)].scenario);
-    if (it == tags.end()) continue;
-    for (const std::string& t : it->second) tagged[t].push_back(p);
+    const ScenarioScores& x = b.scenarios[static_cast<size_t>(p.first)];
+    const ScenarioScores& y = n.scenarios[static_cast<size_t>(p.second)];
+    for (const std::string& t : x.tags.empty() ? y.tags : x.tags) tagged[t].push_back(p);
   }
   const int final_col = metrics::Index(metrics::Metric::kEpdms);
   for (const auto& [tag, tp] : tagged) {

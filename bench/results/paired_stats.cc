@@ -109,4 +109,14 @@ PairedDelta PairedResampler::Evaluate(const PairedSums& s) const {
   return out;
 }
 
+PairedDelta ScoreInterval(const PairedResampler& r, const std::vector<double>& sum,
+                          const std::vector<double>& count) {
+  PairedSums s;
+  s.base_sum.assign(sum.size(), 0.0);
+  s.base_count = count;
+  s.new_sum = sum;
+  s.new_count = count;
+  return r.Evaluate(s);
+}
+
 }  // namespace gtrs::bench::results

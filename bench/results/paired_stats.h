@@ -52,6 +52,11 @@ class PairedResampler {
   bool exact_ = false;
 };
 
+// One run's score over the resampler's scenarios and its bootstrap
+// interval (delta against an all-zero baseline; p_value is meaningless).
+PairedDelta ScoreInterval(const PairedResampler& r, const std::vector<double>& sum,
+                          const std::vector<double>& count);
+
 // The q-quantile (0..1) of `sorted` by linear interpolation between order
 // statistics (R's type 7, NumPy's default).
 double Quantile(const std::vector<double>& sorted, double q);

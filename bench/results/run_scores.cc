@@ -127,6 +127,9 @@ RunScores ScoreRun(const RunFolder& run, metrics::MetricVersion version, const s
   for (const auto& [name, rows] : by_scenario) {
     ScenarioScores sc;
     sc.scenario = name;
+    if (run.manifest.contains("tags") && run.manifest["tags"].contains(name))
+      for (const auto& t : run.manifest["tags"][name])
+        if (t.is_string()) sc.tags.push_back(t.get<std::string>());
     const auto one = static_cast<size_t>(Section::kStageOne);
     if (closed) {
       for (const sim::SceneRow* r : rows) {

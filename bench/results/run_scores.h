@@ -28,6 +28,7 @@ const char* SectionKey(Section s);
 
 struct ScenarioScores {
   std::string scenario;
+  std::vector<std::string> tags;  // the suite's, as the manifest records them
   std::array<metrics::MetricRow, kNumSections> sum{};
   std::array<double, kNumSections> count{};
 };

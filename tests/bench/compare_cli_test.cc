@@ -97,6 +97,12 @@ TEST_F(CompareCli, ComparesFoldersAndRunIdsAlike) {
   EXPECT_EQ(Exec("compare " + pdm_id + " " + still_id + db + " --resamples 2000 --fail-if-worse " +
                  std::to_string(-upper * 2)),
             0);
+  // The pages: a comparison's and a run's.
+  ASSERT_EQ(Exec("compare " + pdm_id + " " + still_id + db + " --resamples 500 --html " + Temp("html")), 0)
+      << Err();
+  EXPECT_NE(Read(Temp("html/index.html")).find("data-key=\"score.delta\""), std::string::npos);
+  ASSERT_EQ(Exec("report " + pdm_id + db + " --out " + Temp("pdm.html")), 0) << Err();
+  EXPECT_NE(Read(Temp("pdm.html")).find("<svg"), std::string::npos);
   EXPECT_EQ(Exec("compare " + pdm_id + " " + pdm_id + db + " --format markdown"), 0);
   EXPECT_NE(Out().find("no difference detected"), std::string::npos);
 }

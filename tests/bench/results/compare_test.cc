@@ -3,9 +3,12 @@
 // own, in two-stage, closed-loop and multi-version runs).
 
 #include "bench/results/compare.h"
+#include "bench/results/report_html.h"
 
 #include <gtest/gtest.h>
 
+#include <map>
+#include <regex>
 #include <sstream>
 
 #include "bench/run_command.h"
@@ -238,6 +241,65 @@ TEST(Compare, OutputsAgreeWithEachOther) {
   EXPECT_NE(md.find("`s2/a`"), std::string::npos);
 }
 
+// The numbers a page shows, by their data-key.
+std::map<std::string, std::string> PageNumbers(const std::string& html) {
+  std::map<std::string, std::string> out;
+  const std::regex cell("data-key=\"([^\"]+)\">([^<]*)<");
+  for (auto it = std::sregex_iterator(html.begin(), html.end(), cell); it != std::sregex_iterator(); ++it)
+    out[(*it)[1]] = (*it)[2];
+  return out;
+}
+
+// The JSON value at a dotted key ("tags.odd.delta": the tag entry named odd).
+double JsonAt(const nlohmann::ordered_json& j, const std::string& key) {
+  const nlohmann::ordered_json* x = &j;
+  std::istringstream parts(key);
+  for (std::string p; std::getline(parts, p, '.');) {
+    if (x->is_array()) {
+      const nlohmann::ordered_json* found = nullptr;
+      for (const auto& e : *x)
+        if (e.value("tag", "") == p) found = &e;
+      x = found ? found : &(*x)[std::stoul(p)];
+    } else {
+      x = &(*x)[p];
+    }
+  }
+  return x->get<double>();
+}
+
+void ExpectSelfContained(const std::string& html) {
+  for (const char* external : {"src=", "href=", "url(", "<script", "<link", "http"})
+    EXPECT_EQ(html.find(external), std::string::npos) << external;
+}
+
+TEST(Compare, TheHtmlPageShowsTheJsonsNumbers) {
+  std::vector<HandScenario> next = Base();
+  next[1].a.ep = next[3].a.ep = 0.1;
+  next[2].f_now[1].nc = 0.0;
+  const Comparison c = CompareRuns({"b", HandRun(Base())}, {"n", HandRun(next)}, CompareOptions{});
+  const nlohmann::ordered_json j = ComparisonJson(c);
+  const std::string html = ComparisonHtml(c);
+  ExpectSelfContained(html);
+  const auto shown = PageNumbers(html);
+  int checked = 0;
+  for (const auto& [key, text] : shown) {
+    if (key == "verdict") {
+      EXPECT_EQ(text, j["verdict"]);
+    } else if (key == "flips.count") {
+      EXPECT_EQ(std::stoul(text), j["flips"].size());
+    } else {
+      EXPECT_NEAR(std::stod(text), JsonAt(j, key), 5.1e-5) << key;
+    }
+    ++checked;
+  }
+  // Score, 30 sub-metric cells of three numbers, three tags of five, the lists.
+  EXPECT_GT(checked, 100);
+  EXPECT_TRUE(shown.count("tags.odd.ci_low"));
+  EXPECT_TRUE(shown.count("metrics.stage_two.nc.delta"));
+  EXPECT_TRUE(shown.count("regressions.0.delta"));
+  EXPECT_NE(html.find("<svg"), std::string::npos);
+}
+
 // Whole runs of the fake suite: compare's scores are each run's own.
 class CompareRunsOfASuite : public testing::TempDirTest {
  protected:
@@ -266,6 +328,25 @@ TEST_F(CompareRunsOfASuite, TwoStageScoresAreTheRunsOwn) {
   ASSERT_FALSE(c.tags.empty());
   EXPECT_EQ(c.tags[0].tag, "even");
   EXPECT_EQ(c.tags[0].scenarios, 2);
+}
+
+TEST_F(CompareRunsOfASuite, TheRunReportShowsTheSummarysNumbers) {
+  const NamedRun pdm = Run("pdm", RunArgs{});
+  RunReport r;
+  r.name = "pdm";
+  r.scores = ScoreRun(pdm.run, metrics::MetricVersion::kEpdms, "pdm");
+  const std::string html = RunHtml(pdm.run, r);
+  ExpectSelfContained(html);
+  const auto shown = PageNumbers(html);
+  EXPECT_NEAR(std::stod(shown.at("score")), pdm.run.summary["epdms"].get<double>(), 5.1e-5);
+  EXPECT_LE(std::stod(shown.at("score.ci_low")), std::stod(shown.at("score")));
+  for (const char* section : {"stage_one", "stage_two", "combined"})
+    for (const char* m : {"nc", "dac", "ep", "epdms"})
+      EXPECT_NEAR(std::stod(shown.at(std::string(section) + "." + m)),
+                  pdm.run.summary[section][m].get<double>(), 5.1e-5)
+          << section << "." << m;
+  EXPECT_TRUE(shown.count("tags.even"));
+  EXPECT_TRUE(shown.count("weakest.0"));
 }
 
 TEST_F(CompareRunsOfASuite, ClosedLoopComparesTheMeanOverPlans) {

@@ -1,0 +1,30 @@
+#pragma once
+
+// Self-contained HTML pages of a run (`gtrs-bench report`) and of a
+// comparison (`compare --html`): tables and inline SVG charts, no scripts,
+// styles or images fetched from anywhere. Every number a reader checks
+// carries a data-key attribute naming its field in the JSON output
+// ("score.delta", "tags.left-turn.ci_low", ...), so that tests can hold
+// the page to the JSON.
+
+#include <string>
+
+#include "bench/results/compare.h"
+#include "bench/results/run_scores.h"
+
+namespace gtrs::bench::results {
+
+std::string ComparisonHtml(const Comparison& c);
+
+// A run alone: the version's table (stage 1, stage 2, combined), the
+// score's scenario-bootstrap interval, per-tag scores, the per-scenario
+// histogram and the weakest scenarios.
+struct RunReport {
+  std::string name;  // run id or folder
+  std::string planner, suite;
+  RunScores scores;
+  ResampleOptions resample;
+};
+std::string RunHtml(const RunFolder& run, const RunReport& report);
+
+}  // namespace gtrs::bench::results
