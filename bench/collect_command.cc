@@ -78,7 +78,7 @@ bool SameCollection(const planner::DatasetManifest& a, const planner::DatasetMan
   return a.suite_hash == b.suite_hash && a.vocab_hash == b.vocab_hash &&
          a.candidates == b.candidates && a.frame_interval_s == b.frame_interval_s &&
          a.rotations_deg == b.rotations_deg && a.view_width == b.view_width &&
-         a.view_height == b.view_height && a.back_view == b.back_view;
+         a.view_height == b.view_height && a.back_view == b.back_view && a.metric == b.metric;
 }
 
 }  // namespace
@@ -96,6 +96,14 @@ CollectStats RunCollect(const CollectArgs& args, const scenarios::Suite& suite,
       "must be a positive multiple of 0.1 s, got " + std::to_string(args.frame_interval_s));
   core::Require(!args.out_dir.empty(), "--out", "a dataset folder is required");
   const std::vector<double> rotations = ParseRotations(args.rotations);
+  // Labels are a frame's sub-scores: versions that differ only in the score
+  // or in aggregation label alike, so only the two that differ are taken.
+  const metrics::MetricVersion metric = metrics::ParseMetricVersion(args.metric, "--metric");
+  core::Require(metric == metrics::MetricVersion::kEpdms || metric == metrics::MetricVersion::kPdmsV1,
+                "--metric",
+                args.metric + " labels as navsim-v2-epdms does (it differs in the score or in the "
+                              "aggregation, which labels do not hold): use navsim-v2-epdms or "
+                              "navsim-v1-pdms");
   scenarios::Suite no_specs;
   no_specs.degrade_stage1 = no_specs.degrade_stage2 = "none";
   render::SensorOptions sensor_options = SensorOptionsFor(args.views, no_specs);
@@ -120,6 +128,7 @@ CollectStats RunCollect(const CollectArgs& args, const scenarios::Suite& suite,
   manifest.view_width = sensor_options.views.width;
   manifest.view_height = sensor_options.views.height;
   manifest.back_view = args.back;
+  manifest.metric = metrics::VersionInfo(metric).name;
 
   const fs::path dir(args.out_dir);
   if (fs::exists(dir / "dataset.json")) {
@@ -185,7 +194,8 @@ CollectStats RunCollect(const CollectArgs& args, const scenarios::Suite& suite,
       return stats.dump();
     }
     metrics::ScoreOptions score;
-    score.human_filter = true;
+    score.version = metric;
+    score.human_filter = metrics::VersionInfo(metric).filter != metrics::HumanFilterRule::kNone;
     score.threads = args.threads;
     double label_s = 0.0, render_s = 0.0;
     std::vector<planner::DatasetFrame> out_frames;
@@ -280,6 +290,10 @@ void AddCollectCommand(CLI::App& app, const sim::WorldFactory& factory) {
   CLI::App* collect_cmd =
       app.add_subcommand("collect", "Collect a GTRS training dataset: views, status, labels");
   collect_cmd->add_option("--suite", col->suite_path, "Suite file (gtrs-suite/1 JSON)")->required();
+  collect_cmd
+      ->add_option("--metric", col->metric,
+                   "Metric version of the labels: navsim-v2-epdms or navsim-v1-pdms")
+      ->capture_default_str();
   collect_cmd->add_option("--vocab", col->vocab_path, "Vocabulary to label (.npy, (N, 40, 3))")
       ->required();
   collect_cmd->add_option("--out", col->out_dir, "Dataset folder (a rerun into it resumes)")

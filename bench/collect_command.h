@@ -41,6 +41,7 @@ struct CollectArgs {
   bool back = false;      // the stitched back view too (GTRS's generator)
   bool scenes = false;    // also write each frame's scene file
   ViewArgs views;         // view size and degradation (rig perturbation not allowed)
+  std::string metric = "navsim-v2-epdms";  // the labels' version: this or navsim-v1-pdms
   int limit = 0;
   bool progress = true;
 };

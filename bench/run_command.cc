@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -21,6 +22,7 @@
 #include "bench/tables.h"
 #include "bench/worker_json.h"
 #include "bench/workers.h"
+#include "core/child_process.h"
 #include "core/error.h"
 #include "metrics/two_stage.h"
 #include "scenarios/suite_io.h"
@@ -363,82 +365,72 @@ std::vector<Result> Collect(const std::vector<scenarios::Scenario>& todo,
   return results;
 }
 
-}  // namespace
+std::vector<std::string> SplitList(const std::string& list) {
+  std::vector<std::string> out;
+  std::string item;
+  std::istringstream in(list);
+  while (std::getline(in, item, ',')) out.push_back(item);
+  if (out.empty()) out.push_back("");
+  return out;
+}
 
-std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite,
-                     const sim::WorldFactory& factory, std::ostream& out, std::ostream& progress) {
-  if (args.mode != "two-stage" && args.mode != "closed-loop")
-    throw core::InputError("--mode", "unknown mode '" + args.mode + "' (two-stage or closed-loop)");
-  if (args.traffic != "reactive" && args.traffic != "log-replay")
-    throw core::InputError("--traffic",
-                           "unknown traffic mode '" + args.traffic + "' (reactive or log-replay)");
-  if (args.mode == "closed-loop" && args.traffic != "reactive")
-    throw core::InputError("--traffic", "closed-loop driving is always reactive");
-  if (args.jobs < 1)
-    throw core::InputError("--jobs", "must be at least 1, got " + std::to_string(args.jobs));
-  if (!args.diagnostics_dir.empty() && args.mode != "closed-loop")
-    throw core::InputError("--diagnostics",
-                           "per-plan diagnostics are written for --mode closed-loop only");
-  const std::vector<metrics::MetricVersion> metrics = RunMetrics(args);
-  render::SensorOptions sensor_options = SensorOptionsFor(args.views, suite);
-  PlannerArgs planner_args = args.planner_args;
-  planner_args.view_width = sensor_options.views.width;
-  planner_args.view_height = sensor_options.views.height;
-  // Built once up front: an unknown name fails before any work, and the
-  // manifest records its configuration.
-  const BuiltPlanner built = BuildPlanner(args.planner, planner_args);
-  const planner::Planner* probe = built.planner.get();
-  if (args.mode == "closed-loop" && !probe->drives_closed_loop())
-    throw core::InputError(
-        "--planner",
-        "planner '" + args.planner + "' cannot drive closed loop: " + probe->closed_loop_refusal());
-  const bool cameras = probe->needs_cameras();
-  sensor_options.back = probe->needs_back_view();
-  if (!cameras && (!sensor_options.views.perturbation.identity() || !args.views.degrade.empty()))
-    progress << "gtrs-bench: note: planner " << args.planner
-             << " uses no cameras; the rig and degradation options change nothing\n";
-  std::vector<scenarios::Scenario> todo = suite.scenarios;
-  if (args.limit > 0 && static_cast<size_t>(args.limit) < todo.size()) todo.resize(args.limit);
+// One planner configuration of a run: a run of several (`--planner a,b` or
+// `--checkpoint A,B`) evaluates each on the same warmed-up simulator.
+struct Entry {
+  std::string label;  // its folder's name when there are several
+  std::string planner;
+  PlannerArgs args;
+  BuiltPlanner built;
+  bool cameras = false, back = false;
+  fs::path dir;
+};
 
-  const fs::path dir =
-      args.out_dir.empty()
-          ? fs::path("results") / (suite.name + "_" + args.planner + "_" + args.mode)
-          : fs::path(args.out_dir);
-  const fs::path work = dir / ".work";
-  fs::create_directories(work);
+std::vector<Entry> Entries(const RunArgs& args, const render::SensorOptions& views) {
+  const std::vector<std::string> planners = SplitList(args.planner);
+  const std::vector<std::string> checkpoints = SplitList(args.planner_args.checkpoint);
+  if (planners.size() > 1 && checkpoints.size() > 1)
+    throw core::InputError("--checkpoint", "several checkpoints go with one planner, not with '" +
+                                               args.planner + "'");
+  std::vector<Entry> entries;
+  for (const std::string& name : planners)
+    for (const std::string& ckpt : checkpoints) {
+      Entry e;
+      e.planner = name;
+      e.args = args.planner_args;
+      e.args.checkpoint = ckpt;
+      e.args.view_width = views.views.width;
+      e.args.view_height = views.views.height;
+      e.label = name;
+      if (checkpoints.size() > 1) {
+        std::string stem = fs::path(ckpt).lexically_normal().filename().string();
+        if (stem.empty()) stem = fs::path(ckpt).lexically_normal().parent_path().filename().string();
+        e.label = name + "-" + stem;
+      }
+      for (const Entry& other : entries)
+        if (other.label == e.label)
+          throw core::InputError(checkpoints.size() > 1 ? "--checkpoint" : "--planner",
+                                 "'" + e.label + "' is given twice");
+      // Built once up front: an unknown name fails before any work, and the
+      // manifest records its configuration.
+      e.built = BuildPlanner(name, e.args);
+      const planner::Planner* probe = e.built.planner.get();
+      if (args.mode == "closed-loop" && !probe->drives_closed_loop())
+        throw core::InputError("--planner", "planner '" + name + "' cannot drive closed loop: " +
+                                                probe->closed_loop_refusal());
+      e.cameras = probe->needs_cameras();
+      e.back = probe->needs_back_view();
+      entries.push_back(std::move(e));
+    }
+  return entries;
+}
 
-  sim::EvalOptions options;
-  options.reactive = args.traffic == "reactive";
-  options.human_filter = args.human_filter;
-  options.metrics = metrics;
-  options.diagnostics_dir = args.diagnostics_dir;
+// The results of one entry: its folder, its table and its store record.
+void FinishEntry(const RunArgs& args, const Entry& e, const scenarios::Suite& suite,
+                 const std::vector<scenarios::Scenario>& todo, const sim::EvalOptions& options,
+                 render::SensorOptions sensor_options, const std::vector<std::string>& texts,
+                 const std::vector<std::string>& crash, const std::string& started_at, double run_s,
+                 std::ostream& out) {
   const bool closed = args.mode == "closed-loop";
-  const auto t_start = std::chrono::steady_clock::now();
-  const std::string started_at = results::UtcTimestamp();
-  // One renderer, warmed up here so that every worker and every rollout it
-  // forks inherits a context with compiled GL pipelines (a fresh one costs
-  // ~80 ms).
-  std::unique_ptr<render::SensorRig> rig;
-  if (cameras) {
-    rig = std::make_unique<render::SensorRig>(sensor_options);
-    rig->Render(core::Scene{}, false);
-  }
-  auto task = [&](size_t i) {
-    sim::EvalOptions o = options;
-    o.scratch_dir = (work / ("scratch_" + std::to_string(i))).string();
-    std::unique_ptr<planner::Planner> p = MakePlanner(args.planner, planner_args);
-    if (rig)
-      o.cameras = [&rig](const core::Scene& scene, bool synthetic) {
-        return rig->Render(scene, synthetic);
-      };
-    return closed ? ClosedLoopResultToJson(sim::RunClosedLoop(todo[i], factory, *p, o))
-                  : ScenarioResultToJson(sim::RunTwoStage(todo[i], factory, *p, o));
-  };
-  std::vector<std::string> crash;
-  const std::vector<std::string> texts =
-      RunWorkers(todo.size(), args.jobs, work, task, args.progress, out, progress, &crash);
-  fs::remove_all(work);
-
   Totals totals;
   results::RunFolder run;
   const auto add_rows = [&run](const std::vector<sim::SceneRow>& rows) {
@@ -448,24 +440,27 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite,
     const std::vector<sim::ScenarioResult> results =
         Collect(todo, texts, crash, ScenarioResultFromJson, &totals);
     for (const sim::ScenarioResult& r : results) add_rows(r.rows);
-    run.summary = SummaryJson(results, suite.name, args.planner, options.metrics);
-    out << TableText(results, args.planner, options.metrics);
+    run.summary = SummaryJson(results, suite.name, e.planner, options.metrics);
+    out << TableText(results, e.planner, options.metrics);
   } else {
     const std::vector<sim::ClosedLoopResult> results =
         Collect(todo, texts, crash, ClosedLoopResultFromJson, &totals);
     for (const sim::ClosedLoopResult& r : results) add_rows(r.rows);
     metrics::MetricRow mean;
     sim::DrivenOutcome total;
-    run.summary = ClosedLoopSummary(results, suite.name, args.planner, &mean, &total);
-    out << TableHeader(args.planner) << TableLine("  per plan", mean, true);
+    run.summary = ClosedLoopSummary(results, suite.name, e.planner, &mean, &total);
+    out << TableHeader(e.planner) << TableLine("  per plan", mean, true);
     out << std::fixed << "  driven: " << total.at_fault_collision_windows
         << " at-fault collision windows, " << std::setprecision(1) << total.off_road_s
         << " s off road, " << total.red_light_windows << " red-light windows, route completion "
         << std::setprecision(3) << total.route_completion << ", CLS " << total.cls.score << "\n";
   }
-  ordered_json manifest = Manifest(args, suite, todo, options, built.Config());
+  RunArgs entry_args = args;
+  entry_args.planner = e.planner;
+  ordered_json manifest = Manifest(entry_args, suite, todo, options, e.built.Config());
+  sensor_options.back = e.back;
   const render::ViewOptions& v = sensor_options.views;
-  manifest["views"] = {{"rendered", cameras},
+  manifest["views"] = {{"rendered", e.cameras},
                        {"rig", "navsim-8 (sim/render/camera_rig.h)"},
                        {"size", {v.width, v.height}},
                        {"back_view", sensor_options.back},
@@ -490,14 +485,12 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite,
     timing["wall_s"] = wall_s;
     timing["real_time_factor"] = wall_s > 0 ? simulated_s / wall_s : 0.0;
   }
-  const double run_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   timing["run_wall_s"] = run_s;
   timing["started_at"] = started_at;
   run.timing = std::move(timing);
-  results::WriteRunFolder(dir.string(), run);
+  results::WriteRunFolder(e.dir.string(), run);
   std::string run_id;
-  if (!args.db.empty()) run_id = results::ResultsStore(args.db).Record(run, dir.string());
+  if (!args.db.empty()) run_id = results::ResultsStore(args.db).Record(run, e.dir.string());
   const size_t scenes = run.scenes.size();
   const double busy = sim_s + planner_s + metrics_s + render_s;
   out << std::fixed << std::setprecision(1) << "time: " << run_s << " s wall on " << args.jobs
@@ -507,12 +500,130 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite,
   if (busy > 0)
     out << std::setprecision(0) << "; sim " << 100 * sim_s / busy << "%, planner "
         << 100 * planner_s / busy << "%, metrics " << 100 * metrics_s / busy << "%";
-  if (busy > 0 && cameras) out << ", rendering " << 100 * render_s / busy << "%";
+  if (busy > 0 && e.cameras) out << ", rendering " << 100 * render_s / busy << "%";
   out << "\n";
   out << todo.size() << " scenarios, " << harness << " harness failures; results in "
-      << dir.string() << "\n";
+      << e.dir.string() << "\n";
   if (!run_id.empty()) out << "recorded as run " << run_id << " in " << args.db << "\n";
-  return dir.string();
+}
+
+}  // namespace
+
+std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite,
+                     const sim::WorldFactory& factory, std::ostream& out, std::ostream& progress) {
+  if (args.mode != "two-stage" && args.mode != "closed-loop")
+    throw core::InputError("--mode", "unknown mode '" + args.mode + "' (two-stage or closed-loop)");
+  if (args.traffic != "reactive" && args.traffic != "log-replay")
+    throw core::InputError("--traffic",
+                           "unknown traffic mode '" + args.traffic + "' (reactive or log-replay)");
+  if (args.mode == "closed-loop" && args.traffic != "reactive")
+    throw core::InputError("--traffic", "closed-loop driving is always reactive");
+  if (args.jobs < 1)
+    throw core::InputError("--jobs", "must be at least 1, got " + std::to_string(args.jobs));
+  if (!args.diagnostics_dir.empty() && args.mode != "closed-loop")
+    throw core::InputError("--diagnostics",
+                           "per-plan diagnostics are written for --mode closed-loop only");
+  const std::vector<metrics::MetricVersion> metrics = RunMetrics(args);
+  render::SensorOptions sensor_options = SensorOptionsFor(args.views, suite);
+  std::vector<Entry> entries = Entries(args, sensor_options);
+  const bool several = entries.size() > 1;
+  if (several && !args.diagnostics_dir.empty())
+    throw core::InputError("--diagnostics", "written for a run of one planner");
+  bool cameras = false, back = false;
+  for (const Entry& e : entries) cameras = cameras || e.cameras, back = back || e.back;
+  for (const Entry& e : entries)
+    if (!e.cameras && (!sensor_options.views.perturbation.identity() || !args.views.degrade.empty()))
+      progress << "gtrs-bench: note: planner " << e.planner
+               << " uses no cameras; the rig and degradation options change nothing\n";
+  std::vector<scenarios::Scenario> todo = suite.scenarios;
+  if (args.limit > 0 && static_cast<size_t>(args.limit) < todo.size()) todo.resize(args.limit);
+
+  // One folder per entry: --out itself for one, --out/<label> for several.
+  const fs::path out_dir(args.out_dir);
+  for (Entry& e : entries)
+    e.dir = args.out_dir.empty() ? fs::path("results") / (suite.name + "_" + e.label + "_" + args.mode)
+            : several           ? out_dir / e.label
+                                : out_dir;
+  const fs::path work = (several && !args.out_dir.empty() ? out_dir : entries.front().dir) / ".work";
+  fs::create_directories(work);
+
+  sim::EvalOptions options;
+  options.reactive = args.traffic == "reactive";
+  options.human_filter = args.human_filter;
+  options.metrics = metrics;
+  options.diagnostics_dir = args.diagnostics_dir;
+  const bool closed = args.mode == "closed-loop";
+  const auto t_start = std::chrono::steady_clock::now();
+  const std::string started_at = results::UtcTimestamp();
+  // One renderer, warmed up here so that every worker and every rollout it
+  // forks inherits a context with compiled GL pipelines (a fresh one costs
+  // ~80 ms). It draws the back view if any planner wants it.
+  std::unique_ptr<render::SensorRig> rig;
+  if (cameras) {
+    render::SensorOptions rig_options = sensor_options;
+    rig_options.back = back;
+    rig = std::make_unique<render::SensorRig>(rig_options);
+    rig->Render(core::Scene{}, false);
+  }
+  // Evaluates entry e on scenario i with worlds from `open_world`.
+  auto evaluate = [&](size_t i, const Entry& e, const sim::WorldFactory& open_world) {
+    sim::EvalOptions o = options;
+    o.scratch_dir = (work / ("scratch_" + std::to_string(i))).string();
+    std::unique_ptr<planner::Planner> p = MakePlanner(e.planner, e.args);
+    if (e.cameras)
+      o.cameras = [&rig](const core::Scene& scene, bool synthetic) {
+        return rig->Render(scene, synthetic);
+      };
+    return closed ? ClosedLoopResultToJson(sim::RunClosedLoop(todo[i], open_world, *p, o))
+                  : ScenarioResultToJson(sim::RunTwoStage(todo[i], open_world, *p, o));
+  };
+  auto task = [&](size_t i) -> std::string {
+    if (!several) return evaluate(i, entries.front(), factory);
+    // The warm-up once (SUMO stepped to the handover), then each entry in
+    // a forked child that starts from exactly that state: its results are
+    // those of a run of its own. A failed warm-up fails every entry alike.
+    std::unique_ptr<sim::World> warm;
+    std::exception_ptr failed;
+    try {
+      warm = sim::OpenBeforeT0(todo[i], factory);
+    } catch (...) {
+      failed = std::current_exception();
+    }
+    const sim::WorldFactory forked = [&](const scenarios::Scenario&) {
+      if (failed) std::rethrow_exception(failed);
+      return std::move(warm);
+    };
+    ordered_json each = ordered_json::array();
+    for (size_t k = 0; k < entries.size(); ++k) {
+      const core::ChildResult r =
+          core::RunChild(work / ("entry_" + std::to_string(i) + "_" + std::to_string(k)),
+                         [&] { return evaluate(i, entries[k], forked); });
+      each.push_back({{"ok", r.ok}, {"text", r.text}, {"error", r.error}});
+    }
+    return each.dump();
+  };
+  std::vector<std::string> crash;
+  const std::vector<std::string> texts =
+      RunWorkers(todo.size(), args.jobs, work, task, args.progress, out, progress, &crash);
+  fs::remove_all(work);
+  const double run_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+
+  for (size_t k = 0; k < entries.size(); ++k) {
+    std::vector<std::string> t = texts, c = crash;
+    if (several) {
+      for (size_t i = 0; i < todo.size(); ++i) {
+        if (!c[i].empty()) continue;  // the worker itself failed
+        const ordered_json each = ordered_json::parse(texts[i]);
+        t[i] = each[k]["text"].get<std::string>();
+        if (!each[k]["ok"].get<bool>()) c[i] = each[k]["error"].get<std::string>();
+      }
+      out << (k ? "\n" : "") << "== " << entries[k].label << "\n";
+    }
+    FinishEntry(args, entries[k], suite, todo, options, sensor_options, t, c, started_at, run_s,
+                out);
+  }
+  return several && !args.out_dir.empty() ? out_dir.string() : entries.front().dir.string();
 }
 
 // The camera-view flags `run` and `render` share.
@@ -536,8 +647,22 @@ void AddRunCommand(CLI::App& app, const sim::WorldFactory& factory) {
   CLI::App* run_cmd =
       app.add_subcommand("run", "Run a planner on a scenario suite with SUMO traffic");
   run_cmd->add_option("--suite", run->suite_path, "Suite file (gtrs-suite/1 JSON)")->required();
-  run_cmd->add_option("--planner", run->planner, "A registered planner (planner/README.md)")
-      ->check(CLI::IsMember(PlannerNames()))
+  std::string known;
+  for (const std::string& n : PlannerNames()) known += (known.empty() ? "" : ", ") + n;
+  run_cmd
+      ->add_option("--planner", run->planner,
+                   "A registered planner (" + known +
+                       "; planner/README.md), or several, comma-separated: each is evaluated on "
+                       "the same warmed-up simulator into --out/<planner>")
+      ->check(CLI::Validator(
+          [known](std::string& list) {
+            const std::vector<std::string> names = PlannerNames();
+            for (const std::string& n : SplitList(list))
+              if (std::find(names.begin(), names.end(), n) == names.end())
+                return "unknown planner '" + n + "' (known: " + known + ")";
+            return std::string();
+          },
+          "PLANNER[,PLANNER...]"))
       ->capture_default_str();
   run_cmd->add_option("--mode", run->mode, "Evaluation mode")
       ->check(CLI::IsMember({"two-stage", "closed-loop"}))
@@ -566,7 +691,8 @@ void AddRunCommand(CLI::App& app, const sim::WorldFactory& factory) {
   AddViewOptions(*run_cmd, run->views);
   run_cmd
       ->add_option("--checkpoint", run->planner_args.checkpoint,
-                   "gtrs-dense: a `gtrs-bench train` folder")
+                   "gtrs-dense: a `gtrs-bench train` folder, or several, comma-separated (one "
+                   "results folder each, --out/<planner>-<folder name>)")
       ->capture_default_str();
   run_cmd
       ->add_option("--vocab", run->planner_args.vocab,

@@ -207,7 +207,8 @@ void WriteDatasetManifest(const std::string& dir, const DatasetManifest& m) {
   j["options"] = {{"frame_interval_s", m.frame_interval_s},
                   {"rotations_deg", m.rotations_deg},
                   {"view_size", {m.view_width, m.view_height}},
-                  {"back_view", m.back_view}};
+                  {"back_view", m.back_view},
+                  {"metric", m.metric}};
   nlohmann::ordered_json shards = nlohmann::ordered_json::array();
   for (const DatasetShardEntry& s : m.shards)
     shards.push_back({{"scenario", s.scenario},
@@ -239,6 +240,7 @@ DatasetManifest ReadDatasetManifest(const std::string& dir) {
     m.view_width = o.at("view_size").at(0);
     m.view_height = o.at("view_size").at(1);
     m.back_view = o.at("back_view");
+    m.metric = o.value("metric", "navsim-v2-epdms");  // datasets from before metric versions
     for (const auto& s : j.at("shards"))
       m.shards.push_back(
           {s.at("scenario"), s.at("file"), s.at("frames"), s.at("bytes"), s.at("sha256")});

@@ -88,6 +88,10 @@ struct DatasetManifest {
   std::vector<double> rotations_deg;  // the extra views (0 is always views[0])
   int view_width = 0, view_height = 0;
   bool back_view = false;
+  // The metric version the labels were scored with (metric_version.h):
+  // navsim-v2-epdms or navsim-v1-pdms, whose comfort C sits in the hc label
+  // and whose TLC and LK labels are 1.
+  std::string metric = "navsim-v2-epdms";
   std::vector<DatasetShardEntry> shards;
 };
 

@@ -245,3 +245,57 @@ TEST_F(RunCommand, PlannersThatCannotDriveClosedLoopAreRefusedBeforeAnyWork) {
 
 }  // namespace
 }  // namespace gtrs::bench
+
+namespace gtrs::bench {
+namespace {
+
+// Several planners in one run share each scenario's warm-up and give the
+// files separate runs give, in two-stage and in closed loop.
+TEST_F(RunCommand, SeveralPlannersInOneRunEqualSeparateRuns) {
+  for (const std::string mode : {"two-stage", "closed-loop"}) {
+    scenarios::Suite suite = FakeSuite();
+    for (auto& s : suite.scenarios) s.duration_s = 3.0;
+    RunArgs args;
+    args.progress = false;
+    args.mode = mode;
+    args.planner = "pdm-closed,constant-velocity";
+    args.out_dir = Temp(mode + "/both");
+    std::ostringstream out, progress;
+    EXPECT_EQ(RunSuite(args, suite, Factory(), out, progress), Temp(mode + "/both"));
+    EXPECT_NE(out.str().find("== constant-velocity"), std::string::npos);
+    for (const std::string planner : {"pdm-closed", "constant-velocity"}) {
+      RunArgs one = args;
+      one.planner = planner;
+      one.out_dir = Temp(mode + "/" + planner);
+      RunSuite(one, suite, Factory(), out, progress);
+      for (const char* f : {"scenes.csv", "summary.json", "manifest.json"})
+        EXPECT_EQ(Read(Temp(mode + "/both/" + planner + "/" + f)), Read(Temp(mode + "/" + planner + "/" + f)))
+            << mode << " " << planner << " " << f;
+    }
+    // s3's simulator fails: a harness failure in each, as in a run of its own.
+    const auto summary =
+        nlohmann::json::parse(Read(Temp(mode + "/both/constant-velocity/summary.json")));
+    ASSERT_EQ(summary["harness_failures"].size(), 1u);
+    EXPECT_EQ(summary["harness_failures"][0]["error"], "SUMO failed on s3");
+  }
+}
+
+TEST_F(RunCommand, SeveralCheckpointsNeedOnePlannerAndDistinctNames) {
+  RunArgs args;
+  args.progress = false;
+  args.planner = "pdm-closed,constant-velocity";
+  args.planner_args.checkpoint = "a,b";
+  std::ostringstream out, progress;
+  testing::ExpectInputError([&] { RunSuite(args, FakeSuite(), Factory(), out, progress); },
+                            "--checkpoint", {"one planner"});
+  args.planner = "pdm-closed,pdm-closed";
+  args.planner_args.checkpoint = "a";
+  testing::ExpectInputError([&] { RunSuite(args, FakeSuite(), Factory(), out, progress); },
+                            "--planner", {"given twice"});
+  args.planner = "pdm-closed,nope";
+  testing::ExpectInputError([&] { RunSuite(args, FakeSuite(), Factory(), out, progress); },
+                            "--planner", {"unknown planner 'nope'"});
+}
+
+}  // namespace
+}  // namespace gtrs::bench

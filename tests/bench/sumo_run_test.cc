@@ -82,6 +82,28 @@ TEST_F(SumoRun, TwoStageIsReproducibleForOneAndTwoJobs) {
   EXPECT_GT(summary["epdms"].get<double>(), 0.0);
 }
 
+// Several planners in one run fork each from the same warmed-up SUMO: the
+// files are those of separate runs (libsumo's state lives in process
+// memory, so the fork is an exact checkpoint).
+TEST_F(SumoRun, SeveralPlannersInOneRunEqualSeparateRuns) {
+  std::ostringstream out, progress;
+  RunArgs args;
+  args.progress = false;
+  args.jobs = 2;
+  args.planner = "pdm-closed,constant-velocity";
+  args.out_dir = Temp("both");
+  RunSuite(args, GridSuite(), Sumo(), out, progress);
+  for (const std::string planner : {"pdm-closed", "constant-velocity"}) {
+    RunArgs one = args;
+    one.planner = planner;
+    one.out_dir = Temp(planner);
+    RunSuite(one, GridSuite(), Sumo(), out, progress);
+    for (const char* f : {"scenes.csv", "summary.json", "manifest.json"})
+      EXPECT_EQ(Read(Temp("both/" + planner + "/" + f)), Read(Temp(planner + "/" + f)))
+          << planner << " " << f;
+  }
+}
+
 // navsim-v2-epdms-one-stage: the same stage-1 scenes as the two-stage run,
 // no stage 2, the plain stage-1 mean as the score, the version stamped.
 TEST_F(SumoRun, OneStageMetricScoresStageOneOnly) {
@@ -410,6 +432,45 @@ TEST_F(SumoCollect, LabelsAreTheScoresOfTheMetricsEngine) {
     differs += f.Label(1, c, 1) != f.Label(0, c, 1) || f.Label(1, c, 4) != f.Label(0, c, 4);
   }
   EXPECT_GT(differs, 0);
+}
+
+TEST_F(SumoCollect, LabelsOfAnotherMetricVersionAreItsSubScores) {
+  std::ostringstream out, progress;
+  CollectArgs args = Args(Temp("v1"));
+  args.rotations.clear();
+  args.scenes = true;
+  args.metric = "navsim-v1-pdms";
+  scenarios::Suite one = Suite();
+  one.scenarios.resize(1);
+  RunCollect(args, one, Sumo(), out, progress);
+  const planner::DatasetManifest m = planner::ReadDatasetManifest(Temp("v1"));
+  EXPECT_EQ(m.metric, "navsim-v1-pdms");
+  const planner::Vocabulary v = planner::ReadVocabulary(args.vocab_path);
+  const planner::DatasetReader r =
+      planner::DatasetReader::Open(Temp("v1"), {planner::VocabularyHash(v), "", true});
+  const planner::DatasetFrame f = r.Get(1);
+  core::Scene scene = core::ReadScene(Temp("v1/scenes/grid-0_d1.json"));
+  metrics::ScoreOptions o;
+  o.version = metrics::MetricVersion::kPdmsV1;
+  o.human_filter = false;
+  const metrics::SceneScores s = metrics::ScoreScene(scene, o);
+  const metrics::SceneScores v2 = metrics::ScoreScene(scene, {});
+  int comfort_differs = 0;
+  for (int c = 0; c < 300; ++c) {
+    const metrics::MetricScores& x = s.candidates[c];
+    const double expect[8] = {x.nc, x.dac, x.ddc, x.tlc, x.ep, x.ttc, x.lk, x.hc};
+    for (int k = 0; k < 8; ++k) ASSERT_NEAR(f.Label(0, c, k), expect[k], 1e-3) << c << " " << k;
+    comfort_differs += x.hc != v2.candidates[c].hc;
+  }
+  EXPECT_GT(comfort_differs, 0);  // v1's comfort of the tracked states, not EPDMS's HC
+  // Into the same folder with another version: refused; a version that
+  // labels as EPDMS does: refused, saying so.
+  args.metric = "navsim-v2-epdms";
+  testing::ExpectInputError([&] { RunCollect(args, one, Sumo(), out, progress); },
+                            Temp("v1/dataset.json"), {"another suite, vocabulary or options"});
+  args.metric = "navsim-v2-epdms-pre151";
+  testing::ExpectInputError([&] { RunCollect(args, one, Sumo(), out, progress); }, "--metric",
+                            {"labels as navsim-v2-epdms does"});
 }
 
 TEST_F(SumoCollect, ResumedCollectionEqualsAnUninterruptedOne) {
