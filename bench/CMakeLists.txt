@@ -6,6 +6,7 @@ add_library(gtrs_bench
   compare_command.cc
   export_command.cc
   render_command.cc
+  replay.cc
   results/compare.cc
   results/paired_stats.cc
   results/report_html.cc

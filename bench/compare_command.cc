@@ -5,10 +5,13 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <memory>
 
 #include "bench/results/report_html.h"
+#include "bench/replay.h"
 #include "bench/results/store.h"
+#include "core/png.h"
 #include "core/error.h"
 
 namespace gtrs::bench {
@@ -24,7 +27,39 @@ results::NamedRun OpenRun(const std::string& what, const std::string& db) {
   return {id, store.Load(id)};
 }
 
-int RunCompare(const CompareArgs& args, std::ostream& out) {
+namespace {
+
+// The top flipped scenes: each one's scenario replayed in both runs, the
+// scene as BASE's replay has it, BASE's plan in magenta and NEW's in orange.
+std::vector<results::ScenePicture> FlipPictures(const results::Comparison& c,
+                                                const results::NamedRun& base,
+                                                const results::NamedRun& next, int count,
+                                                const sim::WorldFactory& factory) {
+  std::vector<results::ScenePicture> out;
+  std::map<std::string, std::pair<Replay, Replay>> replays;
+  for (size_t i = 0; i < c.flips.size() && static_cast<int>(out.size()) < count; ++i) {
+    const results::SceneFlip& f = c.flips[i];
+    auto it = replays.find(f.scenario);
+    if (it == replays.end()) {
+      std::cerr << "gtrs-bench: compare: replaying " << f.scenario << " for its pictures\n";
+      it = replays
+               .emplace(f.scenario,
+                        std::make_pair(ReplayScenario(base.run, base.name, f.scenario, factory),
+                                       ReplayScenario(next.run, next.name, f.scenario, factory)))
+               .first;
+    }
+    const ReplayedScene& b = it->second.first.Scene(f.token);
+    const ReplayedScene& n = it->second.second.Scene(f.token);
+    const ScenePictures p =
+        DrawScene(b.scene, {{b.plan, 230, 60, 230}, {n.plan, 255, 150, 0}}, it->second.first.views);
+    out.push_back({f.token, core::EncodePng(p.views), core::EncodePng(p.bev)});
+  }
+  return out;
+}
+
+}  // namespace
+
+int RunCompare(const CompareArgs& args, std::ostream& out, const sim::WorldFactory& factory) {
   core::Require(args.format == "text" || args.format == "json" || args.format == "markdown",
                 "--format", "expected text, json or markdown, got '" + args.format + "'");
   core::Require(args.top >= 0, "--top", "must not be negative");
@@ -57,7 +92,14 @@ int RunCompare(const CompareArgs& args, std::ostream& out) {
     fs::create_directories(args.html_dir);
     const fs::path page = fs::path(args.html_dir) / "index.html";
     std::ofstream f(page, std::ios::binary);
-    f << results::ComparisonHtml(c);
+    std::vector<results::ScenePicture> pictures;
+    try {
+      pictures = FlipPictures(c, base, next, args.pictures, factory);
+    } catch (const core::InputError& e) {
+      // The page is worth having without them.
+      std::cerr << "gtrs-bench: compare: no pictures of the flipped scenes: " << e.what() << "\n";
+    }
+    f << results::ComparisonHtml(c, pictures);
     core::Require(static_cast<bool>(f), page.string(), "cannot write");
     std::cerr << "gtrs-bench: compare: report in " << page.string() << "\n";
   }
@@ -119,7 +161,7 @@ void PrintRuns(const std::vector<results::StoredRun>& runs, std::ostream& out) {
 
 }  // namespace
 
-void AddResultsCommands(CLI::App& app, int* exit_status) {
+void AddResultsCommands(CLI::App& app, const sim::WorldFactory& factory, int* exit_status) {
   auto cmp = std::make_shared<CompareArgs>();
   cmp->db = results::kDefaultStore;
   CLI::App* c = app.add_subcommand(
@@ -140,7 +182,10 @@ void AddResultsCommands(CLI::App& app, int* exit_status) {
   c->add_option("--out", cmp->out_path, "Write to FILE instead of standard output");
   c->add_option("--top", cmp->top, "Regressions and improvements listed")->capture_default_str();
   c->add_option("--html", cmp->html_dir, "Also write an HTML report to DIR/index.html");
-  c->callback([cmp, exit_status] { *exit_status = RunCompare(*cmp, std::cout); });
+  c->add_option("--pictures", cmp->pictures,
+                "With --html: draw the top N flipped scenes (replays their scenarios in both runs)")
+      ->capture_default_str();
+  c->callback([cmp, exit_status, factory] { *exit_status = RunCompare(*cmp, std::cout, factory); });
 
   auto rep = std::make_shared<ReportArgs>();
   rep->db = results::kDefaultStore;

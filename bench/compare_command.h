@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "bench/results/compare.h"
+#include "sim/evaluation.h"
 
 namespace CLI {
 class App;
@@ -34,6 +35,7 @@ struct CompareArgs {
   std::string out_path;  // empty: standard output
   int top = 10;
   std::string html_dir;  // also DIR/index.html (report_html.h)
+  int pictures = 4;      // with html_dir: the top flipped scenes drawn, each run's scenario replayed
 };
 
 struct ReportArgs {
@@ -50,10 +52,11 @@ std::string RunReport(const ReportArgs& args);
 // A results folder, or a run of the store at `db` by id or prefix.
 results::NamedRun OpenRun(const std::string& what, const std::string& db);
 
-// Writes the comparison; returns the exit status (1: --fail-if-worse tripped).
-int RunCompare(const CompareArgs& args, std::ostream& out);
+// Writes the comparison; returns the exit status (1: --fail-if-worse
+// tripped). The pictures of the HTML page replay scenarios with `factory`.
+int RunCompare(const CompareArgs& args, std::ostream& out, const sim::WorldFactory& factory);
 
-// Adds compare, runs and import; `exit_status` receives compare's status.
-void AddResultsCommands(CLI::App& app, int* exit_status);
+// Adds compare, report, runs and import; `exit_status` receives compare's status.
+void AddResultsCommands(CLI::App& app, const sim::WorldFactory& factory, int* exit_status);
 
 }  // namespace gtrs::bench

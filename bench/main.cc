@@ -32,7 +32,7 @@ int main(int argc, char** argv) {
   bench::AddCollectCommand(app, sumo);
   bench::AddTrainCommand(app);
   int status = 0;
-  bench::AddResultsCommands(app, &status);
+  bench::AddResultsCommands(app, sumo, &status);
   try {
     app.parse(argc, argv);  // runs the chosen command
   } catch (const CLI::ParseError& e) {

@@ -1,4 +1,5 @@
 add_library(gtrs_core
+  base64.cc
   child_process.cc
   geometry.cc
   npy.cc

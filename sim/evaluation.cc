@@ -518,6 +518,14 @@ class TwoStageRun {
   void Score(const Planned& a, const Planned& b, const std::vector<FollowUp>& fnow,
              const std::vector<FollowUp>& fprev) {
     const auto t_metrics = Clock::now();
+    if (options_.on_scene) {
+      options_.on_scene(b.scene, b.plan);
+      options_.on_scene(a.scene, a.plan);
+      for (int i = 0; i < followups_; ++i) {
+        options_.on_scene(fprev[i].planned.scene, fprev[i].planned.plan);
+        options_.on_scene(fnow[i].planned.scene, fnow[i].planned.plan);
+      }
+    }
     std::vector<metrics::StageTwoScene> stage_two_now, stage_two_previous;
     for (int i = 0; i < followups_; ++i) {
       metrics::StageTwoScene sn, sp;

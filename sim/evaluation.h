@@ -58,6 +58,10 @@ struct EvalOptions {
   // what it failed) and every plan that fails a sub-metric is written as
   // an epdms-scene/1 file (the plan as its candidate) beside it.
   std::string diagnostics_dir;
+  // Called with every scored scene and the plan driven in it (a failed
+  // plan: PDM-Closed's stand-in), in row order: for the pictures of reports
+  // and the frames of videos of a replayed scenario.
+  std::function<void(const core::Scene& scene, const core::Trajectory& plan)> on_scene;
 };
 
 // One scored scene: a row of scenes.csv.

@@ -6,6 +6,8 @@
 #include <map>
 #include <sstream>
 
+#include "core/base64.h"
+
 namespace gtrs::bench::results {
 
 namespace {
@@ -141,7 +143,7 @@ std::string Ci(const std::string& key, const PairedDelta& d) {
 
 }  // namespace
 
-std::string ComparisonHtml(const Comparison& c) {
+std::string ComparisonHtml(const Comparison& c, const std::vector<ScenePicture>& pictures) {
   const metrics::MetricVersionInfo& info = metrics::VersionInfo(c.version);
   const std::string score = info.columns[static_cast<size_t>(info.num_columns - 1)].header;
   std::ostringstream b;
@@ -239,6 +241,15 @@ std::string ComparisonHtml(const Comparison& c) {
       b << "</tr>\n";
     }
     b << "</table>\n";
+  }
+  if (!pictures.empty()) {
+    b << "<h2>Flipped scenes</h2>\n<p>Each scene's front view (and back view) and its BEV: the route "
+      << "centerline in white, BASE's plan in magenta, NEW's in orange.</p>\n";
+    for (const ScenePicture& p : pictures)
+      b << "<figure><img alt=\"" << Esc(p.token) << " views\" src=\"data:image/png;base64,"
+        << core::Base64(p.views_png) << "\"> <img alt=\"" << Esc(p.token)
+        << " BEV\" src=\"data:image/png;base64," << core::Base64(p.bev_png) << "\"><figcaption>"
+        << Esc(p.token) << "</figcaption></figure>\n";
   }
   return Page("gtrs-bench compare: " + c.new_name + " vs " + c.base_name, b.str());
 }

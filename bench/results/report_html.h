@@ -7,14 +7,22 @@
 // ("score.delta", "tags.left-turn.ci_low", ...), so that tests can hold
 // the page to the JSON.
 
+#include <cstdint>
 #include <string>
+#include <vector>
 
 #include "bench/results/compare.h"
 #include "bench/results/run_scores.h"
 
 namespace gtrs::bench::results {
 
-std::string ComparisonHtml(const Comparison& c);
+// Pictures of a flipped scene (PNG): its views and a BEV with both plans.
+struct ScenePicture {
+  std::string token;
+  std::vector<uint8_t> views_png, bev_png;
+};
+
+std::string ComparisonHtml(const Comparison& c, const std::vector<ScenePicture>& pictures = {});
 
 // A run alone: the version's table (stage 1, stage 2, combined), the
 // score's scenario-bootstrap interval, per-tag scores, the per-scenario

@@ -12,8 +12,11 @@
 #include <sstream>
 
 #include "bench/collect_command.h"
+#include "bench/compare_command.h"
 #include "bench/export_command.h"
 #include "bench/render_command.h"
+#include "bench/replay.h"
+#include "bench/results/compare.h"
 #include "bench/run_command.h"
 #include "bench/vocab_command.h"
 #include "core/png.h"
@@ -102,6 +105,53 @@ TEST_F(SumoRun, SeveralPlannersInOneRunEqualSeparateRuns) {
       EXPECT_EQ(Read(Temp("both/" + planner + "/" + f)), Read(Temp(planner + "/" + f)))
           << planner << " " << f;
   }
+}
+
+// A recorded run replays: the same scenes and scores (checked by the
+// replay), and the pictures of compare's page come from it.
+TEST_F(SumoRun, RecordedRunsReplayAndComparePagesShowTheFlippedScenes) {
+  const scenarios::Suite suite =
+      scenarios::LoadSuite(std::string(GTRS_SOURCE_DIR) + "/scenarios/suites/default.json");
+  std::ostringstream out, progress;
+  RunArgs args;
+  args.progress = false;
+  args.jobs = 2;
+  args.limit = 2;
+  args.planner = "pdm-closed,constant-velocity";
+  args.out_dir = Temp("runs");
+  RunSuite(args, suite, Sumo(), out, progress);
+  results::RunFolder pdm = results::ReadRunFolder(Temp("runs/pdm-closed"));
+  const std::string first = suite.scenarios[0].name;
+  const Replay replay = ReplayScenario(pdm, "pdm", first, Sumo());
+  size_t rows = 0;
+  for (const sim::SceneRow& r : pdm.scenes) rows += r.scenario == first;
+  ASSERT_EQ(replay.scenes.size(), rows);
+  EXPECT_EQ(replay.scenes[1].scene.token, first + "/a");
+  EXPECT_EQ(replay.Scene(first + "/f0/now").plan.poses.size(), 40u);  // PDM-Closed: 4 s at 0.1 s
+  // A record the replay does not reproduce is refused.
+  for (sim::SceneRow& r : pdm.scenes)
+    if (r.token == first + "/a") r.scores.epdms += 0.01;
+  testing::ExpectInputError([&] { ReplayScenario(pdm, "pdm", first, Sumo()); }, "pdm",
+                            {"does not give the recorded scores"});
+
+  CompareArgs c;
+  c.base = Temp("runs/pdm-closed");
+  c.next = Temp("runs/constant-velocity");
+  c.resample.resamples = 500;
+  c.html_dir = Temp("page");
+  c.pictures = 2;
+  std::ostringstream text;
+  EXPECT_EQ(RunCompare(c, text, Sumo()), 0);
+  const results::Comparison cmp =
+      results::CompareRuns({"b", results::ReadRunFolder(c.base)},
+                           {"n", results::ReadRunFolder(c.next)}, results::CompareOptions{});
+  const std::string page = Read(Temp("page/index.html"));
+  size_t figures = 0;
+  for (size_t at = page.find("<figure>"); at != std::string::npos; at = page.find("<figure>", at + 1))
+    ++figures;
+  EXPECT_EQ(figures, std::min<size_t>(2, cmp.flips.size()));
+  if (!cmp.flips.empty())
+    EXPECT_NE(page.find("alt=\"" + cmp.flips[0].token + " BEV\""), std::string::npos);
 }
 
 // navsim-v2-epdms-one-stage: the same stage-1 scenes as the two-stage run,

@@ -268,8 +268,11 @@ double JsonAt(const nlohmann::ordered_json& j, const std::string& key) {
 }
 
 void ExpectSelfContained(const std::string& html) {
-  for (const char* external : {"src=", "href=", "url(", "<script", "<link", "http"})
+  for (const char* external : {"href=", "url(", "<script", "<link", "http"})
     EXPECT_EQ(html.find(external), std::string::npos) << external;
+  // Pictures are inlined.
+  for (size_t at = html.find("src="); at != std::string::npos; at = html.find("src=", at + 1))
+    EXPECT_EQ(html.compare(at, 26, "src=\"data:image/png;base64"), 0) << html.substr(at, 40);
 }
 
 TEST(Compare, TheHtmlPageShowsTheJsonsNumbers) {
@@ -278,8 +281,9 @@ TEST(Compare, TheHtmlPageShowsTheJsonsNumbers) {
   next[2].f_now[1].nc = 0.0;
   const Comparison c = CompareRuns({"b", HandRun(Base())}, {"n", HandRun(next)}, CompareOptions{});
   const nlohmann::ordered_json j = ComparisonJson(c);
-  const std::string html = ComparisonHtml(c);
+  const std::string html = ComparisonHtml(c, {{"s2/f1/now", {1, 2, 3}, {4, 5}}});
   ExpectSelfContained(html);
+  EXPECT_NE(html.find("src=\"data:image/png;base64,AQID\""), std::string::npos);
   const auto shown = PageNumbers(html);
   int checked = 0;
   for (const auto& [key, text] : shown) {
