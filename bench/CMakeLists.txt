@@ -21,6 +21,7 @@ add_library(gtrs_bench
   score_command.cc
   train_command.cc
   tables.cc
+  video_command.cc
   vocab_command.cc
 )
 add_library(gtrs::bench ALIAS gtrs_bench)

@@ -13,6 +13,7 @@
 #include "bench/run_command.h"
 #include "bench/score_command.h"
 #include "bench/train_command.h"
+#include "bench/video_command.h"
 #include "bench/vocab_command.h"
 #include "core/error.h"
 #include "sim/sumo/sumo_world.h"
@@ -31,6 +32,7 @@ int main(int argc, char** argv) {
   bench::AddVocabCommand(app, sumo);
   bench::AddCollectCommand(app, sumo);
   bench::AddTrainCommand(app);
+  bench::AddVideoCommand(app, sumo);
   int status = 0;
   bench::AddResultsCommands(app, sumo, &status);
   try {

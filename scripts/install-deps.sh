@@ -7,7 +7,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   sumo sumo-tools libtinyxml2-dev libssl-dev libpng-dev libsqlite3-dev sqlite3
   libtorch-dev libopenblas0-pthread
-  libosmesa6-dev libglu1-mesa-dev libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev
+  libosmesa6-dev libglu1-mesa-dev libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev libopencv-videoio-dev
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -18,6 +18,7 @@
 #include "bench/replay.h"
 #include "bench/results/compare.h"
 #include "bench/run_command.h"
+#include "bench/video_command.h"
 #include "bench/vocab_command.h"
 #include "core/png.h"
 #include "core/rotated_frame.h"
@@ -25,6 +26,7 @@
 #include "metrics/epdms.h"
 #include "metrics/path.h"
 #include "metrics/scene_context.h"
+#include "sim/render/video.h"
 #include "planner/gtrs/dataset.h"
 #include "planner/gtrs/vocabulary.h"
 #include "scenarios/suite_io.h"
@@ -152,6 +154,46 @@ TEST_F(SumoRun, RecordedRunsReplayAndComparePagesShowTheFlippedScenes) {
   EXPECT_EQ(figures, std::min<size_t>(2, cmp.flips.size()));
   if (!cmp.flips.empty())
     EXPECT_NE(page.find("alt=\"" + cmp.flips[0].token + " BEV\""), std::string::npos);
+}
+
+// A closed-loop drive as a video: one frame per plan, two runs side by side.
+TEST_F(SumoRun, VideosShowClosedLoopDrivesPlanByPlan) {
+  const scenarios::Suite suite =
+      scenarios::LoadSuite(std::string(GTRS_SOURCE_DIR) + "/scenarios/suites/default.json");
+  std::ostringstream out, progress;
+  RunArgs args;
+  args.progress = false;
+  args.jobs = 1;
+  args.limit = 1;
+  args.mode = "closed-loop";
+  args.planner = "pdm-closed,constant-velocity";
+  args.out_dir = Temp("cl");
+  RunSuite(args, suite, Sumo(), out, progress);
+  const std::string scenario = suite.scenarios[0].name;
+  VideoArgs v;
+  v.run = Temp("cl/pdm-closed");
+  v.scenario = scenario;
+  EXPECT_EQ(RunVideo(v, Sumo()), Temp("cl/pdm-closed/" + scenario + ".mp4"));
+  const results::RunFolder run = results::ReadRunFolder(v.run);
+  const render::VideoInfo one = render::ReadVideoInfo(Temp("cl/pdm-closed/" + scenario + ".mp4"));
+  EXPECT_EQ(one.frames, static_cast<int>(run.scenes.size()));  // one plan every 0.5 s
+  EXPECT_DOUBLE_EQ(one.fps, 2.0);
+  v.compare = Temp("cl/constant-velocity");
+  v.out_path = Temp("both.mp4");
+  RunVideo(v, Sumo());
+  const render::VideoInfo both = render::ReadVideoInfo(Temp("both.mp4"));
+  EXPECT_EQ(both.frames, one.frames);
+  EXPECT_GT(both.width, 2 * one.width - 20);
+  EXPECT_EQ(both.width % 2, 0);
+  // Two-stage runs have no drive to show.
+  RunArgs two = args;
+  two.mode = "two-stage";
+  two.planner = "pdm-closed";
+  two.out_dir = Temp("two");
+  RunSuite(two, suite, Sumo(), out, progress);
+  v.run = Temp("two");
+  v.compare.clear();
+  testing::ExpectInputError([&] { RunVideo(v, Sumo()); }, Temp("two"), {"closed-loop drives"});
 }
 
 // navsim-v2-epdms-one-stage: the same stage-1 scenes as the two-stage run,
