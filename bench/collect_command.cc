@@ -99,11 +99,13 @@ CollectStats RunCollect(const CollectArgs& args, const scenarios::Suite& suite,
   // Labels are a frame's sub-scores: versions that differ only in the score
   // or in aggregation label alike, so only the two that differ are taken.
   const metrics::MetricVersion metric = metrics::ParseMetricVersion(args.metric, "--metric");
-  core::Require(metric == metrics::MetricVersion::kEpdms || metric == metrics::MetricVersion::kPdmsV1,
-                "--metric",
-                args.metric + " labels as navsim-v2-epdms does (it differs in the score or in the "
-                              "aggregation, which labels do not hold): use navsim-v2-epdms or "
-                              "navsim-v1-pdms");
+  core::Require(
+      metric == metrics::MetricVersion::kEpdms || metric == metrics::MetricVersion::kPdmsV1,
+      "--metric",
+      args.metric +
+          " labels as navsim-v2-epdms does (it differs in the score or in the "
+          "aggregation, which labels do not hold): use navsim-v2-epdms or "
+          "navsim-v1-pdms");
   scenarios::Suite no_specs;
   no_specs.degrade_stage1 = no_specs.degrade_stage2 = "none";
   render::SensorOptions sensor_options = SensorOptionsFor(args.views, no_specs);

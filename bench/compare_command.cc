@@ -8,11 +8,11 @@
 #include <map>
 #include <memory>
 
-#include "bench/results/report_html.h"
 #include "bench/replay.h"
+#include "bench/results/report_html.h"
 #include "bench/results/store.h"
-#include "core/png.h"
 #include "core/error.h"
+#include "core/png.h"
 
 namespace gtrs::bench {
 
@@ -69,8 +69,7 @@ int RunCompare(const CompareArgs& args, std::ostream& out, const sim::WorldFacto
   options.resample = args.resample;
   options.allow_option_diff = args.allow_option_diff;
   options.top = args.top;
-  if (!args.metric.empty())
-    options.metric = metrics::ParseMetricVersion(args.metric, "--metric");
+  if (!args.metric.empty()) options.metric = metrics::ParseMetricVersion(args.metric, "--metric");
   const results::NamedRun base = OpenRun(args.base, args.db);
   const results::NamedRun next = OpenRun(args.next, args.db);
   const results::Comparison c = results::CompareRuns(base, next, options);
@@ -143,8 +142,8 @@ void PrintRuns(const std::vector<results::StoredRun>& runs, std::ostream& out) {
     return;
   }
   char buf[512];
-  std::snprintf(buf, sizeof buf, "%-12s  %-20s  %-12s  %-18s  %-11s  %6s  %7s  %s\n", "id", "recorded",
-                "suite", "planner", "mode", "scenes", "score", "checkpoint");
+  std::snprintf(buf, sizeof buf, "%-12s  %-20s  %-12s  %-18s  %-11s  %6s  %7s  %s\n", "id",
+                "recorded", "suite", "planner", "mode", "scenes", "score", "checkpoint");
   out << buf;
   for (const results::StoredRun& r : runs) {
     char score[32] = "-";
@@ -152,9 +151,9 @@ void PrintRuns(const std::vector<results::StoredRun>& runs, std::ostream& out) {
     std::string ckpt = r.checkpoint;
     const size_t eq = ckpt.find('=');
     if (eq != std::string::npos) ckpt = ckpt.substr(eq + 1, 12);
-    std::snprintf(buf, sizeof buf, "%-12s  %-20s  %-12s  %-18s  %-11s  %6d  %7s  %s\n", r.id.c_str(),
-                  r.recorded_at.c_str(), r.suite_name.c_str(), r.planner.c_str(), r.mode.c_str(),
-                  r.scenes, score, ckpt.c_str());
+    std::snprintf(buf, sizeof buf, "%-12s  %-20s  %-12s  %-18s  %-11s  %6d  %7s  %s\n",
+                  r.id.c_str(), r.recorded_at.c_str(), r.suite_name.c_str(), r.planner.c_str(),
+                  r.mode.c_str(), r.scenes, score, ckpt.c_str());
     out << buf;
   }
 }
@@ -210,7 +209,8 @@ void AddResultsCommands(CLI::App& app, const sim::WorldFactory& factory, int* ex
   r->add_option("--planner", runs->filter.planner, "Only runs of this planner");
   r->add_option("--limit", runs->filter.limit, "At most N runs (0: all)")->capture_default_str();
   r->callback([runs] {
-    core::Require(fs::exists(runs->db), runs->db, "no results store here (gtrs-bench run records one)");
+    core::Require(fs::exists(runs->db), runs->db,
+                  "no results store here (gtrs-bench run records one)");
     PrintRuns(results::ResultsStore(runs->db).List(runs->filter), std::cout);
   });
 

@@ -35,7 +35,7 @@ struct CompareArgs {
   std::string out_path;  // empty: standard output
   int top = 10;
   std::string html_dir;  // also DIR/index.html (report_html.h)
-  int pictures = 4;      // with html_dir: the top flipped scenes drawn, each run's scenario replayed
+  int pictures = 4;  // with html_dir: the top flipped scenes drawn, each run's scenario replayed
 };
 
 struct ReportArgs {

@@ -22,7 +22,8 @@ namespace fs = std::filesystem;
 using nlohmann::ordered_json;
 
 // "navsim-v2-epdms, navsim-v1-pdms (docs/epdms.md)" -> the versions.
-std::vector<metrics::MetricVersion> SpecVersions(const std::string& spec, const std::string& where) {
+std::vector<metrics::MetricVersion> SpecVersions(const std::string& spec,
+                                                 const std::string& where) {
   std::string names = spec.substr(0, spec.find(" ("));
   std::string list;
   for (char c : names)
@@ -43,8 +44,9 @@ Replay ReplayScenario(const results::RunFolder& run, const std::string& run_name
   const ordered_json& m = run.manifest;
   const std::string where = run_name + ": manifest";
   const std::string suite_file = m["suite"].value("file", "");
-  core::Require(!suite_file.empty() && fs::exists(suite_file), where,
-                "its suite file '" + suite_file + "' is not here (replays run from the project root)");
+  core::Require(
+      !suite_file.empty() && fs::exists(suite_file), where,
+      "its suite file '" + suite_file + "' is not here (replays run from the project root)");
   const scenarios::Suite suite = scenarios::LoadSuite(suite_file);
   core::Require(suite.hash == m["suite"].value("hash", ""), suite_file,
                 "changed since run " + run_name + " was made (its hash differs): cannot replay it");
@@ -106,7 +108,9 @@ Replay ReplayScenario(const results::RunFolder& run, const std::string& run_name
   std::shared_ptr<render::SensorRig> rig;
   if (planner->needs_cameras()) {
     rig = std::make_shared<render::SensorRig>(out.views);
-    eval.cameras = [rig](const core::Scene& s, bool synthetic) { return rig->Render(s, synthetic); };
+    eval.cameras = [rig](const core::Scene& s, bool synthetic) {
+      return rig->Render(s, synthetic);
+    };
   }
   eval.on_scene = [&out](const core::Scene& s, const core::Trajectory& plan) {
     out.scenes.push_back({s, plan});

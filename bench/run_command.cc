@@ -389,8 +389,8 @@ std::vector<Entry> Entries(const RunArgs& args, const render::SensorOptions& vie
   const std::vector<std::string> planners = SplitList(args.planner);
   const std::vector<std::string> checkpoints = SplitList(args.planner_args.checkpoint);
   if (planners.size() > 1 && checkpoints.size() > 1)
-    throw core::InputError("--checkpoint", "several checkpoints go with one planner, not with '" +
-                                               args.planner + "'");
+    throw core::InputError(
+        "--checkpoint", "several checkpoints go with one planner, not with '" + args.planner + "'");
   std::vector<Entry> entries;
   for (const std::string& name : planners)
     for (const std::string& ckpt : checkpoints) {
@@ -403,7 +403,8 @@ std::vector<Entry> Entries(const RunArgs& args, const render::SensorOptions& vie
       e.label = name;
       if (checkpoints.size() > 1) {
         std::string stem = fs::path(ckpt).lexically_normal().filename().string();
-        if (stem.empty()) stem = fs::path(ckpt).lexically_normal().parent_path().filename().string();
+        if (stem.empty())
+          stem = fs::path(ckpt).lexically_normal().parent_path().filename().string();
         e.label = name + "-" + stem;
       }
       for (const Entry& other : entries)
@@ -532,7 +533,8 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite,
   bool cameras = false, back = false;
   for (const Entry& e : entries) cameras = cameras || e.cameras, back = back || e.back;
   for (const Entry& e : entries)
-    if (!e.cameras && (!sensor_options.views.perturbation.identity() || !args.views.degrade.empty()))
+    if (!e.cameras &&
+        (!sensor_options.views.perturbation.identity() || !args.views.degrade.empty()))
       progress << "gtrs-bench: note: planner " << e.planner
                << " uses no cameras; the rig and degradation options change nothing\n";
   std::vector<scenarios::Scenario> todo = suite.scenarios;
@@ -541,10 +543,12 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite,
   // One folder per entry: --out itself for one, --out/<label> for several.
   const fs::path out_dir(args.out_dir);
   for (Entry& e : entries)
-    e.dir = args.out_dir.empty() ? fs::path("results") / (suite.name + "_" + e.label + "_" + args.mode)
-            : several           ? out_dir / e.label
-                                : out_dir;
-  const fs::path work = (several && !args.out_dir.empty() ? out_dir : entries.front().dir) / ".work";
+    e.dir = args.out_dir.empty()
+                ? fs::path("results") / (suite.name + "_" + e.label + "_" + args.mode)
+            : several ? out_dir / e.label
+                      : out_dir;
+  const fs::path work =
+      (several && !args.out_dir.empty() ? out_dir : entries.front().dir) / ".work";
   fs::create_directories(work);
 
   sim::EvalOptions options;
@@ -683,7 +687,8 @@ void AddRunCommand(CLI::App& app, const sim::WorldFactory& factory) {
   run_cmd->add_flag("!--no-progress", run->progress, "No progress bar");
   run->db = results::kDefaultStore;
   run_cmd->add_option("--db", run->db, "Results store to record the run in")->capture_default_str();
-  run_cmd->add_flag_callback("--no-db", [run] { run->db.clear(); }, "Do not record the run");
+  run_cmd->add_flag_callback(
+      "--no-db", [run] { run->db.clear(); }, "Do not record the run");
   run_cmd->add_option("--diagnostics", run->diagnostics_dir,
                       "Closed loop: per-plan pose, SUMO lane, route and failure details in "
                       "DIR/<scenario>/plans.csv, "

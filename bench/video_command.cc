@@ -31,8 +31,10 @@ Drive Load(const std::string& what, const std::string& db, const std::string& sc
   core::Require(run.run.manifest["options"].value("mode", "") == "closed-loop", run.name,
                 "a " + run.run.manifest["options"].value("mode", std::string("two-stage")) +
                     " run: videos show closed-loop drives (run --mode closed-loop)");
-  Drive d{run.name, run.run.manifest["planner"].value("name", ""),
-          ReplayScenario(run.run, run.name, scenario, factory), {}};
+  Drive d{run.name,
+          run.run.manifest["planner"].value("name", ""),
+          ReplayScenario(run.run, run.name, scenario, factory),
+          {}};
   for (const sim::SceneRow& r : run.run.scenes)
     if (r.scenario == scenario) d.score[r.token] = r.scores.epdms;
   return d;
@@ -61,8 +63,8 @@ std::string RunVideo(const VideoArgs& args, const sim::WorldFactory& factory) {
   const fs::path parent = fs::path(out).parent_path();
   if (!parent.empty()) fs::create_directories(parent);
   render::Mp4Writer video(out, 2.0);  // a plan every 0.5 s, in real time
-  const size_t frames = b ? std::min(a.replay.scenes.size(), b->replay.scenes.size())
-                          : a.replay.scenes.size();
+  const size_t frames =
+      b ? std::min(a.replay.scenes.size(), b->replay.scenes.size()) : a.replay.scenes.size();
   for (size_t k = 0; k < frames; ++k) {
     if (b)
       video.Add(render::SideBySide({Frame(a, k), Frame(*b, k)}, args.scenario));

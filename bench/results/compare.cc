@@ -17,9 +17,7 @@ using nlohmann::ordered_json;
 
 // Settings that do not change what is scored: how many workers ran, and
 // whether views were rendered (a property of the planner, not an option).
-bool Ignored(const std::string& path) {
-  return path == "options.jobs" || path == "views.rendered";
-}
+bool Ignored(const std::string& path) { return path == "options.jobs" || path == "views.rendered"; }
 
 void Diff(const ordered_json& a, const ordered_json& b, const std::string& path,
           const NamedRun& base, const NamedRun& next, std::vector<std::string>* out) {
@@ -34,7 +32,9 @@ void Diff(const ordered_json& a, const ordered_json& b, const std::string& path,
     return;
   }
   if (a == b) return;
-  const auto show = [](const ordered_json& v) { return v.is_null() ? std::string("absent") : v.dump(); };
+  const auto show = [](const ordered_json& v) {
+    return v.is_null() ? std::string("absent") : v.dump();
+  };
   out->push_back(path + ": " + show(a) + " in BASE (" + base.name + "), " + show(b) + " in NEW (" +
                  next.name + ")");
 }
@@ -62,8 +62,8 @@ std::string HarnessFailure(const RunFolder& run, const std::string& scenario) {
   return "";
 }
 
-PairedSums Sums(const RunScores& b, const RunScores& n, const std::vector<std::pair<int, int>>& pairs,
-                Section section, int column) {
+PairedSums Sums(const RunScores& b, const RunScores& n,
+                const std::vector<std::pair<int, int>>& pairs, Section section, int column) {
   PairedSums s;
   const int sec = static_cast<int>(section);
   for (const auto& [i, j] : pairs) {
@@ -141,8 +141,8 @@ std::string VerdictLine(const Comparison& c) {
 }
 
 ordered_json DeltaJson(const PairedDelta& d) {
-  return {{"base", d.base},        {"new", d.next},      {"delta", d.delta},
-          {"ci_low", d.ci_low},    {"ci_high", d.ci_high}, {"p_value", d.p_value},
+  return {{"base", d.base},      {"new", d.next},        {"delta", d.delta},
+          {"ci_low", d.ci_low},  {"ci_high", d.ci_high}, {"p_value", d.p_value},
           {"exact_p", d.exact_p}};
 }
 
@@ -194,9 +194,10 @@ Comparison CompareRuns(const NamedRun& base, const NamedRun& next, const Compare
 
   const std::vector<std::string> diffs = SettingDifferences(base, next);
   if (!diffs.empty() && !options.allow_option_diff)
-    throw core::InputError("compare", "the runs were not evaluated alike (--allow-option-diff "
-                                      "compares them anyway):\n  " +
-                                          Join(diffs, "\n  "));
+    throw core::InputError("compare",
+                           "the runs were not evaluated alike (--allow-option-diff "
+                           "compares them anyway):\n  " +
+                               Join(diffs, "\n  "));
   c.option_differences = diffs;
 
   const RunScores b = ScoreRun(base.run, c.version, base.name);
@@ -207,7 +208,8 @@ Comparison CompareRuns(const NamedRun& base, const NamedRun& next, const Compare
 
   // Scenarios both runs evaluated, in BASE's order.
   std::map<std::string, int> in_new;
-  for (size_t j = 0; j < n.scenarios.size(); ++j) in_new[n.scenarios[j].scenario] = static_cast<int>(j);
+  for (size_t j = 0; j < n.scenarios.size(); ++j)
+    in_new[n.scenarios[j].scenario] = static_cast<int>(j);
   std::vector<std::pair<int, int>> pairs;
   std::set<std::string> in_base;
   for (size_t i = 0; i < b.scenarios.size(); ++i) {
@@ -249,7 +251,9 @@ Comparison CompareRuns(const NamedRun& base, const NamedRun& next, const Compare
       c.metrics.push_back(m);
       if (sec == b.final_section && col.slot == metrics::Metric::kEpdms) c.score = m.delta;
     }
-  c.verdict = c.score.ci_low > 0.0 ? "better" : c.score.ci_high < 0.0 ? "worse" : "no difference detected";
+  c.verdict = c.score.ci_low > 0.0    ? "better"
+              : c.score.ci_high < 0.0 ? "worse"
+                                      : "no difference detected";
 
   // Per tag, each on its own resamples of the tagged scenarios (BASE's
   // tags; NEW's when BASE's manifest has none).
@@ -262,7 +266,8 @@ Comparison CompareRuns(const NamedRun& base, const NamedRun& next, const Compare
   const int final_col = metrics::Index(metrics::Metric::kEpdms);
   for (const auto& [tag, tp] : tagged) {
     const PairedResampler r(static_cast<int>(tp.size()), options.resample);
-    c.tags.push_back({tag, static_cast<int>(tp.size()), r.Evaluate(Sums(b, n, tp, b.final_section, final_col))});
+    c.tags.push_back(
+        {tag, static_cast<int>(tp.size()), r.Evaluate(Sums(b, n, tp, b.final_section, final_col))});
   }
 
   // Each scenario's own score.
@@ -270,22 +275,26 @@ Comparison CompareRuns(const NamedRun& base, const NamedRun& next, const Compare
   for (const auto& [i, j] : pairs) {
     const ScenarioScores& x = b.scenarios[static_cast<size_t>(i)];
     const ScenarioScores& y = n.scenarios[static_cast<size_t>(j)];
-    ScenarioDelta d{x.scenario, x.sum[fs][final_col] / x.count[fs], y.sum[fs][final_col] / y.count[fs], 0.0};
+    ScenarioDelta d{x.scenario, x.sum[fs][final_col] / x.count[fs],
+                    y.sum[fs][final_col] / y.count[fs], 0.0};
     d.delta = d.next - d.base;
     c.per_scenario.push_back(d);
   }
   std::vector<ScenarioDelta> sorted = c.per_scenario;
-  std::stable_sort(sorted.begin(), sorted.end(),
-                   [](const ScenarioDelta& x, const ScenarioDelta& y) { return x.delta < y.delta; });
+  std::stable_sort(
+      sorted.begin(), sorted.end(),
+      [](const ScenarioDelta& x, const ScenarioDelta& y) { return x.delta < y.delta; });
   for (const ScenarioDelta& d : sorted)
-    if (d.delta < 0.0 && static_cast<int>(c.regressions.size()) < options.top) c.regressions.push_back(d);
+    if (d.delta < 0.0 && static_cast<int>(c.regressions.size()) < options.top)
+      c.regressions.push_back(d);
   for (auto it = sorted.rbegin(); it != sorted.rend(); ++it)
     if (it->delta > 0.0 && static_cast<int>(c.improvements.size()) < options.top)
       c.improvements.push_back(*it);
 
   // Flips of the multiplicative sub-metrics, scene by scene.
   std::set<std::string> paired_scenarios;
-  for (const auto& p : pairs) paired_scenarios.insert(b.scenarios[static_cast<size_t>(p.first)].scenario);
+  for (const auto& p : pairs)
+    paired_scenarios.insert(b.scenarios[static_cast<size_t>(p.first)].scenario);
   std::map<std::string, const sim::SceneRow*> new_rows;
   for (const sim::SceneRow& r : next.run.scenes)
     if (r.metric == c.version) new_rows[r.token] = &r;
@@ -295,8 +304,8 @@ Comparison CompareRuns(const NamedRun& base, const NamedRun& next, const Compare
     if (it == new_rows.end()) continue;
     ++c.paired_scenes;
     const sim::SceneRow& s = *it->second;
-    SceneFlip f{r.token, r.scenario, r.stage, r.stage == 1 ? 1.0 : std::max(r.weight, s.weight), {}, false,
-                r.scores, s.scores};
+    SceneFlip f{r.token, r.scenario, r.stage,  r.stage == 1 ? 1.0 : std::max(r.weight, s.weight),
+                {},      false,      r.scores, s.scores};
     for (int k = 0; k < info.num_columns; ++k) {
       const metrics::VersionColumn& col = info.columns[static_cast<size_t>(k)];
       if (col.role != metrics::MetricRole::kMultiplicative) continue;
@@ -310,7 +319,8 @@ Comparison CompareRuns(const NamedRun& base, const NamedRun& next, const Compare
   }
   std::stable_sort(c.flips.begin(), c.flips.end(), [](const SceneFlip& x, const SceneFlip& y) {
     if (x.weight != y.weight) return x.weight > y.weight;
-    const double dx = std::abs(x.next.epdms - x.base.epdms), dy = std::abs(y.next.epdms - y.base.epdms);
+    const double dx = std::abs(x.next.epdms - x.base.epdms),
+                 dy = std::abs(y.next.epdms - y.base.epdms);
     if (dx != dy) return dx > dy;
     return x.token < y.token;
   });
@@ -324,8 +334,8 @@ std::string ComparisonText(const Comparison& c) {
   os << "BASE " << c.base_name << " (" << c.base_planner << ")  vs  NEW " << c.new_name << " ("
      << c.new_planner << ")\n";
   os << info.name << ", " << c.mode << ", " << c.scenarios << " scenarios and " << c.paired_scenes
-     << " scenes paired, " << c.resample.resamples << " scenario resamples (seed " << c.resample.seed
-     << ")\n";
+     << " scenes paired, " << c.resample.resamples << " scenario resamples (seed "
+     << c.resample.seed << ")\n";
   for (const std::string& e : c.excluded) os << "excluded: " << e << "\n";
   os << ScoreName(c) << "  BASE " << Fixed(c.score.base) << "  NEW " << Fixed(c.score.next)
      << "  delta " << Signed(c.score.delta) << "  " << Percent(c.resample.level) << " CI "
@@ -348,7 +358,8 @@ std::string ComparisonText(const Comparison& c) {
     for (Section s : sections)
       for (const MetricDelta& m : c.metrics)
         if (m.section == s && m.key == info.columns[static_cast<size_t>(k)].key) {
-          std::snprintf(buf, sizeof buf, "  %s %-19s", Signed(m.delta.delta).c_str(), Ci(m.delta).c_str());
+          std::snprintf(buf, sizeof buf, "  %s %-19s", Signed(m.delta.delta).c_str(),
+                        Ci(m.delta).c_str());
           os << buf;
         }
     os << "\n";
@@ -356,9 +367,10 @@ std::string ComparisonText(const Comparison& c) {
   if (!c.tags.empty()) {
     os << "\nper tag (" << ScoreName(c) << ")\n";
     for (const TagDelta& t : c.tags) {
-      std::snprintf(buf, sizeof buf, "  %-18s %3d scenarios  %s -> %s  delta %s %s\n", t.tag.c_str(),
-                    t.scenarios, Fixed(t.delta.base).c_str(), Fixed(t.delta.next).c_str(),
-                    Signed(t.delta.delta).c_str(), Ci(t.delta).c_str());
+      std::snprintf(buf, sizeof buf, "  %-18s %3d scenarios  %s -> %s  delta %s %s\n",
+                    t.tag.c_str(), t.scenarios, Fixed(t.delta.base).c_str(),
+                    Fixed(t.delta.next).c_str(), Signed(t.delta.delta).c_str(),
+                    Ci(t.delta).c_str());
       os << buf;
     }
   }
@@ -366,17 +378,18 @@ std::string ComparisonText(const Comparison& c) {
   const size_t shown = std::min<size_t>(c.flips.size(), 20);
   for (size_t i = 0; i < shown; ++i) {
     const SceneFlip& f = c.flips[i];
-    os << "  " << (f.regression ? "fails " : "passes") << " " << Join(f.metrics, ",") << "  " << f.token
-       << " (stage " << f.stage << ", weight " << Fixed(f.weight, 3) << ")  " << ScoreName(c) << " "
-       << Fixed(f.base.epdms, 3) << " -> " << Fixed(f.next.epdms, 3) << "\n";
+    os << "  " << (f.regression ? "fails " : "passes") << " " << Join(f.metrics, ",") << "  "
+       << f.token << " (stage " << f.stage << ", weight " << Fixed(f.weight, 3) << ")  "
+       << ScoreName(c) << " " << Fixed(f.base.epdms, 3) << " -> " << Fixed(f.next.epdms, 3) << "\n";
   }
-  if (shown < c.flips.size()) os << "  ... " << c.flips.size() - shown << " more (--format json lists all)\n";
+  if (shown < c.flips.size())
+    os << "  ... " << c.flips.size() - shown << " more (--format json lists all)\n";
   const auto list = [&](const char* title, const std::vector<ScenarioDelta>& v) {
     os << "\n" << title << "\n";
     if (v.empty()) os << "  (none)\n";
     for (const ScenarioDelta& d : v) {
-      std::snprintf(buf, sizeof buf, "  %-32s %s -> %s  %s\n", d.scenario.c_str(), Fixed(d.base).c_str(),
-                    Fixed(d.next).c_str(), Signed(d.delta).c_str());
+      std::snprintf(buf, sizeof buf, "  %-32s %s -> %s  %s\n", d.scenario.c_str(),
+                    Fixed(d.base).c_str(), Fixed(d.next).c_str(), Signed(d.delta).c_str());
       os << buf;
     }
   };
@@ -388,14 +401,17 @@ std::string ComparisonText(const Comparison& c) {
 std::string ComparisonMarkdown(const Comparison& c) {
   std::ostringstream os;
   const metrics::MetricVersionInfo& info = metrics::VersionInfo(c.version);
-  os << "### " << ScoreName(c) << ": `" << c.new_name << "` (" << c.new_planner << ") vs `" << c.base_name
-     << "` (" << c.base_planner << ")\n\n";
+  os << "### " << ScoreName(c) << ": `" << c.new_name << "` (" << c.new_planner << ") vs `"
+     << c.base_name << "` (" << c.base_planner << ")\n\n";
   os << "**" << VerdictLine(c) << ".**\n\n";
-  os << "| | BASE | NEW | delta | " << Percent(c.resample.level) << " CI | p |\n|---|---|---|---|---|---|\n";
-  os << "| " << ScoreName(c) << " | " << Fixed(c.score.base) << " | " << Fixed(c.score.next) << " | "
-     << Signed(c.score.delta) << " | " << Ci(c.score) << " | " << PValue(c.score) << " |\n\n";
+  os << "| | BASE | NEW | delta | " << Percent(c.resample.level)
+     << " CI | p |\n|---|---|---|---|---|---|\n";
+  os << "| " << ScoreName(c) << " | " << Fixed(c.score.base) << " | " << Fixed(c.score.next)
+     << " | " << Signed(c.score.delta) << " | " << Ci(c.score) << " | " << PValue(c.score)
+     << " |\n\n";
   os << info.name << ", " << c.mode << ", " << c.scenarios << " scenarios, " << c.paired_scenes
-     << " scenes, " << c.resample.resamples << " scenario resamples (seed " << c.resample.seed << ").\n";
+     << " scenes, " << c.resample.resamples << " scenario resamples (seed " << c.resample.seed
+     << ").\n";
   for (const std::string& d : c.option_differences) os << "\n- option differs: " << d;
   for (const std::string& e : c.excluded) os << "\n- excluded: " << e;
   os << "\n\n| sub-metric |";
@@ -424,8 +440,8 @@ std::string ComparisonMarkdown(const Comparison& c) {
     for (size_t i = 0; i < std::min<size_t>(c.flips.size(), 20); ++i) {
       const SceneFlip& f = c.flips[i];
       os << "| `" << f.token << "` | " << f.stage << " | " << Fixed(f.weight, 3) << " | "
-         << (f.regression ? "fails " : "passes ") << Join(f.metrics, ", ") << " | " << Fixed(f.base.epdms, 3)
-         << " | " << Fixed(f.next.epdms, 3) << " |\n";
+         << (f.regression ? "fails " : "passes ") << Join(f.metrics, ", ") << " | "
+         << Fixed(f.base.epdms, 3) << " | " << Fixed(f.next.epdms, 3) << " |\n";
     }
   } else {
     os << ".\n";
@@ -449,7 +465,8 @@ ordered_json ComparisonJson(const Comparison& c) {
   j["score"] = DeltaJson(c.score);
   j["verdict"] = c.verdict;
   ordered_json sections;
-  for (const MetricDelta& m : c.metrics) sections[SectionKey(m.section)][m.key] = DeltaJson(m.delta);
+  for (const MetricDelta& m : c.metrics)
+    sections[SectionKey(m.section)][m.key] = DeltaJson(m.delta);
   j["metrics"] = sections;
   ordered_json tags = ordered_json::array();
   for (const TagDelta& t : c.tags) {
@@ -472,7 +489,8 @@ ordered_json ComparisonJson(const Comparison& c) {
   const auto scen = [](const std::vector<ScenarioDelta>& v) {
     ordered_json a = ordered_json::array();
     for (const ScenarioDelta& d : v)
-      a.push_back({{"scenario", d.scenario}, {"base", d.base}, {"new", d.next}, {"delta", d.delta}});
+      a.push_back(
+          {{"scenario", d.scenario}, {"base", d.base}, {"new", d.next}, {"delta", d.delta}});
     return a;
   };
   j["regressions"] = scen(c.regressions);

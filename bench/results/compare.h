@@ -49,10 +49,10 @@ struct TagDelta {
 struct SceneFlip {
   std::string token, scenario;
   int stage = 1;
-  double weight = 1.0;           // its weight in the score: 1 in stage 1, the endpoint weight in stage 2
-  std::vector<std::string> metrics;   // the flipped columns, "dac" ...
-  bool regression = false;            // NEW fails where BASE passed (in the first flipped column)
-  metrics::MetricScores base, next;   // both runs' sub-scores
+  double weight = 1.0;  // its weight in the score: 1 in stage 1, the endpoint weight in stage 2
+  std::vector<std::string> metrics;  // the flipped columns, "dac" ...
+  bool regression = false;           // NEW fails where BASE passed (in the first flipped column)
+  metrics::MetricScores base, next;  // both runs' sub-scores
 };
 
 struct ScenarioDelta {
@@ -67,14 +67,14 @@ struct Comparison {
   std::string mode;
   ResampleOptions resample;
   std::vector<std::string> option_differences;  // only with allow_option_diff
-  std::vector<std::string> excluded;             // scenarios only one run evaluated, and why
+  std::vector<std::string> excluded;            // scenarios only one run evaluated, and why
   int scenarios = 0, paired_scenes = 0;
   PairedDelta score;
   std::string verdict;  // "better", "worse" or "no difference detected"
   std::vector<MetricDelta> metrics;
   std::vector<TagDelta> tags;
   std::vector<SceneFlip> flips;
-  std::vector<ScenarioDelta> per_scenario;  // run order
+  std::vector<ScenarioDelta> per_scenario;               // run order
   std::vector<ScenarioDelta> regressions, improvements;  // the top ones by delta
 };
 

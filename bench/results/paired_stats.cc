@@ -52,8 +52,8 @@ PairedResampler::PairedResampler(int scenarios, const ResampleOptions& options)
   std::mt19937_64 perm(options.seed ^ 0x9e3779b97f4a7c15ULL);
   for (size_t k = 0; k < static_cast<size_t>(flips_); ++k)
     for (size_t i = 0; i < n; ++i)
-      flip_[k * n + i] = exact_ ? static_cast<uint8_t>((k >> i) & 1U)
-                                : static_cast<uint8_t>(perm() >> 63);
+      flip_[k * n + i] =
+          exact_ ? static_cast<uint8_t>((k >> i) & 1U) : static_cast<uint8_t>(perm() >> 63);
 }
 
 PairedDelta PairedResampler::Evaluate(const PairedSums& s) const {

@@ -55,8 +55,8 @@ const char* kStyle =
 
 std::string Page(const std::string& title, const std::string& body) {
   return "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" + Esc(title) +
-         "</title><style>" + kStyle + "</style></head>\n<body>\n<h1>" + Esc(title) + "</h1>\n" + body +
-         "</body></html>\n";
+         "</title><style>" + kStyle + "</style></head>\n<body>\n<h1>" + Esc(title) + "</h1>\n" +
+         body + "</body></html>\n";
 }
 
 struct Bar {
@@ -68,7 +68,8 @@ struct Bar {
 std::string BarChart(const std::vector<Bar>& bars, const std::string& what) {
   if (bars.empty()) return "";
   double lo = 0.0, hi = 0.0;
-  for (const Bar& b : bars) lo = std::min({lo, b.low, b.value}), hi = std::max({hi, b.high, b.value});
+  for (const Bar& b : bars)
+    lo = std::min({lo, b.low, b.value}), hi = std::max({hi, b.high, b.value});
   if (hi - lo < 1e-9) hi = lo + 1.0;
   const double pad = 0.05 * (hi - lo);
   lo -= pad, hi += pad;
@@ -83,19 +84,20 @@ std::string BarChart(const std::vector<Bar>& bars, const std::string& what) {
     const Bar& b = bars[i];
     const int y = 8 + row * static_cast<int>(i);
     const double x0 = std::min(x(0), x(b.value)), x1 = std::max(x(0), x(b.value));
-    os << "<text x=\"" << left - 6 << "\" y=\"" << y + 13 << "\" text-anchor=\"end\" font-size=\"12\">"
-       << Esc(b.label) << "</text>";
+    os << "<text x=\"" << left - 6 << "\" y=\"" << y + 13
+       << "\" text-anchor=\"end\" font-size=\"12\">" << Esc(b.label) << "</text>";
     os << "<rect x=\"" << x0 << "\" y=\"" << y + 2 << "\" width=\"" << std::max(1.0, x1 - x0)
-       << "\" height=\"" << row - 8 << "\" fill=\"" << (b.value < 0 ? "#e8a09a" : "#9fd3ad") << "\"/>";
+       << "\" height=\"" << row - 8 << "\" fill=\"" << (b.value < 0 ? "#e8a09a" : "#9fd3ad")
+       << "\"/>";
     os << "<line x1=\"" << x(b.low) << "\" y1=\"" << y + row / 2 - 1 << "\" x2=\"" << x(b.high)
        << "\" y2=\"" << y + row / 2 - 1 << "\" stroke=\"#333\" stroke-width=\"1.5\"/>";
     for (double v : {b.low, b.high})
-      os << "<line x1=\"" << x(v) << "\" y1=\"" << y + 4 << "\" x2=\"" << x(v) << "\" y2=\"" << y + row - 6
-         << "\" stroke=\"#333\"/>";
+      os << "<line x1=\"" << x(v) << "\" y1=\"" << y + 4 << "\" x2=\"" << x(v) << "\" y2=\""
+         << y + row - 6 << "\" stroke=\"#333\"/>";
   }
-  os << "<text x=\"" << x(lo + pad) << "\" y=\"" << h - 5 << "\" font-size=\"11\">" << Num(lo + pad, 3)
-     << "</text><text x=\"" << x(hi - pad) << "\" y=\"" << h - 5 << "\" font-size=\"11\" text-anchor=\"end\">"
-     << Num(hi - pad, 3) << "</text></svg>\n";
+  os << "<text x=\"" << x(lo + pad) << "\" y=\"" << h - 5 << "\" font-size=\"11\">"
+     << Num(lo + pad, 3) << "</text><text x=\"" << x(hi - pad) << "\" y=\"" << h - 5
+     << "\" font-size=\"11\" text-anchor=\"end\">" << Num(hi - pad, 3) << "</text></svg>\n";
   return os.str();
 }
 
@@ -111,20 +113,23 @@ std::string Histogram(const std::vector<double>& values, const std::string& what
   const int top = *std::max_element(count.begin(), count.end());
   const int w = 600, h = 180, base = h - 25, bw = w / bins;
   std::ostringstream os;
-  os << "<svg width=\"" << w + 20 << "\" height=\"" << h
-     << "\" role=\"img\" aria-label=\"" << Esc(what) << "\">";
+  os << "<svg width=\"" << w + 20 << "\" height=\"" << h << "\" role=\"img\" aria-label=\""
+     << Esc(what) << "\">";
   for (int i = 0; i < bins; ++i) {
     const double bh = top ? (base - 10.0) * count[static_cast<size_t>(i)] / top : 0.0;
-    os << "<rect x=\"" << 10 + i * bw << "\" y=\"" << base - bh << "\" width=\"" << bw - 2 << "\" height=\""
-       << bh << "\" fill=\"#7aa6d6\" data-count=\"" << count[static_cast<size_t>(i)] << "\"/>";
+    os << "<rect x=\"" << 10 + i * bw << "\" y=\"" << base - bh << "\" width=\"" << bw - 2
+       << "\" height=\"" << bh << "\" fill=\"#7aa6d6\" data-count=\""
+       << count[static_cast<size_t>(i)] << "\"/>";
   }
-  os << "<line x1=\"10\" y1=\"" << base << "\" x2=\"" << 10 + w << "\" y2=\"" << base << "\" stroke=\"#888\"/>";
+  os << "<line x1=\"10\" y1=\"" << base << "\" x2=\"" << 10 + w << "\" y2=\"" << base
+     << "\" stroke=\"#888\"/>";
   os << "<text x=\"10\" y=\"" << h - 6 << "\" font-size=\"11\">" << Num(lo, 3) << "</text>";
   os << "<text x=\"" << 10 + w << "\" y=\"" << h - 6 << "\" font-size=\"11\" text-anchor=\"end\">"
      << Num(hi, 3) << "</text>";
   if (lo < 0 && hi > 0) {
     const double x0 = 10 + (0 - lo) / (hi - lo) * w;
-    os << "<line x1=\"" << x0 << "\" y1=\"5\" x2=\"" << x0 << "\" y2=\"" << base << "\" stroke=\"#b42318\" "
+    os << "<line x1=\"" << x0 << "\" y1=\"5\" x2=\"" << x0 << "\" y2=\"" << base
+       << "\" stroke=\"#b42318\" "
        << "stroke-dasharray=\"4 3\"/>";
   }
   os << "</svg>\n";
@@ -137,8 +142,8 @@ std::string Sec(const Comparison& c, Section s) {
 }
 
 std::string Ci(const std::string& key, const PairedDelta& d) {
-  return "<td data-key=\"" + key + ".ci_low\">" + Num(d.ci_low, 4, true) + "</td><td data-key=\"" + key +
-         ".ci_high\">" + Num(d.ci_high, 4, true) + "</td>";
+  return "<td data-key=\"" + key + ".ci_low\">" + Num(d.ci_low, 4, true) + "</td><td data-key=\"" +
+         key + ".ci_high\">" + Num(d.ci_high, 4, true) + "</td>";
 }
 
 }  // namespace
@@ -150,12 +155,14 @@ std::string ComparisonHtml(const Comparison& c, const std::vector<ScenePicture>&
   const std::string cls = c.verdict == "better" ? "better" : c.verdict == "worse" ? "worse" : "";
   b << "<p class=\"verdict " << cls << "\" data-key=\"verdict\">" << Esc(c.verdict) << "</p>\n";
   b << "<p>BASE <b>" << Esc(c.base_name) << "</b> (" << Esc(c.base_planner) << ") against NEW <b>"
-    << Esc(c.new_name) << "</b> (" << Esc(c.new_planner) << "); " << info.name << ", " << Esc(c.mode) << ", "
+    << Esc(c.new_name) << "</b> (" << Esc(c.new_planner) << "); " << info.name << ", "
+    << Esc(c.mode) << ", "
     << "<span data-key=\"scenarios\">" << c.scenarios << "</span> scenarios and <span "
     << "data-key=\"paired_scenes\">" << c.paired_scenes << "</span> scenes paired; "
     << c.resample.resamples << " scenario resamples, seed " << c.resample.seed << ", "
     << c.resample.level * 100 << " % intervals.</p>\n";
-  for (const std::string& d : c.option_differences) b << "<p>option differs: " << Esc(d) << "</p>\n";
+  for (const std::string& d : c.option_differences)
+    b << "<p>option differs: " << Esc(d) << "</p>\n";
   for (const std::string& e : c.excluded) b << "<p>excluded: " << Esc(e) << "</p>\n";
   b << "<table><tr><th class=\"l\"></th><th>BASE</th><th>NEW</th><th>delta</th><th>CI low</th>"
     << "<th>CI high</th><th>p</th></tr>\n<tr><td class=\"l\">" << Esc(score) << "</td>"
@@ -166,7 +173,8 @@ std::string ComparisonHtml(const Comparison& c, const std::vector<ScenePicture>&
   b << "<h2>Sub-metric deltas</h2>\n<table><tr><th class=\"l\">sub-metric</th>";
   std::vector<Section> sections;
   for (const MetricDelta& m : c.metrics)
-    if (std::find(sections.begin(), sections.end(), m.section) == sections.end()) sections.push_back(m.section);
+    if (std::find(sections.begin(), sections.end(), m.section) == sections.end())
+      sections.push_back(m.section);
   for (Section s : sections) b << "<th colspan=\"3\">" << Sec(c, s) << "</th>";
   b << "</tr>\n";
   for (int k = 0; k < info.num_columns; ++k) {
@@ -185,15 +193,16 @@ std::string ComparisonHtml(const Comparison& c, const std::vector<ScenePicture>&
   if (!c.tags.empty()) {
     b << "<h2>Per tag</h2>\n";
     std::vector<Bar> bars;
-    b << "<table><tr><th class=\"l\">tag</th><th>scenarios</th><th>BASE</th><th>NEW</th><th>delta</th>"
+    b << "<table><tr><th "
+         "class=\"l\">tag</th><th>scenarios</th><th>BASE</th><th>NEW</th><th>delta</th>"
       << "<th>CI low</th><th>CI high</th></tr>\n";
     for (const TagDelta& t : c.tags) {
       const std::string key = "tags." + t.tag;
       b << "<tr><td class=\"l\">" << Esc(t.tag) << "</td><td>" << t.scenarios << "</td>"
         << Cell(key + ".base", t.delta.base) << Cell(key + ".new", t.delta.next)
         << Cell(key + ".delta", t.delta.delta, true) << Ci(key, t.delta) << "</tr>\n";
-      bars.push_back({t.tag + " (" + std::to_string(t.scenarios) + ")", t.delta.delta, t.delta.ci_low,
-                      t.delta.ci_high});
+      bars.push_back({t.tag + " (" + std::to_string(t.scenarios) + ")", t.delta.delta,
+                      t.delta.ci_low, t.delta.ci_high});
     }
     b << "</table>\n" << BarChart(bars, score + " delta per tag with CI whiskers");
   }
@@ -219,10 +228,11 @@ std::string ComparisonHtml(const Comparison& c, const std::vector<ScenePicture>&
   list("Top regressions", "regressions", c.regressions);
   list("Top improvements", "improvements", c.improvements);
 
-  b << "<h2>Flips of multiplicative sub-metrics</h2>\n<p><span data-key=\"flips.count\">" << c.flips.size()
-    << "</span> scenes, by their weight in the score.</p>\n";
+  b << "<h2>Flips of multiplicative sub-metrics</h2>\n<p><span data-key=\"flips.count\">"
+    << c.flips.size() << "</span> scenes, by their weight in the score.</p>\n";
   if (!c.flips.empty()) {
-    b << "<table><tr><th class=\"l\">scene</th><th>stage</th><th>weight</th><th class=\"l\">flipped</th>";
+    b << "<table><tr><th class=\"l\">scene</th><th>stage</th><th>weight</th><th "
+         "class=\"l\">flipped</th>";
     for (int k = 0; k < info.num_columns; ++k)
       b << "<th>" << info.columns[static_cast<size_t>(k)].header << " BASE / NEW</th>";
     b << "</tr>\n";
@@ -230,8 +240,8 @@ std::string ComparisonHtml(const Comparison& c, const std::vector<ScenePicture>&
       const SceneFlip& f = c.flips[i];
       std::string flipped;
       for (const std::string& m : f.metrics) flipped += (flipped.empty() ? "" : ", ") + m;
-      b << "<tr><td class=\"l\">" << Esc(f.token) << "</td><td>" << f.stage << "</td><td>" << Num(f.weight, 3)
-        << "</td><td class=\"l " << (f.regression ? "worse" : "better") << "\">"
+      b << "<tr><td class=\"l\">" << Esc(f.token) << "</td><td>" << f.stage << "</td><td>"
+        << Num(f.weight, 3) << "</td><td class=\"l " << (f.regression ? "worse" : "better") << "\">"
         << (f.regression ? "fails " : "passes ") << Esc(flipped) << "</td>";
       for (int k = 0; k < info.num_columns; ++k) {
         const metrics::Metric slot = info.columns[static_cast<size_t>(k)].slot;
@@ -243,7 +253,8 @@ std::string ComparisonHtml(const Comparison& c, const std::vector<ScenePicture>&
     b << "</table>\n";
   }
   if (!pictures.empty()) {
-    b << "<h2>Flipped scenes</h2>\n<p>Each scene's front view (and back view) and its BEV: the route "
+    b << "<h2>Flipped scenes</h2>\n<p>Each scene's front view (and back view) and its BEV: the "
+         "route "
       << "centerline in white, BASE's plan in magenta, NEW's in orange.</p>\n";
     for (const ScenePicture& p : pictures)
       b << "<figure><img alt=\"" << Esc(p.token) << " views\" src=\"data:image/png;base64,"
@@ -270,31 +281,36 @@ std::string RunHtml(const RunFolder& run, const RunReport& r) {
   const PairedResampler resampler(static_cast<int>(s.scenarios.size()), r.resample);
   const PairedDelta ci = ScoreInterval(resampler, sum, count);
   std::ostringstream b;
-  b << "<p>Planner <b>" << Esc(r.planner) << "</b> on suite <b>" << Esc(r.suite) << "</b>; " << info.name << ", "
-    << Esc(s.mode) << ", " << s.scenarios.size() << " scenarios, " << run.scenes.size() << " scene rows; revision "
+  b << "<p>Planner <b>" << Esc(r.planner) << "</b> on suite <b>" << Esc(r.suite) << "</b>; "
+    << info.name << ", " << Esc(s.mode) << ", " << s.scenarios.size() << " scenarios, "
+    << run.scenes.size() << " scene rows; revision "
     << Esc(run.manifest.value("harness_revision", "unknown")) << ".</p>\n";
-  b << "<table><tr><th class=\"l\"></th><th>score</th><th>CI low</th><th>CI high</th></tr><tr><td class=\"l\">"
-    << Esc(score) << "</td><td data-key=\"score\">" << Num(s.score) << "</td><td data-key=\"score.ci_low\">"
-    << Num(ci.ci_low) << "</td><td data-key=\"score.ci_high\">" << Num(ci.ci_high) << "</td></tr></table>\n";
-  b << "<p>Interval: " << r.resample.level * 100 << " % scenario bootstrap, " << r.resample.resamples
-    << " resamples, seed " << r.resample.seed << ".</p>\n";
+  b << "<table><tr><th class=\"l\"></th><th>score</th><th>CI low</th><th>CI high</th></tr><tr><td "
+       "class=\"l\">"
+    << Esc(score) << "</td><td data-key=\"score\">" << Num(s.score)
+    << "</td><td data-key=\"score.ci_low\">" << Num(ci.ci_low)
+    << "</td><td data-key=\"score.ci_high\">" << Num(ci.ci_high) << "</td></tr></table>\n";
+  b << "<p>Interval: " << r.resample.level * 100 << " % scenario bootstrap, "
+    << r.resample.resamples << " resamples, seed " << r.resample.seed << ".</p>\n";
 
   b << "<h2>Sub-metrics</h2>\n<table><tr><th class=\"l\"></th>";
-  for (int k = 0; k < info.num_columns; ++k) b << "<th>" << info.columns[static_cast<size_t>(k)].header << "</th>";
+  for (int k = 0; k < info.num_columns; ++k)
+    b << "<th>" << info.columns[static_cast<size_t>(k)].header << "</th>";
   b << "</tr>\n";
   const std::vector<Section> sections =
       s.two_stage ? std::vector<Section>{Section::kStageOne, Section::kStageTwo, Section::kCombined}
                   : std::vector<Section>{Section::kStageOne};
   for (Section sec : sections) {
     b << "<tr><td class=\"l\">"
-      << (s.mode == "closed-loop" ? "per plan"
+      << (s.mode == "closed-loop"     ? "per plan"
           : sec == Section::kStageOne ? "stage 1"
           : sec == Section::kStageTwo ? "stage 2"
                                       : "combined")
       << "</td>";
     for (int k = 0; k < info.num_columns; ++k) {
       const metrics::VersionColumn& col = info.columns[static_cast<size_t>(k)];
-      b << Cell(std::string(SectionKey(sec)) + "." + col.key, s.aggregate[static_cast<size_t>(sec)][col.slot]);
+      b << Cell(std::string(SectionKey(sec)) + "." + col.key,
+                s.aggregate[static_cast<size_t>(sec)][col.slot]);
     }
     b << "</tr>\n";
   }
@@ -309,11 +325,14 @@ std::string RunHtml(const RunFolder& run, const RunReport& r) {
     std::vector<Bar> bars;
     for (const auto& [tag, idx] : tagged) {
       std::vector<double> ts, tc;
-      for (int i : idx) ts.push_back(sum[static_cast<size_t>(i)]), tc.push_back(count[static_cast<size_t>(i)]);
-      const PairedDelta d = ScoreInterval(PairedResampler(static_cast<int>(idx.size()), r.resample), ts, tc);
+      for (int i : idx)
+        ts.push_back(sum[static_cast<size_t>(i)]), tc.push_back(count[static_cast<size_t>(i)]);
+      const PairedDelta d =
+          ScoreInterval(PairedResampler(static_cast<int>(idx.size()), r.resample), ts, tc);
       const std::string key = "tags." + tag;
-      b << "<tr><td class=\"l\">" << Esc(tag) << "</td><td>" << idx.size() << "</td>" << Cell(key, d.next)
-        << Cell(key + ".ci_low", d.ci_low) << Cell(key + ".ci_high", d.ci_high) << "</tr>\n";
+      b << "<tr><td class=\"l\">" << Esc(tag) << "</td><td>" << idx.size() << "</td>"
+        << Cell(key, d.next) << Cell(key + ".ci_low", d.ci_low) << Cell(key + ".ci_high", d.ci_high)
+        << "</tr>\n";
       bars.push_back({tag + " (" + std::to_string(idx.size()) + ")", d.next, d.ci_low, d.ci_high});
     }
     b << "</table>\n" << BarChart(bars, score + " per tag with CI whiskers");
@@ -328,10 +347,11 @@ std::string RunHtml(const RunFolder& run, const RunReport& r) {
   }
   b << Histogram(values, "histogram of the per-scenario " + score);
   std::stable_sort(per.begin(), per.end());
-  b << "<h3>Weakest scenarios</h3>\n<table><tr><th class=\"l\">scenario</th><th>" << Esc(score) << "</th></tr>\n";
+  b << "<h3>Weakest scenarios</h3>\n<table><tr><th class=\"l\">scenario</th><th>" << Esc(score)
+    << "</th></tr>\n";
   for (size_t i = 0; i < std::min<size_t>(per.size(), 10); ++i)
-    b << "<tr><td class=\"l\">" << Esc(per[i].second) << "</td>" << Cell("weakest." + std::to_string(i), per[i].first)
-      << "</tr>\n";
+    b << "<tr><td class=\"l\">" << Esc(per[i].second) << "</td>"
+      << Cell("weakest." + std::to_string(i), per[i].first) << "</tr>\n";
   b << "</table>\n";
   return Page("gtrs-bench report: " + r.planner + " on " + r.suite + " (" + r.name + ")", b.str());
 }

@@ -87,8 +87,8 @@ std::vector<metrics::MetricVersion> RowVersions(const RunFolder& run) {
   return out;
 }
 
-MetricRow SectionMean(const std::vector<ScenarioScores>& scenarios,
-                      const std::vector<int>& indices, Section section) {
+MetricRow SectionMean(const std::vector<ScenarioScores>& scenarios, const std::vector<int>& indices,
+                      Section section) {
   const int s = static_cast<int>(section);
   MetricRow sum;
   double count = 0.0;
@@ -147,7 +147,8 @@ RunScores ScoreRun(const RunFolder& run, metrics::MetricVersion version, const s
     std::vector<metrics::TwoStageGroup> groups = ScenarioGroups(rows, where);
     if (out.two_stage) {
       // As `run` aggregates: groups without follow-ups do not count.
-      std::erase_if(groups, [](const metrics::TwoStageGroup& g) { return g.followups_now.empty(); });
+      std::erase_if(groups,
+                    [](const metrics::TwoStageGroup& g) { return g.followups_now.empty(); });
       if (groups.empty()) continue;
       const metrics::TwoStageResult agg = metrics::AggregateTwoStage(groups);
       for (size_t i = 0; i < groups.size(); ++i) {
@@ -188,8 +189,8 @@ RunScores ScoreRun(const RunFolder& run, metrics::MetricVersion version, const s
   out.score = out.aggregate[static_cast<size_t>(out.final_section)][metrics::Metric::kEpdms];
   const nlohmann::ordered_json recorded = RecordedScore(run, version);
   core::Require(recorded.is_number() && recorded.get<double>() == out.score, where,
-                std::string("its scenes.csv gives ") + info.name + " " +
-                    std::to_string(out.score) + " but summary.json records " + recorded.dump() +
+                std::string("its scenes.csv gives ") + info.name + " " + std::to_string(out.score) +
+                    " but summary.json records " + recorded.dump() +
                     " (edited or from another run?)");
   return out;
 }

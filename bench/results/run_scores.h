@@ -36,7 +36,7 @@ struct ScenarioScores {
 struct RunScores {
   std::string mode;  // "two-stage" or "closed-loop"
   metrics::MetricVersion version = metrics::MetricVersion::kEpdms;
-  bool two_stage = false;  // stage 2 and combined are scored
+  bool two_stage = false;                 // stage 2 and combined are scored
   std::vector<ScenarioScores> scenarios;  // evaluated scenarios, in run order
   // The run's aggregate as `run` computes it (metrics::AggregateTwoStage,
   // AggregateStageOne, the mean over plans); sections not scored are 0.

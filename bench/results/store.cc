@@ -51,7 +51,8 @@ std::vector<std::string> SchemaSteps() {
 
 class Statement {
  public:
-  Statement(sqlite3* db, const std::string& sql, const std::string& where) : db_(db), where_(where) {
+  Statement(sqlite3* db, const std::string& sql, const std::string& where)
+      : db_(db), where_(where) {
     Check(sqlite3_prepare_v2(db, sql.c_str(), -1, &s_, nullptr));
   }
   ~Statement() { sqlite3_finalize(s_); }
@@ -84,7 +85,8 @@ class Statement {
 
  private:
   void Check(int rc) const {
-    if (rc != SQLITE_OK) throw core::InputError(where_, std::string("database: ") + sqlite3_errmsg(db_));
+    if (rc != SQLITE_OK)
+      throw core::InputError(where_, std::string("database: ") + sqlite3_errmsg(db_));
   }
   sqlite3* db_;
   sqlite3_stmt* s_ = nullptr;
@@ -214,7 +216,8 @@ void ResultsStore::Migrate(int target) {
     if (have > kSchemaVersion)
       throw core::InputError(path_, "results store of schema version " + std::to_string(have) +
                                         ", newer than this gtrs-bench's (" +
-                                        std::to_string(kSchemaVersion) + "): use a newer gtrs-bench");
+                                        std::to_string(kSchemaVersion) +
+                                        "): use a newer gtrs-bench");
     for (int v = have + 1; v <= target; ++v) {
       Exec(steps[static_cast<size_t>(v - 1)]);
       Exec("PRAGMA user_version = " + std::to_string(v));
@@ -242,12 +245,13 @@ std::string ResultsStore::Record(const RunFolder& run, const std::string& source
     }
     const ordered_json& m = run.manifest;
     const ordered_json planner_config = m["planner"].value("config", ordered_json::object());
-    Statement ins(db_,
-                  "INSERT INTO runs (id, recorded_at, started_at, revision, suite_name, suite_version,"
-                  " suite_hash, metric_spec, mode, planner, planner_config, checkpoint_sha256, options,"
-                  " views, seeds, score, scenes, wall_s, source, manifest, summary, timing)"
-                  " VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)",
-                  path_);
+    Statement ins(
+        db_,
+        "INSERT INTO runs (id, recorded_at, started_at, revision, suite_name, suite_version,"
+        " suite_hash, metric_spec, mode, planner, planner_config, checkpoint_sha256, options,"
+        " views, seeds, score, scenes, wall_s, source, manifest, summary, timing)"
+        " VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)",
+        path_);
     int k = 1;
     ins.Bind(k++, id);
     ins.Bind(k++, UtcTimestamp());
@@ -282,9 +286,9 @@ std::string ResultsStore::Record(const RunFolder& run, const std::string& source
       cols += std::string(", ") + mi.key;
       marks += ",?";
     }
-    Statement row(db_,
-                  "INSERT INTO scenes (" + cols + ", failure_kind, failure) VALUES (" + marks + ",?,?)",
-                  path_);
+    Statement row(
+        db_, "INSERT INTO scenes (" + cols + ", failure_kind, failure) VALUES (" + marks + ",?,?)",
+        path_);
     for (size_t i = 0; i < run.scenes.size(); ++i) {
       const sim::SceneRow& r = run.scenes[i];
       int c = 1;
@@ -379,8 +383,8 @@ std::string ResultsStore::Resolve(const std::string& key) const {
     return EditDistance(key, a) < EditDistance(key, b);
   });
   ids.resize(std::min<size_t>(ids.size(), 3));
-  throw core::InputError(path_, "no run '" + key + "'; closest: " + list(ids) +
-                                    " (gtrs-bench runs lists them)");
+  throw core::InputError(
+      path_, "no run '" + key + "'; closest: " + list(ids) + " (gtrs-bench runs lists them)");
 }
 
 RunFolder ResultsStore::Load(const std::string& id) const {
@@ -396,8 +400,9 @@ RunFolder ResultsStore::Load(const std::string& id) const {
   }
   std::string cols = "token, scenario, stage, grp, weight, metric";
   for (const metrics::MetricInfo& mi : metrics::kMetrics) cols += std::string(", ") + mi.key;
-  Statement s(db_, "SELECT " + cols + ", failure_kind, failure FROM scenes WHERE run_id = ? ORDER BY seq",
-              path_);
+  Statement s(
+      db_, "SELECT " + cols + ", failure_kind, failure FROM scenes WHERE run_id = ? ORDER BY seq",
+      path_);
   s.Bind(1, id);
   while (s.Step()) {
     sim::SceneRow r;
@@ -409,7 +414,8 @@ RunFolder ResultsStore::Load(const std::string& id) const {
     r.weight = s.Real(k++);
     r.metric = metrics::ParseMetricVersion(s.Text(k++), where + ": scene " + r.token);
     for (const metrics::MetricInfo& mi : metrics::kMetrics) {
-      metrics::Set(r.scores, mi.metric, s.Null(k) ? std::nullopt : std::optional<double>(s.Real(k)));
+      metrics::Set(r.scores, mi.metric,
+                   s.Null(k) ? std::nullopt : std::optional<double>(s.Real(k)));
       ++k;
     }
     r.planner_failure = s.Text(k++) == "planner";

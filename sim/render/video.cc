@@ -24,7 +24,8 @@ core::Image SideBySide(const std::vector<core::Image>& images, const std::string
     height = std::max(height, im.height);
   }
   // Even sizes: MPEG-4 encoders want them.
-  core::Image out(width + width % 2, kCaption + height + kMargin + (kCaption + height + kMargin) % 2);
+  core::Image out(width + width % 2,
+                  kCaption + height + kMargin + (kCaption + height + kMargin) % 2);
   cv::Mat canvas = Wrap(out);
   canvas.setTo(cv::Scalar(20, 20, 22));
   cv::putText(canvas, caption, cv::Point(kMargin, 16), cv::FONT_HERSHEY_SIMPLEX, 0.5,

@@ -2,11 +2,11 @@
 // binary on results folders of fake-world runs.
 
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
 #include <cstdlib>
 #include <nlohmann/json.hpp>
 #include <sstream>
-#include <sys/wait.h>
 
 #include "bench/run_command.h"
 #include "core/scene.h"
@@ -78,7 +78,9 @@ TEST_F(CompareCli, ComparesFoldersAndRunIdsAlike) {
             0)
       << Err();
   const auto by_folder = nlohmann::json::parse(Out());
-  ASSERT_EQ(Exec("compare " + pdm_id + " " + still_id.substr(0, 8) + db + " --format json --resamples 2000"), 0)
+  ASSERT_EQ(Exec("compare " + pdm_id + " " + still_id.substr(0, 8) + db +
+                 " --format json --resamples 2000"),
+            0)
       << Err();
   const auto by_id = nlohmann::json::parse(Out());
   EXPECT_EQ(by_id["score"], by_folder["score"]);
@@ -98,7 +100,9 @@ TEST_F(CompareCli, ComparesFoldersAndRunIdsAlike) {
                  std::to_string(-upper * 2)),
             0);
   // The pages: a comparison's and a run's.
-  ASSERT_EQ(Exec("compare " + pdm_id + " " + still_id + db + " --resamples 500 --html " + Temp("html")), 0)
+  ASSERT_EQ(
+      Exec("compare " + pdm_id + " " + still_id + db + " --resamples 500 --html " + Temp("html")),
+      0)
       << Err();
   EXPECT_NE(Read(Temp("html/index.html")).find("data-key=\"score.delta\""), std::string::npos);
   ASSERT_EQ(Exec("report " + pdm_id + db + " --out " + Temp("pdm.html")), 0) << Err();

@@ -269,7 +269,8 @@ TEST_F(RunCommand, SeveralPlannersInOneRunEqualSeparateRuns) {
       one.out_dir = Temp(mode + "/" + planner);
       RunSuite(one, suite, Factory(), out, progress);
       for (const char* f : {"scenes.csv", "summary.json", "manifest.json"})
-        EXPECT_EQ(Read(Temp(mode + "/both/" + planner + "/" + f)), Read(Temp(mode + "/" + planner + "/" + f)))
+        EXPECT_EQ(Read(Temp(mode + "/both/" + planner + "/" + f)),
+                  Read(Temp(mode + "/" + planner + "/" + f)))
             << mode << " " << planner << " " << f;
     }
     // s3's simulator fails: a harness failure in each, as in a run of its own.

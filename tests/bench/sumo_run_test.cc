@@ -26,11 +26,11 @@
 #include "metrics/epdms.h"
 #include "metrics/path.h"
 #include "metrics/scene_context.h"
-#include "sim/render/video.h"
 #include "planner/gtrs/dataset.h"
 #include "planner/gtrs/vocabulary.h"
 #include "scenarios/suite_io.h"
 #include "sim/render/camera_rig.h"
+#include "sim/render/video.h"
 #include "sim/sumo/sumo_world.h"
 #include "tests/support/test_support.h"
 
@@ -149,7 +149,8 @@ TEST_F(SumoRun, RecordedRunsReplayAndComparePagesShowTheFlippedScenes) {
                            {"n", results::ReadRunFolder(c.next)}, results::CompareOptions{});
   const std::string page = Read(Temp("page/index.html"));
   size_t figures = 0;
-  for (size_t at = page.find("<figure>"); at != std::string::npos; at = page.find("<figure>", at + 1))
+  for (size_t at = page.find("<figure>"); at != std::string::npos;
+       at = page.find("<figure>", at + 1))
     ++figures;
   EXPECT_EQ(figures, std::min<size_t>(2, cmp.flips.size()));
   if (!cmp.flips.empty())

@@ -3,7 +3,6 @@
 // own, in two-stage, closed-loop and multi-version runs).
 
 #include "bench/results/compare.h"
-#include "bench/results/report_html.h"
 
 #include <gtest/gtest.h>
 
@@ -11,6 +10,7 @@
 #include <regex>
 #include <sstream>
 
+#include "bench/results/report_html.h"
 #include "bench/run_command.h"
 #include "metrics/metric_version.h"
 #include "tests/support/fake_suite.h"
@@ -122,11 +122,11 @@ TEST(Compare, ARunWithItselfIsExactlyZeroWithNoFlips) {
 
 TEST(Compare, FlipsAreFoundAndListedByTheirWeightInTheScore) {
   std::vector<HandScenario> next = Base();
-  next[1].a.dac = 0.0;           // stage 1: weight 1, a regression
-  next[2].f_now[1].nc = 0.0;     // stage 2, endpoint weight 0.5
-  next[3].f_prev[1].tlc = 0.0;   // stage 2, endpoint weight 0.25
+  next[1].a.dac = 0.0;          // stage 1: weight 1, a regression
+  next[2].f_now[1].nc = 0.0;    // stage 2, endpoint weight 0.5
+  next[3].f_prev[1].tlc = 0.0;  // stage 2, endpoint weight 0.25
   std::vector<HandScenario> base = Base();
-  base[0].f_prev[0].ddc = 0.0;   // BASE failed here, NEW passes: weight 0.75
+  base[0].f_prev[0].ddc = 0.0;  // BASE failed here, NEW passes: weight 0.75
   const Comparison c =
       CompareRuns({"b", HandRun(base)}, {"n", HandRun(next, "new")}, CompareOptions{});
   ASSERT_EQ(c.flips.size(), 4u);
@@ -245,7 +245,8 @@ TEST(Compare, OutputsAgreeWithEachOther) {
 std::map<std::string, std::string> PageNumbers(const std::string& html) {
   std::map<std::string, std::string> out;
   const std::regex cell("data-key=\"([^\"]+)\">([^<]*)<");
-  for (auto it = std::sregex_iterator(html.begin(), html.end(), cell); it != std::sregex_iterator(); ++it)
+  for (auto it = std::sregex_iterator(html.begin(), html.end(), cell); it != std::sregex_iterator();
+       ++it)
     out[(*it)[1]] = (*it)[2];
   return out;
 }
@@ -380,7 +381,8 @@ TEST_F(CompareRunsOfASuite, RunsWithSeveralVersionsCompareTheOneAsked) {
   const Comparison c = CompareRuns(x, x, v1);
   EXPECT_EQ(c.score.base, x.run.summary["versions"][1]["epdms"].get<double>());
   EXPECT_EQ(c.metrics.size(), 7u);  // PDMS: one section; NC, DAC, DDC, EP, TTC, C and PDMS
-  testing::ExpectInputError([&] { CompareRuns(x, y, v1); }, "compare", {"navsim-v1-pdms", "not in both"});
+  testing::ExpectInputError([&] { CompareRuns(x, y, v1); }, "compare",
+                            {"navsim-v1-pdms", "not in both"});
   // By default BASE's first version, which both have.
   EXPECT_EQ(CompareRuns(x, y, CompareOptions{}).version, metrics::MetricVersion::kEpdms);
 }

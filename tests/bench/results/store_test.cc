@@ -70,11 +70,12 @@ TEST_F(Store, ScenesKeepTheirTagsMetricsAndFailures) {
   sqlite3* db = nullptr;
   ASSERT_EQ(sqlite3_open(Db().c_str(), &db), SQLITE_OK);
   sqlite3_stmt* s = nullptr;
-  ASSERT_EQ(sqlite3_prepare_v2(db,
-                               "SELECT tags, metric, stage, grp, epdms FROM scenes WHERE run_id = ? "
-                               "AND token = 's0/a'",
-                               -1, &s, nullptr),
-            SQLITE_OK);
+  ASSERT_EQ(
+      sqlite3_prepare_v2(db,
+                         "SELECT tags, metric, stage, grp, epdms FROM scenes WHERE run_id = ? "
+                         "AND token = 's0/a'",
+                         -1, &s, nullptr),
+      SQLITE_OK);
   sqlite3_bind_text(s, 1, id.c_str(), -1, SQLITE_TRANSIENT);
   ASSERT_EQ(sqlite3_step(s), SQLITE_ROW);
   EXPECT_STREQ(reinterpret_cast<const char*>(sqlite3_column_text(s, 0)), "even,fake");
