@@ -118,19 +118,6 @@ std::vector<Section> Sections(const Comparison& c) {
   return {Section::kStageOne};
 }
 
-std::string SectionTitle(const Comparison& c, Section s) {
-  if (c.mode == "closed-loop") return "per plan";
-  switch (s) {
-    case Section::kStageOne:
-      return "stage 1";
-    case Section::kStageTwo:
-      return "stage 2";
-    case Section::kCombined:
-      return "combined";
-  }
-  return "?";
-}
-
 std::string VerdictLine(const Comparison& c) {
   const std::string level = Percent(c.resample.level);
   if (c.verdict == "better")
@@ -348,7 +335,7 @@ std::string ComparisonText(const Comparison& c) {
   std::snprintf(buf, sizeof buf, "  %-8s", "");
   os << buf;
   for (Section s : sections) {
-    std::snprintf(buf, sizeof buf, "  %-27s", SectionTitle(c, s).c_str());
+    std::snprintf(buf, sizeof buf, "  %-27s", SectionTitle(s, c.mode));
     os << buf;
   }
   os << "\n";
@@ -416,7 +403,7 @@ std::string ComparisonMarkdown(const Comparison& c) {
   for (const std::string& e : c.excluded) os << "\n- excluded: " << e;
   os << "\n\n| sub-metric |";
   const std::vector<Section> sections = Sections(c);
-  for (Section s : sections) os << " " << SectionTitle(c, s) << " |";
+  for (Section s : sections) os << " " << SectionTitle(s, c.mode) << " |";
   os << "\n|---|";
   for (size_t i = 0; i < sections.size(); ++i) os << "---|";
   os << "\n";

@@ -136,11 +136,6 @@ std::string Histogram(const std::vector<double>& values, const std::string& what
   return os.str();
 }
 
-std::string Sec(const Comparison& c, Section s) {
-  if (c.mode == "closed-loop") return "per plan";
-  return s == Section::kStageOne ? "stage 1" : s == Section::kStageTwo ? "stage 2" : "combined";
-}
-
 std::string Ci(const std::string& key, const PairedDelta& d) {
   return "<td data-key=\"" + key + ".ci_low\">" + Num(d.ci_low, 4, true) + "</td><td data-key=\"" +
          key + ".ci_high\">" + Num(d.ci_high, 4, true) + "</td>";
@@ -175,7 +170,7 @@ std::string ComparisonHtml(const Comparison& c, const std::vector<ScenePicture>&
   for (const MetricDelta& m : c.metrics)
     if (std::find(sections.begin(), sections.end(), m.section) == sections.end())
       sections.push_back(m.section);
-  for (Section s : sections) b << "<th colspan=\"3\">" << Sec(c, s) << "</th>";
+  for (Section s : sections) b << "<th colspan=\"3\">" << SectionTitle(s, c.mode) << "</th>";
   b << "</tr>\n";
   for (int k = 0; k < info.num_columns; ++k) {
     const metrics::VersionColumn& col = info.columns[static_cast<size_t>(k)];
@@ -301,12 +296,7 @@ std::string RunHtml(const RunFolder& run, const RunReport& r) {
       s.two_stage ? std::vector<Section>{Section::kStageOne, Section::kStageTwo, Section::kCombined}
                   : std::vector<Section>{Section::kStageOne};
   for (Section sec : sections) {
-    b << "<tr><td class=\"l\">"
-      << (s.mode == "closed-loop"     ? "per plan"
-          : sec == Section::kStageOne ? "stage 1"
-          : sec == Section::kStageTwo ? "stage 2"
-                                      : "combined")
-      << "</td>";
+    b << "<tr><td class=\"l\">" << SectionTitle(sec, s.mode) << "</td>";
     for (int k = 0; k < info.num_columns; ++k) {
       const metrics::VersionColumn& col = info.columns[static_cast<size_t>(k)];
       b << Cell(std::string(SectionKey(sec)) + "." + col.key,

@@ -76,6 +76,19 @@ const char* SectionKey(Section s) {
   return "?";
 }
 
+const char* SectionTitle(Section s, const std::string& mode) {
+  if (mode == "closed-loop") return "per plan";
+  switch (s) {
+    case Section::kStageOne:
+      return "stage 1";
+    case Section::kStageTwo:
+      return "stage 2";
+    case Section::kCombined:
+      return "combined";
+  }
+  return "?";
+}
+
 std::vector<metrics::MetricVersion> RowVersions(const RunFolder& run) {
   std::vector<metrics::MetricVersion> out;
   for (const sim::SceneRow& r : run.scenes) {

@@ -25,6 +25,8 @@ inline constexpr int kNumSections = 3;
 // "stage_one", "stage_two", "combined"; closed loop has stage_one only,
 // read as "per plan".
 const char* SectionKey(Section s);
+// "stage 1", "stage 2", "combined"; "per plan" in closed loop (`mode`).
+const char* SectionTitle(Section s, const std::string& mode);
 
 struct ScenarioScores {
   std::string scenario;
