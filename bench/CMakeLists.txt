@@ -19,6 +19,7 @@ add_library(gtrs_bench
   worker_json.cc
   workers.cc
   score_command.cc
+  sweep_command.cc
   train_command.cc
   tables.cc
   video_command.cc

@@ -12,6 +12,7 @@
 #include "bench/render_command.h"
 #include "bench/run_command.h"
 #include "bench/score_command.h"
+#include "bench/sweep_command.h"
 #include "bench/train_command.h"
 #include "bench/video_command.h"
 #include "bench/vocab_command.h"
@@ -33,6 +34,7 @@ int main(int argc, char** argv) {
   bench::AddCollectCommand(app, sumo);
   bench::AddTrainCommand(app);
   bench::AddVideoCommand(app, sumo);
+  bench::AddSweepCommand(app, sumo);
   int status = 0;
   bench::AddResultsCommands(app, sumo, &status);
   try {

@@ -374,63 +374,78 @@ std::vector<std::string> SplitList(const std::string& list) {
   return out;
 }
 
-// One planner configuration of a run: a run of several (`--planner a,b` or
-// `--checkpoint A,B`) evaluates each on the same warmed-up simulator.
+// One planner configuration and view setting of a run: a run of several
+// (`--planner a,b`, `--checkpoint A,B`, a sweep's settings) evaluates each
+// on the same warmed-up simulator.
 struct Entry {
   std::string label;  // its folder's name when there are several
   std::string planner;
   PlannerArgs args;
   BuiltPlanner built;
+  render::SensorOptions views;
+  int setting = 0;           // which of the run's view settings
+  bool rig_changed = false;  // views differ from the unperturbed, undegraded rig
   bool cameras = false, back = false;
+  std::shared_ptr<render::SensorRig> rig;  // when the planner needs cameras
   fs::path dir;
 };
 
-std::vector<Entry> Entries(const RunArgs& args, const render::SensorOptions& views) {
+std::vector<Entry> Entries(const RunArgs& args, const scenarios::Suite& suite) {
   const std::vector<std::string> planners = SplitList(args.planner);
   const std::vector<std::string> checkpoints = SplitList(args.planner_args.checkpoint);
   if (planners.size() > 1 && checkpoints.size() > 1)
     throw core::InputError(
         "--checkpoint", "several checkpoints go with one planner, not with '" + args.planner + "'");
+  std::vector<std::pair<std::string, ViewArgs>> settings = args.view_settings;
+  if (settings.empty()) settings.push_back({"", args.views});
   std::vector<Entry> entries;
-  for (const std::string& name : planners)
-    for (const std::string& ckpt : checkpoints) {
-      Entry e;
-      e.planner = name;
-      e.args = args.planner_args;
-      e.args.checkpoint = ckpt;
-      e.args.view_width = views.views.width;
-      e.args.view_height = views.views.height;
-      e.label = name;
-      if (checkpoints.size() > 1) {
-        std::string stem = fs::path(ckpt).lexically_normal().filename().string();
-        if (stem.empty())
-          stem = fs::path(ckpt).lexically_normal().parent_path().filename().string();
-        e.label = name + "-" + stem;
+  for (size_t si = 0; si < settings.size(); ++si)
+    for (const std::string& name : planners)
+      for (const std::string& ckpt : checkpoints) {
+        const auto& [setting, view_args] = settings[si];
+        Entry e;
+        e.planner = name;
+        e.setting = static_cast<int>(si);
+        e.views = SensorOptionsFor(view_args, suite);
+        e.rig_changed = !e.views.views.perturbation.identity() || !view_args.degrade.empty();
+        e.args = args.planner_args;
+        e.args.checkpoint = ckpt;
+        e.args.view_width = e.views.views.width;
+        e.args.view_height = e.views.views.height;
+        e.label = name;
+        if (checkpoints.size() > 1) {
+          std::string stem = fs::path(ckpt).lexically_normal().filename().string();
+          if (stem.empty())
+            stem = fs::path(ckpt).lexically_normal().parent_path().filename().string();
+          e.label = name + "-" + stem;
+        }
+        if (settings.size() > 1)
+          e.label =
+              planners.size() > 1 || checkpoints.size() > 1 ? e.label + "_" + setting : setting;
+        for (const Entry& other : entries)
+          if (other.label == e.label)
+            throw core::InputError(checkpoints.size() > 1 ? "--checkpoint" : "--planner",
+                                   "'" + e.label + "' is given twice");
+        // Built once up front: an unknown name fails before any work, and the
+        // manifest records its configuration.
+        e.built = BuildPlanner(name, e.args);
+        const planner::Planner* probe = e.built.planner.get();
+        if (args.mode == "closed-loop" && !probe->drives_closed_loop())
+          throw core::InputError("--planner", "planner '" + name + "' cannot drive closed loop: " +
+                                                  probe->closed_loop_refusal());
+        e.cameras = probe->needs_cameras();
+        e.back = probe->needs_back_view();
+        e.views.back = e.back;
+        entries.push_back(std::move(e));
       }
-      for (const Entry& other : entries)
-        if (other.label == e.label)
-          throw core::InputError(checkpoints.size() > 1 ? "--checkpoint" : "--planner",
-                                 "'" + e.label + "' is given twice");
-      // Built once up front: an unknown name fails before any work, and the
-      // manifest records its configuration.
-      e.built = BuildPlanner(name, e.args);
-      const planner::Planner* probe = e.built.planner.get();
-      if (args.mode == "closed-loop" && !probe->drives_closed_loop())
-        throw core::InputError("--planner", "planner '" + name + "' cannot drive closed loop: " +
-                                                probe->closed_loop_refusal());
-      e.cameras = probe->needs_cameras();
-      e.back = probe->needs_back_view();
-      entries.push_back(std::move(e));
-    }
   return entries;
 }
 
 // The results of one entry: its folder, its table and its store record.
 void FinishEntry(const RunArgs& args, const Entry& e, const scenarios::Suite& suite,
                  const std::vector<scenarios::Scenario>& todo, const sim::EvalOptions& options,
-                 render::SensorOptions sensor_options, const std::vector<std::string>& texts,
-                 const std::vector<std::string>& crash, const std::string& started_at, double run_s,
-                 std::ostream& out) {
+                 const std::vector<std::string>& texts, const std::vector<std::string>& crash,
+                 const std::string& started_at, double run_s, std::ostream& out) {
   const bool closed = args.mode == "closed-loop";
   Totals totals;
   results::RunFolder run;
@@ -459,7 +474,7 @@ void FinishEntry(const RunArgs& args, const Entry& e, const scenarios::Suite& su
   RunArgs entry_args = args;
   entry_args.planner = e.planner;
   ordered_json manifest = Manifest(entry_args, suite, todo, options, e.built.Config());
-  sensor_options.back = e.back;
+  const render::SensorOptions& sensor_options = e.views;
   const render::ViewOptions& v = sensor_options.views;
   manifest["views"] = {{"rendered", e.cameras},
                        {"rig", "navsim-8 (sim/render/camera_rig.h)"},
@@ -511,7 +526,8 @@ void FinishEntry(const RunArgs& args, const Entry& e, const scenarios::Suite& su
 }  // namespace
 
 std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite,
-                     const sim::WorldFactory& factory, std::ostream& out, std::ostream& progress) {
+                     const sim::WorldFactory& factory, std::ostream& out, std::ostream& progress,
+                     std::vector<std::string>* folders) {
   if (args.mode != "two-stage" && args.mode != "closed-loop")
     throw core::InputError("--mode", "unknown mode '" + args.mode + "' (two-stage or closed-loop)");
   if (args.traffic != "reactive" && args.traffic != "log-replay")
@@ -525,16 +541,12 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite,
     throw core::InputError("--diagnostics",
                            "per-plan diagnostics are written for --mode closed-loop only");
   const std::vector<metrics::MetricVersion> metrics = RunMetrics(args);
-  render::SensorOptions sensor_options = SensorOptionsFor(args.views, suite);
-  std::vector<Entry> entries = Entries(args, sensor_options);
+  std::vector<Entry> entries = Entries(args, suite);
   const bool several = entries.size() > 1;
   if (several && !args.diagnostics_dir.empty())
     throw core::InputError("--diagnostics", "written for a run of one planner");
-  bool cameras = false, back = false;
-  for (const Entry& e : entries) cameras = cameras || e.cameras, back = back || e.back;
   for (const Entry& e : entries)
-    if (!e.cameras &&
-        (!sensor_options.views.perturbation.identity() || !args.views.degrade.empty()))
+    if (!e.cameras && e.rig_changed)
       progress << "gtrs-bench: note: planner " << e.planner
                << " uses no cameras; the rig and degradation options change nothing\n";
   std::vector<scenarios::Scenario> todo = suite.scenarios;
@@ -559,15 +571,19 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite,
   const bool closed = args.mode == "closed-loop";
   const auto t_start = std::chrono::steady_clock::now();
   const std::string started_at = results::UtcTimestamp();
-  // One renderer, warmed up here so that every worker and every rollout it
-  // forks inherits a context with compiled GL pipelines (a fresh one costs
-  // ~80 ms). It draws the back view if any planner wants it.
-  std::unique_ptr<render::SensorRig> rig;
-  if (cameras) {
-    render::SensorOptions rig_options = sensor_options;
-    rig_options.back = back;
-    rig = std::make_unique<render::SensorRig>(rig_options);
-    rig->Render(core::Scene{}, false);
+  // One renderer per view setting, warmed up here so that every worker and
+  // every rollout it forks inherits a context with compiled GL pipelines (a
+  // fresh one costs ~80 ms).
+  for (size_t k = 0; k < entries.size(); ++k) {
+    Entry& e = entries[k];
+    if (!e.cameras) continue;
+    for (size_t j = 0; j < k && !e.rig; ++j)
+      if (entries[j].rig && entries[j].setting == e.setting && entries[j].back == e.back)
+        e.rig = entries[j].rig;
+    if (!e.rig) {
+      e.rig = std::make_shared<render::SensorRig>(e.views);
+      e.rig->Render(core::Scene{}, false);
+    }
   }
   // Evaluates entry e on scenario i with worlds from `open_world`.
   auto evaluate = [&](size_t i, const Entry& e, const sim::WorldFactory& open_world) {
@@ -575,7 +591,7 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite,
     o.scratch_dir = (work / ("scratch_" + std::to_string(i))).string();
     std::unique_ptr<planner::Planner> p = MakePlanner(e.planner, e.args);
     if (e.cameras)
-      o.cameras = [&rig](const core::Scene& scene, bool synthetic) {
+      o.cameras = [rig = e.rig](const core::Scene& scene, bool synthetic) {
         return rig->Render(scene, synthetic);
       };
     return closed ? ClosedLoopResultToJson(sim::RunClosedLoop(todo[i], open_world, *p, o))
@@ -624,9 +640,10 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite,
       }
       out << (k ? "\n" : "") << "== " << entries[k].label << "\n";
     }
-    FinishEntry(args, entries[k], suite, todo, options, sensor_options, t, c, started_at, run_s,
-                out);
+    FinishEntry(args, entries[k], suite, todo, options, t, c, started_at, run_s, out);
   }
+  if (folders)
+    for (const Entry& e : entries) folders->push_back(e.dir.string());
   return several && !args.out_dir.empty() ? out_dir.string() : entries.front().dir.string();
 }
 

@@ -51,6 +51,9 @@ struct RunArgs {
   std::string db;  // the results store to record the run in; empty: none (the CLI's default:
                    // results/gtrs-bench.sqlite, bench/results/store.h)
   ViewArgs views;
+  // Several view settings, each with its label (`gtrs-bench sweep`): every
+  // planner is evaluated with each, into --out/<label>; empty: `views`.
+  std::vector<std::pair<std::string, ViewArgs>> view_settings;
   PlannerArgs planner_args;
 };
 
@@ -61,8 +64,11 @@ render::SensorOptions SensorOptionsFor(const ViewArgs& args, const scenarios::Su
 
 // Checks the arguments (throws core::InputError), runs the suite with worlds
 // from `factory` and writes the results folder; returns it.
+// `folders`, when given, receives each entry's results folder in order
+// (view settings, then planners, then checkpoints).
 std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite,
-                     const sim::WorldFactory& factory, std::ostream& out, std::ostream& progress);
+                     const sim::WorldFactory& factory, std::ostream& out, std::ostream& progress,
+                     std::vector<std::string>* folders = nullptr);
 
 // A two-stage run's summary and printed table, from scenario results in
 // suite order (the folder itself: bench/results/run_folder.h).

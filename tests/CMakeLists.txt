@@ -35,7 +35,7 @@ gtrs_add_test(gtrs_bench_tests
   SOURCES bench/score_cli_test.cc bench/run_command_test.cc bench/planners_test.cc
           bench/results/run_folder_test.cc bench/worker_json_test.cc
           bench/results/paired_stats_test.cc bench/results/compare_test.cc
-          bench/results/store_test.cc bench/compare_cli_test.cc
+          bench/results/store_test.cc bench/compare_cli_test.cc bench/sweep_command_test.cc
   LIBS gtrs_bench nlohmann_json::nlohmann_json SQLite::SQLite3)
 add_dependencies(gtrs_bench_tests gtrs-bench)
 

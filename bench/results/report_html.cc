@@ -346,4 +346,60 @@ std::string RunHtml(const RunFolder& run, const RunReport& r) {
   return Page("gtrs-bench report: " + r.planner + " on " + r.suite + " (" + r.name + ")", b.str());
 }
 
+std::string LineChartSvg(const std::string& title, const std::vector<std::string>& x_labels,
+                         const std::vector<ChartSeries>& series) {
+  static const char* kColours[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728",
+                                   "#9467bd", "#8c564b", "#e377c2", "#7f7f7f"};
+  double lo = INFINITY, hi = -INFINITY;
+  for (const ChartSeries& s : series) {
+    for (double v : s.y) lo = std::min(lo, v), hi = std::max(hi, v);
+    for (double v : s.low) lo = std::min(lo, v);
+    for (double v : s.high) hi = std::max(hi, v);
+  }
+  if (!std::isfinite(lo)) lo = 0.0, hi = 1.0;
+  if (hi - lo < 1e-6) lo -= 0.05, hi += 0.05;
+  const double pad = 0.08 * (hi - lo);
+  lo -= pad, hi += pad;
+  const int left = 60, top = 30, w = 480, h = 220, n = static_cast<int>(x_labels.size());
+  const auto X = [&](int i) { return left + (n > 1 ? w * i / (n - 1.0) : w / 2.0); };
+  const auto Y = [&](double v) { return top + h * (hi - v) / (hi - lo); };
+  std::ostringstream os;
+  os << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << left + w + 150 << "\" height=\""
+     << top + h + 50 << "\" font-family=\"sans-serif\" font-size=\"11\">";
+  os << "<rect width=\"100%\" height=\"100%\" fill=\"#ffffff\"/>";
+  os << "<text x=\"" << left << "\" y=\"18\" font-size=\"13\">" << Esc(title) << "</text>";
+  os << "<rect x=\"" << left << "\" y=\"" << top << "\" width=\"" << w << "\" height=\"" << h
+     << "\" fill=\"none\" stroke=\"#999\"/>";
+  for (int t = 0; t <= 4; ++t) {
+    const double v = lo + (hi - lo) * t / 4.0;
+    os << "<text x=\"" << left - 6 << "\" y=\"" << Y(v) + 4 << "\" text-anchor=\"end\">"
+       << Num(v, 3) << "</text>";
+  }
+  for (int i = 0; i < n; ++i)
+    os << "<text x=\"" << X(i) << "\" y=\"" << top + h + 16 << "\" text-anchor=\"middle\">"
+       << Esc(x_labels[static_cast<size_t>(i)]) << "</text>";
+  for (size_t k = 0; k < series.size(); ++k) {
+    const ChartSeries& s = series[k];
+    const char* colour = kColours[k % 8];
+    if (s.low.size() == s.y.size() && s.high.size() == s.y.size() && !s.y.empty()) {
+      os << "<polygon fill=\"" << colour << "\" fill-opacity=\"0.18\" stroke=\"none\" points=\"";
+      for (size_t i = 0; i < s.y.size(); ++i)
+        os << X(static_cast<int>(i)) << "," << Y(s.high[i]) << " ";
+      for (size_t i = s.y.size(); i-- > 0;)
+        os << X(static_cast<int>(i)) << "," << Y(s.low[i]) << " ";
+      os << "\"/>";
+    }
+    os << "<polyline fill=\"none\" stroke=\"" << colour << "\" stroke-width=\"2\" points=\"";
+    for (size_t i = 0; i < s.y.size(); ++i) os << X(static_cast<int>(i)) << "," << Y(s.y[i]) << " ";
+    os << "\"/>";
+    for (size_t i = 0; i < s.y.size(); ++i)
+      os << "<circle cx=\"" << X(static_cast<int>(i)) << "\" cy=\"" << Y(s.y[i])
+         << "\" r=\"3\" fill=\"" << colour << "\"/>";
+    os << "<text x=\"" << left + w + 10 << "\" y=\"" << top + 14 + 16 * static_cast<int>(k)
+       << "\" fill=\"" << colour << "\">" << Esc(s.name) << "</text>";
+  }
+  os << "</svg>\n";
+  return os.str();
+}
+
 }  // namespace gtrs::bench::results

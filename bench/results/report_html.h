@@ -35,4 +35,13 @@ struct RunReport {
 };
 std::string RunHtml(const RunFolder& run, const RunReport& report);
 
+// A standalone SVG line chart: one line per series over the x positions,
+// with a shaded band where a series has low/high bounds (a sweep's curve).
+struct ChartSeries {
+  std::string name;
+  std::vector<double> y, low, high;  // low/high empty: no band
+};
+std::string LineChartSvg(const std::string& title, const std::vector<std::string>& x_labels,
+                         const std::vector<ChartSeries>& series);
+
 }  // namespace gtrs::bench::results

@@ -1,0 +1,292 @@
+#include "bench/sweep_command.h"
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <sstream>
+
+#include "bench/results/compare.h"
+#include "bench/results/report_html.h"
+#include "bench/results/store.h"
+#include "bench/workers.h"
+#include "core/error.h"
+#include "scenarios/suite_io.h"
+
+namespace gtrs::bench {
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::ordered_json;
+
+std::vector<std::string> Split(const std::string& s, char sep) {
+  std::vector<std::string> out;
+  std::string item;
+  std::istringstream in(s);
+  while (std::getline(in, item, sep)) out.push_back(item);
+  return out;
+}
+
+double Number(const std::string& s, const std::string& flag) {
+  size_t used = 0;
+  double v = NAN;
+  try {
+    v = std::stod(s, &used);
+  } catch (const std::exception&) {
+  }
+  core::Require(used == s.size() && std::isfinite(v), flag, "not a number: '" + s + "'");
+  return v;
+}
+
+std::string Short(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
+// "A,B,C" or "FROM:TO:STEP" (inclusive).
+std::vector<double> NumberList(const std::string& text, const std::string& flag) {
+  std::vector<double> out;
+  const std::vector<std::string> range = Split(text, ':');
+  if (range.size() == 3) {
+    const double from = Number(range[0], flag), to = Number(range[1], flag),
+                 step = Number(range[2], flag);
+    core::Require(step != 0.0 && (to - from) / step >= 0.0 && (to - from) / step <= 1000.0, flag,
+                  "FROM:TO:STEP must reach TO from FROM in at most 1000 steps, got '" + text + "'");
+    const int n = static_cast<int>(std::floor((to - from) / step + 1e-9));
+    for (int k = 0; k <= n; ++k) out.push_back(from + k * step);
+    return out;
+  }
+  core::Require(range.size() == 1, flag, "expected A,B,C or FROM:TO:STEP, got '" + text + "'");
+  for (const std::string& item : Split(text, ',')) out.push_back(Number(item, flag));
+  core::Require(!out.empty(), flag, "no values");
+  return out;
+}
+
+}  // namespace
+
+std::vector<SweepSetting> SweepSettings(const SweepArgs& args) {
+  int axes = 0;
+  for (const std::string* a :
+       {&args.rotation, &args.pitch, &args.roll, &args.shift, &args.degrade, &args.view_size})
+    axes += !a->empty();
+  core::Require(axes == 1, "sweep",
+                "give exactly one axis: --rotation, --pitch, --roll, --shift, --degrade or "
+                "--view-size (got " +
+                    std::to_string(axes) + ")");
+  const ViewArgs base = args.run.views;
+  std::vector<SweepSetting> out;
+  const auto numeric = [&](const std::string& text, const char* flag, const char* name,
+                           double ViewArgs::*field) {
+    std::vector<double> values = NumberList(text, flag);
+    if (std::find(values.begin(), values.end(), 0.0) == values.end()) values.push_back(0.0);
+    std::sort(values.begin(), values.end());  // the curve's x order
+    for (double v : values) {
+      SweepSetting s{std::string(name) + "_" + Short(v), Short(v), base, v == 0.0};
+      s.views.*field = v;
+      out.push_back(s);
+    }
+  };
+  if (!args.rotation.empty())
+    numeric(args.rotation, "--rotation", "rotation", &ViewArgs::rotation_deg);
+  if (!args.pitch.empty()) numeric(args.pitch, "--pitch", "pitch", &ViewArgs::pitch_deg);
+  if (!args.roll.empty()) numeric(args.roll, "--roll", "roll", &ViewArgs::roll_deg);
+  if (!args.shift.empty()) {
+    bool has_clean = false;
+    std::vector<SweepSetting> given;
+    for (const std::string& item : Split(args.shift, ';')) {
+      const std::vector<std::string> d = Split(item, ',');
+      core::Require(d.size() == 3, "--shift", "expected DX,DY,DZ;DX,DY,DZ..., got '" + item + "'");
+      std::string label = "shift";
+      bool zero = true;
+      for (const std::string& x : d) {
+        const double v = Number(x, "--shift");
+        label += "_" + Short(v);
+        zero = zero && v == 0.0;
+      }
+      SweepSetting s{label, item, base, zero};
+      s.views.shift = zero ? "" : item;
+      has_clean = has_clean || zero;
+      given.push_back(s);
+    }
+    if (!has_clean) out.push_back({"shift_0_0_0", "0,0,0", base, true});
+    out.insert(out.end(), given.begin(), given.end());
+  }
+  if (!args.degrade.empty()) {
+    out.push_back({"degrade_suite", "the suite's", base, true});
+    const std::vector<std::string> specs = Split(args.degrade, ';');
+    for (size_t i = 0; i < specs.size(); ++i) {
+      SweepSetting s{"degrade_" + std::to_string(i + 1), specs[i], base, false};
+      s.views.degrade = specs[i];
+      out.push_back(s);
+    }
+  }
+  if (!args.view_size.empty()) {
+    const std::vector<std::string> sizes = Split(args.view_size, ';');
+    for (size_t i = 0; i < sizes.size(); ++i) {
+      SweepSetting s{"view_" + sizes[i], sizes[i], base, i == 0};
+      s.views.view_size = sizes[i];
+      out.push_back(s);
+    }
+  }
+  for (size_t i = 0; i < out.size(); ++i)
+    for (size_t j = 0; j < i; ++j)
+      core::Require(out[i].label != out[j].label, "sweep",
+                    "setting " + out[i].label + " is given twice");
+  return out;
+}
+
+std::string RunSweep(const SweepArgs& args, const scenarios::Suite& suite,
+                     const sim::WorldFactory& factory, std::ostream& out, std::ostream& progress) {
+  const std::vector<SweepSetting> settings = SweepSettings(args);
+  RunArgs run = args.run;
+  const std::string axis = settings.front().label.substr(0, settings.front().label.find('_'));
+  if (run.out_dir.empty())
+    run.out_dir = (fs::path("results") / (suite.name + "_sweep_" + axis)).string();
+  for (const SweepSetting& s : settings) run.view_settings.push_back({s.label, s.views});
+  std::vector<std::string> folders;
+  std::ostringstream tables;
+  RunSuite(run, suite, factory, tables, progress, &folders);
+  const size_t per_setting = folders.size() / settings.size();  // planners x checkpoints
+  size_t clean = 0;
+  while (!settings[clean].clean) ++clean;
+
+  results::CompareOptions compare;
+  compare.resample = args.resample;
+  compare.allow_option_diff = true;  // the views differ, by design
+  ordered_json rows = ordered_json::array();
+  // Per column (the score and the multiplicative sub-metrics), one curve
+  // per planner; the band is the delta's interval around the clean value.
+  std::vector<std::string> x_labels;
+  for (const SweepSetting& st : settings) x_labels.push_back(st.value);
+  std::map<std::string, std::vector<results::ChartSeries>> charts;
+  std::string csv;
+  std::ostringstream table;
+  table << std::left << std::setw(22) << "setting" << std::setw(20) << "planner" << std::right
+        << std::setw(8) << "score" << std::setw(10) << "delta"
+        << "  95 % CI\n";
+  for (size_t g = 0; g < per_setting; ++g) {
+    const std::string base_dir = folders[clean * per_setting + g];
+    const results::NamedRun base{base_dir, results::ReadRunFolder(base_dir)};
+    std::map<std::string, results::ChartSeries> curves;
+    for (size_t k = 0; k < settings.size(); ++k) {
+      const std::string dir = folders[k * per_setting + g];
+      const results::NamedRun next{dir, results::ReadRunFolder(dir)};
+      const results::Comparison c = results::CompareRuns(base, next, compare);
+      const metrics::MetricVersionInfo& info = metrics::VersionInfo(c.version);
+      const std::string planner = next.run.manifest["planner"].value("name", "");
+      ordered_json row = {{"setting", settings[k].label},
+                          {"value", settings[k].value},
+                          {"clean", settings[k].clean},
+                          {"planner", planner},
+                          {"folder", dir},
+                          {"score", c.score.next},
+                          {"delta", c.score.delta},
+                          {"ci_low", c.score.ci_low},
+                          {"ci_high", c.score.ci_high},
+                          {"p_value", c.score.p_value}};
+      ordered_json values, deltas;
+      for (const results::MetricDelta& m : c.metrics) {
+        const bool final_section =
+            m.section == (c.mode == "closed-loop" || !info.two_stage ? results::Section::kStageOne
+                                                                     : results::Section::kCombined);
+        if (!final_section) continue;
+        values[m.key] = m.delta.next;
+        deltas[m.key] = m.delta.delta;
+        results::ChartSeries& curve = curves[m.key];
+        curve.name = planner;
+        curve.y.push_back(m.delta.next);
+        curve.low.push_back(m.delta.base + m.delta.ci_low);
+        curve.high.push_back(m.delta.base + m.delta.ci_high);
+      }
+      row["metrics"] = values;
+      row["deltas"] = deltas;
+      if (csv.empty()) {
+        csv = "setting,value,planner,score,delta,ci_low,ci_high,p_value";
+        for (const auto& [key, v] : values.items()) csv += "," + key;
+        for (const auto& [key, v] : deltas.items()) csv += ",delta_" + key;
+        csv += "\n";
+      }
+      std::ostringstream line;
+      line.precision(17);
+      line << settings[k].label << ",\"" << settings[k].value << "\"," << planner << ','
+           << c.score.next << ',' << c.score.delta << ',' << c.score.ci_low << ','
+           << c.score.ci_high << ',' << c.score.p_value;
+      for (const auto& [key, v] : values.items()) line << ',' << v.get<double>();
+      for (const auto& [key, v] : deltas.items()) line << ',' << v.get<double>();
+      csv += line.str() + "\n";
+      char ci[64];
+      std::snprintf(ci, sizeof ci, "[%+.4f, %+.4f]", c.score.ci_low, c.score.ci_high);
+      table << std::left << std::setw(22) << settings[k].label << std::setw(20) << planner
+            << std::right << std::fixed << std::setprecision(4) << std::setw(8) << c.score.next
+            << std::showpos << std::setw(10) << c.score.delta << std::noshowpos << "  " << ci
+            << "\n";
+      rows.push_back(row);
+    }
+    for (auto& [key, curve] : curves) charts[key].push_back(std::move(curve));
+  }
+  const metrics::MetricVersionInfo& version =
+      metrics::VersionInfo(results::RowVersions(results::ReadRunFolder(folders.front())).front());
+  for (int k = 0; k < version.num_columns; ++k) {
+    const metrics::VersionColumn& col = version.columns[static_cast<size_t>(k)];
+    if (col.role == metrics::MetricRole::kWeighted || !charts.count(col.key)) continue;
+    WriteFile(fs::path(run.out_dir) / ("sweep_" + std::string(col.key) + ".svg"),
+              results::LineChartSvg(std::string(col.header) + " against " + axis +
+                                        " (band: 95 % scenario-bootstrap interval)",
+                                    x_labels, charts[col.key]));
+  }
+  ordered_json sweep = {{"axis", axis},
+                        {"suite", {{"name", suite.name}, {"hash", suite.hash}}},
+                        {"mode", run.mode},
+                        {"resamples", args.resample.resamples},
+                        {"seed", args.resample.seed},
+                        {"clean", settings[clean].label},
+                        {"results", rows}};
+  WriteFile(fs::path(run.out_dir) / "sweep.json", sweep.dump(1) + "\n");
+  WriteFile(fs::path(run.out_dir) / "sweep.csv", csv);
+  out << table.str() << "sweep of " << settings.size() << " settings in " << run.out_dir
+      << " (sweep.json, sweep.csv, sweep_<metric>.svg; each setting's results folder beside "
+         "them)\n";
+  return run.out_dir;
+}
+
+void AddSweepCommand(CLI::App& app, const sim::WorldFactory& factory) {
+  auto sw = std::make_shared<SweepArgs>();
+  sw->run.db = results::kDefaultStore;
+  CLI::App* cmd = app.add_subcommand(
+      "sweep", "Run a planner over settings of one rig or view axis and report the score curve");
+  cmd->add_option("--suite", sw->run.suite_path, "Suite file (gtrs-suite/1 JSON)")->required();
+  cmd->add_option("--planner", sw->run.planner, "Planner(s), comma-separated")
+      ->capture_default_str();
+  cmd->add_option("--checkpoint", sw->run.planner_args.checkpoint, "gtrs-dense: checkpoint(s)")
+      ->capture_default_str();
+  cmd->add_option("--mode", sw->run.mode, "two-stage or closed-loop")->capture_default_str();
+  cmd->add_option("--rotation", sw->rotation, "Rig yaw, degrees: A,B,C or FROM:TO:STEP");
+  cmd->add_option("--pitch", sw->pitch, "Rig pitch, degrees: A,B,C or FROM:TO:STEP");
+  cmd->add_option("--roll", sw->roll, "Rig roll, degrees: A,B,C or FROM:TO:STEP");
+  cmd->add_option("--shift", sw->shift, "Rig shifts, metres: DX,DY,DZ;DX,DY,DZ...");
+  cmd->add_option("--degrade", sw->degrade,
+                  "Degradation specs: SPEC;SPEC... (sim/render/degrade.h)");
+  cmd->add_option("--view-size", sw->view_size,
+                  "View sizes: WxH;WxH... (the first is the reference)");
+  cmd->add_option("--jobs", sw->run.jobs, "Worker processes")->capture_default_str();
+  cmd->add_option("--limit", sw->run.limit, "Only the first N scenarios");
+  cmd->add_option("--out", sw->run.out_dir, "Sweep folder (default: results/<suite>_sweep_<axis>)");
+  cmd->add_option("--resamples", sw->resample.resamples, "Bootstrap draws of each delta's interval")
+      ->capture_default_str();
+  cmd->add_option("--seed", sw->resample.seed, "Seed of the draws")->capture_default_str();
+  cmd->add_option("--db", sw->run.db, "Results store")->capture_default_str();
+  cmd->add_flag_callback(
+      "--no-db", [sw] { sw->run.db.clear(); }, "Do not record the runs");
+  cmd->add_flag("!--no-progress", sw->run.progress, "No progress bar");
+  cmd->callback([sw, factory] {
+    RunSweep(*sw, scenarios::LoadSuite(sw->run.suite_path), factory, std::cout, std::cerr);
+  });
+}
+
+}  // namespace gtrs::bench

@@ -1,0 +1,55 @@
+#pragma once
+
+// `gtrs-bench sweep --suite FILE --planner P[,P...] [--checkpoint ...]
+//  (--rotation LIST | --pitch LIST | --roll LIST | --shift "DX,DY,DZ;..." |
+//   --degrade "SPEC;SPEC..." | --view-size "WxH;WxH...")
+//  [--mode two-stage|closed-loop] [--out DIR] [--jobs N] [--limit N]
+//  [--resamples N] [--seed S] [--db FILE | --no-db]`:
+// one run per setting of one rig or view axis, all on the same warmed-up
+// simulator (run_command.h, view_settings), each an ordinary results folder
+// DIR/<setting> (DIR/<planner>_<setting> for several planners) recorded in
+// the store; then DIR/sweep.json and DIR/sweep.csv: per setting and planner
+// the score, every sub-metric and the delta against the clean setting with
+// compare's paired scenario-bootstrap interval. LIST is "A,B,C" or
+// "FROM:TO:STEP". The clean setting (rotation 0, no shift, the suite's own
+// degradations, or the first view size) is added when the list lacks it.
+
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+#include "bench/results/paired_stats.h"
+#include "bench/run_command.h"
+
+namespace CLI {
+class App;
+}
+
+namespace gtrs::bench {
+
+struct SweepArgs {
+  RunArgs run;  // suite, planners, mode, jobs, limit, out, store; its views are the base
+  std::string rotation, pitch, roll, shift, degrade, view_size;  // exactly one is set
+  results::ResampleOptions resample;
+};
+
+// One setting of the swept axis.
+struct SweepSetting {
+  std::string label;  // its folder name, e.g. "rotation_-30"
+  std::string value;  // as given, e.g. "-30"
+  ViewArgs views;
+  bool clean = false;
+};
+
+// The settings of the one axis given; throws core::InputError naming the
+// flag for a malformed list, no axis or more than one.
+std::vector<SweepSetting> SweepSettings(const SweepArgs& args);
+
+// Runs the sweep, writes sweep.json and sweep.csv, prints the table;
+// returns the sweep folder.
+std::string RunSweep(const SweepArgs& args, const scenarios::Suite& suite,
+                     const sim::WorldFactory& factory, std::ostream& out, std::ostream& progress);
+
+void AddSweepCommand(CLI::App& app, const sim::WorldFactory& factory);
+
+}  // namespace gtrs::bench
