@@ -449,19 +449,20 @@ void FinishEntry(const RunArgs& args, const Entry& e, const scenarios::Suite& su
   const bool closed = args.mode == "closed-loop";
   Totals totals;
   results::RunFolder run;
-  const auto add_rows = [&run](const std::vector<sim::SceneRow>& rows) {
-    run.scenes.insert(run.scenes.end(), rows.begin(), rows.end());
+  const auto add_rows = [&run](const auto& result) {
+    run.scenes.insert(run.scenes.end(), result.rows.begin(), result.rows.end());
+    run.plans.insert(run.plans.end(), result.plans.begin(), result.plans.end());
   };
   if (!closed) {
     const std::vector<sim::ScenarioResult> results =
         Collect(todo, texts, crash, ScenarioResultFromJson, &totals);
-    for (const sim::ScenarioResult& r : results) add_rows(r.rows);
+    for (const sim::ScenarioResult& r : results) add_rows(r);
     run.summary = SummaryJson(results, suite.name, e.planner, options.metrics);
     out << TableText(results, e.planner, options.metrics);
   } else {
     const std::vector<sim::ClosedLoopResult> results =
         Collect(todo, texts, crash, ClosedLoopResultFromJson, &totals);
-    for (const sim::ClosedLoopResult& r : results) add_rows(r.rows);
+    for (const sim::ClosedLoopResult& r : results) add_rows(r);
     metrics::MetricRow mean;
     sim::DrivenOutcome total;
     run.summary = ClosedLoopSummary(results, suite.name, e.planner, &mean, &total);

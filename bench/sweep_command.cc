@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
@@ -66,6 +67,46 @@ std::vector<double> NumberList(const std::string& text, const std::string& flag)
   for (const std::string& item : Split(text, ',')) out.push_back(Number(item, flag));
   core::Require(!out.empty(), flag, "no values");
   return out;
+}
+
+// Did the planner decide as with clean views? Over the stage-1 scenes both
+// runs planned: the share whose plan changed (any pose by more than 1 um:
+// for a vocabulary planner, another pick) and the mean pose and endpoint
+// distances. Null when a folder has no plans.csv.
+ordered_json Decisions(const results::RunFolder& clean, const results::RunFolder& run) {
+  if (clean.plans.empty() || run.plans.empty()) return nullptr;
+  std::map<std::string, const core::Trajectory*> base;
+  for (const sim::PlanRecord& p : clean.plans) base[p.token] = &p.plan;
+  std::map<std::string, bool> stage_one;
+  for (const sim::SceneRow& r : run.scenes) stage_one[r.token] = r.stage == 1;
+  int scenes = 0, flips = 0;
+  double mean = 0.0, endpoint = 0.0;
+  for (const sim::PlanRecord& p : run.plans) {
+    const auto b = base.find(p.token);
+    if (!stage_one[p.token] || b == base.end() || b->second->poses.empty() || p.plan.poses.empty())
+      continue;
+    const std::vector<core::Pose2>& x = b->second->poses;
+    const std::vector<core::Pose2>& y = p.plan.poses;
+    const auto dist = [](const core::Pose2& u, const core::Pose2& v) {
+      return std::hypot(u.x - v.x, u.y - v.y);
+    };
+    double sum = 0.0, most = 0.0;
+    const size_t n = std::min(x.size(), y.size());
+    for (size_t k = 0; k < n; ++k) {
+      const double d = dist(x[k], y[k]);
+      sum += d;
+      most = std::max(most, d);
+    }
+    ++scenes;
+    flips += most > 1e-6 || x.size() != y.size();
+    mean += sum / static_cast<double>(n);
+    endpoint += dist(x.back(), y.back());
+  }
+  if (scenes == 0) return nullptr;
+  return {{"scenes", scenes},
+          {"flip_rate", static_cast<double>(flips) / scenes},
+          {"mean_displacement_m", mean / scenes},
+          {"mean_endpoint_displacement_m", endpoint / scenes}};
 }
 
 }  // namespace
@@ -169,7 +210,7 @@ std::string RunSweep(const SweepArgs& args, const scenarios::Suite& suite,
   std::ostringstream table;
   table << std::left << std::setw(22) << "setting" << std::setw(20) << "planner" << std::right
         << std::setw(8) << "score" << std::setw(10) << "delta"
-        << "  95 % CI\n";
+        << "  95 % CI                flips     shift\n";
   for (size_t g = 0; g < per_setting; ++g) {
     const std::string base_dir = folders[clean * per_setting + g];
     const results::NamedRun base{base_dir, results::ReadRunFolder(base_dir)};
@@ -180,6 +221,7 @@ std::string RunSweep(const SweepArgs& args, const scenarios::Suite& suite,
       const results::Comparison c = results::CompareRuns(base, next, compare);
       const metrics::MetricVersionInfo& info = metrics::VersionInfo(c.version);
       const std::string planner = next.run.manifest["planner"].value("name", "");
+      const ordered_json decisions = Decisions(base.run, next.run);
       ordered_json row = {{"setting", settings[k].label},
                           {"value", settings[k].value},
                           {"clean", settings[k].clean},
@@ -204,10 +246,13 @@ std::string RunSweep(const SweepArgs& args, const scenarios::Suite& suite,
         curve.low.push_back(m.delta.base + m.delta.ci_low);
         curve.high.push_back(m.delta.base + m.delta.ci_high);
       }
+      row["decisions"] = decisions;
       row["metrics"] = values;
       row["deltas"] = deltas;
       if (csv.empty()) {
-        csv = "setting,value,planner,score,delta,ci_low,ci_high,p_value";
+        csv =
+            "setting,value,planner,score,delta,ci_low,ci_high,p_value,flip_rate,"
+            "mean_displacement_m";
         for (const auto& [key, v] : values.items()) csv += "," + key;
         for (const auto& [key, v] : deltas.items()) csv += ",delta_" + key;
         csv += "\n";
@@ -216,7 +261,9 @@ std::string RunSweep(const SweepArgs& args, const scenarios::Suite& suite,
       line.precision(17);
       line << settings[k].label << ",\"" << settings[k].value << "\"," << planner << ','
            << c.score.next << ',' << c.score.delta << ',' << c.score.ci_low << ','
-           << c.score.ci_high << ',' << c.score.p_value;
+           << c.score.ci_high << ',' << c.score.p_value << ','
+           << (decisions.is_null() ? "" : decisions["flip_rate"].dump()) << ','
+           << (decisions.is_null() ? "" : decisions["mean_displacement_m"].dump());
       for (const auto& [key, v] : values.items()) line << ',' << v.get<double>();
       for (const auto& [key, v] : deltas.items()) line << ',' << v.get<double>();
       csv += line.str() + "\n";
@@ -224,8 +271,12 @@ std::string RunSweep(const SweepArgs& args, const scenarios::Suite& suite,
       std::snprintf(ci, sizeof ci, "[%+.4f, %+.4f]", c.score.ci_low, c.score.ci_high);
       table << std::left << std::setw(22) << settings[k].label << std::setw(20) << planner
             << std::right << std::fixed << std::setprecision(4) << std::setw(8) << c.score.next
-            << std::showpos << std::setw(10) << c.score.delta << std::noshowpos << "  " << ci
-            << "\n";
+            << std::showpos << std::setw(10) << c.score.delta << std::noshowpos << "  " << ci;
+      if (!decisions.is_null())
+        table << std::setw(8) << std::setprecision(3) << decisions["flip_rate"].get<double>()
+              << std::setw(9) << std::setprecision(2)
+              << decisions["mean_displacement_m"].get<double>() << " m";
+      table << "\n";
       rows.push_back(row);
     }
     for (auto& [key, curve] : curves) charts[key].push_back(std::move(curve));

@@ -48,17 +48,28 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(TwoStageGroup, token, now, previous, now_endp
                                    previous_endpoint, followups_now, followups_previous)
 }  // namespace gtrs::metrics
 
+namespace gtrs::core {
+static void to_json(nlohmann::json& j, const Pose2& p) {
+  j = nlohmann::json::array({p.x, p.y, p.heading});
+}
+static void from_json(const nlohmann::json& j, Pose2& p) {
+  p = {j.at(0).get<double>(), j.at(1).get<double>(), j.at(2).get<double>()};
+}
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(Trajectory, interval, poses)
+}  // namespace gtrs::core
+
 namespace gtrs::sim {
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(PlanRecord, token, plan)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(SceneRow, token, scenario, stage, group, weight, metric, scores,
                                    planner_failure, failure)
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(ScenarioResult, scenario, rows, groups, harness_failure, error,
-                                   sim_s, planner_s, metrics_s, render_s)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(ScenarioResult, scenario, rows, plans, groups, harness_failure,
+                                   error, sim_s, planner_s, metrics_s, render_s)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(DrivenOutcome, at_fault_collision_windows, off_road_s,
                                    red_light_windows, progress_m, expert_progress_m,
                                    route_completion, cls)
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(ClosedLoopResult, scenario, rows, outcome, harness_failure,
-                                   error, simulated_s, wall_s, sim_s, planner_s, metrics_s,
-                                   render_s)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(ClosedLoopResult, scenario, rows, plans, outcome,
+                                   harness_failure, error, simulated_s, wall_s, sim_s, planner_s,
+                                   metrics_s, render_s)
 }  // namespace gtrs::sim
 
 namespace gtrs::bench {

@@ -299,6 +299,7 @@ ClosedLoopResult RunClosedLoop(const scenarios::Scenario& scenario, const WorldF
             row.scores =
                 metrics::ScoreScene(scored, so, previous ? &*previous : nullptr).candidates[0];
           }
+          result.plans.push_back({p.scene.token, cand});
           if (options.on_scene) options.on_scene(scored, cand);
           if (diag)
             diag->Add(static_cast<int>(result.rows.size()), timeline[p.index],

@@ -29,6 +29,7 @@ struct DrivenOutcome {
 struct ClosedLoopResult {
   std::string scenario;
   std::vector<SceneRow> rows;  // one per plan (stage 1, weight 1)
+  std::vector<PlanRecord> plans;  // the plans, in row order
   DrivenOutcome outcome;
   bool harness_failure = false;
   std::string error;

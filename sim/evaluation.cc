@@ -518,6 +518,12 @@ class TwoStageRun {
   void Score(const Planned& a, const Planned& b, const std::vector<FollowUp>& fnow,
              const std::vector<FollowUp>& fprev) {
     const auto t_metrics = Clock::now();
+    result_.plans.push_back({b.scene.token, b.plan});
+    result_.plans.push_back({a.scene.token, a.plan});
+    for (int i = 0; i < followups_; ++i) {
+      result_.plans.push_back({fprev[i].planned.scene.token, fprev[i].planned.plan});
+      result_.plans.push_back({fnow[i].planned.scene.token, fnow[i].planned.plan});
+    }
     if (options_.on_scene) {
       options_.on_scene(b.scene, b.plan);
       options_.on_scene(a.scene, a.plan);

@@ -77,9 +77,17 @@ struct SceneRow {
   std::string failure;  // what went wrong, for planner failures
 };
 
+// The plan driven in a scored scene (a failed plan: PDM-Closed's stand-in),
+// ego frame: what a results folder keeps of each decision (plans.csv).
+struct PlanRecord {
+  std::string token;
+  core::Trajectory plan;
+};
+
 struct ScenarioResult {
   std::string scenario;
-  std::vector<SceneRow> rows;  // per version in EvalOptions::metrics order, each b, a, stage 2
+  std::vector<SceneRow> rows;     // per version in EvalOptions::metrics order, each b, a, stage 2
+  std::vector<PlanRecord> plans;  // one per scene, in row order
   std::vector<metrics::TwoStageGroup> groups;  // one per EvalOptions::metrics
   bool harness_failure = false;                // the simulator failed: no scores at all
   std::string error;

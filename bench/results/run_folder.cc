@@ -158,6 +158,40 @@ std::vector<sim::SceneRow> ParseScenesCsv(const std::string& text, const std::st
   return rows;
 }
 
+std::string PlansCsv(const std::vector<sim::PlanRecord>& plans) {
+  std::ostringstream os;
+  os << "token,interval,poses (x y heading ...)\n";
+  for (const sim::PlanRecord& p : plans) {
+    os << p.token << ',' << FormatNumber(p.plan.interval);
+    for (const core::Pose2& q : p.plan.poses)
+      os << ',' << FormatNumber(q.x) << ',' << FormatNumber(q.y) << ',' << FormatNumber(q.heading);
+    os << '\n';
+  }
+  return os.str();
+}
+
+std::vector<sim::PlanRecord> ParsePlansCsv(const std::string& text, const std::string& where) {
+  std::istringstream in(text);
+  std::string line;
+  core::Require(std::getline(in, line) && line == "token,interval,poses (x y heading ...)",
+                where + ":1", "not the header of a plans.csv");
+  std::vector<sim::PlanRecord> out;
+  for (int n = 2; std::getline(in, line); ++n) {
+    const std::string at = where + ":" + std::to_string(n);
+    const std::vector<std::string> f = SplitCsv(line, at);
+    core::Require(f.size() >= 2 && (f.size() - 2) % 3 == 0, at,
+                  std::to_string(f.size()) + " columns: expected token, interval and 3 per pose");
+    sim::PlanRecord p;
+    p.token = f[0];
+    p.plan.interval = Number(f[1], at, "interval");
+    for (size_t k = 2; k < f.size(); k += 3)
+      p.plan.poses.push_back(
+          {Number(f[k], at, "x"), Number(f[k + 1], at, "y"), Number(f[k + 2], at, "heading")});
+    out.push_back(std::move(p));
+  }
+  return out;
+}
+
 void WriteRunFolder(const std::string& dir, const RunFolder& run) {
   const fs::path d(dir);
   fs::create_directories(d);
@@ -165,6 +199,7 @@ void WriteRunFolder(const std::string& dir, const RunFolder& run) {
   WriteFile(d / kSummaryFile, run.summary.dump(1) + "\n");
   WriteFile(d / kManifestFile, run.manifest.dump(1) + "\n");
   WriteFile(d / kTimingFile, run.timing.dump(1) + "\n");
+  if (!run.plans.empty()) WriteFile(d / kPlansFile, PlansCsv(run.plans));
 }
 
 RunFolder ReadRunFolder(const std::string& dir) {
@@ -185,6 +220,8 @@ RunFolder ReadRunFolder(const std::string& dir) {
   run.timing = ReadJson(d / kTimingFile);
   const fs::path scenes = d / kScenesFile;
   run.scenes = ParseScenesCsv(ReadText(scenes), scenes.string());
+  if (fs::is_regular_file(d / kPlansFile))
+    run.plans = ParsePlansCsv(ReadText(d / kPlansFile), (d / kPlansFile).string());
   // The summary counts what scenes.csv holds: a run cut short between the
   // two files, or a hand-edited one, does not read as whole.
   const char* count = run.summary.contains("plans") ? "plans" : "scenes";

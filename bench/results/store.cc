@@ -46,6 +46,11 @@ std::vector<std::string> SchemaSteps() {
       "CREATE INDEX runs_by_suite ON runs (suite_name, recorded_at);"
       "CREATE INDEX runs_by_planner ON runs (planner, recorded_at);"
       "CREATE INDEX scenes_by_token ON scenes (run_id, token);",
+      // 3: each scene's plan (plans.csv); runs recorded before have none.
+      "CREATE TABLE plans ("
+      " run_id TEXT NOT NULL REFERENCES runs(id) ON DELETE CASCADE, seq INTEGER NOT NULL,"
+      " token TEXT NOT NULL, interval REAL NOT NULL, poses BLOB NOT NULL,"
+      " PRIMARY KEY (run_id, seq));",
   };
 }
 
@@ -64,6 +69,14 @@ class Statement {
   void Bind(int i, double v) { Check(sqlite3_bind_double(s_, i, v)); }
   void Bind(int i, int64_t v) { Check(sqlite3_bind_int64(s_, i, v)); }
   void BindNull(int i) { Check(sqlite3_bind_null(s_, i)); }
+  void BindBlob(int i, const void* data, size_t bytes) {
+    Check(sqlite3_bind_blob(s_, i, data, static_cast<int>(bytes), SQLITE_TRANSIENT));
+  }
+  std::vector<double> Doubles(int i) const {
+    const auto* p = static_cast<const double*>(sqlite3_column_blob(s_, i));
+    const size_t n = static_cast<size_t>(sqlite3_column_bytes(s_, i)) / sizeof(double);
+    return p ? std::vector<double>(p, p + n) : std::vector<double>{};
+  }
   // True while there is a row.
   bool Step() {
     const int rc = sqlite3_step(s_);
@@ -317,6 +330,28 @@ std::string ResultsStore::Record(const RunFolder& run, const std::string& source
       row.Reset();
       if (after_row) after_row(static_cast<int>(i));
     }
+    // Poses as raw doubles (x, y, heading per pose): exact, and compact. A
+    // store held at an older schema (as migration tests hold one) has no
+    // plans table.
+    const bool has_plans = schema_version() >= 3;
+    const size_t plans = has_plans ? run.plans.size() : 0;
+    Statement plan(db_,
+                   has_plans ? "INSERT INTO plans (run_id, seq, token, interval, poses) VALUES "
+                               "(?,?,?,?,?)"
+                             : "SELECT 1",
+                   path_);
+    for (size_t i = 0; i < plans; ++i) {
+      const sim::PlanRecord& p = run.plans[i];
+      std::vector<double> flat;
+      for (const core::Pose2& q : p.plan.poses) flat.insert(flat.end(), {q.x, q.y, q.heading});
+      plan.Bind(1, id);
+      plan.Bind(2, static_cast<int64_t>(i));
+      plan.Bind(3, p.token);
+      plan.Bind(4, p.plan.interval);
+      plan.BindBlob(5, flat.data(), flat.size() * sizeof(double));
+      plan.Step();
+      plan.Reset();
+    }
     Exec("COMMIT");
   } catch (...) {
     sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
@@ -421,6 +456,17 @@ RunFolder ResultsStore::Load(const std::string& id) const {
     r.planner_failure = s.Text(k++) == "planner";
     r.failure = s.Text(k++);
     run.scenes.push_back(std::move(r));
+  }
+  Statement p(db_, "SELECT token, interval, poses FROM plans WHERE run_id = ? ORDER BY seq", path_);
+  p.Bind(1, id);
+  while (p.Step()) {
+    sim::PlanRecord r;
+    r.token = p.Text(0);
+    r.plan.interval = p.Real(1);
+    const std::vector<double> flat = p.Doubles(2);
+    for (size_t k = 0; k + 2 < flat.size(); k += 3)
+      r.plan.poses.push_back({flat[k], flat[k + 1], flat[k + 2]});
+    run.plans.push_back(std::move(r));
   }
   return run;
 }

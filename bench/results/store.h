@@ -50,7 +50,7 @@ std::string RunId(const RunFolder& run);
 
 class ResultsStore {
  public:
-  static constexpr int kSchemaVersion = 2;
+  static constexpr int kSchemaVersion = 3;
 
   // Opens (creating the file and its folder if needed) and migrates to
   // kSchemaVersion; `schema_version` < kSchemaVersion stops there (for

@@ -105,10 +105,20 @@ TEST_F(Sweep, EachSettingIsARunOfItsOwnAndTheCurveComparesWithTheClean) {
   EXPECT_NE(turned["delta"].get<double>(), 0.0);  // the planner's score follows its views
   EXPECT_LE(turned["ci_low"].get<double>(), turned["delta"].get<double>());
   EXPECT_EQ(turned["metrics"]["epdms"], summary["epdms"]);
+  // Decision consistency: with the rig turned every stage-1 plan changed
+  // (the planner slows down), against itself none did.
+  EXPECT_EQ(clean["decisions"]["flip_rate"], 0.0);
+  EXPECT_EQ(clean["decisions"]["mean_displacement_m"], 0.0);
+  EXPECT_EQ(turned["decisions"]["scenes"], 3 * 2);  // a and b of the three evaluated scenarios
+  EXPECT_EQ(turned["decisions"]["flip_rate"], 1.0);
+  EXPECT_GT(turned["decisions"]["mean_displacement_m"].get<double>(), 0.1);
   std::istringstream csv(Read(Temp("sweep/sweep.csv")));
   std::string header, line;
   std::getline(csv, header);
-  EXPECT_EQ(header.rfind("setting,value,planner,score,delta,ci_low,ci_high,p_value,nc,", 0), 0u);
+  EXPECT_EQ(header.rfind("setting,value,planner,score,delta,ci_low,ci_high,p_value,flip_rate,mean_"
+                         "displacement_m,nc,",
+                         0),
+            0u);
   int lines = 0;
   while (std::getline(csv, line)) ++lines;
   EXPECT_EQ(lines, 3);

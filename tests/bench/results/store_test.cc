@@ -46,8 +46,9 @@ TEST_F(Store, ARunComesBackAsTheFolderItWasRecordedFrom) {
   EXPECT_EQ(id, RunId(run));
   EXPECT_EQ(id.size(), 12u);
   WriteRunFolder(Temp("back"), store.Load(id));
-  for (const char* f : {kManifestFile, kScenesFile, kSummaryFile, kTimingFile})
+  for (const char* f : {kManifestFile, kScenesFile, kSummaryFile, kTimingFile, kPlansFile})
     EXPECT_EQ(Read(Temp(std::string("back/") + f)), Read(Temp(std::string("a/") + f))) << f;
+  EXPECT_FALSE(Read(Temp("a/plans.csv")).empty());
   // Recording the same folder again finds it.
   EXPECT_EQ(store.Record(run, Temp("a"), &fresh), id);
   EXPECT_FALSE(fresh);
@@ -135,6 +136,8 @@ TEST_F(Store, AnOlderSchemaIsMigratedAndANewerOneRefused) {
       },
       &indices, nullptr);
   EXPECT_EQ(indices, 2);
+  // Version 3 added the plans; a run recorded at version 1 has none.
+  EXPECT_TRUE(ResultsStore(Db()).Load(id).plans.empty());
   ASSERT_EQ(sqlite3_exec(db, "PRAGMA user_version = 99", nullptr, nullptr, nullptr), SQLITE_OK);
   sqlite3_close(db);
   testing::ExpectInputError([&] { ResultsStore s(Db()); }, Db(), {"schema version 99", "newer"});
