@@ -11,6 +11,7 @@
 #include <memory>
 #include <sstream>
 
+#include "bench/planners.h"
 #include "bench/results/compare.h"
 #include "bench/results/report_html.h"
 #include "bench/results/store.h"
@@ -185,6 +186,16 @@ std::vector<SweepSetting> SweepSettings(const SweepArgs& args) {
 std::string RunSweep(const SweepArgs& args, const scenarios::Suite& suite,
                      const sim::WorldFactory& factory, std::ostream& out, std::ostream& progress) {
   const std::vector<SweepSetting> settings = SweepSettings(args);
+  // Every axis changes the views only: a planner that takes none would give
+  // a flat curve for the wrong reason.
+  if (!args.allow_blind) {
+    std::istringstream names(args.run.planner);
+    for (std::string name; std::getline(names, name, ',');)
+      core::Require(BuildPlanner(name, args.run.planner_args).planner->needs_cameras(), "--planner",
+                    "'" + name +
+                        "' takes no camera views, so a sweep of them changes nothing "
+                        "(--allow-blind runs it anyway, e.g. as a flat control)");
+  }
   RunArgs run = args.run;
   const std::string axis = settings.front().label.substr(0, settings.front().label.find('_'));
   if (run.out_dir.empty())
@@ -335,6 +346,8 @@ void AddSweepCommand(CLI::App& app, const sim::WorldFactory& factory) {
   cmd->add_flag_callback(
       "--no-db", [sw] { sw->run.db.clear(); }, "Do not record the runs");
   cmd->add_flag("!--no-progress", sw->run.progress, "No progress bar");
+  cmd->add_flag("--allow-blind", sw->allow_blind,
+                "Sweep a planner that takes no cameras too (a flat control)");
   cmd->callback([sw, factory] {
     RunSweep(*sw, scenarios::LoadSuite(sw->run.suite_path), factory, std::cout, std::cerr);
   });

@@ -31,6 +31,7 @@ struct SweepArgs {
   RunArgs run;  // suite, planners, mode, jobs, limit, out, store; its views are the base
   std::string rotation, pitch, roll, shift, degrade, view_size;  // exactly one is set
   results::ResampleOptions resample;
+  bool allow_blind = false;  // sweep a planner that takes no cameras (a flat control)
 };
 
 // One setting of the swept axis.

@@ -123,6 +123,17 @@ TEST_F(Sweep, EachSettingIsARunOfItsOwnAndTheCurveComparesWithTheClean) {
   while (std::getline(csv, line)) ++lines;
   EXPECT_EQ(lines, 3);
   EXPECT_NE(out.str().find("rotation_-20"), std::string::npos);
+  // A planner without cameras: refused, unless asked for as a control.
+  SweepArgs blind = args;
+  blind.run.planner = "constant-velocity";
+  blind.run.out_dir = Temp("blind");
+  testing::ExpectInputError(
+      [&] { RunSweep(blind, testing::FakeSuite(), testing::FakeSuiteFactory(), out, progress); },
+      "--planner", {"'constant-velocity' takes no camera views", "--allow-blind"});
+  blind.allow_blind = true;
+  RunSweep(blind, testing::FakeSuite(), testing::FakeSuiteFactory(), out, progress);
+  const auto flat = nlohmann::json::parse(Read(Temp("blind/sweep.json")));
+  for (const auto& r : flat["results"]) EXPECT_EQ(r["delta"], 0.0) << r["setting"];
   // The curves: the score and each multiplicative sub-metric, no weighted one.
   const std::string svg = Read(Temp("sweep/sweep_epdms.svg"));
   EXPECT_EQ(svg.rfind("<svg", 0), 0u);
