@@ -109,19 +109,28 @@ TEST_F(SumoRun, SeveralPlannersInOneRunEqualSeparateRuns) {
   }
 }
 
-// A recorded run replays: the same scenes and scores (checked by the
-// replay), and the pictures of compare's page come from it.
-TEST_F(SumoRun, RecordedRunsReplayAndComparePagesShowTheFlippedScenes) {
-  const scenarios::Suite suite =
-      scenarios::LoadSuite(std::string(GTRS_SOURCE_DIR) + "/scenarios/suites/default.json");
-  std::ostringstream out, progress;
+// PDM-Closed and constant velocity on the first `limit` scenarios of the
+// shipped default suite, in one run into `out`.
+scenarios::Suite ShippedDefault() {
+  return scenarios::LoadSuite(std::string(GTRS_SOURCE_DIR) + "/scenarios/suites/default.json");
+}
+RunArgs TwoPlanners(int limit, const std::string& mode, const std::string& out) {
   RunArgs args;
   args.progress = false;
   args.jobs = 2;
-  args.limit = 2;
+  args.limit = limit;
+  args.mode = mode;
   args.planner = "pdm-closed,constant-velocity";
-  args.out_dir = Temp("runs");
-  RunSuite(args, suite, Sumo(), out, progress);
+  args.out_dir = out;
+  return args;
+}
+
+// A recorded run replays: the same scenes and scores (checked by the
+// replay), and the pictures of compare's page come from it.
+TEST_F(SumoRun, RecordedRunsReplayAndComparePagesShowTheFlippedScenes) {
+  const scenarios::Suite suite = ShippedDefault();
+  std::ostringstream out, progress;
+  RunSuite(TwoPlanners(2, "two-stage", Temp("runs")), suite, Sumo(), out, progress);
   results::RunFolder pdm = results::ReadRunFolder(Temp("runs/pdm-closed"));
   const std::string first = suite.scenarios[0].name;
   const Replay replay = ReplayScenario(pdm, "pdm", first, Sumo());
@@ -159,16 +168,9 @@ TEST_F(SumoRun, RecordedRunsReplayAndComparePagesShowTheFlippedScenes) {
 
 // A closed-loop drive as a video: one frame per plan, two runs side by side.
 TEST_F(SumoRun, VideosShowClosedLoopDrivesPlanByPlan) {
-  const scenarios::Suite suite =
-      scenarios::LoadSuite(std::string(GTRS_SOURCE_DIR) + "/scenarios/suites/default.json");
+  const scenarios::Suite suite = ShippedDefault();
   std::ostringstream out, progress;
-  RunArgs args;
-  args.progress = false;
-  args.jobs = 1;
-  args.limit = 1;
-  args.mode = "closed-loop";
-  args.planner = "pdm-closed,constant-velocity";
-  args.out_dir = Temp("cl");
+  const RunArgs args = TwoPlanners(1, "closed-loop", Temp("cl"));
   RunSuite(args, suite, Sumo(), out, progress);
   const std::string scenario = suite.scenarios[0].name;
   VideoArgs v;
