@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "bench/planners.h"
+#include "bench/results/run_scores.h"
 #include "bench/run_command.h"
 #include "core/error.h"
 #include "core/geometry.h"
@@ -20,16 +21,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::ordered_json;
-
-// "navsim-v2-epdms, navsim-v1-pdms (docs/epdms.md)" -> the versions.
-std::vector<metrics::MetricVersion> SpecVersions(const std::string& spec,
-                                                 const std::string& where) {
-  std::string names = spec.substr(0, spec.find(" ("));
-  std::string list;
-  for (char c : names)
-    if (c != ' ') list += c;
-  return metrics::ParseMetricVersions(list, where + ": metric_spec");
-}
 
 }  // namespace
 
@@ -95,7 +86,8 @@ Replay ReplayScenario(const results::RunFolder& run, const std::string& run_name
   sim::EvalOptions eval;
   eval.reactive = o.value("traffic", "reactive") == "reactive";
   eval.human_filter = o.value("human_filter", true);
-  eval.metrics = SpecVersions(m.value("metric_spec", "navsim-v2-epdms"), where);
+  eval.metrics = results::RowVersions(run);  // the versions the rows hold, in run order
+  core::Require(!eval.metrics.empty(), run_name, "holds no scored scenes to replay");
   eval.map_radius_m = o.value("map_radius_m", eval.map_radius_m);
   if (o.contains("perturbation")) {
     const auto& p = o["perturbation"];

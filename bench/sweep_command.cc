@@ -9,6 +9,7 @@
 #include <iostream>
 #include <map>
 #include <memory>
+#include <set>
 #include <sstream>
 
 #include "bench/planners.h"
@@ -78,13 +79,15 @@ ordered_json Decisions(const results::RunFolder& clean, const results::RunFolder
   if (clean.plans.empty() || run.plans.empty()) return nullptr;
   std::map<std::string, const core::Trajectory*> base;
   for (const sim::PlanRecord& p : clean.plans) base[p.token] = &p.plan;
-  std::map<std::string, bool> stage_one;
-  for (const sim::SceneRow& r : run.scenes) stage_one[r.token] = r.stage == 1;
+  std::set<std::string> stage_one;
+  for (const sim::SceneRow& r : run.scenes)
+    if (r.stage == 1) stage_one.insert(r.token);
   int scenes = 0, flips = 0;
   double mean = 0.0, endpoint = 0.0;
   for (const sim::PlanRecord& p : run.plans) {
     const auto b = base.find(p.token);
-    if (!stage_one[p.token] || b == base.end() || b->second->poses.empty() || p.plan.poses.empty())
+    if (!stage_one.count(p.token) || b == base.end() || b->second->poses.empty() ||
+        p.plan.poses.empty())
       continue;
     const std::vector<core::Pose2>& x = b->second->poses;
     const std::vector<core::Pose2>& y = p.plan.poses;
@@ -217,6 +220,7 @@ std::string RunSweep(const SweepArgs& args, const scenarios::Suite& suite,
   std::vector<std::string> x_labels;
   for (const SweepSetting& st : settings) x_labels.push_back(st.value);
   std::map<std::string, std::vector<results::ChartSeries>> charts;
+  metrics::MetricVersion compared_version = metrics::MetricVersion::kEpdms;
   std::string csv;
   std::ostringstream table;
   table << std::left << std::setw(22) << "setting" << std::setw(20) << "planner" << std::right
@@ -230,6 +234,7 @@ std::string RunSweep(const SweepArgs& args, const scenarios::Suite& suite,
       const std::string dir = folders[k * per_setting + g];
       const results::NamedRun next{dir, results::ReadRunFolder(dir)};
       const results::Comparison c = results::CompareRuns(base, next, compare);
+      compared_version = c.version;
       const metrics::MetricVersionInfo& info = metrics::VersionInfo(c.version);
       const std::string planner = next.run.manifest["planner"].value("name", "");
       const ordered_json decisions = Decisions(base.run, next.run);
@@ -292,8 +297,7 @@ std::string RunSweep(const SweepArgs& args, const scenarios::Suite& suite,
     }
     for (auto& [key, curve] : curves) charts[key].push_back(std::move(curve));
   }
-  const metrics::MetricVersionInfo& version =
-      metrics::VersionInfo(results::RowVersions(results::ReadRunFolder(folders.front())).front());
+  const metrics::MetricVersionInfo& version = metrics::VersionInfo(compared_version);
   for (int k = 0; k < version.num_columns; ++k) {
     const metrics::VersionColumn& col = version.columns[static_cast<size_t>(k)];
     if (col.role == metrics::MetricRole::kWeighted || !charts.count(col.key)) continue;

@@ -333,24 +333,21 @@ std::string ResultsStore::Record(const RunFolder& run, const std::string& source
     // Poses as raw doubles (x, y, heading per pose): exact, and compact. A
     // store held at an older schema (as migration tests hold one) has no
     // plans table.
-    const bool has_plans = schema_version() >= 3;
-    const size_t plans = has_plans ? run.plans.size() : 0;
-    Statement plan(db_,
-                   has_plans ? "INSERT INTO plans (run_id, seq, token, interval, poses) VALUES "
-                               "(?,?,?,?,?)"
-                             : "SELECT 1",
-                   path_);
-    for (size_t i = 0; i < plans; ++i) {
-      const sim::PlanRecord& p = run.plans[i];
-      std::vector<double> flat;
-      for (const core::Pose2& q : p.plan.poses) flat.insert(flat.end(), {q.x, q.y, q.heading});
-      plan.Bind(1, id);
-      plan.Bind(2, static_cast<int64_t>(i));
-      plan.Bind(3, p.token);
-      plan.Bind(4, p.plan.interval);
-      plan.BindBlob(5, flat.data(), flat.size() * sizeof(double));
-      plan.Step();
-      plan.Reset();
+    if (schema_version() >= 3) {
+      Statement plan(
+          db_, "INSERT INTO plans (run_id, seq, token, interval, poses) VALUES (?,?,?,?,?)", path_);
+      for (size_t i = 0; i < run.plans.size(); ++i) {
+        const sim::PlanRecord& p = run.plans[i];
+        std::vector<double> flat;
+        for (const core::Pose2& q : p.plan.poses) flat.insert(flat.end(), {q.x, q.y, q.heading});
+        plan.Bind(1, id);
+        plan.Bind(2, static_cast<int64_t>(i));
+        plan.Bind(3, p.token);
+        plan.Bind(4, p.plan.interval);
+        plan.BindBlob(5, flat.data(), flat.size() * sizeof(double));
+        plan.Step();
+        plan.Reset();
+      }
     }
     Exec("COMMIT");
   } catch (...) {
