@@ -59,6 +59,12 @@ const std::vector<OpDef>& Ops() {
        {{"count", 4, 0, 1000, true},
         {"opacity", 0.35, 0, 1, false},
         {"radius", 12, 0.5, 1000, false}}},
+      {"fog",
+       {{"density", 0.3, 0, 1, false}, {"scale", 96, 4, 4096, false}, {"shade", 0.8, 0, 1, false}}},
+      {"dirt",
+       {{"count", 6, 0, 1000, true},
+        {"opacity", 0.8, 0, 1, false},
+        {"radius", 18, 0.5, 1000, false}}},
   };
   return ops;
 }
@@ -467,6 +473,28 @@ void Smear(core::Image& image, const DegradeOp& op, double scale, Draw& draw) {
   }
 }
 
+// Blends an anisotropic Gaussian splat of `colour` into the image: sigma
+// sa x sb, turned by rot, cut at 3 sigma; `hardness` > 1 flattens the
+// profile's top (dirt's sharper edge), 1 is the plain Gaussian.
+void Splat(core::Image& image, double cx, double cy, double sa, double sb, double rot,
+           const double colour[3], double opacity, double hardness) {
+  const int w = image.width, h = image.height;
+  const double reach = 3 * std::max(sa, sb);
+  const int x0 = std::max(0, static_cast<int>(std::floor(cx - reach)));
+  const int x1 = std::min(w, static_cast<int>(std::ceil(cx + reach)) + 1);
+  const int y0 = std::max(0, static_cast<int>(std::floor(cy - reach)));
+  const int y1 = std::min(h, static_cast<int>(std::ceil(cy + reach)) + 1);
+  const double cr = std::cos(rot), sr = std::sin(rot);
+  for (int y = y0; y < y1; ++y)
+    for (int x = x0; x < x1; ++x) {
+      const double dx = x - cx, dy = y - cy;
+      const double a = (dx * cr + dy * sr) / sa, b = (-dx * sr + dy * cr) / sb;
+      const double alpha = opacity * std::min(1.0, hardness * std::exp(-0.5 * (a * a + b * b)));
+      uint8_t* dst = image.pixel(x, y);
+      for (int k = 0; k < 3; ++k) dst[k] = ToByte(dst[k] + alpha * (colour[k] - dst[k]));
+    }
+}
+
 void Floaters(core::Image& image, const DegradeOp& op, double scale, Draw& draw) {
   const int count = static_cast<int>(P(op, "count"));
   const double radius = P(op, "radius") * scale, opacity = P(op, "opacity");
@@ -479,25 +507,60 @@ void Floaters(core::Image& image, const DegradeOp& op, double scale, Draw& draw)
     const double rot = draw.Uniform() * kPi;
     const int sx = std::min(w - 1, static_cast<int>(draw.Uniform() * w));
     const int sy = std::min(h - 1, static_cast<int>(draw.Uniform() * h));
-    const uint8_t* colour = original.pixel(sx, sy);
-
-    // An anisotropic Gaussian splat: sigma half the radius, cut at 3 sigma.
+    const uint8_t* c = original.pixel(sx, sy);
+    const double colour[3] = {double(c[0]), double(c[1]), double(c[2])};
+    // Sigma half the radius.
     const double sa = std::max(0.25, r / 2), sb = std::max(0.25, sa * aspect);
-    const double reach = 3 * sa;
-    const int x0 = std::max(0, static_cast<int>(std::floor(cx - reach)));
-    const int x1 = std::min(w, static_cast<int>(std::ceil(cx + reach)) + 1);
-    const int y0 = std::max(0, static_cast<int>(std::floor(cy - reach)));
-    const int y1 = std::min(h, static_cast<int>(std::ceil(cy + reach)) + 1);
-    const double cr = std::cos(rot), sr = std::sin(rot);
-    for (int y = y0; y < y1; ++y)
-      for (int x = x0; x < x1; ++x) {
-        const double dx = x - cx, dy = y - cy;
-        const double a = (dx * cr + dy * sr) / sa, b = (-dx * sr + dy * cr) / sb;
-        const double alpha = opacity * std::exp(-0.5 * (a * a + b * b));
-        uint8_t* dst = image.pixel(x, y);
-        for (int k = 0; k < 3; ++k) dst[k] = ToByte(dst[k] + alpha * (colour[k] - dst[k]));
-      }
+    Splat(image, cx, cy, sa, sb, rot, colour, opacity, 1.0);
   }
+}
+
+// Dirt or mud on the lens: dark brown blobs with a flat core and a soft
+// rim, fixed on the image (they occlude what lies behind).
+void Dirt(core::Image& image, const DegradeOp& op, double scale, Draw& draw) {
+  const int count = static_cast<int>(P(op, "count"));
+  const double radius = P(op, "radius") * scale, opacity = P(op, "opacity");
+  const int w = image.width, h = image.height;
+  for (int i = 0; i < count; ++i) {
+    const double cx = draw.Uniform() * w, cy = draw.Uniform() * h;
+    const double r = radius * (0.5 + draw.Uniform());
+    const double aspect = 0.6 + 0.4 * draw.Uniform();
+    const double rot = draw.Uniform() * kPi;
+    const double tone = 0.6 + 0.4 * draw.Uniform();  // how dark
+    const double colour[3] = {70 * tone, 56 * tone, 40 * tone};
+    const double sa = std::max(0.25, r / 2), sb = std::max(0.25, sa * aspect);
+    Splat(image, cx, cy, sa, sb, rot, colour, opacity, 3.0);
+  }
+}
+
+// Fog as ImageNet-C draws it, without depth: the image blends towards a
+// light grey airlight by density x a seeded fractal thickness in [0.5, 1]
+// (three octaves of bicubic value noise, the coarsest `scale` px).
+void Fog(core::Image& image, const DegradeOp& op, double scale, Draw& draw) {
+  const double density = P(op, "density"), shade = P(op, "shade") * 255.0;
+  const double cell = std::max(1.0, P(op, "scale") * scale);
+  const int w = image.width, h = image.height;
+  cv::Mat thickness = cv::Mat::zeros(h, w, CV_32F);
+  double weight = 0.5, total = 0.0;
+  for (int octave = 0; octave < 3; ++octave, weight /= 2) {
+    const double c = std::max(1.0, cell / (1 << octave));
+    const int gw = std::max(2, static_cast<int>(std::ceil(w / c)) + 1);
+    const int gh = std::max(2, static_cast<int>(std::ceil(h / c)) + 1);
+    cv::Mat grid(gh, gw, CV_32F), up;
+    for (int y = 0; y < gh; ++y)
+      for (int x = 0; x < gw; ++x) grid.at<float>(y, x) = static_cast<float>(draw.Uniform());
+    cv::resize(grid, up, cv::Size(w, h), 0, 0, cv::INTER_CUBIC);
+    thickness += weight * up;
+    total += weight;
+  }
+  if (density == 0) return;  // the draws above keep the stream independent of density
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const double n = std::clamp(thickness.at<float>(y, x) / total, 0.0, 1.0);
+      const double t = density * (0.5 + 0.5 * n);
+      uint8_t* px = image.pixel(x, y);
+      for (int k = 0; k < 3; ++k) px[k] = ToByte(px[k] + t * (shade - px[k]));
+    }
 }
 
 }  // namespace
@@ -551,6 +614,10 @@ void ApplyDegradations(core::Image& image, const DegradeSpec& spec, uint64_t str
       Smear(image, op, scale, draw);
     else if (op.name == "floaters")
       Floaters(image, op, scale, draw);
+    else if (op.name == "fog")
+      Fog(image, op, scale, draw);
+    else if (op.name == "dirt")
+      Dirt(image, op, scale, draw);
   }
 }
 

@@ -50,6 +50,14 @@
 //   floaters  count       4        0..1000 (int)  blurry blobs
 //             radius      12       [0.5, 1000]    mean blob radius, px
 //             opacity     0.35     [0, 1]         peak blob opacity
+//   fog       density     0.3      [0, 1]         blend towards the airlight,
+//                                                 times a seeded fractal
+//                                                 thickness in [0.5, 1]
+//             scale       96       [4, 4096]      coarsest fog feature, px
+//             shade       0.8      [0, 1]         airlight grey level
+//   dirt      count       6        0..1000 (int)  dark blobs on the lens
+//             radius      18       [0.5, 1000]    mean blob radius, px
+//             opacity     0.8      [0, 1]         blob opacity (flat core)
 //
 // Randomness: op i draws from a std::mt19937_64 seeded with a splitmix64
 // mix of (spec.seed, stream, i), so the same spec, stream and image give the

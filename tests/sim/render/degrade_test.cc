@@ -150,8 +150,9 @@ TEST(DegradeSpecTest, NoneAndEmptyHaveNoOps) {
   const DegradeSpec seeded = ParseDegradeSpec("none,seed=4");
   EXPECT_TRUE(seeded.empty());
   EXPECT_EQ(seeded.seed, 4u);
-  EXPECT_EQ(DegradeOpNames(), (std::vector<std::string>{"gauss", "motion", "noise", "jpeg", "color",
-                                                        "warp", "smear", "floaters"}));
+  EXPECT_EQ(DegradeOpNames(),
+            (std::vector<std::string>{"gauss", "motion", "noise", "jpeg", "color", "warp", "smear",
+                                      "floaters", "fog", "dirt"}));
 }
 
 TEST(DegradeSpecTest, ErrorsNameTheProblem) {
@@ -239,7 +240,8 @@ TEST(DegradeApplyTest, NoneAndIdentityParamsLeaveTheImageUntouched) {
   EXPECT_EQ(Degraded("none"), original);
   EXPECT_EQ(Degraded(""), original);
   EXPECT_EQ(Degraded("gauss:sigma=0,motion:length=0,noise:sigma=0,color,warp:amp=0,"
-                     "smear:count=0,floaters:count=0,floaters:opacity=0"),
+                     "smear:count=0,floaters:count=0,floaters:opacity=0,fog:density=0,"
+                     "dirt:count=0,dirt:opacity=0"),
             original);
 }
 
@@ -252,7 +254,7 @@ TEST(DegradeApplyTest, SameSeedAndStreamGiveIdenticalBytes) {
 
 TEST(DegradeApplyTest, SeedAndStreamChangeRandomOps) {
   for (const std::string op :
-       {"noise", "warp", "smear", "floaters", "color:jitter=0.2", "synthetic"}) {
+       {"noise", "warp", "smear", "floaters", "fog", "dirt", "color:jitter=0.2", "synthetic"}) {
     EXPECT_NE(Degraded(op + ",seed=1", 3), Degraded(op + ",seed=2", 3)) << op;
     EXPECT_NE(Degraded(op + ",seed=1", 3), Degraded(op + ",seed=1", 4)) << op;
   }
@@ -369,9 +371,54 @@ TEST(DegradeApplyTest, NoiseHasTheRequestedSpread) {
   EXPECT_NEAR(std::sqrt(sq / n - mean * mean), 0.05 * 255, 0.05 * 255 * 0.05);
 }
 
+TEST(DegradeApplyTest, FogBlendsTowardsTheAirlightWithinItsDensity) {
+  // A view already of the airlight's grey stays as it is, whatever the density.
+  core::Image grey(256, 64);
+  std::fill(grey.rgb.begin(), grey.rgb.end(), 204);  // 0.8 x 255
+  EXPECT_EQ(Degraded("fog:density=1", 3, grey), grey);
+  // On black every pixel is the airlight times the local t, and t lies in
+  // density x [0.5, 1].
+  core::Image black(256, 64);
+  const double density = 0.6, shade = 0.8 * 255;
+  const core::Image fogged = Degraded("fog:density=0.6", 3, black);
+  int lo = 255, hi = 0;
+  for (uint8_t v : fogged.rgb) lo = std::min<int>(lo, v), hi = std::max<int>(hi, v);
+  EXPECT_GE(lo, std::floor(0.5 * density * shade));
+  EXPECT_LE(hi, std::ceil(density * shade));
+  EXPECT_GT(hi - lo, 10);  // the thickness varies across the view
+  // Denser fog lowers the contrast of the test image monotonically.
+  double previous = Variation(TestImage(), true);
+  for (const std::string d : {"0.2", "0.5", "0.8"}) {
+    const double v = Variation(Degraded("fog:density=" + d), true);
+    EXPECT_LT(v, previous) << d;
+    previous = v;
+  }
+}
+
+TEST(DegradeApplyTest, DirtDarkensAndOccludes) {
+  core::Image white(256, 64);
+  std::fill(white.rgb.begin(), white.rgb.end(), 255);
+  const core::Image dirty = Degraded("dirt:count=12:opacity=1", 5, white);
+  // Opaque cores: some pixels are the dirt's own colour (at most 70 of 255
+  // in red), none is brighter than before, and green never exceeds red.
+  int dark = 0;
+  for (size_t i = 0; i < dirty.rgb.size(); i += 3) {
+    dark += dirty.rgb[i] <= 71;
+    EXPECT_LE(dirty.rgb[i + 1], dirty.rgb[i]);
+  }
+  EXPECT_GT(dark, 50);
+  // Half the opacity leaves the view half visible at a blob's core: red is
+  // 255 + 0.5 x (c - 255) for the dirt's red c in [42, 70].
+  const core::Image half = Degraded("dirt:count=1:opacity=0.5", 5, white);
+  int min_red = 255;
+  for (size_t i = 0; i < half.rgb.size(); i += 3) min_red = std::min<int>(min_red, half.rgb[i]);
+  EXPECT_GE(min_red, 148);
+  EXPECT_LE(min_red, 163);
+}
+
 TEST(DegradeApplyTest, PixelParamsScaleWithWidth) {
   // The same draws at twice the resolution cover the same share of the view.
-  for (const std::string spec : {"floaters:count=8", "smear:count=3"}) {
+  for (const std::string spec : {"floaters:count=8", "smear:count=3", "dirt:count=8"}) {
     const double small = ChangedFraction(Degraded(spec, 2, TestImage(256, 64)), TestImage(256, 64));
     const double large =
         ChangedFraction(Degraded(spec, 2, TestImage(512, 128)), TestImage(512, 128));
