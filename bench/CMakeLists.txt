@@ -4,6 +4,7 @@ find_package(SQLite3 REQUIRED)
 add_library(gtrs_bench
   collect_command.cc
   compare_command.cc
+  corruptions.cc
   export_command.cc
   render_command.cc
   replay.cc

@@ -75,6 +75,8 @@ Replay ReplayScenario(const results::RunFolder& run, const std::string& run_name
   if (views.contains("degrade_stage1")) {
     out.views.stage1 = render::ParseDegradeSpec(views["degrade_stage1"].get<std::string>());
     out.views.stage2 = render::ParseDegradeSpec(views["degrade_stage2"].get<std::string>());
+    if (views.contains("corruption"))
+      out.views.corruption = render::ParseDegradeSpec(views["corruption"].get<std::string>());
   }
   out.views.back = views.value("back_view", false);
   pa.view_width = out.views.views.width;

@@ -78,6 +78,7 @@ render::SensorOptions SensorOptionsFor(const ViewArgs& args, const scenarios::Su
     o.stage1 = parse(suite.degrade_stage1, suite.file + ": views.degrade_stage1");
     o.stage2 = parse(suite.degrade_stage2, suite.file + ": views.degrade_stage2");
   }
+  if (!args.corruption.empty()) o.corruption = parse(args.corruption, "corruption");
   return o;
 }
 
@@ -407,7 +408,8 @@ std::vector<Entry> Entries(const RunArgs& args, const scenarios::Suite& suite) {
         e.planner = name;
         e.setting = static_cast<int>(si);
         e.views = SensorOptionsFor(view_args, suite);
-        e.rig_changed = !e.views.views.perturbation.identity() || !view_args.degrade.empty();
+        e.rig_changed = !e.views.views.perturbation.identity() || !view_args.degrade.empty() ||
+                        !view_args.corruption.empty();
         e.args = args.planner_args;
         e.args.checkpoint = ckpt;
         e.args.view_width = e.views.views.width;
@@ -491,6 +493,9 @@ void FinishEntry(const RunArgs& args, const Entry& e, const scenarios::Suite& su
                        {"bev",
                         {{"size_px", sensor_options.bev.size_px},
                          {"resolution_m", sensor_options.bev.resolution_m}}}};
+  // Only where set, so that manifests without one read as before.
+  if (!sensor_options.corruption.empty())
+    manifest["views"]["corruption"] = sensor_options.corruption.ToString();
   run.manifest = std::move(manifest);
   const double sim_s = totals.sim_s, planner_s = totals.planner_s, metrics_s = totals.metrics_s,
                render_s = totals.render_s, simulated_s = totals.simulated_s, wall_s = totals.wall_s;
@@ -660,6 +665,9 @@ void AddViewOptions(CLI::App& cmd, ViewArgs& v) {
       "--degrade", v.degrade,
       "Degradation spec for every scene's views, e.g. 'gauss:sigma=2,jpeg:quality=30,seed=1' "
       "(default: the suite's per-stage specs; sim/render/degrade.h)");
+  cmd.add_option("--corruption", v.corruption,
+                 "Degradation spec applied after each stage's own, with its own seed (one setting "
+                 "of a corruption benchmark: scenarios/corruptions/)");
   cmd.add_option("--view-size", v.view_size, "Stitched view size WIDTHxHEIGHT")
       ->capture_default_str();
 }

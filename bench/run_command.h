@@ -33,6 +33,7 @@ struct ViewArgs {
   double pitch_deg = 0.0, roll_deg = 0.0;
   std::string shift;                  // "DX,DY,DZ" metres in the ego frame; empty: none
   std::string degrade;                // a spec for every scene; empty: the suite's per-stage specs
+  std::string corruption;             // a spec applied after either stage's (a corruption setting)
   std::string view_size = "512x128";  // stitched views, WIDTHxHEIGHT
 };
 

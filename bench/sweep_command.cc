@@ -9,15 +9,18 @@
 #include <iostream>
 #include <map>
 #include <memory>
+#include <optional>
 #include <set>
 #include <sstream>
 
+#include "bench/corruptions.h"
 #include "bench/planners.h"
 #include "bench/results/compare.h"
 #include "bench/results/report_html.h"
 #include "bench/results/store.h"
 #include "bench/workers.h"
 #include "core/error.h"
+#include "core/json_reader.h"
 #include "scenarios/suite_io.h"
 
 namespace gtrs::bench {
@@ -113,17 +116,136 @@ ordered_json Decisions(const results::RunFolder& clean, const results::RunFolder
           {"mean_endpoint_displacement_m", endpoint / scenes}};
 }
 
+// The clean score and [family][severity] scores of one planner, from the
+// settings' order.
+CorruptionScores ScoresBySetting(const CorruptionSet& set,
+                                 const std::vector<SweepSetting>& settings,
+                                 const std::vector<double>& scores) {
+  std::map<std::string, double> by_label;
+  for (size_t k = 0; k < settings.size(); ++k) by_label[settings[k].label] = scores[k];
+  CorruptionScores out;
+  out.clean = by_label.at("clean");
+  for (const CorruptionFamily& f : set.families) {
+    std::vector<double> v;
+    for (size_t k = 0; k < f.severities.size(); ++k)
+      v.push_back(by_label.at(f.name + "_" + std::to_string(k + 1)));
+    out.families.push_back(v);
+  }
+  return out;
+}
+
+// A reference planner's scores from its corruption sweep: the same set (name,
+// version and bytes) on the same suite, one planner.
+CorruptionScores ReferenceScores(const std::string& dir, const CorruptionSet& set,
+                                 const scenarios::Suite& suite) {
+  const std::string file = (fs::path(dir) / "sweep.json").string();
+  const nlohmann::json j = core::ReadJsonFile(file, "sweep result (sweep.json)");
+  core::Require(j.contains("corruptions"), "--reference",
+                file + " is not a corruption sweep (no \"corruptions\")");
+  const nlohmann::json& c = j["corruptions"];
+  core::Require(c.value("name", "") == set.name && c.value("version", 0) == set.version &&
+                    c.value("hash", "") == set.hash,
+                "--reference",
+                file + " ran corruption set " + c.value("name", "?") + " v" +
+                    std::to_string(c.value("version", 0)) + " (" + c.value("hash", "?") +
+                    "), this sweep runs " + set.name + " v" + std::to_string(set.version) + " (" +
+                    set.hash + ")");
+  core::Require(j["suite"].value("hash", "") == suite.hash, "--reference",
+                file + " ran suite " + j["suite"].value("name", "?") + " (" +
+                    j["suite"].value("hash", "?") + "), this sweep " + suite.name + " (" +
+                    suite.hash + ")");
+  const nlohmann::json& planners = c["planners"];
+  core::Require(planners.size() == 1, "--reference",
+                file + " holds " + std::to_string(planners.size()) +
+                    " planners; a reference is one planner's sweep");
+  CorruptionScores out;
+  out.clean = planners[0]["clean"].get<double>();
+  out.families = planners[0]["scores"].get<std::vector<std::vector<double>>>();
+  return out;
+}
+
+ordered_json Optional(const std::optional<double>& v) {
+  return v ? ordered_json(*v) : ordered_json(nullptr);
+}
+
+ordered_json SummaryJson(const CorruptionSummary& s) {
+  ordered_json families = ordered_json::array();
+  for (const FamilySummary& f : s.families)
+    families.push_back({{"family", f.family},
+                        {"mean", f.mean},
+                        {"worst", f.worst},
+                        {"drop", f.drop},
+                        {"relative_drop", f.relative_drop},
+                        {"ce", Optional(f.ce)},
+                        {"relative_ce", Optional(f.relative_ce)}});
+  return {{"clean", s.clean},
+          {"mean", s.mean},
+          {"worst", s.worst},
+          {"mce", Optional(s.mce)},
+          {"relative_mce", Optional(s.relative_mce)},
+          {"families", families}};
+}
+
+std::string Cell(const std::optional<double>& v) {
+  if (!v) return "";
+  std::ostringstream os;
+  os.precision(17);
+  os << *v;
+  return os.str();
+}
+
+std::string SummaryCsv(const std::string& planner, const CorruptionSummary& s) {
+  std::ostringstream os;
+  os.precision(17);
+  for (const FamilySummary& f : s.families)
+    os << planner << ',' << f.family << ',' << f.mean << ',' << f.worst << ',' << f.drop << ','
+       << f.relative_drop << ',' << Cell(f.ce) << ',' << Cell(f.relative_ce) << '\n';
+  os << planner << ",all," << s.mean << ',' << s.worst << ',' << s.clean - s.mean << ','
+     << (s.clean > 0 ? (s.clean - s.mean) / s.clean : 0.0) << ',' << Cell(s.mce) << ','
+     << Cell(s.relative_mce) << '\n';
+  return os.str();
+}
+
+std::string SummaryTable(const std::string& planner, const CorruptionSummary& s) {
+  std::ostringstream os;
+  const auto num = [](const std::optional<double>& v) {
+    char buf[32];
+    if (!v) return std::string("-");
+    std::snprintf(buf, sizeof buf, "%.3f", *v);
+    return std::string(buf);
+  };
+  char head[160];
+  std::snprintf(head, sizeof head, "\ncorruptions, %s (clean %.4f)\n%-16s%8s%8s%8s%10s%8s%8s\n",
+                planner.c_str(), s.clean, "family", "mean", "worst", "delta", "rel.drop", "CE",
+                "rel.CE");
+  os << head;
+  const auto line = [&](const std::string& name, double mean, double worst, double drop, double rel,
+                        const std::optional<double>& ce, const std::optional<double>& rce) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "%-16s%8.4f%8.4f%+8.4f%9.1f%%%8s%8s\n", name.c_str(), mean,
+                  worst, -drop, 100.0 * rel, num(ce).c_str(), num(rce).c_str());
+    os << buf;
+  };
+  for (const FamilySummary& f : s.families)
+    line(f.family, f.mean, f.worst, f.drop, f.relative_drop, f.ce, f.relative_ce);
+  const double drop = s.clean - s.mean;
+  line("all", s.mean, s.worst, drop, s.clean > 0 ? drop / s.clean : 0.0, s.mce, s.relative_mce);
+  return os.str();
+}
+
 }  // namespace
 
 std::vector<SweepSetting> SweepSettings(const SweepArgs& args) {
   int axes = 0;
-  for (const std::string* a :
-       {&args.rotation, &args.pitch, &args.roll, &args.shift, &args.degrade, &args.view_size})
+  for (const std::string* a : {&args.rotation, &args.pitch, &args.roll, &args.shift, &args.degrade,
+                               &args.view_size, &args.degrade_suite})
     axes += !a->empty();
   core::Require(axes == 1, "sweep",
-                "give exactly one axis: --rotation, --pitch, --roll, --shift, --degrade or "
-                "--view-size (got " +
+                "give exactly one axis: --rotation, --pitch, --roll, --shift, --degrade, "
+                "--view-size or --degrade-suite (got " +
                     std::to_string(axes) + ")");
+  core::Require(args.reference.empty() || !args.degrade_suite.empty(), "--reference",
+                "compares corruption sweeps: give --degrade-suite too");
   const ViewArgs base = args.run.views;
   std::vector<SweepSetting> out;
   const auto numeric = [&](const std::string& text, const char* flag, const char* name,
@@ -179,6 +301,18 @@ std::vector<SweepSetting> SweepSettings(const SweepArgs& args) {
       out.push_back(s);
     }
   }
+  if (!args.degrade_suite.empty()) {
+    const CorruptionSet set =
+        LoadCorruptions(ResolveCorruptionFile(args.degrade_suite, args.run.suite_path));
+    out.push_back({"clean", "clean", base, true});
+    for (const CorruptionFamily& f : set.families)
+      for (size_t k = 0; k < f.severities.size(); ++k) {
+        SweepSetting s{f.name + "_" + std::to_string(k + 1), f.name + " " + std::to_string(k + 1),
+                       base, false};
+        s.views.corruption = f.severities[k];
+        out.push_back(s);
+      }
+  }
   for (size_t i = 0; i < out.size(); ++i)
     for (size_t j = 0; j < i; ++j)
       core::Require(out[i].label != out[j].label, "sweep",
@@ -200,7 +334,16 @@ std::string RunSweep(const SweepArgs& args, const scenarios::Suite& suite,
                         "(--allow-blind runs it anyway, e.g. as a flat control)");
   }
   RunArgs run = args.run;
-  const std::string axis = settings.front().label.substr(0, settings.front().label.find('_'));
+  const bool corruption = !args.degrade_suite.empty();
+  const std::string axis = corruption
+                               ? "corruption"
+                               : settings.front().label.substr(0, settings.front().label.find('_'));
+  std::optional<CorruptionSet> set;
+  std::optional<CorruptionScores> reference;
+  if (corruption) {
+    set = LoadCorruptions(ResolveCorruptionFile(args.degrade_suite, args.run.suite_path));
+    if (!args.reference.empty()) reference = ReferenceScores(args.reference, *set, suite);
+  }
   if (run.out_dir.empty())
     run.out_dir = (fs::path("results") / (suite.name + "_sweep_" + axis)).string();
   for (const SweepSetting& s : settings) run.view_settings.push_back({s.label, s.views});
@@ -226,7 +369,13 @@ std::string RunSweep(const SweepArgs& args, const scenarios::Suite& suite,
   table << std::left << std::setw(22) << "setting" << std::setw(20) << "planner" << std::right
         << std::setw(8) << "score" << std::setw(10) << "delta"
         << "  95 % CI                flips     shift\n";
+  ordered_json corruption_rows = ordered_json::array();
+  std::string corruption_csv = "planner,family,mean,worst,drop,relative_drop,ce,relative_ce\n";
+  std::ostringstream corruption_table;
+  std::vector<results::ChartSeries> corruption_curves;
   for (size_t g = 0; g < per_setting; ++g) {
+    std::vector<double> setting_scores;
+    std::string planner_name;
     const std::string base_dir = folders[clean * per_setting + g];
     const results::NamedRun base{base_dir, results::ReadRunFolder(base_dir)};
     std::map<std::string, results::ChartSeries> curves;
@@ -294,11 +443,31 @@ std::string RunSweep(const SweepArgs& args, const scenarios::Suite& suite,
               << decisions["mean_displacement_m"].get<double>() << " m";
       table << "\n";
       rows.push_back(row);
+      setting_scores.push_back(c.score.next);
+      planner_name = planner;
     }
     for (auto& [key, curve] : curves) charts[key].push_back(std::move(curve));
+    if (set) {
+      const CorruptionScores scores = ScoresBySetting(*set, settings, setting_scores);
+      const CorruptionSummary summary =
+          SummarizeCorruptions(*set, scores, reference ? &*reference : nullptr);
+      corruption_rows.push_back({{"planner", planner_name},
+                                 {"clean", scores.clean},
+                                 {"scores", scores.families},
+                                 {"summary", SummaryJson(summary)}});
+      corruption_csv += SummaryCsv(planner_name, summary);
+      corruption_table << SummaryTable(planner_name, summary);
+      for (size_t f = 0; f < set->families.size(); ++f) {
+        results::ChartSeries curve;
+        curve.name = (per_setting > 1 ? planner_name + " " : "") + set->families[f].name;
+        curve.y.push_back(scores.clean);
+        for (double v : scores.families[f]) curve.y.push_back(v);
+        corruption_curves.push_back(curve);
+      }
+    }
   }
   const metrics::MetricVersionInfo& version = metrics::VersionInfo(compared_version);
-  for (int k = 0; k < version.num_columns; ++k) {
+  for (int k = 0; k < version.num_columns && !corruption; ++k) {
     const metrics::VersionColumn& col = version.columns[static_cast<size_t>(k)];
     if (col.role == metrics::MetricRole::kWeighted || !charts.count(col.key)) continue;
     WriteFile(fs::path(run.out_dir) / ("sweep_" + std::string(col.key) + ".svg"),
@@ -313,11 +482,29 @@ std::string RunSweep(const SweepArgs& args, const scenarios::Suite& suite,
                         {"seed", args.resample.seed},
                         {"clean", settings[clean].label},
                         {"results", rows}};
+  if (set) {
+    std::vector<std::string> severities = {"clean"};
+    for (size_t k = 0; k < set->families.front().severities.size(); ++k)
+      severities.push_back(std::to_string(k + 1));
+    WriteFile(fs::path(run.out_dir) / "corruption_score.svg",
+              results::LineChartSvg("Score against corruption severity, one line per family",
+                                    severities, corruption_curves));
+    WriteFile(fs::path(run.out_dir) / "corruption.csv", corruption_csv);
+    sweep["corruptions"] = {{"name", set->name},
+                            {"version", set->version},
+                            {"hash", set->hash},
+                            {"file", set->file},
+                            {"reference", args.reference.empty() ? ordered_json(nullptr)
+                                                                 : ordered_json(args.reference)},
+                            {"planners", corruption_rows}};
+  }
   WriteFile(fs::path(run.out_dir) / "sweep.json", sweep.dump(1) + "\n");
   WriteFile(fs::path(run.out_dir) / "sweep.csv", csv);
-  out << table.str() << "sweep of " << settings.size() << " settings in " << run.out_dir
-      << " (sweep.json, sweep.csv, sweep_<metric>.svg; each setting's results folder beside "
-         "them)\n";
+  out << table.str() << corruption_table.str() << "sweep of " << settings.size() << " settings in "
+      << run.out_dir
+      << (set ? " (sweep.json, sweep.csv, corruption.csv, corruption_score.svg; "
+              : " (sweep.json, sweep.csv, sweep_<metric>.svg; ")
+      << "each setting's results folder beside them)\n";
   return run.out_dir;
 }
 
@@ -340,6 +527,11 @@ void AddSweepCommand(CLI::App& app, const sim::WorldFactory& factory) {
                   "Degradation specs: SPEC;SPEC... (sim/render/degrade.h)");
   cmd->add_option("--view-size", sw->view_size,
                   "View sizes: WxH;WxH... (the first is the reference)");
+  cmd->add_option("--degrade-suite", sw->degrade_suite,
+                  "Corruption benchmark: a set's name (scenarios/corruptions/NAME.json) or file");
+  cmd->add_option("--reference", sw->reference,
+                  "With --degrade-suite: a reference planner's corruption sweep folder, for the "
+                  "corruption error (CE) and relative CE");
   cmd->add_option("--jobs", sw->run.jobs, "Worker processes")->capture_default_str();
   cmd->add_option("--limit", sw->run.limit, "Only the first N scenarios");
   cmd->add_option("--out", sw->run.out_dir, "Sweep folder (default: results/<suite>_sweep_<axis>)");

@@ -2,7 +2,7 @@
 
 // `gtrs-bench sweep --suite FILE --planner P[,P...] [--checkpoint ...]
 //  (--rotation LIST | --pitch LIST | --roll LIST | --shift "DX,DY,DZ;..." |
-//   --degrade "SPEC;SPEC..." | --view-size "WxH;WxH...")
+//   --degrade "SPEC;SPEC..." | --view-size "WxH;WxH..." | --degrade-suite NAME)
 //  [--mode two-stage|closed-loop] [--out DIR] [--jobs N] [--limit N]
 //  [--resamples N] [--seed S] [--db FILE | --no-db]`:
 // one run per setting of one rig or view axis, all on the same warmed-up
@@ -13,6 +13,11 @@
 // compare's paired scenario-bootstrap interval. LIST is "A,B,C" or
 // "FROM:TO:STEP". The clean setting (rotation 0, no shift, the suite's own
 // degradations, or the first view size) is added when the list lacks it.
+// --degrade-suite runs every family and severity of a corruption set on top
+// of the suite's own degradations and adds DIR/corruption.csv and a
+// "corruptions" block to sweep.json: per family the mean and worst score,
+// the drop from clean and, with --reference SWEEP_DIR, the corruption
+// error against that sweep's planner.
 
 #include <iosfwd>
 #include <string>
@@ -29,7 +34,9 @@ namespace gtrs::bench {
 
 struct SweepArgs {
   RunArgs run;  // suite, planners, mode, jobs, limit, out, store; its views are the base
-  std::string rotation, pitch, roll, shift, degrade, view_size;  // exactly one is set
+  std::string rotation, pitch, roll, shift, degrade, view_size;  // exactly one axis is set,
+  std::string degrade_suite;  // ... or this: a corruption set's name or file (corruptions.h)
+  std::string reference;      // corruption sweeps: a reference planner's sweep folder (CE)
   results::ResampleOptions resample;
   bool allow_blind = false;  // sweep a planner that takes no cameras (a flat control)
 };

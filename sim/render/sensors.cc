@@ -19,6 +19,11 @@ core::CameraViews SensorRig::Render(const core::Scene& scene, bool synthetic) {
     ApplyDegradations(out.front, spec, stream);
     if (!out.back.empty()) ApplyDegradations(out.back, spec, Mix64(stream));
   }
+  if (!options_.corruption.empty()) {
+    const uint64_t stream = HashString(scene.token);
+    ApplyDegradations(out.front, options_.corruption, stream);
+    if (!out.back.empty()) ApplyDegradations(out.back, options_.corruption, Mix64(stream));
+  }
   BevOptions bev = options_.bev;
   bev.yaw_deg = options_.views.perturbation.yaw_deg;
   out.bev = RasterizeBev(scene, bev);

@@ -22,6 +22,9 @@ struct SensorOptions {
   BevOptions bev;      // its yaw follows views.perturbation.yaw_deg
   DegradeSpec stage1;  // for original scenes (stage 1, closed loop)
   DegradeSpec stage2;  // for synthetic scenes (stage-2 follow-ups)
+  // Applied after either stage's spec with its own seed: a corruption
+  // benchmark's setting on top of what the suite shows (bench/corruptions.h).
+  DegradeSpec corruption;
   bool back = true;    // render the back view too
 };
 

@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -35,12 +37,32 @@ class RotationShy : public planner::Planner {
   planner::ConstantVelocityPlanner cv_;
 };
 
+// Drives slower the darker its front view: a planner that sees dirt.
+class DarkShy : public planner::Planner {
+ public:
+  std::string name() const override { return "dark-shy"; }
+  bool needs_cameras() const override { return true; }
+  core::Trajectory Plan(const planner::PlannerInput& in) override {
+    core::Trajectory t = cv_.Plan(in);
+    double sum = 0.0;
+    for (uint8_t v : in.cameras->front.rgb) sum += v;
+    const double mean = sum / static_cast<double>(in.cameras->front.rgb.size()) / 255.0;
+    const double f = std::clamp(2.0 * mean, 0.1, 1.0);
+    for (core::Pose2& p : t.poses) p.x *= f;
+    return t;
+  }
+
+ private:
+  planner::ConstantVelocityPlanner cv_;
+};
+
 class Sweep : public testing::TempDirTest {
  protected:
   void SetUp() override {
     TempDirTest::SetUp();
     static const bool registered = [] {
       RegisterPlanner("rotation-shy", [] { return std::make_unique<RotationShy>(); });
+      RegisterPlanner("dark-shy", [] { return std::make_unique<DarkShy>(); });
       return true;
     }();
     (void)registered;
@@ -141,6 +163,75 @@ TEST_F(Sweep, EachSettingIsARunOfItsOwnAndTheCurveComparesWithTheClean) {
   EXPECT_NE(svg.find(">-20<"), std::string::npos);
   EXPECT_FALSE(Read(Temp("sweep/sweep_dac.svg")).empty());
   EXPECT_TRUE(Read(Temp("sweep/sweep_ep.svg")).empty());
+}
+
+TEST_F(Sweep, ACorruptionSetRunsEveryFamilyAndSeverityAndSummarisesThem) {
+  const std::string set = Temp("set.json");
+  std::ofstream(set) << R"({"format": "gtrs-corruptions/1", "name": "mini", "seed": 5,
+    "families": [{"name": "dirt", "severities": ["dirt:count=6:radius=60:opacity=1",
+                                                  "dirt:count=20:radius=90:opacity=1"]},
+                 {"name": "fog", "severities": ["fog:density=0.2", "fog:density=0.6"]}]})";
+  SweepArgs args;
+  args.run.progress = false;
+  args.run.planner = "dark-shy";
+  args.run.out_dir = Temp("sweep");
+  args.degrade_suite = set;
+  args.resample.resamples = 200;
+  const std::vector<SweepSetting> settings = SweepSettings(args);
+  ASSERT_EQ(settings.size(), 5u);
+  EXPECT_EQ(settings[0].label, "clean");
+  EXPECT_TRUE(settings[0].clean);
+  EXPECT_EQ(settings[2].label, "dirt_2");
+  EXPECT_EQ(settings[2].views.corruption,
+            "dirt:count=20:opacity=1:radius=90,seed=5");  // canonical, the set's seed
+  std::ostringstream out, progress;
+  RunSweep(args, testing::FakeSuite(), testing::FakeSuiteFactory(), out, progress);
+  // A setting is the run of `run --corruption SPEC`.
+  RunArgs one = args.run;
+  one.views.corruption = settings[2].views.corruption;
+  one.out_dir = Temp("alone");
+  RunSuite(one, testing::FakeSuite(), testing::FakeSuiteFactory(), out, progress);
+  for (const char* f : {"scenes.csv", "summary.json", "manifest.json"})
+    EXPECT_EQ(Read(Temp(std::string("sweep/dirt_2/") + f)), Read(Temp(std::string("alone/") + f)))
+        << f;
+  const auto sweep = nlohmann::json::parse(Read(Temp("sweep/sweep.json")));
+  EXPECT_EQ(sweep["axis"], "corruption");
+  const auto& c = sweep["corruptions"];
+  EXPECT_EQ(c["name"], "mini");
+  ASSERT_EQ(c["planners"].size(), 1u);
+  const auto& p = c["planners"][0];
+  const double clean = p["clean"].get<double>();
+  const auto scores = p["scores"].get<std::vector<std::vector<double>>>();
+  ASSERT_EQ(scores.size(), 2u);
+  EXPECT_EQ(sweep["results"][2]["score"].get<double>(), scores[0][1]);
+  EXPECT_LT(scores[0][1], clean);  // the planner sees the dirt
+  const auto& dirt = p["summary"]["families"][0];
+  EXPECT_DOUBLE_EQ(dirt["mean"].get<double>(), (scores[0][0] + scores[0][1]) / 2);
+  EXPECT_DOUBLE_EQ(dirt["worst"].get<double>(), std::min(scores[0][0], scores[0][1]));
+  EXPECT_TRUE(dirt["ce"].is_null());
+  EXPECT_NE(out.str().find("corruptions, dark-shy"), std::string::npos);
+  EXPECT_NE(Read(Temp("sweep/corruption.csv")).find("dark-shy,dirt,"), std::string::npos);
+  EXPECT_EQ(Read(Temp("sweep/corruption_score.svg")).rfind("<svg", 0), 0u);
+  // Against itself as the reference: CE 1 and relative CE 1 where it lost anything.
+  args.reference = Temp("sweep");
+  args.run.out_dir = Temp("again");
+  RunSweep(args, testing::FakeSuite(), testing::FakeSuiteFactory(), out, progress);
+  const auto again = nlohmann::json::parse(Read(Temp("again/sweep.json")));
+  const auto& d2 = again["corruptions"]["planners"][0]["summary"]["families"][0];
+  EXPECT_DOUBLE_EQ(d2["ce"].get<double>(), 1.0);
+  EXPECT_DOUBLE_EQ(d2["relative_ce"].get<double>(), 1.0);
+  // A reference of another set, or one without --degrade-suite, is refused.
+  std::ofstream(set) << R"({"format": "gtrs-corruptions/1", "name": "mini", "seed": 6,
+    "families": [{"name": "fog", "severities": ["fog:density=0.2"]}]})";
+  args.run.out_dir = Temp("other");
+  testing::ExpectInputError(
+      [&] { RunSweep(args, testing::FakeSuite(), testing::FakeSuiteFactory(), out, progress); },
+      "--reference", {"ran corruption set mini v1", "this sweep runs mini v1"});
+  SweepArgs rotation;
+  rotation.rotation = "10";
+  rotation.reference = Temp("sweep");
+  testing::ExpectInputError([&] { SweepSettings(rotation); }, "--reference",
+                            {"give --degrade-suite too"});
 }
 
 }  // namespace
