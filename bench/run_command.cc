@@ -531,11 +531,24 @@ void FinishEntry(const RunArgs& args, const Entry& e, const scenarios::Suite& su
 
 }  // namespace
 
-std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite,
+RunArgs ResolveOpenLoop(RunArgs args) {
+  if (args.mode != "open-loop") return args;
+  if (args.metric != "navsim-v2-epdms" && args.metric != "navsim-v2-epdms-one-stage")
+    throw core::InputError(
+        "--metric", "open-loop scores with navsim-v2-epdms-one-stage, not '" + args.metric + "'");
+  args.mode = "two-stage";
+  args.traffic = "log-replay";
+  args.metric = "navsim-v2-epdms-one-stage";
+  return args;
+}
+
+std::string RunSuite(const RunArgs& given, const scenarios::Suite& suite,
                      const sim::WorldFactory& factory, std::ostream& out, std::ostream& progress,
                      std::vector<std::string>* folders) {
+  const RunArgs args = ResolveOpenLoop(given);
   if (args.mode != "two-stage" && args.mode != "closed-loop")
-    throw core::InputError("--mode", "unknown mode '" + args.mode + "' (two-stage or closed-loop)");
+    throw core::InputError(
+        "--mode", "unknown mode '" + args.mode + "' (two-stage, closed-loop or open-loop)");
   if (args.traffic != "reactive" && args.traffic != "log-replay")
     throw core::InputError("--traffic",
                            "unknown traffic mode '" + args.traffic + "' (reactive or log-replay)");
@@ -562,7 +575,7 @@ std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite,
   const fs::path out_dir(args.out_dir);
   for (Entry& e : entries)
     e.dir = args.out_dir.empty()
-                ? fs::path("results") / (suite.name + "_" + e.label + "_" + args.mode)
+                ? fs::path("results") / (suite.name + "_" + e.label + "_" + given.mode)
             : several ? out_dir / e.label
                       : out_dir;
   const fs::path work =
@@ -694,8 +707,11 @@ void AddRunCommand(CLI::App& app, const sim::WorldFactory& factory) {
           },
           "PLANNER[,PLANNER...]"))
       ->capture_default_str();
-  run_cmd->add_option("--mode", run->mode, "Evaluation mode")
-      ->check(CLI::IsMember({"two-stage", "closed-loop"}))
+  run_cmd
+      ->add_option("--mode", run->mode,
+                   "Evaluation mode (open-loop: the stage-1 scenes of the expert's drive, "
+                   "scored without rollouts or stage 2)")
+      ->check(CLI::IsMember({"two-stage", "closed-loop", "open-loop"}))
       ->capture_default_str();
   run_cmd->add_option("--traffic", run->traffic, "Traffic in stage-2 rollouts (two-stage)")
       ->check(CLI::IsMember({"reactive", "log-replay"}))

@@ -63,6 +63,12 @@ struct RunArgs {
 // both). Throws core::InputError naming the flag or the suite field.
 render::SensorOptions SensorOptionsFor(const ViewArgs& args, const scenarios::Suite& suite);
 
+// --mode open-loop, what a scene-level check needs: the stage-1 scenes of
+// the expert's drive only, scored against the log without rollouts or
+// stage 2 (two-stage with log-replay traffic and navsim-v2-epdms-one-stage).
+// Other modes pass unchanged; another --metric is refused.
+RunArgs ResolveOpenLoop(RunArgs args);
+
 // Checks the arguments (throws core::InputError), runs the suite with worlds
 // from `factory` and writes the results folder; returns it.
 // `folders`, when given, receives each entry's results folder in order

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <iomanip>
 #include <iostream>
 #include <map>
@@ -235,37 +236,41 @@ std::string SummaryTable(const std::string& planner, const CorruptionSummary& s)
 
 }  // namespace
 
-std::vector<SweepSetting> SweepSettings(const SweepArgs& args) {
-  int axes = 0;
-  for (const std::string* a : {&args.rotation, &args.pitch, &args.roll, &args.shift, &args.degrade,
-                               &args.view_size, &args.degrade_suite})
-    axes += !a->empty();
-  core::Require(axes == 1, "sweep",
-                "give exactly one axis: --rotation, --pitch, --roll, --shift, --degrade, "
-                "--view-size or --degrade-suite (got " +
-                    std::to_string(axes) + ")");
-  core::Require(args.reference.empty() || !args.degrade_suite.empty(), "--reference",
-                "compares corruption sweeps: give --degrade-suite too");
-  const ViewArgs base = args.run.views;
-  std::vector<SweepSetting> out;
+namespace {
+
+// One value of one axis: its label part, the value as given, and what it
+// changes in the views.
+struct AxisValue {
+  std::string label, value;
+  bool clean = false;
+  std::function<void(ViewArgs&)> apply;
+};
+
+struct Axis {
+  std::string name;  // "rotation", ...
+  std::vector<AxisValue> values;
+};
+
+std::vector<Axis> Axes(const SweepArgs& args) {
+  std::vector<Axis> axes;
   const auto numeric = [&](const std::string& text, const char* flag, const char* name,
                            double ViewArgs::*field) {
     std::vector<double> values = NumberList(text, flag);
     if (std::find(values.begin(), values.end(), 0.0) == values.end()) values.push_back(0.0);
     std::sort(values.begin(), values.end());  // the curve's x order
-    for (double v : values) {
-      SweepSetting s{std::string(name) + "_" + Short(v), Short(v), base, v == 0.0};
-      s.views.*field = v;
-      out.push_back(s);
-    }
+    Axis axis{name, {}};
+    for (double v : values)
+      axis.values.push_back({std::string(name) + "_" + Short(v), Short(v), v == 0.0,
+                             [field, v](ViewArgs& views) { views.*field = v; }});
+    axes.push_back(axis);
   };
   if (!args.rotation.empty())
     numeric(args.rotation, "--rotation", "rotation", &ViewArgs::rotation_deg);
   if (!args.pitch.empty()) numeric(args.pitch, "--pitch", "pitch", &ViewArgs::pitch_deg);
   if (!args.roll.empty()) numeric(args.roll, "--roll", "roll", &ViewArgs::roll_deg);
   if (!args.shift.empty()) {
+    Axis axis{"shift", {}};
     bool has_clean = false;
-    std::vector<SweepSetting> given;
     for (const std::string& item : Split(args.shift, ';')) {
       const std::vector<std::string> d = Split(item, ',');
       core::Require(d.size() == 3, "--shift", "expected DX,DY,DZ;DX,DY,DZ..., got '" + item + "'");
@@ -276,40 +281,81 @@ std::vector<SweepSetting> SweepSettings(const SweepArgs& args) {
         label += "_" + Short(v);
         zero = zero && v == 0.0;
       }
-      SweepSetting s{label, item, base, zero};
-      s.views.shift = zero ? "" : item;
+      const std::string shift = zero ? "" : item;
+      axis.values.push_back({label, item, zero, [shift](ViewArgs& v) { v.shift = shift; }});
       has_clean = has_clean || zero;
-      given.push_back(s);
     }
-    if (!has_clean) out.push_back({"shift_0_0_0", "0,0,0", base, true});
-    out.insert(out.end(), given.begin(), given.end());
+    if (!has_clean)
+      axis.values.insert(axis.values.begin(),
+                         {"shift_0_0_0", "0,0,0", true, [](ViewArgs& v) { v.shift.clear(); }});
+    axes.push_back(axis);
   }
   if (!args.degrade.empty()) {
-    out.push_back({"degrade_suite", "the suite's", base, true});
+    Axis axis{"degrade", {{"degrade_suite", "the suite's", true, [](ViewArgs&) {}}}};
     const std::vector<std::string> specs = Split(args.degrade, ';');
     for (size_t i = 0; i < specs.size(); ++i) {
-      SweepSetting s{"degrade_" + std::to_string(i + 1), specs[i], base, false};
-      s.views.degrade = specs[i];
-      out.push_back(s);
+      const std::string spec = specs[i];
+      axis.values.push_back({"degrade_" + std::to_string(i + 1), spec, false,
+                             [spec](ViewArgs& v) { v.degrade = spec; }});
     }
+    axes.push_back(axis);
   }
   if (!args.view_size.empty()) {
+    Axis axis{"view", {}};
     const std::vector<std::string> sizes = Split(args.view_size, ';');
     for (size_t i = 0; i < sizes.size(); ++i) {
-      SweepSetting s{"view_" + sizes[i], sizes[i], base, i == 0};
-      s.views.view_size = sizes[i];
-      out.push_back(s);
+      const std::string size = sizes[i];
+      axis.values.push_back(
+          {"view_" + size, size, i == 0, [size](ViewArgs& v) { v.view_size = size; }});
     }
+    axes.push_back(axis);
   }
   if (!args.degrade_suite.empty()) {
     const CorruptionSet set =
         LoadCorruptions(ResolveCorruptionFile(args.degrade_suite, args.run.suite_path));
-    out.push_back({"clean", "clean", base, true});
+    Axis axis{"corruption", {{"clean", "clean", true, [](ViewArgs&) {}}}};
     for (const CorruptionFamily& f : set.families)
       for (size_t k = 0; k < f.severities.size(); ++k) {
-        SweepSetting s{f.name + "_" + std::to_string(k + 1), f.name + " " + std::to_string(k + 1),
-                       base, false};
-        s.views.corruption = f.severities[k];
+        const std::string spec = f.severities[k];
+        axis.values.push_back({f.name + "_" + std::to_string(k + 1),
+                               f.name + " " + std::to_string(k + 1), false,
+                               [spec](ViewArgs& v) { v.corruption = spec; }});
+      }
+    axes.push_back(axis);
+  }
+  return axes;
+}
+
+}  // namespace
+
+std::vector<SweepSetting> SweepSettings(const SweepArgs& args) {
+  const std::vector<Axis> axes = Axes(args);
+  core::Require(!axes.empty() && axes.size() <= 2, "sweep",
+                "give one axis (or two for a grid): --rotation, --pitch, --roll, --shift, "
+                "--degrade, --view-size or --degrade-suite (got " +
+                    std::to_string(axes.size()) + ")");
+  core::Require(axes.size() == 1 || axes[0].name != "corruption" && axes[1].name != "corruption",
+                "--degrade-suite", "is an axis of its own: it cannot form a grid");
+  core::Require(args.reference.empty() || args.degrade_suite.size(), "--reference",
+                "compares corruption sweeps: give --degrade-suite too");
+  std::vector<SweepSetting> out;
+  if (axes.size() == 1) {
+    for (const AxisValue& v : axes[0].values) {
+      SweepSetting s{v.label, v.value, args.run.views, v.clean};
+      v.apply(s.views);
+      s.x = v.value;
+      out.push_back(s);
+    }
+  } else {
+    // Grid: the first axis is each curve's x, one curve per value of the second.
+    for (const AxisValue& b : axes[1].values)
+      for (const AxisValue& a : axes[0].values) {
+        SweepSetting s{a.label + "_" + b.label, a.value + " " + b.value, args.run.views,
+                       a.clean && b.clean};
+        a.apply(s.views);
+        b.apply(s.views);
+        s.x = a.value;
+        s.series = axes[1].name + " " + b.value;
         out.push_back(s);
       }
   }
@@ -318,6 +364,12 @@ std::vector<SweepSetting> SweepSettings(const SweepArgs& args) {
       core::Require(out[i].label != out[j].label, "sweep",
                     "setting " + out[i].label + " is given twice");
   return out;
+}
+
+std::vector<std::string> SweepAxisNames(const SweepArgs& args) {
+  std::vector<std::string> names;
+  for (const Axis& a : Axes(args)) names.push_back(a.name);
+  return names;
 }
 
 std::string RunSweep(const SweepArgs& args, const scenarios::Suite& suite,
@@ -335,9 +387,9 @@ std::string RunSweep(const SweepArgs& args, const scenarios::Suite& suite,
   }
   RunArgs run = args.run;
   const bool corruption = !args.degrade_suite.empty();
-  const std::string axis = corruption
-                               ? "corruption"
-                               : settings.front().label.substr(0, settings.front().label.find('_'));
+  const std::vector<std::string> axes = SweepAxisNames(args);
+  std::string axis = axes.front();
+  if (axes.size() == 2) axis += "+" + axes.back();
   std::optional<CorruptionSet> set;
   std::optional<CorruptionScores> reference;
   if (corruption) {
@@ -345,7 +397,9 @@ std::string RunSweep(const SweepArgs& args, const scenarios::Suite& suite,
     if (!args.reference.empty()) reference = ReferenceScores(args.reference, *set, suite);
   }
   if (run.out_dir.empty())
-    run.out_dir = (fs::path("results") / (suite.name + "_sweep_" + axis)).string();
+    run.out_dir = (fs::path("results") / (suite.name + "_sweep_" + axes.front() +
+                                          (axes.size() == 2 ? "_" + axes.back() : std::string())))
+                      .string();
   for (const SweepSetting& s : settings) run.view_settings.push_back({s.label, s.views});
   std::vector<std::string> folders;
   std::ostringstream tables;
@@ -361,7 +415,9 @@ std::string RunSweep(const SweepArgs& args, const scenarios::Suite& suite,
   // Per column (the score and the multiplicative sub-metrics), one curve
   // per planner; the band is the delta's interval around the clean value.
   std::vector<std::string> x_labels;
-  for (const SweepSetting& st : settings) x_labels.push_back(st.value);
+  for (const SweepSetting& st : settings)
+    if (std::find(x_labels.begin(), x_labels.end(), st.x) == x_labels.end())
+      x_labels.push_back(st.x);
   std::map<std::string, std::vector<results::ChartSeries>> charts;
   metrics::MetricVersion compared_version = metrics::MetricVersion::kEpdms;
   std::string csv;
@@ -378,7 +434,7 @@ std::string RunSweep(const SweepArgs& args, const scenarios::Suite& suite,
     std::string planner_name;
     const std::string base_dir = folders[clean * per_setting + g];
     const results::NamedRun base{base_dir, results::ReadRunFolder(base_dir)};
-    std::map<std::string, results::ChartSeries> curves;
+    std::map<std::pair<std::string, std::string>, results::ChartSeries> curves;  // metric, series
     for (size_t k = 0; k < settings.size(); ++k) {
       const std::string dir = folders[k * per_setting + g];
       const results::NamedRun next{dir, results::ReadRunFolder(dir)};
@@ -405,11 +461,15 @@ std::string RunSweep(const SweepArgs& args, const scenarios::Suite& suite,
         if (!final_section) continue;
         values[m.key] = m.delta.next;
         deltas[m.key] = m.delta.delta;
-        results::ChartSeries& curve = curves[m.key];
-        curve.name = planner;
+        results::ChartSeries& curve = curves[{m.key, settings[k].series}];
+        curve.name = planner + (settings[k].series.empty() ? "" : ", " + settings[k].series);
         curve.y.push_back(m.delta.next);
         curve.low.push_back(m.delta.base + m.delta.ci_low);
         curve.high.push_back(m.delta.base + m.delta.ci_high);
+      }
+      if (!settings[k].series.empty()) {
+        row["x"] = settings[k].x;
+        row["series"] = settings[k].series;
       }
       row["decisions"] = decisions;
       row["metrics"] = values;
@@ -446,7 +506,7 @@ std::string RunSweep(const SweepArgs& args, const scenarios::Suite& suite,
       setting_scores.push_back(c.score.next);
       planner_name = planner;
     }
-    for (auto& [key, curve] : curves) charts[key].push_back(std::move(curve));
+    for (auto& [key, curve] : curves) charts[key.first].push_back(std::move(curve));
     if (set) {
       const CorruptionScores scores = ScoresBySetting(*set, settings, setting_scores);
       const CorruptionSummary summary =
@@ -471,11 +531,13 @@ std::string RunSweep(const SweepArgs& args, const scenarios::Suite& suite,
     const metrics::VersionColumn& col = version.columns[static_cast<size_t>(k)];
     if (col.role == metrics::MetricRole::kWeighted || !charts.count(col.key)) continue;
     WriteFile(fs::path(run.out_dir) / ("sweep_" + std::string(col.key) + ".svg"),
-              results::LineChartSvg(std::string(col.header) + " against " + axis +
+              results::LineChartSvg(std::string(col.header) + " against " + axes.front() +
+                                        (axes.size() == 2 ? ", one curve per " + axes.back() : "") +
                                         " (band: 95 % scenario-bootstrap interval)",
                                     x_labels, charts[col.key]));
   }
   ordered_json sweep = {{"axis", axis},
+                        {"axes", axes},
                         {"suite", {{"name", suite.name}, {"hash", suite.hash}}},
                         {"mode", run.mode},
                         {"resamples", args.resample.resamples},
@@ -518,7 +580,11 @@ void AddSweepCommand(CLI::App& app, const sim::WorldFactory& factory) {
       ->capture_default_str();
   cmd->add_option("--checkpoint", sw->run.planner_args.checkpoint, "gtrs-dense: checkpoint(s)")
       ->capture_default_str();
-  cmd->add_option("--mode", sw->run.mode, "two-stage or closed-loop")->capture_default_str();
+  cmd->add_option("--mode", sw->run.mode,
+                  "two-stage, closed-loop or open-loop (the stage-1 scenes of the expert's drive, "
+                  "no rollouts: fast)")
+      ->check(CLI::IsMember({"two-stage", "closed-loop", "open-loop"}))
+      ->capture_default_str();
   cmd->add_option("--rotation", sw->rotation, "Rig yaw, degrees: A,B,C or FROM:TO:STEP");
   cmd->add_option("--pitch", sw->pitch, "Rig pitch, degrees: A,B,C or FROM:TO:STEP");
   cmd->add_option("--roll", sw->roll, "Rig roll, degrees: A,B,C or FROM:TO:STEP");

@@ -47,11 +47,16 @@ struct SweepSetting {
   std::string value;  // as given, e.g. "-30"
   ViewArgs views;
   bool clean = false;
+  std::string x;       // its place on the curves' x axis (the first axis' value)
+  std::string series;  // a grid's curve, e.g. "pitch 5"; empty for one axis
 };
 
-// The settings of the one axis given; throws core::InputError naming the
-// flag for a malformed list, no axis or more than one.
+// The settings of the axis given, or of the grid of two (the second axis
+// varies slowest); throws core::InputError naming the flag for a malformed
+// list, no axis or more than two.
 std::vector<SweepSetting> SweepSettings(const SweepArgs& args);
+// The axes given, in the settings' order ("rotation", "corruption", ...).
+std::vector<std::string> SweepAxisNames(const SweepArgs& args);
 
 // Runs the sweep, writes sweep.json and sweep.csv, prints the table;
 // returns the sweep folder.

@@ -85,12 +85,78 @@ TEST_F(Sweep, SettingsOfAnAxisGetTheirCleanReference) {
   EXPECT_EQ(s[0].label, "degrade_suite");
   EXPECT_EQ(s[2].views.degrade, "jpeg:quality=20");
   a.pitch = "1,2";
-  testing::ExpectInputError([&] { SweepSettings(a); }, "sweep", {"exactly one axis", "got 2"});
+  a.roll = "3";
+  testing::ExpectInputError([&] { SweepSettings(a); }, "sweep", {"or two for a grid", "got 3"});
+  testing::ExpectInputError([&] { SweepSettings(SweepArgs{}); }, "sweep", {"got 0"});
   SweepArgs bad;
   bad.roll = "1,x";
   testing::ExpectInputError([&] { SweepSettings(bad); }, "--roll", {"not a number: 'x'"});
   bad.roll = "0:10:-1";
   testing::ExpectInputError([&] { SweepSettings(bad); }, "--roll", {"FROM:TO:STEP"});
+}
+
+TEST_F(Sweep, TwoAxesMakeAGridWithTheSecondVaryingSlowest) {
+  SweepArgs a;
+  a.rotation = "10";
+  a.pitch = "5";
+  const std::vector<SweepSetting> s = SweepSettings(a);
+  ASSERT_EQ(s.size(), 4u);
+  EXPECT_EQ(s[0].label, "rotation_0_pitch_0");
+  EXPECT_TRUE(s[0].clean);
+  EXPECT_EQ(s[1].label, "rotation_10_pitch_0");
+  EXPECT_FALSE(s[1].clean);
+  EXPECT_EQ(s[3].label, "rotation_10_pitch_5");
+  EXPECT_EQ(s[3].views.rotation_deg, 10.0);
+  EXPECT_EQ(s[3].views.pitch_deg, 5.0);
+  EXPECT_EQ(s[3].x, "10");
+  EXPECT_EQ(s[3].series, "pitch 5");
+  EXPECT_EQ(SweepAxisNames(a), (std::vector<std::string>{"rotation", "pitch"}));
+  a.pitch.clear();
+  a.degrade_suite = "standard";
+  a.run.suite_path = std::string(GTRS_SOURCE_DIR) + "/scenarios/suites/default.json";
+  testing::ExpectInputError([&] { SweepSettings(a); }, "--degrade-suite", {"cannot form a grid"});
+}
+
+TEST_F(Sweep, OpenLoopScoresTheStageOneScenesOfTheExpertsDriveOnly) {
+  SweepArgs args;
+  args.run.progress = false;
+  args.run.planner = "rotation-shy";
+  args.run.mode = "open-loop";
+  args.run.out_dir = Temp("sweep");
+  args.rotation = "20";
+  args.roll = "5";
+  args.resample.resamples = 200;
+  std::ostringstream out, progress;
+  RunSweep(args, testing::FakeSuite(), testing::FakeSuiteFactory(), out, progress);
+  RunArgs one = args.run;
+  one.views.rotation_deg = 20.0;
+  one.views.roll_deg = 5.0;
+  one.out_dir = Temp("alone");
+  RunSuite(one, testing::FakeSuite(), testing::FakeSuiteFactory(), out, progress);
+  for (const char* f : {"scenes.csv", "summary.json", "manifest.json"})
+    EXPECT_EQ(Read(Temp(std::string("sweep/rotation_20_roll_5/") + f)),
+              Read(Temp(std::string("alone/") + f)))
+        << f;
+  const auto manifest = nlohmann::json::parse(Read(Temp("alone/manifest.json")));
+  EXPECT_EQ(manifest["options"]["traffic"], "log-replay");
+  const std::string scenes = Read(Temp("alone/scenes.csv"));
+  EXPECT_EQ(scenes.find("/f0/"), std::string::npos);  // no stage-2 scenes
+  EXPECT_NE(scenes.find("navsim-v2-epdms-one-stage"), std::string::npos);
+  const auto sweep = nlohmann::json::parse(Read(Temp("sweep/sweep.json")));
+  EXPECT_EQ(sweep["mode"], "open-loop");
+  EXPECT_EQ(sweep["axes"], (nlohmann::json{"rotation", "roll"}));
+  ASSERT_EQ(sweep["results"].size(), 4u);
+  EXPECT_EQ(sweep["results"][3]["series"], "roll 5");
+  EXPECT_NE(sweep["results"][3]["delta"].get<double>(), 0.0);
+  // One curve per roll value, the rotation on x.
+  const std::string svg = Read(Temp("sweep/sweep_epdms.svg"));
+  EXPECT_NE(svg.find("roll 5"), std::string::npos);
+  EXPECT_NE(svg.find("one curve per roll"), std::string::npos);
+  RunArgs bad = one;
+  bad.metric = "navsim-v2-epdms-pre151";
+  testing::ExpectInputError(
+      [&] { RunSuite(bad, testing::FakeSuite(), testing::FakeSuiteFactory(), out, progress); },
+      "--metric", {"open-loop scores with navsim-v2-epdms-one-stage"});
 }
 
 TEST_F(Sweep, EachSettingIsARunOfItsOwnAndTheCurveComparesWithTheClean) {
