@@ -1,6 +1,7 @@
 #include "bench/compare_command.h"
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -12,6 +13,7 @@
 #include "bench/results/report_html.h"
 #include "bench/results/store.h"
 #include "core/error.h"
+#include "core/json_reader.h"
 #include "core/png.h"
 
 namespace gtrs::bench {
@@ -110,7 +112,31 @@ int RunCompare(const CompareArgs& args, std::ostream& out, const sim::WorldFacto
   return 0;
 }
 
+// A sweep folder's page, redrawn from its sweep.json and charts.
+std::string SweepReport(const ReportArgs& args) {
+  const nlohmann::json sweep =
+      core::ReadJsonFile((fs::path(args.run) / "sweep.json").string(), "sweep result");
+  std::vector<fs::path> svgs;
+  for (const auto& e : fs::directory_iterator(args.run))
+    if (e.path().extension() == ".svg") svgs.push_back(e.path());
+  std::sort(svgs.begin(), svgs.end());
+  std::vector<std::pair<std::string, std::string>> charts;
+  for (const fs::path& p : svgs) {
+    std::ifstream in(p, std::ios::binary);
+    std::ostringstream text;
+    text << in.rdbuf();
+    charts.push_back({p.stem().string(), text.str()});
+  }
+  const std::string out =
+      args.out_path.empty() ? (fs::path(args.run) / "report.html").string() : args.out_path;
+  std::ofstream f(out, std::ios::binary);
+  f << results::SweepHtml(sweep, charts);
+  core::Require(static_cast<bool>(f), out, "cannot write");
+  return out;
+}
+
 std::string RunReport(const ReportArgs& args) {
+  if (fs::is_regular_file(fs::path(args.run) / "sweep.json")) return SweepReport(args);
   const results::NamedRun run = OpenRun(args.run, args.db);
   const std::vector<metrics::MetricVersion> versions = results::RowVersions(run.run);
   core::Require(!versions.empty(), run.name, "holds no scored scenes");
@@ -188,8 +214,9 @@ void AddResultsCommands(CLI::App& app, const sim::WorldFactory& factory, int* ex
 
   auto rep = std::make_shared<ReportArgs>();
   rep->db = results::kDefaultStore;
-  CLI::App* rc = app.add_subcommand("report", "Write a run's HTML report (self-contained)");
-  rc->add_option("RUN", rep->run, "Results folder or run id")->required();
+  CLI::App* rc = app.add_subcommand(
+      "report", "Write a run's or a sweep folder's HTML report (self-contained)");
+  rc->add_option("RUN", rep->run, "Results folder, sweep folder or run id")->required();
   rc->add_option("--db", rep->db, "Results store for run ids")->capture_default_str();
   rc->add_option("--metric", rep->metric, "Metric version (default: the run's first)");
   rc->add_option("--out", rep->out_path,

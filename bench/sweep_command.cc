@@ -527,14 +527,17 @@ std::string RunSweep(const SweepArgs& args, const scenarios::Suite& suite,
     }
   }
   const metrics::MetricVersionInfo& version = metrics::VersionInfo(compared_version);
+  std::vector<std::pair<std::string, std::string>> pictures;  // for the page
   for (int k = 0; k < version.num_columns && !corruption; ++k) {
     const metrics::VersionColumn& col = version.columns[static_cast<size_t>(k)];
     if (col.role == metrics::MetricRole::kWeighted || !charts.count(col.key)) continue;
+    const std::string title = std::string(col.header) + " against " + axes.front() +
+                              (axes.size() == 2 ? ", one curve per " + axes.back() : "");
+    pictures.push_back(
+        {title, results::LineChartSvg(title + " (band: 95 % scenario-bootstrap interval)", x_labels,
+                                      charts[col.key])});
     WriteFile(fs::path(run.out_dir) / ("sweep_" + std::string(col.key) + ".svg"),
-              results::LineChartSvg(std::string(col.header) + " against " + axes.front() +
-                                        (axes.size() == 2 ? ", one curve per " + axes.back() : "") +
-                                        " (band: 95 % scenario-bootstrap interval)",
-                                    x_labels, charts[col.key]));
+              pictures.back().second);
   }
   ordered_json sweep = {{"axis", axis},
                         {"axes", axes},
@@ -548,9 +551,9 @@ std::string RunSweep(const SweepArgs& args, const scenarios::Suite& suite,
     std::vector<std::string> severities = {"clean"};
     for (size_t k = 0; k < set->families.front().severities.size(); ++k)
       severities.push_back(std::to_string(k + 1));
-    WriteFile(fs::path(run.out_dir) / "corruption_score.svg",
-              results::LineChartSvg("Score against corruption severity, one line per family",
-                                    severities, corruption_curves));
+    const std::string title = "Score against corruption severity, one line per family";
+    pictures.push_back({title, results::LineChartSvg(title, severities, corruption_curves)});
+    WriteFile(fs::path(run.out_dir) / "corruption_score.svg", pictures.back().second);
     WriteFile(fs::path(run.out_dir) / "corruption.csv", corruption_csv);
     sweep["corruptions"] = {{"name", set->name},
                             {"version", set->version},
@@ -561,11 +564,12 @@ std::string RunSweep(const SweepArgs& args, const scenarios::Suite& suite,
                             {"planners", corruption_rows}};
   }
   WriteFile(fs::path(run.out_dir) / "sweep.json", sweep.dump(1) + "\n");
+  WriteFile(fs::path(run.out_dir) / "report.html", results::SweepHtml(sweep, pictures));
   WriteFile(fs::path(run.out_dir) / "sweep.csv", csv);
   out << table.str() << corruption_table.str() << "sweep of " << settings.size() << " settings in "
       << run.out_dir
-      << (set ? " (sweep.json, sweep.csv, corruption.csv, corruption_score.svg; "
-              : " (sweep.json, sweep.csv, sweep_<metric>.svg; ")
+      << (set ? " (report.html, sweep.json, sweep.csv, corruption.csv, corruption_score.svg; "
+              : " (report.html, sweep.json, sweep.csv, sweep_<metric>.svg; ")
       << "each setting's results folder beside them)\n";
   return run.out_dir;
 }

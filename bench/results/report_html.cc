@@ -346,6 +346,70 @@ std::string RunHtml(const RunFolder& run, const RunReport& r) {
   return Page("gtrs-bench report: " + r.planner + " on " + r.suite + " (" + r.name + ")", b.str());
 }
 
+std::string SweepHtml(const nlohmann::json& sweep,
+                      const std::vector<std::pair<std::string, std::string>>& charts) {
+  std::ostringstream b;
+  const std::string axis = sweep.value("axis", "");
+  b << "<p>Suite <b>" << Esc(sweep["suite"].value("name", "")) << "</b>, mode "
+    << Esc(sweep.value("mode", "")) << ", the clean setting <b>" << Esc(sweep.value("clean", ""))
+    << "</b>; deltas against it with " << sweep.value("resamples", 0)
+    << "-draw paired scenario-bootstrap intervals (seed " << sweep.value("seed", 0) << ").</p>\n";
+  b << "<table><tr><th class=\"l\">setting</th><th class=\"l\">planner</th><th>score</th>"
+       "<th>delta</th><th>CI low</th><th>CI high</th><th>flip rate</th><th>mean shift, m</th>"
+       "</tr>\n";
+  const nlohmann::json& rows = sweep["results"];
+  for (size_t i = 0; i < rows.size(); ++i) {
+    const nlohmann::json& r = rows[i];
+    const std::string k = "results." + std::to_string(i) + ".";
+    const double delta = r.value("delta", 0.0);
+    const bool sure = r.value("ci_low", 0.0) > 0.0 || r.value("ci_high", 0.0) < 0.0;
+    b << "<tr><td class=\"l\">" << Esc(r.value("setting", "")) << "</td><td class=\"l\">"
+      << Esc(r.value("planner", "")) << "</td>" << Cell(k + "score", r.value("score", 0.0))
+      << "<td data-key=\"" << k << "delta\""
+      << (sure ? (delta < 0 ? " class=\"worse\"" : " class=\"better\"") : "") << ">"
+      << Num(delta, 4, true) << "</td>" << Cell(k + "ci_low", r.value("ci_low", 0.0), true)
+      << Cell(k + "ci_high", r.value("ci_high", 0.0), true);
+    const nlohmann::json& d = r["decisions"];
+    if (d.is_object())
+      b << Cell(k + "decisions.flip_rate", d.value("flip_rate", 0.0))
+        << Cell(k + "decisions.mean_displacement_m", d.value("mean_displacement_m", 0.0));
+    else
+      b << "<td></td><td></td>";
+    b << "</tr>\n";
+  }
+  b << "</table>\n";
+  if (sweep.contains("corruptions")) {
+    const nlohmann::json& c = sweep["corruptions"];
+    b << "<h2>Corruptions: " << Esc(c.value("name", "")) << " v" << c.value("version", 0)
+      << "</h2>\n";
+    const nlohmann::json& planners = c["planners"];
+    for (size_t p = 0; p < planners.size(); ++p) {
+      const nlohmann::json& s = planners[p]["summary"];
+      b << "<h3>" << Esc(planners[p].value("planner", "")) << " (clean " << Num(s["clean"])
+        << ")</h3>\n<table><tr><th class=\"l\">family</th><th>mean</th><th>worst</th>"
+           "<th>drop</th><th>relative drop</th><th>CE</th><th>relative CE</th></tr>\n";
+      const auto opt = [](const nlohmann::json& v) {
+        return v.is_number() ? Num(v.get<double>(), 3) : std::string("-");
+      };
+      for (const nlohmann::json& f : s["families"]) {
+        const std::string k =
+            "corruptions." + std::to_string(p) + "." + f.value("family", "") + ".";
+        b << "<tr><td class=\"l\">" << Esc(f.value("family", "")) << "</td>"
+          << Cell(k + "mean", f["mean"]) << Cell(k + "worst", f["worst"])
+          << Cell(k + "drop", f["drop"]) << Cell(k + "relative_drop", f["relative_drop"]) << "<td>"
+          << opt(f["ce"]) << "</td><td>" << opt(f["relative_ce"]) << "</td></tr>\n";
+      }
+      b << "<tr><td class=\"l\"><b>all</b></td>"
+        << Cell("corruptions." + std::to_string(p) + ".mean", s["mean"])
+        << Cell("corruptions." + std::to_string(p) + ".worst", s["worst"]) << "<td></td><td></td>"
+        << "<td>" << opt(s["mce"]) << "</td><td>" << opt(s["relative_mce"])
+        << "</td></tr>\n</table>\n";
+    }
+  }
+  for (const auto& [title, svg] : charts) b << "<h2>" << Esc(title) << "</h2>\n" << svg << "\n";
+  return Page("gtrs-bench sweep: " + axis + " on " + sweep["suite"].value("name", ""), b.str());
+}
+
 std::string LineChartSvg(const std::string& title, const std::vector<std::string>& x_labels,
                          const std::vector<ChartSeries>& series) {
   static const char* kColours[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728",

@@ -8,7 +8,9 @@
 // the page to the JSON.
 
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "bench/results/compare.h"
@@ -34,6 +36,13 @@ struct RunReport {
   ResampleOptions resample;
 };
 std::string RunHtml(const RunFolder& run, const RunReport& report);
+
+// A sweep's page (`gtrs-bench sweep` writes it as DIR/report.html;
+// `gtrs-bench report DIR` redraws it): its table from sweep.json with
+// data-keys "results.<i>.<field>" and "corruptions.<p>.<family>.<field>",
+// the charts (title, SVG) inline.
+std::string SweepHtml(const nlohmann::json& sweep,
+                      const std::vector<std::pair<std::string, std::string>>& charts);
 
 // A standalone SVG line chart: one line per series over the x positions,
 // with a shaded band where a series has low/high bounds (a sweep's curve).

@@ -104,10 +104,17 @@ torch::Tensor ScorerNetImpl::encode(const torch::Tensor& images) {
 
 torch::Tensor ScorerNetImpl::decode(const torch::Tensor& memory, const torch::Tensor& status,
                                     const torch::Tensor& candidates) {
-  // Candidate tokens (N, B, d).
-  torch::Tensor q = tokenizer->forward(candidates).permute({1, 0, 2});
-  q = candidate_attention->forward(q);
-  torch::Tensor out = decoder->forward(q, memory);  // N, B, d
+  return decode_tokens(memory, status, candidate_tokens(candidates));
+}
+
+torch::Tensor ScorerNetImpl::candidate_tokens(const torch::Tensor& candidates) {
+  torch::Tensor q = tokenizer->forward(candidates).permute({1, 0, 2});  // N, B, d
+  return candidate_attention->forward(q);
+}
+
+torch::Tensor ScorerNetImpl::decode_tokens(const torch::Tensor& memory, const torch::Tensor& status,
+                                           const torch::Tensor& tokens) {
+  torch::Tensor out = decoder->forward(tokens, memory);  // N, B, d
   out = out + status_embed->forward(status).unsqueeze(0);
   std::vector<torch::Tensor> logits;
   for (size_t m = 0; m < heads->size(); ++m) {
@@ -158,10 +165,22 @@ ScorerOutput Scorer::Score(const ScorerInput& input, int block) const {
   core::Require(block >= 0, "scorer input", "the candidate block must not be negative");
   if (!impl_->script) impl_->net->eval();
   const torch::Tensor memory = impl_->script ? torch::Tensor() : impl_->net->encode(images);
+  const bool cached =
+      !impl_->script && impl_->token_block == block && impl_->token_candidates == input.candidates;
+  if (!cached && !impl_->script) {
+    impl_->tokens.clear();
+    impl_->token_candidates = input.candidates;
+    impl_->token_block = block;
+  }
+  size_t call = 0;  // the blocks come in order
   const torch::Tensor out =
       ScoreInBlocks(n, block, [&](const torch::Tensor& index) {
+        if (!impl_->script) {
+          if (!cached)
+            impl_->tokens.push_back(impl_->net->candidate_tokens(cands.index_select(1, index)));
+          return impl_->net->decode_tokens(memory, status, impl_->tokens.at(call++));
+        }
         const torch::Tensor part = cands.index_select(1, index);
-        if (!impl_->script) return impl_->net->decode(memory, status, part);
         torch::Tensor o;
         try {
           o = impl_->script->forward({images, status, part}).toTensor().to(torch::kFloat);

@@ -22,6 +22,11 @@ struct ScorerNetImpl : torch::nn::Module {
   torch::Tensor encode(const torch::Tensor& images);
   torch::Tensor decode(const torch::Tensor& memory, const torch::Tensor& status,
                        const torch::Tensor& candidates);
+  // decode's two halves: the candidates' tokens (N, B, d), which depend on
+  // the candidates alone, then those tokens against the image tokens.
+  torch::Tensor candidate_tokens(const torch::Tensor& candidates);
+  torch::Tensor decode_tokens(const torch::Tensor& memory, const torch::Tensor& status,
+                              const torch::Tensor& tokens);
 
   ScorerConfig config;
   torch::nn::Sequential cnn{nullptr};
@@ -39,6 +44,17 @@ struct Scorer::Impl {
   ScorerConfig config;
   ScorerNet net{nullptr};
   std::shared_ptr<torch::jit::Module> script;  // set for a TorchScript scorer
+  // The last candidate set's tokens per block: a planner scores the same
+  // vocabulary in every scene, so its tokens are computed once (eval mode
+  // and the same inputs give the same values; any other set replaces them).
+  std::vector<float> token_candidates;
+  int token_block = -1;
+  std::vector<torch::Tensor> tokens;
+  void ForgetTokens() {  // the weights changed
+    token_candidates.clear();
+    token_block = -1;
+    tokens.clear();
+  }
 };
 
 // Scores n candidates in CandidateBlocks(n, block) strided blocks (block k:

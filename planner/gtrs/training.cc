@@ -149,6 +149,7 @@ StepLosses Trainer::Step(const TrainBatch& batch) {
   auto [loss, parts] = Losses(net, t, config_, impl_->scorer->config().hc_head);
   loss.backward();
   impl_->optimizer->step();
+  impl_->scorer->impl().ForgetTokens();
   ++steps_;
   return parts;
 }

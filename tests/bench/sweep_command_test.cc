@@ -7,10 +7,12 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "bench/compare_command.h"
 #include "planner/constant_velocity.h"
 #include "tests/support/fake_suite.h"
 #include "tests/support/test_support.h"
@@ -278,6 +280,21 @@ TEST_F(Sweep, ACorruptionSetRunsEveryFamilyAndSeverityAndSummarisesThem) {
   EXPECT_NE(out.str().find("corruptions, dark-shy"), std::string::npos);
   EXPECT_NE(Read(Temp("sweep/corruption.csv")).find("dark-shy,dirt,"), std::string::npos);
   EXPECT_EQ(Read(Temp("sweep/corruption_score.svg")).rfind("<svg", 0), 0u);
+  // The sweep's page holds the table's numbers under the JSON's field names.
+  const std::string page = Read(Temp("sweep/report.html"));
+  char cell[96];
+  std::snprintf(cell, sizeof cell, "data-key=\"corruptions.0.dirt.mean\">%.4f<",
+                dirt["mean"].get<double>());
+  EXPECT_NE(page.find(cell), std::string::npos) << cell;
+  std::snprintf(cell, sizeof cell, "data-key=\"results.2.score\">%.4f<", scores[0][1]);
+  EXPECT_NE(page.find(cell), std::string::npos) << cell;
+  EXPECT_NE(page.find("<svg"), std::string::npos);
+  // `gtrs-bench report DIR` redraws it from the folder.
+  ReportArgs report;
+  report.run = Temp("sweep");
+  report.out_path = Temp("redrawn.html");
+  EXPECT_EQ(RunReport(report), Temp("redrawn.html"));
+  EXPECT_NE(Read(Temp("redrawn.html")).find(cell), std::string::npos);
   // Against itself as the reference: CE 1 and relative CE 1 where it lost anything.
   args.reference = Temp("sweep");
   args.run.out_dir = Temp("again");

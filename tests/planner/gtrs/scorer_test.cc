@@ -117,6 +117,42 @@ TEST(Scorer, BlockedScoringAttendsWithinStridedBlocks) {
   EXPECT_THROW(s.Score(in, -1), core::InputError);
 }
 
+TEST(Scorer, TheCandidatesTokensAreComputedOnceAndGiveTheSameLogits) {
+  // A scorer that has seen the candidates (its tokens cached) scores a new
+  // view exactly as a fresh scorer does, blocked or not; another candidate
+  // set or block replaces the cache.
+  const ScorerInput first = Input(Small(), 23, 1);
+  ScorerInput second = Input(Small(), 23, 5);
+  second.candidates = first.candidates;
+  for (int block : {0, 8}) {
+    const Scorer warm(Small());
+    warm.Score(first, block);
+    EXPECT_EQ(warm.Score(second, block).logits, Scorer(Small()).Score(second, block).logits)
+        << block;
+    const ScorerInput other = Input(Small(), 23, 9);
+    EXPECT_EQ(warm.Score(other, block).logits, Scorer(Small()).Score(other, block).logits) << block;
+    EXPECT_EQ(warm.Score(second, 4).logits, Scorer(Small()).Score(second, 4).logits) << block;
+  }
+  // Training changes the weights: the tokens are recomputed after a step.
+  Scorer trained(Small());
+  trained.Score(second, 8);
+  TrainConfig tc;
+  tc.threads = 1;
+  Trainer trainer(trained, tc);
+  TrainBatch b;
+  b.frames = 1;
+  b.candidates = 23;
+  b.images = first.image_chw;
+  b.status.assign(first.status.begin(), first.status.end());
+  for (int k = 1; k <= 8; ++k) b.future.insert(b.future.end(), {2.0f * k, 0.0f, 0.0f});
+  b.candidate_poses = first.candidates;
+  b.labels.assign(23u * 8, 1.0f);
+  trainer.Step(b);
+  const std::string path = ::testing::TempDir() + "/scorer_trained.pt";
+  trained.Save(path);
+  EXPECT_EQ(trained.Score(second, 8).logits, Scorer::Load(path).Score(second, 8).logits);
+}
+
 TEST(Training, DropoutKeepsExactlyHalfAndGathersTheMatchingLabels) {
   const std::vector<int> idx = DropoutIndices(100, 50, 3, 0);
   ASSERT_EQ(idx.size(), 50u);
