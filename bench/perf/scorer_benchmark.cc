@@ -5,7 +5,8 @@
 //   build/bench/perf/scorer_benchmark --benchmark_repetitions=3
 //   --benchmark_report_aggregates_only=true
 //
-// Scene latency at 1024, 2048 and 8192 candidates (arguments: candidates,
+// Scene latency (the same candidates every call, as a planner's vocabulary:
+// their tokens are computed once) at 1024, 2048 and 8192 candidates (arguments: candidates,
 // threads, candidate block; block 0 is full self-attention across the set,
 // 1024 the shipped planner's strided blocks), and one training step
 // (4 frames, half of 2048 candidates kept; half of 16384 in blocks of 1024),
@@ -51,6 +52,31 @@ BENCHMARK(BM_ScoreScene)
     ->Args({8192, 2, 1024})
     ->Args({16384, 2, 1024})
     ->Args({2048, 1, 0})
+    ->Args({8192, 1, 1024})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// The same scene latency when every call brings another candidate set, so
+// that the candidates' tokens (cached across scenes for a fixed vocabulary)
+// are computed each time: the cost of a scene before that cache.
+void BM_ScoreSceneNewCandidates(benchmark::State& state) {
+  const Scorer s{ScorerConfig{}};
+  TrainConfig threads;
+  threads.threads = static_cast<int>(state.range(1));
+  Scorer for_threads{ScorerConfig{}};
+  Trainer set_threads(for_threads, threads);
+  ScorerInput in[2];
+  for (int k = 0; k < 2; ++k) {
+    in[k].image_chw = Random(3 * 512 * 128, 1, 1.0f);
+    in[k].candidates = Random(static_cast<size_t>(state.range(0)) * 120, 2 + k, 10.0f);
+  }
+  const int block = static_cast<int>(state.range(2));
+  int k = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(s.Score(in[k ^= 1], block).logits.data());
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_ScoreSceneNewCandidates)
+    ->Args({8192, 2, 1024})
     ->Args({8192, 1, 1024})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();

@@ -35,6 +35,7 @@ GtrsDensePlanner::GtrsDensePlanner(const GtrsDenseOptions& o) {
                                          std::vector<float>(v.poses.begin(), v.poses.end()),
                                          {},
                                          block});
+  state_->checkpoint.scorer.PrepareCandidates(state_->vocabulary, block);
 }
 
 int GtrsDensePlanner::candidate_block() const { return state_->block; }

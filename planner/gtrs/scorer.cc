@@ -165,21 +165,12 @@ ScorerOutput Scorer::Score(const ScorerInput& input, int block) const {
   core::Require(block >= 0, "scorer input", "the candidate block must not be negative");
   if (!impl_->script) impl_->net->eval();
   const torch::Tensor memory = impl_->script ? torch::Tensor() : impl_->net->encode(images);
-  const bool cached =
-      !impl_->script && impl_->token_block == block && impl_->token_candidates == input.candidates;
-  if (!cached && !impl_->script) {
-    impl_->tokens.clear();
-    impl_->token_candidates = input.candidates;
-    impl_->token_block = block;
-  }
+  if (!impl_->script) PrepareCandidates(input.candidates, block);
   size_t call = 0;  // the blocks come in order
   const torch::Tensor out =
       ScoreInBlocks(n, block, [&](const torch::Tensor& index) {
-        if (!impl_->script) {
-          if (!cached)
-            impl_->tokens.push_back(impl_->net->candidate_tokens(cands.index_select(1, index)));
+        if (!impl_->script)
           return impl_->net->decode_tokens(memory, status, impl_->tokens.at(call++));
-        }
         const torch::Tensor part = cands.index_select(1, index);
         torch::Tensor o;
         try {
@@ -198,6 +189,25 @@ ScorerOutput Scorer::Score(const ScorerInput& input, int block) const {
   o.candidates = static_cast<int>(n);
   o.logits.assign(out.data_ptr<float>(), out.data_ptr<float>() + out.numel());
   return o;
+}
+
+void Scorer::PrepareCandidates(const std::vector<float>& candidates, int block) const {
+  if (impl_->script || (impl_->token_block == block && impl_->token_candidates == candidates))
+    return;
+  core::Require(!candidates.empty() && candidates.size() % kPoseValues == 0 && block >= 0,
+                "scorer input", "candidates must be N x 40 x 3 values and the block >= 0");
+  const int64_t n = static_cast<int64_t>(candidates.size() / kPoseValues);
+  torch::NoGradGuard no_grad;
+  impl_->net->eval();
+  impl_->tokens.clear();
+  const torch::Tensor cands =
+      torch::from_blob(const_cast<float*>(candidates.data()), {1, n, kPoseValues});
+  ScoreInBlocks(n, block, [&](const torch::Tensor& index) {
+    impl_->tokens.push_back(impl_->net->candidate_tokens(cands.index_select(1, index)));
+    return torch::zeros({1, index.size(0), 9});
+  });
+  impl_->token_candidates = candidates;
+  impl_->token_block = block;
 }
 
 torch::Tensor ScoreInBlocks(int64_t n, int block,

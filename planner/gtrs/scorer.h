@@ -98,6 +98,11 @@ class Scorer {
   // `block` kept candidates sees sets of the size it learned on. 0 scores
   // the whole set at once.
   ScorerOutput Score(const ScorerInput& input, int block = 0) const;
+  // Computes the tokens of a candidate set now (they depend on the
+  // candidates alone and are kept for the next Score with the same set and
+  // block): a planner does this before the harness forks per scene, so no
+  // scene's process pays for them. No effect on a TorchScript scorer.
+  void PrepareCandidates(const std::vector<float>& candidates, int block) const;
 
   // Weights and config in one libtorch archive; Load rebuilds the scorer
   // from the stored config and refuses (core::InputError naming the file)
