@@ -30,6 +30,32 @@ double Aabb::DistanceTo(Vec2 p) const {
 
 Polygon::Polygon(std::vector<Vec2> points) : ring(std::move(points)) {
   for (const Vec2& p : ring) box.Extend(p);
+  const size_t n = ring.size();
+  if (n < kSlabMinVertices || !(box.max_y > box.min_y)) return;
+  // About two edges per slab on a boundary that crosses each height twice.
+  auto s = std::make_shared<EdgeSlabs>();
+  s->count = static_cast<int>(std::min<size_t>(n, 4096));
+  s->y0 = box.min_y;
+  s->inv_height = s->count / (box.max_y - box.min_y);
+  // The slab of a height; monotone in y, so an edge spanning p.y is filed
+  // under p.y's slab whatever the rounding.
+  const auto slab = [&](double y) {
+    return std::clamp(static_cast<int>(std::floor((y - s->y0) * s->inv_height)), 0, s->count - 1);
+  };
+  std::vector<uint32_t> counts(static_cast<size_t>(s->count) + 1, 0);
+  for (size_t i = 0, j = n - 1; i < n; j = i++) {
+    const int lo = slab(std::min(ring[i].y, ring[j].y)), hi = slab(std::max(ring[i].y, ring[j].y));
+    for (int k = lo; k <= hi; ++k) ++counts[static_cast<size_t>(k) + 1];
+  }
+  for (size_t k = 1; k < counts.size(); ++k) counts[k] += counts[k - 1];
+  s->start = counts;
+  s->edges.resize(counts.back());
+  for (size_t i = 0, j = n - 1; i < n; j = i++) {
+    const int lo = slab(std::min(ring[i].y, ring[j].y)), hi = slab(std::max(ring[i].y, ring[j].y));
+    for (int k = lo; k <= hi; ++k)
+      s->edges[counts[static_cast<size_t>(k)]++] = static_cast<uint32_t>(i);
+  }
+  slabs = std::move(s);
 }
 
 Quad BoxCorners(Vec2 c, double heading, double half_length, double half_width) {
@@ -91,20 +117,42 @@ double SegmentDistanceSq(Vec2 a, Vec2 b, Vec2 p, double* t_out) {
 
 }  // namespace
 
+namespace {
+
+// One edge's part of the strict point-in-polygon test: false when p lies on
+// it (the answer is then "outside"), else toggles `inside` when the edge
+// crosses p's height to the right of p (crossing number, half-open in y).
+inline bool EdgeTest(Vec2 a, Vec2 b, Vec2 p, bool& inside) {
+  // Only edges spanning p's height matter, for the boundary and crossings.
+  if ((a.y < p.y && b.y < p.y) || (a.y > p.y && b.y > p.y)) return true;
+  const double cross = (b.x - a.x) * (p.y - a.y) - (p.x - a.x) * (b.y - a.y);
+  if (cross == 0.0 && std::min(a.x, b.x) <= p.x && p.x <= std::max(a.x, b.x)) return false;
+  // p is left of an upward edge iff cross > 0.
+  if ((b.y > p.y) != (a.y > p.y) && ((cross > 0.0) == (b.y > a.y))) inside = !inside;
+  return true;
+}
+
+}  // namespace
+
 bool PolygonContainsStrict(const Polygon& poly, Vec2 p) {
   if (!poly.box.Contains(p)) return false;
   const size_t n = poly.ring.size();
   const Vec2* r = poly.ring.data();
   bool inside = false;
-  for (size_t i = 0, j = n - 1; i < n; j = i++) {
-    const Vec2 a = r[j], b = r[i];
-    // Only edges spanning p's height matter, for the boundary and crossings.
-    if ((a.y < p.y && b.y < p.y) || (a.y > p.y && b.y > p.y)) continue;
-    const double cross = (b.x - a.x) * (p.y - a.y) - (p.x - a.x) * (b.y - a.y);
-    if (cross == 0.0 && std::min(a.x, b.x) <= p.x && p.x <= std::max(a.x, b.x)) return false;
-    // Crossing number, half-open in y; p is left of an upward edge iff cross > 0.
-    if ((b.y > p.y) != (a.y > p.y) && ((cross > 0.0) == (b.y > a.y))) inside = !inside;
+  if (const Polygon::EdgeSlabs* s = poly.slabs.get()) {
+    // Every edge spanning p.y is filed under p.y's slab; the others are
+    // skipped by the full loop too, and parity does not depend on order.
+    const int k =
+        std::clamp(static_cast<int>(std::floor((p.y - s->y0) * s->inv_height)), 0, s->count - 1);
+    for (uint32_t e = s->start[static_cast<size_t>(k)]; e < s->start[static_cast<size_t>(k) + 1];
+         ++e) {
+      const uint32_t i = s->edges[e];
+      if (!EdgeTest(r[i == 0 ? n - 1 : i - 1], r[i], p, inside)) return false;
+    }
+    return inside;
   }
+  for (size_t i = 0, j = n - 1; i < n; j = i++)
+    if (!EdgeTest(r[j], r[i], p, inside)) return false;
   return inside;
 }
 

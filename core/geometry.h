@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <vector>
 
 namespace gtrs::core {
@@ -81,6 +82,18 @@ struct Aabb {
 struct Polygon {
   std::vector<Vec2> ring;
   Aabb box;
+  // Rings of many vertices (nuPlan's lanes have hundreds) get an index of
+  // their edges by horizontal slabs of the box, so that a point test looks
+  // only at the edges spanning the point's height. Built by the
+  // constructor; copies share it. Set ring through the constructor only.
+  struct EdgeSlabs {
+    double y0 = 0.0, inv_height = 0.0;
+    int count = 0;
+    std::vector<uint32_t> start;  // count + 1 offsets into edges
+    std::vector<uint32_t> edges;  // edge i runs from ring[i - 1] (ring[n - 1] for 0) to ring[i]
+  };
+  std::shared_ptr<const EdgeSlabs> slabs;
+  static constexpr size_t kSlabMinVertices = 24;
 
   Polygon() = default;
   explicit Polygon(std::vector<Vec2> points);

@@ -14,6 +14,7 @@
 
 #include "core/scene_io.h"
 #include "metrics/epdms.h"
+#include "tests/support/dense_map.h"
 
 namespace {
 
@@ -42,6 +43,31 @@ void BM_ScoreScene(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * scene.candidates.size());
   state.counters["candidates"] = scene.candidates.size();
 }
+// The example with its map drawn as densely as nuPlan's (200 vertices per
+// polygon, tests/support/dense_map.h); `slabs` 0 removes every polygon's
+// edge index: the plain loop over all edges, as before the index.
+void BM_ScoreDenseScene(benchmark::State& state) {
+  metrics::ScoreOptions options;
+  options.threads = static_cast<int>(state.range(0));
+  const core::Scene scene = testing::DenseMap(Scene(), 200, state.range(1) != 0);
+  size_t vertices = 0;
+  for (const auto& l : scene.map.lanes) vertices += l.polygon.ring.size();
+  for (auto _ : state) {
+    metrics::SceneScores s = metrics::ScoreScene(scene, options, nullptr);
+    benchmark::DoNotOptimize(s.candidates.data());
+  }
+  state.SetItemsProcessed(state.iterations() * scene.candidates.size());
+  state.counters["lane_vertices"] =
+      static_cast<double>(vertices) / static_cast<double>(scene.map.lanes.size());
+}
+BENCHMARK(BM_ScoreDenseScene)
+    ->ArgNames({"threads", "slabs"})
+    ->Args({1, 1})
+    ->Args({1, 0})
+    ->Args({2, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
 BENCHMARK(BM_ScoreScene)
     ->ArgNames({"threads", "ec"})
     ->Args({1, 0})

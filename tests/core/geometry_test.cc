@@ -152,6 +152,41 @@ TEST(BoxCornersTest, OrderIsFrontLeftRearLeftRearRightFrontRight) {
 
 // --- Point in polygon -----------------------------------------------------------------
 
+TEST(PolygonContainsStrictTest, TheEdgeSlabsOfADenseRingGiveTheFullLoopsAnswers) {
+  // A wavy ring of 300 vertices (a densely drawn curved lane, both
+  // orientations, with horizontal runs and repeated heights), probed at
+  // random points, at every vertex, at edge midpoints and on the slabs'
+  // own boundaries: the slab index answers as the loop over all edges.
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<Vec2> ring;
+  for (int i = 0; i < 150; ++i) ring.push_back({i * 0.4, 3.0 + std::round(2 * std::sin(i * 0.1))});
+  for (int i = 149; i >= 0; --i) ring.push_back({i * 0.4, -1.0 + 0.5 * std::sin(i * 0.23)});
+  for (const std::vector<Vec2>& r : {ring, std::vector<Vec2>(ring.rbegin(), ring.rend())}) {
+    const Polygon dense(r);
+    ASSERT_NE(dense.slabs, nullptr);
+    Polygon plain = dense;
+    plain.slabs.reset();
+    std::vector<Vec2> probes;
+    for (int k = 0; k < 20000; ++k) probes.push_back({-1 + 62 * u(rng), -3 + 9 * u(rng)});
+    for (size_t i = 0; i < r.size(); ++i) {
+      probes.push_back(r[i]);
+      probes.push_back(0.5 * (r[i] + r[(i + 1) % r.size()]));
+    }
+    const Polygon::EdgeSlabs& s = *dense.slabs;
+    for (int k = 0; k <= s.count; ++k) probes.push_back({10.3, s.y0 + k / s.inv_height});
+    int inside = 0;
+    for (const Vec2& p : probes) {
+      ASSERT_EQ(PolygonContainsStrict(dense, p), PolygonContainsStrict(plain, p))
+          << p.x << ", " << p.y;
+      inside += PolygonContainsStrict(dense, p);
+    }
+    EXPECT_GT(inside, 1000);
+  }
+  // Small rings keep the plain loop.
+  EXPECT_EQ(Polygon({{0, 0}, {1, 0}, {1, 1}}).slabs, nullptr);
+}
+
 TEST(PolygonContainsStrictTest, InsideEdgeVertexOutside) {
   for (const Polygon& sq : {Rect(0, 0, 4, 4), Reversed(Rect(0, 0, 4, 4))}) {
     EXPECT_TRUE(PolygonContainsStrict(sq, {2, 2}));

@@ -7,6 +7,7 @@
 #include "core/scene_io.h"
 #include "metrics/comfort.h"
 #include "metrics/epdms.h"
+#include "tests/support/dense_map.h"
 #include "tests/support/test_support.h"
 
 namespace gtrs::metrics {
@@ -124,6 +125,29 @@ TEST(TrackedComfortV1, SmoothDriveIsComfortableHardBrakingIsNot) {
   EXPECT_EQ(TrackedComfortV1(s, EpdmsConfig{}), 1.0);
   for (int i = 0; i < kNumStates; ++i) s.ax[i] = -6.0;  // beyond -4.05 m/s^2
   EXPECT_EQ(TrackedComfortV1(s, EpdmsConfig{}), 0.0);
+}
+
+TEST(MetricVersion, PolygonEdgeIndexChangesNoScore) {
+  // The example's map drawn with 200 vertices per polygon, scored with the
+  // polygons' edge slabs and with the plain loop over all edges: every
+  // candidate's every sub-score is the same.
+  const core::Scene scene =
+      core::ReadScene(std::string(GTRS_SOURCE_DIR) + "/data/examples/grid_city/scene.json");
+  ScoreOptions options;
+  options.threads = 2;
+  const SceneScores slabs = ScoreScene(testing::DenseMap(scene, 200, true), options);
+  const SceneScores plain = ScoreScene(testing::DenseMap(scene, 200, false), options);
+  ASSERT_EQ(slabs.candidates.size(), plain.candidates.size());
+  int failing = 0;
+  for (size_t i = 0; i < slabs.candidates.size(); ++i) {
+    const MetricScores& a = slabs.candidates[i];
+    const MetricScores& b = plain.candidates[i];
+    ASSERT_TRUE(a.nc == b.nc && a.dac == b.dac && a.ddc == b.ddc && a.tlc == b.tlc &&
+                a.ep == b.ep && a.ttc == b.ttc && a.lk == b.lk && a.epdms == b.epdms)
+        << "candidate " << i;
+    failing += a.dac == 0.0;
+  }
+  EXPECT_GT(failing, 100);  // the drivable area is exercised, not trivially passed
 }
 
 }  // namespace
