@@ -11,6 +11,7 @@
 #include <ostream>
 #include <sstream>
 
+#include "bench/command_list.h"
 #include "bench/revision.h"
 #include "bench/workers.h"
 #include "core/error.h"
@@ -289,8 +290,7 @@ CollectStats RunCollect(const CollectArgs& args, const scenarios::Suite& suite,
 
 void AddCollectCommand(CLI::App& app, const sim::WorldFactory& factory) {
   auto col = std::make_shared<CollectArgs>();
-  CLI::App* collect_cmd =
-      app.add_subcommand("collect", "Collect a GTRS training dataset: views, status, labels");
+  CLI::App* collect_cmd = app.add_subcommand("collect", Describe("collect"));
   collect_cmd->add_option("--suite", col->suite_path, "Suite file (gtrs-suite/1 JSON)")->required();
   collect_cmd
       ->add_option("--metric", col->metric,

@@ -9,7 +9,7 @@
 #include <map>
 #include <memory>
 
-#include "bench/replay.h"
+#include "bench/command_list.h"
 #include "bench/results/report_html.h"
 #include "bench/results/store.h"
 #include "core/error.h"
@@ -29,39 +29,7 @@ results::NamedRun OpenRun(const std::string& what, const std::string& db) {
   return {id, store.Load(id)};
 }
 
-namespace {
-
-// The top flipped scenes: each one's scenario replayed in both runs, the
-// scene as BASE's replay has it, BASE's plan in magenta and NEW's in orange.
-std::vector<results::ScenePicture> FlipPictures(const results::Comparison& c,
-                                                const results::NamedRun& base,
-                                                const results::NamedRun& next, int count,
-                                                const sim::WorldFactory& factory) {
-  std::vector<results::ScenePicture> out;
-  std::map<std::string, std::pair<Replay, Replay>> replays;
-  for (size_t i = 0; i < c.flips.size() && static_cast<int>(out.size()) < count; ++i) {
-    const results::SceneFlip& f = c.flips[i];
-    auto it = replays.find(f.scenario);
-    if (it == replays.end()) {
-      std::cerr << "gtrs-bench: compare: replaying " << f.scenario << " for its pictures\n";
-      it = replays
-               .emplace(f.scenario,
-                        std::make_pair(ReplayScenario(base.run, base.name, f.scenario, factory),
-                                       ReplayScenario(next.run, next.name, f.scenario, factory)))
-               .first;
-    }
-    const ReplayedScene& b = it->second.first.Scene(f.token);
-    const ReplayedScene& n = it->second.second.Scene(f.token);
-    const ScenePictures p =
-        DrawScene(b.scene, {{b.plan, 230, 60, 230}, {n.plan, 255, 150, 0}}, it->second.first.views);
-    out.push_back({f.token, core::EncodePng(p.views), core::EncodePng(p.bev)});
-  }
-  return out;
-}
-
-}  // namespace
-
-int RunCompare(const CompareArgs& args, std::ostream& out, const sim::WorldFactory& factory) {
+int RunCompare(const CompareArgs& args, std::ostream& out, const FlipPictureMaker& draw) {
   core::Require(args.format == "text" || args.format == "json" || args.format == "markdown",
                 "--format", "expected text, json or markdown, got '" + args.format + "'");
   core::Require(args.top >= 0, "--top", "must not be negative");
@@ -95,7 +63,7 @@ int RunCompare(const CompareArgs& args, std::ostream& out, const sim::WorldFacto
     std::ofstream f(page, std::ios::binary);
     std::vector<results::ScenePicture> pictures;
     try {
-      pictures = FlipPictures(c, base, next, args.pictures, factory);
+      if (draw && args.pictures > 0) pictures = draw(c, base, next, args.pictures);
     } catch (const core::InputError& e) {
       // The page is worth having without them.
       std::cerr << "gtrs-bench: compare: no pictures of the flipped scenes: " << e.what() << "\n";
@@ -186,11 +154,10 @@ void PrintRuns(const std::vector<results::StoredRun>& runs, std::ostream& out) {
 
 }  // namespace
 
-void AddResultsCommands(CLI::App& app, const sim::WorldFactory& factory, int* exit_status) {
+void AddResultsCommands(CLI::App& app, const FlipPictureMaker& draw, int* exit_status) {
   auto cmp = std::make_shared<CompareArgs>();
   cmp->db = results::kDefaultStore;
-  CLI::App* c = app.add_subcommand(
-      "compare", "Compare two runs: score delta with a scenario-bootstrap CI, flips, per tag");
+  CLI::App* c = app.add_subcommand("compare", Describe("compare"));
   c->add_option("BASE", cmp->base, "Results folder or run id of the baseline")->required();
   c->add_option("NEW", cmp->next, "Results folder or run id to compare with it")->required();
   c->add_option("--db", cmp->db, "Results store for run ids")->capture_default_str();
@@ -210,12 +177,11 @@ void AddResultsCommands(CLI::App& app, const sim::WorldFactory& factory, int* ex
   c->add_option("--pictures", cmp->pictures,
                 "With --html: draw the top N flipped scenes (replays their scenarios in both runs)")
       ->capture_default_str();
-  c->callback([cmp, exit_status, factory] { *exit_status = RunCompare(*cmp, std::cout, factory); });
+  c->callback([cmp, exit_status, draw] { *exit_status = RunCompare(*cmp, std::cout, draw); });
 
   auto rep = std::make_shared<ReportArgs>();
   rep->db = results::kDefaultStore;
-  CLI::App* rc = app.add_subcommand(
-      "report", "Write a run's or a sweep folder's HTML report (self-contained)");
+  CLI::App* rc = app.add_subcommand("report", Describe("report"));
   rc->add_option("RUN", rep->run, "Results folder, sweep folder or run id")->required();
   rc->add_option("--db", rep->db, "Results store for run ids")->capture_default_str();
   rc->add_option("--metric", rep->metric, "Metric version (default: the run's first)");
@@ -230,7 +196,7 @@ void AddResultsCommands(CLI::App& app, const sim::WorldFactory& factory, int* ex
     results::RunFilter filter;
   };
   auto runs = std::make_shared<RunsArgs>();
-  CLI::App* r = app.add_subcommand("runs", "List the runs in the results store, newest first");
+  CLI::App* r = app.add_subcommand("runs", Describe("runs"));
   r->add_option("--db", runs->db, "Results store")->capture_default_str();
   r->add_option("--suite", runs->filter.suite, "Only runs of this suite");
   r->add_option("--planner", runs->filter.planner, "Only runs of this planner");
@@ -246,7 +212,7 @@ void AddResultsCommands(CLI::App& app, const sim::WorldFactory& factory, int* ex
     std::vector<std::string> dirs;
   };
   auto imp = std::make_shared<ImportArgs>();
-  CLI::App* i = app.add_subcommand("import", "Record existing results folders in the store");
+  CLI::App* i = app.add_subcommand("import", Describe("import"));
   i->add_option("DIR", imp->dirs, "Results folders")->required();
   i->add_option("--db", imp->db, "Results store")->capture_default_str();
   i->callback([imp] {

@@ -10,13 +10,14 @@
 // BASE and NEW are each a results folder or a run id (or a unique prefix
 // of one) in the store.
 
+#include <functional>
 #include <iosfwd>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "bench/results/compare.h"
-#include "sim/evaluation.h"
+#include "bench/results/report_html.h"
 
 namespace CLI {
 class App;
@@ -52,11 +53,17 @@ std::string RunReport(const ReportArgs& args);
 // A results folder, or a run of the store at `db` by id or prefix.
 results::NamedRun OpenRun(const std::string& what, const std::string& db);
 
+// Draws the top `count` flipped scenes of a comparison for its HTML page
+// (bench/compare_pictures.h replays them); empty: a page without pictures.
+using FlipPictureMaker = std::function<std::vector<results::ScenePicture>(
+    const results::Comparison&, const results::NamedRun& base, const results::NamedRun& next,
+    int count)>;
+
 // Writes the comparison; returns the exit status (1: --fail-if-worse
-// tripped). The pictures of the HTML page replay scenarios with `factory`.
-int RunCompare(const CompareArgs& args, std::ostream& out, const sim::WorldFactory& factory);
+// tripped).
+int RunCompare(const CompareArgs& args, std::ostream& out, const FlipPictureMaker& draw);
 
 // Adds compare, report, runs and import; `exit_status` receives compare's status.
-void AddResultsCommands(CLI::App& app, const sim::WorldFactory& factory, int* exit_status);
+void AddResultsCommands(CLI::App& app, const FlipPictureMaker& draw, int* exit_status);
 
 }  // namespace gtrs::bench

@@ -7,6 +7,7 @@
 #include <memory>
 #include <ostream>
 
+#include "bench/command_list.h"
 #include "bench/workers.h"
 #include "core/error.h"
 #include "core/scene_io.h"
@@ -63,8 +64,7 @@ int RunExport(const ExportArgs& args, const scenarios::Suite& suite,
 
 void AddExportCommand(CLI::App& app, const sim::WorldFactory& factory) {
   auto exp = std::make_shared<ExportArgs>();
-  CLI::App* export_cmd =
-      app.add_subcommand("export-scenes", "Write a suite's stage-1 scenes as epdms-scene/1 files");
+  CLI::App* export_cmd = app.add_subcommand("export-scenes", Describe("export-scenes"));
   export_cmd->add_option("--suite", exp->suite_path, "Suite file (gtrs-suite/1 JSON)")->required();
   export_cmd->add_option("--out", exp->out_dir, "Output folder")->required();
   export_cmd->add_option("--jobs", exp->jobs, "Worker processes")->capture_default_str();

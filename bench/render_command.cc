@@ -7,6 +7,7 @@
 #include <memory>
 #include <ostream>
 
+#include "bench/command_list.h"
 #include "bench/run_command.h"
 #include "core/error.h"
 #include "core/png.h"
@@ -126,8 +127,7 @@ void RunRender(const RenderArgs& args, const sim::WorldFactory& factory, std::os
 
 void AddRenderCommand(CLI::App& app, const sim::WorldFactory& factory) {
   auto ren = std::make_shared<RenderArgs>();
-  CLI::App* render_cmd =
-      app.add_subcommand("render", "Draw what a sensor-based planner sees of one scene (PNG)");
+  CLI::App* render_cmd = app.add_subcommand("render", Describe("render"));
   render_cmd->add_option("--suite", ren->suite_path, "Suite file (gtrs-suite/1 JSON)");
   render_cmd->add_option("--scene", ren->token,
                          "Scene token: SCENARIO/a, SCENARIO/b, SCENARIO/f<i>/now|prev");

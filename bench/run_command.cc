@@ -15,6 +15,7 @@
 #include <sstream>
 #include <tuple>
 
+#include "bench/command_list.h"
 #include "bench/results/run_folder.h"
 #include "bench/results/store.h"
 #include "bench/revision.h"
@@ -687,8 +688,7 @@ void AddViewOptions(CLI::App& cmd, ViewArgs& v) {
 
 void AddRunCommand(CLI::App& app, const sim::WorldFactory& factory) {
   auto run = std::make_shared<RunArgs>();
-  CLI::App* run_cmd =
-      app.add_subcommand("run", "Run a planner on a scenario suite with SUMO traffic");
+  CLI::App* run_cmd = app.add_subcommand("run", Describe("run"));
   run_cmd->add_option("--suite", run->suite_path, "Suite file (gtrs-suite/1 JSON)")->required();
   std::string known;
   for (const std::string& n : PlannerNames()) known += (known.empty() ? "" : ", ") + n;

@@ -9,6 +9,7 @@
 #include <ostream>
 #include <sstream>
 
+#include "bench/command_list.h"
 #include "core/error.h"
 #include "core/scene_io.h"
 
@@ -141,8 +142,7 @@ void RunScore(const ScoreArgs& args, std::ostream& out) {
 
 void AddScoreCommand(CLI::App& app) {
   auto score = std::make_shared<ScoreArgs>();
-  CLI::App* score_cmd =
-      app.add_subcommand("score", "Score a scene's candidate trajectories with EPDMS");
+  CLI::App* score_cmd = app.add_subcommand("score", Describe("score"));
   score_cmd->add_option("scene", score->scene_path, "Scene file (epdms-scene/1 JSON)")->required();
   score_cmd->add_option("--prev", score->prev_path,
                         "The scene 0.5 s earlier with the same candidates, for EC");

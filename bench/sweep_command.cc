@@ -14,6 +14,7 @@
 #include <set>
 #include <sstream>
 
+#include "bench/command_list.h"
 #include "bench/corruptions.h"
 #include "bench/planners.h"
 #include "bench/results/compare.h"
@@ -577,8 +578,7 @@ std::string RunSweep(const SweepArgs& args, const scenarios::Suite& suite,
 void AddSweepCommand(CLI::App& app, const sim::WorldFactory& factory) {
   auto sw = std::make_shared<SweepArgs>();
   sw->run.db = results::kDefaultStore;
-  CLI::App* cmd = app.add_subcommand(
-      "sweep", "Run a planner over settings of one rig or view axis and report the score curve");
+  CLI::App* cmd = app.add_subcommand("sweep", Describe("sweep"));
   cmd->add_option("--suite", sw->run.suite_path, "Suite file (gtrs-suite/1 JSON)")->required();
   cmd->add_option("--planner", sw->run.planner, "Planner(s), comma-separated")
       ->capture_default_str();

@@ -5,6 +5,7 @@
 #include <memory>
 #include <ostream>
 
+#include "bench/command_list.h"
 #include "bench/revision.h"
 #include "planner/gtrs/train_run.h"
 
@@ -21,7 +22,7 @@ void RunTrain(const TrainArgs& args, std::ostream& out, std::ostream& progress) 
 
 void AddTrainCommand(CLI::App& app) {
   auto train = std::make_shared<TrainArgs>();
-  CLI::App* cmd = app.add_subcommand("train", "Train the GTRS-Dense scorer on a collected dataset");
+  CLI::App* cmd = app.add_subcommand("train", Describe("train"));
   cmd->add_option("--config", train->config_path,
                   "Training config (JSON; see planner/gtrs/train_run.h)")
       ->required();

@@ -7,6 +7,7 @@
 #include <map>
 #include <memory>
 
+#include "bench/command_list.h"
 #include "bench/compare_command.h"
 #include "bench/replay.h"
 #include "bench/results/store.h"
@@ -78,7 +79,7 @@ std::string RunVideo(const VideoArgs& args, const sim::WorldFactory& factory) {
 void AddVideoCommand(CLI::App& app, const sim::WorldFactory& factory) {
   auto v = std::make_shared<VideoArgs>();
   v->db = results::kDefaultStore;
-  CLI::App* cmd = app.add_subcommand("video", "Write an MP4 of a closed-loop drive (replayed)");
+  CLI::App* cmd = app.add_subcommand("video", Describe("video"));
   cmd->add_option("RUN", v->run, "Closed-loop results folder or run id")->required();
   cmd->add_option("--scenario", v->scenario, "The scenario to draw")->required();
   cmd->add_option("--compare", v->compare, "A second run: its drive of the scenario beside");

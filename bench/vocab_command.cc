@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <ostream>
 
+#include "bench/command_list.h"
 #include "bench/revision.h"
 #include "bench/workers.h"
 #include "core/error.h"
@@ -122,8 +123,7 @@ size_t RunVocab(const VocabArgs& args, const scenarios::Suite& suite,
 
 void AddVocabCommand(CLI::App& app, const sim::WorldFactory& factory) {
   auto voc = std::make_shared<VocabArgs>();
-  CLI::App* vocab_cmd = app.add_subcommand(
-      "vocab", "Build a GTRS trajectory vocabulary by k-means++ over a suite's drives");
+  CLI::App* vocab_cmd = app.add_subcommand("vocab", Describe("vocab"));
   vocab_cmd->add_option("--suite", voc->suite_path, "Suite file (gtrs-suite/1 JSON)")->required();
   vocab_cmd->add_option("--k", voc->k, "Number of trajectories (centres)")->capture_default_str();
   vocab_cmd->add_option("--seed", voc->seed, "k-means++ seed")->capture_default_str();

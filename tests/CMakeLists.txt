@@ -11,6 +11,7 @@ function(gtrs_add_test target)
   target_compile_definitions(${target} PRIVATE
     GTRS_TEST_FIXTURES="${GTRS_FIXTURES}"
     GTRS_BENCH_BINARY="$<TARGET_FILE:gtrs-bench>"
+    GTRS_BENCH_FULL_BINARY="$<TARGET_FILE:gtrs-bench-full>"
     GTRS_SOURCE_DIR="${GTRS_ROOT}")
   if(ARG_LABELS)
     gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${ARG_LABELS}")
@@ -36,7 +37,7 @@ gtrs_add_test(gtrs_bench_tests
           bench/results/run_folder_test.cc bench/worker_json_test.cc
           bench/results/paired_stats_test.cc bench/results/compare_test.cc
           bench/results/store_test.cc bench/compare_cli_test.cc bench/sweep_command_test.cc
-          bench/corruptions_test.cc
+          bench/corruptions_test.cc bench/light_cli_test.cc
   LIBS gtrs_bench nlohmann_json::nlohmann_json SQLite::SQLite3)
 add_dependencies(gtrs_bench_tests gtrs-bench)
 

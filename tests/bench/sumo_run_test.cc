@@ -13,6 +13,7 @@
 
 #include "bench/collect_command.h"
 #include "bench/compare_command.h"
+#include "bench/compare_pictures.h"
 #include "bench/export_command.h"
 #include "bench/render_command.h"
 #include "bench/replay.h"
@@ -152,7 +153,7 @@ TEST_F(SumoRun, RecordedRunsReplayAndComparePagesShowTheFlippedScenes) {
   c.html_dir = Temp("page");
   c.pictures = 2;
   std::ostringstream text;
-  EXPECT_EQ(RunCompare(c, text, Sumo()), 0);
+  EXPECT_EQ(RunCompare(c, text, ReplayedFlipPictures(Sumo())), 0);
   const results::Comparison cmp =
       results::CompareRuns({"b", results::ReadRunFolder(c.base)},
                            {"n", results::ReadRunFolder(c.next)}, results::CompareOptions{});
