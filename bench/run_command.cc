@@ -445,6 +445,73 @@ std::vector<Entry> Entries(const RunArgs& args, const scenarios::Suite& suite) {
 }
 
 // The results of one entry: its folder, its table and its store record.
+// Entry e's manifest (what its results depend on and how they were made).
+ordered_json EntryManifest(const RunArgs& args, const Entry& e, const scenarios::Suite& suite,
+                           const std::vector<scenarios::Scenario>& todo,
+                           const sim::EvalOptions& options) {
+  RunArgs entry_args = args;
+  entry_args.planner = e.planner;
+  ordered_json manifest = Manifest(entry_args, suite, todo, options, e.built.Config());
+  const render::SensorOptions& sensor_options = e.views;
+  const render::ViewOptions& v = sensor_options.views;
+  manifest["views"] = {{"rendered", e.cameras},
+                       {"rig", "navsim-8 (sim/render/camera_rig.h)"},
+                       {"size", {v.width, v.height}},
+                       {"back_view", sensor_options.back},
+                       {"supersample", v.supersample},
+                       {"rotation_deg", v.perturbation.yaw_deg},
+                       {"pitch_deg", v.perturbation.pitch_deg},
+                       {"roll_deg", v.perturbation.roll_deg},
+                       {"shift_m", {v.perturbation.dx, v.perturbation.dy, v.perturbation.dz}},
+                       {"degrade_stage1", sensor_options.stage1.ToString()},
+                       {"degrade_stage2", sensor_options.stage2.ToString()},
+                       {"bev",
+                        {{"size_px", sensor_options.bev.size_px},
+                         {"resolution_m", sensor_options.bev.resolution_m}}}};
+  // Only where set, so that manifests without one read as before.
+  if (!sensor_options.corruption.empty())
+    manifest["views"]["corruption"] = sensor_options.corruption.ToString();
+  return manifest;
+}
+
+// What an interrupted run must share with the command that resumes it:
+// every entry's manifest but the job count, and its folder.
+ordered_json ResumeKey(const RunArgs& args, const std::vector<Entry>& entries,
+                       const scenarios::Suite& suite, const std::vector<scenarios::Scenario>& todo,
+                       const sim::EvalOptions& options) {
+  ordered_json key = ordered_json::array();
+  for (const Entry& e : entries) {
+    ordered_json m = EntryManifest(args, e, suite, todo, options);
+    m["options"].erase("jobs");
+    key.push_back({{"folder", e.dir.string()}, {"manifest", m}});
+  }
+  return key;
+}
+
+// The first few field paths where two JSON values differ.
+void Differences(const ordered_json& a, const ordered_json& b, const std::string& at,
+                 std::vector<std::string>* out) {
+  if (out->size() >= 6) return;
+  if (a.is_object() && b.is_object()) {
+    for (const auto& [k, v] : a.items())
+      if (!b.contains(k))
+        out->push_back(at + k + " (only in the interrupted run)");
+      else
+        Differences(v, b[k], at + k + ".", out);
+    for (const auto& [k, v] : b.items())
+      if (!a.contains(k)) out->push_back(at + k + " (only in this command)");
+    return;
+  }
+  if (a.is_array() && b.is_array() && a.size() == b.size()) {
+    for (size_t i = 0; i < a.size(); ++i)
+      Differences(a[i], b[i],
+                  at.substr(0, at.size() - (at.empty() ? 0 : 1)) + "[" + std::to_string(i) + "].",
+                  out);
+    return;
+  }
+  if (a != b) out->push_back(at.empty() ? "everything" : at.substr(0, at.size() - 1));
+}
+
 void FinishEntry(const RunArgs& args, const Entry& e, const scenarios::Suite& suite,
                  const std::vector<scenarios::Scenario>& todo, const sim::EvalOptions& options,
                  const std::vector<std::string>& texts, const std::vector<std::string>& crash,
@@ -475,29 +542,7 @@ void FinishEntry(const RunArgs& args, const Entry& e, const scenarios::Suite& su
         << " s off road, " << total.red_light_windows << " red-light windows, route completion "
         << std::setprecision(3) << total.route_completion << ", CLS " << total.cls.score << "\n";
   }
-  RunArgs entry_args = args;
-  entry_args.planner = e.planner;
-  ordered_json manifest = Manifest(entry_args, suite, todo, options, e.built.Config());
-  const render::SensorOptions& sensor_options = e.views;
-  const render::ViewOptions& v = sensor_options.views;
-  manifest["views"] = {{"rendered", e.cameras},
-                       {"rig", "navsim-8 (sim/render/camera_rig.h)"},
-                       {"size", {v.width, v.height}},
-                       {"back_view", sensor_options.back},
-                       {"supersample", v.supersample},
-                       {"rotation_deg", v.perturbation.yaw_deg},
-                       {"pitch_deg", v.perturbation.pitch_deg},
-                       {"roll_deg", v.perturbation.roll_deg},
-                       {"shift_m", {v.perturbation.dx, v.perturbation.dy, v.perturbation.dz}},
-                       {"degrade_stage1", sensor_options.stage1.ToString()},
-                       {"degrade_stage2", sensor_options.stage2.ToString()},
-                       {"bev",
-                        {{"size_px", sensor_options.bev.size_px},
-                         {"resolution_m", sensor_options.bev.resolution_m}}}};
-  // Only where set, so that manifests without one read as before.
-  if (!sensor_options.corruption.empty())
-    manifest["views"]["corruption"] = sensor_options.corruption.ToString();
-  run.manifest = std::move(manifest);
+  run.manifest = EntryManifest(args, e, suite, todo, options);
   const double sim_s = totals.sim_s, planner_s = totals.planner_s, metrics_s = totals.metrics_s,
                render_s = totals.render_s, simulated_s = totals.simulated_s, wall_s = totals.wall_s;
   const int harness = totals.harness;
@@ -581,13 +626,41 @@ std::string RunSuite(const RunArgs& given, const scenarios::Suite& suite,
                       : out_dir;
   const fs::path work =
       (several && !args.out_dir.empty() ? out_dir : entries.front().dir) / ".work";
-  fs::create_directories(work);
 
   sim::EvalOptions options;
   options.reactive = args.traffic == "reactive";
   options.human_filter = args.human_filter;
   options.metrics = metrics;
   options.diagnostics_dir = args.diagnostics_dir;
+  // Each finished scenario's result stays in `work` until the run is
+  // written: the same command on the same folder after an interruption
+  // goes on from there; another command is refused, naming what differs.
+  const fs::path key_file = work / "run.json";
+  const ordered_json key = ResumeKey(args, entries, suite, todo, options);
+  bool resume = false;
+  if (fs::is_regular_file(key_file)) {
+    ordered_json old;
+    try {
+      old = ordered_json::parse(ReadFile(key_file));
+    } catch (const std::exception&) {
+      old = nullptr;
+    }
+    if (old != key) {
+      std::vector<std::string> diff;
+      Differences(old, key, "", &diff);
+      std::string list;
+      for (const std::string& d : diff) list += (list.empty() ? "" : ", ") + d;
+      throw core::InputError(work.parent_path().string(),
+                             "holds an interrupted run of another command (it differs in " + list +
+                                 "); remove " + work.string() +
+                                 " to start afresh, or choose another --out");
+    }
+    resume = true;
+  } else {
+    fs::remove_all(work);  // a folder without its key is no run to go on with
+    fs::create_directories(work);
+    WriteFile(key_file, key.dump(1) + "\n");
+  }
   const bool closed = args.mode == "closed-loop";
   const auto t_start = std::chrono::steady_clock::now();
   const std::string started_at = results::UtcTimestamp();
@@ -643,8 +716,12 @@ std::string RunSuite(const RunArgs& given, const scenarios::Suite& suite,
     return each.dump();
   };
   std::vector<std::string> crash;
+  size_t kept = 0;
   const std::vector<std::string> texts =
-      RunWorkers(todo.size(), args.jobs, work, task, args.progress, out, progress, &crash);
+      RunWorkers(todo.size(), args.jobs, work, task, args.progress, out, progress, &crash, &kept);
+  if (resume)
+    out << "resumed an interrupted run: kept " << kept << " of " << todo.size()
+        << " finished scenarios\n";
   fs::remove_all(work);
   const double run_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();

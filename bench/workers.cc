@@ -36,7 +36,7 @@ std::string ReadFile(const std::filesystem::path& path) {
 std::vector<std::string> RunWorkers(size_t n, int jobs, const std::filesystem::path& work,
                                     const std::function<std::string(size_t)>& task, bool show,
                                     std::ostream& out, std::ostream& progress,
-                                    std::vector<std::string>* crash) {
+                                    std::vector<std::string>* crash, size_t* kept) {
   std::map<pid_t, size_t> running;
   size_t next = 0, done = 0;
   auto draw = [&] {
@@ -50,12 +50,26 @@ std::vector<std::string> RunWorkers(size_t n, int jobs, const std::filesystem::p
   crash->assign(n, "");
   std::vector<std::string> texts(n);
   const auto result_file = [&work](size_t i) { return work / (std::to_string(i) + ".json"); };
+  std::vector<bool> finished(n, false);
+  if (kept) {
+    *kept = 0;
+    for (size_t i = 0; i < n; ++i)
+      if (std::filesystem::is_regular_file(result_file(i))) {
+        texts[i] = ReadFile(result_file(i));
+        finished[i] = true;
+        ++*kept;
+        ++done;
+      }
+    draw();
+  }
   while (next < n || !running.empty()) {
+    while (next < n && finished[next]) ++next;
     while (running.size() < static_cast<size_t>(jobs) && next < n) {
       out.flush();  // children must not inherit unwritten output
       progress.flush();
       const size_t i = next++;
       running[core::StartChild(result_file(i), [&task, i] { return task(i); })] = i;
+      while (next < n && finished[next]) ++next;
     }
     int status = 0;
     const pid_t pid = waitpid(-1, &status, 0);

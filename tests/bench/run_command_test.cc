@@ -4,11 +4,17 @@
 #include "bench/run_command.h"
 
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
+#include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "bench/planners.h"
 #include "bench/results/run_folder.h"
 #include "core/error.h"
 #include "planner/constant_velocity.h"
@@ -296,6 +302,90 @@ TEST_F(RunCommand, SeveralCheckpointsNeedOnePlannerAndDistinctNames) {
   args.planner = "pdm-closed,nope";
   testing::ExpectInputError([&] { RunSuite(args, FakeSuite(), Factory(), out, progress); },
                             "--planner", {"unknown planner 'nope'"});
+}
+
+// Constant velocity that kills its whole process group (the run and its
+// workers, as kill -9 of a job would) when it plans a scene of the scenario
+// named in GTRS_TEST_KILL_AT.
+class KillSwitch : public planner::Planner {
+ public:
+  std::string name() const override { return "kill-switch"; }
+  core::Trajectory Plan(const planner::PlannerInput& in) override {
+    const char* at = std::getenv("GTRS_TEST_KILL_AT");
+    if (at && in.scene.token.rfind(std::string(at) + "/", 0) == 0) ::kill(0, SIGKILL);
+    return cv_.Plan(in);
+  }
+
+ private:
+  planner::ConstantVelocityPlanner cv_;
+};
+
+// Runs `args` in a child process of its own process group, killed at
+// scenario `at`; returns whether it died by SIGKILL.
+bool RunKilledAt(const RunArgs& args, const std::string& at) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::setpgid(0, 0);
+    ::setenv("GTRS_TEST_KILL_AT", at.c_str(), 1);
+    std::ostringstream out, progress;
+    try {
+      RunSuite(args, FakeSuite(), Factory(), out, progress);
+    } catch (...) {
+      ::_exit(3);
+    }
+    ::_exit(0);
+  }
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  return WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL;
+}
+
+TEST_F(RunCommand, AKilledRunGoesOnWhereItStoppedAndWritesTheSameBytes) {
+  static const bool registered = [] {
+    RegisterPlanner("kill-switch", [] { return std::make_unique<KillSwitch>(); });
+    return true;
+  }();
+  (void)registered;
+  RunArgs args;
+  args.progress = false;
+  args.planner = "kill-switch";
+  args.jobs = 1;  // scenarios in order: those before the kill are finished
+  args.out_dir = Temp("whole");
+  std::ostringstream out, progress;
+  RunSuite(args, FakeSuite(), Factory(), out, progress);
+  EXPECT_FALSE(std::filesystem::exists(Temp("whole/.work")));
+  // Killed in s1, then again in s2 (after keeping s0), then finished.
+  args.out_dir = Temp("resumed");
+  ASSERT_TRUE(RunKilledAt(args, "s1"));
+  EXPECT_TRUE(std::filesystem::exists(Temp("resumed/.work/0.json")));
+  EXPECT_FALSE(std::filesystem::exists(Temp("resumed/scenes.csv")));
+  ASSERT_TRUE(RunKilledAt(args, "s2"));
+  // Another planner, another option or another suite is refused, naming it.
+  RunArgs other = args;
+  other.planner = "constant-velocity";
+  testing::ExpectInputError([&] { RunSuite(other, FakeSuite(), Factory(), out, progress); },
+                            Temp("resumed"),
+                            {"interrupted run of another command", "planner.name", ".work"});
+  other = args;
+  other.human_filter = false;
+  testing::ExpectInputError([&] { RunSuite(other, FakeSuite(), Factory(), out, progress); },
+                            Temp("resumed"), {"options.human_filter"});
+  // Any job count goes on with it.
+  args.jobs = 2;
+  std::ostringstream resumed;
+  RunSuite(args, FakeSuite(), Factory(), resumed, progress);
+  EXPECT_NE(resumed.str().find("kept 2 of 4 finished scenarios"), std::string::npos)
+      << resumed.str();
+  EXPECT_FALSE(std::filesystem::exists(Temp("resumed/.work")));
+  for (const char* f : {"scenes.csv", "summary.json", "plans.csv"}) {
+    EXPECT_FALSE(Read(Temp(std::string("whole/") + f)).empty()) << f;
+    EXPECT_EQ(Read(Temp(std::string("resumed/") + f)), Read(Temp(std::string("whole/") + f))) << f;
+  }
+  auto whole = nlohmann::json::parse(Read(Temp("whole/manifest.json")));
+  auto again = nlohmann::json::parse(Read(Temp("resumed/manifest.json")));
+  EXPECT_EQ(again["options"]["jobs"], 2);  // the manifest says how this command ran
+  again["options"]["jobs"] = whole["options"]["jobs"];
+  EXPECT_EQ(again, whole);
 }
 
 }  // namespace
