@@ -11,6 +11,18 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(GTRS_BUILD_TESTS "Build the unit tests" ${PROJECT_IS_TOP_LEVEL})
 option(GTRS_BUILD_PERF "Build the Google Benchmark programs in bench/perf" ${PROJECT_IS_TOP_LEVEL})
+# The sanitizer build (scripts/sanitize.sh): AddressSanitizer and
+# UndefinedBehaviorSanitizer on the modules without the simulator, the
+# renderer and libtorch (core, metrics, scenarios, planner) and their unit
+# tests, plus the libFuzzer targets of fuzz/ (clang).
+option(GTRS_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(GTRS_LIGHT_MODULES "Only core, metrics, scenarios and planner (and their tests)" OFF)
+option(GTRS_FUZZ "Build the libFuzzer targets in fuzz/ (clang)" OFF)
+if(GTRS_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
@@ -25,11 +37,16 @@ add_subdirectory(core)
 add_subdirectory(metrics)
 add_subdirectory(scenarios)
 add_subdirectory(planner)
-add_subdirectory(planner/gtrs)
-add_subdirectory(sim/render)
-add_subdirectory(sim)
-add_subdirectory(sim/sumo)
-add_subdirectory(bench)
+if(NOT GTRS_LIGHT_MODULES)
+  add_subdirectory(planner/gtrs)
+  add_subdirectory(sim/render)
+  add_subdirectory(sim)
+  add_subdirectory(sim/sumo)
+  add_subdirectory(bench)
+endif()
+if(GTRS_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 if(GTRS_BUILD_TESTS)
   enable_testing()

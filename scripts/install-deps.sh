@@ -8,6 +8,7 @@ packages=(
   sumo sumo-tools libtinyxml2-dev libssl-dev libpng-dev libsqlite3-dev sqlite3
   libtorch-dev libopenblas0-pthread
   libosmesa6-dev libglu1-mesa-dev libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev libopencv-videoio-dev
+  clang libclang-rt-14-dev
 )
 missing=()
 for p in "${packages[@]}"; do

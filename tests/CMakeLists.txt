@@ -10,8 +10,8 @@ function(gtrs_add_test target)
   target_include_directories(${target} PRIVATE ${GTRS_ROOT})
   target_compile_definitions(${target} PRIVATE
     GTRS_TEST_FIXTURES="${GTRS_FIXTURES}"
-    GTRS_BENCH_BINARY="$<TARGET_FILE:gtrs-bench>"
-    GTRS_BENCH_FULL_BINARY="$<TARGET_FILE:gtrs-bench-full>"
+    $<$<TARGET_EXISTS:gtrs-bench>:GTRS_BENCH_BINARY="$<TARGET_FILE:gtrs-bench>">
+    $<$<TARGET_EXISTS:gtrs-bench-full>:GTRS_BENCH_FULL_BINARY="$<TARGET_FILE:gtrs-bench-full>">
     GTRS_SOURCE_DIR="${GTRS_ROOT}")
   if(ARG_LABELS)
     gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${ARG_LABELS}")
@@ -32,6 +32,16 @@ gtrs_add_test(gtrs_metrics_tests
           metrics/closed_loop_score_test.cc metrics/metric_version_test.cc
   LIBS gtrs_metrics nlohmann_json::nlohmann_json Eigen3::Eigen)
 
+gtrs_add_test(gtrs_planner_tests
+  SOURCES planner/pdm_closed_test.cc planner/driving_command_test.cc
+  LIBS gtrs_planner)
+
+gtrs_add_test(gtrs_scenarios_tests
+  SOURCES scenarios/suite_io_test.cc scenarios/vehicle_classes_test.cc
+  LIBS gtrs_scenarios)
+
+# The rest need the simulator, the renderer or libtorch.
+if(NOT GTRS_LIGHT_MODULES)
 gtrs_add_test(gtrs_bench_tests
   SOURCES bench/score_cli_test.cc bench/run_command_test.cc bench/planners_test.cc
           bench/results/run_folder_test.cc bench/worker_json_test.cc
@@ -40,10 +50,6 @@ gtrs_add_test(gtrs_bench_tests
           bench/corruptions_test.cc bench/light_cli_test.cc
   LIBS gtrs_bench nlohmann_json::nlohmann_json SQLite::SQLite3)
 add_dependencies(gtrs_bench_tests gtrs-bench)
-
-gtrs_add_test(gtrs_planner_tests
-  SOURCES planner/pdm_closed_test.cc planner/driving_command_test.cc
-  LIBS gtrs_planner)
 
 gtrs_add_test(gtrs_planner_gtrs_tests
   SOURCES planner/gtrs/kmeans_test.cc planner/gtrs/vocabulary_test.cc planner/gtrs/dataset_test.cc
@@ -63,9 +69,6 @@ gtrs_add_test(gtrs_sumo_run_tests
   LIBS gtrs_bench gtrs_sim_sumo gtrs_scenarios gtrs_render gtrs_planner_gtrs nlohmann_json::nlohmann_json
   LABELS sumo)
 
-gtrs_add_test(gtrs_scenarios_tests
-  SOURCES scenarios/suite_io_test.cc scenarios/vehicle_classes_test.cc
-  LIBS gtrs_scenarios)
 
 gtrs_add_test(gtrs_scenarios_sumo_tests
   SOURCES scenarios/suite_sumo_test.cc
@@ -81,3 +84,4 @@ gtrs_add_test(gtrs_scorer_tests
   SOURCES planner/gtrs/scorer_test.cc planner/gtrs/train_run_test.cc
   LIBS gtrs_planner_gtrs nlohmann_json::nlohmann_json
   LABELS torch)
+endif()
