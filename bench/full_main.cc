@@ -9,6 +9,7 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
+#include "bench/cli_main.h"
 #include "bench/collect_command.h"
 #include "bench/compare_command.h"
 #include "bench/compare_pictures.h"
@@ -42,16 +43,5 @@ int main(int argc, char** argv) {
   bench::AddSweepCommand(app, sumo);
   int status = 0;
   bench::AddResultsCommands(app, bench::ReplayedFlipPictures(sumo), &status);
-  try {
-    app.parse(argc, argv);  // runs the chosen command
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  } catch (const gtrs::core::InputError& e) {
-    std::cerr << "gtrs-bench: error: " << e.what() << "\n";
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "gtrs-bench: internal error: " << e.what() << "\n";
-    return 3;
-  }
-  return status;
+  return bench::RunCommandLine(app, argc, argv, status);
 }

@@ -17,6 +17,7 @@
 #include <string>
 #include <string_view>
 
+#include "bench/cli_main.h"
 #include "bench/command_list.h"
 #include "bench/compare_command.h"
 #include "bench/score_command.h"
@@ -72,16 +73,5 @@ int main(int argc, char** argv) {
   // before parsing.
   for (const bench::CommandInfo& c : bench::kCommands)
     if (!c.light) app.add_subcommand(c.name, c.description);
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  } catch (const gtrs::core::InputError& e) {
-    std::cerr << "gtrs-bench: error: " << e.what() << "\n";
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "gtrs-bench: internal error: " << e.what() << "\n";
-    return 3;
-  }
-  return status;
+  return bench::RunCommandLine(app, argc, argv, status);
 }
