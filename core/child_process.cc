@@ -1,12 +1,18 @@
 #include "core/child_process.h"
 
+#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <chrono>
+#include <condition_variable>
 #include <cstdio>
 #include <fstream>
+#include <mutex>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 
 #include "core/files.h"
 
@@ -66,10 +72,40 @@ ChildResult ChildOutcome(int status, const std::filesystem::path& result_file) {
 }
 
 ChildResult RunChild(const std::filesystem::path& result_file,
-                     const std::function<std::string()>& work) {
+                     const std::function<std::string()>& work, double timeout_s) {
   const pid_t pid = StartChild(result_file, work);
   int status = 0;
-  if (waitpid(pid, &status, 0) < 0) return {false, "", "could not wait for the child"};
+  if (timeout_s <= 0.0) {
+    if (waitpid(pid, &status, 0) < 0) return {false, "", "could not wait for the child"};
+    return ChildOutcome(status, result_file);
+  }
+  // A watchdog thread kills the child at the deadline; the child is
+  // waited for without being reaped (WNOWAIT), so the pid cannot be reused
+  // before the watchdog has stood down.
+  std::mutex m;
+  std::condition_variable cv;
+  bool exited = false, fired = false;
+  std::thread watchdog([&] {
+    std::unique_lock<std::mutex> lock(m);
+    if (!cv.wait_for(lock, std::chrono::duration<double>(timeout_s), [&] { return exited; })) {
+      kill(pid, SIGKILL);
+      fired = true;
+    }
+  });
+  siginfo_t info;
+  const int w = waitid(P_PID, static_cast<id_t>(pid), &info, WEXITED | WNOWAIT);
+  {
+    std::lock_guard<std::mutex> lock(m);
+    exited = true;
+  }
+  cv.notify_one();
+  watchdog.join();
+  if (w < 0 || waitpid(pid, &status, 0) < 0) return {false, "", "could not wait for the child"};
+  if (fired) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "timed out after %g s", timeout_s);
+    return {false, "", buf, true};
+  }
   return ChildOutcome(status, result_file);
 }
 

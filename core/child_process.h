@@ -17,6 +17,7 @@ struct ChildResult {
   bool ok = false;
   std::string text;   // what the work returned
   std::string error;  // why not: what the work threw, the signal, the exit status, or no result
+  bool timed_out = false;  // killed at its deadline (RunChild with a timeout)
 };
 
 // Forks (standard I/O flushed first, so the child inherits no unwritten
@@ -29,8 +30,9 @@ pid_t StartChild(const std::filesystem::path& result_file,
 // What a child left, given the status waitpid reported for it.
 ChildResult ChildOutcome(int wait_status, const std::filesystem::path& result_file);
 
-// StartChild, then wait for that child.
+// StartChild, then wait for that child; with timeout_s > 0 a child still
+// running after that long is killed (SIGKILL) and reported as timed out.
 ChildResult RunChild(const std::filesystem::path& result_file,
-                     const std::function<std::string()>& work);
+                     const std::function<std::string()>& work, double timeout_s = 0.0);
 
 }  // namespace gtrs::core

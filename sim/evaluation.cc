@@ -128,13 +128,30 @@ namespace {
 // Runs `work` in a forked child, which sees the simulator exactly as it is
 // now (libsumo lives in process memory, so a fork is an exact checkpoint)
 // and leaves its results in `out`; the parent waits and goes on unchanged.
-void InChild(const std::filesystem::path& out, const std::function<void()>& work) {
+// The file a rollout child keeps while it is inside the planner call.
+std::filesystem::path PlanningMarker(const std::filesystem::path& out) { return out / "planning"; }
+
+// Runs `work` in a forked child, killed after `timeout_s`. Returns nothing
+// when it finished; the reason when it died (or was killed) inside the
+// planner call: that is the planner's failure. Any other death is the
+// harness's (SimulatorError).
+std::optional<std::string> InChild(const std::filesystem::path& out,
+                                   const std::function<void()>& work, double timeout_s) {
   std::filesystem::create_directories(out);
-  const core::ChildResult r = core::RunChild(out / "done.txt", [&work] {
-    work();
-    return std::string("done");
-  });
-  if (!r.ok) throw SimulatorError("rollout worker: " + r.error);
+  std::error_code ec;
+  std::filesystem::remove(PlanningMarker(out), ec);
+  const core::ChildResult r = core::RunChild(
+      out / "done.txt",
+      [&work] {
+        work();
+        return std::string("done");
+      },
+      timeout_s);
+  if (r.ok) return std::nullopt;
+  if (std::filesystem::exists(PlanningMarker(out)))
+    return r.timed_out ? "the planner did not return: " + r.error
+                       : "the planner's process died: " + r.error;
+  throw SimulatorError("rollout worker: " + r.error);
 }
 
 // What a rollout child hands back besides the scene file.
@@ -177,7 +194,7 @@ Meta ReadMeta(const std::filesystem::path& path) {
 }  // namespace
 
 PlanOutcome PlanChecked(planner::Planner& planner, const core::Scene& scene, double budget_s,
-                        const CameraProvider& cameras, bool synthetic) {
+                        const CameraProvider& cameras, bool synthetic, const std::string& marker) {
   PlanOutcome out;
   std::optional<core::CameraViews> views;
   if (planner.needs_cameras()) {
@@ -196,6 +213,7 @@ PlanOutcome PlanChecked(planner::Planner& planner, const core::Scene& scene, dou
     }
     out.render_seconds = Seconds(t_render);
   }
+  if (!marker.empty()) std::ofstream(marker) << "planning\n";
   const auto start = Clock::now();
   try {
     out.plan = planner.Plan({scene, views ? &*views : nullptr});
@@ -208,6 +226,10 @@ PlanOutcome PlanChecked(planner::Planner& planner, const core::Scene& scene, dou
     out.failed = true;
     out.failure = e.what();
     out.plan = {};
+  }
+  if (!marker.empty()) {
+    std::error_code ec;
+    std::filesystem::remove(marker, ec);  // a planner that threw is a failure, not a death
   }
   out.seconds = Seconds(start);
   return out;
@@ -278,15 +300,23 @@ class TwoStageRun {
     return scenario_.name + "/f" + std::to_string(i) + (g == kFollowNow ? "/now" : "/prev");
   }
 
-  // Plans on `plan_scene` (timing and failures recorded in `meta`).
+  // Plans on `plan_scene` (timing and failures recorded in `meta`). In a
+  // rollout child, the planner call is marked (PlanningMarker); a child
+  // redone after the planner died there is given that death as its outcome.
   void PlanOn(core::Scene* plan_scene, Meta* meta) {
     const auto t_metrics = Clock::now();
     FillCenterline(plan_scene);
     plan_scene->pdm_closed = reference_.Plan({*plan_scene});
     meta->metrics_s += Seconds(t_metrics);
+    if (!planner_died_.empty()) {
+      meta->failed = true;
+      meta->failure = planner_died_;
+      meta->plan = *plan_scene->pdm_closed;
+      return;
+    }
     const PlanOutcome o =
         PlanChecked(planner_, *plan_scene, options_.planner_budget_s, options_.cameras,
-                    plan_scene->kind == core::SceneKind::kSynthetic);
+                    plan_scene->kind == core::SceneKind::kSynthetic, marker_.string());
     meta->failed = o.failed;
     meta->failure = o.failure;
     meta->plan = o.failed ? *plan_scene->pdm_closed : o.plan;  // a failed plan: the ego still moves
@@ -335,10 +365,25 @@ class TwoStageRun {
     }
   }
 
+  // Runs a rollout child; when the planner dies in it, runs it again with
+  // PDM-Closed standing in and the death as the scene's planner failure.
+  void Rollout(const fs::path& out, const std::function<void()>& work) {
+    const double timeout = options_.planner_budget_s + options_.planner_grace_s;
+    const auto marked = [&] {
+      marker_ = PlanningMarker(out);
+      work();
+    };
+    if (const std::optional<std::string> died = InChild(out, marked, timeout)) {
+      planner_died_ = *died;
+      InChild(out, work, timeout);
+      planner_died_.clear();
+    }
+  }
+
   // Stage 1, reactive: the plan at frame k driven against reacting traffic.
   void RollOutStageOne(int k) {
     const fs::path out = dir_ / (k == kPrev ? "b" : "a");
-    InChild(out, [&] {
+    Rollout(out, [&] {
       const SceneSpec spec{k == kPrev ? b_token_ : a_token_, core::SceneKind::kOriginal, true,
                            false};
       core::Scene plan_scene = PlanningScene(spec, expert_[k], maps_[k], routes_[k]);
@@ -360,7 +405,7 @@ class TwoStageRun {
   // Stage 2: follow-up i from the perturbed start at frame k.
   void RollOutFollowUp(int k, int i) {
     const fs::path out = FollowDir(k, i);
-    InChild(out, [&] {
+    Rollout(out, [&] {
       Meta meta;
       auto t = Clock::now();
       const EgoSnapshot& e = expert_[k].ego;
@@ -598,7 +643,9 @@ class TwoStageRun {
   metrics::ScoreOptions score_options_;
   planner::PdmClosedPlanner reference_;
   const bool expert_planner_;
-  const int followups_;  // stage-2 pairs: the scenario's, none for a one-stage version
+  const int followups_;       // stage-2 pairs: the scenario's, none for a one-stage version
+  fs::path marker_;           // in a rollout child: its PlanningMarker
+  std::string planner_died_;  // a rollout redone after its planner died: why
   std::vector<std::array<double, 4>> offsets_;  // follow-up perturbations, seeded
   std::unique_ptr<World> world_;
   std::vector<Snapshot> expert_;  // the expert timeline from t0 - 2.0 s

@@ -47,6 +47,11 @@ struct EvalOptions {
   double perturb_heading_rad = 0.03;
   double perturb_speed_mps = 1.0;
   double planner_budget_s = 5.0;  // a slower plan is a planner failure
+  // Two-stage rollouts plan in forked children: one still running this long
+  // after the budget is killed, and a child that dies (killed, a signal)
+  // while inside the planner call costs that scene only, as a planner
+  // failure saying why. (Closed loop and log replay plan in the worker.)
+  double planner_grace_s = 30.0;
   // Renders a scene's camera views for planners that need cameras
   // (planner::Planner::needs_cameras); `synthetic` is true for stage-2
   // follow-ups. Unset: such a planner's every plan fails.
@@ -116,8 +121,11 @@ struct PlanOutcome {
   double seconds = 0.0;         // in the planner
   double render_seconds = 0.0;  // rendering its camera views
 };
+// `marker`, when given, is a file that exists exactly while the planner's
+// Plan runs (a rollout child's PlanningMarker).
 PlanOutcome PlanChecked(planner::Planner& planner, const core::Scene& scene, double budget_s,
-                        const CameraProvider& cameras = {}, bool synthetic = false);
+                        const CameraProvider& cameras = {}, bool synthetic = false,
+                        const std::string& marker = "");
 
 // Runs one scenario's `body`; bad input, a simulator failure or any other
 // error ends the scenario as a harness failure (`*failed`, `*error`, the

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <csignal>
 #include <stdexcept>
 
@@ -25,7 +26,8 @@ TEST_F(ChildProcess, HandsBackTheTextTheWorkReturns) {
 }
 
 TEST_F(ChildProcess, SaysWhyAChildFailed) {
-  ChildResult r = RunChild(Temp("a.txt"), []() -> std::string { throw std::runtime_error("no map here"); });
+  ChildResult r =
+      RunChild(Temp("a.txt"), []() -> std::string { throw std::runtime_error("no map here"); });
   EXPECT_FALSE(r.ok);
   EXPECT_EQ(r.error, "no map here");
   r = RunChild(Temp("b.txt"), []() -> std::string {
@@ -36,6 +38,28 @@ TEST_F(ChildProcess, SaysWhyAChildFailed) {
   EXPECT_EQ(r.error, "killed by signal " + std::to_string(SIGKILL));
   r = RunChild(Temp("c.txt"), []() -> std::string { _exit(7); });
   EXPECT_EQ(r.error, "exited with status 7");
+}
+
+TEST_F(ChildProcess, AChildPastItsDeadlineIsKilled) {
+  const auto start = std::chrono::steady_clock::now();
+  const ChildResult r = RunChild(
+      Temp("slow.txt"),
+      []() -> std::string {
+        while (true) ::pause();
+      },
+      0.2);
+  const double took =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_FALSE(r.ok);
+  EXPECT_TRUE(r.timed_out);
+  EXPECT_EQ(r.error, "timed out after 0.2 s");
+  EXPECT_LT(took, 5.0);
+  // One that finishes in time is not touched.
+  const ChildResult quick = RunChild(
+      Temp("quick.txt"), [] { return std::string("done"); }, 5.0);
+  EXPECT_TRUE(quick.ok) << quick.error;
+  EXPECT_FALSE(quick.timed_out);
+  EXPECT_EQ(quick.text, "done");
 }
 
 }  // namespace

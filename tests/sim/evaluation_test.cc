@@ -1,6 +1,10 @@
 #include "sim/evaluation.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <csignal>
+#include <cstdlib>
 
 #include "planner/constant_velocity.h"
 #include "planner/pdm_closed.h"
@@ -160,6 +164,70 @@ TEST(RunTwoStage, PlannerFailuresAreFlaggedAndScoreZero) {
       EXPECT_EQ(row.scores.epdms, 0.0);
       EXPECT_FALSE(row.failure.empty());
     }
+  }
+}
+
+// Constant velocity, except on the scene whose token ends in `at`: there
+// it hangs, crashes with SIGSEGV or aborts.
+class DyingPlanner : public planner::Planner {
+ public:
+  enum class How { kHang, kSegfault, kAbort };
+  DyingPlanner(How how, std::string at) : how_(how), at_(std::move(at)) {}
+  std::string name() const override { return "dying"; }
+  core::Trajectory Plan(const planner::PlannerInput& in) override {
+    const std::string& t = in.scene.token;
+    if (t.size() >= at_.size() && t.compare(t.size() - at_.size(), at_.size(), at_) == 0) {
+      if (how_ == How::kHang)
+        while (true) ::pause();
+      if (how_ == How::kSegfault) ::raise(SIGSEGV);
+      std::abort();
+    }
+    return cv_.Plan(in);
+  }
+
+ private:
+  How how_;
+  std::string at_;
+  planner::ConstantVelocityPlanner cv_;
+};
+
+TEST(RunTwoStage, APlannerThatHangsOrCrashesCostsItsSceneOnly) {
+  const WorldFactory factory = Factory({});
+  EvalOptions o;
+  o.planner_budget_s = 0.2;
+  o.planner_grace_s = 0.5;
+  planner::ConstantVelocityPlanner cv;
+  const ScenarioResult clean = RunTwoStage(Scenario("dies"), factory, cv, o);
+  ASSERT_FALSE(clean.harness_failure) << clean.error;
+  for (const auto& [how, says] : std::vector<std::pair<DyingPlanner::How, std::string>>{
+           {DyingPlanner::How::kHang, "did not return: timed out after 0.7 s"},
+           {DyingPlanner::How::kSegfault, "process died: killed by signal 11"},
+           {DyingPlanner::How::kAbort, "process died: killed by signal 6"}}) {
+    DyingPlanner dying(how, "/f1/now");
+    const ScenarioResult r = RunTwoStage(Scenario("dies"), factory, dying, o);
+    ASSERT_FALSE(r.harness_failure) << r.error;
+    ASSERT_EQ(r.rows.size(), clean.rows.size());
+    int failed = 0;
+    for (size_t i = 0; i < r.rows.size(); ++i) {
+      const SceneRow& row = r.rows[i];
+      if (row.token == "dies/f1/now") {
+        ++failed;
+        EXPECT_TRUE(row.planner_failure);
+        EXPECT_NE(row.failure.find(says), std::string::npos) << row.failure;
+        EXPECT_EQ(row.scores.epdms, 0.0);
+      } else {
+        EXPECT_FALSE(row.planner_failure) << row.token << ": " << row.failure;
+        // The pair's other scene keeps its scores; only its EC, which
+        // compares it with the failed scene's stand-in plan, may change.
+        const metrics::MetricScores& a = row.scores;
+        const metrics::MetricScores& b = clean.rows[i].scores;
+        EXPECT_TRUE(a.nc == b.nc && a.dac == b.dac && a.ddc == b.ddc && a.tlc == b.tlc &&
+                    a.ep == b.ep && a.ttc == b.ttc && a.lk == b.lk && a.hc == b.hc)
+            << row.token;
+        if (row.token != "dies/f1/prev") EXPECT_EQ(a.epdms, b.epdms) << row.token;
+      }
+    }
+    EXPECT_EQ(failed, 1);
   }
 }
 
