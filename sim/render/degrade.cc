@@ -85,6 +85,8 @@ const std::vector<Preset>& Presets() {
        "warp:amp=4:cell=48,smear:count=5:size=60:length=40:stretch=2.5,"
        "floaters:count=10:opacity=0.5:radius=16,gauss:sigma=1.5,"
        "noise:sigma=0.02:shot=0.03,jpeg:quality=35"},
+      // Every pixel mid grey: the views say nothing (vision dependence).
+      {"blind", "color:contrast=0"},
   };
   return presets;
 }

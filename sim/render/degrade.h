@@ -18,6 +18,8 @@
 //   heavy     = warp:amp=4:cell=48, smear:count=5:size=60:length=40:stretch=2.5,
 //               floaters:count=10:opacity=0.5:radius=16, gauss:sigma=1.5,
 //               noise:sigma=0.02:shot=0.03, jpeg:quality=35
+//   blind     = color:contrast=0 (every pixel mid grey, 128: the views say
+//               nothing; the same for every planner)
 //
 // Lengths marked px are pixels at a reference width of 512 and scale with
 // image.width / 512, so a spec means the same at 128x512 and 512x2048.

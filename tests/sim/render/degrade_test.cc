@@ -371,6 +371,14 @@ TEST(DegradeApplyTest, NoiseHasTheRequestedSpread) {
   EXPECT_NEAR(std::sqrt(sq / n - mean * mean), 0.05 * 255, 0.05 * 255 * 0.05);
 }
 
+TEST(DegradeApplyTest, BlindViewsAreMidGreyEverywhere) {
+  const core::Image blind = Degraded("blind");
+  ASSERT_FALSE(blind.rgb.empty());
+  for (uint8_t v : blind.rgb) ASSERT_EQ(v, 128);
+  EXPECT_EQ(Degraded("blind", 1, TestImage(512, 128)).rgb,
+            std::vector<uint8_t>(512 * 128 * 3, 128));
+}
+
 TEST(DegradeApplyTest, FogBlendsTowardsTheAirlightWithinItsDensity) {
   // A view already of the airlight's grey stays as it is, whatever the density.
   core::Image grey(256, 64);
