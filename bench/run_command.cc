@@ -25,6 +25,7 @@
 #include "bench/workers.h"
 #include "core/child_process.h"
 #include "core/error.h"
+#include "core/json_reader.h"
 #include "metrics/two_stage.h"
 #include "scenarios/suite_io.h"
 #include "sim/closed_loop.h"
@@ -488,30 +489,6 @@ ordered_json ResumeKey(const RunArgs& args, const std::vector<Entry>& entries,
   return key;
 }
 
-// The first few field paths where two JSON values differ.
-void Differences(const ordered_json& a, const ordered_json& b, const std::string& at,
-                 std::vector<std::string>* out) {
-  if (out->size() >= 6) return;
-  if (a.is_object() && b.is_object()) {
-    for (const auto& [k, v] : a.items())
-      if (!b.contains(k))
-        out->push_back(at + k + " (only in the interrupted run)");
-      else
-        Differences(v, b[k], at + k + ".", out);
-    for (const auto& [k, v] : b.items())
-      if (!a.contains(k)) out->push_back(at + k + " (only in this command)");
-    return;
-  }
-  if (a.is_array() && b.is_array() && a.size() == b.size()) {
-    for (size_t i = 0; i < a.size(); ++i)
-      Differences(a[i], b[i],
-                  at.substr(0, at.size() - (at.empty() ? 0 : 1)) + "[" + std::to_string(i) + "].",
-                  out);
-    return;
-  }
-  if (a != b) out->push_back(at.empty() ? "everything" : at.substr(0, at.size() - 1));
-}
-
 void FinishEntry(const RunArgs& args, const Entry& e, const scenarios::Suite& suite,
                  const std::vector<scenarios::Scenario>& todo, const sim::EvalOptions& options,
                  const std::vector<std::string>& texts, const std::vector<std::string>& crash,
@@ -646,10 +623,11 @@ std::string RunSuite(const RunArgs& given, const scenarios::Suite& suite,
       old = nullptr;
     }
     if (old != key) {
-      std::vector<std::string> diff;
-      Differences(old, key, "", &diff);
+      std::vector<core::JsonDifference<ordered_json>> diff;
+      core::JsonDifferences(old, key, "", true, {}, &diff);
       std::string list;
-      for (const std::string& d : diff) list += (list.empty() ? "" : ", ") + d;
+      for (size_t k = 0; k < diff.size() && k < 6; ++k)
+        list += (k ? ", " : "") + (diff[k].path.empty() ? "everything" : diff[k].path);
       throw core::InputError(work.parent_path().string(),
                              "holds an interrupted run of another command (it differs in " + list +
                                  "); remove " + work.string() +

@@ -9,6 +9,7 @@
 //   file a user writes by hand (a suite) reports all its problems at once.
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -97,5 +98,39 @@ std::optional<std::vector<std::string>> ReadStringList(const nlohmann::json& v,
 // Records each key of `obj` outside `allowed` as an unknown field.
 void CheckKeys(const nlohmann::json& obj, const std::string& where,
                const std::set<std::string>& allowed, Problems& p);
+
+// Where two JSON documents differ, as field paths ("options.mode",
+// "[0].planner.name"): objects key by key in key order (a key on one side
+// only differs, the other side null), arrays of equal length element by
+// element when `arrays` is set, anything else by value. A path for which
+// `skip` says true is left out with all below it. Works for nlohmann::json
+// and nlohmann::ordered_json.
+template <typename Json>
+struct JsonDifference {
+  std::string path;
+  Json a, b;
+};
+
+template <typename Json>
+void JsonDifferences(const Json& a, const Json& b, const std::string& path, bool arrays,
+                     const std::function<bool(const std::string&)>& skip,
+                     std::vector<JsonDifference<Json>>* out) {
+  if (skip && skip(path)) return;
+  if (a.is_object() && b.is_object()) {
+    std::set<std::string> keys;
+    for (const auto& [k, v] : a.items()) keys.insert(k);
+    for (const auto& [k, v] : b.items()) keys.insert(k);
+    for (const std::string& k : keys)
+      JsonDifferences(a.contains(k) ? a[k] : Json(), b.contains(k) ? b[k] : Json(),
+                      path.empty() ? k : path + "." + k, arrays, skip, out);
+    return;
+  }
+  if (arrays && a.is_array() && b.is_array() && a.size() == b.size()) {
+    for (size_t i = 0; i < a.size(); ++i)
+      JsonDifferences(a[i], b[i], path + "[" + std::to_string(i) + "]", arrays, skip, out);
+    return;
+  }
+  if (a != b) out->push_back({path, a, b});
+}
 
 }  // namespace gtrs::core

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/json_reader.h"
 
 namespace gtrs::bench::results {
 
@@ -18,26 +19,6 @@ using nlohmann::ordered_json;
 // Settings that do not change what is scored: how many workers ran, and
 // whether views were rendered (a property of the planner, not an option).
 bool Ignored(const std::string& path) { return path == "options.jobs" || path == "views.rendered"; }
-
-void Diff(const ordered_json& a, const ordered_json& b, const std::string& path,
-          const NamedRun& base, const NamedRun& next, std::vector<std::string>* out) {
-  if (Ignored(path)) return;
-  if (a.is_object() && b.is_object()) {
-    std::set<std::string> keys;
-    for (const auto& [k, v] : a.items()) keys.insert(k);
-    for (const auto& [k, v] : b.items()) keys.insert(k);
-    for (const std::string& k : keys)
-      Diff(a.contains(k) ? a[k] : ordered_json(), b.contains(k) ? b[k] : ordered_json(),
-           path.empty() ? k : path + "." + k, base, next, out);
-    return;
-  }
-  if (a == b) return;
-  const auto show = [](const ordered_json& v) {
-    return v.is_null() ? std::string("absent") : v.dump();
-  };
-  out->push_back(path + ": " + show(a) + " in BASE (" + base.name + "), " + show(b) + " in NEW (" +
-                 next.name + ")");
-}
 
 std::string Join(const std::vector<std::string>& parts, const std::string& sep) {
   std::string s;
@@ -150,11 +131,19 @@ std::vector<std::string> SettingDifferences(const NamedRun& base, const NamedRun
   std::vector<std::string> out;
   const ordered_json& a = base.run.manifest;
   const ordered_json& b = next.run.manifest;
+  std::vector<core::JsonDifference<ordered_json>> d;
   for (const char* k : {"name", "hash"})
-    Diff(a["suite"].value(k, ordered_json()), b["suite"].value(k, ordered_json()),
-         std::string("suite.") + k, base, next, &out);
+    core::JsonDifferences(a["suite"].value(k, ordered_json()), b["suite"].value(k, ordered_json()),
+                          std::string("suite.") + k, false, Ignored, &d);
   for (const char* k : {"seeds", "options", "views"})
-    Diff(a.value(k, ordered_json()), b.value(k, ordered_json()), k, base, next, &out);
+    core::JsonDifferences(a.value(k, ordered_json()), b.value(k, ordered_json()), k, false, Ignored,
+                          &d);
+  const auto show = [](const ordered_json& v) {
+    return v.is_null() ? std::string("absent") : v.dump();
+  };
+  for (const auto& x : d)
+    out.push_back(x.path + ": " + show(x.a) + " in BASE (" + base.name + "), " + show(x.b) +
+                  " in NEW (" + next.name + ")");
   return out;
 }
 

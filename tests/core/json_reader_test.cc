@@ -69,5 +69,27 @@ TEST(Problems, CollectsEveryProblemAndCountsRepeatsOfOneFile) {
     EXPECT_NE(report.find(line), std::string::npos) << line << "\n" << report;
 }
 
+TEST(JsonDifferences, PathsOfEveryDifferenceInKeyOrder) {
+  const nlohmann::json a =
+      nlohmann::json::parse(R"({"b": 1, "a": {"x": [1, 2], "y": "s"}, "c": 3})");
+  const nlohmann::json b =
+      nlohmann::json::parse(R"({"a": {"x": [1, 5], "y": "s"}, "b": 2, "d": 4})");
+  std::vector<JsonDifference<nlohmann::json>> d;
+  JsonDifferences(a, b, "", true, {}, &d);
+  ASSERT_EQ(d.size(), 4u);
+  EXPECT_EQ(d[0].path, "a.x[1]");
+  EXPECT_EQ(d[1].path, "b");
+  EXPECT_EQ(d[2].path, "c");
+  EXPECT_TRUE(d[2].b.is_null());  // only in a
+  EXPECT_EQ(d[3].path, "d");
+  // Arrays as values, and a skipped path.
+  d.clear();
+  JsonDifferences(
+      a, b, "", false, [](const std::string& p) { return p == "b"; }, &d);
+  ASSERT_EQ(d.size(), 3u);
+  EXPECT_EQ(d[0].path, "a.x");
+  EXPECT_EQ(d[0].a, nlohmann::json({1, 2}));
+}
+
 }  // namespace
 }  // namespace gtrs::core
