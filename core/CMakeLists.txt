@@ -1,4 +1,5 @@
 add_library(gtrs_core
+  area_grid.cc
   base64.cc
   child_process.cc
   geometry.cc

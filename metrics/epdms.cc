@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <exception>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 #include "core/error.h"
@@ -70,8 +72,11 @@ const Tracker& DrivingTracker() {
   return tracker;
 }
 
-TrajectoryScorer::TrajectoryScorer(const core::Scene& scene, const EpdmsConfig& config)
-    : context_(scene, config), tracker_(DefaultTracker()) {}
+TrajectoryScorer::TrajectoryScorer(const core::Scene& scene, const EpdmsConfig& config,
+                                   const core::Aabb* index_region)
+    : context_(scene, config), tracker_(DefaultTracker()) {
+  if (index_region) context_.IndexAreas(*index_region);
+}
 
 void TrajectoryScorer::Track(const core::Pose2* poses, int num_poses, double interval,
                              TrackedStates* out) const {
@@ -148,6 +153,31 @@ MetricScores FromRaw(const RawScores& r, double ep) {
   return m;
 }
 
+// Below this many candidates indexing the areas costs more than it saves.
+constexpr int kIndexAreasMinCandidates = 256;
+
+// Where the candidates' boxes can reach: the box of their poses in the
+// world frame, grown by the ego's half diagonal and 10 m of tracking
+// error (points beyond it are answered exactly, only slower).
+std::optional<core::Aabb> CandidateRegion(const core::Scene& scene) {
+  if (scene.candidates.size() < kIndexAreasMinCandidates) return std::nullopt;
+  core::Aabb local;
+  for (const core::Pose2& p : scene.candidates.poses) local.Extend(core::Vec2{p.x, p.y});
+  const core::Pose2& e = scene.ego.pose;
+  const double c = std::cos(e.heading), s = std::sin(e.heading);
+  core::Aabb world;
+  for (const double x : {local.min_x, local.max_x})
+    for (const double y : {local.min_y, local.max_y})
+      world.Extend(core::Vec2{e.x + c * x - s * y, e.y + s * x + c * y});
+  const core::VehicleParams& v = scene.ego.vehicle;
+  const double grow = std::hypot(std::max(v.front_length, v.rear_length), 0.5 * v.width) + 10.0;
+  world.min_x -= grow;
+  world.min_y -= grow;
+  world.max_x += grow;
+  world.max_y += grow;
+  return world;
+}
+
 }  // namespace
 
 std::vector<SceneScores> ScoreSceneVersions(const core::Scene& scene, const ScoreOptions& options,
@@ -174,9 +204,12 @@ std::vector<SceneScores> ScoreSceneVersions(const core::Scene& scene, const Scor
   // tracked states are the same for all (the tracker has no version).
   const bool any_v1 =
       std::find(versions.begin(), versions.end(), MetricVersion::kPdmsV1) != versions.end();
-  const TrajectoryScorer scorer(scene, options.config);
+  const std::optional<core::Aabb> region =
+      options.index_areas ? CandidateRegion(scene) : std::nullopt;
+  const core::Aabb* index_region = region ? &*region : nullptr;
+  const TrajectoryScorer scorer(scene, options.config, index_region);
   std::optional<TrajectoryScorer> scorer_v1;
-  if (any_v1) scorer_v1.emplace(scene, PdmsV1Config(options.config));
+  if (any_v1) scorer_v1.emplace(scene, PdmsV1Config(options.config), index_region);
   std::optional<TrajectoryScorer> prev_scorer;
   if (previous) prev_scorer.emplace(*previous, options.config);
   const EpdmsConfig& cfg = options.config;

@@ -53,6 +53,9 @@ struct ScoreOptions {
   bool human_filter = true;  // NAVSIM's default; applies to original scenes only
   int threads = 1;
   double previous_interval_s = 0.5;  // time between --prev and the scene
+  // Index the map's areas in cells for scenes of many candidates
+  // (SceneContext::IndexAreas); off only to test that it changes nothing.
+  bool index_areas = true;
 };
 
 struct SceneScores {
@@ -86,7 +89,10 @@ std::vector<SceneScores> ScoreSceneVersions(const core::Scene& scene, const Scor
 // trajectories: one scene's context plus a tracker.
 class TrajectoryScorer {
  public:
-  TrajectoryScorer(const core::Scene& scene, const EpdmsConfig& config);
+  // With `index_region`, the context indexes its areas over that region
+  // (SceneContext::IndexAreas): for scoring thousands of trajectories there.
+  TrajectoryScorer(const core::Scene& scene, const EpdmsConfig& config,
+                   const core::Aabb* index_region = nullptr);
   TrajectoryScorer(const TrajectoryScorer&) = delete;
   TrajectoryScorer& operator=(const TrajectoryScorer&) = delete;
 

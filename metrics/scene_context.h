@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "core/area_grid.h"
 #include "core/geometry.h"
 #include "core/scene.h"
 #include "metrics/config.h"
@@ -44,6 +45,11 @@ class SceneContext {
  public:
   // Keeps a reference to `scene`, which must outlive the context.
   SceneContext(const core::Scene& scene, const EpdmsConfig& config);
+  // Builds cell grids (core/area_grid.h) of the drivable area, the
+  // intersections and the route lanes over `region`, so that the three area
+  // queries below answer most points there without a polygon test. Worth it
+  // for thousands of trajectories; the answers are the same either way.
+  void IndexAreas(const core::Aabb& region);
   SceneContext(const SceneContext&) = delete;
   SceneContext& operator=(const SceneContext&) = delete;
 
@@ -88,13 +94,16 @@ class SceneContext {
 
   std::vector<core::Polygon> drivable_;
   core::GridIndex drivable_index_;
+  core::AreaGrid drivable_grid_;
   std::vector<core::Polygon> intersections_;
   core::GridIndex intersection_index_;
+  core::AreaGrid intersection_grid_;
   std::vector<core::Polygon> lanes_;
   std::vector<bool> lane_on_route_;
   core::GridIndex lane_index_;
   std::vector<core::Polygon> route_lanes_;  // lanes and connectors of route roadblocks
   core::GridIndex route_lane_index_;
+  core::AreaGrid route_lane_grid_;
 
   std::vector<ObjectTrack> objects_;
   std::vector<core::Polygon> red_polygons_;

@@ -21,7 +21,7 @@ function(gtrs_add_test target)
 endfunction()
 
 gtrs_add_test(gtrs_core_tests
-  SOURCES core/npy_test.cc core/geometry_test.cc core/scene_io_test.cc core/png_test.cc
+  SOURCES core/npy_test.cc core/geometry_test.cc core/area_grid_test.cc core/scene_io_test.cc core/png_test.cc
           core/rotated_frame_test.cc core/child_process_test.cc core/json_reader_test.cc
           core/files_test.cc
   LIBS gtrs_core nlohmann_json::nlohmann_json)

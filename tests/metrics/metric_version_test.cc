@@ -150,5 +150,39 @@ TEST(MetricVersion, PolygonEdgeIndexChangesNoScore) {
   EXPECT_GT(failing, 100);  // the drivable area is exercised, not trivially passed
 }
 
+TEST(MetricVersion, AreaCellsChangeNoScore) {
+  // The example (8192 candidates) on its own map and drawn with 200
+  // vertices per polygon, scored with the areas' cell grids and without:
+  // every candidate's every sub-score is the same, in both versions.
+  const core::Scene example =
+      core::ReadScene(std::string(GTRS_SOURCE_DIR) + "/data/examples/grid_city/scene.json");
+  ScoreOptions cells;
+  cells.threads = 2;
+  ScoreOptions exact = cells;
+  exact.index_areas = false;
+  const std::vector<MetricVersion> versions = {MetricVersion::kEpdms, MetricVersion::kPdmsV1};
+  for (const core::Scene& scene : {example, testing::DenseMap(example, 200, true)}) {
+    const auto a = ScoreSceneVersions(scene, cells, versions);
+    const auto b = ScoreSceneVersions(scene, exact, versions);
+    for (size_t v = 0; v < versions.size(); ++v) {
+      ASSERT_EQ(a[v].candidates.size(), b[v].candidates.size());
+      int off_road = 0, oncoming = 0;
+      for (size_t i = 0; i < a[v].candidates.size(); ++i) {
+        const MetricScores& x = a[v].candidates[i];
+        const MetricScores& y = b[v].candidates[i];
+        ASSERT_TRUE(x.nc == y.nc && x.dac == y.dac && x.ddc == y.ddc && x.tlc == y.tlc &&
+                    x.ep == y.ep && x.ttc == y.ttc && x.lk == y.lk && x.hc == y.hc &&
+                    x.epdms == y.epdms)
+            << "version " << v << ", candidate " << i;
+        off_road += x.dac == 0.0;
+        oncoming += x.ddc < 1.0;
+      }
+      // The areas are exercised, not trivially passed.
+      EXPECT_GT(off_road, 100);
+      if (v == 0) EXPECT_GT(oncoming, 100);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace gtrs::metrics
