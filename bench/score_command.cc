@@ -24,53 +24,112 @@ std::string FormatNumber(double v) {
 
 namespace {
 
-nlohmann::ordered_json Number(double v) {
-  // Integral scores print as integers (1, 0), as in NAVSIM's tables.
-  if (v == static_cast<double>(static_cast<int64_t>(v)) && std::abs(v) < 1e15)
-    return static_cast<int64_t>(v);
-  return v;
-}
+// The scores as nlohmann's dump(1) prints them, written straight into one
+// string: a DOM of 8192 candidates took more page faults to build than
+// scoring them took. Numbers and strings go through nlohmann one at a time,
+// so they print exactly as before; integral scores as integers (1, 0), as in
+// NAVSIM's tables.
+class JsonText {
+ public:
+  explicit JsonText(std::string* out) : out_(*out) {}
 
-}  // namespace
-
-namespace {
-
-nlohmann::ordered_json VersionJson(const metrics::SceneScores& s, metrics::MetricVersion version) {
-  const metrics::MetricVersionInfo& info = metrics::VersionInfo(version);
-  nlohmann::ordered_json j;
-  j["token"] = s.token;
-  j["metric"] = info.name;
-  j["human_filter"] = s.human_filter;
-  nlohmann::ordered_json list = nlohmann::ordered_json::array();
-  for (size_t i = 0; i < s.candidates.size(); ++i) {
-    nlohmann::ordered_json c;
-    c["index"] = i;
-    for (int k = 0; k < info.num_columns; ++k) {
-      const metrics::VersionColumn& col = info.columns[static_cast<size_t>(k)];
-      const std::optional<double> v = metrics::Get(s.candidates[i], col.slot);
-      c[col.key] = v ? Number(*v) : nlohmann::ordered_json(nullptr);
-    }
-    list.push_back(std::move(c));
+  void Indent(int depth) { out_.append(static_cast<size_t>(depth), ' '); }
+  void Key(int depth, const std::string& key) {
+    Indent(depth);
+    String(key);
+    out_ += ": ";
   }
-  j["candidates"] = std::move(list);
-  return j;
+  void String(const std::string& s) { out_ += nlohmann::ordered_json(s).dump(); }
+  void Number(double v) {
+    if (v == static_cast<double>(static_cast<int64_t>(v)) && std::abs(v) < 1e15)
+      out_ += std::to_string(static_cast<int64_t>(v));
+    else
+      out_ += nlohmann::ordered_json(v).dump();
+  }
+  void Raw(const char* s) { out_ += s; }
+
+ private:
+  std::string& out_;
+};
+
+// One version's scores as an object whose braces sit at `depth`.
+void AppendVersion(const metrics::SceneScores& s, metrics::MetricVersion version, int depth,
+                   std::string* out) {
+  const metrics::MetricVersionInfo& info = metrics::VersionInfo(version);
+  JsonText j(out);
+  out->reserve(out->size() + 64 * (s.candidates.size() + 1) * (info.num_columns + 3));
+  j.Raw("{\n");
+  j.Key(depth + 1, "token");
+  j.String(s.token);
+  j.Raw(",\n");
+  j.Key(depth + 1, "metric");
+  j.String(info.name);
+  j.Raw(",\n");
+  j.Key(depth + 1, "human_filter");
+  j.Raw(s.human_filter ? "true" : "false");
+  j.Raw(",\n");
+  j.Key(depth + 1, "candidates");
+  if (s.candidates.empty()) {
+    j.Raw("[]");
+  } else {
+    j.Raw("[\n");
+    for (size_t i = 0; i < s.candidates.size(); ++i) {
+      j.Indent(depth + 2);
+      j.Raw("{\n");
+      j.Key(depth + 3, "index");
+      j.Number(static_cast<double>(i));
+      for (int k = 0; k < info.num_columns; ++k) {
+        const metrics::VersionColumn& col = info.columns[static_cast<size_t>(k)];
+        j.Raw(",\n");
+        j.Key(depth + 3, col.key);
+        const std::optional<double> v = metrics::Get(s.candidates[i], col.slot);
+        if (v)
+          j.Number(*v);
+        else
+          j.Raw("null");
+      }
+      j.Raw("\n");
+      j.Indent(depth + 2);
+      j.Raw(i + 1 < s.candidates.size() ? "},\n" : "}\n");
+    }
+    j.Indent(depth + 1);
+    j.Raw("]");
+  }
+  j.Raw("\n");
+  j.Indent(depth);
+  j.Raw("}");
 }
 
 }  // namespace
 
 std::string ScoresToJson(const metrics::SceneScores& s, metrics::MetricVersion version) {
-  return VersionJson(s, version).dump(1) + "\n";
+  std::string out;
+  AppendVersion(s, version, 0, &out);
+  out += '\n';
+  return out;
 }
 
 std::string ScoresToJson(const std::vector<metrics::SceneScores>& scores,
                          const std::vector<metrics::MetricVersion>& versions) {
+  core::Check(!scores.empty() && scores.size() == versions.size(),
+              "ScoresToJson: one score list per version");
   if (scores.size() == 1) return ScoresToJson(scores.front(), versions.front());
-  nlohmann::ordered_json j;
-  j["token"] = scores.front().token;
-  j["versions"] = nlohmann::ordered_json::array();
-  for (size_t k = 0; k < scores.size(); ++k)
-    j["versions"].push_back(VersionJson(scores[k], versions[k]));
-  return j.dump(1) + "\n";
+  std::string out;
+  JsonText j(&out);
+  j.Raw("{\n");
+  j.Key(1, "token");
+  j.String(scores.front().token);
+  j.Raw(",\n");
+  j.Key(1, "versions");
+  j.Raw("[\n");
+  for (size_t k = 0; k < scores.size(); ++k) {
+    j.Indent(2);
+    AppendVersion(scores[k], versions[k], 2, &out);
+    j.Raw(k + 1 < scores.size() ? ",\n" : "\n");
+  }
+  j.Indent(1);
+  j.Raw("]\n}\n");
+  return out;
 }
 
 std::string ScoresToCsv(const metrics::SceneScores& s, metrics::MetricVersion version) {

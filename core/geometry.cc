@@ -37,11 +37,7 @@ Polygon::Polygon(std::vector<Vec2> points) : ring(std::move(points)) {
   s->count = static_cast<int>(std::min<size_t>(n, 4096));
   s->y0 = box.min_y;
   s->inv_height = s->count / (box.max_y - box.min_y);
-  // The slab of a height; monotone in y, so an edge spanning p.y is filed
-  // under p.y's slab whatever the rounding.
-  const auto slab = [&](double y) {
-    return std::clamp(static_cast<int>(std::floor((y - s->y0) * s->inv_height)), 0, s->count - 1);
-  };
+  const auto slab = [&](double y) { return s->Slab(y); };
   std::vector<uint32_t> counts(static_cast<size_t>(s->count) + 1, 0);
   for (size_t i = 0, j = n - 1; i < n; j = i++) {
     const int lo = slab(std::min(ring[i].y, ring[j].y)), hi = slab(std::max(ring[i].y, ring[j].y));
@@ -142,8 +138,7 @@ bool PolygonContainsStrict(const Polygon& poly, Vec2 p) {
   if (const Polygon::EdgeSlabs* s = poly.slabs.get()) {
     // Every edge spanning p.y is filed under p.y's slab; the others are
     // skipped by the full loop too, and parity does not depend on order.
-    const int k =
-        std::clamp(static_cast<int>(std::floor((p.y - s->y0) * s->inv_height)), 0, s->count - 1);
+    const int k = s->Slab(p.y);
     for (uint32_t e = s->start[static_cast<size_t>(k)]; e < s->start[static_cast<size_t>(k) + 1];
          ++e) {
       const uint32_t i = s->edges[e];
@@ -196,12 +191,31 @@ bool SegmentIntersectsQuad(Vec2 a, Vec2 b, const Quad& q) {
 }
 
 bool QuadIntersectsPolygon(const Quad& q, const Polygon& poly) {
-  if (!QuadBox(q).Overlaps(poly.box)) return false;
+  const Aabb qb = QuadBox(q);
+  if (!qb.Overlaps(poly.box)) return false;
   const size_t n = poly.ring.size();
-  for (size_t i = 0, j = n - 1; i < n; j = i++) {
-    for (int k = 0; k < 4; ++k) {
-      if (SegmentsIntersect(poly.ring[j], poly.ring[i], q[k], q[(k + 1) % 4])) return true;
-    }
+  const Vec2* r = poly.ring.data();
+  // Edge i (from ring[i - 1]) meets the quad's boundary; an edge outside the
+  // quad's closed box cannot.
+  const auto crosses = [&](size_t i) {
+    const Vec2 a = r[i == 0 ? n - 1 : i - 1], b = r[i];
+    if (std::max(a.x, b.x) < qb.min_x || std::min(a.x, b.x) > qb.max_x ||
+        std::max(a.y, b.y) < qb.min_y || std::min(a.y, b.y) > qb.max_y)
+      return false;
+    for (int k = 0; k < 4; ++k)
+      if (SegmentsIntersect(a, b, q[k], q[(k + 1) % 4])) return true;
+    return false;
+  };
+  if (const Polygon::EdgeSlabs* s = poly.slabs.get()) {
+    // Only edges filed under the slabs of the quad's heights can reach it
+    // (an edge spanning several of them is looked at more than once).
+    const size_t k0 = static_cast<size_t>(s->Slab(qb.min_y));
+    const size_t k1 = static_cast<size_t>(s->Slab(qb.max_y));
+    for (uint32_t e = s->start[k0]; e < s->start[k1 + 1]; ++e)
+      if (crosses(s->edges[e])) return true;
+  } else {
+    for (size_t i = 0; i < n; ++i)
+      if (crosses(i)) return true;
   }
   // No boundary crossing: one lies inside the other.
   return QuadContainsClosed(q, poly.ring[0]) || PolygonContainsClosed(poly, q[0]);

@@ -91,6 +91,11 @@ struct Polygon {
     int count = 0;
     std::vector<uint32_t> start;  // count + 1 offsets into edges
     std::vector<uint32_t> edges;  // edge i runs from ring[i - 1] (ring[n - 1] for 0) to ring[i]
+    // The slab of a height, clamped; monotone in y, so an edge spanning y is
+    // filed under Slab(y) whatever the rounding.
+    int Slab(double y) const {
+      return std::clamp(static_cast<int>(std::floor((y - y0) * inv_height)), 0, count - 1);
+    }
   };
   std::shared_ptr<const EdgeSlabs> slabs;
   static constexpr size_t kSlabMinVertices = 24;

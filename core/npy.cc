@@ -1,12 +1,17 @@
 #include "core/npy.h"
 
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <bit>
 #include <cerrno>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
-#include <filesystem>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <stdexcept>
@@ -33,46 +38,55 @@ constexpr std::size_t kGrowthAxisMaxDigits = 21;  // NumPy's GROWTH_AXIS_MAX_DIG
 constexpr int kMaxNesting = 32;                   // bounds recursion on hostile headers
 constexpr char kExpectedDtypes[] = "expected little-endian float32 '<f4' or float64 '<f8'";
 
-struct FileCloser {
-  void operator()(std::FILE* f) const {
-    if (f != nullptr) std::fclose(f);
+// A file's bytes mapped read-only and populated in one call: a vocabulary
+// is megabytes, and copying it into a fresh buffer cost one page fault per
+// 4 KiB, which on a virtual machine took longer than the conversion.
+class MappedFile {
+ public:
+  explicit MappedFile(const std::string& path) {
+    fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd_ < 0) throw InputError(path, std::string("cannot open file: ") + std::strerror(errno));
+    struct stat st;
+    if (::fstat(fd_, &st) != 0) {
+      const int err = errno;
+      Close();
+      throw InputError(path, std::string("cannot open file: ") + std::strerror(err));
+    }
+    // open succeeds on a directory; reject anything but a regular file.
+    if (!S_ISREG(st.st_mode)) {
+      Close();
+      throw InputError(path, "cannot open file: not a regular file");
+    }
+    length_ = static_cast<std::size_t>(st.st_size);
+    if (length_ == 0) return;
+    void* p = ::mmap(nullptr, length_, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd_, 0);
+    if (p == MAP_FAILED) {
+      const int err = errno;
+      Close();
+      throw InputError(path, std::string("cannot read file: ") + std::strerror(err));
+    }
+    data_ = static_cast<const unsigned char*>(p);
   }
-};
-using FilePtr = std::unique_ptr<std::FILE, FileCloser>;
+  MappedFile(const MappedFile&) = delete;
+  MappedFile& operator=(const MappedFile&) = delete;
+  ~MappedFile() { Close(); }
 
-// A file's bytes in a buffer that is not zero-filled first (a vocabulary
-// is megabytes; clearing it before fread cost as much as reading it).
-struct FileBytes {
-  std::unique_ptr<unsigned char[]> buffer;
-  std::size_t length = 0;
-  const unsigned char* data() const { return buffer.get(); }
-  std::size_t size() const { return length; }
-  bool empty() const { return length == 0; }
-  unsigned char operator[](std::size_t i) const { return buffer[i]; }
-};
+  const unsigned char* data() const { return data_; }
+  std::size_t size() const { return length_; }
+  bool empty() const { return length_ == 0; }
+  unsigned char operator[](std::size_t i) const { return data_[i]; }
 
-// Reads the whole file with one fread; the payload is needed whole anyway.
-FileBytes ReadNpyBytes(const std::string& path) {
-  FilePtr file(std::fopen(path.c_str(), "rb"));
-  if (file == nullptr) {
-    throw InputError(path, std::string("cannot open file: ") + std::strerror(errno));
+ private:
+  void Close() {
+    if (data_ != nullptr) ::munmap(const_cast<unsigned char*>(data_), length_);
+    if (fd_ >= 0) ::close(fd_);
+    data_ = nullptr;
+    fd_ = -1;
   }
-  // fopen succeeds on a directory on Linux; reject anything but a regular file
-  // before asking for its size.
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) {
-    throw InputError(path, "cannot open file: not a regular file");
-  }
-  const std::uintmax_t size = std::filesystem::file_size(path, ec);
-  if (ec) throw InputError(path, "cannot open file: " + ec.message());
-  FileBytes bytes{std::make_unique_for_overwrite<unsigned char[]>(static_cast<std::size_t>(size)),
-                  static_cast<std::size_t>(size)};
-  if (!bytes.empty() &&
-      std::fread(bytes.buffer.get(), 1, bytes.size(), file.get()) != bytes.size()) {
-    throw InputError(path, "cannot read file: expected " + std::to_string(size) + " bytes");
-  }
-  return bytes;
-}
+  int fd_ = -1;
+  const unsigned char* data_ = nullptr;
+  std::size_t length_ = 0;
+};
 
 // A Python literal as it can appear in a .npy header.
 struct PyValue {
@@ -463,8 +477,9 @@ std::string FormatShape(const std::vector<std::size_t>& shape) {
   return out + ")";
 }
 
-NpyArray ReadNpy(const std::string& path) {
-  const FileBytes bytes = ReadNpyBytes(path);
+void VisitNpy(const std::string& path, const std::function<void(const NpyHeader&)>& on_header,
+              const std::function<void(const double* values, std::size_t n)>& visit) {
+  const MappedFile bytes(path);
   const std::size_t n = bytes.size();
 
   if (n == 0) throw InputError(path, "not a .npy file (file is empty)");
@@ -513,27 +528,46 @@ NpyArray ReadNpy(const std::string& path) {
                   (held < needed ? " (data is truncated)" : " (extra bytes after the data)"));
   }
 
-  NpyArray array;
-  array.shape = header.shape;
-  array.dtype = header.descr;
+  on_header({header.shape, header.descr});
   const std::size_t count = needed / header.item_size;
-  array.data.reserve(count);  // filled once, never zeroed first
+  // Whole rows of the last axis per chunk, converted in a buffer that stays
+  // in cache. memcpy per item: the payload need not be aligned (data_start
+  // is only 16- or 64-aligned by convention); compilers make plain loads.
+  constexpr std::size_t kChunkValues = 4096;
+  const std::size_t row =
+      header.shape.empty() || header.shape.back() == 0 ? 1 : header.shape.back();
+  const std::size_t chunk = std::max<std::size_t>(1, kChunkValues / row) * row;
+  std::vector<double> buffer(std::min(chunk, count));
   const unsigned char* src = bytes.data() + data_start;
-  // memcpy per item: the payload need not be aligned (data_start is only
-  // 16- or 64-aligned by convention); compilers turn it into plain loads.
-  if (header.item_size == 4) {
-    for (std::size_t i = 0; i < count; ++i) {
-      float v;
-      std::memcpy(&v, src + 4 * i, 4);
-      array.data.push_back(v);
+  for (std::size_t first = 0; first < count; first += chunk) {
+    const std::size_t n_values = std::min(chunk, count - first);
+    if (header.item_size == 4) {
+      for (std::size_t i = 0; i < n_values; ++i) {
+        float v;
+        std::memcpy(&v, src + 4 * (first + i), 4);
+        buffer[i] = v;
+      }
+    } else {
+      std::memcpy(buffer.data(), src + 8 * first, 8 * n_values);
     }
-  } else {
-    for (std::size_t i = 0; i < count; ++i) {
-      double v;
-      std::memcpy(&v, src + 8 * i, 8);
-      array.data.push_back(v);
-    }
+    visit(buffer.data(), n_values);
   }
+}
+
+NpyArray ReadNpy(const std::string& path) {
+  NpyArray array;
+  VisitNpy(
+      path,
+      [&](const NpyHeader& header) {
+        array.shape = header.shape;
+        array.dtype = header.dtype;
+        std::size_t count = 1;
+        for (std::size_t d : header.shape) count *= d;
+        array.data.reserve(count);
+      },
+      [&](const double* values, std::size_t n) {
+        array.data.insert(array.data.end(), values, values + n);
+      });
   return array;
 }
 

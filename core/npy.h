@@ -6,6 +6,7 @@
 // Every bad input throws InputError (core/error.h) with where = the path.
 
 #include <cstddef>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,19 @@ struct NpyArray {
 // of exactly prod(shape) items (no missing and no trailing bytes). Non-finite
 // values are returned as stored; checking them is the caller's business.
 NpyArray ReadNpy(const std::string& path);
+
+// What a .npy header says.
+struct NpyHeader {
+  std::vector<std::size_t> shape;
+  std::string dtype;  // "<f4" or "<f8"
+};
+
+// The same checks as ReadNpy, but the values go to `visit` in C order,
+// converted to double, a chunk of whole rows of the last axis at a time,
+// for readers that keep them in their own layout without a second copy of
+// the array. `on_header` sees the header first and may throw to refuse it.
+void VisitNpy(const std::string& path, const std::function<void(const NpyHeader&)>& on_header,
+              const std::function<void(const double* values, std::size_t n)>& visit);
 
 // Writes format 1.0 with the header NumPy's np.save would write (padded with
 // spaces to a multiple of 64 bytes; format 2.0 only for a shape whose header

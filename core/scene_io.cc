@@ -1,5 +1,7 @@
 #include "core/scene_io.h"
 
+#include <sys/mman.h>
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -114,6 +116,17 @@ Trajectory ParseTrajectory(const JsonField& node) {
   return t;
 }
 
+// Asks for transparent huge pages under a buffer of megabytes: filling a
+// vocabulary's poses otherwise takes one page fault per 4 KiB, each costly
+// on a virtual machine. Only whole 2-MiB pages inside the buffer qualify;
+// advice the system does not take changes nothing.
+void AdviseHugePages(const void* data, size_t bytes) {
+  constexpr uintptr_t kHuge = uintptr_t{2} << 20;
+  const uintptr_t begin = (reinterpret_cast<uintptr_t>(data) + kHuge - 1) & ~(kHuge - 1);
+  const uintptr_t end = (reinterpret_cast<uintptr_t>(data) + bytes) & ~(kHuge - 1);
+  if (end > begin) ::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
+}
+
 CandidateSet ParseCandidates(const JsonField& node, const std::string& base_dir) {
   CandidateSet set;
   set.interval = node["interval"].Number();
@@ -137,25 +150,27 @@ CandidateSet ParseCandidates(const JsonField& node, const std::string& base_dir)
     const JsonField npy = node["npy"];
     std::filesystem::path file(npy.String());
     if (file.is_relative()) file = std::filesystem::path(base_dir) / file;
-    NpyArray array;
+    // Straight into the poses (a vocabulary is 8192 x 40 x 3 values: one
+    // array of them, not three).
     try {
-      array = ReadNpy(file.string());
+      VisitNpy(
+          file.string(),
+          [&](const NpyHeader& header) {
+            const std::vector<size_t>& shape = header.shape;
+            if (shape.size() != 3 || shape[2] != 3 || shape[0] == 0 || shape[1] == 0)
+              throw InputError(file.string(),
+                               "candidates must have shape (N, P, 3), got " + FormatShape(shape));
+            set.num_poses = static_cast<int>(shape[1]);
+            set.poses.reserve(shape[0] * shape[1]);
+            AdviseHugePages(set.poses.data(), set.poses.capacity() * sizeof(Pose2));
+          },
+          // Chunks hold whole poses (rows of the last axis).
+          [&](const double* v, size_t n) {
+            for (size_t i = 0; i + 2 < n; i += 3) set.poses.push_back({v[i], v[i + 1], v[i + 2]});
+          });
     } catch (const InputError& e) {
       npy.Fail(e.what());  // "<scene>: candidates.npy: <npy file>: <problem>"
     }
-    if (array.shape.size() != 3 || array.shape[2] != 3 || array.shape[0] == 0 ||
-        array.shape[1] == 0) {
-      std::string shape = "(";
-      for (size_t i = 0; i < array.shape.size(); ++i)
-        shape += (i ? ", " : "") + std::to_string(array.shape[i]);
-      shape += array.shape.size() == 1 ? ",)" : ")";
-      npy.Fail(file.string() + ": candidates must have shape (N, P, 3), got " + shape);
-    }
-    set.num_poses = static_cast<int>(array.shape[1]);
-    const size_t poses = array.shape[0] * array.shape[1];
-    set.poses.reserve(poses);  // (not resize: zero-filling 8192 x 40 poses first cost 15 ms)
-    for (size_t i = 0; i < poses; ++i)
-      set.poses.push_back({array.data[3 * i], array.data[3 * i + 1], array.data[3 * i + 2]});
     try {
       ValidateCandidates(set, file.string());
     } catch (const InputError& e) {

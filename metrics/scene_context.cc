@@ -41,27 +41,6 @@ constexpr double kIndexCellM = 8.0;
 // Half a metre: most ego corners lie further than that from every edge.
 constexpr double kAreaGridCellM = 0.5;
 
-// Some polygon strictly contains p; `hint` (in/out, may be null) is tried
-// first and set to the polygon found.
-bool AnyContaining(const std::vector<Polygon>& polys, const core::GridIndex& index,
-                   const core::AreaGrid& grid, Vec2 p, int* hint) {
-  switch (grid.Classify(p)) {
-    case core::AreaGrid::Cell::kInside:
-      return true;
-    case core::AreaGrid::Cell::kOutside:
-      return false;
-    case core::AreaGrid::Cell::kNear:
-      break;
-  }
-  if (hint && *hint >= 0 && core::PolygonContainsStrict(polys[*hint], p)) return true;
-  int found = -1;
-  index.ForEachNear(p, [&](int i) {
-    if (found < 0 && core::PolygonContainsStrict(polys[i], p)) found = i;
-  });
-  if (hint && found >= 0) *hint = found;
-  return found >= 0;
-}
-
 }  // namespace
 
 void SceneContext::BuildMap() {
@@ -118,16 +97,15 @@ void SceneContext::IndexAreas(const Aabb& region) {
   route_lane_grid_ = core::AreaGrid(route_lanes_, region, kAreaGridCellM);
 }
 
-bool SceneContext::InDrivableArea(Vec2 p, int* hint) const {
-  return AnyContaining(drivable_, drivable_index_, drivable_grid_, p, hint);
-}
-
-bool SceneContext::InIntersection(Vec2 p, int* hint) const {
-  return AnyContaining(intersections_, intersection_index_, intersection_grid_, p, hint);
-}
-
-bool SceneContext::InOnRouteLane(Vec2 p, int* hint) const {
-  return AnyContaining(route_lanes_, route_lane_index_, route_lane_grid_, p, hint);
+bool SceneContext::AnyContaining(const std::vector<Polygon>& polys, const core::GridIndex& index,
+                                 Vec2 p, int* hint) {
+  if (hint && *hint >= 0 && core::PolygonContainsStrict(polys[*hint], p)) return true;
+  int found = -1;
+  index.ForEachNear(p, [&](int i) {
+    if (found < 0 && core::PolygonContainsStrict(polys[i], p)) found = i;
+  });
+  if (hint && found >= 0) *hint = found;
+  return found >= 0;
 }
 
 void SceneContext::BuildObjects() {

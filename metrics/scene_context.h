@@ -60,9 +60,23 @@ class SceneContext {
   // Map queries (strict point-in-polygon, as shapely's contains / within).
   // `hint` (in/out, may be null) names the polygon tried first: successive
   // queries of one trajectory usually fall in the same one.
-  bool InDrivableArea(core::Vec2 p, int* hint = nullptr) const;
-  bool InIntersection(core::Vec2 p, int* hint = nullptr) const;
-  bool InOnRouteLane(core::Vec2 p, int* hint = nullptr) const;
+  // The cell grids answer inline (a million calls per scene); the polygons
+  // only where they cannot.
+  bool InDrivableArea(core::Vec2 p, int* hint = nullptr) const {
+    const core::AreaGrid::Cell c = drivable_grid_.Classify(p);
+    if (c != core::AreaGrid::Cell::kNear) return c == core::AreaGrid::Cell::kInside;
+    return AnyContaining(drivable_, drivable_index_, p, hint);
+  }
+  bool InIntersection(core::Vec2 p, int* hint = nullptr) const {
+    const core::AreaGrid::Cell c = intersection_grid_.Classify(p);
+    if (c != core::AreaGrid::Cell::kNear) return c == core::AreaGrid::Cell::kInside;
+    return AnyContaining(intersections_, intersection_index_, p, hint);
+  }
+  bool InOnRouteLane(core::Vec2 p, int* hint = nullptr) const {
+    const core::AreaGrid::Cell c = route_lane_grid_.Classify(p);
+    if (c != core::AreaGrid::Cell::kNear) return c == core::AreaGrid::Cell::kInside;
+    return AnyContaining(route_lanes_, route_lane_index_, p, hint);
+  }
   // Calls f(lane index) for every lane or connector polygon containing p.
   template <typename F>
   void ForEachLaneContaining(core::Vec2 p, F&& f) const {
@@ -84,6 +98,10 @@ class SceneContext {
   const core::Quad& ego_box_now() const { return ego_box_now_; }
 
  private:
+  // Some polygon strictly contains p; `hint` (in/out, may be null) is tried
+  // first and set to the polygon found.
+  static bool AnyContaining(const std::vector<core::Polygon>& polys, const core::GridIndex& index,
+                            core::Vec2 p, int* hint);
   void BuildMap();
   void BuildObjects();
   void BuildLights();

@@ -9,8 +9,10 @@
 #include <sstream>
 #include <string>
 
+#include "bench/score_command.h"
 #include "core/scene_io.h"
 #include "metrics/epdms.h"
+#include "metrics/metric_version.h"
 #include "tests/support/scene_builder.h"
 #include "tests/support/test_support.h"
 
@@ -60,6 +62,62 @@ class ScoreCli : public testing::TempDirTest {
     return Path(name);
   }
 };
+
+// The JSON as nlohmann's DOM prints it: what ScoresToJson must give.
+nlohmann::ordered_json DomOf(const metrics::SceneScores& s, metrics::MetricVersion version) {
+  const metrics::MetricVersionInfo& info = metrics::VersionInfo(version);
+  nlohmann::ordered_json j;
+  j["token"] = s.token;
+  j["metric"] = info.name;
+  j["human_filter"] = s.human_filter;
+  j["candidates"] = nlohmann::ordered_json::array();
+  for (size_t i = 0; i < s.candidates.size(); ++i) {
+    nlohmann::ordered_json c;
+    c["index"] = i;
+    for (int k = 0; k < info.num_columns; ++k) {
+      const metrics::VersionColumn& col = info.columns[static_cast<size_t>(k)];
+      const std::optional<double> v = metrics::Get(s.candidates[i], col.slot);
+      if (!v)
+        c[col.key] = nullptr;
+      else if (*v == static_cast<double>(static_cast<int64_t>(*v)))
+        c[col.key] = static_cast<int64_t>(*v);
+      else
+        c[col.key] = *v;
+    }
+    j["candidates"].push_back(c);
+  }
+  return j;
+}
+
+TEST(ScoresToJson, PrintsWhatTheJsonLibraryPrints) {
+  metrics::SceneScores s;
+  s.token = "log \"a\"\\b/\u00e9\t1";  // quotes, backslash, non-ASCII, control
+  s.human_filter = true;
+  for (int i = 0; i < 5; ++i) {
+    metrics::MetricScores m;
+    m.nc = i == 1 ? 0.5 : 1.0;
+    m.dac = i == 2 ? 0.0 : 1.0;
+    m.ep = i == 3 ? 0.1 + 0.2 : 1.0 / (i + 3.0);
+    m.ttc = 1e-310;  // subnormal
+    m.hc = -0.0;
+    if (i == 4) m.ec = 0.25;
+    m.epdms = 0.123456789012345678 * i;
+    s.candidates.push_back(m);
+  }
+  EXPECT_EQ(bench::ScoresToJson(s), DomOf(s, metrics::MetricVersion::kEpdms).dump(1) + "\n");
+
+  metrics::SceneScores none = s;
+  none.candidates.clear();
+  none.human_filter = false;
+  EXPECT_EQ(bench::ScoresToJson(none), DomOf(none, metrics::MetricVersion::kEpdms).dump(1) + "\n");
+
+  const std::vector<metrics::MetricVersion> versions = {metrics::MetricVersion::kEpdms,
+                                                        metrics::MetricVersion::kPdmsV1};
+  nlohmann::ordered_json both;
+  both["token"] = s.token;
+  both["versions"] = {DomOf(s, versions[0]), DomOf(none, versions[1])};
+  EXPECT_EQ(bench::ScoresToJson({s, none}, versions), both.dump(1) + "\n");
+}
 
 TEST_F(ScoreCli, ScoresAndPrintsJson) {
   const std::string scene = WriteScene("scene.json");

@@ -309,6 +309,41 @@ TEST(QuadsIntersectTest, Cases) {
   EXPECT_FALSE(QuadsIntersect(sq, Box(2.5, 0, 0.25 * kPi, 1, 1)));
 }
 
+TEST(QuadIntersectsPolygonTest, TheEdgeSlabsOfADenseRingGiveTheFullLoopsAnswers) {
+  // A densely drawn curved lane (the red connectors of nuPlan-like maps),
+  // met by boxes of every size and heading, touching ones included: the
+  // slabs give the answers of the loop over all edges.
+  std::vector<Vec2> ring;
+  for (int i = 0; i <= 100; ++i) {
+    const double a = 0.5 * kPi * i / 100;
+    ring.push_back({12 * std::cos(a), 12 * std::sin(a)});
+  }
+  for (int i = 100; i >= 0; --i) {
+    const double a = 0.5 * kPi * i / 100;
+    ring.push_back({8.8 * std::cos(a), 8.8 * std::sin(a)});
+  }
+  const Polygon dense(ring);
+  ASSERT_NE(dense.slabs, nullptr);
+  Polygon plain = dense;
+  plain.slabs.reset();
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  int hits = 0, misses = 0;
+  for (int k = 0; k < 20000; ++k) {
+    const Quad q = Box(-2 + 16 * u(rng), -2 + 16 * u(rng), 2 * kPi * u(rng), 0.05 + 3 * u(rng),
+                       0.05 + 1.5 * u(rng));
+    const bool expected = QuadIntersectsPolygon(q, plain);
+    ASSERT_EQ(QuadIntersectsPolygon(q, dense), expected) << k;
+    (expected ? hits : misses) += 1;
+  }
+  // A box whose corner sits exactly on a vertex touches.
+  const Vec2 v = ring[37];
+  const Quad touching = {Vec2{v.x + 1, v.y + 1}, v, Vec2{v.x + 1, v.y - 0.0}, Vec2{v.x + 2, v.y}};
+  EXPECT_EQ(QuadIntersectsPolygon(touching, dense), QuadIntersectsPolygon(touching, plain));
+  EXPECT_GT(hits, 2000);
+  EXPECT_GT(misses, 2000);
+}
+
 TEST(QuadIntersectsPolygonTest, Cases) {
   // Quad well inside a big polygon: no edges cross.
   EXPECT_TRUE(QuadIntersectsPolygon(Box(0, 0, 0.4, 2, 1), Rect(-100, -100, 100, 100)));

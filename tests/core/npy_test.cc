@@ -94,6 +94,48 @@ TEST_F(NpyTest, ReadsFloat32) {
   }
 }
 
+TEST_F(NpyTest, VisitGivesWholeRowsInOrderAfterTheHeader) {
+  // Larger than one chunk, rows of 3 and of 7, both dtypes: every chunk
+  // holds whole rows, and together they are ReadNpy's values.
+  for (const bool f32 : {true, false}) {
+    for (const std::size_t row : {std::size_t{3}, std::size_t{7}}) {
+      const Shape shape{5, 1000, row};
+      std::vector<double> values(5 * 1000 * row);
+      for (std::size_t i = 0; i < values.size(); ++i) values[i] = 0.5 * static_cast<double>(i);
+      const std::string path = Temp("visit.npy");
+      WriteNpy(path, shape, values, f32);
+      std::vector<double> seen;
+      int chunks = 0;
+      bool header_first = false;
+      VisitNpy(
+          path,
+          [&](const NpyHeader& h) {
+            header_first = seen.empty();
+            EXPECT_EQ(h.shape, shape);
+            EXPECT_EQ(h.dtype, f32 ? "<f4" : "<f8");
+          },
+          [&](const double* v, std::size_t n) {
+            EXPECT_EQ(n % row, 0u);
+            seen.insert(seen.end(), v, v + n);
+            ++chunks;
+          });
+      EXPECT_TRUE(header_first);
+      EXPECT_GT(chunks, 1);
+      EXPECT_EQ(seen, values);
+      EXPECT_EQ(seen, ReadNpy(path).data);
+    }
+  }
+  // A header refused by the caller: no values are visited.
+  const std::string path = Temp("refused.npy");
+  WriteNpy(path, {2, 3}, std::vector<double>(6, 1.0), false);
+  int visited = 0;
+  EXPECT_THROW(VisitNpy(
+                   path, [](const NpyHeader&) { throw InputError("x", "refused"); },
+                   [&](const double*, std::size_t) { ++visited; }),
+               InputError);
+  EXPECT_EQ(visited, 0);
+}
+
 TEST_F(NpyTest, ReadsFloat64AtFullPrecision) {
   const NpyArray a = ReadNpy(Fixture("f64_2x8x3.npy"));
   EXPECT_EQ(a.dtype, "<f8");
