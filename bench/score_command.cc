@@ -72,16 +72,23 @@ void AppendVersion(const metrics::SceneScores& s, metrics::MetricVersion version
   if (s.candidates.empty()) {
     j.Raw("[]");
   } else {
+    // Each candidate's keys, indented and quoted once.
+    std::vector<std::string> keys;
+    for (int k = -1; k < info.num_columns; ++k) {
+      std::string key;
+      JsonText(&key).Key(depth + 3, k < 0 ? "index" : info.columns[static_cast<size_t>(k)].key);
+      keys.push_back(std::move(key));
+    }
     j.Raw("[\n");
     for (size_t i = 0; i < s.candidates.size(); ++i) {
       j.Indent(depth + 2);
       j.Raw("{\n");
-      j.Key(depth + 3, "index");
+      j.Raw(keys[0].c_str());
       j.Number(static_cast<double>(i));
       for (int k = 0; k < info.num_columns; ++k) {
         const metrics::VersionColumn& col = info.columns[static_cast<size_t>(k)];
         j.Raw(",\n");
-        j.Key(depth + 3, col.key);
+        j.Raw(keys[static_cast<size_t>(k) + 1].c_str());
         const std::optional<double> v = metrics::Get(s.candidates[i], col.slot);
         if (v)
           j.Number(*v);

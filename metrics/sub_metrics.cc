@@ -109,8 +109,8 @@ RawScores EvaluateTracked(const SceneContext& ctx, const TrackedStates& s, bool 
   const double d = vehicle.rear_axle_to_center();
   Aabb swept;
   for (int t = 0; t < kNumStates; ++t) {
-    cos_h[t] = std::cos(s.heading[t]);
-    sin_h[t] = std::sin(s.heading[t]);
+    cos_h[t] = s.trig_valid ? s.cos_heading[t] : std::cos(s.heading[t]);
+    sin_h[t] = s.trig_valid ? s.sin_heading[t] : std::sin(s.heading[t]);
     center[t] = {s.x[t] + d * cos_h[t], s.y[t] + d * sin_h[t]};
     box[t] = core::BoxCorners(center[t], cos_h[t], sin_h[t], vehicle.half_length(),
                               vehicle.half_width());

@@ -93,6 +93,7 @@ Tracker::Tracker(const TrackerParams& params) : p_(params) {
 void Tracker::Track(const core::EgoState& ego, const ReferenceStates& ref,
                     TrackedStates* out) const {
   TrackedStates& s = *out;
+  s.trig_valid = false;  // until the last state's are in
   const double dt = kDt;
   const int horizon = p_.tracking_horizon;
 
@@ -257,8 +258,10 @@ void Tracker::Track(const core::EgoState& ego, const ReferenceStates& ref,
         dt / (dt + p_.steering_time_constant_s) * (ideal_steer - steer) + steer;
     const double upd_steer_rate = (upd_steer - steer) / dt;
     const double h = s.heading[k];
-    s.x[k + 1] = s.x[k] + v * std::cos(h) * dt;
-    s.y[k + 1] = s.y[k] + v * std::sin(h) * dt;
+    s.cos_heading[k] = std::cos(h);
+    s.sin_heading[k] = std::sin(h);
+    s.x[k + 1] = s.x[k] + v * s.cos_heading[k] * dt;
+    s.y[k + 1] = s.y[k] + v * s.sin_heading[k] * dt;
     s.heading[k + 1] = core::PrincipalValue(h + v * tan_steer / bicycle_wb * dt);
     s.vx[k + 1] = v + upd_accel * dt;
     s.vy[k + 1] = 0.0;
@@ -271,6 +274,9 @@ void Tracker::Track(const core::EgoState& ego, const ReferenceStates& ref,
     s.yaw_acc[k + 1] = (s.yaw_rate[k + 1] - s.yaw_rate[k]) / dt;
     s.steering_rate[k + 1] = upd_steer_rate;
   }
+  s.cos_heading[kM] = std::cos(s.heading[kM]);
+  s.sin_heading[kM] = std::sin(s.heading[kM]);
+  s.trig_valid = true;
 }
 
 }  // namespace gtrs::metrics

@@ -25,6 +25,11 @@ struct TrackedStates {
   std::array<double, kNumStates> ax, ay;  // ego frame
   std::array<double, kNumStates> steering, steering_rate;
   std::array<double, kNumStates> yaw_rate, yaw_acc;
+  // cos and sin of heading as the tracker computed them, when trig_valid:
+  // every sub-metric box needs them, and computing them a second time was
+  // a tenth of scoring. States built by hand leave trig_valid false.
+  std::array<double, kNumStates> cos_heading, sin_heading;
+  bool trig_valid = false;
 };
 
 struct TrackerParams {
