@@ -107,6 +107,24 @@ TEST(Tracker, IsDeterministic) {
   EXPECT_EQ(a.heading, b.heading);
 }
 
+TEST(Tracker, KeepsTheTrigonometryOfEveryHeadingItWrote) {
+  // The sub-metrics take these instead of computing them: they must be the
+  // very values of std::cos and std::sin, for every state, the last too.
+  core::EgoState ego;
+  ego.vx = 7.0;
+  ego.pose.heading = 2.9;  // turning through +-pi
+  const TrackedStates s = TrackFrom(ego, testing::LaneChangeTrajectory(7.0, 3.0, 2.0));
+  ASSERT_TRUE(s.trig_valid);
+  bool turned = false;
+  for (int t = 0; t < kNumStates; ++t) {
+    EXPECT_EQ(s.cos_heading[t], std::cos(s.heading[t])) << t;
+    EXPECT_EQ(s.sin_heading[t], std::sin(s.heading[t])) << t;
+    turned |= s.heading[t] != s.heading[0];
+  }
+  EXPECT_TRUE(turned);
+  EXPECT_FALSE(TrackedStates{}.trig_valid);  // hand-built states compute their own
+}
+
 TEST(Tracker, YawRateFollowsTheSteeringAngle) {
   core::EgoState ego;
   ego.vx = 6.0;
