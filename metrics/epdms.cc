@@ -156,9 +156,8 @@ MetricScores FromRaw(const RawScores& r, double ep) {
 // Below this many candidates indexing the areas costs more than it saves.
 constexpr int kIndexAreasMinCandidates = 256;
 
-// Where the candidates' boxes can reach: the box of their poses in the
-// world frame, grown by the ego's half diagonal and 10 m of tracking
-// error (points beyond it are answered exactly, only slower).
+}  // namespace
+
 std::optional<core::Aabb> CandidateRegion(const core::Scene& scene) {
   if (scene.candidates.size() < kIndexAreasMinCandidates) return std::nullopt;
   core::Aabb local;
@@ -177,8 +176,6 @@ std::optional<core::Aabb> CandidateRegion(const core::Scene& scene) {
   world.max_y += grow;
   return world;
 }
-
-}  // namespace
 
 std::vector<SceneScores> ScoreSceneVersions(const core::Scene& scene, const ScoreOptions& options,
                                             const std::vector<MetricVersion>& versions,

@@ -85,6 +85,13 @@ std::vector<SceneScores> ScoreSceneVersions(const core::Scene& scene, const Scor
                                             const std::vector<MetricVersion>& versions,
                                             const core::Scene* previous = nullptr);
 
+// Where a scene's candidates' boxes can reach, the region ScoreScene indexes
+// (TrajectoryScorer's index_region): the box of their poses in the world
+// frame, grown by the ego's half diagonal and 10 m of tracking error (points
+// beyond it are answered exactly, only slower). Empty for scenes of fewer
+// than 256 candidates, where indexing costs more than it saves.
+std::optional<core::Aabb> CandidateRegion(const core::Scene& scene);
+
 // Lower-level building block for harness code that scores its own
 // trajectories: one scene's context plus a tracker.
 class TrajectoryScorer {

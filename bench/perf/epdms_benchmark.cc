@@ -95,7 +95,9 @@ BENCHMARK(BM_TrackOnly)->Unit(benchmark::kMillisecond);
 
 void BM_SubMetricsOnly(benchmark::State& state) {
   const core::Scene& scene = Scene();
-  metrics::TrajectoryScorer scorer(scene, {});
+  // With the area grids, as ScoreScene scores.
+  const std::optional<core::Aabb> region = metrics::CandidateRegion(scene);
+  metrics::TrajectoryScorer scorer(scene, {}, region ? &*region : nullptr);
   const core::CandidateSet& c = scene.candidates;
   std::vector<metrics::TrackedStates> tracked(c.size());
   for (int i = 0; i < c.size(); ++i)
