@@ -101,6 +101,8 @@ bool PolygonContainsClosed(const Polygon& poly, Vec2 p) {
   return PolygonContainsStrict(poly, p);
 }
 
+}  // namespace
+
 double SegmentDistanceSq(Vec2 a, Vec2 b, Vec2 p, double* t_out) {
   const Vec2 ab = b - a;
   const double len_sq = Dot(ab, ab);
@@ -110,8 +112,6 @@ double SegmentDistanceSq(Vec2 a, Vec2 b, Vec2 p, double* t_out) {
   if (t_out) *t_out = t;
   return Dot(d, d);
 }
-
-}  // namespace
 
 namespace {
 

@@ -113,6 +113,10 @@ Quad BoxCorners(Vec2 center, double cos_heading, double sin_heading, double half
                 double half_width);
 Aabb QuadBox(const Quad& q);
 
+// Squared distance from p to the segment a-b (a point when a == b); with
+// t_out, the parameter of the nearest point (0 at a, 1 at b).
+double SegmentDistanceSq(Vec2 a, Vec2 b, Vec2 p, double* t_out = nullptr);
+
 // Strict point-in-polygon: false on the boundary (shapely "contains").
 bool PolygonContainsStrict(const Polygon& poly, Vec2 p);
 // Closed segments [a, b] and [c, d] share a point.

@@ -40,6 +40,9 @@ std::vector<Aabb> Boxes(const std::vector<Polygon>& polys) {
 constexpr double kIndexCellM = 8.0;
 // Half a metre: most ego corners lie further than that from every edge.
 constexpr double kAreaGridCellM = 0.5;
+// Lane keeping's band is 1 m wide: quarter-metre cells leave a core of it
+// decided by the grid.
+constexpr double kBandGridCellM = 0.25;
 
 }  // namespace
 
@@ -95,6 +98,8 @@ void SceneContext::IndexAreas(const Aabb& region) {
   drivable_grid_ = core::AreaGrid(drivable_, region, kAreaGridCellM);
   intersection_grid_ = core::AreaGrid(intersections_, region, kAreaGridCellM);
   route_lane_grid_ = core::AreaGrid(route_lanes_, region, kAreaGridCellM);
+  centerline_grid_ =
+      core::BandGrid(centerline_.points(), config_.lk_deviation_m, region, kBandGridCellM);
 }
 
 bool SceneContext::AnyContaining(const std::vector<Polygon>& polys, const core::GridIndex& index,

@@ -46,8 +46,9 @@ class SceneContext {
   // Keeps a reference to `scene`, which must outlive the context.
   SceneContext(const core::Scene& scene, const EpdmsConfig& config);
   // Builds cell grids (core/area_grid.h) of the drivable area, the
-  // intersections and the route lanes over `region`, so that the three area
-  // queries below answer most points there without a polygon test. Worth it
+  // intersections, the route lanes and lane keeping's band around the
+  // centerline over `region`, so that the queries below answer most points
+  // there without a polygon or distance test. Worth it
   // for thousands of trajectories; the answers are the same either way.
   void IndexAreas(const core::Aabb& region);
   SceneContext(const SceneContext&) = delete;
@@ -92,6 +93,13 @@ class SceneContext {
   int red_light_count() const { return static_cast<int>(red_polygons_.size()); }
   const std::string& red_light_lane(int i) const { return red_lanes_[i]; }
   const core::Polyline& centerline() const { return centerline_; }
+  // centerline().WithinDistance(p, config().lk_deviation_m, hint), from the
+  // band grid where IndexAreas built one.
+  bool NearCenterline(core::Vec2 p, int* hint = nullptr) const {
+    const core::GridAnswer c = centerline_grid_.Classify(p);
+    if (c != core::GridAnswer::kNear) return c == core::GridAnswer::kInside;
+    return centerline_.WithinDistance(p, config_.lk_deviation_m, hint);
+  }
   // History resampled at 0.1 s for HC (NAVSIM: -1.5 ... -0.2 s); empty
   // when the scene has no history.
   const std::vector<HistorySample>& history() const { return history_; }
@@ -128,6 +136,7 @@ class SceneContext {
   std::vector<std::string> red_lanes_;  // the connector id of each red_polygons_ entry
   std::array<std::vector<int>, kNumStates> red_at_;
   core::Polyline centerline_;
+  core::BandGrid centerline_grid_;
   std::vector<HistorySample> history_;
   core::Quad ego_box_now_;
 };

@@ -268,11 +268,10 @@ RawScores EvaluateTracked(const SceneContext& ctx, const TrackedStates& s, bool 
 
   // --- LK: more than 0.5 m off the centerline for 2 s, intersections aside. ---
   {
-    const core::Polyline& line = ctx.centerline();
     int consecutive = 0, segment_hint = -1;
     for (int t = 0; t < kNumStates; ++t) {
       if (in_intersection[t]) continue;
-      if (!line.WithinDistance(center[t], cfg.lk_deviation_m, &segment_hint))
+      if (!ctx.NearCenterline(center[t], &segment_hint))
         ++consecutive;
       else
         consecutive = 0;

@@ -163,5 +163,67 @@ TEST(AreaGrid, AHugeRegionGetsCoarserCellsNotMoreMemory) {
   EXPECT_EQ(grid.Classify({2500, 2500}), Cell::kInside);
 }
 
+// A route centerline: a straight, a dense curve and a long diagonal.
+std::vector<Vec2> Centerline(Vec2 offset) {
+  std::vector<Vec2> line;
+  for (int i = 0; i <= 20; ++i) line.push_back(Vec2{-60.0 + 2.5 * i, -7.0} + offset);
+  for (int i = 1; i <= 150; ++i) {
+    const double a = -std::numbers::pi / 2 + 0.5 * std::numbers::pi * i / 150;
+    line.push_back(Vec2{-10.0 + 23 * std::cos(a), 16.0 + 23 * std::sin(a)} + offset);
+  }
+  line.push_back(Vec2{-40.0, 60.0} + offset);  // 45 m at an angle
+  return line;
+}
+
+void ExpectBandExact(const std::vector<Vec2>& points, double radius, const Aabb& region) {
+  const Polyline line(points);
+  const BandGrid grid(points, radius, region, 0.25);
+  ASSERT_FALSE(grid.empty());
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> ux(region.min_x, region.max_x);
+  std::uniform_real_distribution<double> uy(region.min_y, region.max_y);
+  std::uniform_real_distribution<double> u01(0.0, 1.0), angle(0.0, 2 * std::numbers::pi);
+  std::vector<Vec2> probes;
+  for (int i = 0; i < 20000; ++i) probes.push_back({ux(rng), uy(rng)});
+  // Around the band's edges: at radius +- tiny amounts from the line.
+  for (int i = 0; i < 20000; ++i) {
+    const size_t s = static_cast<size_t>(u01(rng) * static_cast<double>(points.size() - 1));
+    const Vec2 on = points[s] + u01(rng) * (points[s + 1] - points[s]);
+    const double d = radius + (u01(rng) - 0.5) * (i % 2 ? 1e-6 : 0.6);
+    const double a = angle(rng);
+    probes.push_back({on.x + d * std::cos(a), on.y + d * std::sin(a)});
+  }
+  int inside = 0, outside = 0;
+  for (const Vec2& p : probes) {
+    const GridAnswer c = grid.Classify(p);
+    if (c == GridAnswer::kNear) continue;
+    (c == GridAnswer::kInside ? inside : outside) += 1;
+    ASSERT_EQ(c == GridAnswer::kInside, line.WithinDistance(p, radius))
+        << "at (" << p.x << ", " << p.y << ")";
+  }
+  EXPECT_GT(inside, 2000);
+  EXPECT_GT(outside, 15000);
+}
+
+TEST(BandGrid, AgreesWithWithinDistanceEverywhereItAnswers) {
+  ExpectBandExact(Centerline({0, 0}), 0.5, Aabb{-70, -20, 30, 70});
+}
+
+TEST(BandGrid, StaysExactAtUtmCoordinates) {
+  const Vec2 utm{664'396.0, 3'997'519.0};
+  ExpectBandExact(Centerline(utm), 0.5, Aabb{utm.x - 70, utm.y - 20, utm.x + 30, utm.y + 70});
+}
+
+TEST(BandGrid, OnePointLinesAndBadInput) {
+  const BandGrid dot({{1, 1}}, 0.5, Aabb{-5, -5, 5, 5}, 0.25);
+  EXPECT_EQ(dot.Classify({1, 1}), GridAnswer::kInside);
+  EXPECT_EQ(dot.Classify({3, 3}), GridAnswer::kOutside);
+  EXPECT_EQ(dot.Classify({1.5, 1}), GridAnswer::kNear);  // on the circle
+  EXPECT_EQ(dot.Classify({20, 1}), GridAnswer::kNear);   // beyond the grid
+  EXPECT_TRUE(BandGrid({}, 0.5, Aabb{-5, -5, 5, 5}, 0.25).empty());
+  EXPECT_TRUE(BandGrid({{1, 1}}, 0.0, Aabb{-5, -5, 5, 5}, 0.25).empty());
+  EXPECT_TRUE(BandGrid({{1, 1}}, 0.5, Aabb{}, 0.25).empty());
+}
+
 }  // namespace
 }  // namespace gtrs::core

@@ -152,7 +152,8 @@ TEST(MetricVersion, PolygonEdgeIndexChangesNoScore) {
 
 TEST(MetricVersion, AreaCellsChangeNoScore) {
   // The example (8192 candidates) on its own map and drawn with 200
-  // vertices per polygon, scored with the areas' cell grids and without:
+  // vertices per polygon, scored with the cell grids (areas and lane
+  // keeping's band) and without:
   // every candidate's every sub-score is the same, in both versions.
   const core::Scene example =
       core::ReadScene(std::string(GTRS_SOURCE_DIR) + "/data/examples/grid_city/scene.json");
@@ -166,7 +167,7 @@ TEST(MetricVersion, AreaCellsChangeNoScore) {
     const auto b = ScoreSceneVersions(scene, exact, versions);
     for (size_t v = 0; v < versions.size(); ++v) {
       ASSERT_EQ(a[v].candidates.size(), b[v].candidates.size());
-      int off_road = 0, oncoming = 0;
+      int off_road = 0, oncoming = 0, off_lane = 0;
       for (size_t i = 0; i < a[v].candidates.size(); ++i) {
         const MetricScores& x = a[v].candidates[i];
         const MetricScores& y = b[v].candidates[i];
@@ -176,10 +177,12 @@ TEST(MetricVersion, AreaCellsChangeNoScore) {
             << "version " << v << ", candidate " << i;
         off_road += x.dac == 0.0;
         oncoming += x.ddc < 1.0;
+        off_lane += x.lk == 0.0;
       }
-      // The areas are exercised, not trivially passed.
+      // The areas and the centerline's band are exercised, not trivially passed.
       EXPECT_GT(off_road, 100);
       if (v == 0) EXPECT_GT(oncoming, 100);
+      if (v == 0) EXPECT_GT(off_lane, 100);
     }
   }
 }
