@@ -47,6 +47,7 @@ class JsonText {
       out_ += nlohmann::ordered_json(v).dump();
   }
   void Raw(const char* s) { out_ += s; }
+  void Raw(const std::string& s) { out_ += s; }
 
  private:
   std::string& out_;
@@ -83,12 +84,12 @@ void AppendVersion(const metrics::SceneScores& s, metrics::MetricVersion version
     for (size_t i = 0; i < s.candidates.size(); ++i) {
       j.Indent(depth + 2);
       j.Raw("{\n");
-      j.Raw(keys[0].c_str());
+      j.Raw(keys[0]);
       j.Number(static_cast<double>(i));
       for (int k = 0; k < info.num_columns; ++k) {
         const metrics::VersionColumn& col = info.columns[static_cast<size_t>(k)];
         j.Raw(",\n");
-        j.Raw(keys[static_cast<size_t>(k) + 1].c_str());
+        j.Raw(keys[static_cast<size_t>(k) + 1]);
         const std::optional<double> v = metrics::Get(s.candidates[i], col.slot);
         if (v)
           j.Number(*v);

@@ -56,7 +56,7 @@ AreaGrid::AreaGrid(const std::vector<Polygon>& polygons, Aabb region, double cel
 
   std::vector<uint8_t> near(n, 0), inside(n, 0);
   std::vector<int32_t> stamp(n, -1);  // the last polygon whose boundary came near the cell
-  const double m = kMarginM;
+  const double m = kGridMarginM;
   for (size_t pi = 0; pi < polygons.size(); ++pi) {
     const Polygon& poly = polygons[pi];
     const size_t nv = poly.ring.size();
@@ -117,7 +117,9 @@ AreaGrid::AreaGrid(const std::vector<Polygon>& polygons, Aabb region, double cel
   }
   cells_.resize(n);
   for (size_t k = 0; k < n; ++k)
-    cells_[k] = inside[k] ? Cell::kInside : near[k] ? Cell::kNear : Cell::kOutside;
+    cells_[k] = inside[k] ? GridAnswer::kInside
+                : near[k] ? GridAnswer::kNear
+                          : GridAnswer::kOutside;
 }
 
 BandGrid::BandGrid(const std::vector<Vec2>& line, double radius, const Aabb& region,

@@ -11,7 +11,7 @@
 // boundary; only points in near cells (and outside the grid) need the exact
 // test.
 //
-// Exact by construction, with kMarginM to spare: it absorbs the rounding of
+// Exact by construction, with kGridMarginM to spare: it absorbs the rounding of
 // a point's cell index and of the cells' corners.
 
 #include <cstdint>
@@ -53,21 +53,18 @@ inline constexpr double kGridMarginM = 1e-6;
 
 class AreaGrid {
  public:
-  using Cell = GridAnswer;
-  static constexpr double kMarginM = kGridMarginM;
-
   AreaGrid() = default;
   // Covers `region` (clipped to the polygons' boxes) with cells of `cell_m`;
   // an empty or non-finite region gives a grid that answers kNear everywhere.
-  // A cell no polygon edge comes within kMarginM of is wholly inside or
+  // A cell no polygon edge comes within kGridMarginM of is wholly inside or
   // wholly outside each polygon, as its centre is.
   AreaGrid(const std::vector<Polygon>& polygons, Aabb region, double cell_m);
 
   // kInside: some polygon strictly contains p; kOutside: none does; kNear:
   // the grid cannot tell (ask the polygons).
-  Cell Classify(Vec2 p) const {
+  GridAnswer Classify(Vec2 p) const {
     size_t k;
-    return frame_.Index(p, &k) ? cells_[k] : Cell::kNear;
+    return frame_.Index(p, &k) ? cells_[k] : GridAnswer::kNear;
   }
   bool empty() const { return frame_.empty(); }
   int64_t cells_x() const { return frame_.cells_x; }
@@ -75,7 +72,7 @@ class AreaGrid {
 
  private:
   CellFrame frame_;
-  std::vector<Cell> cells_;
+  std::vector<GridAnswer> cells_;
 };
 
 class BandGrid {

@@ -64,19 +64,16 @@ class SceneContext {
   // The cell grids answer inline (a million calls per scene); the polygons
   // only where they cannot.
   bool InDrivableArea(core::Vec2 p, int* hint = nullptr) const {
-    const core::AreaGrid::Cell c = drivable_grid_.Classify(p);
-    if (c != core::AreaGrid::Cell::kNear) return c == core::AreaGrid::Cell::kInside;
-    return AnyContaining(drivable_, drivable_index_, p, hint);
+    return Answer(drivable_grid_.Classify(p),
+                  [&] { return AnyContaining(drivable_, drivable_index_, p, hint); });
   }
   bool InIntersection(core::Vec2 p, int* hint = nullptr) const {
-    const core::AreaGrid::Cell c = intersection_grid_.Classify(p);
-    if (c != core::AreaGrid::Cell::kNear) return c == core::AreaGrid::Cell::kInside;
-    return AnyContaining(intersections_, intersection_index_, p, hint);
+    return Answer(intersection_grid_.Classify(p),
+                  [&] { return AnyContaining(intersections_, intersection_index_, p, hint); });
   }
   bool InOnRouteLane(core::Vec2 p, int* hint = nullptr) const {
-    const core::AreaGrid::Cell c = route_lane_grid_.Classify(p);
-    if (c != core::AreaGrid::Cell::kNear) return c == core::AreaGrid::Cell::kInside;
-    return AnyContaining(route_lanes_, route_lane_index_, p, hint);
+    return Answer(route_lane_grid_.Classify(p),
+                  [&] { return AnyContaining(route_lanes_, route_lane_index_, p, hint); });
   }
   // Calls f(lane index) for every lane or connector polygon containing p.
   template <typename F>
@@ -96,9 +93,8 @@ class SceneContext {
   // centerline().WithinDistance(p, config().lk_deviation_m, hint), from the
   // band grid where IndexAreas built one.
   bool NearCenterline(core::Vec2 p, int* hint = nullptr) const {
-    const core::GridAnswer c = centerline_grid_.Classify(p);
-    if (c != core::GridAnswer::kNear) return c == core::GridAnswer::kInside;
-    return centerline_.WithinDistance(p, config_.lk_deviation_m, hint);
+    return Answer(centerline_grid_.Classify(p),
+                  [&] { return centerline_.WithinDistance(p, config_.lk_deviation_m, hint); });
   }
   // History resampled at 0.1 s for HC (NAVSIM: -1.5 ... -0.2 s); empty
   // when the scene has no history.
@@ -106,6 +102,11 @@ class SceneContext {
   const core::Quad& ego_box_now() const { return ego_box_now_; }
 
  private:
+  // A grid's answer, or the exact test's where the grid has none.
+  template <typename Exact>
+  static bool Answer(core::GridAnswer cell, Exact exact) {
+    return cell == core::GridAnswer::kNear ? exact() : cell == core::GridAnswer::kInside;
+  }
   // Some polygon strictly contains p; `hint` (in/out, may be null) is tried
   // first and set to the polygon found.
   static bool AnyContaining(const std::vector<core::Polygon>& polys, const core::GridIndex& index,

@@ -10,7 +10,7 @@
 namespace gtrs::core {
 namespace {
 
-using Cell = AreaGrid::Cell;
+using Cell = GridAnswer;
 
 bool AnyContains(const std::vector<Polygon>& polys, Vec2 p) {
   for (const Polygon& poly : polys)
