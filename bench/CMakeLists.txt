@@ -19,6 +19,7 @@ add_library(gtrs_bench_results
 target_link_libraries(gtrs_bench_results PUBLIC gtrs_metrics gtrs_core nlohmann_json::nlohmann_json PRIVATE CLI11::CLI11 SQLite::SQLite3)
 
 add_library(gtrs_bench
+  cache_command.cc
   collect_command.cc
   compare_pictures.cc
   corruptions.cc

@@ -9,6 +9,7 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
+#include "bench/cache_command.h"
 #include "bench/cli_main.h"
 #include "bench/collect_command.h"
 #include "bench/compare_command.h"
@@ -29,8 +30,14 @@ int main(int argc, char** argv) {
   CLI::App app{"GTRS Bench: EPDMS scoring and closed-loop evaluation of driving planners"};
   app.name("gtrs-bench");
   app.require_subcommand(1);
-  const gtrs::sim::WorldFactory sumo = [](const gtrs::scenarios::Scenario& s) {
-    return gtrs::sim::OpenSumoWorld(s);
+  // Every world starts from SUMO's state at its handover, cached or not
+  // (bench/cache_command.h); the simulator commands' cache flags set this.
+  bench::StateCacheSettings cache;
+  const gtrs::sim::WorldFactory sumo = [&cache](const gtrs::scenarios::Scenario& s) {
+    gtrs::sim::SumoOptions options;
+    options.start = gtrs::sim::SumoOptions::Start::kFromState;
+    if (cache.use) options.cache_dir = cache.dir;
+    return gtrs::sim::OpenSumoWorld(s, options);
   };
   bench::AddScoreCommand(app);
   bench::AddRunCommand(app, sumo);
@@ -41,6 +48,9 @@ int main(int argc, char** argv) {
   bench::AddTrainCommand(app);
   bench::AddVideoCommand(app, sumo);
   bench::AddSweepCommand(app, sumo);
+  bench::AddCacheCommand(app, sumo, gtrs::sim::CheckCachedState, &cache);
+  for (const char* name : {"run", "export-scenes", "render", "vocab", "collect", "video", "sweep"})
+    bench::AddStateCacheFlags(*app.get_subcommand(name), &cache);
   int status = 0;
   bench::AddResultsCommands(app, bench::ReplayedFlipPictures(sumo), &status);
   return bench::RunCommandLine(app, argc, argv, status);

@@ -338,6 +338,7 @@ namespace {
 // Where the time of a run went, summed over its scenarios.
 struct Totals {
   double sim_s = 0, planner_s = 0, metrics_s = 0, render_s = 0, simulated_s = 0, wall_s = 0;
+  double drive_wall_s = 0;
   int harness = 0;
 };
 
@@ -365,6 +366,7 @@ std::vector<Result> Collect(const std::vector<scenarios::Scenario>& todo,
     if constexpr (requires { r.simulated_s; }) {
       t->simulated_s += r.simulated_s;
       t->wall_s += r.wall_s;
+      t->drive_wall_s += r.drive_wall_s;
     }
     t->harness += r.harness_failure;
     results.push_back(std::move(r));
@@ -538,6 +540,10 @@ void FinishEntry(const RunArgs& args, const Entry& e, const scenarios::Suite& su
     timing["simulated_s"] = simulated_s;
     timing["wall_s"] = wall_s;
     timing["real_time_factor"] = wall_s > 0 ? simulated_s / wall_s : 0.0;
+    // Without opening the world and the expert's reference drive.
+    timing["drive_wall_s"] = totals.drive_wall_s;
+    timing["driven_real_time_factor"] =
+        totals.drive_wall_s > 0 ? simulated_s / totals.drive_wall_s : 0.0;
   }
   timing["run_wall_s"] = run_s;
   timing["started_at"] = started_at;
@@ -550,7 +556,8 @@ void FinishEntry(const RunArgs& args, const Entry& e, const scenarios::Suite& su
   out << std::fixed << std::setprecision(1) << "time: " << run_s << " s wall on " << args.jobs
       << " job(s), " << std::setprecision(2) << (run_s > 0 ? scenes / run_s : 0.0) << " scenes/s";
   if (closed)
-    out << ", real-time factor " << (wall_s > 0 ? simulated_s / wall_s : 0.0) << " per job";
+    out << ", real-time factor " << (wall_s > 0 ? simulated_s / wall_s : 0.0) << " per job ("
+        << (totals.drive_wall_s > 0 ? simulated_s / totals.drive_wall_s : 0.0) << " driving alone)";
   if (busy > 0)
     out << std::setprecision(0) << "; sim " << 100 * sim_s / busy << "%, planner "
         << 100 * planner_s / busy << "%, metrics " << 100 * metrics_s / busy << "%";

@@ -68,8 +68,8 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(DrivenOutcome, at_fault_collision_windows, of
                                    red_light_windows, progress_m, expert_progress_m,
                                    route_completion, cls)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(ClosedLoopResult, scenario, rows, plans, outcome,
-                                   harness_failure, error, simulated_s, wall_s, sim_s, planner_s,
-                                   metrics_s, render_s)
+                                   harness_failure, error, simulated_s, wall_s, drive_wall_s, sim_s,
+                                   planner_s, metrics_s, render_s)
 }  // namespace gtrs::sim
 
 namespace gtrs::bench {

@@ -217,6 +217,7 @@ ClosedLoopResult RunClosedLoop(const scenarios::Scenario& scenario, const WorldF
         // The ego's steering angle, carried from one plan's drive to the next
         // (the controller is one vehicle, not a fresh one every 0.5 s).
         double steering = 0.0;
+        const auto t_drive = Clock::now();
         // Plan and drive; 4 s past the duration so every scored plan has a future.
         while (static_cast<int>(timeline.size()) - 1 < kHandover + plan_steps + kHorizon) {
           const int now = static_cast<int>(timeline.size()) - 1;
@@ -356,6 +357,7 @@ ClosedLoopResult RunClosedLoop(const scenarios::Scenario& scenario, const WorldF
             metrics::ClosedLoopScore(ClsDrive(timeline, kHandover, plan_steps, plans, expert));
         result.metrics_s += Seconds(t_metrics);
         result.simulated_s = plan_steps * kStepS;
+        result.drive_wall_s = Seconds(t_drive);
       },
       &result.harness_failure, &result.error);
   result.wall_s = Seconds(t_wall);

@@ -28,13 +28,16 @@ struct DrivenOutcome {
 
 struct ClosedLoopResult {
   std::string scenario;
-  std::vector<SceneRow> rows;  // one per plan (stage 1, weight 1)
+  std::vector<SceneRow> rows;     // one per plan (stage 1, weight 1)
   std::vector<PlanRecord> plans;  // the plans, in row order
   DrivenOutcome outcome;
   bool harness_failure = false;
   std::string error;
   double simulated_s = 0.0;  // closed-loop time driven
   double wall_s = 0.0;
+  // The driven part alone: planning, driving and scoring, without opening
+  // the world and the expert's reference drive.
+  double drive_wall_s = 0.0;
   double sim_s = 0.0, planner_s = 0.0, metrics_s = 0.0, render_s = 0.0;
 };
 

@@ -103,11 +103,15 @@ void CheckPlan(const core::Trajectory& plan) {
   }
 }
 
-std::unique_ptr<World> OpenBeforeT0(const scenarios::Scenario& scenario,
-                                    const WorldFactory& open_world) {
+scenarios::Scenario HandoverScenario(const scenarios::Scenario& scenario) {
   scenarios::Scenario handover = scenario;
   handover.t0_s = scenario.t0_s - 2.0;
-  return open_world(handover);
+  return handover;
+}
+
+std::unique_ptr<World> OpenBeforeT0(const scenarios::Scenario& scenario,
+                                    const WorldFactory& open_world) {
+  return open_world(HandoverScenario(scenario));
 }
 
 void AsHarnessFailure(const std::function<void()>& body, bool* failed, std::string* error) {

@@ -146,8 +146,13 @@ PlanOutcome PlanChecked(planner::Planner& planner, const core::Scene& scene, dou
 // listed, never scored, and the run goes on.
 void AsHarnessFailure(const std::function<void()>& body, bool* failed, std::string* error);
 
-// The scenario's world, stepped to 2 s before t0: both runners record the
-// expert from there (history and the b scene need the seconds before t0).
+// The scenario as the world is opened for it: t0 moved to the handover, 2 s
+// before the scenario's t0 (history and the b scene need the seconds
+// before t0).
+scenarios::Scenario HandoverScenario(const scenarios::Scenario& scenario);
+
+// The scenario's world at its handover: both runners record the expert from
+// there.
 std::unique_ptr<World> OpenBeforeT0(const scenarios::Scenario& scenario,
                                     const WorldFactory& open_world);
 

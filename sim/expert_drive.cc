@@ -13,7 +13,7 @@ namespace gtrs::sim {
 
 namespace {
 
-constexpr int kHandoverSteps = 20;  // t0 - 2 s
+constexpr int kHandoverSteps = 20;  // t0 - 2 s (OpenBeforeT0)
 constexpr int kHorizon = core::kHorizonSteps;
 
 core::Vec2 EgoCenter(const core::Pose2& rear_axle) {
@@ -32,9 +32,7 @@ core::Pose2 ToLocal(const core::Pose2& origin, const core::Pose2& p) {
 
 ExpertDrive RecordExpertDrive(const scenarios::Scenario& scenario, const WorldFactory& open_world,
                               double until_s, const std::vector<int>& frames, double map_radius_m) {
-  scenarios::Scenario handover = scenario;
-  handover.t0_s = scenario.t0_s - kHandoverSteps * kStepS;
-  std::unique_ptr<World> world = open_world(handover);
+  std::unique_ptr<World> world = OpenBeforeT0(scenario, open_world);
   ExpertDrive drive;
   drive.t0 = kHandoverSteps;
   const int last = kHandoverSteps + static_cast<int>(std::lround(until_s / kStepS)) + kHorizon;

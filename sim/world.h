@@ -73,6 +73,15 @@ class World {
   virtual void LoadState(const std::string& path) = 0;
 };
 
+// What a backend's cache of handover states holds for a scenario: its
+// simulator state at t0, saved once and loaded by every evaluation.
+struct CachedStateCheck {
+  enum class State { kMissing, kValid, kStale, kDamaged };
+  State state = State::kMissing;
+  std::string path;
+  std::string reason;  // stale or damaged: what did not match
+};
+
 // A harness failure: the simulator itself failed (never a score).
 class SimulatorError : public std::runtime_error {
  public:

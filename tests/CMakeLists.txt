@@ -13,10 +13,13 @@ function(gtrs_add_test target)
     $<$<TARGET_EXISTS:gtrs-bench>:GTRS_BENCH_BINARY="$<TARGET_FILE:gtrs-bench>">
     $<$<TARGET_EXISTS:gtrs-bench-full>:GTRS_BENCH_FULL_BINARY="$<TARGET_FILE:gtrs-bench-full>">
     GTRS_SOURCE_DIR="${GTRS_ROOT}")
+  # Commands run by tests keep their cached simulator states in the build
+  # tree, never in the user's cache.
+  set(env "GTRS_CACHE_DIR=${CMAKE_BINARY_DIR}/test-cache")
   if(ARG_LABELS)
-    gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${ARG_LABELS}")
+    gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${ARG_LABELS}" ENVIRONMENT "${env}")
   else()
-    gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60)
+    gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${env}")
   endif()
 endfunction()
 
@@ -71,11 +74,11 @@ gtrs_add_test(gtrs_sim_sumo_tests
   LABELS sumo)
 
 gtrs_add_test(gtrs_sumo_run_tests
-  SOURCES bench/sumo_run_test.cc
+  SOURCES bench/sumo_run_test.cc bench/state_cache_cli_test.cc
   LIBS gtrs_bench gtrs_sim_sumo gtrs_scenarios gtrs_render gtrs_planner_gtrs nlohmann_json::nlohmann_json
        ${GTRS_SUMO_TARGET}
   LABELS sumo)
-
+add_dependencies(gtrs_sumo_run_tests gtrs-bench gtrs-bench-full)
 
 gtrs_add_test(gtrs_scenarios_sumo_tests
   SOURCES scenarios/suite_sumo_test.cc

@@ -14,3 +14,7 @@ target_compile_definitions(render_share PRIVATE GTRS_SOURCE_DIR="${GTRS_ROOT}")
 
 add_executable(scorer_benchmark scorer_benchmark.cc)
 target_link_libraries(scorer_benchmark PRIVATE gtrs_planner_gtrs benchmark::benchmark)
+
+add_executable(world_benchmark world_benchmark.cc)
+target_link_libraries(world_benchmark PRIVATE gtrs_sim gtrs_sim_sumo gtrs_scenarios gtrs_core benchmark::benchmark)
+target_compile_definitions(world_benchmark PRIVATE GTRS_SOURCE_DIR="${GTRS_ROOT}")

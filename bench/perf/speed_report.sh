@@ -3,8 +3,11 @@
 # the CLI's start-up (`--help`, and `score` of the shipped example with its
 # 8192 candidates on one thread, start-up included), scoring throughput on
 # the sparse example and on the dense-map scene (epdms_benchmark), and
-# suite wall times (the default suite with PDM-Closed on 2 jobs, two-stage
-# and closed loop, `--limit N` to shorten). Needs a Release build in build/.
+# suite wall times with PDM-Closed (the default suite two-stage and closed
+# loop, the Bologna suite two-stage: without the cache of handover states,
+# its first run into an empty cache and the second run from it; `--limit N`
+# to shorten) and closed loop's real-time factor per job of the driving
+# alone. Needs a Release build in build/.
 #   bench/perf/speed_report.sh [REPEATS] [LIMIT]
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -43,16 +46,30 @@ rate() {
 sparse=$(rate 'BM_ScoreScene/threads:1/ec:0/real_time')
 dense=$(rate 'BM_ScoreDenseScene/threads:1/slabs:1/real_time')
 
+# Seconds of wall time of one suite run: suite, mode, jobs, then cache flags.
 suite_s() {
-  local start end
+  local suite=$1 mode=$2 jobs=$3 start end
+  shift 3
   start=$(date +%s%N)
-  "$bin" run --suite scenarios/suites/default.json --planner pdm-closed --mode "$1" --jobs 2 \
-    --limit "$limit" --no-db --no-progress --out "$scratch/$1" >/dev/null
+  "$bin" run --suite "scenarios/suites/$suite.json" --planner pdm-closed --mode "$mode" \
+    --jobs "$jobs" --limit "$limit" --no-db --no-progress --out "$scratch/$suite-$mode" \
+    "$@" >/dev/null
   end=$(date +%s%N)
   awk -v ns=$((end - start)) 'BEGIN {printf "%.1f", ns / 1e9}'
 }
-two_stage=$(suite_s two-stage)
-closed_loop=$(suite_s closed-loop)
+cache="--cache-dir $scratch/cache"
+no_cache=$(suite_s default two-stage 2 --no-cache)
+first=$(suite_s default two-stage 2 $cache)
+second=$(suite_s default two-stage 2 $cache)
+second_one_job=$(suite_s default two-stage 1 $cache)
+closed_first=$(suite_s default closed-loop 2 --cache-dir "$scratch/cache-closed")
+closed_second=$(suite_s default closed-loop 2 --cache-dir "$scratch/cache-closed")
+driven=$(grep -o '"driven_real_time_factor": [0-9.e+]*' "$scratch/default-closed-loop/timing.json" |
+  awk '{printf "%.0f", $2}')
+whole=$(grep -o '"real_time_factor": [0-9.e+]*' "$scratch/default-closed-loop/timing.json" |
+  awk '{printf "%.0f", $2}')
+bologna_first=$(suite_s bologna two-stage 2 $cache)
+bologna_second=$(suite_s bologna two-stage 2 $cache)
 scope="default suite"
 [ "$limit" -gt 0 ] && scope="default suite, first $limit scenarios"
 
@@ -63,7 +80,12 @@ cat <<TABLE
 | \`gtrs-bench score\` of the example, 8192 candidates, 1 thread, start-up included | ${score_ms} ms |
 | scoring, sparse example (SUMO polygons), 1 thread | ${sparse} candidates/s |
 | scoring, dense-map scene (200-vertex polygons), 1 thread | ${dense} candidates/s |
-| ${scope}, PDM-Closed, two-stage, 2 jobs (one run) | ${two_stage} s |
-| ${scope}, PDM-Closed, closed loop, 2 jobs (one run) | ${closed_loop} s |
+| ${scope}, PDM-Closed, two-stage, 2 jobs, \`--no-cache\` (one run) | ${no_cache} s |
+| the same, first run into an empty cache | ${first} s |
+| the same, second run (states from the cache) | ${second} s |
+| the same, second run, 1 job | ${second_one_job} s |
+| ${scope}, PDM-Closed, closed loop, 2 jobs, first run / second run | ${closed_first} s / ${closed_second} s |
+| closed loop, real-time factor per job, second run: whole / driving alone | ${whole}x / ${driven}x |
+| Bologna suite, PDM-Closed, two-stage, 2 jobs, first run / second run | ${bologna_first} s / ${bologna_second} s |
 TABLE
 echo "($repeats repeats; $(nproc) cores; $(date -u +%Y-%m-%d))"

@@ -168,6 +168,79 @@ std::optional<ReplayLog> ParseReplayLog(const std::string& state_xml) {
   return log;
 }
 
+namespace {
+
+// The value of attribute `name` in the start tag text [begin, end).
+std::optional<std::string> Attribute(const std::string& text, size_t begin, size_t end,
+                                     const std::string& name) {
+  size_t pos = begin;
+  while (true) {
+    pos = text.find(name, pos);
+    if (pos == std::string::npos || pos >= end) return std::nullopt;
+    const bool starts = std::isspace(static_cast<unsigned char>(text[pos - 1]));
+    size_t eq = pos + name.size();
+    while (eq < end && std::isspace(static_cast<unsigned char>(text[eq]))) ++eq;
+    if (starts && eq < end && text[eq] == '=') {
+      size_t q = eq + 1;
+      while (q < end && std::isspace(static_cast<unsigned char>(text[q]))) ++q;
+      if (q >= end || (text[q] != '"' && text[q] != '\'')) return std::nullopt;
+      const size_t close = text.find(text[q], q + 1);
+      if (close == std::string::npos || close >= end) return std::nullopt;
+      return text.substr(q + 1, close - q - 1);
+    }
+    pos += name.size();
+  }
+}
+
+}  // namespace
+
+std::optional<std::string> WithoutFlowsInState(const std::string& routes_xml,
+                                               const std::string& state_xml) {
+  std::string out;
+  bool removed = false;
+  size_t copied = 0, pos = 0;
+  while ((pos = routes_xml.find('<', pos)) != std::string::npos) {
+    if (routes_xml.compare(pos, 4, "<!--") == 0) {
+      const size_t end = routes_xml.find("-->", pos + 4);
+      if (end == std::string::npos) break;
+      pos = end + 3;
+      continue;
+    }
+    std::string element;
+    for (const char* e : {"personFlow", "containerFlow"}) {
+      const size_t n = std::char_traits<char>::length(e);
+      if (routes_xml.compare(pos + 1, n, e) == 0 &&
+          (std::isspace(static_cast<unsigned char>(routes_xml[pos + 1 + n])) ||
+           routes_xml[pos + 1 + n] == '>' || routes_xml[pos + 1 + n] == '/'))
+        element = e;
+    }
+    if (element.empty()) {
+      ++pos;
+      continue;
+    }
+    const size_t tag_end = routes_xml.find('>', pos);
+    if (tag_end == std::string::npos) break;
+    size_t end = tag_end + 1;
+    if (routes_xml[tag_end - 1] != '/') {
+      const size_t close = routes_xml.find("</" + element, tag_end);
+      if (close == std::string::npos) break;
+      end = routes_xml.find('>', close);
+      if (end == std::string::npos) break;
+      ++end;
+    }
+    const std::optional<std::string> id = Attribute(routes_xml, pos, tag_end, "id");
+    if (id && (state_xml.find("id=\"" + *id + ".0\"") != std::string::npos)) {
+      out.append(routes_xml, copied, pos - copied);
+      copied = end;
+      removed = true;
+    }
+    pos = end;
+  }
+  if (!removed) return std::nullopt;
+  out.append(routes_xml, copied, std::string::npos);
+  return out;
+}
+
 std::string ReadTextFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error("cannot read '" + path + "'");

@@ -44,6 +44,14 @@ std::string FormatReplayLog(const ReplayLog& log);
 // std::runtime_error when it is malformed.
 std::optional<ReplayLog> ParseReplayLog(const std::string& state_xml);
 
+// SUMO 1.15 makes every person (container) of a <personFlow>
+// (<containerFlow>) when it parses the flow, saves them all in a state, and
+// crashes when it parses the flow again on loading that state. The route
+// file's text without the flows whose first member ("<id>.0") the state
+// holds; nullopt when there are none. XML comments are kept as they are.
+std::optional<std::string> WithoutFlowsInState(const std::string& routes_xml,
+                                               const std::string& state_xml);
+
 // Whole files; both throw std::runtime_error naming the path on failure.
 std::string ReadTextFile(const std::string& path);
 void WriteTextFile(const std::string& path, const std::string& text);

@@ -38,10 +38,15 @@ SumoWorld::~SumoWorld() {
   } catch (...) {
     // Nothing sensible to do while destroying.
   }
+  g_world_open.store(false);
+  // A forked copy of the world (a rollout, one planner of several) leaves
+  // the files to the world that made them.
+  if (::getpid() != owner_pid_) return;
   std::error_code ec;
   if (!log_path_.empty()) std::filesystem::remove(log_path_, ec);
   if (!probe_path_.empty()) std::filesystem::remove(probe_path_, ec);
-  g_world_open.store(false);
+  if (!base_state_path_.empty()) std::filesystem::remove(base_state_path_, ec);
+  for (const std::string& f : filtered_routes_) std::filesystem::remove(f, ec);
 }
 
 void SumoWorld::ValidateScenario() const {
@@ -68,10 +73,11 @@ void SumoWorld::ValidateScenario() const {
                 "must be a multiple of the 0.1 s step, got " + Text(t0));
 }
 
-std::vector<std::string> SumoWorld::StartArgs(const std::string& state_file) const {
+std::vector<std::string> SumoWorld::StartArgs(const std::string& state_file,
+                                              const std::vector<std::string>& routes) const {
   std::vector<std::string> args = {"sumo", "-n", scenario_.net_file};
-  if (!scenario_.route_files.empty()) {
-    args.insert(args.end(), {"-r", Join(scenario_.route_files, ",")});
+  if (!routes.empty()) {
+    args.insert(args.end(), {"-r", Join(routes, ",")});
   }
   if (!scenario_.additional_files.empty()) {
     args.insert(args.end(), {"-a", Join(scenario_.additional_files, ",")});
@@ -99,8 +105,20 @@ void SumoWorld::StartSumo(const std::string& state_file) {
     throw SimulatorError("SUMO (" + scenario_.name +
                          "): a libsumo simulation is already loaded in "
                          "this process");
+  std::vector<std::string> routes = scenario_.route_files;
+  if (!state_file.empty()) {
+    // Person flows the state already holds stay out (state_file.h).
+    const std::string state = ReadTextFile(state_file);
+    for (size_t i = 0; i < routes.size(); ++i) {
+      const std::optional<std::string> kept = WithoutFlowsInState(ReadTextFile(routes[i]), state);
+      if (!kept) continue;
+      routes[i] = stem_ + ".routes" + std::to_string(i) + ".xml";
+      WriteTextFile(routes[i], *kept);
+      filtered_routes_.push_back(routes[i]);
+    }
+  }
   try {
-    sumo::Simulation::start(StartArgs(state_file));
+    sumo::Simulation::start(StartArgs(state_file, routes));
   } catch (const std::exception& e) {
     // A start that fails half-way leaves libsumo loaded: free it for the
     // next world.
@@ -118,23 +136,30 @@ void SumoWorld::StartSumo(const std::string& state_file) {
 void SumoWorld::Open() {
   ValidateScenario();
   static std::atomic<int> counter{0};
-  const std::string stem =
-      (std::filesystem::temp_directory_path() /
-       ("gtrs_sumo_" + std::to_string(::getpid()) + "_" + std::to_string(counter++)))
-          .string();
-  log_path_ = stem + ".log";
-  probe_path_ = stem + ".probe.xml";
+  owner_pid_ = ::getpid();
+  stem_ = (std::filesystem::temp_directory_path() /
+           ("gtrs_sumo_" + std::to_string(::getpid()) + "_" + std::to_string(counter++)))
+              .string();
+  log_path_ = stem_ + ".log";
+  probe_path_ = stem_ + ".probe.xml";
   // SUMO 1.15 warns without SUMO_HOME (it locates the XML schemas there).
   if (std::getenv("SUMO_HOME") == nullptr && std::filesystem::is_directory("/usr/share/sumo"))
     ::setenv("SUMO_HOME", "/usr/share/sumo", 0);
-  Boot(true);
+  if (options_.start == SumoOptions::Start::kFromState) {
+    OpenFromState();
+  } else {
+    Boot(true);
+  }
 }
 
 void SumoWorld::Boot(bool cache_network) {
   StartSumo("");
   Guard("reading the network", [&] {
     ProbeRngBase({});
-    if (cache_network) network_ = SumoNetwork::Read();
+    if (cache_network) {
+      network_ = SumoNetwork::Read();
+      network_read_ = true;
+    }
   });
   if (!scenario_.ego.route.empty()) InsertEgo();
   RunToT0();

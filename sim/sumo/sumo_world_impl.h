@@ -25,6 +25,7 @@
 #include "core/error.h"
 #include "sim/sumo/frames.h"
 #include "sim/sumo/network.h"
+#include "sim/sumo/state_cache.h"
 #include "sim/sumo/state_file.h"
 #include "sim/sumo/sumo_world.h"
 
@@ -138,13 +139,23 @@ class SumoWorld final : public World {
   void ValidateScenario() const;
   // Starts SUMO fresh and brings it to t0 (network caches on the first run).
   void Boot(bool cache_network);
-  // Rebuilds the world by booting afresh and redoing `entries`.
+  // SumoOptions::Start::kFromState: the state at t0 from the cache or
+  // computed (Boot, then saved), then StartFromBase.
+  void OpenFromState();
+  // SUMO started afresh from the handover state in base_state_path_.
+  void StartFromBase();
+  // Rebuilds the world by starting afresh (booting, or from the handover
+  // state) and redoing `entries`.
   void Replay(const std::vector<ReplayEntry>& entries);
+  // SUMO's state now, with the harness' control of the ego and the
+  // generator counts relative to this world's start.
+  std::string SnapshotText();
   // LoadState from a snapshot without a replay log: SUMO's own --load-state.
   void LoadSumoSnapshot(const std::string& path);
   // Identifies the scenario a replay log belongs to.
   std::string ScenarioKey() const;
-  std::vector<std::string> StartArgs(const std::string& state_file) const;
+  std::vector<std::string> StartArgs(const std::string& state_file,
+                                     const std::vector<std::string>& routes) const;
   void StartSumo(const std::string& state_file);
   // Records each random number generator's count at the start (see
   // sim/sumo/state_file.h); `loaded` holds the counts the state file gave.
@@ -159,12 +170,21 @@ class SumoWorld final : public World {
   scenarios::Scenario scenario_;
   SumoOptions options_;
   std::string ego_id_;
+  std::string stem_;     // this world's temporary files: stem_ + ".log", ...
+  pid_t owner_pid_ = 0;  // the process that made them
   std::string log_path_;
   std::string probe_path_;
   bool running_ = false;
   std::map<std::string, long long> rng_base_;
-  std::vector<ReplayEntry> replay_;  // every Step / SetEgo* since t0
-  bool replay_valid_ = true;         // false after loading a bare SUMO snapshot
+  // kFromState: the handover state this world started from, its digest
+  // (replay logs name it) and its generator counts.
+  std::string base_state_path_;
+  std::string base_digest_;
+  std::map<std::string, long long> base_counts_;
+  bool network_read_ = false;
+  std::vector<std::string> filtered_routes_;  // route files without flows a state holds
+  std::vector<ReplayEntry> replay_;           // every Step / SetEgo* since t0
+  bool replay_valid_ = true;                  // false after loading a bare SUMO snapshot
 
   double ego_front_length_m_ = kEgoFrontLengthM;
   bool external_ = false;

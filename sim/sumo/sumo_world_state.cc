@@ -1,3 +1,5 @@
+#include "core/files.h"
+#include "core/sha256.h"
 #include "sim/sumo/sumo_world_impl.h"
 
 namespace gtrs::sim::internal {
@@ -26,7 +28,7 @@ std::string SumoWorld::ScenarioKey() const {
   const scenarios::EgoSpec& e = scenario_.ego;
   text += "|" + std::to_string(scenario_.seed) + "|" + Num(scenario_.t0_s) + "|" + e.vehicle_id +
           "|" + Join(e.route, ",") + "|" + Num(e.depart_s) + "|" + std::to_string(e.depart_lane) +
-          "|" + Num(e.depart_pos_m) + "|" + Num(e.depart_speed_mps);
+          "|" + Num(e.depart_pos_m) + "|" + Num(e.depart_speed_mps) + "|" + base_digest_;
   uint64_t h = 1469598103934665603ull;
   for (const unsigned char c : text) {
     h ^= c;
@@ -37,33 +39,90 @@ std::string SumoWorld::ScenarioKey() const {
   return buf;
 }
 
+std::string SumoWorld::SnapshotText() {
+  if (EgoPresent()) {
+    sumo::Vehicle::setParameter(ego_id_, kParamType, sumo::Vehicle::getTypeID(ego_id_));
+    sumo::Vehicle::setParameter(ego_id_, kParamControl, external_ ? "external" : "expert");
+    sumo::Vehicle::setParameter(ego_id_, kParamSpeed, Num(commanded_speed_mps_));
+    sumo::Vehicle::setParameter(ego_id_, kParamPending,
+                                pending_
+                                    ? Num(pending_->x) + " " + Num(pending_->y) + " " +
+                                          Num(pending_->angle_deg) + " " + Num(pending_->speed_mps)
+                                    : "");
+    const SumoPose pose = EgoPose();
+    sumo::Vehicle::setParameter(ego_id_, kParamPose,
+                                Num(pose.x) + " " + Num(pose.y) + " " + Num(pose.angle_deg));
+  }
+  const std::string path = stem_ + ".snapshot.xml";
+  sumo::Simulation::saveState(path);
+  if (!std::filesystem::is_regular_file(path))
+    throw SimulatorError("SUMO (" + scenario_.name + "): saveState wrote no file '" + path + "'" +
+                         LogTail());
+  std::string text = ReadTextFile(path);
+  std::error_code ec;
+  std::filesystem::remove(path, ec);
+  // SUMO's header comment holds the date and this world's temporary file
+  // names: without it, the same state is the same text.
+  const size_t header = text.find("<!-- generated on");
+  const size_t header_end = header == std::string::npos ? header : text.find("-->", header);
+  if (header_end != std::string::npos) text.erase(header, header_end + 3 - header);
+  // Counts relative to this world's start: right for a fresh SUMO.
+  return SubtractRngCounts(text, rng_base_);
+}
+
 void SumoWorld::SaveState(const std::string& path) {
   if (path.ends_with(".gz"))
     throw core::ProgrammerError("SaveState: state files are plain XML; '" + path + "' ends in .gz");
   RequireRunning();
   Guard("SaveState('" + path + "')", [&] {
-    if (EgoPresent()) {
-      sumo::Vehicle::setParameter(ego_id_, kParamType, sumo::Vehicle::getTypeID(ego_id_));
-      sumo::Vehicle::setParameter(ego_id_, kParamControl, external_ ? "external" : "expert");
-      sumo::Vehicle::setParameter(ego_id_, kParamSpeed, Num(commanded_speed_mps_));
-      sumo::Vehicle::setParameter(ego_id_, kParamPending,
-                                  pending_ ? Num(pending_->x) + " " + Num(pending_->y) + " " +
-                                                 Num(pending_->angle_deg) + " " +
-                                                 Num(pending_->speed_mps)
-                                           : "");
-      const SumoPose pose = EgoPose();
-      sumo::Vehicle::setParameter(ego_id_, kParamPose,
-                                  Num(pose.x) + " " + Num(pose.y) + " " + Num(pose.angle_deg));
-    }
-    sumo::Simulation::saveState(path);
-    if (!std::filesystem::is_regular_file(path))
-      throw SimulatorError("SUMO (" + scenario_.name + "): SaveState wrote no file '" + path + "'" +
-                           LogTail());
-    // Counts relative to this world's start: right for a fresh SUMO. Then
-    // the replay log, which LoadState prefers (exact).
-    WriteTextFile(path, SubtractRngCounts(ReadTextFile(path), rng_base_) +
-                            (replay_valid_ ? FormatReplayLog({ScenarioKey(), replay_}) : ""));
+    // The replay log after SUMO's snapshot: LoadState prefers it (exact).
+    WriteTextFile(
+        path, SnapshotText() + (replay_valid_ ? FormatReplayLog({ScenarioKey(), replay_}) : ""));
   });
+}
+
+void SumoWorld::OpenFromState() {
+  std::string xml;
+  std::string entry;
+  HandoverKey key;
+  if (!options_.cache_dir.empty()) {
+    key = {InputsDigest(scenario_), sumo::Simulation::getVersion().second, BackendRevision()};
+    entry = CacheEntryPath(options_.cache_dir, scenario_.name);
+    CheckCacheEntry(entry, key, &xml);
+  }
+  if (xml.empty()) {
+    // Computed here, then loaded like a cached one: SUMO started from a
+    // state file gives the same run whatever ran in the process before.
+    Boot(true);
+    xml = Guard("saving the handover state", [&] { return SnapshotText(); });
+    Guard("closing after the warm-up", [&] {
+      running_ = false;
+      sumo::Simulation::close();
+    });
+    if (!entry.empty()) {
+      core::CreateFolders(options_.cache_dir);
+      core::WriteFileAtomic(entry, FormatCacheEntry(xml, key), core::Durability::kCached);
+    }
+  }
+  base_state_path_ = stem_ + ".handover.xml";
+  WriteTextFile(base_state_path_, xml);
+  base_digest_ = core::Sha256Hex(xml);
+  base_counts_ = Guard("reading the handover state", [&] { return ReadRngCounts(xml); });
+  StartFromBase();
+}
+
+void SumoWorld::StartFromBase() {
+  StartSumo(base_state_path_);
+  Guard("starting from the handover state", [&] {
+    if (!network_read_) {
+      network_ = SumoNetwork::Read();
+      network_read_ = true;
+    }
+    ProbeRngBase(base_counts_);
+    RestoreEgoControl();
+  });
+  replay_.clear();
+  replay_valid_ = true;
 }
 
 void SumoWorld::LoadState(const std::string& path) {
@@ -97,7 +156,11 @@ void SumoWorld::Replay(const std::vector<ReplayEntry>& entries) {
   replay_valid_ = true;
   // The same calls on a freshly started SUMO give the same world, bit for
   // bit (SUMO is deterministic for a seed, also across restarts).
-  Boot(false);
+  if (base_state_path_.empty()) {
+    Boot(false);
+  } else {
+    StartFromBase();
+  }
   for (const ReplayEntry& e : entries) {
     switch (e.kind) {
       case 'S':
@@ -136,3 +199,19 @@ void SumoWorld::LoadSumoSnapshot(const std::string& path) {
 }
 
 }  // namespace gtrs::sim::internal
+
+namespace gtrs::sim {
+
+CachedStateCheck CheckCachedState(const scenarios::Scenario& scenario,
+                                  const std::string& cache_dir) {
+  const std::string path = internal::CacheEntryPath(cache_dir, scenario.name);
+  const internal::HandoverKey key = {internal::InputsDigest(scenario),
+                                     libsumo::Simulation::getVersion().second,
+                                     internal::BackendRevision()};
+  std::string xml;
+  CachedStateCheck check = internal::CheckCacheEntry(path, key, &xml);
+  check.path = path;
+  return check;
+}
+
+}  // namespace gtrs::sim

@@ -12,20 +12,12 @@
 #include <string>
 
 #include "bench/command_list.h"
+#include "tests/support/test_support.h"
 
 namespace gtrs::bench {
 namespace {
 
-// Standard output (and error) of a shell command, and its exit status.
-std::pair<int, std::string> Shell(const std::string& cmd) {
-  std::string out;
-  FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) out.append(buf.data(), n);
-  const int status = ::pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
+using testing::Shell;
 
 // The subcommand names of a help text ("Subcommands:" and two-space indents).
 std::set<std::string> Listed(const std::string& help) {

@@ -241,6 +241,9 @@ TEST_F(RunCommand, ClosedLoopResultsAreReproducibleForAnyJobCount) {
   EXPECT_TRUE(summary["driven_per_scenario"][0]["cls"].contains("ego_progress_along_expert_route"));
   const auto timing = nlohmann::json::parse(Read(Temp("cl1/timing.json")));
   EXPECT_GT(timing["real_time_factor"].get<double>(), 0.0);
+  // The driven part alone runs faster than the whole (which opens worlds).
+  EXPECT_GT(timing["driven_real_time_factor"].get<double>(),
+            timing["real_time_factor"].get<double>());
   args.traffic = "log-replay";
   EXPECT_THROW(RunSuite(args, suite, Factory(), out, progress), core::InputError);
 }

@@ -64,8 +64,14 @@ scenarios::Suite GridSuite() {
   return suite;
 }
 
+// Worlds as gtrs-bench opens them: from the state at the handover (here
+// computed for each world; bench/cache_command.h).
 sim::WorldFactory Sumo() {
-  return [](const scenarios::Scenario& s) { return sim::OpenSumoWorld(s); };
+  return [](const scenarios::Scenario& s) {
+    sim::SumoOptions o;
+    o.start = sim::SumoOptions::Start::kFromState;
+    return sim::OpenSumoWorld(s, o);
+  };
 }
 
 class SumoRun : public testing::TempDirTest {};

@@ -804,3 +804,181 @@ TEST(SumoMapGeometryTest, RemovesLoopsFromPolylines) {
 
 }  // namespace
 }  // namespace gtrs::sim
+
+namespace gtrs::sim {
+namespace {
+
+// Cached handover states (sim/sumo/state_cache.h).
+class SumoStateCacheTest : public testing::TempDirTest {
+ protected:
+  SumoOptions Cached() const {
+    SumoOptions o;
+    o.start = SumoOptions::Start::kFromState;
+    o.cache_dir = Temp("cache");
+    return o;
+  }
+  static SumoOptions Uncached() {
+    SumoOptions o;
+    o.start = SumoOptions::Start::kFromState;
+    return o;
+  }
+  // The world's snapshots at its start and after each of `steps` steps.
+  static std::vector<Snapshot> Drive(const scenarios::Scenario& s, const SumoOptions& o,
+                                     int steps) {
+    auto world = OpenSumoWorld(s, o);
+    std::vector<Snapshot> out = {world->Observe()};
+    for (int k = 0; k < steps; ++k) {
+      world->Step();
+      out.push_back(world->Observe());
+    }
+    return out;
+  }
+  static void ExpectSameDrive(const std::vector<Snapshot>& a, const std::vector<Snapshot>& b,
+                              const std::string& what) {
+    ASSERT_EQ(a.size(), b.size());
+    for (size_t k = 0; k < a.size(); ++k)
+      ExpectSameSnapshot(a[k], b[k], 0.0, what + ", step " + std::to_string(k));
+  }
+};
+
+// The shipped crossings network, whose demand has person flows.
+scenarios::Scenario PedestrianScenario() {
+  const std::string net = std::string(GTRS_SOURCE_DIR) + "/scenarios/networks/";
+  scenarios::Scenario s;
+  s.name = "crossings-right";
+  s.net_file = net + "crossings/crossings.net.xml";
+  s.route_files = {net + "crossings/cars.rou.xml", net + "crossings/persons.rou.xml"};
+  s.additional_files = {net + "vtypes.add.xml"};
+  s.seed = 1;
+  s.ego.route = {"A1B1", "B1B0", "B0bottom1"};
+  s.ego.depart_s = 60.0;
+  s.ego.depart_lane = 1;
+  s.ego.depart_pos_m = 30.0;
+  s.ego.depart_speed_mps = 8.0;
+  s.t0_s = 62.0;
+  return s;
+}
+
+TEST_F(SumoStateCacheTest, CachedComputedAndUncachedWorldsDriveTheSame) {
+  const scenarios::Scenario s = EastScenario();
+  EXPECT_EQ(CheckCachedState(s, Temp("cache")).state, CachedStateCheck::State::kMissing);
+  const std::vector<Snapshot> computed = Drive(s, Cached(), 30);  // fills the entry
+  const CachedStateCheck check = CheckCachedState(s, Temp("cache"));
+  EXPECT_EQ(check.state, CachedStateCheck::State::kValid) << check.reason;
+  EXPECT_TRUE(std::filesystem::is_regular_file(check.path)) << check.path;
+  ExpectSameDrive(computed, Drive(s, Cached(), 30), "from the cache");
+  ExpectSameDrive(computed, Drive(s, Uncached(), 30), "without a cache");
+  // The world starts where SUMO's own driver brought it (persons within
+  // SUMO's 6 significant digits).
+  ExpectSameSnapshot(Drive(s, {}, 0)[0], computed[0], 1e-4, "at the handover");
+  EXPECT_NE(FindObject(computed.back(), "late_car"), nullptr);  // demand after t0 still comes
+}
+
+TEST_F(SumoStateCacheTest, PersonFlowsComeBackOnceFromTheState) {
+  // SUMO 1.15 crashes parsing a person flow whose persons a loaded state
+  // holds; the backend leaves such flows out of the demand it loads.
+  const scenarios::Scenario s = PedestrianScenario();
+  const std::vector<Snapshot> computed = Drive(s, Cached(), 30);
+  const auto persons = [](const Snapshot& snap) {
+    int n = 0;
+    for (const ObjectSnapshot& o : snap.objects) n += o.type == core::ObjectType::kPedestrian;
+    return n;
+  };
+  const Snapshot direct = Drive(s, {}, 0)[0];
+  EXPECT_GT(persons(direct), 0);
+  EXPECT_EQ(persons(computed[0]), persons(direct));
+  ExpectSameDrive(computed, Drive(s, Cached(), 30), "from the cache");
+}
+
+TEST_F(SumoStateCacheTest, StaleAndDamagedEntriesAreRebuiltNeverUsed) {
+  const scenarios::Scenario s = EastScenario();
+  const std::vector<Snapshot> computed = Drive(s, Cached(), 10);
+  const std::string path = CheckCachedState(s, Temp("cache")).path;
+  const std::string good = ReadAll(path);
+  const auto rewrite = [&](const std::string& text) { std::ofstream(path) << text; };
+  const auto expect = [&](CachedStateCheck::State state, const std::string& reason,
+                          const std::string& what) {
+    const CachedStateCheck c = CheckCachedState(s, Temp("cache"));
+    EXPECT_EQ(c.state, state) << what;
+    EXPECT_NE(c.reason.find(reason), std::string::npos) << what << ": " << c.reason;
+    // Opening the world rebuilds it: the same drive and a valid entry again.
+    ExpectSameDrive(computed, Drive(s, Cached(), 10), what);
+    EXPECT_EQ(ReadAll(path), good) << what;
+  };
+  // Another SUMO version or backend revision: stale.
+  std::string other = good;
+  other.replace(other.find("sumo SUMO "), 10, "sumo SUMO 0.");
+  rewrite(other);
+  expect(CachedStateCheck::State::kStale, "made by SUMO 0.", "another SUMO");
+  other = good;
+  other.replace(other.find("backend ") + 8, 4, "0000");
+  rewrite(other);
+  expect(CachedStateCheck::State::kStale, "revision of the SUMO backend", "another backend");
+  // Cut short, altered, or without its trailer: damaged.
+  rewrite(good.substr(0, good.size() / 2));
+  expect(CachedStateCheck::State::kDamaged, "no gtrs-handover-state trailer", "cut in half");
+  other = good;
+  other[other.find("<vehicle ") + 1] = 'V';
+  rewrite(other);
+  expect(CachedStateCheck::State::kDamaged, "SHA-256", "one byte changed");
+  rewrite(good.substr(0, good.size() - 8));
+  expect(CachedStateCheck::State::kDamaged, "cut short", "trailer cut");
+  // A scenario whose inputs differ does not take the entry.
+  scenarios::Scenario reseeded = s;
+  reseeded.seed = 8;
+  EXPECT_EQ(CheckCachedState(reseeded, Temp("cache")).state, CachedStateCheck::State::kStale);
+}
+
+TEST_F(SumoStateCacheTest, SavedStatesOfAWorldFromTheCacheReplayFromItsHandover) {
+  const scenarios::Scenario s = EastScenario();
+  Drive(s, Cached(), 0);
+  auto world = OpenSumoWorld(s, Cached());
+  for (int k = 0; k < 5; ++k) world->Step();
+  world->SetEgoExternal(world->Observe().ego.rear_axle, 4.0);
+  world->Step();
+  const std::string path = Temp("state.xml");
+  world->SaveState(path);
+  std::vector<Snapshot> first;
+  for (int k = 0; k < 15; ++k) {
+    world->Step();
+    first.push_back(world->Observe());
+  }
+  world->LoadState(path);
+  for (int k = 0; k < 15; ++k) {
+    world->Step();
+    ExpectSameSnapshot(first[k], world->Observe(), 0.0, "step " + std::to_string(k));
+  }
+  // Its replay log belongs to that handover state: a direct world refuses it.
+  world.reset();
+  auto direct = OpenSumoWorld(s);
+  EXPECT_THROW(direct->LoadState(path), SimulatorError);
+}
+
+TEST(SumoStateFileTest, LeavesOutThePersonFlowsAStateHolds) {
+  const std::string routes =
+      "<routes>\n"
+      "  <!-- <personFlow id=\"commented\"/> -->\n"
+      "  <personFlow id=\"held\" begin=\"0\" period=\"10\"><walk from=\"a\" to=\"b\"/>"
+      "</personFlow>\n"
+      "  <vehicle id=\"car\" depart=\"0\"/>\n"
+      "  <personFlow id='later' begin=\"500\"><walk from=\"a\" to=\"b\"/></personFlow>\n"
+      "  <containerFlow id=\"boxes\" begin=\"0\"/>\n"
+      "</routes>\n";
+  const std::string state =
+      "<snapshot><person id=\"held.0\"/><container id=\"boxes.0\"/><person id=\"commented.0\"/>"
+      "</snapshot>";
+  const std::optional<std::string> kept = internal::WithoutFlowsInState(routes, state);
+  ASSERT_TRUE(kept.has_value());
+  EXPECT_EQ(*kept,
+            "<routes>\n"
+            "  <!-- <personFlow id=\"commented\"/> -->\n"
+            "  \n"
+            "  <vehicle id=\"car\" depart=\"0\"/>\n"
+            "  <personFlow id='later' begin=\"500\"><walk from=\"a\" to=\"b\"/></personFlow>\n"
+            "  \n"
+            "</routes>\n");
+  EXPECT_FALSE(internal::WithoutFlowsInState(routes, "<snapshot/>").has_value());
+}
+
+}  // namespace
+}  // namespace gtrs::sim
