@@ -531,8 +531,8 @@ std::string SceneToJson(const Scene& s) {
   return j.dump(1);
 }
 
-void WriteScene(const Scene& scene, const std::string& path) {
-  WriteFileAtomic(path, SceneToJson(scene) + "\n");
+void WriteScene(const Scene& scene, const std::string& path, Durability durability) {
+  WriteFileAtomic(path, SceneToJson(scene) + "\n", durability);
 }
 
 }  // namespace gtrs::core

@@ -6,6 +6,7 @@
 
 #include <string>
 
+#include "core/files.h"
 #include "core/scene.h"
 
 namespace gtrs::core {
@@ -17,8 +18,10 @@ Scene ReadScene(const std::string& path);
 // relative `.npy` paths.
 Scene ParseScene(const std::string& text, const std::string& name, const std::string& base_dir);
 
-// Writes a scene as JSON with inline candidates.
-void WriteScene(const Scene& scene, const std::string& path);
+// Writes a scene as JSON with inline candidates (atomically; kCached for a
+// scratch file that another process of the same run reads).
+void WriteScene(const Scene& scene, const std::string& path,
+                Durability durability = Durability::kSynced);
 std::string SceneToJson(const Scene& scene);
 
 // Checks a candidate set: shape, interval (P x interval = 4.0 s), finite

@@ -390,7 +390,7 @@ class TwoStageRun {
 
   static void WriteResult(const fs::path& out, core::Scene scene, const Meta& meta) {
     SetCandidate(&scene, meta.plan);
-    core::WriteScene(scene, (out / "scene.json").string());
+    core::WriteScene(scene, (out / "scene.json").string(), core::Durability::kCached);
     WriteMeta(out / "meta.txt", meta);
   }
 

@@ -8,6 +8,7 @@
 
 #include "core/files.h"
 #include "core/sha256.h"
+#include "sim/sumo/state_file.h"
 
 #ifndef GTRS_SUMO_BACKEND_REVISION
 #define GTRS_SUMO_BACKEND_REVISION "unknown"
@@ -18,12 +19,6 @@ namespace gtrs::sim::internal {
 namespace {
 
 constexpr const char* kTrailerStart = "<!-- gtrs-handover-state/1\n";
-
-std::string Exact(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
 
 }  // namespace
 

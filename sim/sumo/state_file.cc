@@ -97,14 +97,14 @@ std::string SubtractRngCounts(const std::string& state_xml,
   return out;
 }
 
-namespace {
-constexpr const char* kReplayTag = "<!-- gtrs-replay/1";
-
 std::string Exact(double v) {
   char buf[40];
   std::snprintf(buf, sizeof buf, "%.17g", v);
   return buf;
 }
+
+namespace {
+constexpr const char* kReplayTag = "<!-- gtrs-replay/1";
 }  // namespace
 
 std::string FormatReplayLog(const ReplayLog& log) {

@@ -52,6 +52,9 @@ std::optional<ReplayLog> ParseReplayLog(const std::string& state_xml);
 std::optional<std::string> WithoutFlowsInState(const std::string& routes_xml,
                                                const std::string& state_xml);
 
+// The decimal that reads back as exactly `v` (%.17g).
+std::string Exact(double v);
+
 // Whole files; both throw std::runtime_error naming the path on failure.
 std::string ReadTextFile(const std::string& path);
 void WriteTextFile(const std::string& path, const std::string& text);
