@@ -412,123 +412,353 @@ Scene ReadScene(const std::string& path) {
 
 namespace {
 
-json PointsJson(const std::vector<Vec2>& pts) {
-  json a = json::array();
-  for (const Vec2& p : pts) a.push_back({p.x, p.y});
-  return a;
+// JSON text exactly as nlohmann's dump(1) of the scene's DOM prints it
+// (keys in its sorted order, one value per line, its shortest round-trip
+// numbers), written straight into one string: a rollout writes one scene
+// per 4-s drive, and the DOM took most of that time.
+class JsonOut {
+ public:
+  explicit JsonOut(std::string* out) : out_(*out) {}
+
+  void BeginObject() { Open('{'); }
+  void BeginArray() { Open('['); }
+  void End() {
+    const Level level = stack_.back();
+    stack_.pop_back();
+    if (level.count > 0) {
+      out_ += '\n';
+      out_.append(stack_.size(), ' ');
+    }
+    out_ += level.object ? '}' : ']';
+  }
+  // The next member's key (callers give them in sorted order).
+  void Key(const char* key) {
+    Separate();
+    out_ += '"';
+    out_ += key;
+    out_ += "\": ";
+    key_pending_ = true;
+  }
+  void Number(double v) {
+    Value();
+    if (!std::isfinite(v)) {
+      out_ += "null";
+      return;
+    }
+    char buf[64];
+    out_.append(buf, nlohmann::detail::to_chars(buf, buf + sizeof buf, v));
+  }
+  void Integer(long long v) {
+    Value();
+    out_ += std::to_string(v);
+  }
+  void Bool(bool v) {
+    Value();
+    out_ += v ? "true" : "false";
+  }
+  void Null() {
+    Value();
+    out_ += "null";
+  }
+  void String(const std::string& v) {
+    Value();
+    out_ += json(v).dump();  // nlohmann's escaping
+  }
+  void Strings(const std::vector<std::string>& items) {
+    BeginArray();
+    for (const std::string& item : items) String(item);
+    End();
+  }
+  void Point(Vec2 p) {
+    BeginArray();
+    Number(p.x);
+    Number(p.y);
+    End();
+  }
+  void Points(const std::vector<Vec2>& points) {
+    BeginArray();
+    for (const Vec2& p : points) Point(p);
+    End();
+  }
+  void Pose(const Pose2& p) {
+    BeginArray();
+    Number(p.x);
+    Number(p.y);
+    Number(p.heading);
+    End();
+  }
+
+ private:
+  struct Level {
+    bool object = false;
+    int count = 0;
+  };
+  // Before an array element or a key: the comma and the line.
+  void Separate() {
+    if (stack_.empty()) return;
+    Level& level = stack_.back();
+    out_ += level.count++ > 0 ? ",\n" : "\n";
+    out_.append(stack_.size(), ' ');
+  }
+  void Value() {
+    if (key_pending_)
+      key_pending_ = false;
+    else
+      Separate();
+  }
+  void Open(char bracket) {
+    Value();
+    out_ += bracket;
+    stack_.push_back({bracket == '{', 0});
+  }
+
+  std::string& out_;
+  std::vector<Level> stack_;
+  bool key_pending_ = false;
+};
+
+void WriteTrajectory(JsonOut& j, const Trajectory& t) {
+  j.BeginObject();
+  j.Key("interval");
+  j.Number(t.interval);
+  j.Key("poses");
+  j.BeginArray();
+  for (const Pose2& p : t.poses) j.Pose(p);
+  j.End();
+  j.End();
 }
-json PoseJson(const Pose2& p) { return {p.x, p.y, p.heading}; }
-json TrajectoryJson(const Trajectory& t) {
-  json poses = json::array();
-  for (const Pose2& p : t.poses) poses.push_back(PoseJson(p));
-  return {{"interval", t.interval}, {"poses", poses}};
-}
-json AreasJson(const std::vector<Area>& areas) {
-  json a = json::array();
-  for (const Area& x : areas) a.push_back({{"id", x.id}, {"polygon", PointsJson(x.polygon.ring)}});
-  return a;
+
+void WriteAreas(JsonOut& j, const std::vector<Area>& areas) {
+  j.BeginArray();
+  for (const Area& a : areas) {
+    j.BeginObject();
+    j.Key("id");
+    j.String(a.id);
+    j.Key("polygon");
+    j.Points(a.polygon.ring);
+    j.End();
+  }
+  j.End();
 }
 
 }  // namespace
 
 std::string SceneToJson(const Scene& s) {
-  json j;
-  j["format"] = kSceneFormat;
-  j["token"] = s.token;
-  j["kind"] = s.kind == SceneKind::kOriginal ? "original" : "synthetic";
-  j["dt"] = kSceneDt;
-  j["horizon_steps"] = kHorizonSteps;
-  const EgoState& e = s.ego;
-  j["ego"] = {{"x", e.pose.x},
-              {"y", e.pose.y},
-              {"heading", e.pose.heading},
-              {"vx", e.vx},
-              {"vy", e.vy},
-              {"ax", e.ax},
-              {"ay", e.ay},
-              {"steering_angle", e.steering_angle},
-              {"vehicle",
-               {{"width", e.vehicle.width},
-                {"front_length", e.vehicle.front_length},
-                {"rear_length", e.vehicle.rear_length},
-                {"wheel_base", e.vehicle.wheel_base}}}};
-  json history = json::array();
-  for (const HistoryState& h : s.history)
-    history.push_back({{"t", h.t},
-                       {"x", h.pose.x},
-                       {"y", h.pose.y},
-                       {"heading", h.pose.heading},
-                       {"vx", h.vx},
-                       {"vy", h.vy},
-                       {"ax", h.ax},
-                       {"ay", h.ay}});
-  j["history"] = history;
-  json lanes = json::array();
-  for (const Lane& l : s.map.lanes) {
-    json lane = {{"id", l.id},
-                 {"roadblock", l.roadblock},
-                 {"connector", l.connector},
-                 {"polygon", PointsJson(l.polygon.ring)},
-                 {"centerline", PointsJson(l.centerline)},
-                 {"successors", l.successors}};
-    lane["speed_limit"] = l.speed_limit_mps ? json(*l.speed_limit_mps) : json(nullptr);
-    lanes.push_back(lane);
+  std::string text;
+  text.reserve(4096 + 64 * (s.objects.size() * 41 + s.map.lanes.size() * 24) +
+               48 * s.candidates.poses.size());
+  JsonOut j(&text);
+  j.BeginObject();
+  j.Key("candidates");
+  j.BeginObject();
+  j.Key("interval");
+  j.Number(s.candidates.interval);
+  if (!s.candidates.names.empty()) {
+    j.Key("names");
+    j.Strings(s.candidates.names);
   }
-  json roadblocks = json::array();
-  for (const Roadblock& r : s.map.roadblocks)
-    roadblocks.push_back(
-        {{"id", r.id}, {"connector", r.connector}, {"polygon", PointsJson(r.polygon.ring)}});
-  j["map"] = {{"lanes", lanes},
-              {"roadblocks", roadblocks},
-              {"intersections", AreasJson(s.map.intersections)},
-              {"carparks", AreasJson(s.map.carparks)},
-              {"drivable_areas", AreasJson(s.map.drivable_areas)},
-              {"crosswalks", AreasJson(s.map.crosswalks)}};
-  json route = {{"roadblocks", s.route.roadblocks}};
-  if (!s.route.centerline.empty()) {
-    json c = json::array();
-    for (const Pose2& p : s.route.centerline) c.push_back(PoseJson(p));
-    route["centerline"] = c;
-  }
-  j["route"] = route;
-  json objects = json::array();
-  for (const SceneObject& o : s.objects) {
-    json states = json::array();
-    for (const ObjectState& st : o.states)
-      states.push_back({{"t", st.t},
-                        {"x", st.pose.x},
-                        {"y", st.pose.y},
-                        {"heading", st.pose.heading},
-                        {"vx", st.vx},
-                        {"vy", st.vy}});
-    objects.push_back({{"id", o.id},
-                       {"type", ObjectTypeName(o.type)},
-                       {"length", o.length},
-                       {"width", o.width},
-                       {"states", states}});
-  }
-  j["objects"] = objects;
-  json lights = json::array();
-  for (const TrafficLight& l : s.traffic_lights) {
-    json states = json::array();
-    for (const auto& st : l.states)
-      states.push_back({{"t", st.t}, {"state", LightStateName(st.state)}});
-    lights.push_back({{"lane", l.lane}, {"states", states}});
-  }
-  j["traffic_lights"] = lights;
-  json cands = json::array();
+  j.Key("poses");
+  j.BeginArray();
   for (int i = 0; i < s.candidates.size(); ++i) {
-    json poses = json::array();
+    j.BeginArray();
     for (int k = 0; k < s.candidates.num_poses; ++k)
-      poses.push_back(
-          PoseJson(s.candidates.poses[static_cast<size_t>(i) * s.candidates.num_poses + k]));
-    cands.push_back(poses);
+      j.Pose(s.candidates.poses[static_cast<size_t>(i) * s.candidates.num_poses + k]);
+    j.End();
   }
-  j["candidates"] = {{"interval", s.candidates.interval}, {"poses", cands}};
-  if (!s.candidates.names.empty()) j["candidates"]["names"] = s.candidates.names;
-  j["human"] = s.human ? TrajectoryJson(*s.human) : json(nullptr);
-  j["pdm_closed"] = s.pdm_closed ? TrajectoryJson(*s.pdm_closed) : json(nullptr);
-  return j.dump(1);
+  j.End();
+  j.End();
+  j.Key("dt");
+  j.Number(kSceneDt);
+  const EgoState& e = s.ego;
+  j.Key("ego");
+  j.BeginObject();
+  j.Key("ax");
+  j.Number(e.ax);
+  j.Key("ay");
+  j.Number(e.ay);
+  j.Key("heading");
+  j.Number(e.pose.heading);
+  j.Key("steering_angle");
+  j.Number(e.steering_angle);
+  j.Key("vehicle");
+  j.BeginObject();
+  j.Key("front_length");
+  j.Number(e.vehicle.front_length);
+  j.Key("rear_length");
+  j.Number(e.vehicle.rear_length);
+  j.Key("wheel_base");
+  j.Number(e.vehicle.wheel_base);
+  j.Key("width");
+  j.Number(e.vehicle.width);
+  j.End();
+  j.Key("vx");
+  j.Number(e.vx);
+  j.Key("vy");
+  j.Number(e.vy);
+  j.Key("x");
+  j.Number(e.pose.x);
+  j.Key("y");
+  j.Number(e.pose.y);
+  j.End();
+  j.Key("format");
+  j.String(kSceneFormat);
+  j.Key("history");
+  j.BeginArray();
+  for (const HistoryState& h : s.history) {
+    j.BeginObject();
+    j.Key("ax");
+    j.Number(h.ax);
+    j.Key("ay");
+    j.Number(h.ay);
+    j.Key("heading");
+    j.Number(h.pose.heading);
+    j.Key("t");
+    j.Number(h.t);
+    j.Key("vx");
+    j.Number(h.vx);
+    j.Key("vy");
+    j.Number(h.vy);
+    j.Key("x");
+    j.Number(h.pose.x);
+    j.Key("y");
+    j.Number(h.pose.y);
+    j.End();
+  }
+  j.End();
+  j.Key("horizon_steps");
+  j.Integer(kHorizonSteps);
+  j.Key("human");
+  if (s.human) {
+    WriteTrajectory(j, *s.human);
+  } else {
+    j.Null();
+  }
+  j.Key("kind");
+  j.String(s.kind == SceneKind::kOriginal ? "original" : "synthetic");
+  j.Key("map");
+  j.BeginObject();
+  j.Key("carparks");
+  WriteAreas(j, s.map.carparks);
+  j.Key("crosswalks");
+  WriteAreas(j, s.map.crosswalks);
+  j.Key("drivable_areas");
+  WriteAreas(j, s.map.drivable_areas);
+  j.Key("intersections");
+  WriteAreas(j, s.map.intersections);
+  j.Key("lanes");
+  j.BeginArray();
+  for (const Lane& l : s.map.lanes) {
+    j.BeginObject();
+    j.Key("centerline");
+    j.Points(l.centerline);
+    j.Key("connector");
+    j.Bool(l.connector);
+    j.Key("id");
+    j.String(l.id);
+    j.Key("polygon");
+    j.Points(l.polygon.ring);
+    j.Key("roadblock");
+    j.String(l.roadblock);
+    j.Key("speed_limit");
+    if (l.speed_limit_mps) {
+      j.Number(*l.speed_limit_mps);
+    } else {
+      j.Null();
+    }
+    j.Key("successors");
+    j.Strings(l.successors);
+    j.End();
+  }
+  j.End();
+  j.Key("roadblocks");
+  j.BeginArray();
+  for (const Roadblock& r : s.map.roadblocks) {
+    j.BeginObject();
+    j.Key("connector");
+    j.Bool(r.connector);
+    j.Key("id");
+    j.String(r.id);
+    j.Key("polygon");
+    j.Points(r.polygon.ring);
+    j.End();
+  }
+  j.End();
+  j.End();
+  j.Key("objects");
+  j.BeginArray();
+  for (const SceneObject& o : s.objects) {
+    j.BeginObject();
+    j.Key("id");
+    j.String(o.id);
+    j.Key("length");
+    j.Number(o.length);
+    j.Key("states");
+    j.BeginArray();
+    for (const ObjectState& st : o.states) {
+      j.BeginObject();
+      j.Key("heading");
+      j.Number(st.pose.heading);
+      j.Key("t");
+      j.Number(st.t);
+      j.Key("vx");
+      j.Number(st.vx);
+      j.Key("vy");
+      j.Number(st.vy);
+      j.Key("x");
+      j.Number(st.pose.x);
+      j.Key("y");
+      j.Number(st.pose.y);
+      j.End();
+    }
+    j.End();
+    j.Key("type");
+    j.String(ObjectTypeName(o.type));
+    j.Key("width");
+    j.Number(o.width);
+    j.End();
+  }
+  j.End();
+  j.Key("pdm_closed");
+  if (s.pdm_closed) {
+    WriteTrajectory(j, *s.pdm_closed);
+  } else {
+    j.Null();
+  }
+  j.Key("route");
+  j.BeginObject();
+  if (!s.route.centerline.empty()) {
+    j.Key("centerline");
+    j.BeginArray();
+    for (const Pose2& p : s.route.centerline) j.Pose(p);
+    j.End();
+  }
+  j.Key("roadblocks");
+  j.Strings(s.route.roadblocks);
+  j.End();
+  j.Key("token");
+  j.String(s.token);
+  j.Key("traffic_lights");
+  j.BeginArray();
+  for (const TrafficLight& l : s.traffic_lights) {
+    j.BeginObject();
+    j.Key("lane");
+    j.String(l.lane);
+    j.Key("states");
+    j.BeginArray();
+    for (const auto& st : l.states) {
+      j.BeginObject();
+      j.Key("state");
+      j.String(LightStateName(st.state));
+      j.Key("t");
+      j.Number(st.t);
+      j.End();
+    }
+    j.End();
+    j.End();
+  }
+  j.End();
+  j.End();
+  return text;
 }
 
 void WriteScene(const Scene& scene, const std::string& path, Durability durability) {

@@ -587,6 +587,37 @@ TEST_F(SceneIoTest, RoundTripsThroughWriteScene) {
   EXPECT_EQ(SceneToJson(back), SceneToJson(scene));
 }
 
+// The writer prints what nlohmann's dump(1) of the same document prints:
+// key order, indentation, empty containers, null, and its shortest
+// round-trip numbers (zeros, -0, integral doubles, tiny and huge values).
+TEST_F(SceneIoTest, WritesWhatTheJsonLibraryPrints) {
+  Scene scene = BaseScene();
+  scene.map.lanes[1].speed_limit_mps.reset();
+  scene.map.lanes[0].successors.clear();
+  scene.map.crosswalks.push_back({"x\"1\\\u00e9", gtrs::testing::Rect(0.1, 20.0, 10.3, 30.7)});
+  scene.candidates.names = {"a", "b\n", "c"};
+  scene.ego.vy = -0.0;
+  scene.ego.ax = 5.0;
+  scene.ego.ay = 1e-300;
+  scene.ego.steering_angle = 123456789012345678.0;
+  scene.objects[0].states[0].vx = 0.1 + 0.2;
+  scene.objects[0].states[0].vy = -2.5e-5;
+  scene.history.clear();
+  scene.human.reset();
+  for (const Scene& s : {scene, BaseScene()}) {
+    const std::string text = SceneToJson(s);
+    EXPECT_EQ(text, json::parse(text).dump(1));
+  }
+  scene.route.centerline.clear();
+  scene.traffic_lights.clear();
+  const std::string text = SceneToJson(scene);
+  EXPECT_EQ(text, json::parse(text).dump(1));
+  EXPECT_NE(text.find("\"traffic_lights\": []"), std::string::npos);
+  EXPECT_NE(text.find("\"history\": []"), std::string::npos);
+  EXPECT_NE(text.find("\"vy\": -0.0"), std::string::npos);
+  EXPECT_NE(text.find("\"ax\": 5.0"), std::string::npos);  // a double, not an integer
+}
+
 TEST_F(SceneIoTest, ReadsCandidatesFromNpy) {
   std::vector<float> data(3 * 40 * 3);
   for (std::size_t i = 0; i < data.size(); ++i) data[i] = static_cast<float>(i) * 0.1f - 7.0f;
