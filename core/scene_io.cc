@@ -439,6 +439,16 @@ class JsonOut {
     out_ += "\": ";
     key_pending_ = true;
   }
+  // A member whose value is a string.
+  void Text(const char* key, const std::string& v) {
+    Key(key);
+    String(v);
+  }
+  // A member whose value is a number.
+  void Field(const char* key, double v) {
+    Key(key);
+    Number(v);
+  }
   void Number(double v) {
     Value();
     if (!std::isfinite(v)) {
@@ -519,8 +529,7 @@ class JsonOut {
 
 void WriteTrajectory(JsonOut& j, const Trajectory& t) {
   j.BeginObject();
-  j.Key("interval");
-  j.Number(t.interval);
+  j.Field("interval", t.interval);
   j.Key("poses");
   j.BeginArray();
   for (const Pose2& p : t.poses) j.Pose(p);
@@ -532,8 +541,7 @@ void WriteAreas(JsonOut& j, const std::vector<Area>& areas) {
   j.BeginArray();
   for (const Area& a : areas) {
     j.BeginObject();
-    j.Key("id");
-    j.String(a.id);
+    j.Text("id", a.id);
     j.Key("polygon");
     j.Points(a.polygon.ring);
     j.End();
@@ -551,8 +559,7 @@ std::string SceneToJson(const Scene& s) {
   j.BeginObject();
   j.Key("candidates");
   j.BeginObject();
-  j.Key("interval");
-  j.Number(s.candidates.interval);
+  j.Field("interval", s.candidates.interval);
   if (!s.candidates.names.empty()) {
     j.Key("names");
     j.Strings(s.candidates.names);
@@ -567,61 +574,39 @@ std::string SceneToJson(const Scene& s) {
   }
   j.End();
   j.End();
-  j.Key("dt");
-  j.Number(kSceneDt);
+  j.Field("dt", kSceneDt);
   const EgoState& e = s.ego;
   j.Key("ego");
   j.BeginObject();
-  j.Key("ax");
-  j.Number(e.ax);
-  j.Key("ay");
-  j.Number(e.ay);
-  j.Key("heading");
-  j.Number(e.pose.heading);
-  j.Key("steering_angle");
-  j.Number(e.steering_angle);
+  j.Field("ax", e.ax);
+  j.Field("ay", e.ay);
+  j.Field("heading", e.pose.heading);
+  j.Field("steering_angle", e.steering_angle);
   j.Key("vehicle");
   j.BeginObject();
-  j.Key("front_length");
-  j.Number(e.vehicle.front_length);
-  j.Key("rear_length");
-  j.Number(e.vehicle.rear_length);
-  j.Key("wheel_base");
-  j.Number(e.vehicle.wheel_base);
-  j.Key("width");
-  j.Number(e.vehicle.width);
+  j.Field("front_length", e.vehicle.front_length);
+  j.Field("rear_length", e.vehicle.rear_length);
+  j.Field("wheel_base", e.vehicle.wheel_base);
+  j.Field("width", e.vehicle.width);
   j.End();
-  j.Key("vx");
-  j.Number(e.vx);
-  j.Key("vy");
-  j.Number(e.vy);
-  j.Key("x");
-  j.Number(e.pose.x);
-  j.Key("y");
-  j.Number(e.pose.y);
+  j.Field("vx", e.vx);
+  j.Field("vy", e.vy);
+  j.Field("x", e.pose.x);
+  j.Field("y", e.pose.y);
   j.End();
-  j.Key("format");
-  j.String(kSceneFormat);
+  j.Text("format", kSceneFormat);
   j.Key("history");
   j.BeginArray();
   for (const HistoryState& h : s.history) {
     j.BeginObject();
-    j.Key("ax");
-    j.Number(h.ax);
-    j.Key("ay");
-    j.Number(h.ay);
-    j.Key("heading");
-    j.Number(h.pose.heading);
-    j.Key("t");
-    j.Number(h.t);
-    j.Key("vx");
-    j.Number(h.vx);
-    j.Key("vy");
-    j.Number(h.vy);
-    j.Key("x");
-    j.Number(h.pose.x);
-    j.Key("y");
-    j.Number(h.pose.y);
+    j.Field("ax", h.ax);
+    j.Field("ay", h.ay);
+    j.Field("heading", h.pose.heading);
+    j.Field("t", h.t);
+    j.Field("vx", h.vx);
+    j.Field("vy", h.vy);
+    j.Field("x", h.pose.x);
+    j.Field("y", h.pose.y);
     j.End();
   }
   j.End();
@@ -633,8 +618,7 @@ std::string SceneToJson(const Scene& s) {
   } else {
     j.Null();
   }
-  j.Key("kind");
-  j.String(s.kind == SceneKind::kOriginal ? "original" : "synthetic");
+  j.Text("kind", s.kind == SceneKind::kOriginal ? "original" : "synthetic");
   j.Key("map");
   j.BeginObject();
   j.Key("carparks");
@@ -653,12 +637,10 @@ std::string SceneToJson(const Scene& s) {
     j.Points(l.centerline);
     j.Key("connector");
     j.Bool(l.connector);
-    j.Key("id");
-    j.String(l.id);
+    j.Text("id", l.id);
     j.Key("polygon");
     j.Points(l.polygon.ring);
-    j.Key("roadblock");
-    j.String(l.roadblock);
+    j.Text("roadblock", l.roadblock);
     j.Key("speed_limit");
     if (l.speed_limit_mps) {
       j.Number(*l.speed_limit_mps);
@@ -676,8 +658,7 @@ std::string SceneToJson(const Scene& s) {
     j.BeginObject();
     j.Key("connector");
     j.Bool(r.connector);
-    j.Key("id");
-    j.String(r.id);
+    j.Text("id", r.id);
     j.Key("polygon");
     j.Points(r.polygon.ring);
     j.End();
@@ -688,33 +669,23 @@ std::string SceneToJson(const Scene& s) {
   j.BeginArray();
   for (const SceneObject& o : s.objects) {
     j.BeginObject();
-    j.Key("id");
-    j.String(o.id);
-    j.Key("length");
-    j.Number(o.length);
+    j.Text("id", o.id);
+    j.Field("length", o.length);
     j.Key("states");
     j.BeginArray();
     for (const ObjectState& st : o.states) {
       j.BeginObject();
-      j.Key("heading");
-      j.Number(st.pose.heading);
-      j.Key("t");
-      j.Number(st.t);
-      j.Key("vx");
-      j.Number(st.vx);
-      j.Key("vy");
-      j.Number(st.vy);
-      j.Key("x");
-      j.Number(st.pose.x);
-      j.Key("y");
-      j.Number(st.pose.y);
+      j.Field("heading", st.pose.heading);
+      j.Field("t", st.t);
+      j.Field("vx", st.vx);
+      j.Field("vy", st.vy);
+      j.Field("x", st.pose.x);
+      j.Field("y", st.pose.y);
       j.End();
     }
     j.End();
-    j.Key("type");
-    j.String(ObjectTypeName(o.type));
-    j.Key("width");
-    j.Number(o.width);
+    j.Text("type", ObjectTypeName(o.type));
+    j.Field("width", o.width);
     j.End();
   }
   j.End();
@@ -735,22 +706,18 @@ std::string SceneToJson(const Scene& s) {
   j.Key("roadblocks");
   j.Strings(s.route.roadblocks);
   j.End();
-  j.Key("token");
-  j.String(s.token);
+  j.Text("token", s.token);
   j.Key("traffic_lights");
   j.BeginArray();
   for (const TrafficLight& l : s.traffic_lights) {
     j.BeginObject();
-    j.Key("lane");
-    j.String(l.lane);
+    j.Text("lane", l.lane);
     j.Key("states");
     j.BeginArray();
     for (const auto& st : l.states) {
       j.BeginObject();
-      j.Key("state");
-      j.String(LightStateName(st.state));
-      j.Key("t");
-      j.Number(st.t);
+      j.Text("state", LightStateName(st.state));
+      j.Field("t", st.t);
       j.End();
     }
     j.End();
