@@ -81,12 +81,21 @@ void SumoWorld::SaveState(const std::string& path) {
   });
 }
 
+namespace {
+
+// What a cached handover state of `scenario` must have been made from.
+HandoverKey KeyFor(const scenarios::Scenario& scenario) {
+  return {InputsDigest(scenario), sumo::Simulation::getVersion().second, BackendRevision()};
+}
+
+}  // namespace
+
 void SumoWorld::OpenFromState() {
   std::string xml;
   std::string entry;
   HandoverKey key;
   if (!options_.cache_dir.empty()) {
-    key = {InputsDigest(scenario_), sumo::Simulation::getVersion().second, BackendRevision()};
+    key = KeyFor(scenario_);
     entry = CacheEntryPath(options_.cache_dir, scenario_.name);
     CheckCacheEntry(entry, key, &xml);
   }
@@ -205,11 +214,8 @@ namespace gtrs::sim {
 CachedStateCheck CheckCachedState(const scenarios::Scenario& scenario,
                                   const std::string& cache_dir) {
   const std::string path = internal::CacheEntryPath(cache_dir, scenario.name);
-  const internal::HandoverKey key = {internal::InputsDigest(scenario),
-                                     libsumo::Simulation::getVersion().second,
-                                     internal::BackendRevision()};
   std::string xml;
-  CachedStateCheck check = internal::CheckCacheEntry(path, key, &xml);
+  CachedStateCheck check = internal::CheckCacheEntry(path, internal::KeyFor(scenario), &xml);
   check.path = path;
   return check;
 }
