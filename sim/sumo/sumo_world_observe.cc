@@ -125,18 +125,18 @@ std::vector<std::string> SumoWorld::EgoRouteRoadblocks() const {
       }
       return out;
     };
+    // NAVSIM's routes hold the roadblocks behind the ego too, and PDM-Closed
+    // starts its centerline on the lane under the rear axle. SUMO names the
+    // road under the front bumper, up to 4 m further on: the route starts one
+    // edge back, so the rear axle's lane is always on it.
+    if (!IsInternalId(road)) return roadblocks_from(static_cast<size_t>(std::max(0, index - 1)));
+    // On a junction the route index names the edge before it, or, for an
+    // externally placed ego, already the edge after it: start at the edge
+    // before the junction the ego is on.
     std::vector<std::string> out = roadblocks_from(static_cast<size_t>(index));
-    if (IsInternalId(road)) {
-      // On a junction the route index names the edge before it, or, for an
-      // externally placed ego, already the edge after it: start at the
-      // connector the ego is on, looking one edge back if need be.
-      auto at = std::find(out.begin(), out.end(), road);
-      if (at == out.end() && index > 0) {
-        out = roadblocks_from(static_cast<size_t>(index - 1));
-        at = std::find(out.begin(), out.end(), road);
-        if (at == out.end()) out = roadblocks_from(static_cast<size_t>(index));
-      }
-      if (at != out.end()) out.erase(out.begin(), at);
+    if (std::find(out.begin(), out.end(), road) == out.end() && index > 0) {
+      std::vector<std::string> back = roadblocks_from(static_cast<size_t>(index - 1));
+      if (std::find(back.begin(), back.end(), road) != back.end()) out = std::move(back);
     }
     return out;
   });

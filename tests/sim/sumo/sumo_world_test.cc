@@ -377,11 +377,17 @@ TEST(SumoWorldTest, EgoRouteRoadblocksIncludeTheConnectorsBetweenEdges) {
     auto world = OpenSumoWorld(EastScenario());
     EXPECT_EQ(world->EgoRouteRoadblocks(), (std::vector<std::string>{"A1B1", ":B1_16", "B1C1"}));
     // Placed on the junction (front bumper at x = 100 on :B1_16_0), the
-    // route starts at the connector the ego is on.
+    // route still starts at the edge before it: the rear axle may be there.
     world->SetEgoExternal({100.0 - 4.049, 95.2, 0.0}, 3.0);
     world->Step();
     EXPECT_EQ(world->Observe().ego.edge, ":B1_16");
-    EXPECT_EQ(world->EgoRouteRoadblocks(), (std::vector<std::string>{":B1_16", "B1C1"}));
+    EXPECT_EQ(world->EgoRouteRoadblocks(), (std::vector<std::string>{"A1B1", ":B1_16", "B1C1"}));
+    // Front bumper on B1C1 (it begins at x = 110.4), rear axle still on the
+    // connector: the route starts one edge back, so the rear axle's lane is on it.
+    world->SetEgoExternal({111.0 - 4.049, 95.2, 0.0}, 3.0);
+    world->Step();
+    EXPECT_EQ(world->Observe().ego.edge, "B1C1");
+    EXPECT_EQ(world->EgoRouteRoadblocks(), (std::vector<std::string>{"A1B1", ":B1_16", "B1C1"}));
   }
   {
     // A left turn passes an internal junction: two connector roadblocks.
@@ -420,8 +426,10 @@ TEST(SumoWorldTest, AnExternalEgoCuttingAJunctionCornerKeepsItsRoute) {
     EXPECT_EQ(route.back(), "B1B2") << "step " << k << " on " << s.ego.edge;
     if (s.ego.edge.rfind(":", 0) == 0) {
       on_connector = true;
-      // On a connector, the route starts at it.
-      EXPECT_EQ(route.front(), s.ego.edge) << k;
+      // On a connector, the route starts at the edge before the junction
+      // and holds the connector.
+      EXPECT_EQ(route.front(), "A1B1") << k;
+      EXPECT_NE(std::find(route.begin(), route.end(), s.ego.edge), route.end()) << k;
       EXPECT_TRUE(s.ego.edge == ":B1_18" || s.ego.edge == ":B1_26") << s.ego.edge;
     }
   }
