@@ -5,6 +5,7 @@
 #include <limits>
 #include <optional>
 #include <unordered_map>
+#include <unordered_set>
 
 #include "metrics/epdms.h"
 #include "metrics/route_centerline.h"
@@ -270,6 +271,129 @@ std::optional<std::vector<Vec2>> BlockedJunctionEntry(
   return std::vector<Vec2>{bar[0], bar[1], bar[2], bar[3]};
 }
 
+// Heading of a polyline at its start and its end.
+double StartHeading(const std::vector<Vec2>& line) {
+  return std::atan2(line[1].y - line[0].y, line[1].x - line[0].x);
+}
+double EndHeading(const std::vector<Vec2>& line) {
+  const size_t n = line.size();
+  return std::atan2(line[n - 1].y - line[n - 2].y, line[n - 1].x - line[n - 2].x);
+}
+double TurnAngle(const std::vector<Vec2>& line) {
+  return core::NormalizeAngle(EndHeading(line) - StartHeading(line));
+}
+bool PolylinesCross(const std::vector<Vec2>& a, const std::vector<Vec2>& b) {
+  for (size_t i = 1; i < a.size(); ++i)
+    for (size_t j = 1; j < b.size(); ++j)
+      if (core::SegmentsIntersect(a[i - 1], a[i], b[j - 1], b[j])) return true;
+  return false;
+}
+
+// A bar across the route at the entry of the next junction when the route
+// turns left there across an oncoming approach and must yield: a vehicle on
+// that approach, going straight or right (it has the right of way) through a
+// connector that crosses the ego's or leads into the same exit road, reaches
+// its connector less than config.yield_gap_s after the ego would reach its
+// own. A vehicle standing at its stop line, its light not red, counts as
+// arriving at once. nullopt where the ego is already in the junction or can
+// no longer stop before it at the IDM's deceleration.
+std::optional<std::vector<Vec2>> PermissiveTurnEntry(const core::Scene& scene,
+                                                     const metrics::RouteCenterline& route,
+                                                     const LaneIndex& lane_by_id,
+                                                     const PdmClosedConfig& config) {
+  const metrics::Path& path = route.path;
+  if (path.empty()) return std::nullopt;
+  const core::EgoState& ego = scene.ego;
+  const double front = path.Project({ego.pose.x, ego.pose.y}) + ego.vehicle.front_length;
+  // The next run of route connectors ahead of the front bumper.
+  std::vector<const core::Lane*> run;
+  double entry = 0.0;
+  for (const std::string& id : route.lanes) {
+    const auto it = lane_by_id.find(id);
+    if (it == lane_by_id.end()) continue;
+    const core::Lane& lane = *it->second;
+    if (!lane.connector || lane.centerline.size() < 2) {
+      if (!run.empty()) break;
+      continue;
+    }
+    const double s0 = path.Project(lane.centerline.front());
+    if (run.empty()) {
+      if (s0 <= front) continue;  // inside it already, or behind
+      entry = s0;
+    }
+    run.push_back(&lane);
+  }
+  if (run.empty()) return std::nullopt;
+  const double room = entry - front - config.min_gap_m;
+  const double v = std::max(0.0, ego.vx);
+  if (room <= 0.0 || v * v > 2.0 * config.decel_max_mps2 * room) return std::nullopt;
+  // Left turns only (right-hand traffic).
+  std::vector<Vec2> turn;
+  for (const core::Lane* l : run)
+    turn.insert(turn.end(), l->centerline.begin(), l->centerline.end());
+  const double ego_heading = StartHeading(turn);
+  if (TurnAngle(turn) < 0.6) return std::nullopt;
+  std::unordered_set<std::string> exit_roadblocks;
+  for (const std::string& next : run.back()->successors)
+    if (const auto it = lane_by_id.find(next); it != lane_by_id.end())
+      exit_roadblocks.insert(it->second->roadblock);
+  std::unordered_map<std::string, core::LightState> light;
+  for (const core::TrafficLight& l : scene.traffic_lights)
+    if (!l.states.empty()) light[l.lane] = l.states.front().state;
+  std::unordered_set<std::string> route_lanes(route.lanes.begin(), route.lanes.end());
+  // Connectors of the oncoming approaches that have the right of way over the turn.
+  std::unordered_set<std::string> foes;
+  for (const core::Lane& c : scene.map.lanes) {
+    if (!c.connector || c.centerline.size() < 2 || route_lanes.count(c.id)) continue;
+    if (std::abs(core::NormalizeAngle(StartHeading(c.centerline) - ego_heading)) < 2.2) continue;
+    if (TurnAngle(c.centerline) > 0.6) continue;  // an oncoming left turn does not cross
+    if (const auto l = light.find(c.id); l != light.end() && l->second == core::LightState::kRed)
+      continue;
+    bool conflict = PolylinesCross(c.centerline, turn);
+    for (const std::string& next : c.successors)
+      if (const auto it = lane_by_id.find(next);
+          it != lane_by_id.end() && exit_roadblocks.count(it->second->roadblock))
+        conflict = true;
+    if (conflict) foes.insert(c.id);
+  }
+  if (foes.empty()) return std::nullopt;
+  // When the ego would reach the junction if it went on now, at no less than
+  // the turn speed (a slowed or stopped ego could go so). A foe arriving at
+  // its connector within the critical gap of that moment is one to yield to.
+  const double enter_s = (entry - front) / std::max(v, config.yield_turn_speed_mps);
+  bool yield = false;
+  for (const core::SceneObject& o : scene.objects) {
+    if (yield) break;
+    if ((o.type != core::ObjectType::kVehicle && o.type != core::ObjectType::kBicycle) ||
+        o.states.empty())
+      continue;
+    const core::ObjectState& st = o.states.front();
+    const Vec2 at{st.pose.x, st.pose.y};
+    const double speed = std::hypot(st.vx, st.vy);
+    for (const core::Lane& lane : scene.map.lanes) {
+      if (lane.centerline.size() < 2 || !core::PolygonContainsStrict(lane.polygon, at)) continue;
+      double to_entry = -1.0;  // from the object's front to the foe connector's entry
+      if (foes.count(lane.id)) {
+        to_entry = 0.0;
+      } else if (!lane.connector) {
+        for (const std::string& next : lane.successors)
+          if (foes.count(next)) to_entry = core::Norm(lane.centerline.back() - at) - 0.5 * o.length;
+      }
+      if (to_entry < 0.0) continue;
+      if (std::abs(core::NormalizeAngle(st.pose.heading - EndHeading(lane.centerline))) > 0.8 &&
+          !lane.connector)
+        continue;
+      const double arrival_s =
+          speed > 0.5 ? std::max(0.0, to_entry) / speed : (to_entry < 5.0 ? 0.0 : INFINITY);
+      if (arrival_s < enter_s + config.yield_gap_s) yield = true;
+    }
+  }
+  if (!yield) return std::nullopt;
+  const core::Pose2 p = path.Interpolate(entry);
+  const core::Quad bar = core::BoxCorners({p.x, p.y}, p.heading, 0.1, 1.5);
+  return std::vector<Vec2>{bar[0], bar[1], bar[2], bar[3]};
+}
+
 }  // namespace
 
 core::Scene ForecastScene(const core::Scene& scene, double radius_m,
@@ -404,6 +528,8 @@ core::Trajectory PdmClosedPlanner::Plan(const PlannerInput& input) {
   std::optional<std::vector<Vec2>> hold_line;
   if (config_.hold_before_blocked_junction)
     hold_line = BlockedJunctionEntry(scene, route, lane_by_id, ctx, forecast_object, config_);
+  if (!hold_line && config_.yield_at_permissive_turns)
+    hold_line = PermissiveTurnEntry(scene, route, lane_by_id, config_);
 
   proposals_.clear();
   for (size_t lat = 0; lat < paths.size(); ++lat) {

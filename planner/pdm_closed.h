@@ -53,6 +53,16 @@ struct PdmClosedConfig {
   double hard_brake_decel_mps2 = 6.0;
   // Never enter a junction it cannot leave (see BlockedJunctionEntry).
   bool hold_before_blocked_junction = true;
+  // A left turn across oncoming traffic yields (see PermissiveTurnEntry):
+  // it holds at the junction entry while an oncoming vehicle that goes
+  // straight or right reaches its connector less than `yield_gap_s` after
+  // the ego would reach its own (HCM's critical gap for a left turn from the
+  // major road, 4.1 s), as SUMO's drivers yield there. NAVSIM's PDM-Closed
+  // does not: its constant-velocity forecast sees a car stopped at the line,
+  // or still far off, as no conflict until the ego is committed.
+  bool yield_at_permissive_turns = true;
+  double yield_gap_s = 4.1;
+  double yield_turn_speed_mps = 5.0;  // the least speed at which the ego would go on
   // Slow down before a slower lane ahead (a turn connector) instead of on
   // it: NAVSIM's PDM-Closed takes the speed limit of the lane it is on only.
   bool slow_for_lanes_ahead = true;
@@ -91,6 +101,7 @@ struct PdmClosedConfig {
     c.lead_from_first_step = false;
     c.stop_for_yellow = false;
     c.hold_before_blocked_junction = false;
+    c.yield_at_permissive_turns = false;
     c.slow_for_lanes_ahead = false;
     c.lane_change_paths = false;
     c.hard_brake_decel_mps2 = 0.0;

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <numbers>
+
 #include "metrics/epdms.h"
 #include "planner/constant_velocity.h"
 #include "tests/support/scene_builder.h"
@@ -115,6 +117,66 @@ TEST(PdmClosed, HoldsBeforeAJunctionItCannotLeave) {
   room.WithJunction(25.0, 35.0)
       .AddObject("queue", ObjectType::kVehicle, 35.0 + 9.0 + 2.25, 0.0, 0.0, 0.0);
   EXPECT_GT(planner.Plan({room.scene}).poses.back().x + 4.049, 25.0);
+}
+
+// A junction over x in [40, 60] where the ego's route turns left: connector
+// "j_l" from (40, 0) east to (50, 12) north, crossed by the oncoming
+// approach's straight connector "j_s" (y = 3.5, heading west).
+SceneBuilder LeftTurnAcrossOncoming(double ego_speed) {
+  using testing::Rect;
+  SceneBuilder b(ego_speed);
+  core::Map& m = b.scene.map;
+  m = {};
+  std::vector<core::Vec2> turn;
+  for (int k = 0; k <= 20; ++k) {
+    const double a = 0.5 * std::numbers::pi * k / 20.0;
+    turn.push_back({40.0 + 10.0 * std::sin(a), 12.0 * (1.0 - std::cos(a))});
+  }
+  m.roadblocks = {
+      {"e1", false, Rect(-100, -1.75, 40, 1.75)}, {"jl", true, Rect(40, -1.75, 52, 12)},
+      {"n", false, Rect(48.25, 12, 51.75, 200)},  {"w", false, Rect(60, 1.75, 300, 5.25)},
+      {"js", true, Rect(40, 1.75, 60, 5.25)},     {"o", false, Rect(-100, 1.75, 40, 5.25)}};
+  m.lanes = {
+      {"e1_0", "e1", false, Rect(-100, -1.75, 40, 1.75), {{-100, 0}, {40, 0}}, 13.9, {"j_l"}},
+      {"j_l", "jl", true, Rect(40, -1.75, 52, 12), turn, 13.9, {"n_0"}},
+      {"n_0", "n", false, Rect(48.25, 12, 51.75, 200), {{50, 12}, {50, 200}}, 13.9, {}},
+      {"w_0", "w", false, Rect(60, 1.75, 300, 5.25), {{300, 3.5}, {60, 3.5}}, 13.9, {"j_s"}},
+      {"j_s", "js", true, Rect(40, 1.75, 60, 5.25), {{60, 3.5}, {40, 3.5}}, 13.9, {"o_0"}},
+      {"o_0", "o", false, Rect(-100, 1.75, 40, 5.25), {{40, 3.5}, {-100, 3.5}}, 13.9, {}}};
+  m.intersections.push_back({"j", Rect(40, -1.75, 60, 14)});
+  b.scene.route.roadblocks = {"e1", "jl", "n"};
+  return b;
+}
+
+TEST(PdmClosed, YieldsToOncomingTrafficWhenTurningLeft) {
+  // An oncoming car 2.5 s from the junction; the ego 4.5 s from it.
+  SceneBuilder b = LeftTurnAcrossOncoming(8.0);
+  b.AddObject("oncoming", ObjectType::kVehicle, 90.0, 3.5, std::numbers::pi, -12.0);
+  PdmClosedPlanner planner;
+  EXPECT_LT(planner.Plan({b.scene}).poses.back().x + 4.049, 40.0);
+  PdmClosedPlanner navsim(PdmClosedConfig::Navsim());
+  EXPECT_GT(navsim.Plan({b.scene}).poses.back().x + 4.049, 40.0);
+  // A car standing at its line under green goes first too.
+  SceneBuilder waiting = LeftTurnAcrossOncoming(8.0);
+  waiting.AddObject("waiting", ObjectType::kVehicle, 63.0, 3.5, std::numbers::pi, 0.0);
+  EXPECT_LT(planner.Plan({waiting.scene}).poses.back().x + 4.049, 40.0);
+}
+
+TEST(PdmClosed, TurnsLeftThroughAGapOrBeforeARedForTheOncoming) {
+  PdmClosedPlanner planner;
+  // The oncoming car 19 s away: the gap is long enough.
+  SceneBuilder far = LeftTurnAcrossOncoming(8.0);
+  far.AddObject("oncoming", ObjectType::kVehicle, 290.0, 3.5, std::numbers::pi, -12.0);
+  EXPECT_GT(planner.Plan({far.scene}).poses.back().x + 4.049, 40.0);
+  // Standing at its red light, the oncoming car is no foe.
+  SceneBuilder red = LeftTurnAcrossOncoming(8.0);
+  red.AddObject("waiting", ObjectType::kVehicle, 63.0, 3.5, std::numbers::pi, 0.0)
+      .AddLight("j_s", core::LightState::kRed);
+  EXPECT_GT(planner.Plan({red.scene}).poses.back().x + 4.049, 40.0);
+  // An oncoming car behind the ego's turn (already past the junction) is no foe either.
+  SceneBuilder past = LeftTurnAcrossOncoming(8.0);
+  past.AddObject("past", ObjectType::kVehicle, 20.0, 3.5, std::numbers::pi, -12.0);
+  EXPECT_GT(planner.Plan({past.scene}).poses.back().x + 4.049, 40.0);
 }
 
 TEST(PdmClosed, SlowsBeforeASlowerConnector) {
