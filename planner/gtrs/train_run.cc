@@ -79,6 +79,8 @@ TrainRunConfig ReadTrainConfig(const std::string& path) {
                 "train.keep_fraction must be in (0, 1]");
   core::Require(c.train.candidate_block >= 0, path,
                 "train.candidate_block must be 0 (no blocks) or a size");
+  core::Require(c.train.status_dropout >= 0.0 && c.train.status_dropout <= 1.0, path,
+                "train.status_dropout must be in [0, 1]");
   return c;
 }
 

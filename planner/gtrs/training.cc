@@ -117,6 +117,27 @@ TrainBatch GatherCandidates(const TrainBatch& b, const std::vector<int>& indices
   return out;
 }
 
+std::vector<bool> StatusDropoutFrames(int frames, double p, uint64_t seed, int64_t step) {
+  core::Require(frames >= 0 && p >= 0.0 && p <= 1.0, "status dropout",
+                "probability must be in [0, 1], got " + std::to_string(p));
+  // Its own stream, apart from the vocabulary dropout's draws of the same step.
+  std::mt19937_64 rng((seed ^ 0x5DEECE66Dull) * 0x9E3779B97F4A7C15ull +
+                      static_cast<uint64_t>(step) * 2 + 1);
+  std::vector<bool> out(static_cast<size_t>(frames));
+  for (int f = 0; f < frames; ++f)
+    out[static_cast<size_t>(f)] = static_cast<double>(rng() >> 11) * 0x1.0p-53 < p;
+  return out;
+}
+
+void DropStatus(TrainBatch& batch, const std::vector<bool>& frames) {
+  core::Require(frames.size() == static_cast<size_t>(batch.frames) &&
+                    batch.status.size() == static_cast<size_t>(batch.frames) * 8,
+                "status dropout", "one mark per frame and 8 status values per frame");
+  for (int f = 0; f < batch.frames; ++f)
+    if (frames[static_cast<size_t>(f)])
+      for (int k = 4; k < 8; ++k) batch.status[static_cast<size_t>(f) * 8 + k] = 0.0f;
+}
+
 struct Trainer::Impl {
   Scorer* scorer;
   std::unique_ptr<torch::optim::AdamW> optimizer;
@@ -128,6 +149,8 @@ Trainer::Trainer(Scorer& scorer, const TrainConfig& config)
                 "keep_fraction must be in (0, 1]");
   core::Require(config.candidate_block >= 0, "train config",
                 "candidate_block must be 0 (no blocks) or a size");
+  core::Require(config.status_dropout >= 0.0 && config.status_dropout <= 1.0, "train config",
+                "status_dropout must be in [0, 1]");
   ConfigureRuntime(config.threads);
   impl_->scorer = &scorer;
   impl_->optimizer = std::make_unique<torch::optim::AdamW>(
@@ -140,8 +163,11 @@ Trainer::~Trainer() = default;
 StepLosses Trainer::Step(const TrainBatch& batch) {
   const int keep =
       std::max(1, static_cast<int>(std::lround(batch.candidates * config_.keep_fraction)));
-  const TrainBatch kept =
+  TrainBatch kept =
       GatherCandidates(batch, DropoutIndices(batch.candidates, keep, config_.seed, steps_));
+  if (config_.status_dropout > 0.0)
+    DropStatus(kept,
+               StatusDropoutFrames(kept.frames, config_.status_dropout, config_.seed, steps_));
   ScorerNet& net = impl_->scorer->impl().net;
   net->train();
   const Tensors t = ToTensors(kept, impl_->scorer->config());

@@ -67,10 +67,15 @@ struct TrainConfig {
   uint64_t seed = 0;
   int threads = 2;
   LossWeights loss_weights;
+  // Ego-status dropout, against the ego-status shortcut (Li et al., "Is Ego
+  // Status All You Need for Open-Loop End-to-End Autonomous Driving?"): each
+  // frame of a step has its velocity and acceleration zeroed with this
+  // probability (seeded by seed and step); the driving command stays.
+  double status_dropout = 0.0;
 };
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(TrainConfig, learning_rate, weight_decay,
                                                 keep_fraction, candidate_block, seed, threads,
-                                                loss_weights)
+                                                loss_weights, status_dropout)
 
 // B frames over one candidate set: images B x 3 x H x W (float CHW in
 // [0, 1]), status B x 8 (StatusVector), candidates N x 120, labels
@@ -86,6 +91,11 @@ struct TrainBatch {
 std::vector<int> DropoutIndices(int n, int keep, uint64_t seed, int64_t step);
 // The batch restricted to the candidates at `indices` (labels gathered too).
 TrainBatch GatherCandidates(const TrainBatch& batch, const std::vector<int>& indices);
+// Which of `frames` frames of training step `step` lose their ego status
+// (each with probability p), the same for a (seed, step) whatever else happens.
+std::vector<bool> StatusDropoutFrames(int frames, double p, uint64_t seed, int64_t step);
+// Zeroes the velocity and acceleration (status entries 4..7) of the marked frames.
+void DropStatus(TrainBatch& batch, const std::vector<bool>& frames);
 
 struct StepLosses {
   double total = 0.0, imitation = 0.0;

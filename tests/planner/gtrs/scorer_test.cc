@@ -179,6 +179,66 @@ TEST(Training, DropoutKeepsExactlyHalfAndGathersTheMatchingLabels) {
   }
 }
 
+TEST(Training, StatusDropoutIsSeededAndZeroesOnlyTheKinematics) {
+  EXPECT_EQ(StatusDropoutFrames(64, 0.5, 3, 7), StatusDropoutFrames(64, 0.5, 3, 7));
+  EXPECT_NE(StatusDropoutFrames(64, 0.5, 3, 7), StatusDropoutFrames(64, 0.5, 3, 8));
+  EXPECT_NE(StatusDropoutFrames(64, 0.5, 3, 7), StatusDropoutFrames(64, 0.5, 4, 7));
+  EXPECT_EQ(StatusDropoutFrames(5, 0.0, 3, 7), std::vector<bool>(5, false));
+  EXPECT_EQ(StatusDropoutFrames(5, 1.0, 3, 7), std::vector<bool>(5, true));
+  int dropped = 0;
+  for (int step = 0; step < 100; ++step)
+    for (bool d : StatusDropoutFrames(100, 0.3, 1, step)) dropped += d;
+  EXPECT_NEAR(dropped / 10000.0, 0.3, 0.02);  // 4.6 sigma
+  EXPECT_THROW(StatusDropoutFrames(5, 1.5, 3, 7), core::InputError);
+
+  TrainBatch b;
+  b.frames = 2;
+  for (int f = 0; f < 2; ++f) {
+    const auto st = StatusVector(1, 5.0 + f, 0.5, 0.25, -0.125);
+    b.status.insert(b.status.end(), st.begin(), st.end());
+  }
+  const std::vector<float> before = b.status;
+  DropStatus(b, {false, true});
+  for (int k = 0; k < 8; ++k) EXPECT_EQ(b.status[k], before[k]) << k;          // frame 0 kept
+  for (int k = 0; k < 4; ++k) EXPECT_EQ(b.status[8 + k], before[8 + k]) << k;  // the command stays
+  for (int k = 4; k < 8; ++k) EXPECT_EQ(b.status[8 + k], 0.0f) << k;
+  EXPECT_NE(before[12], 0.0f);
+  EXPECT_THROW(DropStatus(b, {true}), core::InputError);
+}
+
+TEST(Training, StatusDropoutChangesWhatAStepLearns) {
+  // The same step with and without dropout of every frame's status: the
+  // weights after it differ, so the option reaches the network.
+  TrainBatch b;
+  Scorer base(Small());
+  const ScorerConfig& c = base.config();
+  b.frames = 2;
+  b.candidates = 16;
+  b.images = Random(2u * 3 * c.image_width * c.image_height, 21);
+  for (int f = 0; f < 2; ++f) {
+    const auto st = StatusVector(1, 6.0 + f, 0.0, 0.5, 0.0);
+    b.status.insert(b.status.end(), st.begin(), st.end());
+    for (int k = 1; k <= 8; ++k) b.future.insert(b.future.end(), {2.0f * k, 0.0f, 0.0f});
+  }
+  b.candidate_poses = Random(16u * 120, 22, -5.0f, 20.0f);
+  for (float x : Random(2u * 16 * 8, 23)) b.labels.push_back(x > 0.5f ? 1.0f : 0.0f);
+  ScorerInput probe;
+  probe.image_chw = Random(3u * c.image_width * c.image_height, 24);
+  probe.status = StatusVector(1, 6.0, 0.0, 0.5, 0.0);
+  probe.candidates = Random(16u * 120, 25, -5.0f, 20.0f);
+  const auto after_step = [&](double p) {
+    Scorer s(Small());
+    TrainConfig tc;
+    tc.keep_fraction = 1.0;
+    tc.status_dropout = p;
+    Trainer trainer(s, tc);
+    trainer.Step(b);
+    return s.Score(probe).logits;
+  };
+  EXPECT_EQ(after_step(0.0), after_step(0.0));
+  EXPECT_NE(after_step(0.0), after_step(1.0));
+}
+
 TEST(Selection, FormulaOnHandMadeLogits) {
   ScorerOutput o;
   o.candidates = 2;
