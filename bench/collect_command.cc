@@ -23,6 +23,7 @@
 #include "metrics/epdms.h"
 #include "planner/driving_command.h"
 #include "planner/gtrs/dataset.h"
+#include "planner/gtrs/scorer.h"
 #include "planner/gtrs/vocabulary.h"
 #include "scenarios/suite_io.h"
 #include "sim/expert_drive.h"
@@ -30,6 +31,9 @@
 #include "sim/render/sensors.h"
 
 namespace gtrs::bench {
+
+// The scorer's BEV head classifies the rasters this command stores.
+static_assert(planner::kBevClasses == render::kBevNumClasses);
 
 namespace {
 

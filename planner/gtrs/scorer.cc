@@ -32,6 +32,8 @@ void CheckConfig(const ScorerConfig& c) {
   const int stride = 1 << c.cnn_channels.size();
   core::Require(c.image_width % stride == 0 && c.image_height % stride == 0, "scorer config",
                 "image size must be a multiple of 2^(CNN stages) = " + std::to_string(stride));
+  core::Require(!c.bev_head || (c.bev_size >= 1 && c.bev_size <= 64), "scorer config",
+                "bev_size must be in [1, 64], got " + std::to_string(c.bev_size));
 }
 
 }  // namespace
@@ -90,6 +92,25 @@ ScorerNetImpl::ScorerNetImpl(const ScorerConfig& c) : config(c) {
   for (int m = 0; m < kNumMetrics; ++m) heads->push_back(Mlp({c.d_model, c.head_hidden, 1}));
   heads->push_back(Mlp({c.d_model, c.head_hidden, c.head_hidden, 1}));
   heads = register_module("heads", heads);
+  // Registered last, so a scorer without it initialises exactly as before.
+  if (c.bev_head) {
+    bev_queries = register_parameter("bev_queries",
+                                     torch::randn({c.bev_size * c.bev_size, 1, c.d_model}) * 0.02);
+    bev_attention = register_module(
+        "bev_attention", torch::nn::TransformerDecoderLayer(
+                             torch::nn::TransformerDecoderLayerOptions(c.d_model, c.heads)
+                                 .dim_feedforward(c.ffn)
+                                 .dropout(0.0)));
+    bev_classes = register_module("bev_classes", torch::nn::Linear(c.d_model, kBevClasses));
+  }
+}
+
+torch::Tensor ScorerNetImpl::bev(const torch::Tensor& memory) {
+  core::Require(config.bev_head, "scorer", "this scorer has no BEV head");
+  const int64_t B = memory.size(1), G = config.bev_size;
+  const torch::Tensor q = bev_queries.expand({G * G, B, config.d_model});
+  const torch::Tensor out = bev_classes->forward(bev_attention->forward(q, memory));  // G*G, B, C
+  return out.permute({1, 2, 0}).reshape({B, kBevClasses, G, G});
 }
 
 torch::Tensor ScorerNetImpl::forward(const torch::Tensor& images, const torch::Tensor& status,

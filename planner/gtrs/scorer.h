@@ -48,13 +48,25 @@ struct ScorerConfig {
   int head_hidden = 256;
   bool hc_head = false;  // GTRS-Aug adds HC
   uint64_t seed = 0;     // weight initialisation
+  // An auxiliary head for training only: bev_size x bev_size learned BEV
+  // queries attend to the image tokens and classify their cell of the BEV
+  // raster (kBevClasses), so the image features must carry the scene's
+  // layout and objects (Transfuser's and Hydra-MDP's auxiliary perception
+  // losses). Inference does not use it.
+  bool bev_head = false;
+  int bev_size = 16;
   bool operator==(const ScorerConfig&) const = default;
 };
 // JSON with every field by its name (absent fields keep their defaults):
 // training configs, checkpoint manifests and the weights archive.
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ScorerConfig, image_width, image_height,
                                                 cnn_channels, d_model, heads, ffn, decoder_layers,
-                                                tokenizer_hidden, head_hidden, hc_head, seed)
+                                                tokenizer_hidden, head_hidden, hc_head, seed,
+                                                bev_head, bev_size)
+
+// The BEV raster's classes (sim/render/bev.h's BevClass: background,
+// drivable, crosswalk, marking, static, vehicle, pedestrian, cyclist, ego).
+inline constexpr int kBevClasses = 9;
 
 // One scene's inputs: the front image as float CHW in [0, 1]
 // (core::ToChwFloat), the status, and N candidates of 40 poses (x, y,

@@ -27,6 +27,9 @@ struct ScorerNetImpl : torch::nn::Module {
   torch::Tensor candidate_tokens(const torch::Tensor& candidates);
   torch::Tensor decode_tokens(const torch::Tensor& memory, const torch::Tensor& status,
                               const torch::Tensor& tokens);
+  // The auxiliary BEV head (config.bev_head): image tokens (S, B, d) ->
+  // class logits (B, kBevClasses, bev_size, bev_size).
+  torch::Tensor bev(const torch::Tensor& memory);
 
   ScorerConfig config;
   torch::nn::Sequential cnn{nullptr};
@@ -37,6 +40,9 @@ struct ScorerNetImpl : torch::nn::Module {
   torch::nn::TransformerEncoderLayer candidate_attention{nullptr};
   torch::nn::TransformerDecoder decoder{nullptr};
   torch::nn::ModuleList heads{nullptr};  // kNumMetrics metric heads, then the imitation head
+  torch::Tensor bev_queries;             // bev_size^2, 1, d (bev_head only)
+  torch::nn::TransformerDecoderLayer bev_attention{nullptr};
+  torch::nn::Linear bev_classes{nullptr};
 };
 TORCH_MODULE(ScorerNet);
 

@@ -115,9 +115,10 @@ TrainSummary RunTraining(const TrainRunConfig& config, std::ostream& progress, b
     core::Require(done.contains("config") && done["config"].contains("train") &&
                       done.contains("dataset_hash"),
                   info.string(), "incomplete checkpoint manifest: no config or dataset hash");
-    nlohmann::json a = done["config"], b = config_json;
-    if (!a["train"].contains("candidate_block"))
-      a["train"]["candidate_block"] = 0;  // runs from before blocks
+    // Fields added since that run was made take their defaults (which are
+    // what those runs did: no blocks, no status dropout, no BEV head).
+    nlohmann::json a = ToJson(TrainRunConfig{}), b = config_json;
+    a.merge_patch(done["config"]);
     a["train"].erase("epochs");
     b["train"].erase("epochs");
     core::Require(
@@ -147,6 +148,7 @@ TrainSummary RunTraining(const TrainRunConfig& config, std::ostream& progress, b
     if (kept.empty()) {
       rewrite << "step,epoch,total,imitation";
       for (const char* n : kLabelNames) rewrite << "," << n;
+      if (config.scorer.bev_head) rewrite << ",bev";
       rewrite << "\n";
     }
     for (const std::string& l : kept) rewrite << l << "\n";
@@ -209,6 +211,10 @@ TrainSummary RunTraining(const TrainRunConfig& config, std::ostream& progress, b
         b.future.insert(b.future.end(), {static_cast<float>(p.x), static_cast<float>(p.y),
                                          static_cast<float>(p.heading)});
       for (uint16_t h : f.views[view].labels) b.labels.push_back(FromHalf(h));
+      if (config.scorer.bev_head) {
+        const std::vector<int64_t> bev = BevTarget(f.Bev(view), config.scorer.bev_size);
+        b.bev.insert(b.bev.end(), bev.begin(), bev.end());
+      }
       ++b.frames;
     }
     const StepLosses l = trainer.Step(b);
@@ -216,6 +222,7 @@ TrainSummary RunTraining(const TrainRunConfig& config, std::ostream& progress, b
     last = l.total;
     log_out << step + 1 << "," << epoch << "," << l.total << "," << l.imitation;
     for (double x : l.metric) log_out << "," << x;
+    if (config.scorer.bev_head) log_out << "," << l.bev;
     log_out << "\n";
     if (show) {
       const int width = 30, filled = static_cast<int>(width * (step + 1) / total);

@@ -17,6 +17,7 @@ constexpr int kPoseValues = 120;
 
 struct Tensors {
   torch::Tensor images, status, candidates, labels, future;
+  torch::Tensor bev;  // B, G, G class ids; undefined without a BEV head
 };
 
 Tensors ToTensors(const TrainBatch& b, const ScorerConfig& c) {
@@ -38,6 +39,13 @@ Tensors ToTensors(const TrainBatch& b, const ScorerConfig& c) {
   t.candidates = blob(b.candidate_poses, {1, N, kPoseValues}).expand({B, N, kPoseValues});
   t.labels = blob(b.labels, {B, N, kNumMetrics});
   t.future = blob(b.future, {B, 8, 3});
+  if (c.bev_head) {
+    const int64_t G = c.bev_size;
+    core::Require(b.bev.size() == static_cast<size_t>(B * G * G), "train batch",
+                  "a scorer with a BEV head needs " + std::to_string(G) + " x " +
+                      std::to_string(G) + " BEV targets per frame");
+    t.bev = torch::from_blob(const_cast<int64_t*>(b.bev.data()), {B, G, G}, torch::kLong).clone();
+  }
   return t;
 }
 
@@ -74,6 +82,13 @@ std::pair<torch::Tensor, StepLosses> Losses(ScorerNet& net, const Tensors& t,
   const torch::Tensor imi = -(soft * torch::log_softmax(logits.select(2, 8), 1)).sum(1).mean();
   out.imitation = imi.item<double>();
   total = total + w.imitation * imi;
+  if (t.bev.defined()) {
+    // Cross-entropy over every cell: (B, C, G, G) as (B G G, C) rows.
+    const torch::Tensor cells = net->bev(memory).permute({0, 2, 3, 1}).reshape({-1, kBevClasses});
+    const torch::Tensor bev = torch::nll_loss(torch::log_softmax(cells, 1), t.bev.reshape({-1}));
+    out.bev = bev.item<double>();
+    total = total + w.bev * bev;
+  }
   out.total = total.item<double>();
   return {total, out};
 }
@@ -114,6 +129,28 @@ TrainBatch GatherCandidates(const TrainBatch& b, const std::vector<int>& indices
       out.labels.insert(out.labels.end(), b.labels.begin() + at,
                         b.labels.begin() + at + kNumMetrics);
     }
+  return out;
+}
+
+std::vector<int64_t> BevTarget(const core::LabelImage& bev, int size) {
+  core::Require(size >= 1 && bev.width >= size && bev.height >= size, "BEV target",
+                "a " + std::to_string(bev.width) + " x " + std::to_string(bev.height) +
+                    " raster cannot give " + std::to_string(size) + " x " + std::to_string(size) +
+                    " cells");
+  std::vector<int64_t> out(static_cast<size_t>(size) * size, 0);
+  for (int y = 0; y < bev.height; ++y) {
+    const int row = static_cast<int>(static_cast<int64_t>(y) * size / bev.height);
+    for (int x = 0; x < bev.width; ++x) {
+      const int col = static_cast<int>(static_cast<int64_t>(x) * size / bev.width);
+      const uint8_t label = bev.at(x, y);
+      core::Require(label < kBevClasses, "BEV target",
+                    "class " + std::to_string(label) + " at (" + std::to_string(x) + ", " +
+                        std::to_string(y) + ") is not one of the " + std::to_string(kBevClasses) +
+                        " BEV classes");
+      int64_t& cell = out[static_cast<size_t>(row) * size + col];
+      cell = std::max<int64_t>(cell, label);
+    }
+  }
   return out;
 }
 

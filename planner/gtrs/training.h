@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "core/image.h"
 #include "metrics/metric_table.h"
 #include "planner/gtrs/scorer.h"
 
@@ -25,6 +26,7 @@ struct LossWeights {
   double nc = 3.0, dac = 3.0, ddc = 1.0, tlc = 3.0, ep = 2.0, ttc = 4.0, lk = 2.0, hc = 1.0;
   double imitation = 1.0;
   double imitation_temperature = 0.5;  // m^2
+  double bev = 1.0;                    // the BEV head's cross-entropy (a scorer with one)
 };
 // Every loss weight by its key (the sub-metrics' keys from metrics::kMetrics,
 // in the scorer's head order, then imitation's): what a training config
@@ -33,7 +35,7 @@ struct LossWeightField {
   const char* key;
   double LossWeights::*field;
 };
-inline constexpr std::array<LossWeightField, 10> kLossWeightFields = {{
+inline constexpr std::array<LossWeightField, 11> kLossWeightFields = {{
     {metrics::Info(metrics::Metric::kNc).key, &LossWeights::nc},
     {metrics::Info(metrics::Metric::kDac).key, &LossWeights::dac},
     {metrics::Info(metrics::Metric::kDdc).key, &LossWeights::ddc},
@@ -44,9 +46,10 @@ inline constexpr std::array<LossWeightField, 10> kLossWeightFields = {{
     {metrics::Info(metrics::Metric::kHc).key, &LossWeights::hc},
     {"imitation", &LossWeights::imitation},
     {"imitation_temperature", &LossWeights::imitation_temperature},
+    {"bev", &LossWeights::bev},
 }};
-static_assert(kLossWeightFields.size() == kNumMetrics + 2,
-              "one weight per scorer head, then imitation's two");
+static_assert(kLossWeightFields.size() == kNumMetrics + 3,
+              "one weight per scorer head, then imitation's two and the BEV head's");
 // JSON by the keys above; absent keys keep their defaults.
 inline void to_json(nlohmann::json& j, const LossWeights& w) {
   j = nlohmann::json::object();
@@ -84,7 +87,13 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(TrainConfig, learning_rate, weig
 struct TrainBatch {
   int frames = 0, candidates = 0;
   std::vector<float> images, status, candidate_poses, labels, future;
+  std::vector<int64_t> bev;  // B x bev_size^2 BEV classes (BevTarget), for a scorer with a BEV head
 };
+
+// The BEV head's target: the raster cut into size x size cells, each the
+// highest class id among its pixels (objects and the ego outrank the road
+// under them, so a car a few pixels wide keeps its cell), rows top first.
+std::vector<int64_t> BevTarget(const core::LabelImage& bev, int size);
 
 // `keep` distinct indices of [0, n), sorted, for training step `step` of a
 // run seeded `seed`: the same for a (seed, step) whatever else happens.
@@ -99,6 +108,7 @@ void DropStatus(TrainBatch& batch, const std::vector<bool>& frames);
 
 struct StepLosses {
   double total = 0.0, imitation = 0.0;
+  double bev = 0.0;  // 0 without a BEV head
   double metric[kNumMetrics] = {0, 0, 0, 0, 0, 0, 0, 0};
 };
 

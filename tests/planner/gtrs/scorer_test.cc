@@ -239,6 +239,61 @@ TEST(Training, StatusDropoutChangesWhatAStepLearns) {
   EXPECT_NE(after_step(0.0), after_step(1.0));
 }
 
+TEST(Training, BevTargetTakesEachCellsHighestClass) {
+  core::LabelImage bev;
+  bev.width = 4;
+  bev.height = 4;
+  bev.labels = {0, 1, 1, 1,  //
+                1, 1, 1, 5,  //
+                2, 2, 0, 0,  //
+                2, 8, 0, 0};
+  EXPECT_EQ(BevTarget(bev, 2), (std::vector<int64_t>{1, 5, 8, 0}));
+  EXPECT_EQ(BevTarget(bev, 4), std::vector<int64_t>(bev.labels.begin(), bev.labels.end()));
+  EXPECT_THROW(BevTarget(bev, 5), core::InputError);
+  bev.labels[3] = kBevClasses;
+  EXPECT_THROW(BevTarget(bev, 2), core::InputError);
+}
+
+TEST(Training, TheBevHeadLearnsItsRasterAndLeavesInferenceAlone) {
+  ScorerConfig with = Small();
+  with.bev_head = true;
+  with.bev_size = 4;
+  Scorer plain(Small()), bev(with);
+  EXPECT_GT(bev.parameter_count(), plain.parameter_count());
+  // Registered after every other module: the same weights otherwise.
+  const ScorerInput probe = Input(Small(), 8, 31);
+  EXPECT_EQ(plain.Score(probe).logits, bev.Score(probe).logits);
+
+  TrainBatch b;
+  b.frames = 2;
+  b.candidates = 8;
+  b.images = Random(2u * 3 * with.image_width * with.image_height, 32);
+  for (int f = 0; f < 2; ++f) {
+    const auto st = StatusVector(1, 6.0, 0.0, 0.0, 0.0);
+    b.status.insert(b.status.end(), st.begin(), st.end());
+    for (int k = 1; k <= 8; ++k) b.future.insert(b.future.end(), {2.0f * k, 0.0f, 0.0f});
+    for (int cell = 0; cell < 16; ++cell) b.bev.push_back((cell * 7 + f * 3) % kBevClasses);
+  }
+  b.candidate_poses = Random(8u * 120, 33, -5.0f, 20.0f);
+  for (float x : Random(2u * 8 * 8, 34)) b.labels.push_back(x > 0.5f ? 1.0f : 0.0f);
+  TrainConfig tc;
+  tc.learning_rate = 3e-3;
+  tc.keep_fraction = 1.0;
+  Trainer trainer(bev, tc);
+  const double before = trainer.Evaluate(b).bev;
+  EXPECT_NEAR(before, std::log(static_cast<double>(kBevClasses)), 0.5);  // about uniform
+  for (int i = 0; i < 80; ++i) trainer.Step(b);
+  EXPECT_LT(trainer.Evaluate(b).bev, 0.5 * before);
+  // A scorer without the head has no BEV loss; one with it needs its targets.
+  Trainer no_head(plain, tc);
+  TrainBatch without = b;
+  without.bev.clear();
+  EXPECT_EQ(no_head.Evaluate(without).bev, 0.0);
+  EXPECT_THROW(trainer.Step(without), core::InputError);
+  with.bev_size = 0;
+  EXPECT_THROW(Scorer{with}, core::InputError);
+}
+
 TEST(Selection, FormulaOnHandMadeLogits) {
   ScorerOutput o;
   o.candidates = 2;

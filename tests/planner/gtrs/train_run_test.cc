@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
+#include "core/json_reader.h"
 #include "core/png.h"
 #include "core/sha256.h"
 #include "planner/gtrs/dataset.h"
@@ -74,11 +75,13 @@ class TrainRunTest : public testing::TempDirTest {
   }
   static std::string f_name(int s) { return "s" + std::to_string(s); }
 
-  std::string Config(const std::string& out, int epochs, const std::string& extra_train = "") {
+  std::string Config(const std::string& out, int epochs, const std::string& extra_train = "",
+                     const std::string& extra_scorer = "") {
     const std::string path = Temp(out + ".json");
     std::ofstream(path) << R"({"dataset": "ds", "vocab": "v.npy", "out": ")" << out << R"(",
       "scorer": {"image_width": 64, "image_height": 32, "cnn_channels": [8, 16, 16, 16], "d_model": 32,
-                 "heads": 4, "ffn": 64, "decoder_layers": 1, "tokenizer_hidden": 64, "head_hidden": 64},
+                 "heads": 4, "ffn": 64, "decoder_layers": 1, "tokenizer_hidden": 64, "head_hidden": 64)"
+                        << extra_scorer << R"(},
       "train": {"batch_frames": 2, "epochs": )"
                         << epochs << R"(, "threads": 1, "learning_rate": 0.003)" << extra_train
                         << "}}";
@@ -106,6 +109,49 @@ TEST_F(TrainRunTest, TrainsWritesACheckpointAndResumesBitForBit) {
   int lines = 0;
   for (std::string l; std::getline(log, l);) ++lines;
   EXPECT_EQ(lines, 7);  // header + 6 steps
+}
+
+TEST_F(TrainRunTest, TrainsWithStatusDropoutAndABevHead) {
+  std::ostringstream progress;
+  const TrainSummary c =
+      RunTraining(ReadTrainConfig(Config("c", 1, R"(, "status_dropout": 0.5)",
+                                         R"(, "bev_head": true, "bev_size": 4)")),
+                  progress, false);
+  EXPECT_EQ(c.steps, 3);
+  const nlohmann::json info = core::ReadJsonFile(Temp("c/checkpoint.json"), "manifest");
+  EXPECT_EQ(info["config"]["train"]["status_dropout"], 0.5);
+  EXPECT_EQ(info["config"]["scorer"]["bev_head"], true);
+  std::ifstream log(Temp("c/loss.csv"));
+  std::string header, first;
+  std::getline(log, header);
+  std::getline(log, first);
+  EXPECT_EQ(header.substr(header.size() - 4), ",bev");
+  EXPECT_GT(std::stod(first.substr(first.rfind(',') + 1)), 0.0);  // the BEV loss was learned from
+  // The checkpoint loads with its head, and plans as any other.
+  EXPECT_TRUE(LoadCheckpoint(Temp("c")).scorer.config().bev_head);
+  const std::string bad = Config("bad_sd", 1, R"(, "status_dropout": 1.5)");
+  testing::ExpectInputError([&] { ReadTrainConfig(bad); }, bad, {"train.status_dropout"});
+}
+
+TEST_F(TrainRunTest, ResumesARunMadeBeforeTheNewerOptions) {
+  // A checkpoint manifest written before status dropout and the BEV head
+  // existed: the run resumes, those options at their defaults.
+  std::ostringstream progress;
+  EXPECT_EQ(RunTraining(ReadTrainConfig(Config("d", 1)), progress, false).steps, 3);
+  nlohmann::json info = core::ReadJsonFile(Temp("d/checkpoint.json"), "manifest");
+  info["config"]["train"].erase("status_dropout");
+  info["config"]["train"]["loss_weights"].erase("bev");
+  info["config"]["scorer"].erase("bev_head");
+  info["config"]["scorer"].erase("bev_size");
+  std::ofstream(Temp("d/checkpoint.json")) << info.dump(1);
+  EXPECT_EQ(RunTraining(ReadTrainConfig(Config("d", 2)), progress, false).resumed_from, 3);
+  // Another option than the run's is still another run.
+  testing::ExpectInputError(
+      [&] {
+        RunTraining(ReadTrainConfig(Config("d", 3, R"(, "status_dropout": 0.25)")), progress,
+                    false);
+      },
+      Temp("d/checkpoint.json"), {"another config"});
 }
 
 TEST_F(TrainRunTest, BadConfigsAndMismatchesAreRefused) {
