@@ -9,6 +9,7 @@
 #include "core/sha256.h"
 #include "planner/constant_velocity.h"
 #include "planner/expert.h"
+#include "planner/gtrs/ensemble_planner.h"
 #include "planner/gtrs/gtrs_dense_planner.h"
 #include "planner/gtrs/random_vocab_planner.h"
 #include "planner/pdm_closed.h"
@@ -81,6 +82,34 @@ std::map<std::string, PlannerFactory>& Registry() {
          return BuiltPlanner{std::make_unique<planner::RandomVocabPlanner>(a.vocab),
                              [vocab = a.vocab] {
                                return ordered_json{{"vocab", vocab}};
+                             }};
+       }},
+      {"gtrs-e",
+       [](const PlannerArgs& a) {
+         planner::GtrsEnsembleOptions o;
+         o.members = a.members;
+         o.member_weights = a.member_weights;
+         o.common.vocab_path = a.vocab;
+         o.common.variant = a.variant;
+         o.common.candidate_block = a.candidate_block;
+         o.common.torchscript_width = a.view_width;
+         o.common.torchscript_height = a.view_height;
+         if (o.members.size() < 2)
+           throw core::InputError("--members", "gtrs-e needs at least two member checkpoints");
+         auto p = std::make_unique<planner::GtrsEnsemblePlanner>(o);
+         const planner::GtrsEnsemblePlanner* e = p.get();
+         return BuiltPlanner{std::move(p), [a, e] {
+                               ordered_json members = ordered_json::array();
+                               for (size_t k = 0; k < a.members.size(); ++k) {
+                                 ordered_json m = {{"checkpoint", a.members[k]},
+                                                   {"weight", e->member_weights()[k]}};
+                                 m.update(CheckpointIdentity(a.members[k]));
+                                 members.push_back(m);
+                               }
+                               return ordered_json{{"members", members},
+                                                   {"rule", "weighted mean of log sub-scores"},
+                                                   {"vocab", a.vocab},
+                                                   {"variant", a.variant}};
                              }};
        }},
       {"gtrs-dense", [](const PlannerArgs& a) {

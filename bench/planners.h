@@ -24,6 +24,8 @@ struct PlannerArgs {
   int candidate_block =
       -1;  // candidate attention blocks (GtrsDenseOptions): -1 as trained, 0 whole set
   int view_width = 512, view_height = 128;  // the run's views (a TorchScript scorer takes these)
+  std::vector<std::string> members;         // gtrs-e: the member checkpoints
+  std::vector<double> member_weights;       // gtrs-e: one per member (empty: equal)
 };
 
 // A built planner and how to describe its configuration for the manifest.

@@ -842,12 +842,21 @@ void AddRunCommand(CLI::App& app, const sim::WorldFactory& factory) {
                    "results folder each, --out/<planner>-<folder name>)")
       ->capture_default_str();
   run_cmd
+      ->add_option("--members", run->planner_args.members,
+                   "gtrs-e: the member checkpoints, comma-separated (training folders or "
+                   "TorchScript files)")
+      ->delimiter(',');
+  run_cmd
+      ->add_option("--member-weights", run->planner_args.member_weights,
+                   "gtrs-e: one weight per member, comma-separated (default: equal)")
+      ->delimiter(',');
+  run_cmd
       ->add_option("--vocab", run->planner_args.vocab,
-                   "gtrs-dense, random-vocab: the candidate vocabulary (V_L)")
+                   "gtrs-dense, gtrs-e, random-vocab: the candidate vocabulary (V_L)")
       ->capture_default_str();
   run_cmd
       ->add_option("--variant", run->planner_args.variant,
-                   "gtrs-dense: hydra-mdp, gtrs-dense or gtrs-aug weights")
+                   "gtrs-dense, gtrs-e: hydra-mdp, gtrs-dense or gtrs-aug weights")
       ->capture_default_str();
   run_cmd
       ->add_option(

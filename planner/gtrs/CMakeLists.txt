@@ -16,6 +16,7 @@ endif()
 # only the .cc files here and scorer_net.h include it.
 find_package(Torch REQUIRED)
 add_library(gtrs_planner_gtrs
+  ensemble_planner.cc
   gtrs_dense_planner.cc
   kmeans.cc
   random_vocab_planner.cc

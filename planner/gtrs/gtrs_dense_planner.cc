@@ -39,6 +39,10 @@ GtrsDensePlanner::GtrsDensePlanner(const GtrsDenseOptions& o) {
 }
 
 int GtrsDensePlanner::candidate_block() const { return state_->block; }
+int GtrsDensePlanner::view_width() const { return state_->checkpoint.scorer.config().image_width; }
+int GtrsDensePlanner::view_height() const {
+  return state_->checkpoint.scorer.config().image_height;
+}
 
 GtrsDensePlanner::~GtrsDensePlanner() = default;
 
@@ -75,9 +79,18 @@ core::Trajectory GtrsDensePlanner::Plan(const planner::PlannerInput& input) {
   in.candidates.insert(in.candidates.end(), state_->extra.begin(), state_->extra.end());
   last_ = state_->checkpoint.scorer.Score(in, state_->block);
   last_pick_ = SelectBest(last_, state_->weights);
+  return CandidateTrajectory(last_pick_);
+}
+
+core::Trajectory GtrsDensePlanner::CandidateTrajectory(int index) const {
+  const size_t vocab = state_->vocabulary.size() / 120;
+  if (index < 0 || static_cast<size_t>(index) >= candidate_count())
+    throw core::ProgrammerError("gtrs-dense: no candidate " + std::to_string(index));
+  const float* p = static_cast<size_t>(index) < vocab
+                       ? state_->vocabulary.data() + static_cast<size_t>(index) * 120
+                       : state_->extra.data() + (static_cast<size_t>(index) - vocab) * 120;
   core::Trajectory t;
   t.interval = 0.1;
-  const float* p = in.candidates.data() + static_cast<size_t>(last_pick_) * 120;
   for (int k = 0; k < core::kHorizonSteps; ++k)
     t.poses.push_back({p[3 * k], p[3 * k + 1], p[3 * k + 2]});
   return t;

@@ -43,7 +43,12 @@ class GtrsDensePlanner : public planner::Planner {
   const ScorerOutput& last_output() const { return last_; }
   int last_pick() const { return last_pick_; }
   size_t candidate_count() const;
+  // Candidate `index` (the vocabulary, then the extra candidates) as a plan.
+  core::Trajectory CandidateTrajectory(int index) const;
   int candidate_block() const;  // the block size in use (0: whole set)
+  // The front view's size the scorer takes.
+  int view_width() const;
+  int view_height() const;
 
  private:
   struct State;

@@ -28,4 +28,19 @@ std::vector<double> SelectionScores(const ScorerOutput& output, const SelectionW
 // Index of the best candidate (the first on ties).
 int SelectBest(const ScorerOutput& output, const SelectionWeights& weights);
 
+// GTRS-E: several scorers' outputs on one candidate set. Each candidate's
+// log sub-scores (log sigmoid of every metric logit, log_softmax of the
+// imitation logits over the set) are averaged over the members with
+// `member_weights` (non-negative, not all 0), and the selection formula
+// takes those means: its hard terms the mean log scores, its soft terms
+// their exponentials (the weighted geometric mean of the members'
+// probabilities). One member with weight 1 gives SelectionScores up to
+// rounding.
+std::vector<double> EnsembleSelectionScores(const std::vector<const ScorerOutput*>& outputs,
+                                            const std::vector<double>& member_weights,
+                                            const SelectionWeights& weights);
+int SelectBestOfEnsemble(const std::vector<const ScorerOutput*>& outputs,
+                         const std::vector<double>& member_weights,
+                         const SelectionWeights& weights);
+
 }  // namespace gtrs::planner

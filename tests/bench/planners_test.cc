@@ -16,7 +16,7 @@ namespace {
 
 TEST(Planners, EveryShippedPlannerIsRegistered) {
   const std::vector<std::string> names = PlannerNames();
-  for (const char* n : {"constant-velocity", "expert", "gtrs-dense", "pdm-closed",
+  for (const char* n : {"constant-velocity", "expert", "gtrs-dense", "gtrs-e", "pdm-closed",
                         "pdm-closed-navsim", "random-vocab"})
     EXPECT_NE(std::find(names.begin(), names.end(), n), names.end()) << n;
   EXPECT_TRUE(std::is_sorted(names.begin(), names.end()));
@@ -66,6 +66,27 @@ TEST(Planners, ALearnedPlannerRecordsItsCheckpointsIdentity) {
   EXPECT_EQ(config["weights_sha256"], core::Sha256Hex(bytes.str()));
   EXPECT_EQ(config["checkpoint_manifest"]["format"], "gtrs-scorer-checkpoint/1");
   EXPECT_EQ(config["candidate_block"], 1024);
+}
+
+TEST(Planners, AnEnsembleRecordsEachMembersIdentityAndWeight) {
+  PlannerArgs args;
+  const std::string shipped = std::string(GTRS_SOURCE_DIR) + "/data/models/gtrs_dense";
+  args.vocab = std::string(GTRS_SOURCE_DIR) + "/" + PlannerArgs{}.vocab;
+  testing::ExpectInputError([&] { BuildPlanner("gtrs-e", args); }, "--members", {"at least two"});
+  args.members = {shipped, shipped};
+  args.member_weights = {1.0, 3.0};
+  const BuiltPlanner built = BuildPlanner("gtrs-e", args);
+  EXPECT_EQ(built.planner->name(), "gtrs-e");
+  const nlohmann::ordered_json config = built.Config();
+  ASSERT_EQ(config["members"].size(), 2u);
+  EXPECT_EQ(config["members"][1]["weight"], 3.0);
+  EXPECT_EQ(config["members"][0]["weights_sha256"], BuildPlanner("gtrs-dense",
+                                                                 [&] {
+                                                                   PlannerArgs d = args;
+                                                                   d.checkpoint = shipped;
+                                                                   return d;
+                                                                 }())
+                                                        .Config()["weights_sha256"]);
 }
 
 TEST(Planners, OnlyTheExpertIsTheSimulatorsDriver) {

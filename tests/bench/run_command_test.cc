@@ -181,6 +181,26 @@ TEST_F(RunCommand, ShippedGtrsDenseScoresVLInTrainedBlocks) {
   EXPECT_GT(summary["scenes"].get<int>(), 0);
 }
 
+// GTRS-E of two members (the shipped model twice, weighted 1 and 3) drives
+// from the command line and records its members.
+TEST_F(RunCommand, AnEnsembleRunsAndRecordsItsMembers) {
+  RunArgs args;
+  args.progress = false;
+  args.planner = "gtrs-e";
+  const std::string shipped = std::string(GTRS_SOURCE_DIR) + "/data/models/gtrs_dense";
+  args.planner_args.members = {shipped, shipped};
+  args.planner_args.member_weights = {1.0, 3.0};
+  args.planner_args.vocab = std::string(GTRS_SOURCE_DIR) + "/" + PlannerArgs{}.vocab;
+  args.limit = 1;
+  args.out_dir = Temp("ensemble");
+  std::ostringstream out, progress;
+  RunSuite(args, FakeSuite(), Factory(), out, progress);
+  const auto manifest = nlohmann::json::parse(Read(Temp("ensemble/manifest.json")));
+  EXPECT_EQ(manifest["planner"]["config"]["members"].size(), 2u);
+  const std::string csv = Read(Temp("ensemble/scenes.csv"));
+  EXPECT_EQ(csv.find(",1,\""), std::string::npos) << csv;  // no planner failure
+}
+
 TEST_F(RunCommand, BadArgumentsAreRefusedBeforeAnyWork) {
   std::ostringstream out, progress;
   RunArgs args;

@@ -318,6 +318,53 @@ TEST(Selection, FormulaOnHandMadeLogits) {
   EXPECT_THROW(SelectionWeights::Named("nope"), core::InputError);
 }
 
+TEST(Selection, EnsembleAveragesLogSubScoresOnHandMadeLogits) {
+  // Two members on two candidates. Member A is sure candidate 1 is off the
+  // road; member B is unsure of both (logit 0).
+  ScorerOutput a, b;
+  a.candidates = b.candidates = 2;
+  a.logits = {5, 5, 5, 5, 2, 5, 5, 0, /*imi*/ 0, 5, -5, 5, 5, 2, 5, 5, 0, /*imi*/ 3};
+  b.logits = {0, 0, 0, 0, 0, 0, 0, 0, /*imi*/ 1, 0, 0, 0, 0, 0, 0, 0, 0, /*imi*/ 1};
+  const SelectionWeights w = SelectionWeights::GtrsDense();
+  auto ls = [](double x) { return -std::log1p(std::exp(-x)); };
+  // Weights 1 (A) and 3 (B): means are 0.25 A + 0.75 B of each log score.
+  const double za = std::log(std::exp(0.0) + std::exp(3.0)), zb = std::log(2.0 * std::exp(1.0));
+  auto mean = [&](double la, double lb) { return 0.25 * la + 0.75 * lb; };
+  auto expect = [&](int c) {
+    const float* x = a.logits.data() + c * 9;
+    const double imi = mean(x[8] - za, 1.0 - zb);
+    const double hard = 0.1 * mean(ls(x[kTlc]), ls(0)) + 0.5 * mean(ls(x[kNc]), ls(0)) +
+                        0.5 * mean(ls(x[kDac]), ls(0)) + 0.5 * mean(ls(x[kDdc]), ls(0));
+    const double soft = 5 * std::exp(mean(ls(x[kTtc]), ls(0))) +
+                        5 * std::exp(mean(ls(x[kEp]), ls(0))) +
+                        2 * std::exp(mean(ls(x[kLk]), ls(0)));
+    return 0.01 * imi + hard + 3.0 * std::log(soft);
+  };
+  const std::vector<double> s = EnsembleSelectionScores({&a, &b}, {1.0, 3.0}, w);
+  ASSERT_EQ(s.size(), 2u);
+  EXPECT_NEAR(s[0], expect(0), 1e-9);
+  EXPECT_NEAR(s[1], expect(1), 1e-9);
+  EXPECT_EQ(SelectBestOfEnsemble({&a, &b}, {1.0, 3.0}, w), 0);
+  // One member alone is that member's selection (up to rounding), whatever its weight.
+  const std::vector<double> alone = EnsembleSelectionScores({&a}, {2.5}, w);
+  const std::vector<double> single = SelectionScores(a, w);
+  for (int c = 0; c < 2; ++c) EXPECT_NEAR(alone[c], single[c], 1e-12) << c;
+  // A member of weight 0 does not count.
+  const std::vector<double> zero = EnsembleSelectionScores({&a, &b}, {1.0, 0.0}, w);
+  for (int c = 0; c < 2; ++c) EXPECT_NEAR(zero[c], single[c], 1e-12) << c;
+  // With imitation weighted heavily, B's indifference leaves A's likely candidate 1.
+  SelectionWeights imi = w;
+  imi.imitation = 10.0;
+  EXPECT_EQ(SelectBestOfEnsemble({&a, &b}, {1.0, 3.0}, imi), 1);
+  ScorerOutput three;
+  three.candidates = 3;
+  three.logits.assign(27, 0.0f);
+  EXPECT_THROW(EnsembleSelectionScores({&a, &three}, {1.0, 1.0}, w), core::InputError);
+  EXPECT_THROW(EnsembleSelectionScores({&a, &b}, {1.0}, w), core::InputError);
+  EXPECT_THROW(EnsembleSelectionScores({&a, &b}, {0.0, 0.0}, w), core::InputError);
+  EXPECT_THROW(EnsembleSelectionScores({&a, &b}, {1.0, -1.0}, w), core::InputError);
+}
+
 TEST(Training, LossFallsWhenOverfittingAHandfulOfFrames) {
   Scorer s(Small());
   TrainConfig tc;

@@ -14,8 +14,10 @@
 #include "core/png.h"
 #include "core/sha256.h"
 #include "planner/gtrs/dataset.h"
+#include "planner/gtrs/ensemble_planner.h"
 #include "planner/gtrs/gtrs_dense_planner.h"
 #include "planner/gtrs/random_vocab_planner.h"
+#include "planner/gtrs/selection.h"
 #include "planner/gtrs/vocabulary.h"
 #include "tests/support/scene_builder.h"
 #include "tests/support/test_support.h"
@@ -243,6 +245,55 @@ TEST_F(TrainRunTest, GtrsDensePlansAVocabularyTrajectoryFromTheFrontView) {
 
 // Half of the vocabulary kept (16), attending in blocks of 8: the run
 // records it, learns, and the planner scores in blocks of 8 by default.
+TEST_F(TrainRunTest, AnEnsemblePicksByTheMembersMeanLogScores) {
+  std::ostringstream progress;
+  RunTraining(ReadTrainConfig(Config("e1", 1)), progress, false);
+  RunTraining(ReadTrainConfig(Config("e2", 2, R"(, "seed": 7)")), progress, false);
+  GtrsEnsembleOptions o;
+  o.members = {Temp("e1"), Temp("e2")};
+  o.member_weights = {1.0, 2.0};
+  o.common.vocab_path = Temp("v.npy");
+  GtrsEnsemblePlanner ensemble(o);
+  EXPECT_EQ(ensemble.name(), "gtrs-e");
+  EXPECT_TRUE(ensemble.needs_cameras());
+  testing::SceneBuilder b;
+  core::CameraViews views;
+  views.front = core::Image(64, 32);
+  const core::Trajectory t = ensemble.Plan({b.scene, &views});
+  // The members alone, on the same scene: the pick is the mean rule's.
+  std::vector<std::unique_ptr<GtrsDensePlanner>> alone;
+  std::vector<const ScorerOutput*> outputs;
+  for (const std::string& m : o.members) {
+    GtrsDenseOptions d = o.common;
+    d.checkpoint_dir = m;
+    alone.push_back(std::make_unique<GtrsDensePlanner>(d));
+    alone.back()->Plan({b.scene, &views});
+    outputs.push_back(&alone.back()->last_output());
+  }
+  const int pick = SelectBestOfEnsemble(outputs, {1.0, 2.0}, SelectionWeights::GtrsDense());
+  EXPECT_EQ(ensemble.last_pick(), pick);
+  EXPECT_EQ(ensemble.last_member_picks(),
+            (std::vector<int>{alone[0]->last_pick(), alone[1]->last_pick()}));
+  const core::Trajectory expected = alone[0]->CandidateTrajectory(pick);
+  ASSERT_EQ(t.poses.size(), expected.poses.size());
+  for (size_t k = 0; k < t.poses.size(); ++k) {
+    EXPECT_EQ(t.poses[k].x, expected.poses[k].x) << k;
+    EXPECT_EQ(t.poses[k].y, expected.poses[k].y) << k;
+    EXPECT_EQ(t.poses[k].heading, expected.poses[k].heading) << k;
+  }
+  // Refused: one member, a weight per member missing, negative weights.
+  GtrsEnsembleOptions one = o;
+  one.members = {Temp("e1")};
+  one.member_weights = {};
+  EXPECT_THROW(GtrsEnsemblePlanner{one}, core::InputError);
+  GtrsEnsembleOptions short_weights = o;
+  short_weights.member_weights = {1.0};
+  EXPECT_THROW(GtrsEnsemblePlanner{short_weights}, core::InputError);
+  GtrsEnsembleOptions negative = o;
+  negative.member_weights = {1.0, -2.0};
+  EXPECT_THROW(GtrsEnsemblePlanner{negative}, core::InputError);
+}
+
 TEST_F(TrainRunTest, TrainsWithCandidateBlocksAndThePlannerScoresAlike) {
   std::ostringstream progress;
   const TrainSummary s = RunTraining(
