@@ -1,5 +1,6 @@
 #include "bench/planners.h"
 
+#include <cmath>
 #include <filesystem>
 #include <map>
 #include <stdexcept>
@@ -96,6 +97,14 @@ std::map<std::string, PlannerFactory>& Registry() {
          o.common.torchscript_height = a.view_height;
          if (o.members.size() < 2)
            throw core::InputError("--members", "gtrs-e needs at least two member checkpoints");
+         if (!o.member_weights.empty() && o.member_weights.size() != o.members.size())
+           throw core::InputError("--member-weights",
+                                  std::to_string(o.member_weights.size()) + " weights for " +
+                                      std::to_string(o.members.size()) + " members");
+         for (size_t k = 0; k < o.member_weights.size(); ++k)
+           if (!(o.member_weights[k] >= 0.0) || !std::isfinite(o.member_weights[k]))
+             throw core::InputError("--member-weights", "weight " + std::to_string(k + 1) +
+                                                            " must be a non-negative number");
          auto p = std::make_unique<planner::GtrsEnsemblePlanner>(o);
          const planner::GtrsEnsemblePlanner* e = p.get();
          return BuiltPlanner{std::move(p), [a, e] {

@@ -81,6 +81,8 @@ TrainRunConfig ReadTrainConfig(const std::string& path) {
                 "train.candidate_block must be 0 (no blocks) or a size");
   core::Require(c.train.status_dropout >= 0.0 && c.train.status_dropout <= 1.0, path,
                 "train.status_dropout must be in [0, 1]");
+  core::Require(!c.scorer.bev_head || (c.scorer.bev_size >= 1 && c.scorer.bev_size <= 64), path,
+                "scorer.bev_size must be in [1, 64], got " + std::to_string(c.scorer.bev_size));
   return c;
 }
 

@@ -74,6 +74,12 @@ TEST(Planners, AnEnsembleRecordsEachMembersIdentityAndWeight) {
   args.vocab = std::string(GTRS_SOURCE_DIR) + "/" + PlannerArgs{}.vocab;
   testing::ExpectInputError([&] { BuildPlanner("gtrs-e", args); }, "--members", {"at least two"});
   args.members = {shipped, shipped};
+  args.member_weights = {1.0};
+  testing::ExpectInputError([&] { BuildPlanner("gtrs-e", args); }, "--member-weights",
+                            {"1 weights for 2 members"});
+  args.member_weights = {1.0, -3.0};
+  testing::ExpectInputError([&] { BuildPlanner("gtrs-e", args); }, "--member-weights",
+                            {"weight 2"});
   args.member_weights = {1.0, 3.0};
   const BuiltPlanner built = BuildPlanner("gtrs-e", args);
   EXPECT_EQ(built.planner->name(), "gtrs-e");

@@ -133,6 +133,8 @@ TEST_F(TrainRunTest, TrainsWithStatusDropoutAndABevHead) {
   EXPECT_TRUE(LoadCheckpoint(Temp("c")).scorer.config().bev_head);
   const std::string bad = Config("bad_sd", 1, R"(, "status_dropout": 1.5)");
   testing::ExpectInputError([&] { ReadTrainConfig(bad); }, bad, {"train.status_dropout"});
+  const std::string bad_bev = Config("bad_bev", 1, "", R"(, "bev_head": true, "bev_size": 0)");
+  testing::ExpectInputError([&] { ReadTrainConfig(bad_bev); }, bad_bev, {"scorer.bev_size"});
 }
 
 TEST_F(TrainRunTest, ResumesARunMadeBeforeTheNewerOptions) {
