@@ -10,6 +10,7 @@
 #include "core/sha256.h"
 #include "planner/constant_velocity.h"
 #include "planner/expert.h"
+#include "planner/gtrs/dp_planner.h"
 #include "planner/gtrs/ensemble_planner.h"
 #include "planner/gtrs/gtrs_dense_planner.h"
 #include "planner/gtrs/random_vocab_planner.h"
@@ -64,6 +65,12 @@ ordered_json CheckpointIdentity(const std::string& ckpt) {
   return j;
 }
 
+// A generator folder's identity: its manifest and the SHA-256 of its weights.
+ordered_json GeneratorIdentity(const std::string& dir) {
+  return {{"manifest", nlohmann::json::parse(ReadFile(dir + "/checkpoint.json"))},
+          {"weights_sha256", core::Sha256Hex(ReadFile(dir + "/generator.pt"))}};
+}
+
 std::map<std::string, PlannerFactory>& Registry() {
   static std::map<std::string, PlannerFactory> registry = {
       {"pdm-closed",
@@ -83,6 +90,20 @@ std::map<std::string, PlannerFactory>& Registry() {
          return BuiltPlanner{std::make_unique<planner::RandomVocabPlanner>(a.vocab),
                              [vocab = a.vocab] {
                                return ordered_json{{"vocab", vocab}};
+                             }};
+       }},
+      {"gtrs-dp-random",
+       [](const PlannerArgs& a) {
+         planner::GtrsDpOptions o;
+         o.generator_dir = a.generator;
+         o.proposals = a.proposals;
+         if (o.generator_dir.empty())
+           throw core::InputError("--generator", "gtrs-dp-random needs a generator folder");
+         return BuiltPlanner{std::make_unique<planner::GtrsDpRandomPlanner>(o), [a] {
+                               return ordered_json{
+                                   {"generator", a.generator},
+                                   {"proposals", a.proposals},
+                                   {"generator_manifest", GeneratorIdentity(a.generator)}};
                              }};
        }},
       {"gtrs-e",
@@ -129,6 +150,8 @@ std::map<std::string, PlannerFactory>& Registry() {
          o.candidate_block = a.candidate_block;
          o.torchscript_width = a.view_width;
          o.torchscript_height = a.view_height;
+         o.generator_dir = a.generator;
+         o.proposals = a.proposals;
          auto p = std::make_unique<planner::GtrsDensePlanner>(o);
          const planner::GtrsDensePlanner* dense = p.get();
          return BuiltPlanner{std::move(p), [a, dense] {
@@ -138,6 +161,11 @@ std::map<std::string, PlannerFactory>& Registry() {
                                    {"variant", a.variant},
                                    {"candidate_block", dense->candidate_block()}};
                                config.update(CheckpointIdentity(a.checkpoint));
+                               if (!a.generator.empty()) {
+                                 config["generator"] = a.generator;
+                                 config["proposals"] = a.proposals;
+                                 config["generator_manifest"] = GeneratorIdentity(a.generator);
+                               }
                                return config;
                              }};
        }}};

@@ -26,6 +26,8 @@ struct PlannerArgs {
   int view_width = 512, view_height = 128;  // the run's views (a TorchScript scorer takes these)
   std::vector<std::string> members;         // gtrs-e: the member checkpoints
   std::vector<double> member_weights;       // gtrs-e: one per member (empty: equal)
+  std::string generator;  // gtrs-dp-random, gtrs-dense: a generator folder (V_dp); "" none
+  int proposals = 100;    // the generator's proposals per scene
 };
 
 // A built planner and how to describe its configuration for the manifest.

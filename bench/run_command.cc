@@ -850,6 +850,14 @@ void AddRunCommand(CLI::App& app, const sim::WorldFactory& factory) {
       ->add_option("--member-weights", run->planner_args.member_weights,
                    "gtrs-e: one weight per member, comma-separated (default: equal)")
       ->delimiter(',');
+  run_cmd->add_option("--generator", run->planner_args.generator,
+                      "gtrs-dp-random, gtrs-dense: a diffusion-policy generator folder (a "
+                      "`gtrs-bench train` of kind gtrs-dp); gtrs-dense scores its proposals with "
+                      "the vocabulary (V_dp + V_L)");
+  run_cmd
+      ->add_option("--proposals", run->planner_args.proposals,
+                   "gtrs-dp-random, gtrs-dense: the generator's proposals per scene")
+      ->capture_default_str();
   run_cmd
       ->add_option("--vocab", run->planner_args.vocab,
                    "gtrs-dense, gtrs-e, random-vocab: the candidate vocabulary (V_L)")

@@ -43,6 +43,7 @@ gtrs_add_test(gtrs_planner_tests
 # Torch-free readers of the GTRS module (built and sanitized in the light build too).
 gtrs_add_test(gtrs_planner_data_tests
   SOURCES planner/gtrs/dataset_test.cc planner/gtrs/checkpoint_manifest_test.cc
+          planner/gtrs/diffusion_math_test.cc
   LIBS gtrs_planner_data)
 
 gtrs_add_test(gtrs_scenarios_tests

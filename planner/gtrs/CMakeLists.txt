@@ -1,9 +1,10 @@
 # The readers of what training reads and writes (dataset shards and
-# manifests, checkpoint manifests), without libtorch: the light and
-# sanitizer builds parse and fuzz them.
+# manifests, checkpoint manifests) and the generator's arithmetic, without
+# libtorch: the light and sanitizer builds parse, fuzz and test them.
 add_library(gtrs_planner_data
   checkpoint_manifest.cc
   dataset.cc
+  diffusion_math.cc
 )
 target_link_libraries(gtrs_planner_data
   PUBLIC gtrs_metrics gtrs_core nlohmann_json::nlohmann_json
@@ -16,6 +17,8 @@ endif()
 # only the .cc files here and scorer_net.h include it.
 find_package(Torch REQUIRED)
 add_library(gtrs_planner_gtrs
+  diffusion_policy.cc
+  dp_planner.cc
   ensemble_planner.cc
   gtrs_dense_planner.cc
   kmeans.cc

@@ -4,6 +4,8 @@
 
 #include "core/error.h"
 #include "planner/driving_command.h"
+#include "planner/gtrs/dp_planner.h"
+#include "planner/gtrs/random_vocab_planner.h"
 #include "planner/gtrs/scorer_net.h"
 #include "planner/gtrs/train_run.h"
 #include "planner/gtrs/vocabulary.h"
@@ -16,6 +18,9 @@ struct GtrsDensePlanner::State {
   std::vector<float> vocabulary;  // N * 120
   std::vector<float> extra;
   int block = 0;
+  std::unique_ptr<DiffusionPolicy> generator;
+  int proposals = 0;
+  uint64_t generator_seed = 0;
 };
 
 GtrsDensePlanner::GtrsDensePlanner(const GtrsDenseOptions& o) {
@@ -34,7 +39,17 @@ GtrsDensePlanner::GtrsDensePlanner(const GtrsDenseOptions& o) {
                                          SelectionWeights::Named(o.variant),
                                          std::vector<float>(v.poses.begin(), v.poses.end()),
                                          {},
-                                         block});
+                                         block,
+                                         nullptr,
+                                         0,
+                                         0});
+  if (!o.generator_dir.empty()) {
+    core::Require(o.proposals >= 1, "--proposals",
+                  "at least one proposal, got " + std::to_string(o.proposals));
+    state_->generator = std::make_unique<DiffusionPolicy>(LoadGenerator(o.generator_dir));
+    state_->proposals = o.proposals;
+    state_->generator_seed = o.generator_seed;
+  }
   state_->checkpoint.scorer.PrepareCandidates(state_->vocabulary, block);
 }
 
@@ -45,6 +60,10 @@ int GtrsDensePlanner::view_height() const {
 }
 
 GtrsDensePlanner::~GtrsDensePlanner() = default;
+
+bool GtrsDensePlanner::needs_back_view() const {
+  return state_->generator && state_->generator->config().back_view;
+}
 
 void GtrsDensePlanner::SetExtraCandidates(const core::CandidateSet& extra) {
   core::Require(extra.num_poses == core::kHorizonSteps && std::abs(extra.interval - 0.1) < 1e-9,
@@ -71,6 +90,10 @@ core::Trajectory GtrsDensePlanner::Plan(const planner::PlannerInput& input) {
                              std::to_string(input.cameras->front.height) +
                              " (run with --view-size)");
   const core::Scene& scene = input.scene;
+  if (state_->generator)
+    SetExtraCandidates(state_->generator->Propose(GeneratorInput(*state_->generator, input, name()),
+                                                  state_->proposals,
+                                                  SceneSeed(scene.token, state_->generator_seed)));
   ScorerInput in;
   in.image_chw = core::ToChwFloat(input.cameras->front);
   in.status = StatusVector(static_cast<int>(planner::CommandFromRoute(scene)), scene.ego.vx,

@@ -26,6 +26,11 @@ struct GtrsDenseOptions {
   // (Scorer::Score): -1 takes the number the checkpoint was trained on
   // (whole set for a TorchScript scorer), 0 scores the whole set at once.
   int candidate_block = -1;
+  // V_dp: a generator folder (diffusion_policy.h) whose `proposals` seeded
+  // proposals per scene are scored with the vocabulary; empty: none.
+  std::string generator_dir;
+  int proposals = 100;
+  uint64_t generator_seed = 0;
 };
 
 class GtrsDensePlanner : public planner::Planner {
@@ -35,9 +40,11 @@ class GtrsDensePlanner : public planner::Planner {
 
   std::string name() const override { return "gtrs-dense"; }
   bool needs_cameras() const override { return true; }
+  bool needs_back_view() const override;
   core::Trajectory Plan(const planner::PlannerInput& input) override;
 
-  // Extra candidates (40 poses at 0.1 s each) scored with the vocabulary.
+  // Extra candidates (40 poses at 0.1 s each) scored with the vocabulary
+  // (with a generator, its proposals replace them in every plan).
   void SetExtraCandidates(const core::CandidateSet& extra);
   // The scores of every candidate of the last plan, and the pick.
   const ScorerOutput& last_output() const { return last_; }

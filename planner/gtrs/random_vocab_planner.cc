@@ -11,10 +11,13 @@ RandomVocabPlanner::RandomVocabPlanner(const std::string& vocab_path, uint64_t s
   size_ = v.size();
 }
 
+uint64_t SceneSeed(const std::string& token, uint64_t seed) {
+  const std::string h = core::Sha256Hex(token + "#" + std::to_string(seed));
+  return std::stoull(h.substr(0, 16), nullptr, 16);
+}
+
 core::Trajectory RandomVocabPlanner::Plan(const planner::PlannerInput& input) {
-  // The pick: the token's SHA-256 (first 8 bytes) mixed with the seed.
-  const std::string h = core::Sha256Hex(input.scene.token + "#" + std::to_string(seed_));
-  const uint64_t pick = std::stoull(h.substr(0, 16), nullptr, 16) % size_;
+  const uint64_t pick = SceneSeed(input.scene.token, seed_) % size_;
   core::Trajectory t;
   t.interval = 0.1;
   const float* p = poses_.data() + pick * 120;

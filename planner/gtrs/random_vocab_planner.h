@@ -13,6 +13,10 @@
 
 namespace gtrs::planner {
 
+// A scene's seed: the first 8 bytes of the SHA-256 of its token and `seed`
+// (the random pick's and the generator's noise).
+uint64_t SceneSeed(const std::string& token, uint64_t seed);
+
 class RandomVocabPlanner : public planner::Planner {
  public:
   RandomVocabPlanner(const std::string& vocab_path, uint64_t seed = 0);

@@ -52,7 +52,13 @@ std::vector<size_t> EpochOrder(size_t n, uint64_t seed, int64_t epoch) {
 }  // namespace
 
 TrainRunConfig ReadTrainConfig(const std::string& path) {
-  const nlohmann::json doc = core::ReadJsonFile(path, "training config");
+  nlohmann::json doc = core::ReadJsonFile(path, "training config");
+  // A scorer config may say its kind (a generator's must: diffusion_policy.h).
+  if (doc.is_object() && doc.contains("kind")) {
+    const core::JsonField kind = core::JsonField(doc, path)["kind"];
+    if (kind.String() != "gtrs-dense") kind.Fail("a scorer config has kind gtrs-dense");
+    doc.erase("kind");
+  }
   const core::JsonField given(doc, path);
   // Every field is checked against the defaults' shape, then filled in.
   nlohmann::json j = ToJson(TrainRunConfig{});

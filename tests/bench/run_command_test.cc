@@ -18,6 +18,7 @@
 #include "bench/results/run_folder.h"
 #include "core/error.h"
 #include "planner/constant_velocity.h"
+#include "planner/gtrs/diffusion_policy.h"
 #include "tests/support/disk_faults.h"
 #include "tests/support/fake_suite.h"
 #include "tests/support/fake_world.h"
@@ -199,6 +200,44 @@ TEST_F(RunCommand, AnEnsembleRunsAndRecordsItsMembers) {
   EXPECT_EQ(manifest["planner"]["config"]["members"].size(), 2u);
   const std::string csv = Read(Temp("ensemble/scenes.csv"));
   EXPECT_EQ(csv.find(",1,\""), std::string::npos) << csv;  // no planner failure
+}
+
+// The generator's planners drive from the command line: gtrs-dp-random on
+// an (untrained) generator that looks at the front and back views, and the
+// shipped GTRS-Dense scoring its proposals with V_L; both recorded.
+TEST_F(RunCommand, GeneratorPlannersRunAndRecordTheGenerator) {
+  planner::DpConfig c;
+  c.back_view = true;
+  c.cnn_channels = {8, 8, 8, 8};
+  c.d_model = 16, c.heads = 2, c.ffn = 32, c.decoder_layers = 1, c.diffusion_steps = 10;
+  planner::WriteGeneratorCheckpoint(Temp("gen"), planner::DiffusionPolicy(c, {0.0, 0.0, 5.0, 2.0}),
+                                    {{"steps", 0}});
+  for (const std::string name : {"gtrs-dp-random", "gtrs-dense"}) {
+    RunArgs args;
+    args.progress = false;
+    args.planner = name;
+    args.planner_args.checkpoint = std::string(GTRS_SOURCE_DIR) + "/data/models/gtrs_dense";
+    args.planner_args.vocab = std::string(GTRS_SOURCE_DIR) + "/" + PlannerArgs{}.vocab;
+    args.planner_args.generator = Temp("gen");
+    args.planner_args.proposals = 7;
+    args.limit = 1;
+    args.out_dir = Temp(name);
+    std::ostringstream out, progress;
+    RunSuite(args, FakeSuite(), Factory(), out, progress);
+    const auto manifest = nlohmann::json::parse(Read(Temp(name + "/manifest.json")));
+    const auto& config = manifest["planner"]["config"];
+    EXPECT_EQ(config["proposals"], 7) << name;
+    EXPECT_EQ(config["generator_manifest"]["manifest"]["format"], "gtrs-dp-checkpoint/1") << name;
+    EXPECT_EQ(config["generator_manifest"]["weights_sha256"].get<std::string>().size(), 64u);
+    const std::string csv = Read(Temp(name + "/scenes.csv"));
+    EXPECT_EQ(csv.find(",1,\""), std::string::npos) << csv;  // no planner failure
+  }
+  RunArgs args;
+  args.out_dir = Temp("none");
+  args.planner = "gtrs-dp-random";
+  std::ostringstream out, progress;
+  testing::ExpectInputError([&] { RunSuite(args, FakeSuite(), Factory(), out, progress); },
+                            "--generator", {"needs a generator folder"});
 }
 
 TEST_F(RunCommand, BadArgumentsAreRefusedBeforeAnyWork) {

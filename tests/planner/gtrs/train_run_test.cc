@@ -1,10 +1,13 @@
 // A whole training run on a small dataset, its checkpoint and resumption,
-// and the gtrs-dense planner on the trained scorer.
+// and the gtrs-dense planner on the trained scorer; the same for the
+// diffusion-policy generator and its planners.
 
 #include "planner/gtrs/train_run.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -14,6 +17,8 @@
 #include "core/png.h"
 #include "core/sha256.h"
 #include "planner/gtrs/dataset.h"
+#include "planner/gtrs/diffusion_policy.h"
+#include "planner/gtrs/dp_planner.h"
 #include "planner/gtrs/ensemble_planner.h"
 #include "planner/gtrs/gtrs_dense_planner.h"
 #include "planner/gtrs/random_vocab_planner.h"
@@ -87,6 +92,16 @@ class TrainRunTest : public testing::TempDirTest {
       "train": {"batch_frames": 2, "epochs": )"
                         << epochs << R"(, "threads": 1, "learning_rate": 0.003)" << extra_train
                         << "}}";
+    return path;
+  }
+  // A tiny generator on the same dataset (20 diffusion steps).
+  std::string DpConfigFile(const std::string& out, int epochs, const std::string& extra = "") {
+    const std::string path = Temp(out + ".json");
+    std::ofstream(path) << R"({"kind": "gtrs-dp", "dataset": "ds", "out": ")" << out << R"(",
+      "generator": {"image_width": 64, "image_height": 32, "cnn_channels": [8, 16], "d_model": 16,
+                    "heads": 2, "ffn": 32, "decoder_layers": 2, "bev_size": 8, "diffusion_steps": 20},
+      "train": {"batch_frames": 2, "epochs": )"
+                        << epochs << R"(, "threads": 1, "noise_samples": 4)" << extra << "}}";
     return path;
   }
 };
@@ -333,6 +348,136 @@ TEST(RandomVocab, PicksAVocabularyTrajectoryPerSceneReproducibly) {
     differ += a.Plan({s2.scene}).poses[39].x != t1.poses[39].x;
   }
   EXPECT_GT(differ, 5);
+}
+
+}  // namespace
+}  // namespace gtrs::planner
+
+namespace gtrs::planner {
+namespace {
+
+TEST_F(TrainRunTest, GeneratorTrainsBitForBitAndProposesSeeded) {
+  std::ostringstream progress;
+  const std::string config = DpConfigFile("g1", 3);
+  EXPECT_EQ(TrainConfigKind(config), "gtrs-dp");
+  EXPECT_EQ(TrainConfigKind(Config("m", 1)), "gtrs-dense");
+  const TrainSummary s = RunDpTraining(ReadDpTrainConfig(config), progress, false);
+  EXPECT_EQ(s.steps, 9);  // 6 frames in batches of 2, 3 epochs
+  EXPECT_TRUE(std::isfinite(s.last_loss));
+  const std::string log = testing::Read(Temp("g1/loss.csv"));
+  EXPECT_EQ(std::count(log.begin(), log.end(), '\n'), 10);
+  EXPECT_EQ(log.substr(0, log.find('\n')), "step,epoch,total,epsilon,bev");
+  // The same config again: the same weights, byte for byte.
+  RunDpTraining(ReadDpTrainConfig(DpConfigFile("g2", 3)), progress, false);
+  EXPECT_EQ(testing::Read(Temp("g1/generator.pt")), testing::Read(Temp("g2/generator.pt")));
+  const auto info = nlohmann::json::parse(testing::Read(Temp("g1/checkpoint.json")));
+  EXPECT_EQ(info["format"], kGeneratorCheckpointFormat);
+  EXPECT_EQ(info["steps"], 9);
+  EXPECT_EQ(info["config"]["train"]["noise_samples"], 4);
+
+  const DiffusionPolicy g = LoadGenerator(Temp("g1"));
+  EXPECT_DOUBLE_EQ(g.normalization().center_dx, 2.5);  // every future moves 2.5 m per 0.5 s
+  EXPECT_EQ(g.schedule().steps(), 20);
+  DpInput in;
+  core::Image im(64, 32);
+  for (size_t i = 0; i < im.rgb.size(); ++i) im.rgb[i] = static_cast<uint8_t>(i * 7);
+  in.front_chw = core::ToChwFloat(im);
+  in.status = StatusVector(1, 5.0, 0.0, 0.0, 0.0);
+  const core::CandidateSet a = g.Propose(in, 5, 1), b = g.Propose(in, 5, 1),
+                           c = g.Propose(in, 5, 2);
+  ASSERT_EQ(a.size(), 5);
+  ASSERT_EQ(a.num_poses, 40);
+  for (size_t k = 0; k < a.poses.size(); ++k) {
+    ASSERT_EQ(a.poses[k].x, b.poses[k].x) << k;
+    ASSERT_EQ(a.poses[k].heading, b.poses[k].heading) << k;
+  }
+  EXPECT_NE(a.poses[39].x, c.poses[39].x);
+  EXPECT_NE(a.poses[39].x, a.poses[79].x);  // five different draws
+  // Samples are clipped codes.
+  for (float v : g.Sample(in, 3, 9)) EXPECT_LE(std::abs(v), 1.0f);
+
+  // Refused: a second run into the folder, a scorer config read as a
+  // generator's and the other way round, a bad kind, a generator on views
+  // of another size, a scorer folder as a generator.
+  testing::ExpectInputError([&] { RunDpTraining(ReadDpTrainConfig(config), progress, false); },
+                            Temp("g1"), {"already holds a generator"});
+  testing::ExpectInputError([&] { ReadTrainConfig(config); }, config + ": kind",
+                            {"kind gtrs-dense"});
+  testing::ExpectInputError([&] { ReadDpTrainConfig(Config("m", 1)); }, Config("m", 1) + ": kind",
+                            {"missing"});
+  const std::string bad_kind = Temp("bad_kind.json");
+  std::ofstream(bad_kind) << R"({"kind": "gtrs-xl"})";
+  testing::ExpectInputError([&] { TrainConfigKind(bad_kind); }, bad_kind + ": kind",
+                            {"unknown kind 'gtrs-xl'"});
+  const std::string steps = DpConfigFile("g3", 1);
+  std::ofstream(steps) << R"({"kind": "gtrs-dp", "dataset": "ds", "out": "g3",
+                             "generator": {"diffusion_steps": 0}})";
+  testing::ExpectInputError([&] { ReadDpTrainConfig(steps); }, steps,
+                            {"generator.diffusion_steps"});
+  const std::string size = DpConfigFile("g4", 1);
+  std::ofstream(size) << R"({"kind": "gtrs-dp", "dataset": "ds", "out": "g4",
+                            "generator": {"image_width": 128, "image_height": 32, "cnn_channels": [8]}})";
+  testing::ExpectInputError([&] { RunDpTraining(ReadDpTrainConfig(size), progress, false); },
+                            Temp("ds/dataset.json"), {"views are 64 x 32"});
+  const std::string back = DpConfigFile("g5", 1);
+  std::ofstream(back) << R"({"kind": "gtrs-dp", "dataset": "ds", "out": "g5",
+                            "generator": {"image_width": 64, "image_height": 32, "back_view": true}})";
+  testing::ExpectInputError([&] { RunDpTraining(ReadDpTrainConfig(back), progress, false); },
+                            Temp("ds/dataset.json"), {"--back"});
+  RunTraining(ReadTrainConfig(Config("m", 1)), progress, false);
+  testing::ExpectInputError([&] { LoadGenerator(Temp("m")); },
+                            Temp("m/checkpoint.json") + ": format",
+                            {"expected gtrs-dp-checkpoint/1"});
+  testing::ExpectInputError([&] { LoadGenerator(Temp("nothing")); }, Temp("nothing"),
+                            {"no checkpoint.json"});
+}
+
+TEST_F(TrainRunTest, DpRandomAndDenseOnVdpPlanFromTheProposals) {
+  std::ostringstream progress;
+  RunDpTraining(ReadDpTrainConfig(DpConfigFile("g", 1)), progress, false);
+  RunTraining(ReadTrainConfig(Config("m", 1)), progress, false);
+  GtrsDpOptions o;
+  o.generator_dir = Temp("g");
+  o.proposals = 6;
+  GtrsDpRandomPlanner dp(o);
+  EXPECT_TRUE(dp.needs_cameras());
+  EXPECT_FALSE(dp.needs_back_view());
+  testing::SceneBuilder b;
+  core::CameraViews views;
+  views.front = core::Image(64, 32);
+  const core::Trajectory t = dp.Plan({b.scene, &views});
+  ASSERT_EQ(t.poses.size(), 40u);
+  // The pick is one of the scene's seeded proposals, and the same on a rerun.
+  const core::CandidateSet proposals = dp.generator().Propose(
+      GeneratorInput(dp.generator(), {b.scene, &views}, "test"), 6, SceneSeed(b.scene.token, 0));
+  bool found = false;
+  for (int i = 0; i < proposals.size(); ++i)
+    found = found || (proposals.Get(i).poses[39].x == t.poses[39].x &&
+                      proposals.Get(i).poses[39].y == t.poses[39].y);
+  EXPECT_TRUE(found);
+  EXPECT_EQ(dp.Plan({b.scene, &views}).poses[39].x, t.poses[39].x);
+  EXPECT_THROW(dp.Plan({b.scene, nullptr}), std::runtime_error);
+  core::CameraViews wide;
+  wide.front = core::Image(128, 32);
+  EXPECT_THROW(dp.Plan({b.scene, &wide}), std::runtime_error);
+  GtrsDpOptions none = o;
+  none.proposals = 0;
+  testing::ExpectInputError([&] { GtrsDpRandomPlanner bad(none); }, "--proposals",
+                            {"at least one"});
+
+  // GTRS-Dense on V_L + V_dp: 32 vocabulary trajectories and 6 proposals.
+  GtrsDenseOptions d;
+  d.checkpoint_dir = Temp("m");
+  d.vocab_path = Temp("v.npy");
+  d.generator_dir = Temp("g");
+  d.proposals = 6;
+  GtrsDensePlanner dense(d);
+  const core::Trajectory u = dense.Plan({b.scene, &views});
+  EXPECT_EQ(dense.last_output().candidates, 38);
+  EXPECT_EQ(dense.candidate_count(), 38u);
+  const core::Trajectory last = dense.CandidateTrajectory(37);
+  EXPECT_FLOAT_EQ(last.poses[39].x, proposals.Get(5).poses[39].x);  // the proposals come after V_L
+  EXPECT_EQ(u.poses[39].x, dense.CandidateTrajectory(dense.last_pick()).poses[39].x);
 }
 
 }  // namespace
