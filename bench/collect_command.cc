@@ -84,7 +84,8 @@ bool SameCollection(const planner::DatasetManifest& a, const planner::DatasetMan
   return a.suite_hash == b.suite_hash && a.vocab_hash == b.vocab_hash &&
          a.candidates == b.candidates && a.frame_interval_s == b.frame_interval_s &&
          a.rotations_deg == b.rotations_deg && a.view_width == b.view_width &&
-         a.view_height == b.view_height && a.back_view == b.back_view && a.metric == b.metric;
+         a.view_height == b.view_height && a.back_view == b.back_view && a.metric == b.metric &&
+         a.followups == b.followups;
 }
 
 }  // namespace
@@ -112,8 +113,13 @@ CollectStats RunCollect(const CollectArgs& args, const scenarios::Suite& suite,
           " labels as navsim-v2-epdms does (it differs in the score or in the "
           "aggregation, which labels do not hold): use navsim-v2-epdms or "
           "navsim-v1-pdms");
+  core::Require(args.followups >= 0 && args.followups <= 16, "--followups",
+                "must be in [0, 16], got " + std::to_string(args.followups));
+  // Expert frames are stored clean; follow-up frames as stage 2 shows them.
   scenarios::Suite no_specs;
-  no_specs.degrade_stage1 = no_specs.degrade_stage2 = "none";
+  no_specs.file = suite.file;
+  no_specs.degrade_stage1 = "none";
+  no_specs.degrade_stage2 = args.followups > 0 ? suite.degrade_stage2 : "none";
   render::SensorOptions sensor_options = SensorOptionsFor(args.views, no_specs);
   core::Require(sensor_options.views.perturbation.identity(), "--rotation",
                 "collect renders the unrotated rig and the --rotations views; give angles there");
@@ -137,6 +143,7 @@ CollectStats RunCollect(const CollectArgs& args, const scenarios::Suite& suite,
   manifest.view_height = sensor_options.views.height;
   manifest.back_view = args.back;
   manifest.metric = metrics::VersionInfo(metric).name;
+  manifest.followups = args.followups;
 
   const fs::path dir(args.out_dir);
   if (fs::exists(dir / "dataset.json")) {
@@ -185,7 +192,7 @@ CollectStats RunCollect(const CollectArgs& args, const scenarios::Suite& suite,
     if (fs::exists(path)) {
       try {
         const auto existing = planner::ReadDatasetShard(path.string());
-        if (existing.size() == frames.size()) {
+        if (existing.size() == frames.size() * (1 + static_cast<size_t>(args.followups))) {
           stats["resumed"] = true;
           stats["frames"] = existing.size();
           return stats.dump();
@@ -194,34 +201,41 @@ CollectStats RunCollect(const CollectArgs& args, const scenarios::Suite& suite,
         // A damaged shard is collected again.
       }
     }
+    sim::FollowUpOptions followups;
+    followups.count = args.followups;
+    followups.scratch_dir = (dir / ".work" / ("followups_" + SafeName(s.name))).string();
     sim::ExpertDrive drive;
     try {
-      drive = sim::RecordExpertDrive(s, factory, s.duration_s, frames, 100.0);
+      drive = sim::RecordExpertDrive(s, factory, s.duration_s, frames, 100.0, followups);
     } catch (const std::exception& e) {
       stats["error"] = e.what();
       return stats.dump();
     }
+    fs::remove_all(followups.scratch_dir);
     metrics::ScoreOptions score;
     score.version = metric;
     score.human_filter = metrics::VersionInfo(metric).filter != metrics::HumanFilterRule::kNone;
     score.threads = args.threads;
     double label_s = 0.0, render_s = 0.0;
     std::vector<planner::DatasetFrame> out_frames;
-    for (size_t j = 0; j < frames.size(); ++j) {
-      const std::string token = s.name + "/d" + std::to_string(j);
-      core::Scene scene = sim::ExpertFrame(drive, frames[j], token);
+    // A frame of `scene` (an expert frame, or a synthetic follow-up: no
+    // human filter, stage-2 views), rendered and labelled for every view.
+    auto add_frame = [&](core::Scene scene, const std::string& token, double time_s) {
+      scene.token = token;
+      const bool synthetic = scene.kind == core::SceneKind::kSynthetic;
       planner::DatasetFrame f;
       f.token = token;
       f.scenario = s.name;
-      f.time_s = drive.timeline[frames[j]].time_s;
+      f.time_s = time_s;
       f.vx = scene.ego.vx, f.vy = scene.ego.vy, f.ax = scene.ego.ax, f.ay = scene.ego.ay;
       f.command = static_cast<int>(planner::CommandFromRoute(scene));
       f.future = scene.human->poses;
+      f.synthetic = synthetic;
       for (size_t v = 0; v < view_candidates.size(); ++v) {
         planner::DatasetFrameView view;
         view.rotation_deg = v == 0 ? 0.0 : rotations[v - 1];
         auto t = Clock::now();
-        const core::CameraViews cams = rigs[v]->Render(scene, false);
+        const core::CameraViews cams = rigs[v]->Render(scene, synthetic);
         view.front_png = core::EncodePng(cams.front);
         if (!cams.back.empty()) view.back_png = core::EncodePng(cams.back);
         view.bev_png = core::EncodePng(cams.bev);
@@ -240,6 +254,15 @@ CollectStats RunCollect(const CollectArgs& args, const scenarios::Suite& suite,
         f.views.push_back(std::move(view));
       }
       out_frames.push_back(std::move(f));
+    };
+    for (size_t j = 0; j < frames.size(); ++j) {
+      const std::string token = s.name + "/d" + std::to_string(j);
+      const double time_s = drive.timeline[frames[j]].time_s;
+      add_frame(sim::ExpertFrame(drive, frames[j], token), token, time_s);
+      // The follow-ups start one step later (the ego is placed, then stepped).
+      const auto it = drive.followups.find(frames[j]);
+      for (size_t i = 0; it != drive.followups.end() && i < it->second.size(); ++i)
+        add_frame(it->second[i], token + "/f" + std::to_string(i), time_s + sim::kStepS);
     }
     planner::WriteDatasetShard(path.string(), out_frames, candidates);
     stats["frames"] = out_frames.size();
@@ -315,6 +338,11 @@ void AddCollectCommand(CLI::App& app, const sim::WorldFactory& factory) {
   collect_cmd->add_option("--rotations", col->rotations,
                           "Extra rotated views, degrees, e.g. '-20,10,25' (GTRS-Aug)");
   collect_cmd->add_flag("--back", col->back, "Also store the stitched back view");
+  collect_cmd
+      ->add_option("--followups", col->followups,
+                   "Per frame, K synthetic frames from perturbed starts as stage 2 makes them "
+                   "(SUMO's driver from there, reacting traffic, stage-2 views, no human filter)")
+      ->capture_default_str();
   collect_cmd->add_flag("--scenes", col->scenes, "Also write each frame's scene file (scenes/)");
   collect_cmd->add_option("--view-size", col->views.view_size, "Stitched view size WIDTHxHEIGHT")
       ->capture_default_str();

@@ -42,6 +42,10 @@ struct CollectArgs {
   bool scenes = false;    // also write each frame's scene file
   ViewArgs views;         // view size and degradation (rig perturbation not allowed)
   std::string metric = "navsim-v2-epdms";  // the labels' version: this or navsim-v1-pdms
+  // Per frame, this many synthetic frames from perturbed starts, as stage 2
+  // makes them (sim::FollowUpOptions), views with the suite's stage-2
+  // degradation, labelled as stage-2 scenes are scored.
+  int followups = 0;
   int limit = 0;
   bool progress = true;
 };

@@ -129,6 +129,19 @@ void AsHarnessFailure(const std::function<void()>& body, bool* failed, std::stri
   }
 }
 
+std::array<double, 4> FollowUpOffset(const EvalOptions& options,
+                                     const std::vector<uint64_t>& seeds) {
+  std::seed_seq seq(seeds.begin(), seeds.end());
+  std::mt19937_64 rng(seq);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::array<double, 4> d{};
+  d[0] = u(rng) * options.perturb_longitudinal_m;
+  d[1] = u(rng) * options.perturb_lateral_m;
+  d[2] = u(rng) * options.perturb_heading_rad;
+  d[3] = u(rng) * options.perturb_speed_mps;
+  return d;
+}
+
 namespace {
 
 // Runs `work` in a forked child, which sees the simulator exactly as it is
@@ -309,14 +322,9 @@ class TwoStageRun {
                 : 0) {
     score_options_.human_filter = options.human_filter;
     marker_ = options.planning_marker;
-    for (int i = 0; i < followups_; ++i) {
-      std::seed_seq seq{static_cast<uint64_t>(scenario.seed), static_cast<uint64_t>(i)};
-      std::mt19937_64 rng(seq);
-      std::uniform_real_distribution<double> u(-1.0, 1.0);
-      offsets_.push_back({u(rng) * options.perturb_longitudinal_m,
-                          u(rng) * options.perturb_lateral_m, u(rng) * options.perturb_heading_rad,
-                          u(rng) * options.perturb_speed_mps});
-    }
+    for (int i = 0; i < followups_; ++i)
+      offsets_.push_back(FollowUpOffset(
+          options, {static_cast<uint64_t>(scenario.seed), static_cast<uint64_t>(i)}));
   }
 
   void Run(const WorldFactory& open_world) {

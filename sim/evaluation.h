@@ -19,6 +19,8 @@
 // EC pairs b with a and each follow-up pair; weights and aggregation are
 // metrics::AggregateTwoStage's.
 
+#include <array>
+#include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
@@ -80,6 +82,13 @@ struct EvalOptions {
   // and the frames of videos of a replayed scenario.
   std::function<void(const core::Scene& scene, const core::Trajectory& plan)> on_scene;
 };
+
+// A stage-2 start's offset in the expert's rear-axle frame: longitudinal
+// (m), lateral (m), heading (rad), speed (m/s), each uniform in [-x, x] of
+// the options' ranges, drawn from std::seed_seq(seeds) (the two-stage
+// evaluation seeds follow-up i by {scenario seed, i}).
+std::array<double, 4> FollowUpOffset(const EvalOptions& options,
+                                     const std::vector<uint64_t>& seeds);
 
 // One scored scene: a row of scenes.csv.
 struct SceneRow {

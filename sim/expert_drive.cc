@@ -1,10 +1,14 @@
 #include "sim/expert_drive.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <filesystem>
 #include <set>
 #include <unordered_map>
 
+#include "core/child_process.h"
+#include "core/scene_io.h"
 #include "metrics/route_centerline.h"
 #include "planner/pdm_closed.h"
 #include "sim/scene_assembly.h"
@@ -28,10 +32,44 @@ core::Pose2 ToLocal(const core::Pose2& origin, const core::Pose2& p) {
   return {c * dx + s * dy, -s * dx + c * dy, core::NormalizeAngle(p.heading - origin.heading)};
 }
 
+// Follow-up `i` of frame `k` (the world at that frame), in this process:
+// the caller forks first.
+core::Scene FollowUpScene(World& world, const scenarios::Scenario& scenario, const EgoSnapshot& e,
+                          int k, int i, const FollowUpOptions& o, double map_radius_m) {
+  const std::array<double, 4> d = FollowUpOffset(
+      o.ranges,
+      {static_cast<uint64_t>(scenario.seed), static_cast<uint64_t>(i), static_cast<uint64_t>(k)});
+  world.SetEgoExternal(core::LocalToGlobal(e.rear_axle, {d[0], d[1], d[2]}),
+                       std::max(0.0, e.vx + d[3]));
+  world.Step();
+  std::vector<Snapshot> timeline = {world.Observe()};
+  const core::Map map = world.MapNear(EgoCenter(timeline[0].ego.rear_axle), map_radius_m);
+  const std::vector<std::string> route = world.EgoRouteRoadblocks();
+  const SceneSpec spec{"follow-up", core::SceneKind::kSynthetic, false, true};
+  core::Scene plan_scene = PlanningScene(spec, timeline[0], map, route);
+  plan_scene.route.centerline = metrics::BuildRouteCenterline(plan_scene).path.poses();
+  plan_scene.pdm_closed =
+      planner::PdmClosedPlanner(planner::PdmClosedConfig::Navsim()).Plan({plan_scene});
+  world.SetEgoExpert();
+  for (int s = 1; s <= kHorizon; ++s) {
+    world.Step();
+    timeline.push_back(world.Observe());
+  }
+  core::Scene scene = AssembleScene(spec, timeline, 0, map, route);
+  scene.route.centerline = plan_scene.route.centerline;
+  scene.pdm_closed = plan_scene.pdm_closed;
+  // The scene file needs candidates: PDM-Closed's plan until the caller sets its own.
+  scene.candidates.interval = scene.pdm_closed->interval;
+  scene.candidates.num_poses = static_cast<int>(scene.pdm_closed->poses.size());
+  scene.candidates.poses = scene.pdm_closed->poses;
+  return scene;
+}
+
 }  // namespace
 
 ExpertDrive RecordExpertDrive(const scenarios::Scenario& scenario, const WorldFactory& open_world,
-                              double until_s, const std::vector<int>& frames, double map_radius_m) {
+                              double until_s, const std::vector<int>& frames, double map_radius_m,
+                              const FollowUpOptions& followups) {
   std::unique_ptr<World> world = OpenBeforeT0(scenario, open_world);
   ExpertDrive drive;
   drive.t0 = kHandoverSteps;
@@ -43,6 +81,22 @@ ExpertDrive RecordExpertDrive(const scenarios::Scenario& scenario, const WorldFa
     if (wanted.count(k)) {
       drive.maps[k] = world->MapNear(EgoCenter(drive.timeline.back().ego.rear_axle), map_radius_m);
       drive.routes[k] = world->EgoRouteRoadblocks();
+      for (int i = 0; i < followups.count; ++i) {
+        const std::filesystem::path result =
+            std::filesystem::path(followups.scratch_dir) /
+            ("followup_" + std::to_string(k) + "_" + std::to_string(i) + ".json");
+        std::filesystem::create_directories(result.parent_path());
+        const core::ChildResult r = core::RunChild(result, [&] {
+          return core::SceneToJson(FollowUpScene(*world, scenario, drive.timeline.back().ego, k, i,
+                                                 followups, map_radius_m));
+        });
+        if (!r.ok)
+          throw SimulatorError(scenario.name + ": follow-up " + std::to_string(i) + " at step " +
+                               std::to_string(k) + ": " + r.error);
+        drive.followups[k].push_back(core::ParseScene(r.text, result.string(), ""));
+        std::error_code ec;
+        std::filesystem::remove(result, ec);
+      }
     }
   }
   return drive;

@@ -17,7 +17,10 @@ namespace gtrs::planner {
 namespace {
 
 namespace fs = std::filesystem;
-constexpr char kMagic[9] = "GTRSDS01";
+// Version 2 adds a flags byte per record (bit 0: synthetic); version 1
+// shards are still read (their frames are not synthetic).
+constexpr char kMagic[9] = "GTRSDS02";
+constexpr char kMagicV1[9] = "GTRSDS01";
 constexpr char kEnd[9] = "GTRSEND1";
 
 class Out {
@@ -95,6 +98,7 @@ void EncodeFrame(Out& o, const DatasetFrame& f, uint32_t candidates) {
   o.Str(f.scenario);
   for (double v : {f.time_s, f.vx, f.vy, f.ax, f.ay}) o.Pod(v);
   o.Pod<int32_t>(f.command);
+  o.Pod<uint8_t>(f.synthetic ? 1 : 0);
   o.Pod<uint32_t>(static_cast<uint32_t>(f.future.size()));
   for (const core::Pose2& p : f.future)
     for (double v : {p.x, p.y, p.heading}) o.Pod(v);
@@ -110,12 +114,17 @@ void EncodeFrame(Out& o, const DatasetFrame& f, uint32_t candidates) {
   }
 }
 
-DatasetFrame DecodeFrame(In& in, uint32_t candidates, uint32_t views) {
+DatasetFrame DecodeFrame(In& in, uint32_t candidates, uint32_t views, int version) {
   DatasetFrame f;
   f.token = in.Str();
   f.scenario = in.Str();
   for (double* v : {&f.time_s, &f.vx, &f.vy, &f.ax, &f.ay}) *v = in.Pod<double>();
   f.command = in.Pod<int32_t>();
+  if (version >= 2) {
+    const uint8_t flags = in.Pod<uint8_t>();
+    if (flags > 1) throw core::InputError(f.token, "unknown frame flags " + std::to_string(flags));
+    f.synthetic = flags & 1;
+  }
   const uint32_t poses = in.Pod<uint32_t>();
   in.Need(poses, 3 * sizeof(double));
   f.future.resize(poses);
@@ -138,14 +147,18 @@ DatasetFrame DecodeFrame(In& in, uint32_t candidates, uint32_t views) {
 }
 
 struct ShardHeader {
+  int version = 2;
   uint32_t frames = 0, candidates = 0, views = 0;
 };
 
 ShardHeader ReadHeader(In& in, const std::string& path) {
   char magic[8];
   in.Bytes(magic, 8);
-  core::Require(std::memcmp(magic, kMagic, 8) == 0, path, "not a gtrs-dataset shard (bad magic)");
   ShardHeader h;
+  if (std::memcmp(magic, kMagicV1, 8) == 0)
+    h.version = 1;
+  else
+    core::Require(std::memcmp(magic, kMagic, 8) == 0, path, "not a gtrs-dataset shard (bad magic)");
   h.frames = in.Pod<uint32_t>();
   h.candidates = in.Pod<uint32_t>();
   h.views = in.Pod<uint32_t>();
@@ -203,7 +216,7 @@ std::vector<DatasetFrame> ReadDatasetShard(const std::string& path) {
     std::string rec(n, '\0');
     in.Bytes(rec.data(), n);
     In r(rec.data(), rec.size(), path + ": frame " + std::to_string(i));
-    frames.push_back(DecodeFrame(r, h.candidates, h.views));
+    frames.push_back(DecodeFrame(r, h.candidates, h.views, h.version));
     core::Require(r.done(), path, "frame " + std::to_string(i) + " has trailing bytes");
   }
   char end[8];
@@ -223,7 +236,8 @@ void WriteDatasetManifest(const std::string& dir, const DatasetManifest& m) {
                   {"rotations_deg", m.rotations_deg},
                   {"view_size", {m.view_width, m.view_height}},
                   {"back_view", m.back_view},
-                  {"metric", m.metric}};
+                  {"metric", m.metric},
+                  {"followups", m.followups}};
   nlohmann::ordered_json shards = nlohmann::ordered_json::array();
   for (const DatasetShardEntry& s : m.shards)
     shards.push_back({{"scenario", s.scenario},
@@ -256,6 +270,7 @@ DatasetManifest ReadDatasetManifest(const std::string& dir) {
     m.view_height = o.at("view_size").at(1);
     m.back_view = o.at("back_view");
     m.metric = o.value("metric", "navsim-v2-epdms");  // datasets from before metric versions
+    m.followups = o.value("followups", 0);            // and from before follow-up frames
     for (const auto& s : j.at("shards"))
       m.shards.push_back(
           {s.at("scenario"), s.at("file"), s.at("frames"), s.at("bytes"), s.at("sha256")});
@@ -310,7 +325,7 @@ DatasetReader DatasetReader::Open(const std::string& dir, const DatasetExpectati
       file.read(reinterpret_cast<char*>(&n), sizeof n);
       core::Require(static_cast<bool>(file) && offset + sizeof n + n <= size, path,
                     "truncated: a record ends early");
-      r.index_.push_back({s, offset + sizeof n, n});
+      r.index_.push_back({s, offset + sizeof n, n, h.version});
       offset += sizeof n + n;
       file.seekg(static_cast<std::streamoff>(offset));
     }
@@ -334,7 +349,7 @@ DatasetFrame DatasetReader::Get(size_t i) const {
                 "truncated: frame " + std::to_string(i) + " cannot be read");
   In r(rec.data(), rec.size(), path);
   return DecodeFrame(r, manifest_.candidates,
-                     static_cast<uint32_t>(manifest_.rotations_deg.size() + 1));
+                     static_cast<uint32_t>(manifest_.rotations_deg.size() + 1), w.version);
 }
 
 }  // namespace gtrs::planner

@@ -11,9 +11,10 @@
 // with its size and SHA-256) and `shards/<scenario>.gds`, one binary shard
 // per scenario, written whole and atomically, which is what makes a
 // collection resumable. Shard layout (little-endian):
-//   "GTRSDS01", u32 frames, u32 candidates, u32 views,
-//   per frame: u64 record bytes, then the record (see dataset.cc),
-//   "GTRSEND1".
+//   "GTRSDS02", u32 frames, u32 candidates, u32 views,
+//   per frame: u64 record bytes, then the record (see dataset.cc; since
+//   version 2 it has a flags byte, bit 0 = synthetic), "GTRSEND1".
+// Version 1 shards ("GTRSDS01", no flags) are still read.
 // Labels are float16, candidate-major: labels[c * 8 + m], metrics in
 // kLabelNames order.
 
@@ -52,8 +53,12 @@ struct DatasetFrame {
   double time_s = 0.0;                            // simulation time of the frame
   double vx = 0.0, vy = 0.0, ax = 0.0, ay = 0.0;  // ego status, rear axle, ego frame
   int command = 3;                                // planner::DrivingCommand
-  std::vector<core::Pose2> future;                // the expert's 8 poses at 0.5 s, ego frame
-  std::vector<DatasetFrameView> views;            // views[0] is the unrotated rig
+  // A follow-up frame (collect --followups): the ego placed off the expert's
+  // path as stage 2 places it, no history, labelled as stage-2 scenes are
+  // scored (no human filter); `future` is SUMO's driver from that start.
+  bool synthetic = false;
+  std::vector<core::Pose2> future;      // the expert's 8 poses at 0.5 s, ego frame
+  std::vector<DatasetFrameView> views;  // views[0] is the unrotated rig
 
   float Label(size_t view, size_t candidate, int metric) const;
   core::Image Front(size_t view) const;
@@ -92,6 +97,7 @@ struct DatasetManifest {
   // navsim-v2-epdms or navsim-v1-pdms, whose comfort C sits in the hc label
   // and whose TLC and LK labels are 1.
   std::string metric = "navsim-v2-epdms";
+  int followups = 0;  // synthetic follow-up frames per expert frame (collect --followups)
   std::vector<DatasetShardEntry> shards;
 };
 
@@ -119,6 +125,7 @@ class DatasetReader {
   struct Where {
     size_t shard;
     uint64_t offset, bytes;
+    int version;  // the shard's
   };
   std::string dir_;
   DatasetManifest manifest_;

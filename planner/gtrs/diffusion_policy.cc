@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <limits>
 #include <numbers>
 #include <ostream>
 #include <random>
@@ -112,15 +113,29 @@ struct GeneratorNetImpl : torch::nn::Module {
     const torch::Tensor a = t.to(torch::kFloat).unsqueeze(1) * freq.unsqueeze(0);
     return torch::cat({torch::sin(a), torch::cos(a)}, 1);
   }
-  // Predicted noise (B, 32) for codes x (B, 32) at steps t (B).
+  // The denoiser's memory (2 + G^2, B, d): timestep, status, BEV tokens.
+  torch::Tensor memory(const torch::Tensor& t, const torch::Tensor& status,
+                       const torch::Tensor& bev_tokens) {
+    return torch::cat({time_mlp->forward(step_embedding(t)).unsqueeze(0),
+                       status_embed->forward(status).unsqueeze(0), bev_tokens},
+                      0);
+  }
+  // Predicted noise (B, 32) for codes x (B, 32) at steps t (B), each with its own condition.
   torch::Tensor denoise(const torch::Tensor& x, const torch::Tensor& t, const torch::Tensor& status,
                         const torch::Tensor& bev_tokens) {
-    const torch::Tensor memory =
-        torch::cat({time_mlp->forward(step_embedding(t)).unsqueeze(0),
-                    status_embed->forward(status).unsqueeze(0), bev_tokens},
-                   0);
     const torch::Tensor token = code_in->forward(x).unsqueeze(0) + code_pos;  // 1, B, d
-    return code_out->forward(decoder->forward(token, memory).squeeze(0));
+    return code_out->forward(decoder->forward(token, memory(t, status, bev_tokens)).squeeze(0));
+  }
+  // The same for N codes (N, 32) sharing one condition (status (1, 8), BEV
+  // tokens (G^2, 1, d)) at step t: the codes become N tokens of one sequence
+  // whose self-attention is masked to the diagonal, so each token still
+  // attends to itself alone, and the memory's keys and values are computed
+  // once instead of N times.
+  torch::Tensor denoise_shared(const torch::Tensor& x, int64_t t, const torch::Tensor& status,
+                               const torch::Tensor& bev_tokens, const torch::Tensor& diagonal) {
+    const torch::Tensor token = code_in->forward(x).unsqueeze(1) + code_pos;  // N, 1, d
+    const torch::Tensor m = memory(torch::full({1}, t, torch::kLong), status, bev_tokens);
+    return code_out->forward(decoder->forward(token, m, diagonal).squeeze(1));
   }
 
   DpConfig config;
@@ -165,33 +180,67 @@ int64_t DiffusionPolicy::parameter_count() const {
   return n;
 }
 
-std::vector<float> DiffusionPolicy::Sample(const DpInput& in, int n, uint64_t seed) const {
-  const DpConfig& c = impl_->config;
+namespace {
+
+void CheckInput(const DpConfig& c, const DpInput& in) {
   const size_t pixels = static_cast<size_t>(3) * c.image_width * c.image_height;
-  core::Require(n >= 1, "generator", "needs at least one proposal");
   core::Require(in.front_chw.size() == pixels, "generator input",
                 "front view has " + std::to_string(in.front_chw.size()) +
                     " values, the generator takes 3 x " + std::to_string(c.image_height) + " x " +
                     std::to_string(c.image_width));
   core::Require(!c.back_view || in.back_chw.size() == pixels, "generator input",
                 "this generator needs the back view at the front view's size");
-  torch::NoGradGuard no_grad;
-  impl_->net->eval();
+}
+
+// The condition's BEV tokens (G^2, 1, d) and status (1, 8), no gradients.
+std::pair<torch::Tensor, torch::Tensor> Condition(GeneratorNet& net, const DpConfig& c,
+                                                  const DpInput& in) {
   auto image = [&](const std::vector<float>& v) {
     return torch::from_blob(const_cast<float*>(v.data()), {1, 3, c.image_height, c.image_width});
   };
-  const torch::Tensor front = image(in.front_chw);
   const torch::Tensor back = c.back_view ? image(in.back_chw) : torch::Tensor();
-  const torch::Tensor tokens =
-      impl_->net->condition(front, back).expand({-1, n, c.d_model}).contiguous();
-  const torch::Tensor status =
-      torch::from_blob(const_cast<float*>(in.status.data()), {1, 8}).expand({n, 8}).contiguous();
+  return {net->condition(image(in.front_chw), back),
+          torch::from_blob(const_cast<float*>(in.status.data()), {1, 8})};
+}
+
+torch::Tensor Diagonal(int64_t n) {  // off the diagonal -inf: token i attends to itself only
+  return torch::full({n, n}, -std::numeric_limits<float>::infinity()).fill_diagonal_(0.0);
+}
+
+}  // namespace
+
+std::vector<float> DiffusionPolicy::PredictNoise(const DpInput& in, const std::vector<float>& codes,
+                                                 int t, Batching batching) const {
+  CheckInput(impl_->config, in);
+  const int64_t n = static_cast<int64_t>(codes.size() / kDpValues);
+  core::Require(n >= 1 && codes.size() % kDpValues == 0 && t >= 0 && t < impl_->schedule.steps(),
+                "generator", "codes must be n x 32 values and t a step of the schedule");
+  torch::NoGradGuard no_grad;
+  impl_->net->eval();
+  const auto [tokens, status] = Condition(impl_->net, impl_->config, in);
+  const torch::Tensor x = torch::from_blob(const_cast<float*>(codes.data()), {n, kDpValues});
+  const torch::Tensor eps =
+      (batching == Batching::kShared
+           ? impl_->net->denoise_shared(x, t, status, tokens, Diagonal(n))
+           : impl_->net->denoise(x, torch::full({n}, t, torch::kLong), status.expand({n, 8}),
+                                 tokens.expand({-1, n, -1})))
+          .contiguous();
+  return std::vector<float>(eps.data_ptr<float>(), eps.data_ptr<float>() + eps.numel());
+}
+
+std::vector<float> DiffusionPolicy::Sample(const DpInput& in, int n, uint64_t seed) const {
+  const DpConfig& c = impl_->config;
+  core::Require(n >= 1, "generator", "needs at least one proposal");
+  CheckInput(c, in);
+  torch::NoGradGuard no_grad;
+  impl_->net->eval();
+  const auto [tokens, status] = Condition(impl_->net, c, in);
+  const torch::Tensor diagonal = Diagonal(n);
   at::Generator gen = at::detail::createCPUGenerator(seed);
   const DdpmSchedule& s = impl_->schedule;
   torch::Tensor x = torch::randn({n, kDpValues}, gen, torch::kFloat);
   for (int t = s.steps() - 1; t >= 0; --t) {
-    const torch::Tensor eps =
-        impl_->net->denoise(x, torch::full({n}, t, torch::kLong), status, tokens);
+    const torch::Tensor eps = impl_->net->denoise_shared(x, t, status, tokens, diagonal);
     const double bar = s.alpha_bars[t], before = t > 0 ? s.alpha_bars[t - 1] : 1.0;
     const torch::Tensor x0 = ((x - std::sqrt(1.0 - bar) * eps) / std::sqrt(bar)).clamp(-1.0, 1.0);
     x = std::sqrt(before) * s.betas[t] / (1.0 - bar) * x0 +

@@ -73,6 +73,12 @@ class DiffusionPolicy {
   core::CandidateSet Propose(const DpInput& input, int n, uint64_t seed) const;
   // The same before decoding: n x kDpValues clipped codes.
   std::vector<float> Sample(const DpInput& input, int n, uint64_t seed) const;
+  // The denoiser's predicted noise for codes (n x kDpValues) at step t, as
+  // training computes it (each code its own copy of the condition) or as
+  // sampling does (one condition shared by all codes): the two agree.
+  enum class Batching { kPerCode, kShared };
+  std::vector<float> PredictNoise(const DpInput& input, const std::vector<float>& codes, int t,
+                                  Batching batching) const;
 
   // Weights, config and normalisation in one libtorch archive; Load refuses
   // (core::InputError naming the file) anything else.

@@ -34,6 +34,7 @@
 #include "planner/gtrs/vocabulary.h"
 #include "scenarios/suite_io.h"
 #include "sim/render/camera_rig.h"
+#include "sim/render/sensors.h"
 #include "sim/render/video.h"
 #include "sim/sumo/sumo_world.h"
 #include "tests/support/test_support.h"
@@ -652,6 +653,66 @@ TEST_F(SumoCollect, LabelsOfAnotherMetricVersionAreItsSubScores) {
   args.metric = "navsim-v2-epdms-pre151";
   testing::ExpectInputError([&] { RunCollect(args, one, Sumo(), out, progress); }, "--metric",
                             {"labels as navsim-v2-epdms does"});
+}
+
+// Follow-up frames: the ego off the expert's path as stage 2 puts it,
+// views as stage 2 renders them, labels equal to scoring the stored scene,
+// reproducible, and recorded as synthetic.
+TEST_F(SumoCollect, FollowUpFramesAreLabelledAsStageTwoScoresThem) {
+  std::ostringstream out, progress;
+  CollectArgs args = Args(Temp("fu"));
+  args.rotations.clear();
+  args.scenes = true;
+  args.followups = 2;
+  scenarios::Suite one = Suite();
+  one.scenarios.resize(1);
+  const CollectStats st = RunCollect(args, one, Sumo(), out, progress);
+  ASSERT_EQ(st.frames, 3u * 3u) << out.str();  // each of 3 expert frames and its 2 follow-ups
+  EXPECT_EQ(planner::ReadDatasetManifest(Temp("fu")).followups, 2);
+  const planner::DatasetReader r = planner::DatasetReader::Open(Temp("fu"));
+  ASSERT_EQ(r.size(), 9u);
+  const planner::DatasetFrame expert = r.Get(3), f0 = r.Get(4), f1 = r.Get(5);
+  EXPECT_EQ(expert.token, "grid-0/d1");
+  EXPECT_FALSE(expert.synthetic);
+  EXPECT_EQ(f0.token, "grid-0/d1/f0");
+  EXPECT_TRUE(f0.synthetic);
+  EXPECT_TRUE(f1.synthetic);
+  EXPECT_NEAR(f0.time_s, expert.time_s + 0.1, 1e-9);
+  // Perturbed starts: another speed and another future than the expert's.
+  EXPECT_NE(f0.vx, expert.vx);
+  EXPECT_NE(f0.vx, f1.vx);
+  ASSERT_EQ(f0.future.size(), 8u);
+  EXPECT_NE(f0.future[7].y, expert.future[7].y);
+  // The stored scene: synthetic, no history; scored as `gtrs-bench score`
+  // does (no human filter for synthetic scenes), it gives the labels.
+  const core::Scene scene = core::ReadScene(Temp("fu/scenes/grid-0_d1_f0.json"));
+  EXPECT_EQ(scene.kind, core::SceneKind::kSynthetic);
+  EXPECT_TRUE(scene.history.empty());
+  const metrics::SceneScores s = metrics::ScoreScene(scene, {});
+  for (int c = 0; c < 300; ++c) {
+    const metrics::MetricScores& m = s.candidates[c];
+    const double expect[8] = {m.nc, m.dac, m.ddc, m.tlc, m.ep, m.ttc, m.lk, m.hc};
+    for (int k = 0; k < 8; ++k)
+      ASSERT_NEAR(f0.Label(0, c, k), expect[k], 1e-3) << "candidate " << c << " metric " << k;
+  }
+  // Its views: stage 2's (the suite's synthetic degradation), not the clean ones.
+  render::SensorRig rig(SensorOptionsFor(args.views, one));
+  const core::Image stage_two = rig.Render(scene, true).front;
+  EXPECT_EQ(core::EncodePng(stage_two), f0.views[0].front_png);
+  EXPECT_NE(core::EncodePng(rig.Render(scene, false).front), f0.views[0].front_png);
+  // Again into another folder: the same bytes.
+  CollectArgs again = args;
+  again.out_dir = Temp("fu2");
+  again.scenes = false;
+  RunCollect(again, one, Sumo(), out, progress);
+  EXPECT_EQ(Read(Temp("fu/shards/grid-0.gds")), Read(Temp("fu2/shards/grid-0.gds")));
+  // Another follow-up count into the folder: refused.
+  args.followups = 1;
+  testing::ExpectInputError([&] { RunCollect(args, one, Sumo(), out, progress); },
+                            Temp("fu/dataset.json"), {"another suite, vocabulary or options"});
+  args.followups = -1;
+  testing::ExpectInputError([&] { RunCollect(args, one, Sumo(), out, progress); }, "--followups",
+                            {"[0, 16]"});
 }
 
 TEST_F(SumoCollect, ResumedCollectionEqualsAnUninterruptedOne) {

@@ -395,6 +395,16 @@ TEST_F(TrainRunTest, GeneratorTrainsBitForBitAndProposesSeeded) {
   EXPECT_NE(a.poses[39].x, a.poses[79].x);  // five different draws
   // Samples are clipped codes.
   for (float v : g.Sample(in, 3, 9)) EXPECT_LE(std::abs(v), 1.0f);
+  // Sampling's shared condition predicts the noise training's per-code copies do.
+  std::vector<float> codes(5 * kDpValues);
+  for (size_t i = 0; i < codes.size(); ++i) codes[i] = std::sin(0.7 * i);
+  const std::vector<float> per_code =
+      g.PredictNoise(in, codes, 7, DiffusionPolicy::Batching::kPerCode);
+  const std::vector<float> shared =
+      g.PredictNoise(in, codes, 7, DiffusionPolicy::Batching::kShared);
+  ASSERT_EQ(per_code.size(), codes.size());
+  for (size_t i = 0; i < codes.size(); ++i) EXPECT_NEAR(per_code[i], shared[i], 1e-5) << i;
+  EXPECT_NE(per_code, g.PredictNoise(in, codes, 8, DiffusionPolicy::Batching::kPerCode));
 
   // Refused: a second run into the folder, a scorer config read as a
   // generator's and the other way round, a bad kind, a generator on views
