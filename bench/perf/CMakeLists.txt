@@ -12,6 +12,9 @@ add_executable(render_share render_share.cc)
 target_link_libraries(render_share PRIVATE gtrs_bench gtrs_scenarios gtrs_sim_sumo)
 target_compile_definitions(render_share PRIVATE GTRS_SOURCE_DIR="${GTRS_ROOT}")
 
+add_executable(generator_benchmark generator_benchmark.cc)
+target_link_libraries(generator_benchmark PRIVATE gtrs_planner_gtrs benchmark::benchmark)
+
 add_executable(scorer_benchmark scorer_benchmark.cc)
 target_link_libraries(scorer_benchmark PRIVATE gtrs_planner_gtrs benchmark::benchmark)
 

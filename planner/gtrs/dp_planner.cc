@@ -7,7 +7,6 @@
 #include "planner/driving_command.h"
 #include "planner/gtrs/random_vocab_planner.h"
 #include "planner/gtrs/scorer.h"
-#include "planner/gtrs/scorer_net.h"
 
 namespace gtrs::planner {
 

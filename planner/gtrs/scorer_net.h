@@ -70,14 +70,6 @@ struct Scorer::Impl {
 torch::Tensor ScoreInBlocks(int64_t n, int block,
                             const std::function<torch::Tensor(const torch::Tensor&)>& part);
 
-// libtorch's intra-op threads; the BLAS below it (OpenBLAS, when it is the
-// system's) runs on one, as two thread pools on two cores slow each other.
-// Also keeps freed activation buffers (up to 32 MB each) in the heap: by
-// default glibc hands every such buffer back to the kernel and the next
-// call faults fresh pages in, which cost as much as the arithmetic (the
-// scorer on 8192 candidates: 0.73 s -> 0.12 s of system time).
-void ConfigureRuntime(int threads);
-
 // The feature map size the CNN gives for the config's image.
 std::pair<int, int> FeatureSize(const ScorerConfig& config);
 
