@@ -860,7 +860,8 @@ void AddRunCommand(CLI::App& app, const sim::WorldFactory& factory) {
       ->capture_default_str();
   run_cmd
       ->add_option("--vocab", run->planner_args.vocab,
-                   "gtrs-dense, gtrs-e, random-vocab: the candidate vocabulary (V_L)")
+                   "gtrs-dense, gtrs-e, random-vocab: the candidate vocabulary (V_L); gtrs-dense "
+                   "with --generator: 'none' scores the proposals alone (V_dp)")
       ->capture_default_str();
   run_cmd
       ->add_option("--variant", run->planner_args.variant,

@@ -28,8 +28,12 @@ GtrsDensePlanner::GtrsDensePlanner(const GtrsDenseOptions& o) {
   core::Require(!o.vocab_path.empty(), "gtrs-dense", "a vocabulary file is required");
   core::Require(o.candidate_block >= -1, "gtrs-dense",
                 "the candidate block must be -1 (as trained), 0 (whole set) or a size");
+  // "none": the generator's proposals alone (V_dp), the paper's "scorer on V_dp" row.
+  const bool no_vocab = o.vocab_path == kNoVocabulary;
+  core::Require(!no_vocab || !o.generator_dir.empty(), "--vocab",
+                "'none' needs a generator (--generator) to give the candidates");
   ConfigureRuntime(o.threads);
-  const Vocabulary v = ReadVocabulary(o.vocab_path);
+  const Vocabulary v = no_vocab ? Vocabulary{} : ReadVocabulary(o.vocab_path);
   Checkpoint checkpoint = std::filesystem::is_regular_file(o.checkpoint_dir)
                               ? Checkpoint{Scorer::LoadTorchScript(
                                     o.checkpoint_dir, o.torchscript_width, o.torchscript_height)}
@@ -50,7 +54,7 @@ GtrsDensePlanner::GtrsDensePlanner(const GtrsDenseOptions& o) {
     state_->proposals = o.proposals;
     state_->generator_seed = o.generator_seed;
   }
-  state_->checkpoint.scorer.PrepareCandidates(state_->vocabulary, block);
+  if (!no_vocab) state_->checkpoint.scorer.PrepareCandidates(state_->vocabulary, block);
 }
 
 int GtrsDensePlanner::candidate_block() const { return state_->block; }

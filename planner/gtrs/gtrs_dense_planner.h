@@ -15,11 +15,15 @@
 
 namespace gtrs::planner {
 
+// GtrsDenseOptions::vocab_path for no vocabulary: the generator's proposals only.
+inline constexpr const char* kNoVocabulary = "none";
+
 struct GtrsDenseOptions {
   std::string
       checkpoint_dir;  // a `gtrs-bench train` output folder, or a TorchScript file (scorer.h)
   int torchscript_width = 512, torchscript_height = 128;  // the views a TorchScript scorer takes
-  std::string vocab_path;              // the candidates (V_L); the scorer is vocabulary-agnostic
+  std::string
+      vocab_path;  // the candidates (V_L; kNoVocabulary: none); the scorer is vocabulary-agnostic
   std::string variant = "gtrs-dense";  // selection weights (selection.h)
   int threads = 1;  // libtorch threads (1 keeps it safe in the harness' forked rollouts)
   // Candidates attend to each other in strided blocks of about this many

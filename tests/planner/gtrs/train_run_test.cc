@@ -488,6 +488,14 @@ TEST_F(TrainRunTest, DpRandomAndDenseOnVdpPlanFromTheProposals) {
   const core::Trajectory last = dense.CandidateTrajectory(37);
   EXPECT_FLOAT_EQ(last.poses[39].x, proposals.Get(5).poses[39].x);  // the proposals come after V_L
   EXPECT_EQ(u.poses[39].x, dense.CandidateTrajectory(dense.last_pick()).poses[39].x);
+  // On V_dp alone; "none" without a generator is refused.
+  d.vocab_path = kNoVocabulary;
+  GtrsDensePlanner dp_only(d);
+  dp_only.Plan({b.scene, &views});
+  EXPECT_EQ(dp_only.last_output().candidates, 6);
+  EXPECT_FLOAT_EQ(dp_only.CandidateTrajectory(5).poses[39].x, proposals.Get(5).poses[39].x);
+  d.generator_dir.clear();
+  testing::ExpectInputError([&] { GtrsDensePlanner bad(d); }, "--vocab", {"needs a generator"});
 }
 
 }  // namespace
