@@ -87,4 +87,9 @@ void WriteFileAtomic(const std::string& path, std::string_view bytes, Durability
   if (std::rename(tmp.c_str(), path.c_str()) != 0) fail("cannot put the file in place", errno);
 }
 
+std::string PathBeside(const std::string& file, const std::string& p) {
+  if (std::filesystem::path(p).is_absolute()) return p;
+  return (std::filesystem::path(file).parent_path() / p).lexically_normal().string();
+}
+
 }  // namespace gtrs::core

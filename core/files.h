@@ -15,6 +15,10 @@ std::string ReadFileBytes(const std::string& path);
 // way, a read-only or full file system).
 void CreateFolders(const std::string& path);
 
+// `p` as named in the file `file` (a config): absolute as it is, relative
+// to the file's folder otherwise, normalised.
+std::string PathBeside(const std::string& file, const std::string& p);
+
 // kSynced: on disk before the rename (results and journals, which must
 // survive a crash of the machine, not only of the process); kCached: in the
 // page cache (scratch files whose reader is another process of the same run).

@@ -265,46 +265,30 @@ core::CandidateSet DiffusionPolicy::Propose(const DpInput& in, int n, uint64_t s
 }
 
 void DiffusionPolicy::Save(const std::string& path) const {
-  torch::serialize::OutputArchive archive;
-  impl_->net->save(archive);
-  archive.write("gtrs_dp_config", c10::IValue(nlohmann::json(impl_->config).dump()));
-  archive.write("gtrs_dp_normalization", c10::IValue(nlohmann::json(impl_->normalization).dump()));
-  try {
-    archive.save_to(path);
-  } catch (const c10::Error& e) {
-    throw core::InputError(
-        path, std::string("cannot write the generator: ") + e.what_without_backtrace());
-  }
+  SaveArchive(*impl_->net, path,
+              {{"gtrs_dp_config", nlohmann::json(impl_->config).dump()},
+               {"gtrs_dp_normalization", nlohmann::json(impl_->normalization).dump()}},
+              "generator");
 }
 
 DiffusionPolicy DiffusionPolicy::Load(const std::string& path) {
   torch::serialize::InputArchive archive;
-  try {
-    archive.load_from(path);
-  } catch (const c10::Error& e) {
-    throw core::InputError(
-        path, std::string("not a readable generator checkpoint: ") + e.what_without_backtrace());
-  }
-  c10::IValue config_text, norm_text;
-  core::Require(archive.try_read("gtrs_dp_config", config_text) && config_text.isString() &&
-                    archive.try_read("gtrs_dp_normalization", norm_text) && norm_text.isString(),
-                path, "checkpoint has no generator config or normalisation");
+  OpenArchive(archive, path, "generator checkpoint");
+  const std::optional<std::string> config_text = ArchiveText(archive, "gtrs_dp_config"),
+                                   norm_text = ArchiveText(archive, "gtrs_dp_normalization");
+  core::Require(config_text && norm_text, path,
+                "checkpoint has no generator config or normalisation");
   DpConfig config;
   DpNormalization norm;
   try {
-    config = nlohmann::json::parse(config_text.toStringRef()).get<DpConfig>();
-    norm = nlohmann::json::parse(norm_text.toStringRef()).get<DpNormalization>();
+    config = nlohmann::json::parse(*config_text).get<DpConfig>();
+    norm = nlohmann::json::parse(*norm_text).get<DpNormalization>();
   } catch (const nlohmann::json::exception& e) {
     throw core::InputError(path,
                            std::string("bad generator config in the checkpoint: ") + e.what());
   }
   DiffusionPolicy p(config, norm);
-  try {
-    p.impl_->net->load(archive);
-  } catch (const c10::Error& e) {
-    throw core::InputError(
-        path, std::string("weights do not fit the config: ") + e.what_without_backtrace());
-  }
+  LoadWeights(*p.impl_->net, archive, path);
   return p;
 }
 
@@ -348,10 +332,8 @@ DpTrainRunConfig ReadDpTrainConfig(const std::string& path) {
   for (const char* k : {"dataset", "out"}) given[k];  // required
   j.merge_patch(doc);
   DpTrainRunConfig c;
-  const fs::path base = fs::path(path).parent_path();
   auto resolve = [&](const std::string& key) {
-    const std::string p = j[key].get<std::string>();
-    return fs::path(p).is_absolute() ? p : (base / p).lexically_normal().string();
+    return core::PathBeside(path, j[key].get<std::string>());
   };
   c.dataset_dir = resolve("dataset");
   c.out_dir = resolve("out");

@@ -264,41 +264,62 @@ Scorer Scorer::LoadTorchScript(const std::string& path, int image_width, int ima
 
 void Scorer::Save(const std::string& path) const {
   core::Require(!impl_->script, path, "a TorchScript scorer is saved by PyTorch, not here");
+  SaveArchive(*impl_->net, path, {{"gtrs_scorer_config", nlohmann::json(impl_->config).dump()}},
+              "checkpoint");
+}
+
+void SaveArchive(const torch::nn::Module& module, const std::string& path,
+                 const std::vector<std::pair<std::string, std::string>>& texts,
+                 const std::string& what) {
   torch::serialize::OutputArchive archive;
-  impl_->net->save(archive);
-  archive.write("gtrs_scorer_config", c10::IValue(nlohmann::json(impl_->config).dump()));
+  module.save(archive);
+  for (const auto& [key, text] : texts) archive.write(key, c10::IValue(text));
   try {
     archive.save_to(path);
   } catch (const c10::Error& e) {
+    throw core::InputError(path, "cannot write the " + what + ": " + e.what_without_backtrace());
+  }
+}
+
+void OpenArchive(torch::serialize::InputArchive& archive, const std::string& path,
+                 const std::string& what) {
+  try {
+    archive.load_from(path);
+  } catch (const c10::Error& e) {
+    throw core::InputError(path, "not a readable " + what + ": " + e.what_without_backtrace());
+  }
+}
+
+std::optional<std::string> ArchiveText(torch::serialize::InputArchive& archive,
+                                       const std::string& key) {
+  c10::IValue v;
+  if (!archive.try_read(key, v) || !v.isString()) return std::nullopt;
+  return v.toStringRef();
+}
+
+void LoadWeights(torch::nn::Module& module, torch::serialize::InputArchive& archive,
+                 const std::string& path) {
+  try {
+    module.load(archive);
+  } catch (const c10::Error& e) {
     throw core::InputError(
-        path, std::string("cannot write the checkpoint: ") + e.what_without_backtrace());
+        path, std::string("weights do not fit the config: ") + e.what_without_backtrace());
   }
 }
 
 Scorer Scorer::Load(const std::string& path) {
   torch::serialize::InputArchive archive;
-  try {
-    archive.load_from(path);
-  } catch (const c10::Error& e) {
-    throw core::InputError(
-        path, std::string("not a readable scorer checkpoint: ") + e.what_without_backtrace());
-  }
-  c10::IValue config_text;
-  core::Require(archive.try_read("gtrs_scorer_config", config_text) && config_text.isString(), path,
-                "checkpoint has no scorer config");
+  OpenArchive(archive, path, "scorer checkpoint");
+  const std::optional<std::string> text = ArchiveText(archive, "gtrs_scorer_config");
+  core::Require(text.has_value(), path, "checkpoint has no scorer config");
   ScorerConfig config;
   try {
-    config = nlohmann::json::parse(config_text.toStringRef()).get<ScorerConfig>();
+    config = nlohmann::json::parse(*text).get<ScorerConfig>();
   } catch (const nlohmann::json::exception& e) {
     throw core::InputError(path, std::string("bad scorer config in the checkpoint: ") + e.what());
   }
   Scorer s(config);
-  try {
-    s.impl_->net->load(archive);
-  } catch (const c10::Error& e) {
-    throw core::InputError(
-        path, std::string("weights do not fit the config: ") + e.what_without_backtrace());
-  }
+  LoadWeights(*s.impl_->net, archive, path);
   return s;
 }
 

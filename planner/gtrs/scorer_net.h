@@ -7,6 +7,10 @@
 #include <torch/torch.h>
 
 #include <functional>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "planner/gtrs/scorer.h"
 
@@ -62,6 +66,22 @@ struct Scorer::Impl {
     tokens.clear();
   }
 };
+
+// A module's weights with named text entries (configs as JSON) in one
+// libtorch archive (the scorer's and the generator's checkpoints). Errors
+// are core::InputError naming the file: "cannot write the <what>: ...".
+void SaveArchive(const torch::nn::Module& module, const std::string& path,
+                 const std::vector<std::pair<std::string, std::string>>& texts,
+                 const std::string& what);
+// Reads the archive at `path` ("not a readable <what>: ..." otherwise).
+void OpenArchive(torch::serialize::InputArchive& archive, const std::string& path,
+                 const std::string& what);
+// The text entry `key`; nothing when the archive has none.
+std::optional<std::string> ArchiveText(torch::serialize::InputArchive& archive,
+                                       const std::string& key);
+// The archive's weights into `module` ("weights do not fit the config: ..." otherwise).
+void LoadWeights(torch::nn::Module& module, torch::serialize::InputArchive& archive,
+                 const std::string& path);
 
 // Scores n candidates in CandidateBlocks(n, block) strided blocks (block k:
 // candidates k, k + B, ...): `part(index)` scores the candidates at `index`

@@ -66,10 +66,8 @@ TrainRunConfig ReadTrainConfig(const std::string& path) {
   for (const char* k : {"dataset", "vocab", "out"}) given[k];  // required
   j.merge_patch(doc);
   TrainRunConfig c;
-  const fs::path base = fs::path(path).parent_path();
   auto resolve = [&](const std::string& key) {
-    const std::string p = j[key].get<std::string>();
-    return fs::path(p).is_absolute() ? p : (base / p).lexically_normal().string();
+    return core::PathBeside(path, j[key].get<std::string>());
   };
   c.dataset_dir = resolve("dataset");
   c.vocab_path = resolve("vocab");
