@@ -95,4 +95,5 @@ gtrs_add_test(gtrs_scorer_tests
   SOURCES planner/gtrs/scorer_test.cc planner/gtrs/train_run_test.cc
   LIBS gtrs_planner_gtrs nlohmann_json::nlohmann_json
   LABELS torch)
+add_dependencies(gtrs_scorer_tests gtrs-bench)
 endif()

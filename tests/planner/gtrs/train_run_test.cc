@@ -442,6 +442,23 @@ TEST_F(TrainRunTest, GeneratorTrainsBitForBitAndProposesSeeded) {
                             {"no checkpoint.json"});
 }
 
+// What a user runs: `gtrs-bench train --config` takes either kind.
+TEST_F(TrainRunTest, TheTrainCommandTrainsEitherKind) {
+  const std::string bench = GTRS_BENCH_BINARY;
+  const auto [dp_status, dp] =
+      testing::Shell(bench + " train --no-progress --config " + DpConfigFile("cli_dp", 1));
+  EXPECT_EQ(dp_status, 0) << dp;
+  EXPECT_NE(dp.find("trained 3 steps"), std::string::npos) << dp;
+  EXPECT_NO_THROW(LoadGenerator(Temp("cli_dp")));
+  const auto [scorer_status, scorer] =
+      testing::Shell(bench + " train --no-progress --config " + Config("cli_scorer", 1));
+  EXPECT_EQ(scorer_status, 0) << scorer;
+  EXPECT_NO_THROW(LoadCheckpoint(Temp("cli_scorer")));
+  const auto [bad_status, bad] = testing::Shell(bench + " train --config " + Temp("nothing.json"));
+  EXPECT_NE(bad_status, 0);
+  EXPECT_NE(bad.find("nothing.json"), std::string::npos) << bad;
+}
+
 TEST_F(TrainRunTest, DpRandomAndDenseOnVdpPlanFromTheProposals) {
   std::ostringstream progress;
   RunDpTraining(ReadDpTrainConfig(DpConfigFile("g", 1)), progress, false);
