@@ -41,7 +41,10 @@ grep -oE '"[a-z]+:[a-z0-9=.:,-]*"' scenarios/corruptions/standard.json | tr -d '
   printf '%s' "$spec" >"$corpus/degrade_spec_fuzz/spec_$(printf '%s' "$spec" | sha1sum | cut -c1-12)"
 done
 build-asan/fuzz/make_shard_seed "$corpus/dataset_shard_fuzz"
-cp data/models/*/checkpoint.json "$corpus/checkpoint_manifest_fuzz/"
+# Every shipped manifest, one seed each (a generator's is a foreign format: a refusal to reach).
+for manifest in data/models/*/checkpoint.json; do
+  cp "$manifest" "$corpus/checkpoint_manifest_fuzz/$(basename "$(dirname "$manifest")").json"
+done
 for target in $targets; do
   log="build-asan/$target.log"
   status=0
