@@ -59,15 +59,9 @@ void CheckConfig(const DpConfig& c, const std::string& where) {
 struct GeneratorNetImpl : torch::nn::Module {
   explicit GeneratorNetImpl(const DpConfig& c) : config(c) {
     torch::manual_seed(c.seed);
-    cnn = torch::nn::Sequential();
-    int64_t in = 3;
-    for (int ch : c.cnn_channels) {
-      cnn->push_back(torch::nn::Conv2d(torch::nn::Conv2dOptions(in, ch, 3).stride(2).padding(1)));
-      cnn->push_back(torch::nn::ReLU());
-      in = ch;
-    }
-    cnn = register_module("cnn", cnn);
-    to_d = register_module("to_d", torch::nn::Conv2d(torch::nn::Conv2dOptions(in, c.d_model, 1)));
+    cnn = register_module("cnn", StridedCnn(c.cnn_channels));
+    to_d = register_module(
+        "to_d", torch::nn::Conv2d(torch::nn::Conv2dOptions(c.cnn_channels.back(), c.d_model, 1)));
     const int stride = 1 << c.cnn_channels.size();
     const int64_t tokens = static_cast<int64_t>(c.image_width / stride) * (c.image_height / stride);
     front_pos = register_parameter("front_pos", torch::randn({tokens, 1, c.d_model}) * 0.02);

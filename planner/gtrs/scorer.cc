@@ -23,6 +23,21 @@ torch::nn::Sequential Mlp(const std::vector<int64_t>& sizes) {
   return s;
 }
 
+}  // namespace
+
+torch::nn::Sequential StridedCnn(const std::vector<int>& channels) {
+  torch::nn::Sequential cnn;
+  int64_t in = 3;
+  for (int ch : channels) {
+    cnn->push_back(torch::nn::Conv2d(torch::nn::Conv2dOptions(in, ch, 3).stride(2).padding(1)));
+    cnn->push_back(torch::nn::ReLU());
+    in = ch;
+  }
+  return cnn;
+}
+
+namespace {
+
 void CheckConfig(const ScorerConfig& c) {
   core::Require(c.image_width >= 16 && c.image_height >= 16, "scorer config",
                 "image must be at least 16 x 16");
@@ -63,15 +78,9 @@ std::array<float, 8> StatusVector(int command, double vx, double vy, double ax, 
 ScorerNetImpl::ScorerNetImpl(const ScorerConfig& c) : config(c) {
   CheckConfig(c);
   torch::manual_seed(c.seed);
-  cnn = torch::nn::Sequential();
-  int64_t in = 3;
-  for (int ch : c.cnn_channels) {
-    cnn->push_back(torch::nn::Conv2d(torch::nn::Conv2dOptions(in, ch, 3).stride(2).padding(1)));
-    cnn->push_back(torch::nn::ReLU());
-    in = ch;
-  }
-  cnn = register_module("cnn", cnn);
-  to_d = register_module("to_d", torch::nn::Conv2d(torch::nn::Conv2dOptions(in, c.d_model, 1)));
+  cnn = register_module("cnn", StridedCnn(c.cnn_channels));
+  to_d = register_module(
+      "to_d", torch::nn::Conv2d(torch::nn::Conv2dOptions(c.cnn_channels.back(), c.d_model, 1)));
   const auto [fh, fw] = FeatureSize(c);
   image_pos = register_parameter("image_pos", torch::randn({fh * fw, 1, c.d_model}) * 0.02);
   status_embed = register_module("status_embed", torch::nn::Linear(8, c.d_model));

@@ -67,6 +67,10 @@ struct Scorer::Impl {
   }
 };
 
+// A view encoder's CNN from RGB: per entry of `channels`, a 3 x 3
+// convolution of stride 2 to that many channels, then a ReLU.
+torch::nn::Sequential StridedCnn(const std::vector<int>& channels);
+
 // A module's weights with named text entries (configs as JSON) in one
 // libtorch archive (the scorer's and the generator's checkpoints). Errors
 // are core::InputError naming the file: "cannot write the <what>: ...".
