@@ -51,15 +51,20 @@ double DdpmSchedule::Noise(double x0, double eps, int t) const {
   return std::sqrt(alpha_bars[t]) * x0 + std::sqrt(1.0 - alpha_bars[t]) * eps;
 }
 
+DdpmSchedule::ReverseStep DdpmSchedule::Reverse(int t) const {
+  const double before = AlphaBarBefore(*this, t), after = alpha_bars[t];
+  return {std::sqrt(1.0 - after), std::sqrt(after), std::sqrt(before) * betas[t] / (1.0 - after),
+          std::sqrt(alphas[t]) * (1.0 - before) / (1.0 - after)};
+}
+
 double DdpmSchedule::PredictSample(double xt, double eps, int t) const {
-  return (xt - std::sqrt(1.0 - alpha_bars[t]) * eps) / std::sqrt(alpha_bars[t]);
+  const ReverseStep r = Reverse(t);
+  return (xt - r.eps_scale * eps) / r.x0_scale;
 }
 
 double DdpmSchedule::PosteriorMean(double xt, double eps, int t) const {
-  const double x0 = std::clamp(PredictSample(xt, eps, t), -1.0, 1.0);
-  const double before = AlphaBarBefore(*this, t), after = alpha_bars[t];
-  return std::sqrt(before) * betas[t] / (1.0 - after) * x0 +
-         std::sqrt(alphas[t]) * (1.0 - before) / (1.0 - after) * xt;
+  const ReverseStep r = Reverse(t);
+  return r.from_x0 * std::clamp(PredictSample(xt, eps, t), -1.0, 1.0) + r.from_xt * xt;
 }
 
 DpNormalization FitNormalization(const std::vector<std::vector<core::Pose2>>& futures) {

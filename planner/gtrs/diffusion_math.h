@@ -37,6 +37,13 @@ struct DdpmSchedule {
   double PosteriorVariance(int t) const;
   // x_t = sqrt(abar_t) x0 + sqrt(1 - abar_t) eps.
   double Noise(double x0, double eps, int t) const;
+  // The coefficients of reverse step t: x0 = (x_t - eps_scale eps) / x0_scale,
+  // mean = from_x0 x0 + from_xt x_t (PredictSample and PosteriorMean, and the
+  // generator's sampler on tensors, all take them from here).
+  struct ReverseStep {
+    double eps_scale, x0_scale, from_x0, from_xt;
+  };
+  ReverseStep Reverse(int t) const;
   // x0 from x_t and the predicted eps (unclipped).
   double PredictSample(double xt, double eps, int t) const;
   // The posterior mean of x_{t-1} given x_t and eps, with x0 clipped to [-1, 1];

@@ -235,10 +235,9 @@ std::vector<float> DiffusionPolicy::Sample(const DpInput& in, int n, uint64_t se
   torch::Tensor x = torch::randn({n, kDpValues}, gen, torch::kFloat);
   for (int t = s.steps() - 1; t >= 0; --t) {
     const torch::Tensor eps = impl_->net->denoise_shared(x, t, status, tokens, diagonal);
-    const double bar = s.alpha_bars[t], before = t > 0 ? s.alpha_bars[t - 1] : 1.0;
-    const torch::Tensor x0 = ((x - std::sqrt(1.0 - bar) * eps) / std::sqrt(bar)).clamp(-1.0, 1.0);
-    x = std::sqrt(before) * s.betas[t] / (1.0 - bar) * x0 +
-        std::sqrt(s.alphas[t]) * (1.0 - before) / (1.0 - bar) * x;
+    const DdpmSchedule::ReverseStep r = s.Reverse(t);
+    const torch::Tensor x0 = ((x - r.eps_scale * eps) / r.x0_scale).clamp(-1.0, 1.0);
+    x = r.from_x0 * x0 + r.from_xt * x;
     if (t > 0) x = x + std::sqrt(s.PosteriorVariance(t)) * torch::randn({n, kDpValues}, gen);
   }
   x = x.clamp(-1.0, 1.0).contiguous();
