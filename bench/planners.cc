@@ -14,6 +14,7 @@
 #include "planner/gtrs/ensemble_planner.h"
 #include "planner/gtrs/gtrs_dense_planner.h"
 #include "planner/gtrs/random_vocab_planner.h"
+#include "planner/gtrs/train_run.h"
 #include "planner/pdm_closed.h"
 
 namespace gtrs::bench {
@@ -62,6 +63,8 @@ ordered_json CheckpointIdentity(const std::string& ckpt) {
   j["checkpoint_manifest"] = nlohmann::json::parse(ReadFile(ckpt + "/checkpoint.json"));
   const fs::path weights = fs::path(ckpt) / "checkpoint.pt";
   if (fs::is_regular_file(weights)) j["weights_sha256"] = core::Sha256Hex(ReadFile(weights));
+  const fs::path teacher = fs::path(ckpt) / planner::kTeacherFile;
+  if (fs::is_regular_file(teacher)) j["teacher_sha256"] = core::Sha256Hex(ReadFile(teacher));
   return j;
 }
 
@@ -69,6 +72,44 @@ ordered_json CheckpointIdentity(const std::string& ckpt) {
 ordered_json GeneratorIdentity(const std::string& dir) {
   return {{"manifest", nlohmann::json::parse(ReadFile(dir + "/checkpoint.json"))},
           {"weights_sha256", core::Sha256Hex(ReadFile(dir + "/generator.pt"))}};
+}
+
+// GTRS-Dense, or GTRS-Aug (its EMA teacher, GTRS-Aug's selection weights
+// unless --variant says otherwise, its shipped model unless --checkpoint
+// names another).
+BuiltPlanner GtrsDense(PlannerArgs a, const std::string& name) {
+  const PlannerArgs defaults;
+  if (name == "gtrs-aug") {
+    if (a.checkpoint == defaults.checkpoint) a.checkpoint = kShippedAugModel;
+    if (a.variant == defaults.variant) a.variant = "gtrs-aug";
+  }
+  planner::GtrsDenseOptions o;
+  o.name = name;
+  o.checkpoint_dir = a.checkpoint;
+  o.vocab_path = a.vocab;
+  o.variant = a.variant;
+  o.candidate_block = a.candidate_block;
+  o.torchscript_width = a.view_width;
+  o.torchscript_height = a.view_height;
+  o.generator_dir = a.generator;
+  o.proposals = a.proposals;
+  o.refined = a.refined;
+  auto p = std::make_unique<planner::GtrsDensePlanner>(o);
+  const planner::GtrsDensePlanner* dense = p.get();
+  return BuiltPlanner{std::move(p), [a, dense] {
+                        ordered_json config = {{"checkpoint", a.checkpoint},
+                                               {"vocab", a.vocab},
+                                               {"variant", a.variant},
+                                               {"candidate_block", dense->candidate_block()}};
+                        if (a.refined) config["refined"] = true;
+                        config.update(CheckpointIdentity(a.checkpoint));
+                        if (!a.generator.empty()) {
+                          config["generator"] = a.generator;
+                          config["proposals"] = a.proposals;
+                          config["generator_manifest"] = GeneratorIdentity(a.generator);
+                        }
+                        return config;
+                      }};
 }
 
 std::map<std::string, PlannerFactory>& Registry() {
@@ -142,33 +183,8 @@ std::map<std::string, PlannerFactory>& Registry() {
                                                    {"variant", a.variant}};
                              }};
        }},
-      {"gtrs-dense", [](const PlannerArgs& a) {
-         planner::GtrsDenseOptions o;
-         o.checkpoint_dir = a.checkpoint;
-         o.vocab_path = a.vocab;
-         o.variant = a.variant;
-         o.candidate_block = a.candidate_block;
-         o.torchscript_width = a.view_width;
-         o.torchscript_height = a.view_height;
-         o.generator_dir = a.generator;
-         o.proposals = a.proposals;
-         auto p = std::make_unique<planner::GtrsDensePlanner>(o);
-         const planner::GtrsDensePlanner* dense = p.get();
-         return BuiltPlanner{std::move(p), [a, dense] {
-                               ordered_json config = {
-                                   {"checkpoint", a.checkpoint},
-                                   {"vocab", a.vocab},
-                                   {"variant", a.variant},
-                                   {"candidate_block", dense->candidate_block()}};
-                               config.update(CheckpointIdentity(a.checkpoint));
-                               if (!a.generator.empty()) {
-                                 config["generator"] = a.generator;
-                                 config["proposals"] = a.proposals;
-                                 config["generator_manifest"] = GeneratorIdentity(a.generator);
-                               }
-                               return config;
-                             }};
-       }}};
+      {"gtrs-dense", [](const PlannerArgs& a) { return GtrsDense(a, "gtrs-dense"); }},
+      {"gtrs-aug", [](const PlannerArgs& a) { return GtrsDense(a, "gtrs-aug"); }}};
   return registry;
 }
 

@@ -28,7 +28,10 @@ struct PlannerArgs {
   std::vector<double> member_weights;       // gtrs-e: one per member (empty: equal)
   std::string generator;  // gtrs-dp-random, gtrs-dense: a generator folder (V_dp); "" none
   int proposals = 100;    // the generator's proposals per scene
+  bool refined = false;   // gtrs-dense, gtrs-aug: pick by the refinement stage's scores
 };
+// gtrs-aug's checkpoint when --checkpoint is left at gtrs-dense's.
+inline constexpr const char* kShippedAugModel = "data/models/gtrs_aug";
 
 // A built planner and how to describe its configuration for the manifest.
 // The description is made only when asked (a checkpoint's is a SHA-256 of

@@ -53,6 +53,7 @@ Replay ReplayScenario(const results::RunFolder& run, const std::string& run_name
   pa.vocab = config.value("vocab", pa.vocab);
   pa.variant = config.value("variant", pa.variant);
   pa.candidate_block = config.value("candidate_block", pa.candidate_block);
+  pa.refined = config.value("refined", false);
   const ordered_json views = m.value("views", ordered_json::object());
   ViewArgs va;
   va.rotation_deg = views.value("rotation_deg", 0.0);

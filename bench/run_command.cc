@@ -838,8 +838,9 @@ void AddRunCommand(CLI::App& app, const sim::WorldFactory& factory) {
   AddViewOptions(*run_cmd, run->views);
   run_cmd
       ->add_option("--checkpoint", run->planner_args.checkpoint,
-                   "gtrs-dense: a `gtrs-bench train` folder, or several, comma-separated (one "
-                   "results folder each, --out/<planner>-<folder name>)")
+                   "gtrs-dense, gtrs-aug: a `gtrs-bench train` folder, or several, "
+                   "comma-separated (one results folder each, --out/<planner>-<folder name>); "
+                   "gtrs-aug's default is data/models/gtrs_aug")
       ->capture_default_str();
   run_cmd
       ->add_option("--members", run->planner_args.members,
@@ -865,8 +866,12 @@ void AddRunCommand(CLI::App& app, const sim::WorldFactory& factory) {
       ->capture_default_str();
   run_cmd
       ->add_option("--variant", run->planner_args.variant,
-                   "gtrs-dense, gtrs-e: hydra-mdp, gtrs-dense or gtrs-aug weights")
+                   "gtrs-dense, gtrs-e: hydra-mdp, gtrs-dense or gtrs-aug weights (gtrs-aug's "
+                   "default: gtrs-aug)")
       ->capture_default_str();
+  run_cmd->add_flag("--refined", run->planner_args.refined,
+                    "gtrs-dense, gtrs-aug: pick among the first stage's top-k by the scorer's "
+                    "refinement stage (GTRS-Aug; default: the first-stage scores)");
   run_cmd
       ->add_option(
           "--candidate-block", run->planner_args.candidate_block,

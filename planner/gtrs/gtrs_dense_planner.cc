@@ -21,10 +21,12 @@ struct GtrsDensePlanner::State {
   std::unique_ptr<DiffusionPolicy> generator;
   int proposals = 0;
   uint64_t generator_seed = 0;
+  std::string name;
+  bool refined = false;
 };
 
 GtrsDensePlanner::GtrsDensePlanner(const GtrsDenseOptions& o) {
-  core::Require(!o.checkpoint_dir.empty(), "gtrs-dense", "a checkpoint folder is required");
+  core::Require(!o.checkpoint_dir.empty(), o.name, "a checkpoint folder is required");
   core::Require(!o.vocab_path.empty(), "gtrs-dense", "a vocabulary file is required");
   core::Require(o.candidate_block >= -1, "gtrs-dense",
                 "the candidate block must be -1 (as trained), 0 (whole set) or a size");
@@ -46,7 +48,17 @@ GtrsDensePlanner::GtrsDensePlanner(const GtrsDenseOptions& o) {
                                          block,
                                          nullptr,
                                          0,
-                                         0});
+                                         0,
+                                         o.name,
+                                         o.refined});
+  const Checkpoint& ck = state_->checkpoint;
+  if (o.name == "gtrs-aug")
+    core::Require(ck.teacher, o.checkpoint_dir,
+                  "gtrs-aug plans with a GTRS-Aug run's EMA teacher (teacher.pt; train with "
+                  "train.ema_teacher), and this checkpoint has none");
+  if (o.refined)
+    core::Require(!ck.scorer.is_torchscript() && ck.scorer.config().refine_layers > 0, "--refined",
+                  "the scorer in " + o.checkpoint_dir + " has no refinement stage");
   if (!o.generator_dir.empty()) {
     core::Require(o.proposals >= 1, "--proposals",
                   "at least one proposal, got " + std::to_string(o.proposals));
@@ -56,6 +68,8 @@ GtrsDensePlanner::GtrsDensePlanner(const GtrsDenseOptions& o) {
   }
   if (!no_vocab) state_->checkpoint.scorer.PrepareCandidates(state_->vocabulary, block);
 }
+
+std::string GtrsDensePlanner::name() const { return state_->name; }
 
 int GtrsDensePlanner::candidate_block() const { return state_->block; }
 int GtrsDensePlanner::view_width() const { return state_->checkpoint.scorer.config().image_width; }
@@ -104,8 +118,15 @@ core::Trajectory GtrsDensePlanner::Plan(const planner::PlannerInput& input) {
                            scene.ego.vy, scene.ego.ax, scene.ego.ay);
   in.candidates = state_->vocabulary;
   in.candidates.insert(in.candidates.end(), state_->extra.begin(), state_->extra.end());
-  last_ = state_->checkpoint.scorer.Score(in, state_->block);
-  last_pick_ = SelectBest(last_, state_->weights);
+  const Scorer& scorer = state_->checkpoint.scorer;
+  last_ = scorer.Score(in, state_->block);
+  if (state_->refined) {
+    // The refinement stage re-scores the first stage's best; the plan is the best of those.
+    const std::vector<int> top = TopCandidates(last_, state_->weights, scorer.config().refine_topk);
+    last_pick_ = top[static_cast<size_t>(SelectBest(scorer.Refine(top), state_->weights))];
+  } else {
+    last_pick_ = SelectBest(last_, state_->weights);
+  }
   return CandidateTrajectory(last_pick_);
 }
 

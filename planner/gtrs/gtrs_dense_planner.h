@@ -35,6 +35,13 @@ struct GtrsDenseOptions {
   std::string generator_dir;
   int proposals = 100;
   uint64_t generator_seed = 0;
+  // The planner's name; "gtrs-aug" takes a GTRS-Aug checkpoint only (one
+  // with an EMA teacher, which it plans with).
+  std::string name = "gtrs-dense";
+  // GTRS-Aug's refined scores: the scorer's refinement stage re-scores the
+  // first stage's top-k and the plan is the best of those (default: the
+  // first-stage scores, as NVlabs/GTRS infers).
+  bool refined = false;
 };
 
 class GtrsDensePlanner : public planner::Planner {
@@ -42,7 +49,7 @@ class GtrsDensePlanner : public planner::Planner {
   explicit GtrsDensePlanner(const GtrsDenseOptions& options);
   ~GtrsDensePlanner() override;
 
-  std::string name() const override { return "gtrs-dense"; }
+  std::string name() const override;
   bool needs_cameras() const override { return true; }
   bool needs_back_view() const override;
   core::Trajectory Plan(const planner::PlannerInput& input) override;

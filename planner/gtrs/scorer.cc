@@ -49,6 +49,25 @@ void CheckConfig(const ScorerConfig& c) {
                 "image size must be a multiple of 2^(CNN stages) = " + std::to_string(stride));
   core::Require(!c.bev_head || (c.bev_size >= 1 && c.bev_size <= 64), "scorer config",
                 "bev_size must be in [1, 64], got " + std::to_string(c.bev_size));
+  core::Require(c.refine_layers >= 0 && (c.refine_layers == 0 || c.refine_topk >= 1),
+                "scorer config", "refine_layers must be >= 0 and refine_topk >= 1");
+}
+
+torch::nn::TransformerDecoder Decoder(const ScorerConfig& c, int layers) {
+  return torch::nn::TransformerDecoder(torch::nn::TransformerDecoderOptions(
+      torch::nn::TransformerDecoderLayer(
+          torch::nn::TransformerDecoderLayerOptions(c.d_model, c.heads)
+              .dim_feedforward(c.ffn)
+              .dropout(0.0)),
+      layers));
+}
+
+// One head per metric, then the imitation head.
+torch::nn::ModuleList Heads(const ScorerConfig& c) {
+  torch::nn::ModuleList heads;
+  for (int m = 0; m < kNumMetrics; ++m) heads->push_back(Mlp({c.d_model, c.head_hidden, 1}));
+  heads->push_back(Mlp({c.d_model, c.head_hidden, c.head_hidden, 1}));
+  return heads;
 }
 
 }  // namespace
@@ -90,17 +109,8 @@ ScorerNetImpl::ScorerNetImpl(const ScorerConfig& c) : config(c) {
                                  torch::nn::TransformerEncoderLayerOptions(c.d_model, c.heads)
                                      .dim_feedforward(c.ffn)
                                      .dropout(0.0)));
-  decoder = register_module("decoder",
-                            torch::nn::TransformerDecoder(torch::nn::TransformerDecoderOptions(
-                                torch::nn::TransformerDecoderLayer(
-                                    torch::nn::TransformerDecoderLayerOptions(c.d_model, c.heads)
-                                        .dim_feedforward(c.ffn)
-                                        .dropout(0.0)),
-                                c.decoder_layers)));
-  heads = torch::nn::ModuleList();
-  for (int m = 0; m < kNumMetrics; ++m) heads->push_back(Mlp({c.d_model, c.head_hidden, 1}));
-  heads->push_back(Mlp({c.d_model, c.head_hidden, c.head_hidden, 1}));
-  heads = register_module("heads", heads);
+  decoder = register_module("decoder", Decoder(c, c.decoder_layers));
+  heads = register_module("heads", Heads(c));
   // Registered last, so a scorer without it initialises exactly as before.
   if (c.bev_head) {
     bev_queries = register_parameter("bev_queries",
@@ -111,6 +121,10 @@ ScorerNetImpl::ScorerNetImpl(const ScorerConfig& c) : config(c) {
                                  .dim_feedforward(c.ffn)
                                  .dropout(0.0)));
     bev_classes = register_module("bev_classes", torch::nn::Linear(c.d_model, kBevClasses));
+  }
+  if (c.refine_layers > 0) {
+    refine_decoder = register_module("refine_decoder", Decoder(c, c.refine_layers));
+    refine_heads = register_module("refine_heads", Heads(c));
   }
 }
 
@@ -142,17 +156,39 @@ torch::Tensor ScorerNetImpl::candidate_tokens(const torch::Tensor& candidates) {
   return candidate_attention->forward(q);
 }
 
-torch::Tensor ScorerNetImpl::decode_tokens(const torch::Tensor& memory, const torch::Tensor& status,
-                                           const torch::Tensor& tokens) {
-  torch::Tensor out = decoder->forward(tokens, memory);  // N, B, d
-  out = out + status_embed->forward(status).unsqueeze(0);
+namespace {
+
+// (N, B, d) features through a head list -> (B, N, 9); HC's logit is 0 without an HC head.
+torch::Tensor ApplyHeads(torch::nn::ModuleList& heads, const torch::Tensor& features, bool hc) {
   std::vector<torch::Tensor> logits;
   for (size_t m = 0; m < heads->size(); ++m) {
-    torch::Tensor l = heads[m]->as<torch::nn::Sequential>()->forward(out);  // N, B, 1
-    if (m == kHc && !config.hc_head) l = torch::zeros_like(l);
+    torch::Tensor l = heads[m]->as<torch::nn::Sequential>()->forward(features);  // N, B, 1
+    if (m == kHc && !hc) l = torch::zeros_like(l);
     logits.push_back(l);
   }
-  return torch::cat(logits, 2).permute({1, 0, 2});  // B, N, 9
+  return torch::cat(logits, 2).permute({1, 0, 2});
+}
+
+}  // namespace
+
+torch::Tensor ScorerNetImpl::decode_tokens(const torch::Tensor& memory, const torch::Tensor& status,
+                                           const torch::Tensor& tokens) {
+  const torch::Tensor out =
+      decoder->forward(tokens, memory) + status_embed->forward(status).unsqueeze(0);  // N, B, d
+  return ApplyHeads(heads, out, config.hc_head);                                      // B, N, 9
+}
+
+torch::Tensor ScorerNetImpl::decode_with_features(const torch::Tensor& memory,
+                                                  const torch::Tensor& status,
+                                                  const torch::Tensor& tokens) {
+  const torch::Tensor out =
+      decoder->forward(tokens, memory) + status_embed->forward(status).unsqueeze(0);
+  return torch::cat({ApplyHeads(heads, out, config.hc_head), out.permute({1, 0, 2})}, 2);
+}
+
+torch::Tensor ScorerNetImpl::refine(const torch::Tensor& memory, const torch::Tensor& features) {
+  core::Require(config.refine_layers > 0, "scorer", "this scorer has no refinement stage");
+  return ApplyHeads(refine_heads, refine_decoder->forward(features, memory), config.hc_head);
 }
 
 Scorer::Scorer(const ScorerConfig& config) : impl_(std::make_unique<Impl>()) {
@@ -192,26 +228,54 @@ ScorerOutput Scorer::Score(const ScorerInput& input, int block) const {
   const torch::Tensor memory = impl_->script ? torch::Tensor() : impl_->net->encode(images);
   if (!impl_->script) PrepareCandidates(input.candidates, block);
   size_t call = 0;  // the blocks come in order
-  const torch::Tensor out =
-      ScoreInBlocks(n, block, [&](const torch::Tensor& index) {
-        if (!impl_->script)
-          return impl_->net->decode_tokens(memory, status, impl_->tokens.at(call++));
-        const torch::Tensor part = cands.index_select(1, index);
-        torch::Tensor o;
-        try {
-          o = impl_->script->forward({images, status, part}).toTensor().to(torch::kFloat);
-        } catch (const c10::Error& e) {
-          throw core::InputError("torchscript scorer",
-                                 std::string("forward failed: ") + e.what_without_backtrace());
-        }
-        core::Require(o.dim() == 3 && o.size(0) == 1 && o.size(1) == part.size(1) && o.size(2) == 9,
-                      "torchscript scorer",
-                      "forward returned shape " + c10::str(o.sizes()) + ", expected [1, " +
-                          std::to_string(part.size(1)) + ", 9]");
-        return o;
-      }).contiguous();
+  const bool refinable = !impl_->script && c.refine_layers > 0;
+  torch::Tensor out = ScoreInBlocks(n, block, [&](const torch::Tensor& index) {
+    if (refinable)
+      return impl_->net->decode_with_features(memory, status, impl_->tokens.at(call++));
+    if (!impl_->script) return impl_->net->decode_tokens(memory, status, impl_->tokens.at(call++));
+    const torch::Tensor part = cands.index_select(1, index);
+    torch::Tensor o;
+    try {
+      o = impl_->script->forward({images, status, part}).toTensor().to(torch::kFloat);
+    } catch (const c10::Error& e) {
+      throw core::InputError("torchscript scorer",
+                             std::string("forward failed: ") + e.what_without_backtrace());
+    }
+    core::Require(o.dim() == 3 && o.size(0) == 1 && o.size(1) == part.size(1) && o.size(2) == 9,
+                  "torchscript scorer",
+                  "forward returned shape " + c10::str(o.sizes()) + ", expected [1, " +
+                      std::to_string(part.size(1)) + ", 9]");
+    return o;
+  });
+  if (refinable) {
+    impl_->last_memory = memory;
+    impl_->last_features = out.slice(2, 9).permute({1, 0, 2});  // N, 1, d
+    out = out.slice(2, 0, 9);
+  }
+  out = out.contiguous();
   ScorerOutput o;
   o.candidates = static_cast<int>(n);
+  o.logits.assign(out.data_ptr<float>(), out.data_ptr<float>() + out.numel());
+  return o;
+}
+
+ScorerOutput Scorer::Refine(const std::vector<int>& indices) const {
+  core::Require(!impl_->script && impl_->config.refine_layers > 0, "scorer",
+                "this scorer has no refinement stage (refine_layers 0)");
+  core::Require(impl_->last_features.defined(), "scorer", "Refine before any Score");
+  const int64_t n = impl_->last_features.size(0);
+  std::vector<int64_t> idx;
+  for (int i : indices) {
+    core::Require(i >= 0 && i < n, "scorer", "no candidate " + std::to_string(i) + " to refine");
+    idx.push_back(i);
+  }
+  core::Require(!idx.empty(), "scorer", "nothing to refine");
+  torch::NoGradGuard no_grad;
+  const torch::Tensor chosen =
+      impl_->last_features.index_select(0, torch::tensor(idx, torch::kLong));  // K, 1, d
+  const torch::Tensor out = impl_->net->refine(impl_->last_memory, chosen).contiguous();
+  ScorerOutput o;
+  o.candidates = static_cast<int>(idx.size());
   o.logits.assign(out.data_ptr<float>(), out.data_ptr<float>() + out.numel());
   return o;
 }

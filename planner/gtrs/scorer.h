@@ -55,6 +55,12 @@ struct ScorerConfig {
   // losses). Inference does not use it.
   bool bev_head = false;
   int bev_size = 16;
+  // GTRS-Aug's refinement stage: a second decoder of this many layers
+  // re-scores the `refine_topk` best candidates of the first stage (by the
+  // GTRS-Aug selection formula) from their first-stage features, with heads
+  // of its own. 0: none.
+  int refine_layers = 0;
+  int refine_topk = 256;
   bool operator==(const ScorerConfig&) const = default;
 };
 // JSON with every field by its name (absent fields keep their defaults):
@@ -62,7 +68,7 @@ struct ScorerConfig {
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ScorerConfig, image_width, image_height,
                                                 cnn_channels, d_model, heads, ffn, decoder_layers,
                                                 tokenizer_hidden, head_hidden, hc_head, seed,
-                                                bev_head, bev_size)
+                                                bev_head, bev_size, refine_layers, refine_topk)
 
 // The BEV raster's classes (sim/render/bev.h's BevClass: background,
 // drivable, crosswalk, marking, static, vehicle, pedestrian, cyclist, ego).
@@ -124,6 +130,10 @@ class Scorer {
   // block): a planner does this before the harness forks per scene, so no
   // scene's process pays for them. No effect on a TorchScript scorer.
   void PrepareCandidates(const std::vector<float>& candidates, int block) const;
+  // The refinement stage (config.refine_layers > 0) on candidates
+  // `indices` of the last Score call, from that call's features: their
+  // refined logits, as Score gives them (indices.size() candidates).
+  ScorerOutput Refine(const std::vector<int>& indices) const;
 
   // Weights and config in one libtorch archive; Load rebuilds the scorer
   // from the stored config and refuses (core::InputError naming the file)

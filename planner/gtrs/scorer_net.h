@@ -31,6 +31,13 @@ struct ScorerNetImpl : torch::nn::Module {
   torch::Tensor candidate_tokens(const torch::Tensor& candidates);
   torch::Tensor decode_tokens(const torch::Tensor& memory, const torch::Tensor& status,
                               const torch::Tensor& tokens);
+  // decode_tokens with the candidates' features after the decoder (the
+  // status embedding added) behind the logits: (B, N, 9 + d).
+  torch::Tensor decode_with_features(const torch::Tensor& memory, const torch::Tensor& status,
+                                     const torch::Tensor& tokens);
+  // The refinement stage (config.refine_layers > 0): first-stage features
+  // (K, B, d) of the chosen candidates against the image tokens -> (B, K, 9).
+  torch::Tensor refine(const torch::Tensor& memory, const torch::Tensor& features);
   // The auxiliary BEV head (config.bev_head): image tokens (S, B, d) ->
   // class logits (B, kBevClasses, bev_size, bev_size).
   torch::Tensor bev(const torch::Tensor& memory);
@@ -47,6 +54,8 @@ struct ScorerNetImpl : torch::nn::Module {
   torch::Tensor bev_queries;             // bev_size^2, 1, d (bev_head only)
   torch::nn::TransformerDecoderLayer bev_attention{nullptr};
   torch::nn::Linear bev_classes{nullptr};
+  torch::nn::TransformerDecoder refine_decoder{nullptr};  // refine_layers > 0 only
+  torch::nn::ModuleList refine_heads{nullptr};
 };
 TORCH_MODULE(ScorerNet);
 
@@ -60,10 +69,14 @@ struct Scorer::Impl {
   std::vector<float> token_candidates;
   int token_block = -1;
   std::vector<torch::Tensor> tokens;
+  // The last Score call's image tokens and candidate features, for Refine
+  // (a scorer with a refinement stage only).
+  torch::Tensor last_memory, last_features;
   void ForgetTokens() {  // the weights changed
     token_candidates.clear();
     token_block = -1;
     tokens.clear();
+    last_memory = last_features = torch::Tensor();
   }
 };
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <numeric>
 #include <string>
 
 #include "core/error.h"
@@ -117,6 +118,17 @@ std::vector<double> EnsembleSelectionScores(const std::vector<const ScorerOutput
 int SelectBest(const ScorerOutput& o, const SelectionWeights& w) {
   const std::vector<double> s = SelectionScores(o, w);
   return static_cast<int>(std::max_element(s.begin(), s.end()) - s.begin());
+}
+
+std::vector<int> TopCandidates(const ScorerOutput& o, const SelectionWeights& w, int k) {
+  const std::vector<double> s = SelectionScores(o, w);
+  std::vector<int> order(s.size());
+  std::iota(order.begin(), order.end(), 0);
+  const size_t n = std::min(order.size(), static_cast<size_t>(std::max(0, k)));
+  std::partial_sort(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(n), order.end(),
+                    [&](int a, int b) { return s[a] > s[b] || (s[a] == s[b] && a < b); });
+  order.resize(n);
+  return order;
 }
 
 int SelectBestOfEnsemble(const std::vector<const ScorerOutput*>& outputs,

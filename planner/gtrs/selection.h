@@ -27,6 +27,9 @@ struct SelectionWeights {
 std::vector<double> SelectionScores(const ScorerOutput& output, const SelectionWeights& weights);
 // Index of the best candidate (the first on ties).
 int SelectBest(const ScorerOutput& output, const SelectionWeights& weights);
+// The k best candidates (all, when fewer), best first, ties by index:
+// GTRS-Aug's refinement stage re-scores these.
+std::vector<int> TopCandidates(const ScorerOutput& output, const SelectionWeights& weights, int k);
 
 // GTRS-E: several scorers' outputs on one candidate set. Each candidate's
 // log sub-scores (log sigmoid of every metric logit, log_softmax of the

@@ -49,6 +49,21 @@ std::vector<size_t> EpochOrder(size_t n, uint64_t seed, int64_t epoch) {
   return order;
 }
 
+// A frame's view `view` into a batch: its image, the expert's future in
+// the view's frame (GTRS-Aug rotates the ground truth by -angle) and the
+// vocabulary's labels for that frame.
+void AppendView(const DatasetFrame& f, size_t view, std::vector<float>& images,
+                std::vector<float>& future, std::vector<float>& labels) {
+  const std::vector<float> chw = core::ToChwFloat(f.Front(view));
+  images.insert(images.end(), chw.begin(), chw.end());
+  const core::Trajectory rotated =
+      core::ToRotatedFrame({0.5, f.future}, f.views[view].rotation_deg);
+  for (const core::Pose2& p : rotated.poses)
+    future.insert(future.end(), {static_cast<float>(p.x), static_cast<float>(p.y),
+                                 static_cast<float>(p.heading)});
+  for (uint16_t h : f.views[view].labels) labels.push_back(FromHalf(h));
+}
+
 }  // namespace
 
 TrainRunConfig ReadTrainConfig(const std::string& path) {
@@ -85,6 +100,10 @@ TrainRunConfig ReadTrainConfig(const std::string& path) {
                 "train.candidate_block must be 0 (no blocks) or a size");
   core::Require(c.train.status_dropout >= 0.0 && c.train.status_dropout <= 1.0, path,
                 "train.status_dropout must be in [0, 1]");
+  core::Require(!c.train.ema_teacher || c.rotated_views, path,
+                "train.ema_teacher (GTRS-Aug) trains on rotated views: set train.rotated_views");
+  core::Require(c.train.soft_label_delta >= 0.0 && c.train.soft_imitation_clip_m >= 0.0, path,
+                "train.soft_label_delta and train.soft_imitation_clip_m must be >= 0");
   core::Require(!c.scorer.bev_head || (c.scorer.bev_size >= 1 && c.scorer.bev_size <= 64), path,
                 "scorer.bev_size must be in [1, 64], got " + std::to_string(c.scorer.bev_size));
   return c;
@@ -111,7 +130,8 @@ TrainSummary RunTraining(const TrainRunConfig& config, std::ostream& progress, b
   const fs::path out(config.out_dir);
   fs::create_directories(out);
   const fs::path weights = out / "checkpoint.pt", state = out / "optimizer.pt",
-                 info = out / "checkpoint.json", log = out / "loss.csv";
+                 info = out / "checkpoint.json", log = out / "loss.csv",
+                 teacher = out / kTeacherFile;
   const nlohmann::json config_json = ToJson(config);
   // A checkpoint in the folder: continue it, if it is this run's.
   const bool resume = fs::exists(info);
@@ -136,6 +156,7 @@ TrainSummary RunTraining(const TrainRunConfig& config, std::ostream& progress, b
   TrainSummary summary;
   if (resume) {
     trainer.LoadState(state.string());
+    if (trainer.teacher()) *trainer.teacher() = Scorer::Load(teacher.string());
     summary.resumed_from = trainer.steps();
   }
   const int64_t per_epoch =
@@ -155,6 +176,7 @@ TrainSummary RunTraining(const TrainRunConfig& config, std::ostream& progress, b
       rewrite << "step,epoch,total,imitation";
       for (const char* n : kLabelNames) rewrite << "," << n;
       if (config.scorer.bev_head) rewrite << ",bev";
+      if (config.train.ema_teacher) rewrite << ",rotated,soft,refine";
       rewrite << "\n";
     }
     for (const std::string& l : kept) rewrite << l << "\n";
@@ -167,6 +189,10 @@ TrainSummary RunTraining(const TrainRunConfig& config, std::ostream& progress, b
     fs::rename(weights.string() + ".tmp", weights);
     trainer.SaveState(state.string() + ".tmp");
     fs::rename(state.string() + ".tmp", state);
+    if (trainer.teacher()) {
+      trainer.teacher()->Save(teacher.string() + ".tmp");
+      fs::rename(teacher.string() + ".tmp", teacher);
+    }
     json j;
     j["format"] = kCheckpointFormat;
     j["config"] = config_json;
@@ -193,6 +219,7 @@ TrainSummary RunTraining(const TrainRunConfig& config, std::ostream& progress, b
     const int64_t epoch = step / per_epoch, in_epoch = step % per_epoch;
     if (epoch != order_epoch)
       order = EpochOrder(reader.size(), config.train.seed, epoch), order_epoch = epoch;
+    trainer.SetEpoch(epoch);
     TrainBatch b;
     b.candidates = static_cast<int>(vocabulary.size());
     b.candidate_poses = candidates;
@@ -201,22 +228,22 @@ TrainSummary RunTraining(const TrainRunConfig& config, std::ostream& progress, b
                                static_cast<int64_t>(reader.size()));
          ++k) {
       const DatasetFrame f = reader.Get(order[k]);
-      size_t view = 0;
-      if (config.rotated_views && f.views.size() > 1)
-        view = (std::mt19937_64(config.train.seed ^ (static_cast<uint64_t>(step) << 20) ^
-                                order[k])()) %
-               f.views.size();
-      const std::vector<float> chw = core::ToChwFloat(f.Front(view));
-      b.images.insert(b.images.end(), chw.begin(), chw.end());
+      // A seeded pick among the views: all of them (rotated_views), or the
+      // rotated ones for GTRS-Aug's second view.
+      auto pick = [&](size_t first) {
+        const size_t n = f.views.size() - first;
+        return first + std::mt19937_64(config.train.seed ^ (static_cast<uint64_t>(step) << 20) ^
+                                       order[k])() %
+                           n;
+      };
+      const bool aug = config.train.ema_teacher;
+      core::Require(!aug || f.views.size() > 1, manifest_path,
+                    "GTRS-Aug training needs rotated views (collect --rotations)");
+      const size_t view = !aug && config.rotated_views && f.views.size() > 1 ? pick(0) : 0;
+      AppendView(f, view, b.images, b.future, b.labels);
+      if (aug) AppendView(f, pick(1), b.rotated_images, b.rotated_future, b.rotated_labels);
       const auto st = StatusVector(f.command, f.vx, f.vy, f.ax, f.ay);
       b.status.insert(b.status.end(), st.begin(), st.end());
-      // The expert's future in the view's frame (GTRS-Aug rotates the ground truth by -angle).
-      const core::Trajectory future =
-          core::ToRotatedFrame({0.5, f.future}, f.views[view].rotation_deg);
-      for (const core::Pose2& p : future.poses)
-        b.future.insert(b.future.end(), {static_cast<float>(p.x), static_cast<float>(p.y),
-                                         static_cast<float>(p.heading)});
-      for (uint16_t h : f.views[view].labels) b.labels.push_back(FromHalf(h));
       if (config.scorer.bev_head) {
         const std::vector<int64_t> bev = BevTarget(f.Bev(view), config.scorer.bev_size);
         b.bev.insert(b.bev.end(), bev.begin(), bev.end());
@@ -229,6 +256,7 @@ TrainSummary RunTraining(const TrainRunConfig& config, std::ostream& progress, b
     log_out << step + 1 << "," << epoch << "," << l.total << "," << l.imitation;
     for (double x : l.metric) log_out << "," << x;
     if (config.scorer.bev_head) log_out << "," << l.bev;
+    if (config.train.ema_teacher) log_out << "," << l.rotated << "," << l.soft << "," << l.refine;
     log_out << "\n";
     if (show) {
       const int width = 30, filled = static_cast<int>(width * (step + 1) / total);
@@ -256,7 +284,12 @@ TrainSummary RunTraining(const TrainRunConfig& config, std::ostream& progress, b
 Checkpoint LoadCheckpoint(const std::string& dir, const std::string& expected_vocab_hash) {
   const std::string info_path = (fs::path(dir) / "checkpoint.json").string();
   const CheckpointManifest m = ReadCheckpointManifest(info_path);
-  Checkpoint c{Scorer::Load((fs::path(dir) / "checkpoint.pt").string())};
+  // GTRS-Aug plans from its EMA teacher, as NVlabs/GTRS infers.
+  const fs::path teacher = fs::path(dir) / kTeacherFile;
+  const bool has_teacher = fs::is_regular_file(teacher);
+  Checkpoint c{
+      Scorer::Load(has_teacher ? teacher.string() : (fs::path(dir) / "checkpoint.pt").string())};
+  c.teacher = has_teacher;
   c.vocab_hash = m.vocab_hash;
   c.vocab_file = m.vocab_file;
   c.dataset_hash = m.dataset_hash;

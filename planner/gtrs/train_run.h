@@ -11,7 +11,8 @@
 // The output folder holds `checkpoint.pt` (weights, optimiser state and
 // the step), `checkpoint.json` (format `gtrs-scorer-checkpoint/1`: the full
 // config with every default written out, the vocabulary and dataset hashes,
-// steps, epochs, the final loss, the revision) and `loss.csv`.
+// steps, epochs, the final loss, the revision) and `loss.csv`; a GTRS-Aug
+// run (train.ema_teacher) also `teacher.pt`, the EMA teacher it plans with.
 
 #include <iosfwd>
 #include <string>
@@ -20,6 +21,8 @@
 #include "planner/gtrs/training.h"
 
 namespace gtrs::planner {
+
+inline constexpr const char* kTeacherFile = "teacher.pt";
 
 struct TrainRunConfig {
   ScorerConfig scorer;
@@ -57,6 +60,7 @@ struct Checkpoint {
   // kept part of the vocabulary, or its largest block); 0 when unknown (a
   // TorchScript scorer).
   int trained_candidates = 0;
+  bool teacher = false;  // the scorer is a GTRS-Aug run's EMA teacher (teacher.pt)
 };
 Checkpoint LoadCheckpoint(const std::string& dir, const std::string& expected_vocab_hash = "");
 

@@ -9,6 +9,21 @@
 // keeps a random subset (half by default) of the candidates, the same for
 // the whole batch, with the labels gathered at the same indices. AdamW.
 // The kept candidates attend to each other, all at once or in blocks.
+//
+// GTRS-Aug (`ema_teacher`, after NVlabs/GTRS's gtrs_aug agent): the batch
+// also carries one rotated view per frame with its relabelled vocabulary
+// and rotated expert future. The student (the trained weights) takes both
+// views with photometric jitter and blur; an EMA teacher of the same
+// network takes the clean unrotated view. The loss is the sum of
+//   the hard loss on the unrotated view, the hard loss on the rotated one,
+//   the soft loss on the unrotated view: every label y moved toward the
+//     teacher's sigmoid, y + clip(sigma(teacher) - y, -delta, delta), and
+//     the expert's future toward the teacher's pick, clipped per value at
+//     soft_imitation_clip_m,
+//   and, with a refinement stage, its hard loss over the student's own
+//     top-k candidates (GTRS-Aug's selection formula) of either view.
+// After each optimiser step the teacher moves toward the student:
+// teacher = m * teacher + (1 - m) * student, m = EmaMomentum(epoch).
 
 #include <array>
 #include <cstdint>
@@ -75,10 +90,17 @@ struct TrainConfig {
   // frame of a step has its velocity and acceleration zeroed with this
   // probability (seeded by seed and step); the driving command stays.
   double status_dropout = 0.0;
+  // GTRS-Aug's training (see above); needs rotated views in the batch.
+  bool ema_teacher = false;
+  double soft_label_delta = 0.15;
+  double soft_imitation_clip_m = 1.0;
+  bool photometric = true;  // with ema_teacher: jitter and blur the student's views
 };
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(TrainConfig, learning_rate, weight_decay,
                                                 keep_fraction, candidate_block, seed, threads,
-                                                loss_weights, status_dropout)
+                                                loss_weights, status_dropout, ema_teacher,
+                                                soft_label_delta, soft_imitation_clip_m,
+                                                photometric)
 
 // B frames over one candidate set: images B x 3 x H x W (float CHW in
 // [0, 1]), status B x 8 (StatusVector), candidates N x 120, labels
@@ -88,7 +110,29 @@ struct TrainBatch {
   int frames = 0, candidates = 0;
   std::vector<float> images, status, candidate_poses, labels, future;
   std::vector<int64_t> bev;  // B x bev_size^2 BEV classes (BevTarget), for a scorer with a BEV head
+  // GTRS-Aug: one rotated view per frame, its labels (B x N x 8) and the
+  // expert's future in its frame (B x 8 x 3); empty otherwise.
+  std::vector<float> rotated_images, rotated_labels, rotated_future;
 };
+
+// GTRS-Aug's EMA momentum in epoch `epoch` (from 0): 0.992, 0.994, 0.996,
+// then 0.998, as NVlabs/GTRS steps it per epoch.
+double EmaMomentum(int64_t epoch);
+// The soft labels: y + clip(p - y, -delta, delta) per value (p the
+// teacher's probabilities, the same size as y).
+std::vector<float> SoftLabels(const std::vector<float>& labels, const std::vector<float>& teacher,
+                              double delta);
+// The soft imitation target: the expert's future moved toward the
+// teacher's pick, future + clip(pick - future, -clip_m, clip_m) per value.
+std::vector<float> SoftFuture(const std::vector<float>& future, const std::vector<float>& pick,
+                              double clip_m);
+// The student's photometric augmentation of one frame in one step.
+struct Photometric {
+  double brightness = 1.0, contrast = 1.0;  // factors, each in [0.8, 1.2]
+  double blur_sigma = 0.0;                  // px; 0 (half the frames): no blur, else [0.5, 1.5]
+};
+// Seeded by (seed, step), in its own stream; `frames` draws.
+std::vector<Photometric> PhotometricDraws(int frames, uint64_t seed, int64_t step);
 
 // The BEV head's target: the raster cut into size x size cells, each the
 // highest class id among its pixels (objects and the ego outrank the road
@@ -109,6 +153,8 @@ void DropStatus(TrainBatch& batch, const std::vector<bool>& frames);
 struct StepLosses {
   double total = 0.0, imitation = 0.0;
   double bev = 0.0;  // 0 without a BEV head
+  // GTRS-Aug: the rotated view's, the soft and the refinement stage's losses (all in total).
+  double rotated = 0.0, soft = 0.0, refine = 0.0;
   double metric[kNumMetrics] = {0, 0, 0, 0, 0, 0, 0, 0};
 };
 
@@ -116,8 +162,13 @@ class Trainer {
  public:
   Trainer(Scorer& scorer, const TrainConfig& config);
   ~Trainer();
-  // One optimiser step on the batch, after vocabulary dropout.
+  // One optimiser step on the batch, after vocabulary dropout (with an EMA
+  // teacher, then the teacher's update).
   StepLosses Step(const TrainBatch& batch);
+  // The epoch the next steps belong to (the EMA momentum follows it).
+  void SetEpoch(int64_t epoch) { epoch_ = epoch; }
+  // The EMA teacher (ema_teacher only; nullptr otherwise).
+  Scorer* teacher() const;
   // The losses on the batch without dropout or an update.
   StepLosses Evaluate(const TrainBatch& batch) const;
   int64_t steps() const { return steps_; }
@@ -131,6 +182,7 @@ class Trainer {
   std::unique_ptr<Impl> impl_;
   TrainConfig config_;
   int64_t steps_ = 0;
+  int64_t epoch_ = 0;
 };
 
 }  // namespace gtrs::planner
