@@ -207,6 +207,15 @@ int64_t Scorer::parameter_count() const {
   return n;
 }
 
+std::vector<float> Scorer::FlatWeights() const {
+  std::vector<float> out;
+  for (const auto& p : impl_->net->parameters()) {
+    const torch::Tensor t = p.detach().contiguous();
+    out.insert(out.end(), t.data_ptr<float>(), t.data_ptr<float>() + t.numel());
+  }
+  return out;
+}
+
 ScorerOutput Scorer::Score(const ScorerInput& input, int block) const {
   const ScorerConfig& c = impl_->config;
   const size_t pixels = static_cast<size_t>(3) * c.image_width * c.image_height;

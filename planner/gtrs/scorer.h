@@ -117,6 +117,8 @@ class Scorer {
 
   const ScorerConfig& config() const;
   int64_t parameter_count() const;
+  // Every parameter's values, in registration order (tests, debugging).
+  std::vector<float> FlatWeights() const;
   // Inference (eval mode, no gradients), deterministic. With block > 0 and
   // more than `block` candidates, the set is split into
   // CandidateBlocks(N, block) strided blocks (block k: candidates k, k + B,

@@ -416,5 +416,193 @@ TEST(Scorer, LoadsATorchScriptModuleWithTheDocumentedSignature) {
                             path + ".missing", {"not a loadable TorchScript"});
 }
 
+// GTRS-Aug.
+
+TEST(Aug, EmaMomentumFollowsTheReferencesPerEpochSteps) {
+  EXPECT_DOUBLE_EQ(EmaMomentum(0), 0.992);
+  EXPECT_DOUBLE_EQ(EmaMomentum(1), 0.994);
+  EXPECT_DOUBLE_EQ(EmaMomentum(2), 0.996);
+  EXPECT_DOUBLE_EQ(EmaMomentum(3), 0.998);
+  EXPECT_DOUBLE_EQ(EmaMomentum(40), 0.998);
+  EXPECT_THROW(EmaMomentum(-1), core::InputError);
+}
+
+TEST(Aug, SoftTargetsMoveTowardTheTeacherClippedAtDeltaAndOneMetre) {
+  // Labels 1, 0, 0.5, 1 against teacher probabilities 0.3, 0.1, 0.6, 0.9.
+  const std::vector<float> soft =
+      SoftLabels({1.0f, 0.0f, 0.5f, 1.0f}, {0.3f, 0.1f, 0.6f, 0.9f}, 0.15);
+  ASSERT_EQ(soft.size(), 4u);
+  EXPECT_FLOAT_EQ(soft[0], 0.85f);  // clipped at delta
+  EXPECT_FLOAT_EQ(soft[1], 0.1f);   // within delta: the teacher's
+  EXPECT_FLOAT_EQ(soft[2], 0.6f);
+  EXPECT_FLOAT_EQ(soft[3], 0.9f);
+  EXPECT_EQ(SoftLabels({1.0f}, {0.0f}, 0.0), std::vector<float>{1.0f});  // delta 0: the labels
+  // The expert's future toward the teacher's pick, per value at most 1 m.
+  const std::vector<float> future = SoftFuture({5.0f, 0.0f, 0.0f, 10.0f, 1.0f, 0.1f},
+                                               {7.5f, -0.4f, 0.05f, 9.0f, -3.0f, 0.1f}, 1.0);
+  const std::vector<float> expect = {6.0f, -0.4f, 0.05f, 9.0f, 0.0f, 0.1f};
+  for (size_t i = 0; i < expect.size(); ++i) EXPECT_FLOAT_EQ(future[i], expect[i]) << i;
+  EXPECT_THROW(SoftLabels({1.0f, 0.0f}, {0.5f}, 0.15), core::InputError);
+  EXPECT_THROW(SoftLabels({1.0f}, {0.5f}, -0.1), core::InputError);
+}
+
+TEST(Aug, PhotometricDrawsAreSeededAndInTheirRanges) {
+  const std::vector<Photometric> a = PhotometricDraws(2000, 3, 17);
+  const std::vector<Photometric> b = PhotometricDraws(2000, 3, 17);
+  ASSERT_EQ(a.size(), 2000u);
+  int blurred = 0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].brightness, b[i].brightness);
+    EXPECT_EQ(a[i].blur_sigma, b[i].blur_sigma);
+    EXPECT_GE(a[i].brightness, 0.8);
+    EXPECT_LE(a[i].brightness, 1.2);
+    EXPECT_GE(a[i].contrast, 0.8);
+    EXPECT_LE(a[i].contrast, 1.2);
+    if (a[i].blur_sigma > 0.0) {
+      ++blurred;
+      EXPECT_GE(a[i].blur_sigma, 0.5);
+      EXPECT_LE(a[i].blur_sigma, 1.5);
+    }
+  }
+  EXPECT_NEAR(blurred, 1000, 100);
+  EXPECT_NE(PhotometricDraws(1, 3, 18)[0].brightness, a[0].brightness);
+  EXPECT_NE(PhotometricDraws(1, 4, 17)[0].brightness, a[0].brightness);
+}
+
+TEST(Aug, TopCandidatesAreTheBestByTheFormulaBestFirst) {
+  ScorerOutput o;
+  o.candidates = 4;
+  for (int c = 0; c < 4; ++c) {
+    const float dac = c == 2 ? 4.0f : (c == 0 ? 1.0f : -1.0f + 0.1f * c);
+    o.logits.insert(o.logits.end(), {5, dac, 5, 5, 1, 5, 5, 0, 0});
+  }
+  const SelectionWeights w = SelectionWeights::GtrsAug();
+  const std::vector<double> s = SelectionScores(o, w);
+  const std::vector<int> top = TopCandidates(o, w, 3);
+  ASSERT_EQ(top, (std::vector<int>{2, 0, 3}));
+  EXPECT_GT(s[2], s[0]);
+  EXPECT_EQ(TopCandidates(o, w, 10).size(), 4u);  // all, when fewer
+  EXPECT_EQ(TopCandidates(o, w, 1)[0], SelectBest(o, w));
+}
+
+ScorerConfig Refining() {
+  ScorerConfig c = Small();
+  c.hc_head = true;
+  c.refine_layers = 1;
+  c.refine_topk = 4;
+  return c;
+}
+
+TEST(Aug, TheRefinementStageRescoresChosenCandidatesFromTheirFeatures) {
+  ScorerConfig plain_config = Small();
+  plain_config.hc_head = true;
+  const Scorer plain(plain_config), refining(Refining());
+  const ScorerInput in = Input(plain_config, 12, 41);
+  // Registered after every other module: the first stage is the same network.
+  const ScorerOutput first = refining.Score(in);
+  EXPECT_EQ(plain.Score(in).logits, first.logits);
+  const ScorerOutput r = refining.Refine({5, 2});
+  ASSERT_EQ(r.candidates, 2);
+  ASSERT_EQ(r.logits.size(), 18u);
+  EXPECT_NE(r.metric(0, kDac), first.metric(5, kDac));
+  EXPECT_EQ(refining.Refine({5, 2}).logits, r.logits);  // deterministic
+  // Each candidate is refined from its own features, whatever else is chosen.
+  EXPECT_NE(refining.Refine({2, 5}).logits, r.logits);
+  // Blocked first-stage scoring refines the same way.
+  refining.Score(in, 4);
+  EXPECT_EQ(refining.Score(in, 4).logits.size(), first.logits.size());
+  EXPECT_THROW(refining.Refine({12}), core::InputError);
+  EXPECT_THROW(plain.Refine({0}), core::InputError);
+  EXPECT_THROW(Scorer(Refining()).Refine({0}), core::InputError);  // before any Score
+}
+
+// A batch with a rotated view per frame, as GTRS-Aug trains.
+TrainBatch AugBatch(const ScorerConfig& c, int candidates) {
+  TrainBatch b;
+  b.frames = 2;
+  b.candidates = candidates;
+  b.images = Random(2u * 3 * c.image_width * c.image_height, 51);
+  b.rotated_images = Random(2u * 3 * c.image_width * c.image_height, 52);
+  for (int f = 0; f < 2; ++f) {
+    const auto st = StatusVector(1, 6.0 + f, 0.0, 0.5, 0.0);
+    b.status.insert(b.status.end(), st.begin(), st.end());
+    for (int k = 1; k <= 8; ++k) {
+      b.future.insert(b.future.end(), {2.0f * k, 0.0f, 0.0f});
+      b.rotated_future.insert(b.rotated_future.end(), {2.0f * k, 0.5f * k, 0.26f});
+    }
+  }
+  b.candidate_poses = Random(static_cast<size_t>(candidates) * 120, 53, -5.0f, 20.0f);
+  for (float x : Random(2u * candidates * 8, 54)) b.labels.push_back(x > 0.5f ? 1.0f : 0.0f);
+  for (float x : Random(2u * candidates * 8, 55))
+    b.rotated_labels.push_back(x > 0.5f ? 1.0f : 0.0f);
+  return b;
+}
+
+std::vector<float> Weights(const Scorer& s) { return s.FlatWeights(); }
+
+TEST(Aug, TheEmaTeacherMovesTowardTheStudentByTheMomentum) {
+  Scorer student(Refining());
+  TrainConfig tc;
+  tc.keep_fraction = 1.0;
+  tc.learning_rate = 3e-3;
+  tc.ema_teacher = true;
+  Trainer trainer(student, tc);
+  ASSERT_NE(trainer.teacher(), nullptr);
+  const auto start = Weights(student);
+  EXPECT_EQ(Weights(*trainer.teacher()), start);  // the teacher starts as the student
+  const TrainBatch b = AugBatch(student.config(), 16);
+  const StepLosses l = trainer.Step(b);
+  EXPECT_GT(l.rotated, 0.0);
+  EXPECT_GT(l.soft, 0.0);
+  EXPECT_GT(l.refine, 0.0);
+  EXPECT_GT(l.total, l.rotated + l.soft + l.refine);
+  // teacher = 0.992 * teacher + 0.008 * student, in epoch 0.
+  auto check = [](const std::vector<float>& teacher, const std::vector<float>& before,
+                  const std::vector<float>& student, double m) {
+    ASSERT_EQ(teacher.size(), before.size());
+    double moved = 0.0;
+    for (size_t i = 0; i < teacher.size(); ++i) {
+      const double expect = m * before[i] + (1.0 - m) * student[i];
+      ASSERT_NEAR(teacher[i], expect, 1e-6 + 1e-6 * std::abs(expect)) << i;
+      moved = std::max(moved, std::abs(static_cast<double>(teacher[i]) - before[i]));
+    }
+    EXPECT_GT(moved, 0.0);
+  };
+  const auto after = Weights(student), teacher1 = Weights(*trainer.teacher());
+  EXPECT_NE(after, start);
+  check(teacher1, start, after, 0.992);
+  trainer.SetEpoch(5);
+  trainer.Step(b);
+  check(Weights(*trainer.teacher()), teacher1, Weights(student), 0.998);
+  // GTRS-Aug needs the rotated views.
+  TrainBatch unrotated = b;
+  unrotated.rotated_images.clear();
+  unrotated.rotated_labels.clear();
+  unrotated.rotated_future.clear();
+  testing::ExpectInputError([&] { trainer.Step(unrotated); }, "GTRS-Aug training",
+                            {"no rotated views"});
+}
+
+TEST(Aug, TheSoftTargetsAndTheJitterReachWhatAStepLearns) {
+  // The same step with delta 0 (hard labels twice) and 0.15, with and
+  // without jitter: the student learns different weights each time.
+  const TrainBatch b = AugBatch(Refining(), 16);
+  auto after_step = [&](double delta, bool photometric) {
+    Scorer s(Refining());
+    TrainConfig tc;
+    tc.keep_fraction = 1.0;
+    tc.ema_teacher = true;
+    tc.soft_label_delta = delta;
+    tc.soft_imitation_clip_m = delta > 0.0 ? 1.0 : 0.0;
+    tc.photometric = photometric;
+    Trainer trainer(s, tc);
+    trainer.Step(b);
+    return Weights(s);
+  };
+  EXPECT_EQ(after_step(0.15, true), after_step(0.15, true));
+  EXPECT_NE(after_step(0.15, true), after_step(0.0, true));
+  EXPECT_NE(after_step(0.15, true), after_step(0.15, false));
+}
+
 }  // namespace
 }  // namespace gtrs::planner

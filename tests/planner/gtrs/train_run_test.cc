@@ -41,14 +41,22 @@ class TrainRunTest : public testing::TempDirTest {
         planner::ReadVocabulary(std::string(GTRS_SOURCE_DIR) + "/data/vocab/gtrs_8192.npy");
     v.poses.resize(32 * 120);
     planner::WriteVocabulary(Temp("v.npy"), v);
-    fs::create_directories(dir_ / "ds" / "shards");
+    WriteDataset("ds", {}, 5);
+    WriteDataset("ds_rot", {15.0}, 9);  // GTRS-Aug's: each frame also seen by a rig turned 15 deg
+  }
+  // Two shards of three frames each: random views, labels of 0 or 1, and
+  // per frame one more view for each of `rotations`.
+  void WriteDataset(const std::string& name, const std::vector<double>& rotations, uint64_t seed) {
+    const planner::Vocabulary v = planner::ReadVocabulary(Temp("v.npy"));
+    fs::create_directories(dir_ / name / "shards");
     planner::DatasetManifest m;
     m.suite_name = "t";
     m.vocab_file = "v.npy";
     m.vocab_hash = planner::VocabularyHash(v);
     m.candidates = 32;
     m.view_width = 64, m.view_height = 32;
-    std::mt19937_64 rng(5);
+    m.rotations_deg = rotations;
+    std::mt19937_64 rng(seed);
     for (int s = 0; s < 2; ++s) {
       std::vector<planner::DatasetFrame> frames;
       for (int i = 0; i < 3; ++i) {
@@ -58,34 +66,38 @@ class TrainRunTest : public testing::TempDirTest {
         f.vx = 5.0 + i;
         f.command = 1;
         for (int k = 1; k <= 8; ++k) f.future.push_back({2.5 * k, 0.0, 0.0});
-        planner::DatasetFrameView view;
-        core::Image im(64, 32);
-        for (uint8_t& p : im.rgb) p = static_cast<uint8_t>(rng());
-        view.front_png = core::EncodePng(im);
-        core::LabelImage bev;
-        bev.width = bev.height = 8;
-        bev.labels.assign(64, 1);
-        view.bev_png = core::EncodePng(bev);
-        for (int c = 0; c < 32 * 8; ++c)
-          view.labels.push_back(planner::ToHalf((rng() & 1) ? 1.0f : 0.0f));
-        f.views.push_back(std::move(view));
+        for (size_t r = 0; r <= rotations.size(); ++r) {
+          planner::DatasetFrameView view;
+          view.rotation_deg = r == 0 ? 0.0 : rotations[r - 1];
+          core::Image im(64, 32);
+          for (uint8_t& p : im.rgb) p = static_cast<uint8_t>(rng());
+          view.front_png = core::EncodePng(im);
+          core::LabelImage bev;
+          bev.width = bev.height = 8;
+          bev.labels.assign(64, 1);
+          view.bev_png = core::EncodePng(bev);
+          for (int c = 0; c < 32 * 8; ++c)
+            view.labels.push_back(planner::ToHalf((rng() & 1) ? 1.0f : 0.0f));
+          f.views.push_back(std::move(view));
+        }
         frames.push_back(std::move(f));
       }
       const std::string file = "shards/s" + std::to_string(s) + ".gds";
-      planner::WriteDatasetShard(Temp("ds/" + file), frames, 32);
-      std::ifstream in(Temp("ds/" + file), std::ios::binary);
+      planner::WriteDatasetShard(Temp(name + "/" + file), frames, 32);
+      std::ifstream in(Temp(name + "/" + file), std::ios::binary);
       const std::string bytes((std::istreambuf_iterator<char>(in)),
                               std::istreambuf_iterator<char>());
       m.shards.push_back({f_name(s), file, 3, bytes.size(), core::Sha256Hex(bytes)});
     }
-    planner::WriteDatasetManifest(Temp("ds"), m);
+    planner::WriteDatasetManifest(Temp(name), m);
   }
   static std::string f_name(int s) { return "s" + std::to_string(s); }
 
   std::string Config(const std::string& out, int epochs, const std::string& extra_train = "",
-                     const std::string& extra_scorer = "") {
+                     const std::string& extra_scorer = "", const std::string& dataset = "ds") {
     const std::string path = Temp(out + ".json");
-    std::ofstream(path) << R"({"dataset": "ds", "vocab": "v.npy", "out": ")" << out << R"(",
+    std::ofstream(path) << R"({"dataset": ")" << dataset << R"(", "vocab": "v.npy", "out": ")"
+                        << out << R"(",
       "scorer": {"image_width": 64, "image_height": 32, "cnn_channels": [8, 16, 16, 16], "d_model": 32,
                  "heads": 4, "ffn": 64, "decoder_layers": 1, "tokenizer_hidden": 64, "head_hidden": 64)"
                         << extra_scorer << R"(},
@@ -332,6 +344,80 @@ TEST_F(TrainRunTest, TrainsWithCandidateBlocksAndThePlannerScoresAlike) {
   const std::string none_kept = Config("none", 1, R"(, "keep_fraction": 0)");
   testing::ExpectInputError([&] { ReadTrainConfig(none_kept); }, none_kept,
                             {"train.keep_fraction"});
+}
+
+TEST_F(TrainRunTest, AugTrainsBitForBitFromRotatedViewsAndPlansWithItsTeacher) {
+  const std::string aug_train = R"(, "ema_teacher": true, "rotated_views": true)";
+  const std::string aug_scorer = R"(, "hc_head": true, "refine_layers": 1, "refine_topk": 8)";
+  std::ostringstream progress;
+  for (const char* out : {"aug_a", "aug_b"})
+    EXPECT_EQ(RunTraining(ReadTrainConfig(Config(out, 2, aug_train, aug_scorer, "ds_rot")),
+                          progress, false)
+                  .steps,
+              6);
+  for (const char* f : {"teacher.pt", "checkpoint.pt", "loss.csv"})
+    EXPECT_EQ(testing::Read(Temp(std::string("aug_a/") + f)),
+              testing::Read(Temp(std::string("aug_b/") + f)))
+        << f;
+  std::ifstream log(Temp("aug_a/loss.csv"));
+  std::string header, first;
+  std::getline(log, header);
+  std::getline(log, first);
+  EXPECT_EQ(header.substr(header.size() - 20), ",rotated,soft,refine");
+  // Every part of the loss was learned from.
+  std::vector<double> values;
+  for (size_t at = 0, next; at != std::string::npos;
+       at = next == std::string::npos ? next : next + 1)
+    values.push_back(std::stod(first.substr(at, (next = first.find(',', at)) - at)));
+  for (size_t k = values.size() - 3; k < values.size(); ++k) EXPECT_GT(values[k], 0.0) << k;
+
+  // Inference takes the teacher, which is not the student.
+  const Checkpoint ck = LoadCheckpoint(Temp("aug_a"));
+  EXPECT_TRUE(ck.teacher);
+  ScorerInput in;
+  in.image_chw.assign(3 * 64 * 32, 0.4f);
+  in.candidates = planner::ReadVocabulary(Temp("v.npy")).poses;
+  EXPECT_EQ(ck.scorer.Score(in).logits, Scorer::Load(Temp("aug_a/teacher.pt")).Score(in).logits);
+  EXPECT_NE(ck.scorer.Score(in).logits, Scorer::Load(Temp("aug_a/checkpoint.pt")).Score(in).logits);
+
+  // gtrs-aug plans a vocabulary trajectory, with first-stage or refined scores.
+  testing::SceneBuilder b;
+  core::CameraViews views;
+  views.front = core::Image(64, 32);
+  for (bool refined : {false, true}) {
+    GtrsDenseOptions o;
+    o.name = "gtrs-aug";
+    o.variant = "gtrs-aug";
+    o.checkpoint_dir = Temp("aug_a");
+    o.vocab_path = Temp("v.npy");
+    o.refined = refined;
+    GtrsDensePlanner p(o);
+    EXPECT_EQ(p.name(), "gtrs-aug");
+    p.Plan({b.scene, &views});
+    const int pick = p.last_pick();
+    ASSERT_GE(pick, 0);
+    const std::vector<int> top = TopCandidates(p.last_output(), SelectionWeights::GtrsAug(), 8);
+    if (refined)
+      EXPECT_NE(std::find(top.begin(), top.end(), pick), top.end()) << pick;
+    else
+      EXPECT_EQ(pick, top[0]);
+  }
+  // Refusals: gtrs-aug without a teacher, --refined without a refinement
+  // stage, GTRS-Aug training without rotated views.
+  RunTraining(ReadTrainConfig(Config("plain", 1)), progress, false);
+  GtrsDenseOptions o;
+  o.name = "gtrs-aug";
+  o.checkpoint_dir = Temp("plain");
+  o.vocab_path = Temp("v.npy");
+  testing::ExpectInputError([&] { GtrsDensePlanner{o}; }, Temp("plain"), {"EMA teacher"});
+  o.name = "gtrs-dense";
+  o.refined = true;
+  testing::ExpectInputError([&] { GtrsDensePlanner{o}; }, "--refined", {"no refinement stage"});
+  const std::string no_rot = Config("aug_c", 1, R"(, "ema_teacher": true)", aug_scorer, "ds_rot");
+  testing::ExpectInputError([&] { ReadTrainConfig(no_rot); }, no_rot, {"train.rotated_views"});
+  const std::string unrotated = Config("aug_d", 1, aug_train, aug_scorer, "ds");
+  testing::ExpectInputError([&] { RunTraining(ReadTrainConfig(unrotated), progress, false); },
+                            Temp("ds/dataset.json"), {"rotated views"});
 }
 
 TEST(RandomVocab, PicksAVocabularyTrajectoryPerSceneReproducibly) {
