@@ -22,6 +22,8 @@ struct CommandInfo {
 inline constexpr CommandInfo kCommands[] = {
     {"score", "Score a scene's candidate trajectories with EPDMS", true},
     {"run", "Run a planner on a scenario suite with SUMO traffic", false},
+    {"merge", "Join the shard folders of a run (run --shard I/N) into the whole run's results",
+     false},
     {"cache", "Compute and store each scenario's simulator state at its handover, ahead of runs",
      false},
     {"export-scenes", "Write a suite's stage-1 scenes as epdms-scene/1 files", false},

@@ -41,6 +41,7 @@ int main(int argc, char** argv) {
   };
   bench::AddScoreCommand(app);
   bench::AddRunCommand(app, sumo);
+  bench::AddMergeCommand(app);
   bench::AddExportCommand(app, sumo);
   bench::AddRenderCommand(app, sumo);
   bench::AddVocabCommand(app, sumo);

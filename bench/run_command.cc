@@ -27,6 +27,7 @@
 #include "core/error.h"
 #include "core/files.h"
 #include "core/json_reader.h"
+#include "core/sha256.h"
 #include "metrics/two_stage.h"
 #include "scenarios/suite_io.h"
 #include "sim/closed_loop.h"
@@ -345,17 +346,17 @@ struct Totals {
 // The workers' results in scenario order; a crashed worker becomes a
 // harness failure of its scenario.
 template <typename Result>
-std::vector<Result> Collect(const std::vector<scenarios::Scenario>& todo,
+std::vector<Result> Collect(const std::vector<std::string>& names,
                             const std::vector<std::string>& texts,
                             const std::vector<std::string>& crash,
                             Result (*parse)(const std::string&), Totals* t) {
   std::vector<Result> results;
-  for (size_t i = 0; i < todo.size(); ++i) {
+  for (size_t i = 0; i < names.size(); ++i) {
     Result r;
     if (crash[i].empty()) {
       r = parse(texts[i]);
     } else {
-      r.scenario = todo[i].name;
+      r.scenario = names[i];
       r.harness_failure = true;
       r.error = crash[i];
     }
@@ -500,75 +501,273 @@ ordered_json ResumeKey(const RunArgs& args, const std::vector<Entry>& entries,
   return key;
 }
 
-void FinishEntry(const RunArgs& args, const Entry& e, const scenarios::Suite& suite,
-                 const std::vector<scenarios::Scenario>& todo, const sim::EvalOptions& options,
-                 const std::vector<std::string>& texts, const std::vector<std::string>& crash,
-                 const std::string& started_at, double run_s, std::ostream& out) {
-  const bool closed = args.mode == "closed-loop";
-  Totals totals;
-  results::RunFolder run;
+// The results of the scenarios `names` (suite order) from the workers'
+// texts (a crashed worker: its `crash` message): the run folder's scenes,
+// plans and summary, the table printed to `out`, and where the time went.
+void AssembleResults(bool closed, const std::vector<std::string>& names,
+                     const std::vector<std::string>& texts, const std::vector<std::string>& crash,
+                     const std::string& suite_name, const std::string& planner,
+                     const std::vector<metrics::MetricVersion>& metrics, results::RunFolder& run,
+                     Totals& totals, std::ostream& out) {
   const auto add_rows = [&run](const auto& result) {
     run.scenes.insert(run.scenes.end(), result.rows.begin(), result.rows.end());
     run.plans.insert(run.plans.end(), result.plans.begin(), result.plans.end());
   };
   if (!closed) {
     const std::vector<sim::ScenarioResult> results =
-        Collect(todo, texts, crash, ScenarioResultFromJson, &totals);
+        Collect(names, texts, crash, ScenarioResultFromJson, &totals);
     for (const sim::ScenarioResult& r : results) add_rows(r);
-    run.summary = SummaryJson(results, suite.name, e.planner, options.metrics);
-    out << TableText(results, e.planner, options.metrics);
+    run.summary = SummaryJson(results, suite_name, planner, metrics);
+    out << TableText(results, planner, metrics);
   } else {
     const std::vector<sim::ClosedLoopResult> results =
-        Collect(todo, texts, crash, ClosedLoopResultFromJson, &totals);
+        Collect(names, texts, crash, ClosedLoopResultFromJson, &totals);
     for (const sim::ClosedLoopResult& r : results) add_rows(r);
     metrics::MetricRow mean;
     sim::DrivenOutcome total;
-    run.summary = ClosedLoopSummary(results, suite.name, e.planner, &mean, &total);
-    out << TableHeader(e.planner) << TableLine("  per plan", mean, true);
+    run.summary = ClosedLoopSummary(results, suite_name, planner, &mean, &total);
+    out << TableHeader(planner) << TableLine("  per plan", mean, true);
     out << std::fixed << "  driven: " << total.at_fault_collision_windows
         << " at-fault collision windows, " << std::setprecision(1) << total.off_road_s
         << " s off road, " << total.red_light_windows << " red-light windows, route completion "
         << std::setprecision(3) << total.route_completion << ", CLS " << total.cls.score << "\n";
   }
-  run.manifest = EntryManifest(args, e, suite, todo, options);
-  const double sim_s = totals.sim_s, planner_s = totals.planner_s, metrics_s = totals.metrics_s,
-               render_s = totals.render_s, simulated_s = totals.simulated_s, wall_s = totals.wall_s;
-  const int harness = totals.harness;
-  ordered_json timing = {
-      {"sim_s", sim_s}, {"planner_s", planner_s}, {"metrics_s", metrics_s}, {"render_s", render_s}};
+}
+
+ordered_json TimingJson(const Totals& t, bool closed, double run_s, const std::string& started_at) {
+  ordered_json timing = {{"sim_s", t.sim_s},
+                         {"planner_s", t.planner_s},
+                         {"metrics_s", t.metrics_s},
+                         {"render_s", t.render_s}};
   if (closed) {
-    timing["simulated_s"] = simulated_s;
-    timing["wall_s"] = wall_s;
-    timing["real_time_factor"] = wall_s > 0 ? simulated_s / wall_s : 0.0;
+    timing["simulated_s"] = t.simulated_s;
+    timing["wall_s"] = t.wall_s;
+    timing["real_time_factor"] = t.wall_s > 0 ? t.simulated_s / t.wall_s : 0.0;
     // Without opening the world and the expert's reference drive.
-    timing["drive_wall_s"] = totals.drive_wall_s;
-    timing["driven_real_time_factor"] =
-        totals.drive_wall_s > 0 ? simulated_s / totals.drive_wall_s : 0.0;
+    timing["drive_wall_s"] = t.drive_wall_s;
+    timing["driven_real_time_factor"] = t.drive_wall_s > 0 ? t.simulated_s / t.drive_wall_s : 0.0;
   }
   timing["run_wall_s"] = run_s;
   timing["started_at"] = started_at;
-  run.timing = std::move(timing);
-  results::WriteRunFolder(e.dir.string(), run);
-  std::string run_id;
-  if (!args.db.empty()) run_id = results::ResultsStore(args.db).Record(run, e.dir.string());
-  const size_t scenes = run.scenes.size();
-  const double busy = sim_s + planner_s + metrics_s + render_s;
-  out << std::fixed << std::setprecision(1) << "time: " << run_s << " s wall on " << args.jobs
+  return timing;
+}
+
+std::vector<std::string> Names(const std::vector<scenarios::Scenario>& todo) {
+  std::vector<std::string> names;
+  for (const scenarios::Scenario& s : todo) names.push_back(s.name);
+  return names;
+}
+
+// A shard's record for `gtrs-bench merge` (kShardFile): the whole run's
+// manifest (every scenario's seed and tags, its options), the whole run's
+// scenarios in order, and the raw worker results of this shard's.
+void WriteShardRecord(const RunArgs& args, const ShardSpec& shard, const Entry& e,
+                      const scenarios::Suite& suite, const std::vector<scenarios::Scenario>& full,
+                      const std::vector<scenarios::Scenario>& todo, const sim::EvalOptions& options,
+                      const std::vector<std::string>& texts, const std::vector<std::string>& crash,
+                      const Totals& totals, double run_s, const std::string& started_at) {
+  ordered_json results = ordered_json::array();
+  for (size_t i = 0, at = 0; i < full.size() && at < todo.size(); ++i) {
+    if (full[i].name != todo[at].name) continue;
+    results.push_back(
+        {{"index", i}, {"scenario", full[i].name}, {"text", texts[at]}, {"crash", crash[at]}});
+    ++at;
+  }
+  ordered_json j;
+  j["format"] = kShardFormat;
+  j["shard"] = shard.index;
+  j["shards"] = shard.count;
+  j["mode"] = args.mode;
+  j["metric"] = args.metric;
+  j["planner"] = e.planner;
+  j["manifest"] = EntryManifest(args, e, suite, full, options);
+  j["scenarios"] = Names(full);
+  j["results"] = std::move(results);
+  j["timing"] = TimingJson(totals, args.mode == "closed-loop", run_s, started_at);
+  WriteFile((e.dir / kShardFile).string(), j.dump(1) + "\n");
+}
+
+void PrintTiming(std::ostream& out, const Totals& totals, double run_s, size_t scenes, int jobs,
+                 bool closed, bool cameras) {
+  const double busy = totals.sim_s + totals.planner_s + totals.metrics_s + totals.render_s;
+  out << std::fixed << std::setprecision(1) << "time: " << run_s << " s wall on " << jobs
       << " job(s), " << std::setprecision(2) << (run_s > 0 ? scenes / run_s : 0.0) << " scenes/s";
   if (closed)
-    out << ", real-time factor " << (wall_s > 0 ? simulated_s / wall_s : 0.0) << " per job ("
-        << (totals.drive_wall_s > 0 ? simulated_s / totals.drive_wall_s : 0.0) << " driving alone)";
+    out << ", real-time factor " << (totals.wall_s > 0 ? totals.simulated_s / totals.wall_s : 0.0)
+        << " per job ("
+        << (totals.drive_wall_s > 0 ? totals.simulated_s / totals.drive_wall_s : 0.0)
+        << " driving alone)";
   if (busy > 0)
-    out << std::setprecision(0) << "; sim " << 100 * sim_s / busy << "%, planner "
-        << 100 * planner_s / busy << "%, metrics " << 100 * metrics_s / busy << "%";
-  if (busy > 0 && e.cameras) out << ", rendering " << 100 * render_s / busy << "%";
+    out << std::setprecision(0) << "; sim " << 100 * totals.sim_s / busy << "%, planner "
+        << 100 * totals.planner_s / busy << "%, metrics " << 100 * totals.metrics_s / busy << "%";
+  if (busy > 0 && cameras) out << ", rendering " << 100 * totals.render_s / busy << "%";
   out << "\n";
-  out << todo.size() << " scenarios, " << harness << " harness failures; results in "
+}
+
+void FinishEntry(const RunArgs& args, const ShardSpec& shard, const Entry& e,
+                 const scenarios::Suite& suite, const std::vector<scenarios::Scenario>& full,
+                 const std::vector<scenarios::Scenario>& todo, const sim::EvalOptions& options,
+                 const std::vector<std::string>& texts, const std::vector<std::string>& crash,
+                 const std::string& started_at, double run_s, std::ostream& out) {
+  const bool closed = args.mode == "closed-loop";
+  Totals totals;
+  results::RunFolder run;
+  AssembleResults(closed, Names(todo), texts, crash, suite.name, e.planner, options.metrics, run,
+                  totals, out);
+  run.manifest = EntryManifest(args, e, suite, todo, options);
+  if (shard.count > 1) run.manifest["shard"] = {{"index", shard.index}, {"count", shard.count}};
+  run.timing = TimingJson(totals, closed, run_s, started_at);
+  results::WriteRunFolder(e.dir.string(), run);
+  if (shard.count > 1)
+    WriteShardRecord(args, shard, e, suite, full, todo, options, texts, crash, totals, run_s,
+                     started_at);
+  std::string run_id;
+  // A shard's folder holds part of a run: the store records the merged one.
+  if (!args.db.empty() && shard.count == 1)
+    run_id = results::ResultsStore(args.db).Record(run, e.dir.string());
+  PrintTiming(out, totals, run_s, run.scenes.size(), args.jobs, closed, e.cameras);
+  out << todo.size() << " scenarios, " << totals.harness << " harness failures; results in "
       << e.dir.string() << "\n";
+  if (shard.count > 1)
+    out << "shard " << shard.index << " of " << shard.count << " (of " << full.size()
+        << " scenarios): join the shards with gtrs-bench merge\n";
   if (!run_id.empty()) out << "recorded as run " << run_id << " in " << args.db << "\n";
 }
 
 }  // namespace
+
+ShardSpec ParseShard(const std::string& spec) {
+  if (spec.empty()) return {};
+  const auto bad = [&] {
+    return core::InputError(
+        "--shard", "expected I/N with 0 <= I < N (shards count from 0), got '" + spec + "'");
+  };
+  const size_t slash = spec.find('/');
+  if (slash == std::string::npos) throw bad();
+  ShardSpec s;
+  try {
+    size_t a = 0, b = 0;
+    s.index = std::stoi(spec.substr(0, slash), &a);
+    s.count = std::stoi(spec.substr(slash + 1), &b);
+    if (a != slash || b != spec.size() - slash - 1) throw bad();
+  } catch (const std::logic_error&) {
+    throw bad();
+  }
+  if (s.count < 1 || s.index < 0 || s.index >= s.count) throw bad();
+  return s;
+}
+
+int ShardOf(const std::string& scenario, int count) {
+  core::Require(count >= 1, "shard", "the shard count must be at least 1");
+  const std::string hex = core::Sha256Hex(scenario);
+  return static_cast<int>(std::stoull(hex.substr(0, 16), nullptr, 16) %
+                          static_cast<uint64_t>(count));
+}
+
+void MergeShards(const std::vector<std::string>& dirs, const std::string& out_dir,
+                 const std::string& db, std::ostream& out) {
+  core::Require(!dirs.empty(), "merge", "no shard folders given");
+  core::Require(!out_dir.empty(), "--out", "the merged run needs a folder");
+  std::vector<ordered_json> shards;
+  for (const std::string& d : dirs) {
+    const std::string path = (fs::path(d) / kShardFile).string();
+    core::Require(
+        fs::is_regular_file(path), d,
+        "is not a shard folder (no " + std::string(kShardFile) + "; run with --shard I/N)");
+    ordered_json j = ordered_json::parse(ReadFile(path), nullptr, false);
+    core::Require(j.is_object() && j.value("format", "") == kShardFormat, path,
+                  "not a " + std::string(kShardFormat) + " record");
+    shards.push_back(std::move(j));
+  }
+  // One run: the same whole-run manifest (suite, planner, options, seeds,
+  // revision) but for the job count, and the same shard count.
+  const auto key = [](ordered_json j) {
+    ordered_json k = {{"manifest", j["manifest"]}, {"shards", j["shards"]}};
+    k["manifest"]["options"].erase("jobs");
+    return k;
+  };
+  const ordered_json first = key(shards[0]);
+  const int count = shards[0]["shards"].get<int>();
+  std::vector<std::string> by_index(static_cast<size_t>(count));
+  for (size_t k = 0; k < shards.size(); ++k) {
+    const ordered_json other = key(shards[k]);
+    if (other != first) {
+      std::vector<core::JsonDifference<ordered_json>> diff;
+      core::JsonDifferences(first, other, "", true, {}, &diff);
+      std::string list;
+      for (size_t i = 0; i < diff.size() && i < 6; ++i) list += (i ? ", " : "") + diff[i].path;
+      throw core::InputError(
+          dirs[k], "is a shard of another run than " + dirs[0] + " (they differ in " + list + ")");
+    }
+    const int index = shards[k]["shard"].get<int>();
+    core::Require(index >= 0 && index < count, dirs[k], "has no valid shard index");
+    std::string& seen = by_index[static_cast<size_t>(index)];
+    core::Require(seen.empty(), dirs[k],
+                  "is shard " + std::to_string(index) + " of " + std::to_string(count) +
+                      ", which " + seen + " is too");
+    seen = dirs[k];
+  }
+  for (int i = 0; i < count; ++i)
+    core::Require(!by_index[static_cast<size_t>(i)].empty(), "merge",
+                  "shard " + std::to_string(i) + " of " + std::to_string(count) +
+                      " is missing (give every shard's folder)");
+  const std::vector<std::string> names = shards[0]["scenarios"].get<std::vector<std::string>>();
+  std::vector<std::string> texts(names.size()), crash(names.size());
+  std::vector<bool> have(names.size(), false);
+  for (size_t k = 0; k < shards.size(); ++k)
+    for (const auto& r : shards[k]["results"]) {
+      const size_t i = r["index"].get<size_t>();
+      core::Require(i < names.size() && r["scenario"] == names[i] && !have[i], dirs[k],
+                    "holds a result the run does not expect, or one another shard holds");
+      texts[i] = r["text"].get<std::string>();
+      crash[i] = r["crash"].get<std::string>();
+      have[i] = true;
+    }
+  for (size_t i = 0; i < names.size(); ++i)
+    core::Require(have[i], "merge", "no shard holds scenario " + names[i]);
+
+  const ordered_json& m = shards[0]["manifest"];
+  const std::string mode = shards[0]["mode"].get<std::string>();
+  const bool closed = mode == "closed-loop";
+  Totals totals;
+  results::RunFolder run;
+  AssembleResults(closed, names, texts, crash, m["suite"]["name"].get<std::string>(),
+                  shards[0]["planner"].get<std::string>(),
+                  metrics::ParseMetricVersions(shards[0]["metric"].get<std::string>(), "metric"),
+                  run, totals, out);
+  run.manifest = m;
+  run.manifest["merged_shards"] = count;
+  double run_s = 0.0;
+  std::string started_at = shards[0]["timing"].value("started_at", "");
+  for (const ordered_json& j : shards) {
+    run_s = std::max(run_s, j["timing"].value("run_wall_s", 0.0));
+    started_at = std::min(started_at, j["timing"].value("started_at", started_at));
+  }
+  run.timing = TimingJson(totals, closed, run_s, started_at);
+  run.timing["shards"] = count;
+  results::WriteRunFolder(out_dir, run);
+  out << "merged " << count << " shards (" << names.size() << " scenarios, " << totals.harness
+      << " harness failures); results in " << out_dir << "\n";
+  if (!db.empty())
+    out << "recorded as run " << results::ResultsStore(db).Record(run, out_dir) << " in " << db
+        << "\n";
+}
+
+void AddMergeCommand(CLI::App& app) {
+  struct MergeArgs {
+    std::vector<std::string> dirs;
+    std::string out, db = results::kDefaultStore;
+  };
+  auto a = std::make_shared<MergeArgs>();
+  CLI::App* cmd = app.add_subcommand("merge", Describe("merge"));
+  cmd->add_option("shards", a->dirs, "The shard folders of one run (run --shard I/N)")->required();
+  cmd->add_option("--out", a->out, "Folder of the merged run")->required();
+  cmd->add_option("--db", a->db, "Results store to record the merged run in")
+      ->capture_default_str();
+  cmd->add_flag_callback(
+      "--no-db", [a] { a->db.clear(); }, "Do not record the merged run");
+  cmd->callback([a] { MergeShards(a->dirs, a->out, a->db, std::cout); });
+}
 
 RunArgs ResolveOpenLoop(RunArgs args) {
   if (args.mode != "open-loop") return args;
@@ -616,6 +815,16 @@ std::string RunSuite(const RunArgs& given, const scenarios::Suite& suite,
                << " uses no cameras; the rig and degradation options change nothing\n";
   std::vector<scenarios::Scenario> todo = suite.scenarios;
   if (args.limit > 0 && static_cast<size_t>(args.limit) < todo.size()) todo.resize(args.limit);
+  // --shard: this shard's scenarios of the whole run's (`full`).
+  const ShardSpec shard = ParseShard(args.shard);
+  const std::vector<scenarios::Scenario> full = todo;
+  if (shard.count > 1) {
+    if (several)
+      throw core::InputError("--shard", "a sharded run evaluates one planner in one setting");
+    std::erase_if(todo, [&](const scenarios::Scenario& s) {
+      return ShardOf(s.name, shard.count) != shard.index;
+    });
+  }
 
   // One folder per entry: --out itself for one, --out/<label> for several.
   const fs::path out_dir(args.out_dir);
@@ -745,7 +954,7 @@ std::string RunSuite(const RunArgs& given, const scenarios::Suite& suite,
       }
       out << (k ? "\n" : "") << "== " << entries[k].label << "\n";
     }
-    FinishEntry(args, entries[k], suite, todo, options, t, c, started_at, run_s, out);
+    FinishEntry(args, shard, entries[k], suite, full, todo, options, t, c, started_at, run_s, out);
   }
   // The journal goes only once every result is written: a run that fails
   // writing them (a full disk) goes on from it.
@@ -819,6 +1028,9 @@ void AddRunCommand(CLI::App& app, const sim::WorldFactory& factory) {
   run_cmd->add_option("--out", run->out_dir,
                       "Results folder (default: results/<suite>_<planner>_<mode>)");
   run_cmd->add_option("--limit", run->limit, "Only the first N scenarios");
+  run_cmd->add_option("--shard", run->shard,
+                      "I/N: only shard I of N (0 <= I < N; a scenario's shard is a hash of its "
+                      "name); `gtrs-bench merge` joins the N folders into the whole run");
   run_cmd->add_flag("!--no-human-filter", run->human_filter, "Do not apply NAVSIM's human filter");
   AddPlannerLimitOptions(*run_cmd, *run);
   run_cmd

@@ -60,7 +60,31 @@ struct RunArgs {
   // planner is evaluated with each, into --out/<label>; empty: `views`.
   std::vector<std::pair<std::string, ViewArgs>> view_settings;
   PlannerArgs planner_args;
+  // "I/N": only the scenarios ShardOf assigns to shard I of N (0 <= I < N);
+  // the folder then also holds kShardFile for `gtrs-bench merge`. Empty: all.
+  std::string shard;
 };
+
+// Sharded runs: a scenario's shard is a hash of its name (the first 8
+// bytes of its SHA-256, big-endian, modulo N), so the assignment does not
+// depend on the suite's order, the job count or the machine.
+struct ShardSpec {
+  int index = 0, count = 1;
+};
+ShardSpec ParseShard(const std::string& spec);  // "" -> 0/1; bad input: core::InputError
+int ShardOf(const std::string& scenario, int count);
+inline constexpr const char* kShardFile = "shard.json";
+inline constexpr const char* kShardFormat = "gtrs-shard/1";
+
+// Joins the folders of the N shards of one run into `out_dir`: scenes.csv,
+// plans.csv and summary.json byte-identical to the unsharded run's;
+// manifest.json too, but for the first shard's job count and
+// "merged_shards": N; timing.json sums the shards' time. Refuses
+// (core::InputError) a folder that is no shard, shards of another run
+// (suite, planner, options, revision: the differences named), a missing or
+// repeated shard. Records the merged run in `db` unless empty.
+void MergeShards(const std::vector<std::string>& dirs, const std::string& out_dir,
+                 const std::string& db, std::ostream& out);
 
 // The camera-view settings of a run: the rig rotation, the view size and
 // each stage's degradation spec (the suite's unless --degrade overrides
@@ -92,6 +116,9 @@ nlohmann::ordered_json SummaryJson(const std::vector<sim::ScenarioResult>& resul
 std::string TableText(const std::vector<sim::ScenarioResult>& results, const std::string& planner,
                       const std::vector<metrics::MetricVersion>& metrics = {
                           metrics::MetricVersion::kEpdms});
+
+// `gtrs-bench merge SHARD_DIR... --out DIR` (MergeShards).
+void AddMergeCommand(CLI::App& app);
 
 // The camera-view flags `run` and `render` share.
 void AddViewOptions(CLI::App& cmd, ViewArgs& v);

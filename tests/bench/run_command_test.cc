@@ -8,10 +8,12 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 
 #include "bench/planners.h"
@@ -28,6 +30,7 @@ namespace gtrs::bench {
 namespace {
 
 using testing::Read;
+namespace fs = std::filesystem;
 
 using testing::FakeSuite;
 
@@ -238,6 +241,102 @@ TEST_F(RunCommand, GeneratorPlannersRunAndRecordTheGenerator) {
   std::ostringstream out, progress;
   testing::ExpectInputError([&] { RunSuite(args, FakeSuite(), Factory(), out, progress); },
                             "--generator", {"needs a generator folder"});
+}
+
+TEST_F(RunCommand, ShardsMergeIntoTheUnshardedRunByteForByte) {
+  const scenarios::Suite suite = FakeSuite(6);
+  // A scenario's shard is its name's: the same in a reordered suite.
+  scenarios::Suite reversed = suite;
+  std::reverse(reversed.scenarios.begin(), reversed.scenarios.end());
+  std::vector<int> counts(3, 0);
+  for (const scenarios::Scenario& s : suite.scenarios) ++counts[ShardOf(s.name, 3)];
+  for (int c : counts) EXPECT_GT(c, 0);  // (this suite's names fill every shard)
+  EXPECT_EQ(ShardOf("s1", 3), ShardOf("s1", 3));
+  for (const std::string mode : {"two-stage", "closed-loop"}) {
+    RunArgs args;
+    args.progress = false;
+    args.db.clear();
+    args.mode = mode;
+    args.jobs = 1;
+    args.out_dir = Temp(mode + "/whole");
+    std::ostringstream out, progress;
+    RunSuite(args, suite, Factory(), out, progress);
+    std::vector<std::string> shards;
+    for (int i = 0; i < 3; ++i) {
+      args.shard = std::to_string(i) + "/3";
+      args.jobs = 1 + i % 2;  // any job count
+      args.out_dir = Temp(mode + "/shard" + std::to_string(i));
+      RunSuite(args, suite, Factory(), out, progress);
+      shards.push_back(args.out_dir);
+      EXPECT_TRUE(fs::exists(args.out_dir + "/shard.json"));
+    }
+    // Given in any order.
+    std::reverse(shards.begin(), shards.end());
+    MergeShards(shards, Temp(mode + "/merged"), "", out);
+    for (const char* f : {"scenes.csv", "plans.csv", "summary.json"})
+      EXPECT_EQ(Read(Temp(mode + "/whole/" + f)), Read(Temp(mode + "/merged/" + f)))
+          << mode << " " << f;
+    auto whole = nlohmann::json::parse(Read(Temp(mode + "/whole/manifest.json")));
+    auto merged = nlohmann::json::parse(Read(Temp(mode + "/merged/manifest.json")));
+    EXPECT_EQ(merged["merged_shards"], 3);
+    merged.erase("merged_shards");
+    whole["options"].erase("jobs");
+    merged["options"].erase("jobs");
+    EXPECT_EQ(whole, merged) << mode;
+  }
+  // Refusals: a shard missing, one given twice, a shard of another run, a
+  // folder that is no shard.
+  const std::string a = Temp("two-stage/shard0"), b = Temp("two-stage/shard1"),
+                    c = Temp("two-stage/shard2");
+  std::ostringstream out, progress;
+  testing::ExpectInputError(
+      [&] {
+        MergeShards({a, b}, Temp("m1"), "", out);
+      },
+      "merge", {"shard 2 of 3 is missing"});
+  testing::ExpectInputError(
+      [&] {
+        MergeShards({a, b, c, b}, Temp("m2"), "", out);
+      },
+      b, {"is shard 1 of 3, which " + b + " is too"});
+  RunArgs other;
+  other.progress = false;
+  other.db.clear();
+  other.planner = "constant-velocity";
+  other.shard = "1/3";
+  other.out_dir = Temp("other1");
+  RunSuite(other, suite, Factory(), out, progress);
+  testing::ExpectInputError(
+      [&] {
+        MergeShards({a, Temp("other1"), c}, Temp("m3"), "", out);
+      },
+      Temp("other1"), {"another run", "planner"});
+  testing::ExpectInputError(
+      [&] {
+        MergeShards({a, b, Temp("two-stage/whole")}, Temp("m4"), "", out);
+      },
+      Temp("two-stage/whole"), {"not a shard folder"});
+  EXPECT_FALSE(fs::exists(Temp("m1")));
+  // The reordered suite's shard 1 holds the same scenarios.
+  other.planner = "pdm-closed";
+  other.out_dir = Temp("reversed1");
+  RunSuite(other, reversed, Factory(), out, progress);
+  auto scenarios_of = [](const std::string& dir) {
+    std::set<std::string> names;
+    for (const auto& r : results::ReadRunFolder(dir).scenes) names.insert(r.scenario);
+    return names;
+  };
+  EXPECT_EQ(scenarios_of(Temp("reversed1")), scenarios_of(b));
+  EXPECT_FALSE(scenarios_of(b).empty());
+  // Bad --shard values, and sharding several planners at once.
+  for (const std::string bad : {"3/3", "a/3", "1", "-1/3", "0/0", "1/3x"})
+    testing::ExpectInputError([&] { ParseShard(bad); }, "--shard", {"expected I/N"});
+  EXPECT_EQ(ParseShard("2/5").index, 2);
+  EXPECT_EQ(ParseShard("").count, 1);
+  other.planner = "pdm-closed,constant-velocity";
+  other.out_dir = Temp("several");
+  testing::ExpectInputError([&] { RunSuite(other, suite, Factory(), out, progress); }, "--shard",
+                            {"one planner"});
 }
 
 TEST_F(RunCommand, BadArgumentsAreRefusedBeforeAnyWork) {

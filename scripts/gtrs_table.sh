@@ -1,0 +1,63 @@
+#!/usr/bin/env bash
+# GTRS's Table 1 on our suites, from the shipped checkpoints, in one
+# command: the diffusion-policy generator with a random pick; GTRS-Dense
+# scoring V_dp, V_L and V_L + V_dp; GTRS-Dense trained with and without
+# vocabulary dropout (the same 816 steps); GTRS-Aug; the ensemble GTRS-E of
+# the shipped Dense, follow-up Dense and Aug scorers; PDM-Closed and
+# constant velocity. Default suite, two-stage, reactive SUMO traffic. Each
+# row is compared with GTRS-Dense on V_L (`gtrs-bench compare`: the
+# scenario-bootstrap 95 % CI of the EPDMS delta and the paired permutation
+# p-value). Runs go to results/gtrs_table/<row>/ (GTRS_TABLE_OUT to
+# change), the table to results/gtrs_table/table.md. Extra arguments go to
+# every run (for example --limit 12).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/build.sh gtrs-bench
+export SUMO_HOME=${SUMO_HOME:-/usr/share/sumo}
+out=${GTRS_TABLE_OUT:-results/gtrs_table}
+mkdir -p "$out"
+models=data/models
+# row name | what the paper calls it | planner arguments
+rows=(
+  "dp_random|DP w/o scorer (random pick of 100 proposals)|--planner gtrs-dp-random --generator $models/gtrs_dp"
+  "dense_vdp|GTRS-Dense on V_dp|--planner gtrs-dense --vocab none --generator $models/gtrs_dp"
+  "dense_vl|GTRS-Dense on V_L|--planner gtrs-dense"
+  "dense_vl_vdp|GTRS-Dense on V_L + V_dp|--planner gtrs-dense --generator $models/gtrs_dp"
+  "dense_dropout|GTRS-Dense, vocabulary dropout 0.5 (816 steps)|--planner gtrs-dense --checkpoint $models/ablation_baseline"
+  "dense_no_dropout|GTRS-Dense, no vocabulary dropout (816 steps)|--planner gtrs-dense --checkpoint $models/ablation_no_dropout"
+  "aug|GTRS-Aug (EMA teacher, first-stage scores)|--planner gtrs-aug"
+  "ensemble|GTRS-E (Dense, Dense on follow-ups, Aug)|--planner gtrs-e --members $models/gtrs_dense,$models/gtrs_dense_f1,$models/gtrs_aug"
+  "pdm_closed|PDM-Closed (privileged)|--planner pdm-closed"
+  "constant_velocity|constant velocity|--planner constant-velocity"
+)
+for row in "${rows[@]}"; do
+  IFS='|' read -r name _ args <<< "$row"
+  rm -rf "${out:?}/$name"
+  # shellcheck disable=SC2086  # the row's arguments split on purpose
+  build/bench/gtrs-bench run --suite scenarios/suites/default.json --mode two-stage \
+    --jobs "$(nproc)" --no-progress --no-db --out "$out/$name" $args "$@" > "$out/$name.log"
+  if [ "$name" != dense_vl ]; then
+    build/bench/gtrs-bench compare "$out/dense_vl" "$out/$name" --allow-option-diff \
+      --format json --out "$out/$name.compare.json" > /dev/null
+  fi
+done
+printf '%s\n' "${rows[@]}" | /usr/bin/env python3 - "$out" <<'PY' | tee "$out/table.md"
+import json, os, sys
+out = sys.argv[1]
+print("| row | EPDMS | stage 1 | stage 2 | NC | DAC | TTC | EP | vs Dense on V_L (95 % CI) | p |")
+print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+for line in sys.stdin:
+    name, label, _ = line.rstrip("\n").split("|", 2)
+    s = json.load(open(os.path.join(out, name, "summary.json")))
+    c = s["combined"]
+    cells = [label, "%.3f" % s["epdms"], "%.3f" % s["stage_one"]["epdms"],
+             "%.3f" % s["stage_two"]["epdms"]] + ["%.3f" % c[k] for k in ("nc", "dac", "ttc", "ep")]
+    cmp = os.path.join(out, name + ".compare.json")
+    if os.path.exists(cmp):
+        d = json.load(open(cmp))["score"]
+        cells += ["%+.3f [%+.3f, %+.3f]" % (d["delta"], d["ci_low"], d["ci_high"]),
+                  "%.4f" % d["p_value"]]
+    else:
+        cells += ["(reference)", ""]
+    print("| " + " | ".join(cells) + " |")
+PY
