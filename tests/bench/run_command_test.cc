@@ -19,8 +19,11 @@
 #include "bench/planners.h"
 #include "bench/results/run_folder.h"
 #include "core/error.h"
+#include "core/sha256.h"
 #include "planner/constant_velocity.h"
+#include "planner/gtrs/checkpoint_manifest.h"
 #include "planner/gtrs/diffusion_policy.h"
+#include "planner/gtrs/scorer.h"
 #include "tests/support/disk_faults.h"
 #include "tests/support/fake_suite.h"
 #include "tests/support/fake_world.h"
@@ -241,6 +244,63 @@ TEST_F(RunCommand, GeneratorPlannersRunAndRecordTheGenerator) {
   std::ostringstream out, progress;
   testing::ExpectInputError([&] { RunSuite(args, FakeSuite(), Factory(), out, progress); },
                             "--generator", {"needs a generator folder"});
+}
+
+TEST_F(RunCommand, GtrsAugRunsAndRecordsItsTeacher) {
+  // A GTRS-Aug folder as training leaves it: the student, the EMA teacher
+  // (other weights) and the manifest.
+  planner::ScorerConfig c;
+  c.cnn_channels = {8, 8, 8, 8};
+  c.d_model = 16, c.heads = 2, c.ffn = 32, c.decoder_layers = 1;
+  c.tokenizer_hidden = c.head_hidden = 32;
+  c.hc_head = true;
+  c.refine_layers = 1;
+  c.refine_topk = 16;
+  fs::create_directories(Temp("aug"));
+  planner::Scorer(c).Save(Temp("aug/checkpoint.pt"));
+  c.seed = 1;
+  planner::Scorer(c).Save(Temp("aug/teacher.pt"));
+  const std::string vocab = std::string(GTRS_SOURCE_DIR) + "/" + PlannerArgs{}.vocab;
+  nlohmann::json m = {
+      {"format", planner::kCheckpointFormat},
+      {"vocabulary", {{"file", "train_8192.npy"}, {"hash", "x"}, {"candidates", 2048}}},
+      {"dataset_hash", "y"},
+      {"steps", 0},
+      {"config", {{"scorer", c}, {"train", {{"keep_fraction", 0.5}, {"ema_teacher", true}}}}}};
+  std::ofstream(Temp("aug/checkpoint.json")) << m.dump(1);
+  for (bool refined : {false, true}) {
+    RunArgs args;
+    args.progress = false;
+    args.db.clear();
+    args.planner = "gtrs-aug";
+    args.planner_args.checkpoint = Temp("aug");
+    args.planner_args.vocab = vocab;
+    args.planner_args.refined = refined;
+    args.limit = 1;
+    args.out_dir = Temp(refined ? "refined" : "first");
+    std::ostringstream out, progress;
+    RunSuite(args, FakeSuite(), Factory(), out, progress);
+    const auto manifest = nlohmann::json::parse(Read(args.out_dir + "/manifest.json"));
+    const auto& config = manifest["planner"]["config"];
+    EXPECT_EQ(manifest["planner"]["name"], "gtrs-aug");
+    EXPECT_EQ(config["variant"], "gtrs-aug");  // GTRS-Aug's selection weights by default
+    EXPECT_EQ(config["teacher_sha256"], core::Sha256Hex(Read(Temp("aug/teacher.pt"))));
+    EXPECT_EQ(config.value("refined", false), refined);
+    const std::string csv = Read(args.out_dir + "/scenes.csv");
+    EXPECT_EQ(csv.find(",1,\""), std::string::npos) << csv;  // no planner failure
+  }
+  EXPECT_NE(Read(Temp("first/plans.csv")), "");
+  // gtrs-aug refuses a folder without a teacher.
+  RunArgs args;
+  args.progress = false;
+  args.db.clear();
+  args.planner = "gtrs-aug";
+  args.planner_args.checkpoint = std::string(GTRS_SOURCE_DIR) + "/data/models/gtrs_dense";
+  args.planner_args.vocab = vocab;
+  args.out_dir = Temp("no_teacher");
+  std::ostringstream out, progress;
+  testing::ExpectInputError([&] { RunSuite(args, FakeSuite(), Factory(), out, progress); },
+                            args.planner_args.checkpoint, {"EMA teacher"});
 }
 
 TEST_F(RunCommand, ShardsMergeIntoTheUnshardedRunByteForByte) {
