@@ -994,6 +994,39 @@ void AddViewOptions(CLI::App& cmd, ViewArgs& v) {
       ->capture_default_str();
 }
 
+void AddLearnedPlannerOptions(CLI::App& cmd, PlannerArgs& a) {
+  cmd.add_option("--members", a.members,
+                 "gtrs-e: the member checkpoints, comma-separated (training folders or "
+                 "TorchScript files)")
+      ->delimiter(',');
+  cmd.add_option("--member-weights", a.member_weights,
+                 "gtrs-e: one weight per member, comma-separated (default: equal)")
+      ->delimiter(',');
+  cmd.add_option("--generator", a.generator,
+                 "gtrs-dp-random, gtrs-dense: a diffusion-policy generator folder (a "
+                 "`gtrs-bench train` of kind gtrs-dp); gtrs-dense scores its proposals with "
+                 "the vocabulary (V_dp + V_L)");
+  cmd.add_option("--proposals", a.proposals,
+                 "gtrs-dp-random, gtrs-dense: the generator's proposals per scene")
+      ->capture_default_str();
+  cmd.add_option("--vocab", a.vocab,
+                 "gtrs-dense, gtrs-e, random-vocab: the candidate vocabulary (V_L); gtrs-dense "
+                 "with --generator: 'none' scores the proposals alone (V_dp)")
+      ->capture_default_str();
+  cmd.add_option("--variant", a.variant,
+                 "gtrs-dense, gtrs-e: hydra-mdp, gtrs-dense or gtrs-aug weights (gtrs-aug's "
+                 "default: gtrs-aug)")
+      ->capture_default_str();
+  cmd.add_flag("--refined", a.refined,
+               "gtrs-dense, gtrs-aug: pick among the first stage's top-k by the scorer's "
+               "refinement stage (GTRS-Aug; default: the first-stage scores)");
+  cmd.add_option(
+         "--candidate-block", a.candidate_block,
+         "gtrs-dense: candidates attend within strided blocks of this size (-1: as many as the "
+         "checkpoint was trained on, 0: the whole set)")
+      ->capture_default_str();
+}
+
 void AddRunCommand(CLI::App& app, const sim::WorldFactory& factory) {
   auto run = std::make_shared<RunArgs>();
   CLI::App* run_cmd = app.add_subcommand("run", Describe("run"));
@@ -1054,42 +1087,7 @@ void AddRunCommand(CLI::App& app, const sim::WorldFactory& factory) {
                    "comma-separated (one results folder each, --out/<planner>-<folder name>); "
                    "gtrs-aug's default is data/models/gtrs_aug")
       ->capture_default_str();
-  run_cmd
-      ->add_option("--members", run->planner_args.members,
-                   "gtrs-e: the member checkpoints, comma-separated (training folders or "
-                   "TorchScript files)")
-      ->delimiter(',');
-  run_cmd
-      ->add_option("--member-weights", run->planner_args.member_weights,
-                   "gtrs-e: one weight per member, comma-separated (default: equal)")
-      ->delimiter(',');
-  run_cmd->add_option("--generator", run->planner_args.generator,
-                      "gtrs-dp-random, gtrs-dense: a diffusion-policy generator folder (a "
-                      "`gtrs-bench train` of kind gtrs-dp); gtrs-dense scores its proposals with "
-                      "the vocabulary (V_dp + V_L)");
-  run_cmd
-      ->add_option("--proposals", run->planner_args.proposals,
-                   "gtrs-dp-random, gtrs-dense: the generator's proposals per scene")
-      ->capture_default_str();
-  run_cmd
-      ->add_option("--vocab", run->planner_args.vocab,
-                   "gtrs-dense, gtrs-e, random-vocab: the candidate vocabulary (V_L); gtrs-dense "
-                   "with --generator: 'none' scores the proposals alone (V_dp)")
-      ->capture_default_str();
-  run_cmd
-      ->add_option("--variant", run->planner_args.variant,
-                   "gtrs-dense, gtrs-e: hydra-mdp, gtrs-dense or gtrs-aug weights (gtrs-aug's "
-                   "default: gtrs-aug)")
-      ->capture_default_str();
-  run_cmd->add_flag("--refined", run->planner_args.refined,
-                    "gtrs-dense, gtrs-aug: pick among the first stage's top-k by the scorer's "
-                    "refinement stage (GTRS-Aug; default: the first-stage scores)");
-  run_cmd
-      ->add_option(
-          "--candidate-block", run->planner_args.candidate_block,
-          "gtrs-dense: candidates attend within strided blocks of this size (-1: as many as the "
-          "checkpoint was trained on, 0: the whole set)")
-      ->capture_default_str();
+  AddLearnedPlannerOptions(*run_cmd, run->planner_args);
   run_cmd->callback([run, factory] {
     RunSuite(*run, scenarios::LoadSuite(run->suite_path), factory, std::cout, std::cerr);
   });

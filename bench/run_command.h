@@ -120,6 +120,10 @@ std::string TableText(const std::vector<sim::ScenarioResult>& results, const std
 // `gtrs-bench merge SHARD_DIR... --out DIR` (MergeShards).
 void AddMergeCommand(CLI::App& app);
 
+// The learned planners' flags `run` and `sweep` share (members and their
+// weights, generator, proposals, vocabulary, variant, --refined, blocks).
+void AddLearnedPlannerOptions(CLI::App& cmd, PlannerArgs& args);
+
 // The camera-view flags `run` and `render` share.
 void AddViewOptions(CLI::App& cmd, ViewArgs& v);
 // --planner-budget-s and --planner-memory-mb (`run` and `sweep`).

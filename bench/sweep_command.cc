@@ -582,8 +582,10 @@ void AddSweepCommand(CLI::App& app, const sim::WorldFactory& factory) {
   cmd->add_option("--suite", sw->run.suite_path, "Suite file (gtrs-suite/1 JSON)")->required();
   cmd->add_option("--planner", sw->run.planner, "Planner(s), comma-separated")
       ->capture_default_str();
-  cmd->add_option("--checkpoint", sw->run.planner_args.checkpoint, "gtrs-dense: checkpoint(s)")
+  cmd->add_option("--checkpoint", sw->run.planner_args.checkpoint,
+                  "gtrs-dense, gtrs-aug: checkpoint(s)")
       ->capture_default_str();
+  AddLearnedPlannerOptions(*cmd, sw->run.planner_args);
   cmd->add_option("--mode", sw->run.mode,
                   "two-stage, closed-loop or open-loop (the stage-1 scenes of the expert's drive, "
                   "no rollouts: fast)")

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cstdio>
 #include <fstream>
@@ -315,6 +316,20 @@ TEST_F(Sweep, ACorruptionSetRunsEveryFamilyAndSeverityAndSummarisesThem) {
   rotation.reference = Temp("sweep");
   testing::ExpectInputError([&] { SweepSettings(rotation); }, "--reference",
                             {"give --degrade-suite too"});
+}
+
+TEST_F(Sweep, TakesTheLearnedPlannersFlagsAsRunDoes) {
+  // An ensemble, a generator and GTRS-Aug's refined scores in a sweep: the
+  // flags parse, and the sweep goes on to the suite file (which is missing).
+  CLI::App app;
+  AddSweepCommand(app, testing::FakeSuiteFactory());
+  const std::string missing = Temp("no_suite.json");
+  std::vector<std::string> argv = {"sweep",  "--suite",     missing,      "--planner",
+                                   "gtrs-e", "--members",   "a,b",        "--member-weights",
+                                   "1,2",    "--generator", "g",          "--proposals",
+                                   "3",      "--refined",   "--rotation", "10"};
+  std::reverse(argv.begin(), argv.end());
+  testing::ExpectInputError([&] { app.parse(argv); }, missing, {});
 }
 
 }  // namespace
