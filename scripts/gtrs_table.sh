@@ -9,7 +9,9 @@
 # scenario-bootstrap 95 % CI of the EPDMS delta and the paired permutation
 # p-value). Runs go to results/gtrs_table/<row>/ (GTRS_TABLE_OUT to
 # change), the table to results/gtrs_table/table.md. Extra arguments go to
-# every run (for example --limit 12).
+# every run (for example --limit 12). GTRS_TABLE_ROWS="aug ensemble" runs
+# only those rows (say, after retraining one model) and keeps the others'
+# runs; their extra arguments must have been the same.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/build.sh gtrs-bench
@@ -32,14 +34,20 @@ rows=(
 )
 for row in "${rows[@]}"; do
   IFS='|' read -r name _ args <<< "$row"
+  if [ -n "${GTRS_TABLE_ROWS:-}" ] && [[ " $GTRS_TABLE_ROWS " != *" $name "* ]]; then
+    [ -d "$out/$name" ] || { echo "gtrs_table.sh: no run of row $name in $out" >&2; exit 2; }
+    continue
+  fi
   rm -rf "${out:?}/$name"
   # shellcheck disable=SC2086  # the row's arguments split on purpose
   build/bench/gtrs-bench run --suite scenarios/suites/default.json --mode two-stage \
     --jobs "$(nproc)" --no-progress --no-db --out "$out/$name" $args "$@" > "$out/$name.log"
-  if [ "$name" != dense_vl ]; then
-    build/bench/gtrs-bench compare "$out/dense_vl" "$out/$name" --allow-option-diff \
-      --format json --out "$out/$name.compare.json" > /dev/null
-  fi
+done
+for row in "${rows[@]}"; do
+  name=${row%%|*}
+  [ "$name" = dense_vl ] && continue
+  build/bench/gtrs-bench compare "$out/dense_vl" "$out/$name" --allow-option-diff \
+    --format json --out "$out/$name.compare.json" > /dev/null
 done
 printf '%s\n' "${rows[@]}" | /usr/bin/env python3 - "$out" <<'PY' | tee "$out/table.md"
 import json, os, sys
