@@ -11,7 +11,7 @@
 # change), the table to results/gtrs_table/table.md. Extra arguments go to
 # every run (for example --limit 12). GTRS_TABLE_ROWS="aug ensemble" runs
 # only those rows (say, after retraining one model) and keeps the others'
-# runs; their extra arguments must have been the same.
+# runs (made with the same extra arguments); a row never run shows as such.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/build.sh gtrs-bench
@@ -35,7 +35,6 @@ rows=(
 for row in "${rows[@]}"; do
   IFS='|' read -r name _ args <<< "$row"
   if [ -n "${GTRS_TABLE_ROWS:-}" ] && [[ " $GTRS_TABLE_ROWS " != *" $name "* ]]; then
-    [ -d "$out/$name" ] || { echo "gtrs_table.sh: no run of row $name in $out" >&2; exit 2; }
     continue
   fi
   rm -rf "${out:?}/$name"
@@ -45,7 +44,9 @@ for row in "${rows[@]}"; do
 done
 for row in "${rows[@]}"; do
   name=${row%%|*}
-  [ "$name" = dense_vl ] && continue
+  [ "$name" = dense_vl ] || [ ! -f "$out/$name/summary.json" ] && continue
+  rm -f "$out/$name.compare.json"
+  [ -f "$out/dense_vl/summary.json" ] || continue
   build/bench/gtrs-bench compare "$out/dense_vl" "$out/$name" --allow-option-diff \
     --format json --out "$out/$name.compare.json" > /dev/null
 done
@@ -56,7 +57,11 @@ print("| row | EPDMS | stage 1 | stage 2 | NC | DAC | TTC | EP | vs Dense on V_L
 print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
 for line in sys.stdin:
     name, label, _ = line.rstrip("\n").split("|", 2)
-    s = json.load(open(os.path.join(out, name, "summary.json")))
+    path = os.path.join(out, name, "summary.json")
+    if not os.path.exists(path):
+        print("| " + label + " | (not run) |" + " |" * 8)
+        continue
+    s = json.load(open(path))
     c = s["combined"]
     cells = [label, "%.3f" % s["epdms"], "%.3f" % s["stage_one"]["epdms"],
              "%.3f" % s["stage_two"]["epdms"]] + ["%.3f" % c[k] for k in ("nc", "dac", "ttc", "ep")]
