@@ -27,7 +27,7 @@ rows=(
   "dense_vl_vdp|GTRS-Dense on V_L + V_dp|--planner gtrs-dense --generator $models/gtrs_dp"
   "dense_dropout|GTRS-Dense, vocabulary dropout 0.5 (816 steps)|--planner gtrs-dense --checkpoint $models/ablation_baseline"
   "dense_no_dropout|GTRS-Dense, no vocabulary dropout (816 steps)|--planner gtrs-dense --checkpoint $models/ablation_no_dropout"
-  "aug|GTRS-Aug (EMA teacher, first-stage scores)|--planner gtrs-aug"
+  "aug|GTRS-Aug (EMA teacher, first-stage scores)|--planner gtrs-aug --checkpoint $models/gtrs_aug"
   "ensemble|GTRS-E (Dense, Dense on follow-ups, Aug)|--planner gtrs-e --members $models/gtrs_dense,$models/gtrs_dense_f1,$models/gtrs_aug"
   "pdm_closed|PDM-Closed (privileged)|--planner pdm-closed"
   "constant_velocity|constant velocity|--planner constant-velocity"
@@ -37,6 +37,14 @@ for row in "${rows[@]}"; do
   if [ -n "${GTRS_TABLE_ROWS:-}" ] && [[ " $GTRS_TABLE_ROWS " != *" $name "* ]]; then
     continue
   fi
+  # A row whose model is not trained yet (its config is in planner/gtrs/configs/).
+  for dir in $(grep -o "$models/[a-z_0-9]*" <<< "$args"); do
+    if [ ! -f "$dir/checkpoint.json" ]; then
+      echo "gtrs_table.sh: skipping row $name: $dir is not trained (data/models/README.md)" >&2
+      rm -rf "${out:?}/$name"
+      continue 2
+    fi
+  done
   rm -rf "${out:?}/$name"
   # shellcheck disable=SC2086  # the row's arguments split on purpose
   build/bench/gtrs-bench run --suite scenarios/suites/default.json --mode two-stage \
