@@ -58,12 +58,13 @@ for row in "${rows[@]}"; do
   build/bench/gtrs-bench compare "$out/dense_vl" "$out/$name" --allow-option-diff \
     --format json --out "$out/$name.compare.json" > /dev/null
 done
-printf '%s\n' "${rows[@]}" | /usr/bin/env python3 - "$out" <<'PY' | tee "$out/table.md"
+printf '%s\n' "${rows[@]}" > "$out/rows.txt"
+/usr/bin/env python3 - "$out" <<'PY' | tee "$out/table.md"
 import json, os, sys
 out = sys.argv[1]
 print("| row | EPDMS | stage 1 | stage 2 | NC | DAC | TTC | EP | vs Dense on V_L (95 % CI) | p |")
 print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
-for line in sys.stdin:
+for line in open(os.path.join(out, "rows.txt")):
     name, label, _ = line.rstrip("\n").split("|", 2)
     path = os.path.join(out, name, "summary.json")
     if not os.path.exists(path):
