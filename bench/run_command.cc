@@ -664,6 +664,35 @@ int ShardOf(const std::string& scenario, int count) {
                           static_cast<uint64_t>(count));
 }
 
+namespace {
+
+// Every field `merge` reads, with its type; otherwise a core::InputError
+// naming the file and the field (a damaged or hand-edited shard.json).
+void CheckShardRecord(const std::string& path) {
+  const nlohmann::json doc = core::ReadJsonFile(path, "shard record");
+  const core::JsonField r(doc, path);
+  const auto object = [](const core::JsonField& f) {
+    if (!f.value().is_object()) f.Fail("must be an object");
+  };
+  object(r);
+  if (r["format"].String() != kShardFormat)
+    r["format"].Fail(std::string("expected ") + kShardFormat);
+  r["shard"].Int();
+  if (r["shards"].Int() < 1) r["shards"].Fail("must be at least 1");
+  for (const char* k : {"mode", "metric", "planner"}) r[k].String();
+  object(r["manifest"]);
+  r["manifest"]["suite"]["name"].String();
+  object(r["manifest"]["options"]);
+  for (const core::JsonField& name : r["scenarios"].Array()) name.String();
+  for (const core::JsonField& result : r["results"].Array()) {
+    result["index"].Int64();
+    for (const char* k : {"scenario", "text", "crash"}) result[k].String();
+  }
+  object(r["timing"]);
+}
+
+}  // namespace
+
 void MergeShards(const std::vector<std::string>& dirs, const std::string& out_dir,
                  const std::string& db, std::ostream& out) {
   core::Require(!dirs.empty(), "merge", "no shard folders given");
@@ -674,10 +703,8 @@ void MergeShards(const std::vector<std::string>& dirs, const std::string& out_di
     core::Require(
         fs::is_regular_file(path), d,
         "is not a shard folder (no " + std::string(kShardFile) + "; run with --shard I/N)");
-    ordered_json j = ordered_json::parse(ReadFile(path), nullptr, false);
-    core::Require(j.is_object() && j.value("format", "") == kShardFormat, path,
-                  "not a " + std::string(kShardFormat) + " record");
-    shards.push_back(std::move(j));
+    CheckShardRecord(path);
+    shards.push_back(ordered_json::parse(ReadFile(path)));
   }
   // One run: the same whole-run manifest (suite, planner, options, seeds,
   // revision) but for the job count, and the same shard count.

@@ -377,6 +377,16 @@ TEST_F(RunCommand, ShardsMergeIntoTheUnshardedRunByteForByte) {
       },
       Temp("two-stage/whole"), {"not a shard folder"});
   EXPECT_FALSE(fs::exists(Temp("m1")));
+  // A damaged record is refused naming the file and the field.
+  fs::copy(c, Temp("damaged"), fs::copy_options::recursive);
+  auto record = nlohmann::json::parse(Read(Temp("damaged/shard.json")));
+  record["results"][0].erase("text");
+  std::ofstream(Temp("damaged/shard.json")) << record.dump();
+  testing::ExpectInputError(
+      [&] {
+        MergeShards({a, b, Temp("damaged")}, Temp("m5"), "", out);
+      },
+      Temp("damaged/shard.json") + ": results[0].text", {"missing field"});
   // The reordered suite's shard 1 holds the same scenarios.
   other.planner = "pdm-closed";
   other.out_dir = Temp("reversed1");
