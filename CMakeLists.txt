@@ -46,6 +46,16 @@ if(NOT GTRS_LIGHT_MODULES)
   add_subdirectory(sim/sumo)
   add_subdirectory(bench)
 endif()
+# The engine as a Python module (python/README.md); light and sanitizer
+# builds leave it out.
+if(NOT GTRS_LIGHT_MODULES AND NOT GTRS_SANITIZE)
+  # Debian's interpreter (its python3-numpy) unless another is asked for.
+  if(NOT Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python of the gtrs_bench module")
+  endif()
+  find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
+  add_subdirectory(python)
+endif()
 if(GTRS_FUZZ)
   add_subdirectory(fuzz)
 endif()

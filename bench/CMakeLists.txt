@@ -57,13 +57,20 @@ foreach(ref HEAD ${gtrs_head_ref})
 endforeach()
 set_source_files_properties(revision.cc PROPERTIES COMPILE_DEFINITIONS GTRS_GIT_REVISION="${GTRS_GIT_REVISION}")
 
+# run --mpi (OpenMPI): the only target that sees mpi.h.
+# The C API from C++ (no deprecated C++ bindings).
+set(MPI_CXX_SKIP_MPICXX ON)
+find_package(MPI REQUIRED COMPONENTS CXX)
+add_library(gtrs_bench_mpi mpi/mpi_run.cc)
+target_link_libraries(gtrs_bench_mpi PUBLIC gtrs_bench PRIVATE MPI::MPI_CXX)
+
 # gtrs-bench runs score, compare (without --html), report, runs and import
 # itself and hands every other command to gtrs-bench-full beside it.
 add_executable(gtrs-bench main.cc)
 target_link_libraries(gtrs-bench PRIVATE gtrs_bench_results CLI11::CLI11)
 target_link_options(gtrs-bench PRIVATE -Wl,--as-needed)
 add_executable(gtrs-bench-full full_main.cc)
-target_link_libraries(gtrs-bench-full PRIVATE gtrs_bench gtrs_sim_sumo CLI11::CLI11)
+target_link_libraries(gtrs-bench-full PRIVATE gtrs_bench gtrs_bench_mpi gtrs_sim_sumo CLI11::CLI11)
 add_dependencies(gtrs-bench gtrs-bench-full)
 
 if(GTRS_BUILD_PERF)

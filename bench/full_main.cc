@@ -15,6 +15,7 @@
 #include "bench/compare_command.h"
 #include "bench/compare_pictures.h"
 #include "bench/export_command.h"
+#include "bench/mpi/mpi_run.h"
 #include "bench/render_command.h"
 #include "bench/run_command.h"
 #include "bench/score_command.h"
@@ -40,7 +41,7 @@ int main(int argc, char** argv) {
     return gtrs::sim::OpenSumoWorld(s, options);
   };
   bench::AddScoreCommand(app);
-  bench::AddRunCommand(app, sumo);
+  bench::AddRunCommand(app, sumo, bench::RunSuiteOverMpi);
   bench::AddMergeCommand(app);
   bench::AddExportCommand(app, sumo);
   bench::AddRenderCommand(app, sumo);

@@ -1054,7 +1054,7 @@ void AddLearnedPlannerOptions(CLI::App& cmd, PlannerArgs& a) {
       ->capture_default_str();
 }
 
-void AddRunCommand(CLI::App& app, const sim::WorldFactory& factory) {
+void AddRunCommand(CLI::App& app, const sim::WorldFactory& factory, const SuiteRunner& over_mpi) {
   auto run = std::make_shared<RunArgs>();
   CLI::App* run_cmd = app.add_subcommand("run", Describe("run"));
   run_cmd->add_option("--suite", run->suite_path, "Suite file (gtrs-suite/1 JSON)")->required();
@@ -1115,8 +1115,16 @@ void AddRunCommand(CLI::App& app, const sim::WorldFactory& factory) {
                    "gtrs-aug's default is data/models/gtrs_aug")
       ->capture_default_str();
   AddLearnedPlannerOptions(*run_cmd, run->planner_args);
-  run_cmd->callback([run, factory] {
-    RunSuite(*run, scenarios::LoadSuite(run->suite_path), factory, std::cout, std::cerr);
+  if (over_mpi)
+    run_cmd->add_flag("--mpi", run->mpi,
+                      "Under mpirun: spread the scenarios over the ranks (each with its own "
+                      "--jobs workers); rank 0 writes --out as one process would");
+  run_cmd->callback([run, factory, over_mpi] {
+    const scenarios::Suite suite = scenarios::LoadSuite(run->suite_path);
+    if (run->mpi)
+      over_mpi(*run, suite, factory, std::cout, std::cerr);
+    else
+      RunSuite(*run, suite, factory, std::cout, std::cerr);
   });
 }
 

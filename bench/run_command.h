@@ -63,6 +63,7 @@ struct RunArgs {
   // "I/N": only the scenarios ShardOf assigns to shard I of N (0 <= I < N);
   // the folder then also holds kShardFile for `gtrs-bench merge`. Empty: all.
   std::string shard;
+  bool mpi = false;  // --mpi: spread over MPI ranks (bench/mpi/mpi_run.h)
 };
 
 // Sharded runs: a scenario's shard is a hash of its name (the first 8
@@ -130,6 +131,12 @@ void AddViewOptions(CLI::App& cmd, ViewArgs& v);
 void AddPlannerLimitOptions(CLI::App& cmd, RunArgs& args);
 
 // Adds `gtrs-bench run` and its flags to `app`; its runs use worlds from `factory`.
-void AddRunCommand(CLI::App& app, const sim::WorldFactory& factory);
+// Runs a suite some other way than RunSuite (over MPI ranks: bench/mpi/).
+using SuiteRunner =
+    std::function<void(const RunArgs&, const scenarios::Suite&, const sim::WorldFactory&,
+                       std::ostream& out, std::ostream& progress)>;
+// With `over_mpi`, `run` also takes --mpi and hands such runs to it.
+void AddRunCommand(CLI::App& app, const sim::WorldFactory& factory,
+                   const SuiteRunner& over_mpi = nullptr);
 
 }  // namespace gtrs::bench

@@ -158,10 +158,19 @@ constexpr int kIndexAreasMinCandidates = 256;
 
 }  // namespace
 
+CandidateView ViewOf(const core::CandidateSet& set) {
+  return {set.poses.data(), set.size(), set.num_poses, set.interval};
+}
+
 std::optional<core::Aabb> CandidateRegion(const core::Scene& scene) {
-  if (scene.candidates.size() < kIndexAreasMinCandidates) return std::nullopt;
+  return CandidateRegion(scene, ViewOf(scene.candidates));
+}
+
+std::optional<core::Aabb> CandidateRegion(const core::Scene& scene, const CandidateView& view) {
+  if (view.count < kIndexAreasMinCandidates) return std::nullopt;
   core::Aabb local;
-  for (const core::Pose2& p : scene.candidates.poses) local.Extend(core::Vec2{p.x, p.y});
+  const size_t n = static_cast<size_t>(view.count) * static_cast<size_t>(view.num_poses);
+  for (size_t i = 0; i < n; ++i) local.Extend(core::Vec2{view.poses[i].x, view.poses[i].y});
   const core::Pose2& e = scene.ego.pose;
   const double c = std::cos(e.heading), s = std::sin(e.heading);
   core::Aabb world;
@@ -180,7 +189,42 @@ std::optional<core::Aabb> CandidateRegion(const core::Scene& scene) {
 std::vector<SceneScores> ScoreSceneVersions(const core::Scene& scene, const ScoreOptions& options,
                                             const std::vector<MetricVersion>& versions,
                                             const core::Scene* previous) {
+  const CandidateView prev_view = previous ? ViewOf(previous->candidates) : CandidateView{};
+  return ScoreSceneVersions(scene, ViewOf(scene.candidates), options, versions, previous,
+                            previous ? &prev_view : nullptr);
+}
+
+namespace {
+
+void RequireView(const CandidateView& v, const std::string& where) {
+  if (v.count < 0 || v.num_poses < 1 || (v.count > 0 && !v.poses))
+    throw core::InputError(where, "needs at least one pose per candidate, got " +
+                                      std::to_string(v.count) + " candidates of " +
+                                      std::to_string(v.num_poses) + " poses");
+  if (!(std::isfinite(v.interval) && v.interval > 0.0))
+    throw core::InputError(where,
+                           "interval must be finite and > 0, got " + std::to_string(v.interval));
+  const size_t n = static_cast<size_t>(v.count) * static_cast<size_t>(v.num_poses);
+  for (size_t i = 0; i < n; ++i) {
+    const core::Pose2& p = v.poses[i];
+    if (!(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.heading)))
+      throw core::InputError(where, "candidate " + std::to_string(i / v.num_poses) + ", pose " +
+                                        std::to_string(i % v.num_poses) + " is not finite");
+  }
+}
+
+}  // namespace
+
+std::vector<SceneScores> ScoreSceneVersions(const core::Scene& scene, const CandidateView& cands,
+                                            const ScoreOptions& options,
+                                            const std::vector<MetricVersion>& versions,
+                                            const core::Scene* previous,
+                                            const CandidateView* previous_candidates) {
   core::Check(!versions.empty(), "ScoreSceneVersions: no metric version");
+  core::Check(!previous == !previous_candidates,
+              "ScoreSceneVersions: a previous scene comes with its candidates");
+  RequireView(cands, scene.token + ": candidates");
+  if (previous_candidates) RequireView(*previous_candidates, previous->token + ": candidates");
   for (MetricVersion v : versions) {
     const MetricVersionInfo& info = VersionInfo(v);
     if (previous && !info.extended_comfort)
@@ -192,17 +236,17 @@ std::vector<SceneScores> ScoreSceneVersions(const core::Scene& scene, const Scor
   ScoreOptions checked = options;
   checked.human_filter = options.human_filter && AnyHumanFilter(versions);
   RequireScorable(scene, checked, scene.token);
-  if (previous && previous->candidates.size() != scene.candidates.size())
+  if (previous && previous_candidates->count != cands.count)
     throw core::InputError(previous->token + ": candidates",
-                           "the previous frame has " + std::to_string(previous->candidates.size()) +
-                               " candidates, the scene " + std::to_string(scene.candidates.size()) +
+                           "the previous frame has " + std::to_string(previous_candidates->count) +
+                               " candidates, the scene " + std::to_string(cands.count) +
                                ": EC pairs candidate i with candidate i");
   // One scorer per scorer configuration (v2's, and v1.1's when asked); the
   // tracked states are the same for all (the tracker has no version).
   const bool any_v1 =
       std::find(versions.begin(), versions.end(), MetricVersion::kPdmsV1) != versions.end();
   const std::optional<core::Aabb> region =
-      options.index_areas ? CandidateRegion(scene) : std::nullopt;
+      options.index_areas ? CandidateRegion(scene, cands) : std::nullopt;
   const core::Aabb* index_region = region ? &*region : nullptr;
   const TrajectoryScorer scorer(scene, options.config, index_region);
   std::optional<TrajectoryScorer> scorer_v1;
@@ -257,18 +301,17 @@ std::vector<SceneScores> ScoreSceneVersions(const core::Scene& scene, const Scor
     out[k].human_filter = p.filter;
     out[k].reference = p.reference;
     out[k].human = p.human;
-    out[k].candidates.resize(scene.candidates.size());
+    out[k].candidates.resize(static_cast<size_t>(cands.count));
     plans.push_back(std::move(p));
   }
 
-  const core::CandidateSet& cands = scene.candidates;
-  ParallelFor(cands.size(), options.threads, [&](int i) {
+  ParallelFor(cands.count, options.threads, [&](int i) {
     TrackedStates cur;
     scorer.Track(&cands.poses[static_cast<size_t>(i) * cands.num_poses], cands.num_poses,
                  cands.interval, &cur);
     std::optional<double> ec;
     if (prev_scorer) {
-      const core::CandidateSet& pc = previous->candidates;
+      const CandidateView& pc = *previous_candidates;
       TrackedStates prev;
       prev_scorer->Track(&pc.poses[static_cast<size_t>(i) * pc.num_poses], pc.num_poses,
                          pc.interval, &prev);

@@ -58,6 +58,18 @@ struct ScoreOptions {
   bool index_areas = true;
 };
 
+// N candidates of P poses (ego frame at t = 0) that ScoreSceneVersions reads
+// in place: pose (i, k) at poses[i * num_poses + k]. A view of a scene's own
+// CandidateSet, or of memory the caller owns (a NumPy array, say) that must
+// outlive the call.
+struct CandidateView {
+  const core::Pose2* poses = nullptr;
+  int count = 0;
+  int num_poses = 0;
+  double interval = 0.1;
+};
+CandidateView ViewOf(const core::CandidateSet& set);
+
 struct SceneScores {
   std::string token;
   bool human_filter = false;  // whether the filter was applied to this scene
@@ -85,12 +97,24 @@ std::vector<SceneScores> ScoreSceneVersions(const core::Scene& scene, const Scor
                                             const std::vector<MetricVersion>& versions,
                                             const core::Scene* previous = nullptr);
 
+// The same on candidates given apart from the scenes (their own are
+// ignored): `candidates` for `scene` and `previous_candidates` for
+// `previous`, which must be the same count. Checks each view's shape.
+std::vector<SceneScores> ScoreSceneVersions(const core::Scene& scene,
+                                            const CandidateView& candidates,
+                                            const ScoreOptions& options,
+                                            const std::vector<MetricVersion>& versions,
+                                            const core::Scene* previous = nullptr,
+                                            const CandidateView* previous_candidates = nullptr);
+
 // Where a scene's candidates' boxes can reach, the region ScoreScene indexes
 // (TrajectoryScorer's index_region): the box of their poses in the world
 // frame, grown by the ego's half diagonal and 10 m of tracking error (points
 // beyond it are answered exactly, only slower). Empty for scenes of fewer
 // than 256 candidates, where indexing costs more than it saves.
 std::optional<core::Aabb> CandidateRegion(const core::Scene& scene);
+std::optional<core::Aabb> CandidateRegion(const core::Scene& scene,
+                                          const CandidateView& candidates);
 
 // Lower-level building block for harness code that scores its own
 // trajectories: one scene's context plus a tracker.

@@ -96,4 +96,20 @@ gtrs_add_test(gtrs_scorer_tests
   LIBS gtrs_planner_gtrs nlohmann_json::nlohmann_json
   LABELS torch)
 add_dependencies(gtrs_scorer_tests gtrs-bench)
+
+# run --mpi under mpirun with 2 ranks, against one process, byte for byte.
+add_test(NAME mpi_run
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bench/mpi_run_test.sh $<TARGET_FILE:gtrs-bench> ${GTRS_ROOT})
+set_tests_properties(mpi_run PROPERTIES LABELS "mpi;sumo"
+                     ENVIRONMENT "GTRS_CACHE_DIR=${CMAKE_BINARY_DIR}/test-cache")
+
+# The Python module from Python (Debian's python3 and python3-numpy).
+if(TARGET gtrs_python_engine)
+  add_test(NAME python_engine
+           COMMAND ${Python3_EXECUTABLE} -m unittest -v test_engine
+           WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python_engine PROPERTIES
+    LABELS python
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;GTRS_SOURCE_DIR=${GTRS_ROOT};GTRS_BENCH_BINARY=$<TARGET_FILE:gtrs-bench>;PYTHONDONTWRITEBYTECODE=1")
+endif()
 endif()

@@ -5,6 +5,7 @@ add_library(gtrs_planner_data
   checkpoint_manifest.cc
   dataset.cc
   diffusion_math.cc
+  vocabulary.cc
 )
 target_link_libraries(gtrs_planner_data
   PUBLIC gtrs_metrics gtrs_core nlohmann_json::nlohmann_json
@@ -27,7 +28,6 @@ add_library(gtrs_planner_gtrs
   selection.cc
   train_run.cc
   training.cc
-  vocabulary.cc
 )
 add_library(gtrs::planner_gtrs ALIAS gtrs_planner_gtrs)
 target_link_libraries(gtrs_planner_gtrs

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "core/error.h"
 #include "metrics/comfort.h"
 #include "tests/support/scene_builder.h"
@@ -123,6 +125,48 @@ TEST(ScoreScene, ResultsIdenticalWhateverTheThreadCount) {
     differing_scores += a.candidates[i].epdms != a.candidates[0].epdms;
   }
   EXPECT_GT(differing_scores, 10);  // the set is not trivially uniform
+}
+
+// Candidates given apart from the scene (the Python module's NumPy arrays)
+// score as the scene's own; the previous frame pairs with its own view.
+TEST(ScoreScene, CandidateViewsScoreAsTheScenesOwnCandidates) {
+  SceneBuilder b(9.0);
+  b.AddObject("lead", ObjectType::kVehicle, 40.0, 0.0, 0.0, 3.0);
+  b.WithHistory(9.0);
+  std::vector<core::Trajectory> trajs;
+  for (int i = 0; i < 40; ++i) trajs.push_back(StraightTrajectory(1.0 + 0.5 * i));
+  b.Candidates(trajs);
+  const core::Scene scene = b.scene;
+  core::Scene prev = b.scene;
+  prev.token = "prev";
+  ScoreOptions options;
+  const SceneScores own = ScoreScene(scene, options, &prev);
+  // The same poses in memory of the caller's; the scene's own set emptied.
+  const std::vector<core::Pose2> poses = scene.candidates.poses;
+  core::Scene bare = scene;
+  bare.candidates = {};
+  const CandidateView view{poses.data(), 40, scene.candidates.num_poses, 0.1};
+  const SceneScores given =
+      ScoreSceneVersions(bare, view, options, {MetricVersion::kEpdms}, &prev, &view).front();
+  ASSERT_EQ(given.candidates.size(), 40u);
+  for (size_t i = 0; i < 40; ++i) {
+    EXPECT_EQ(given.candidates[i].epdms, own.candidates[i].epdms) << i;
+    EXPECT_EQ(given.candidates[i].ec, own.candidates[i].ec) << i;
+  }
+  // A view of another count than the previous frame's, or with a NaN, is refused.
+  const CandidateView fewer{poses.data(), 39, view.num_poses, 0.1};
+  EXPECT_THROW(ScoreSceneVersions(bare, view, options, {MetricVersion::kEpdms}, &prev, &fewer),
+               core::InputError);
+  std::vector<core::Pose2> bad = poses;
+  bad[45].y = std::nan("");
+  const CandidateView with_nan{bad.data(), 40, view.num_poses, 0.1};
+  try {
+    ScoreSceneVersions(bare, with_nan, options, {MetricVersion::kEpdms});
+    FAIL() << "a NaN pose was scored";
+  } catch (const core::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("candidate 1, pose 5 is not finite"), std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(ExtendedComfort, ConsistentPlansPassJerkyPairFails) {
