@@ -41,7 +41,10 @@ add_subdirectory(planner)
 # the degradation spec grammar) are built in the light builds too.
 add_subdirectory(planner/gtrs)
 add_subdirectory(sim/render)
+# Where the Python package gtrs_bench is put together in the build tree.
+set(GTRS_PYTHON_PACKAGE_DIR ${CMAKE_BINARY_DIR}/python/gtrs_bench)
 if(NOT GTRS_LIGHT_MODULES)
+  add_subdirectory(planner/external)
   add_subdirectory(sim)
   add_subdirectory(sim/sumo)
   add_subdirectory(bench)

@@ -36,7 +36,7 @@ add_library(gtrs_bench
   vocab_command.cc
 )
 add_library(gtrs::bench ALIAS gtrs_bench)
-target_link_libraries(gtrs_bench PUBLIC gtrs_bench_results gtrs_sim gtrs_scenarios gtrs_render gtrs_planner_gtrs gtrs_planner gtrs_metrics gtrs_core nlohmann_json::nlohmann_json PRIVATE CLI11::CLI11 SQLite::SQLite3)
+target_link_libraries(gtrs_bench PUBLIC gtrs_bench_results gtrs_sim gtrs_scenarios gtrs_render gtrs_planner_gtrs gtrs_planner_external gtrs_planner gtrs_metrics gtrs_core nlohmann_json::nlohmann_json PRIVATE CLI11::CLI11 SQLite::SQLite3)
 execute_process(COMMAND git -C ${GTRS_ROOT} rev-parse HEAD OUTPUT_VARIABLE GTRS_GIT_REVISION OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
 if(NOT GTRS_GIT_REVISION)
   set(GTRS_GIT_REVISION unknown)

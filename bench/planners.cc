@@ -10,6 +10,7 @@
 #include "core/sha256.h"
 #include "planner/constant_velocity.h"
 #include "planner/expert.h"
+#include "planner/external/external_planner.h"
 #include "planner/gtrs/dp_planner.h"
 #include "planner/gtrs/ensemble_planner.h"
 #include "planner/gtrs/gtrs_dense_planner.h"
@@ -126,6 +127,25 @@ std::map<std::string, PlannerFactory>& Registry() {
        }},
       {"expert",
        [](const PlannerArgs&) { return BuiltPlanner{std::make_unique<planner::ExpertPlanner>()}; }},
+      {"external",
+       [](const PlannerArgs& a) {
+         planner::ExternalPlannerOptions o;
+         o.endpoint = a.endpoint;
+         o.command = a.planner_cmd;
+         o.deadline_s = a.call_deadline_s;
+         BuiltPlanner b{planner::ConnectExternalPlanner(o)};
+         b.describe = [p = b.planner.get(), a] {
+           const planner::ExternalPlannerInfo& i = planner::ExternalInfo(*p);
+           ordered_json config = {{"name", i.name}, {"version", i.version}};
+           if (a.planner_cmd.empty())
+             config["endpoint"] = a.endpoint;
+           else
+             config["command"] = a.planner_cmd;
+           config["needs_cameras"] = i.needs_cameras;
+           return config;
+         };
+         return b;
+       }},
       {"random-vocab",
        [](const PlannerArgs& a) {
          return BuiltPlanner{std::make_unique<planner::RandomVocabPlanner>(a.vocab),

@@ -29,6 +29,9 @@ struct PlannerArgs {
   std::string generator;  // gtrs-dp-random, gtrs-dense: a generator folder (V_dp); "" none
   int proposals = 100;    // the generator's proposals per scene
   bool refined = false;   // gtrs-dense, gtrs-aug: pick by the refinement stage's scores
+  std::string endpoint;     // external: HOST:PORT of a running planner server
+  std::string planner_cmd;  // external: a command that starts one
+  double call_deadline_s = 5.0;  // external: per plan (the run's --planner-budget-s)
 };
 // gtrs-aug's checkpoint when --checkpoint is left at gtrs-dense's.
 inline constexpr const char* kShippedAugModel = "data/models/gtrs_aug";

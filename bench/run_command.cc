@@ -423,6 +423,7 @@ std::vector<Entry> Entries(const RunArgs& args, const scenarios::Suite& suite) {
         e.args.checkpoint = ckpt;
         e.args.view_width = e.views.views.width;
         e.args.view_height = e.views.views.height;
+        e.args.call_deadline_s = args.planner_budget_s;
         e.label = name;
         if (checkpoints.size() > 1) {
           std::string stem = fs::path(ckpt).lexically_normal().filename().string();
@@ -1047,6 +1048,12 @@ void AddLearnedPlannerOptions(CLI::App& cmd, PlannerArgs& a) {
   cmd.add_flag("--refined", a.refined,
                "gtrs-dense, gtrs-aug: pick among the first stage's top-k by the scorer's "
                "refinement stage (GTRS-Aug; default: the first-stage scores)");
+  cmd.add_option("--endpoint", a.endpoint,
+                 "external: HOST:PORT of a planner server (gtrs_planner.proto; "
+                 "python/gtrs_bench/planner_server.py)");
+  cmd.add_option("--planner-cmd", a.planner_cmd,
+                 "external: a command that starts a planner server at $GTRS_PLANNER_ADDRESS; the "
+                 "harness starts it, waits for its handshake and stops it");
   cmd.add_option(
          "--candidate-block", a.candidate_block,
          "gtrs-dense: candidates attend within strided blocks of this size (-1: as many as the "

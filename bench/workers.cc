@@ -105,6 +105,9 @@ std::vector<std::string> RunWorkers(size_t n, int jobs, const std::filesystem::p
       }
     }
     if (pid < 0) break;
+    // Not a worker: another child of this process (an external planner's
+    // server, say) has ended; its owner learns of it on its own.
+    if (running.find(pid) == running.end()) continue;
     const size_t i = running[pid];
     running.erase(pid);
     const core::ChildResult r = core::ChildOutcome(status, result_file(i));

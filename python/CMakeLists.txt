@@ -5,7 +5,6 @@
 # lib/python3/dist-packages.
 find_package(pybind11 2.10 CONFIG REQUIRED)
 
-set(GTRS_PYTHON_PACKAGE_DIR ${CMAKE_BINARY_DIR}/python/gtrs_bench)
 pybind11_add_module(gtrs_python_engine MODULE engine_module.cc)
 set_target_properties(gtrs_python_engine PROPERTIES
   OUTPUT_NAME _engine

@@ -103,6 +103,14 @@ add_test(NAME mpi_run
 set_tests_properties(mpi_run PROPERTIES LABELS "mpi;sumo"
                      ENVIRONMENT "GTRS_CACHE_DIR=${CMAKE_BINARY_DIR}/test-cache")
 
+# External planners over gRPC: a Python server (python/examples) against the
+# built-in planner, misbehaving servers, refusals.
+add_test(NAME external_planner
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bench/external_planner_test.sh
+                 $<TARGET_FILE:gtrs-bench> ${GTRS_ROOT} ${CMAKE_BINARY_DIR}/python)
+set_tests_properties(external_planner PROPERTIES LABELS "grpc;python;sumo"
+                     ENVIRONMENT "GTRS_CACHE_DIR=${CMAKE_BINARY_DIR}/test-cache")
+
 # The Python module from Python (Debian's python3 and python3-numpy).
 if(TARGET gtrs_python_engine)
   add_test(NAME python_engine
