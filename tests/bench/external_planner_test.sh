@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # External planners over gRPC from the user's side: the NumPy
 # constant-velocity server started by --planner-cmd gives the built-in
-# planner's scene rows byte for byte (two-stage and closed loop); a server
+# planner's scene rows byte for byte (two-stage and closed loop), and a
+# TorchScript scorer served from Python the built-in scorer's; a server
 # that misbehaves makes planner failures with the reason, never a hang or
 # a score; a planner that cannot be reached is refused before any work.
 #   tests/bench/external_planner_test.sh GTRS_BENCH_BINARY SOURCE_DIR BUILD_PYTHON_DIR
@@ -24,6 +25,20 @@ for mode in two-stage closed-loop; do
   grep -q '"constant-velocity-numpy"' "$scratch/ext-$mode/manifest.json" ||
     { echo "$mode: the manifest lacks the server's name"; exit 1; }
 done
+# A TorchScript scorer served from Python picks as the built-in gtrs-dense
+# does with the same file (its picks depend on the view, the status and
+# each candidate): the same scene rows and plans.
+ts=tests/fixtures/torchscript/mixing_scorer.pt
+"$bench" run "${common[@]}" --limit 2 --planner gtrs-dense --checkpoint "$ts" --out "$scratch/ts" \
+  >/dev/null
+"$bench" run "${common[@]}" --limit 2 --planner external --out "$scratch/ext-ts" \
+  --planner-cmd "/usr/bin/python3 python/examples/torchscript_scorer_planner.py --scorer $ts" >/dev/null
+for f in scenes.csv plans.csv; do
+  cmp "$scratch/ts/$f" "$scratch/ext-ts/$f" || { echo "torchscript: $f differs"; exit 1; }
+done
+[ "$(cut -d, -f3- "$scratch/ts/plans.csv" | sort -u | wc -l)" -gt 5 ] ||
+  { echo "torchscript: the fixture picks too few distinct plans to test anything"; exit 1; }
+
 # The server is stopped with the run.
 sleep 1
 if pgrep -f constant_velocity_planner.py >/dev/null; then echo "the planner server outlived the run"; exit 1; fi
