@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <ostream>
@@ -129,6 +130,13 @@ CollectStats RunCollect(const CollectArgs& args, const scenarios::Suite& suite,
 
   std::vector<scenarios::Scenario> todo = suite.scenarios;
   if (args.limit > 0 && static_cast<size_t>(args.limit) < todo.size()) todo.resize(args.limit);
+  const ShardSpec shard = ParseShard(args.shard);
+  std::vector<std::string> all_names;
+  for (const scenarios::Scenario& s : todo) all_names.push_back(s.name);
+  if (shard.count > 1)
+    std::erase_if(todo, [&](const scenarios::Scenario& s) {
+      return ShardOf(s.name, shard.count) != shard.index;
+    });
 
   planner::DatasetManifest manifest;
   manifest.suite_name = suite.name;
@@ -144,13 +152,20 @@ CollectStats RunCollect(const CollectArgs& args, const scenarios::Suite& suite,
   manifest.back_view = args.back;
   manifest.metric = metrics::VersionInfo(metric).name;
   manifest.followups = args.followups;
+  if (shard.count > 1) {
+    manifest.shard_index = shard.index;
+    manifest.shard_count = shard.count;
+    manifest.shard_scenarios = all_names;
+  }
 
   const fs::path dir(args.out_dir);
   if (fs::exists(dir / "dataset.json")) {
     const planner::DatasetManifest existing = planner::ReadDatasetManifest(dir.string());
-    core::Require(SameCollection(existing, manifest), (dir / "dataset.json").string(),
-                  "this folder holds a dataset of another suite, vocabulary or options; collect "
-                  "into a fresh folder");
+    core::Require(SameCollection(existing, manifest) && existing.shard_index == shard.index &&
+                      existing.shard_count == shard.count,
+                  (dir / "dataset.json").string(),
+                  "this folder holds a dataset of another suite, vocabulary or options (or "
+                  "another shard); collect into a fresh folder");
   }
   core::CreateFolders((dir / "shards").string());
   if (args.scenes) core::CreateFolders((dir / "scenes").string());
@@ -317,6 +332,77 @@ CollectStats RunCollect(const CollectArgs& args, const scenarios::Suite& suite,
   return st;
 }
 
+void MergeDatasetShards(const std::vector<std::string>& dirs, const std::string& out_dir,
+                        std::ostream& out) {
+  core::Require(!dirs.empty(), "merge", "no dataset shard folders given");
+  std::vector<planner::DatasetManifest> parts;
+  for (const std::string& d : dirs) {
+    parts.push_back(planner::ReadDatasetManifest(d));
+    core::Require(parts.back().shard_count > 1, (fs::path(d) / "dataset.json").string(),
+                  "is not a dataset shard (collect with --shard I/N)");
+  }
+  const planner::DatasetManifest& first = parts[0];
+  const int count = first.shard_count;
+  std::vector<int> holder(static_cast<size_t>(count), -1);
+  for (size_t k = 0; k < parts.size(); ++k) {
+    const planner::DatasetManifest& m = parts[k];
+    core::Require(SameCollection(first, m) && m.shard_count == count &&
+                      m.shard_scenarios == first.shard_scenarios && m.revision == first.revision,
+                  dirs[k],
+                  "is a shard of another collection than " + dirs[0] +
+                      " (suite, vocabulary, options, shard count or revision differ)");
+    int& h = holder[static_cast<size_t>(m.shard_index)];
+    core::Require(h < 0, dirs[k],
+                  "is shard " + std::to_string(m.shard_index) + " of " + std::to_string(count) +
+                      ", as " + (h < 0 ? std::string() : dirs[static_cast<size_t>(h)]) + " is");
+    h = static_cast<int>(k);
+  }
+  for (int i = 0; i < count; ++i)
+    core::Require(holder[static_cast<size_t>(i)] >= 0, "merge",
+                  "shard " + std::to_string(i) + " of " + std::to_string(count) +
+                      " is missing (give every shard's folder)");
+  const fs::path to(out_dir);
+  core::Require(!fs::exists(to / "dataset.json"), out_dir,
+                "holds a dataset already; merge into a fresh folder");
+  // Entries in the whole collection's order, each file checked before any is copied.
+  std::map<std::string, std::pair<size_t, planner::DatasetShardEntry>> by_scenario;
+  for (size_t k = 0; k < parts.size(); ++k)
+    for (const planner::DatasetShardEntry& e : parts[k].shards) by_scenario[e.scenario] = {k, e};
+  planner::DatasetManifest merged = first;
+  merged.shards.clear();
+  merged.shard_index = 0;
+  merged.shard_count = 1;
+  merged.shard_scenarios.clear();
+  uint64_t bytes_total = 0;
+  std::vector<std::pair<fs::path, fs::path>> copies;
+  for (const std::string& name : first.shard_scenarios) {
+    const auto it = by_scenario.find(name);
+    if (it == by_scenario.end()) continue;  // skipped by its shard (the simulator failed)
+    const auto& [k, e] = it->second;
+    const fs::path from = fs::path(dirs[k]) / e.file;
+    const std::string bytes = ReadFile(from);
+    core::Require(bytes.size() == e.bytes && core::Sha256Hex(bytes) == e.sha256, from.string(),
+                  "does not match its manifest (size or SHA-256); collect that shard again");
+    copies.emplace_back(from, to / e.file);
+    bytes_total += bytes.size();
+    merged.shards.push_back(e);
+  }
+  core::CreateFolders((to / "shards").string());
+  for (const auto& [from, dest] : copies)
+    fs::copy_file(from, dest, fs::copy_options::overwrite_existing);
+  // Scene files (collect --scenes), where the shards have them.
+  for (const std::string& d : dirs)
+    if (fs::is_directory(fs::path(d) / "scenes")) {
+      core::CreateFolders((to / "scenes").string());
+      for (const auto& f : fs::directory_iterator(fs::path(d) / "scenes"))
+        fs::copy_file(f.path(), to / "scenes" / f.path().filename(),
+                      fs::copy_options::overwrite_existing);
+    }
+  planner::WriteDatasetManifest(out_dir, merged);
+  out << "merged " << count << " dataset shards (" << merged.shards.size() << " scenarios, "
+      << bytes_total / 1e6 << " MB) into " << out_dir << "\n";
+}
+
 void AddCollectCommand(CLI::App& app, const sim::WorldFactory& factory) {
   auto col = std::make_shared<CollectArgs>();
   CLI::App* collect_cmd = app.add_subcommand("collect", Describe("collect"));
@@ -349,6 +435,9 @@ void AddCollectCommand(CLI::App& app, const sim::WorldFactory& factory) {
   collect_cmd->add_option("--degrade", col->views.degrade,
                           "Degradation spec for the stored views (default: none)");
   collect_cmd->add_option("--limit", col->limit, "Only the first N scenarios");
+  collect_cmd->add_option("--shard", col->shard,
+                          "I/N: only shard I of N (0-based; by a hash of the scenario name); join "
+                          "the folders with gtrs-bench merge");
   collect_cmd->add_flag("!--no-progress", col->progress, "No progress bar");
   collect_cmd->callback([col, factory] {
     RunCollect(*col, scenarios::LoadSuite(col->suite_path), factory, std::cout, std::cerr);

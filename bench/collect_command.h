@@ -2,7 +2,7 @@
 
 // `gtrs-bench collect --suite FILE --vocab FILE --out DIR [--jobs N]
 //  [--frame-interval-s 1.0] [--rotations DEG,DEG,...] [--back]
-//  [--threads N] [--view-size WxH] [--degrade SPEC] [--scenes] [--limit N]`:
+//  [--threads N] [--view-size WxH] [--degrade SPEC] [--scenes] [--limit N] [--shard I/N]`:
 // a GTRS training dataset (planner/gtrs/dataset.h). Each scenario's expert
 // drive (log replay) gives frames at t0, t0 + interval, ... t0 + duration;
 // per frame the rendered views, the ego status and driving command, the
@@ -48,6 +48,9 @@ struct CollectArgs {
   int followups = 0;
   int limit = 0;
   bool progress = true;
+  // "I/N": only the scenarios ShardOf assigns to shard I of N, for
+  // `gtrs-bench merge` (MergeDatasetShards). Empty: all.
+  std::string shard;
 };
 
 struct CollectStats {
@@ -55,6 +58,15 @@ struct CollectStats {
   double label_s = 0.0, render_s = 0.0, wall_s = 0.0;  // scoring and rendering, summed over workers
   size_t candidates_labelled = 0;
 };
+
+// Joins the folders of a sharded collection (collect --shard I/N) into
+// `out_dir`: every shard file copied (its size and SHA-256 checked against
+// its manifest), scene files too, and dataset.json as the unsharded
+// collection writes it. Refuses (core::InputError) a folder that is no
+// dataset shard, shards of another collection, a missing or repeated
+// shard, and an `out_dir` that holds a dataset already.
+void MergeDatasetShards(const std::vector<std::string>& dirs, const std::string& out_dir,
+                        std::ostream& out);
 
 CollectStats RunCollect(const CollectArgs& args, const scenarios::Suite& suite,
                         const sim::WorldFactory& factory, std::ostream& out,

@@ -15,6 +15,7 @@
 #include <sstream>
 #include <tuple>
 
+#include "bench/collect_command.h"
 #include "bench/command_list.h"
 #include "bench/results/run_folder.h"
 #include "bench/results/store.h"
@@ -788,13 +789,23 @@ void AddMergeCommand(CLI::App& app) {
   };
   auto a = std::make_shared<MergeArgs>();
   CLI::App* cmd = app.add_subcommand("merge", Describe("merge"));
-  cmd->add_option("shards", a->dirs, "The shard folders of one run (run --shard I/N)")->required();
+  cmd->add_option("shards", a->dirs,
+                  "The shard folders of one run (run --shard I/N) or of one dataset (collect "
+                  "--shard I/N)")
+      ->required();
   cmd->add_option("--out", a->out, "Folder of the merged run")->required();
   cmd->add_option("--db", a->db, "Results store to record the merged run in")
       ->capture_default_str();
   cmd->add_flag_callback(
       "--no-db", [a] { a->db.clear(); }, "Do not record the merged run");
-  cmd->callback([a] { MergeShards(a->dirs, a->out, a->db, std::cout); });
+  cmd->callback([a] {
+    // A dataset's shards hold dataset.json and no run record.
+    const fs::path first(a->dirs.front());
+    if (fs::exists(first / "dataset.json") && !fs::exists(first / kShardFile))
+      MergeDatasetShards(a->dirs, a->out, std::cout);
+    else
+      MergeShards(a->dirs, a->out, a->db, std::cout);
+  });
 }
 
 RunArgs ResolveOpenLoop(RunArgs args) {

@@ -246,6 +246,9 @@ void WriteDatasetManifest(const std::string& dir, const DatasetManifest& m) {
                       {"bytes", s.bytes},
                       {"sha256", s.sha256}});
   j["shards"] = shards;
+  if (m.shard_count > 1)
+    j["shard"] = {
+        {"index", m.shard_index}, {"count", m.shard_count}, {"scenarios", m.shard_scenarios}};
   core::WriteFileAtomic((fs::path(dir) / "dataset.json").string(), j.dump(1) + "\n");
 }
 
@@ -274,6 +277,15 @@ DatasetManifest ReadDatasetManifest(const std::string& dir) {
     for (const auto& s : j.at("shards"))
       m.shards.push_back(
           {s.at("scenario"), s.at("file"), s.at("frames"), s.at("bytes"), s.at("sha256")});
+    if (j.contains("shard")) {
+      const auto& sh = j.at("shard");
+      m.shard_index = sh.at("index");
+      m.shard_count = sh.at("count");
+      m.shard_scenarios = sh.at("scenarios").get<std::vector<std::string>>();
+      core::Require(m.shard_count > 1 && m.shard_index >= 0 && m.shard_index < m.shard_count, path,
+                    "shard: index " + std::to_string(m.shard_index) + " of " +
+                        std::to_string(m.shard_count) + " is no shard");
+    }
     return m;
   } catch (const nlohmann::json::exception& e) {
     throw core::InputError(path, std::string("missing or mistyped field: ") + e.what());

@@ -99,6 +99,12 @@ struct DatasetManifest {
   std::string metric = "navsim-v2-epdms";
   int followups = 0;  // synthetic follow-up frames per expert frame (collect --followups)
   std::vector<DatasetShardEntry> shards;
+  // A part of a sharded collection (collect --shard I/N, for merge): its
+  // index and count, and the whole collection's scenarios in suite order.
+  // Written only when shard_count > 1, so a merged dataset's manifest is
+  // the unsharded one's.
+  int shard_index = 0, shard_count = 1;
+  std::vector<std::string> shard_scenarios;
 };
 
 void WriteDatasetManifest(const std::string& dir, const DatasetManifest& manifest);

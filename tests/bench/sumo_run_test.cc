@@ -738,5 +738,56 @@ TEST_F(SumoCollect, ResumedCollectionEqualsAnUninterruptedOne) {
                             Temp("part/dataset.json"), {"another suite, vocabulary or options"});
 }
 
+// collect --shard I/N: the shards joined by merge are the unsharded
+// collection, dataset.json and every shard file byte for byte.
+TEST_F(SumoCollect, ShardedCollectionMergesIntoTheWholeOne) {
+  std::ostringstream out, progress;
+  scenarios::Suite suite = GridSuite();
+  suite.scenarios.resize(3);
+  RunCollect(Args(Temp("whole")), suite, Sumo(), out, progress);
+  std::vector<std::string> parts;
+  size_t nonempty = 0;
+  for (int i = 0; i < 2; ++i) {
+    CollectArgs a = Args(Temp("part" + std::to_string(i)));
+    a.shard = std::to_string(i) + "/2";
+    nonempty += RunCollect(a, suite, Sumo(), out, progress).scenarios_collected > 0;
+    parts.push_back(Temp("part" + std::to_string(i)));
+  }
+  EXPECT_EQ(nonempty, 2u);  // both shards hold scenarios, so the merge joins something
+  MergeDatasetShards(parts, Temp("merged"), out);
+  EXPECT_EQ(Read(Temp("whole/dataset.json")), Read(Temp("merged/dataset.json")));
+  for (const scenarios::Scenario& s : suite.scenarios) {
+    const std::string f = "/shards/" + s.name + ".gds";
+    EXPECT_EQ(Read(Temp("whole") + f), Read(Temp("merged") + f)) << f;
+  }
+  // Refused: a shard missing, given twice, one of another collection, a
+  // folder that is no shard, a damaged shard file, a target holding a dataset.
+  testing::ExpectInputError([&] { MergeDatasetShards({parts[0]}, Temp("m1"), out); }, "merge",
+                            {"shard 1 of 2 is missing"});
+  testing::ExpectInputError(
+      [&] {
+        MergeDatasetShards({parts[0], parts[0]}, Temp("m2"), out);
+      },
+      parts[0], {"is shard 0 of 2, as"});
+  CollectArgs other = Args(Temp("other"));
+  other.shard = "1/2";
+  other.rotations = "20";
+  RunCollect(other, suite, Sumo(), out, progress);
+  testing::ExpectInputError(
+      [&] {
+        MergeDatasetShards({parts[0], Temp("other")}, Temp("m3"), out);
+      },
+      Temp("other"), {"another collection"});
+  testing::ExpectInputError([&] { MergeDatasetShards({Temp("whole")}, Temp("m4"), out); },
+                            Temp("whole/dataset.json"), {"is not a dataset shard"});
+  const planner::DatasetManifest m = planner::ReadDatasetManifest(parts[1]);
+  ASSERT_FALSE(m.shards.empty());
+  std::filesystem::resize_file(parts[1] + "/" + m.shards[0].file, 100);
+  testing::ExpectInputError([&] { MergeDatasetShards(parts, Temp("m5"), out); },
+                            parts[1] + "/" + m.shards[0].file, {"does not match its manifest"});
+  testing::ExpectInputError([&] { MergeDatasetShards(parts, Temp("merged"), out); }, Temp("merged"),
+                            {"holds a dataset already"});
+}
+
 }  // namespace
 }  // namespace gtrs::bench

@@ -113,6 +113,24 @@ TEST_F(DatasetTest, ReaderGivesRandomAccessAcrossShards) {
   EXPECT_EQ(ReadDatasetManifest(dir_.string()).shards[1].sha256, m.shards[1].sha256);
 }
 
+// A shard of a sharded collection records its place; an unsharded
+// manifest has no "shard" entry at all (so a merged one equals it).
+TEST_F(DatasetTest, ShardPlacesRoundTripAndBadOnesAreRefused) {
+  DatasetManifest m = MakeDataset();
+  EXPECT_EQ(testing::Read(Temp("dataset.json")).find("\"shard\""), std::string::npos);
+  m.shard_index = 1, m.shard_count = 3;
+  m.shard_scenarios = {"a", "s0", "s1"};
+  WriteDatasetManifest(dir_.string(), m);
+  const DatasetManifest back = ReadDatasetManifest(dir_.string());
+  EXPECT_EQ(back.shard_index, 1);
+  EXPECT_EQ(back.shard_count, 3);
+  EXPECT_EQ(back.shard_scenarios, m.shard_scenarios);
+  m.shard_index = 3;
+  WriteDatasetManifest(dir_.string(), m);
+  testing::ExpectInputError([&] { ReadDatasetManifest(dir_.string()); }, Temp("dataset.json"),
+                            {"index 3 of 3 is no shard"});
+}
+
 TEST_F(DatasetTest, MismatchedOrDamagedDatasetsAreRefused) {
   MakeDataset();
   const std::string manifest = (dir_ / "dataset.json").string();
