@@ -401,6 +401,13 @@ struct Entry {
   fs::path dir;
 };
 
+// One folder per entry: --out itself for one, --out/<label> for several.
+fs::path EntryFolder(const std::string& out_dir, bool several, const std::string& suite,
+                     const std::string& label, const std::string& mode) {
+  if (out_dir.empty()) return fs::path("results") / (suite + "_" + label + "_" + mode);
+  return several ? fs::path(out_dir) / label : fs::path(out_dir);
+}
+
 std::vector<Entry> Entries(const RunArgs& args, const scenarios::Suite& suite) {
   const std::vector<std::string> planners = SplitList(args.planner);
   const std::vector<std::string> checkpoints = SplitList(args.planner_args.checkpoint);
@@ -819,6 +826,16 @@ RunArgs ResolveOpenLoop(RunArgs args) {
   return args;
 }
 
+std::vector<std::string> EntryFolders(const RunArgs& given, const scenarios::Suite& suite) {
+  const RunArgs args = ResolveOpenLoop(given);
+  const std::vector<Entry> entries = Entries(args, suite);
+  std::vector<std::string> out;
+  for (const Entry& e : entries)
+    out.push_back(
+        EntryFolder(args.out_dir, entries.size() > 1, suite.name, e.label, given.mode).string());
+  return out;
+}
+
 std::string RunSuite(const RunArgs& given, const scenarios::Suite& suite,
                      const sim::WorldFactory& factory, std::ostream& out, std::ostream& progress,
                      std::vector<std::string>* folders) {
@@ -858,20 +875,14 @@ std::string RunSuite(const RunArgs& given, const scenarios::Suite& suite,
   const ShardSpec shard = ParseShard(args.shard);
   const std::vector<scenarios::Scenario> full = todo;
   if (shard.count > 1) {
-    if (several)
-      throw core::InputError("--shard", "a sharded run evaluates one planner in one setting");
     std::erase_if(todo, [&](const scenarios::Scenario& s) {
       return ShardOf(s.name, shard.count) != shard.index;
     });
   }
 
-  // One folder per entry: --out itself for one, --out/<label> for several.
   const fs::path out_dir(args.out_dir);
   for (Entry& e : entries)
-    e.dir = args.out_dir.empty()
-                ? fs::path("results") / (suite.name + "_" + e.label + "_" + given.mode)
-            : several ? out_dir / e.label
-                      : out_dir;
+    e.dir = EntryFolder(args.out_dir, several, suite.name, e.label, given.mode);
   const fs::path work =
       (several && !args.out_dir.empty() ? out_dir : entries.front().dir) / ".work";
 

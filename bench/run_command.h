@@ -61,7 +61,8 @@ struct RunArgs {
   std::vector<std::pair<std::string, ViewArgs>> view_settings;
   PlannerArgs planner_args;
   // "I/N": only the scenarios ShardOf assigns to shard I of N (0 <= I < N);
-  // the folder then also holds kShardFile for `gtrs-bench merge`. Empty: all.
+  // each entry's folder then also holds kShardFile for `gtrs-bench merge`
+  // (a sweep's entries: `sweep --merge`). Empty: all.
   std::string shard;
   bool mpi = false;  // --mpi: spread over MPI ranks (bench/mpi/mpi_run.h)
 };
@@ -105,6 +106,11 @@ RunArgs ResolveOpenLoop(RunArgs args);
 std::string RunSuite(const RunArgs& args, const scenarios::Suite& suite,
                      const sim::WorldFactory& factory, std::ostream& out, std::ostream& progress,
                      std::vector<std::string>* folders = nullptr);
+
+// The results folder of each entry RunSuite(args, suite) would evaluate,
+// in the order it reports them (view settings, then planners, then
+// checkpoints); builds the planners to name them, runs nothing.
+std::vector<std::string> EntryFolders(const RunArgs& args, const scenarios::Suite& suite);
 
 // A two-stage run's summary and printed table, from scenario results in
 // suite order (the folder itself: bench/results/run_folder.h).

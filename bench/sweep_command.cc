@@ -404,7 +404,24 @@ std::string RunSweep(const SweepArgs& args, const scenarios::Suite& suite,
   for (const SweepSetting& s : settings) run.view_settings.push_back({s.label, s.views});
   std::vector<std::string> folders;
   std::ostringstream tables;
-  RunSuite(run, suite, factory, tables, progress, &folders);
+  if (!args.merge.empty()) {
+    core::Require(run.shard.empty(), "--merge", "joins shards; leave out --shard");
+    // Each setting's folder from the same folder of every shard.
+    for (const std::string& folder : EntryFolders(run, suite)) {
+      const fs::path part = fs::relative(folder, run.out_dir);
+      std::vector<std::string> dirs;
+      for (const std::string& d : args.merge) dirs.push_back((fs::path(d) / part).string());
+      MergeShards(dirs, folder, run.db, tables);
+      folders.push_back(folder);
+    }
+  } else {
+    RunSuite(run, suite, factory, tables, progress, &folders);
+  }
+  if (!run.shard.empty()) {
+    out << "sweep shard " << run.shard << " of " << settings.size() << " settings in "
+        << run.out_dir << ": join the shards with the same sweep flags and --merge DIR,DIR...\n";
+    return run.out_dir;
+  }
   const size_t per_setting = folders.size() / settings.size();  // planners x checkpoints
   size_t clean = 0;
   while (!settings[clean].clean) ++clean;
@@ -617,6 +634,13 @@ void AddSweepCommand(CLI::App& app, const sim::WorldFactory& factory) {
   cmd->add_flag("!--no-progress", sw->run.progress, "No progress bar");
   cmd->add_flag("--allow-blind", sw->allow_blind,
                 "Sweep a planner that takes no cameras too (a flat control)");
+  cmd->add_option("--shard", sw->run.shard,
+                  "I/N: only shard I of N of the scenarios (0-based; by a hash of the scenario "
+                  "name), every setting; no curves");
+  cmd->add_option("--merge", sw->merge,
+                  "Sweep shard folders (the same flags with --shard I/N), comma-separated: join "
+                  "them into --out and draw the curves instead of running")
+      ->delimiter(',');
   cmd->callback([sw, factory] {
     RunSweep(*sw, scenarios::LoadSuite(sw->run.suite_path), factory, std::cout, std::cerr);
   });

@@ -39,6 +39,10 @@ struct SweepArgs {
   std::string reference;      // corruption sweeps: a reference planner's sweep folder (CE)
   results::ResampleOptions resample;
   bool allow_blind = false;  // sweep a planner that takes no cameras (a flat control)
+  // Sweep shards (the same flags and --shard I/N) to join into --out
+  // instead of running: each setting's folder merged (MergeShards), then the
+  // curves as an unsharded sweep draws them.
+  std::vector<std::string> merge;
 };
 
 // One setting of the swept axis.

@@ -398,15 +398,16 @@ TEST_F(RunCommand, ShardsMergeIntoTheUnshardedRunByteForByte) {
   };
   EXPECT_EQ(scenarios_of(Temp("reversed1")), scenarios_of(b));
   EXPECT_FALSE(scenarios_of(b).empty());
-  // Bad --shard values, and sharding several planners at once.
+  // Bad --shard values; several planners shard entry by entry (sweep --merge joins them).
   for (const std::string bad : {"3/3", "a/3", "1", "-1/3", "0/0", "1/3x"})
     testing::ExpectInputError([&] { ParseShard(bad); }, "--shard", {"expected I/N"});
   EXPECT_EQ(ParseShard("2/5").index, 2);
   EXPECT_EQ(ParseShard("").count, 1);
   other.planner = "pdm-closed,constant-velocity";
   other.out_dir = Temp("several");
-  testing::ExpectInputError([&] { RunSuite(other, suite, Factory(), out, progress); }, "--shard",
-                            {"one planner"});
+  RunSuite(other, suite, Factory(), out, progress);
+  for (const char* p : {"pdm-closed", "constant-velocity"})
+    EXPECT_TRUE(std::filesystem::exists(Temp("several/") + p + "/" + kShardFile)) << p;
 }
 
 TEST_F(RunCommand, BadArgumentsAreRefusedBeforeAnyWork) {

@@ -318,6 +318,52 @@ TEST_F(Sweep, ACorruptionSetRunsEveryFamilyAndSeverityAndSummarisesThem) {
                             {"give --degrade-suite too"});
 }
 
+// sweep --shard I/N runs every setting on shard I's scenarios; --merge joins
+// the shards' settings into the unsharded sweep's folders and curves.
+TEST_F(Sweep, ShardsMergeIntoTheUnshardedSweep) {
+  SweepArgs args;
+  args.run.progress = false;
+  args.run.db.clear();
+  args.run.planner = "rotation-shy";
+  args.rotation = "-20,20";
+  args.resample.resamples = 200;
+  std::ostringstream out, progress;
+  SweepArgs whole = args;
+  whole.run.out_dir = Temp("whole");
+  RunSweep(whole, testing::FakeSuite(), testing::FakeSuiteFactory(), out, progress);
+  std::vector<std::string> shards;
+  for (int i = 0; i < 2; ++i) {
+    SweepArgs part = args;
+    part.run.shard = std::to_string(i) + "/2";
+    part.run.out_dir = Temp("shard" + std::to_string(i));
+    RunSweep(part, testing::FakeSuite(), testing::FakeSuiteFactory(), out, progress);
+    EXPECT_FALSE(std::filesystem::exists(Temp("shard" + std::to_string(i) + "/sweep.json")));
+    EXPECT_TRUE(
+        std::filesystem::exists(Temp("shard" + std::to_string(i) + "/rotation_20/") + kShardFile));
+    shards.push_back(Temp("shard" + std::to_string(i)));
+  }
+  SweepArgs merged = args;
+  merged.run.out_dir = Temp("merged");
+  merged.merge = shards;
+  RunSweep(merged, testing::FakeSuite(), testing::FakeSuiteFactory(), out, progress);
+  EXPECT_EQ(Read(Temp("whole/sweep.csv")), Read(Temp("merged/sweep.csv")));
+  for (const char* setting : {"rotation_-20", "rotation_0", "rotation_20"})
+    for (const char* f : {"scenes.csv", "plans.csv", "summary.json"})
+      EXPECT_EQ(Read(Temp("whole/") + setting + "/" + f), Read(Temp("merged/") + setting + "/" + f))
+          << setting << "/" << f;
+  // A shard missing, or --merge with --shard: refused.
+  merged.merge = {shards[0]};
+  merged.run.out_dir = Temp("merged2");
+  testing::ExpectInputError(
+      [&] { RunSweep(merged, testing::FakeSuite(), testing::FakeSuiteFactory(), out, progress); },
+      "merge", {"is missing"});
+  merged.merge = shards;
+  merged.run.shard = "0/2";
+  testing::ExpectInputError(
+      [&] { RunSweep(merged, testing::FakeSuite(), testing::FakeSuiteFactory(), out, progress); },
+      "--merge", {"leave out --shard"});
+}
+
 TEST_F(Sweep, TakesTheLearnedPlannersFlagsAsRunDoes) {
   // An ensemble, a generator and GTRS-Aug's refined scores in a sweep: the
   // flags parse, and the sweep goes on to the suite file (which is missing).
