@@ -41,7 +41,11 @@ done
 
 # The server is stopped with the run.
 sleep 1
-if pgrep -f constant_velocity_planner.py >/dev/null; then echo "the planner server outlived the run"; exit 1; fi
+# (/proc, not pgrep: procps may be missing on a fresh machine)
+if grep -qs constant_velocity_planner.py /proc/[0-9]*/cmdline; then
+  echo "the planner server outlived the run"
+  exit 1
+fi
 
 # Misbehaving servers: every plan fails with the reason; the run finishes.
 failures() {  # MODE EXPECTED-TEXT
