@@ -76,46 +76,14 @@ std::vector<double> NumberList(const std::string& text, const std::string& flag)
   return out;
 }
 
-// Did the planner decide as with clean views? Over the stage-1 scenes both
-// runs planned: the share whose plan changed (any pose by more than 1 um:
-// for a vocabulary planner, another pick) and the mean pose and endpoint
-// distances. Null when a folder has no plans.csv.
-ordered_json Decisions(const results::RunFolder& clean, const results::RunFolder& run) {
-  if (clean.plans.empty() || run.plans.empty()) return nullptr;
-  std::map<std::string, const core::Trajectory*> base;
-  for (const sim::PlanRecord& p : clean.plans) base[p.token] = &p.plan;
-  std::set<std::string> stage_one;
-  for (const sim::SceneRow& r : run.scenes)
-    if (r.stage == 1) stage_one.insert(r.token);
-  int scenes = 0, flips = 0;
-  double mean = 0.0, endpoint = 0.0;
-  for (const sim::PlanRecord& p : run.plans) {
-    const auto b = base.find(p.token);
-    if (!stage_one.count(p.token) || b == base.end() || b->second->poses.empty() ||
-        p.plan.poses.empty())
-      continue;
-    const std::vector<core::Pose2>& x = b->second->poses;
-    const std::vector<core::Pose2>& y = p.plan.poses;
-    const auto dist = [](const core::Pose2& u, const core::Pose2& v) {
-      return std::hypot(u.x - v.x, u.y - v.y);
-    };
-    double sum = 0.0, most = 0.0;
-    const size_t n = std::min(x.size(), y.size());
-    for (size_t k = 0; k < n; ++k) {
-      const double d = dist(x[k], y[k]);
-      sum += d;
-      most = std::max(most, d);
-    }
-    ++scenes;
-    flips += most > 1e-6 || x.size() != y.size();
-    mean += sum / static_cast<double>(n);
-    endpoint += dist(x.back(), y.back());
-  }
-  if (scenes == 0) return nullptr;
-  return {{"scenes", scenes},
-          {"flip_rate", static_cast<double>(flips) / scenes},
-          {"mean_displacement_m", mean / scenes},
-          {"mean_endpoint_displacement_m", endpoint / scenes}};
+// The stage-1 plan changes against the clean setting (null when a folder
+// has no plans.csv), in sweep.json's field names.
+ordered_json Decisions(const std::optional<results::PlanChanges>& p) {
+  if (!p) return nullptr;
+  return {{"scenes", p->scenes},
+          {"flip_rate", p->rate},
+          {"mean_displacement_m", p->mean_displacement_m},
+          {"mean_endpoint_displacement_m", p->mean_endpoint_displacement_m}};
 }
 
 // The clean score and [family][severity] scores of one planner, from the
@@ -460,7 +428,7 @@ std::string RunSweep(const SweepArgs& args, const scenarios::Suite& suite,
       compared_version = c.version;
       const metrics::MetricVersionInfo& info = metrics::VersionInfo(c.version);
       const std::string planner = next.run.manifest["planner"].value("name", "");
-      const ordered_json decisions = Decisions(base.run, next.run);
+      const ordered_json decisions = Decisions(c.plans);
       ordered_json row = {{"setting", settings[k].label},
                           {"value", settings[k].value},
                           {"clean", settings[k].clean},

@@ -76,6 +76,16 @@ std::string Ci(const PairedDelta& d) {
   return "[" + Signed(d.ci_low) + ", " + Signed(d.ci_high) + "]";
 }
 
+// "12 of 48 stage-1 plans changed (25.0 %), mean pose shift 0.40 m".
+std::string PlanChangesLine(const PlanChanges& p) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf,
+                "%d of %d stage-1 plans changed (%.1f %%), mean pose shift %.2f m, endpoint %.2f m",
+                p.changed, p.scenes, 100.0 * p.rate, p.mean_displacement_m,
+                p.mean_endpoint_displacement_m);
+  return buf;
+}
+
 std::string PValue(const PairedDelta& d) {
   if (d.p_value < 1e-4) return "< 0.0001";
   return Fixed(d.p_value) + (d.exact_p ? " (exact)" : "");
@@ -144,6 +154,43 @@ std::vector<std::string> SettingDifferences(const NamedRun& base, const NamedRun
   for (const auto& x : d)
     out.push_back(x.path + ": " + show(x.a) + " in BASE (" + base.name + "), " + show(x.b) +
                   " in NEW (" + next.name + ")");
+  return out;
+}
+
+std::optional<PlanChanges> StageOnePlanChanges(const RunFolder& base, const RunFolder& next) {
+  if (base.plans.empty() || next.plans.empty()) return std::nullopt;
+  std::map<std::string, const core::Trajectory*> before;
+  for (const sim::PlanRecord& p : base.plans) before[p.token] = &p.plan;
+  std::set<std::string> stage_one;
+  for (const sim::SceneRow& r : next.scenes)
+    if (r.stage == 1) stage_one.insert(r.token);
+  PlanChanges out;
+  for (const sim::PlanRecord& p : next.plans) {
+    const auto b = before.find(p.token);
+    if (!stage_one.count(p.token) || b == before.end() || b->second->poses.empty() ||
+        p.plan.poses.empty())
+      continue;
+    const std::vector<core::Pose2>& x = b->second->poses;
+    const std::vector<core::Pose2>& y = p.plan.poses;
+    const auto dist = [](const core::Pose2& u, const core::Pose2& v) {
+      return std::hypot(u.x - v.x, u.y - v.y);
+    };
+    double sum = 0.0, most = 0.0;
+    const size_t n = std::min(x.size(), y.size());
+    for (size_t k = 0; k < n; ++k) {
+      const double d = dist(x[k], y[k]);
+      sum += d;
+      most = std::max(most, d);
+    }
+    ++out.scenes;
+    out.changed += most > 1e-6 || x.size() != y.size();
+    out.mean_displacement_m += sum / static_cast<double>(n);
+    out.mean_endpoint_displacement_m += dist(x.back(), y.back());
+  }
+  if (out.scenes == 0) return std::nullopt;
+  out.rate = static_cast<double>(out.changed) / out.scenes;
+  out.mean_displacement_m /= out.scenes;
+  out.mean_endpoint_displacement_m /= out.scenes;
   return out;
 }
 
@@ -300,6 +347,7 @@ Comparison CompareRuns(const NamedRun& base, const NamedRun& next, const Compare
     if (dx != dy) return dx > dy;
     return x.token < y.token;
   });
+  c.plans = StageOnePlanChanges(base.run, next.run);
   return c;
 }
 
@@ -350,6 +398,7 @@ std::string ComparisonText(const Comparison& c) {
       os << buf;
     }
   }
+  if (c.plans) os << "\n" << PlanChangesLine(*c.plans) << "\n";
   os << "\nflips of multiplicative sub-metrics: " << c.flips.size() << " scenes\n";
   const size_t shown = std::min<size_t>(c.flips.size(), 20);
   for (size_t i = 0; i < shown; ++i) {
@@ -410,6 +459,7 @@ std::string ComparisonMarkdown(const Comparison& c) {
       os << "| " << t.tag << " | " << t.scenarios << " | " << Fixed(t.delta.base) << " | "
          << Fixed(t.delta.next) << " | " << Signed(t.delta.delta) << " | " << Ci(t.delta) << " |\n";
   }
+  if (c.plans) os << "\n" << PlanChangesLine(*c.plans) << ".\n";
   os << "\n" << c.flips.size() << " scenes flipped a multiplicative sub-metric";
   if (!c.flips.empty()) {
     os << ":\n\n| scene | stage | weight | flipped | BASE | NEW |\n|---|---|---|---|---|---|\n";
@@ -462,6 +512,14 @@ ordered_json ComparisonJson(const Comparison& c) {
                      {"base", ScoresJson(f.base, c.version)},
                      {"new", ScoresJson(f.next, c.version)}});
   j["flips"] = flips;
+  j["plans"] =
+      c.plans
+          ? ordered_json{{"scenes", c.plans->scenes},
+                         {"changed", c.plans->changed},
+                         {"rate", c.plans->rate},
+                         {"mean_displacement_m", c.plans->mean_displacement_m},
+                         {"mean_endpoint_displacement_m", c.plans->mean_endpoint_displacement_m}}
+          : ordered_json(nullptr);
   const auto scen = [](const std::vector<ScenarioDelta>& v) {
     ordered_json a = ordered_json::array();
     for (const ScenarioDelta& d : v)

@@ -6,7 +6,8 @@
 // delta gets a scenario-bootstrap CI and a sign-flip p-value
 // (paired_stats.h), every sub-metric and section its delta, each suite tag
 // its own CI, and the scenes whose multiplicative sub-metrics flipped are
-// listed by their weight in the score.
+// listed by their weight in the score; where both runs kept their plans,
+// how many stage-1 plans changed (decision consistency).
 
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -55,6 +56,17 @@ struct SceneFlip {
   metrics::MetricScores base, next;  // both runs' sub-scores
 };
 
+// How the stage-1 plans of two runs differ, scene by scene: a plan changed
+// when any pose moved by more than 1 um or the pose count differs (for a
+// vocabulary planner, another pick); the mean pose and endpoint distances.
+struct PlanChanges {
+  int scenes = 0, changed = 0;
+  double rate = 0.0, mean_displacement_m = 0.0, mean_endpoint_displacement_m = 0.0;
+};
+
+// Empty when either run has no plans.csv or no stage-1 scene is in both.
+std::optional<PlanChanges> StageOnePlanChanges(const RunFolder& base, const RunFolder& next);
+
 struct ScenarioDelta {
   std::string scenario;
   double base = 0.0, next = 0.0, delta = 0.0;  // the scenario's own score
@@ -74,7 +86,8 @@ struct Comparison {
   std::vector<MetricDelta> metrics;
   std::vector<TagDelta> tags;
   std::vector<SceneFlip> flips;
-  std::vector<ScenarioDelta> per_scenario;               // run order
+  std::optional<PlanChanges> plans;         // stage-1 plans changed; empty without plans
+  std::vector<ScenarioDelta> per_scenario;  // run order
   std::vector<ScenarioDelta> regressions, improvements;  // the top ones by delta
 };
 

@@ -148,6 +148,44 @@ TEST(Compare, FlipsAreFoundAndListedByTheirWeightInTheScore) {
   EXPECT_LT(c.score.delta, 0.0);
 }
 
+// Straight 8-pose plans for every scene of RUN, each `dy` to the left.
+void AddPlans(RunFolder& run, double dy) {
+  for (const sim::SceneRow& r : run.scenes) {
+    sim::PlanRecord p;
+    p.token = r.token;
+    for (int k = 1; k <= 8; ++k) p.plan.poses.push_back({2.0 * k, dy, 0.0});
+    run.plans.push_back(p);
+  }
+}
+
+TEST(Compare, CountsTheStageOnePlansThatChanged) {
+  RunFolder base = HandRun(Base()), next = HandRun(Base(), "new");
+  EXPECT_FALSE(CompareRuns({"b", base}, {"n", next}, CompareOptions{}).plans)
+      << "runs without plans.csv have no plan changes";
+  AddPlans(base, 0.0);
+  AddPlans(next, 0.0);
+  // Scenario s1's /a plan and a stage-2 plan move; only stage 1 counts.
+  for (sim::PlanRecord& p : next.plans) {
+    if (p.token == "s1/a")
+      for (core::Pose2& q : p.plan.poses) q.y += 0.5;
+    if (p.token == "s2/f0/now") p.plan.poses.back().x += 3.0;
+    if (p.token == "s3/b") p.plan.poses.back().x += 1e-7;  // under 1 um: the same plan
+  }
+  const Comparison c = CompareRuns({"b", base}, {"n", next}, CompareOptions{});
+  ASSERT_TRUE(c.plans);
+  EXPECT_EQ(c.plans->scenes, 8);  // b and a of four scenarios
+  EXPECT_EQ(c.plans->changed, 1);
+  EXPECT_DOUBLE_EQ(c.plans->rate, 1.0 / 8.0);
+  EXPECT_NEAR(c.plans->mean_displacement_m, 0.5 / 8.0, 1e-7);
+  EXPECT_NEAR(c.plans->mean_endpoint_displacement_m, 0.5 / 8.0, 1e-7);
+  EXPECT_NE(ComparisonText(c).find("1 of 8 stage-1 plans changed (12.5 %)"), std::string::npos);
+  EXPECT_NE(ComparisonMarkdown(c).find("1 of 8 stage-1 plans changed"), std::string::npos);
+  EXPECT_EQ(ComparisonJson(c)["plans"]["changed"], 1);
+  EXPECT_TRUE(
+      ComparisonJson(CompareRuns({"b", base}, {"n", HandRun(Base())}, CompareOptions{}))["plans"]
+          .is_null());
+}
+
 TEST(Compare, ResamplingKeepsEachScenarioWhole) {
   // Two scenarios; only s1 changes, in every one of its six scenes. A
   // resample is {s0,s0}, {s0,s1} or {s1,s1}, so the interval runs from s1's
