@@ -13,6 +13,12 @@
 # every run (for example --limit 12). GTRS_TABLE_ROWS="aug ensemble" runs
 # only those rows (say, after retraining one model) and keeps the others'
 # runs (made with the same extra arguments); a row never run shows as such.
+# GTRS_TABLE_BLIND=all (or a list of rows) also runs the camera rows (a
+# gtrs-* planner) with blind views (`--degrade blind`: every pixel mid grey)
+# against their clean runs, and writes the vision dependence to
+# results/gtrs_table/vision.md: clean against blind EPDMS, the drop's CI, how
+# many stage-1 plans changed, and the sub-metrics' drops.
+# GTRS_TABLE_ROWS=none runs no clean row (the blind ones only).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/build.sh gtrs-bench
@@ -26,6 +32,7 @@ rows=(
   "dense_vdp|GTRS-Dense on V_dp|--planner gtrs-dense --vocab none --generator $models/gtrs_dp"
   "dense_vl|GTRS-Dense on V_L|--planner gtrs-dense"
   "dense_vl_vdp|GTRS-Dense on V_L + V_dp|--planner gtrs-dense --generator $models/gtrs_dp"
+  "dense_f1|GTRS-Dense trained on follow-up frames too (816 steps)|--planner gtrs-dense --checkpoint $models/gtrs_dense_f1"
   "dp_f1_random|DP on follow-up frames w/o scorer (random pick)|--planner gtrs-dp-random --generator $models/gtrs_dp_f1"
   "dense_vdp_f1|GTRS-Dense on V_dp (DP on follow-up frames)|--planner gtrs-dense --vocab none --generator $models/gtrs_dp_f1"
   "dense_vl_vdp_f1|GTRS-Dense on V_L + V_dp (DP on follow-up frames)|--planner gtrs-dense --generator $models/gtrs_dp_f1"
@@ -85,5 +92,46 @@ for line in open(os.path.join(out, "rows.txt")):
                   "%.4f" % d["p_value"]]
     else:
         cells += ["(reference)", ""]
+    print("| " + " | ".join(cells) + " |")
+PY
+
+[ -n "${GTRS_TABLE_BLIND:-}" ] || exit 0
+# Vision dependence: the camera rows again with blind views.
+for row in "${rows[@]}"; do
+  IFS='|' read -r name _ args <<< "$row"
+  [[ "$args" == *"--planner gtrs-"* ]] || continue
+  if [ "$GTRS_TABLE_BLIND" != all ] && [[ " $GTRS_TABLE_BLIND " != *" $name "* ]]; then
+    continue
+  fi
+  if [ ! -f "$out/$name/summary.json" ]; then
+    echo "gtrs_table.sh: no blind run of $name: its clean run is missing" >&2
+    continue
+  fi
+  rm -rf "${out:?}/${name}_blind" "$out/${name}_blind.compare.json"
+  # shellcheck disable=SC2086  # the row's arguments split on purpose
+  build/bench/gtrs-bench run --suite scenarios/suites/default.json --mode two-stage \
+    --jobs "$(nproc)" --no-progress --no-db --out "$out/${name}_blind" --degrade blind \
+    $args "$@" > "$out/${name}_blind.log"
+  build/bench/gtrs-bench compare "$out/$name" "$out/${name}_blind" --allow-option-diff \
+    --format json --out "$out/${name}_blind.compare.json" > /dev/null
+done
+/usr/bin/env python3 - "$out" <<'PY' | tee "$out/vision.md"
+import json, os, sys
+out = sys.argv[1]
+subs = ("tlc", "nc", "ttc", "dac", "ep")
+print("| row | clean | blind | blind - clean (95 % CI) | stage-1 plans changed | "
+      + " | ".join(k.upper() for k in subs) + " |")
+print("| --- | --- | --- | --- | --- | " + " | ".join("---" for _ in subs) + " |")
+for line in open(os.path.join(out, "rows.txt")):
+    name, label, _ = line.rstrip("\n").split("|", 2)
+    path = os.path.join(out, name + "_blind.compare.json")
+    if not os.path.exists(path):
+        continue
+    c = json.load(open(path))
+    d, plans, comb = c["score"], c["plans"], c["metrics"]["combined"]
+    cells = [label, "%.3f" % d["base"], "%.3f" % d["new"],
+             "%+.3f [%+.3f, %+.3f]" % (d["delta"], d["ci_low"], d["ci_high"]),
+             "%d of %d" % (plans["changed"], plans["scenes"]) if plans else "(no plans)"]
+    cells += ["%+.3f" % comb[k]["delta"] for k in subs]
     print("| " + " | ".join(cells) + " |")
 PY

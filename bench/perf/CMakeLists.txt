@@ -21,3 +21,6 @@ target_link_libraries(scorer_benchmark PRIVATE gtrs_planner_gtrs benchmark::benc
 add_executable(world_benchmark world_benchmark.cc)
 target_link_libraries(world_benchmark PRIVATE gtrs_sim gtrs_sim_sumo gtrs_scenarios gtrs_core benchmark::benchmark)
 target_compile_definitions(world_benchmark PRIVATE GTRS_SOURCE_DIR="${GTRS_ROOT}")
+# Not a timing benchmark: how much a scorer checkpoint's logits depend on its view.
+add_executable(view_sensitivity view_sensitivity.cc)
+target_link_libraries(view_sensitivity PRIVATE gtrs_planner_gtrs)

@@ -25,11 +25,13 @@ torch::nn::Sequential Mlp(const std::vector<int64_t>& sizes) {
 
 }  // namespace
 
-torch::nn::Sequential StridedCnn(const std::vector<int>& channels) {
+torch::nn::Sequential StridedCnn(const std::vector<int>& channels, bool norm) {
   torch::nn::Sequential cnn;
   int64_t in = 3;
   for (int ch : channels) {
     cnn->push_back(torch::nn::Conv2d(torch::nn::Conv2dOptions(in, ch, 3).stride(2).padding(1)));
+    if (norm)
+      cnn->push_back(torch::nn::GroupNorm(torch::nn::GroupNormOptions(std::min(8, ch), ch)));
     cnn->push_back(torch::nn::ReLU());
     in = ch;
   }
@@ -49,6 +51,8 @@ void CheckConfig(const ScorerConfig& c) {
                 "image size must be a multiple of 2^(CNN stages) = " + std::to_string(stride));
   core::Require(!c.bev_head || (c.bev_size >= 1 && c.bev_size <= 64), "scorer config",
                 "bev_size must be in [1, 64], got " + std::to_string(c.bev_size));
+  core::Require(!c.bev_path || c.bev_head, "scorer config",
+                "bev_path samples the BEV head's raster: it needs bev_head");
   core::Require(c.refine_layers >= 0 && (c.refine_layers == 0 || c.refine_topk >= 1),
                 "scorer config", "refine_layers must be >= 0 and refine_topk >= 1");
 }
@@ -97,7 +101,7 @@ std::array<float, 8> StatusVector(int command, double vx, double vy, double ax, 
 ScorerNetImpl::ScorerNetImpl(const ScorerConfig& c) : config(c) {
   CheckConfig(c);
   torch::manual_seed(c.seed);
-  cnn = register_module("cnn", StridedCnn(c.cnn_channels));
+  cnn = register_module("cnn", StridedCnn(c.cnn_channels, c.cnn_norm));
   to_d = register_module(
       "to_d", torch::nn::Conv2d(torch::nn::Conv2dOptions(c.cnn_channels.back(), c.d_model, 1)));
   const auto [fh, fw] = FeatureSize(c);
@@ -126,6 +130,50 @@ ScorerNetImpl::ScorerNetImpl(const ScorerConfig& c) : config(c) {
     refine_decoder = register_module("refine_decoder", Decoder(c, c.refine_layers));
     refine_heads = register_module("refine_heads", Heads(c));
   }
+  if (c.bev_path)
+    path_embed =
+        register_module("path_embed", Mlp({kPathPoses * kBevClasses, c.head_hidden, c.d_model}));
+}
+
+torch::Tensor BevGrid(const torch::Tensor& candidates) {
+  const int64_t B = candidates.size(0), N = candidates.size(1);
+  const int64_t step = 40 / kPathPoses;  // poses at 0.1 s: every 5th, from 0.5 s
+  const torch::Tensor poses =
+      candidates.view({B, N, 40, 3}).slice(2, step - 1, 40, step);  // B, N, P, 3
+  const double half = 0.5 * kBevExtentM;
+  return torch::stack({-poses.select(3, 1) / half, -poses.select(3, 0) / half}, 3);
+}
+
+torch::Tensor SampleAlongPaths(const torch::Tensor& bev, const torch::Tensor& grid) {
+  namespace F = torch::nn::functional;
+  return F::grid_sample(bev, grid,
+                        F::GridSampleFuncOptions()
+                            .mode(torch::kBilinear)
+                            .padding_mode(torch::kZeros)
+                            .align_corners(false));
+}
+
+std::vector<float> SampleBevAlongPaths(const std::vector<float>& bev, int classes, int size,
+                                       const std::vector<float>& candidates) {
+  core::Require(
+      classes >= 1 && size >= 1 && bev.size() == static_cast<size_t>(classes) * size * size,
+      "BEV path samples", "the raster must hold classes x size x size values");
+  core::Require(!candidates.empty() && candidates.size() % kPoseValues == 0, "BEV path samples",
+                "candidates must be N x 40 x 3 values");
+  const int64_t n = static_cast<int64_t>(candidates.size() / kPoseValues);
+  torch::NoGradGuard no_grad;
+  const torch::Tensor raster =
+      torch::from_blob(const_cast<float*>(bev.data()), {1, classes, size, size});
+  const torch::Tensor cands =
+      torch::from_blob(const_cast<float*>(candidates.data()), {1, n, kPoseValues});
+  const torch::Tensor out =
+      SampleAlongPaths(raster, BevGrid(cands)).permute({0, 2, 3, 1}).contiguous();  // 1, N, P, C
+  return {out.data_ptr<float>(), out.data_ptr<float>() + out.numel()};
+}
+
+torch::Tensor ScorerNetImpl::scene_bev(const torch::Tensor& memory) {
+  if (!config.bev_path) return {};
+  return torch::softmax(bev(memory), 1);
 }
 
 torch::Tensor ScorerNetImpl::bev(const torch::Tensor& memory) {
@@ -142,18 +190,19 @@ torch::Tensor ScorerNetImpl::forward(const torch::Tensor& images, const torch::T
 }
 
 torch::Tensor ScorerNetImpl::encode(const torch::Tensor& images) {
-  torch::Tensor f = to_d->forward(cnn->forward(images));  // B, d, h, w
-  return f.flatten(2).permute({2, 0, 1}) + image_pos;     // S, B, d
+  // cnn_norm: pixels centred (mid grey 0) as well as each stage normalised.
+  torch::Tensor f = to_d->forward(cnn->forward(config.cnn_norm ? (images - 0.5) * 4.0 : images));
+  return f.flatten(2).permute({2, 0, 1}) + image_pos;  // S, B, d
 }
 
 torch::Tensor ScorerNetImpl::decode(const torch::Tensor& memory, const torch::Tensor& status,
                                     const torch::Tensor& candidates) {
-  return decode_tokens(memory, status, candidate_tokens(candidates));
+  return decode_tokens(memory, status, candidate_tokens(candidates), scene_bev(memory));
 }
 
-torch::Tensor ScorerNetImpl::candidate_tokens(const torch::Tensor& candidates) {
+CandidateTokens ScorerNetImpl::candidate_tokens(const torch::Tensor& candidates) {
   torch::Tensor q = tokenizer->forward(candidates).permute({1, 0, 2});  // N, B, d
-  return candidate_attention->forward(q);
+  return {candidate_attention->forward(q), config.bev_path ? BevGrid(candidates) : torch::Tensor()};
 }
 
 namespace {
@@ -171,18 +220,29 @@ torch::Tensor ApplyHeads(torch::nn::ModuleList& heads, const torch::Tensor& feat
 
 }  // namespace
 
+torch::Tensor ScorerNetImpl::features(const torch::Tensor& memory, const torch::Tensor& status,
+                                      const CandidateTokens& tokens, const torch::Tensor& bev) {
+  torch::Tensor out = decoder->forward(tokens.tokens, memory) +
+                      status_embed->forward(status).unsqueeze(0);  // N, B, d
+  if (!config.bev_path) return out;
+  core::Require(bev.defined() && tokens.grid.defined(), "scorer",
+                "a bev_path scorer decodes with the scene's BEV and the candidates' grid");
+  const torch::Tensor along = SampleAlongPaths(bev, tokens.grid);  // B, C, N, P
+  const int64_t B = along.size(0), N = along.size(2);
+  return out + path_embed->forward(along.permute({2, 0, 3, 1}).reshape({N, B, -1}));
+}
+
 torch::Tensor ScorerNetImpl::decode_tokens(const torch::Tensor& memory, const torch::Tensor& status,
-                                           const torch::Tensor& tokens) {
-  const torch::Tensor out =
-      decoder->forward(tokens, memory) + status_embed->forward(status).unsqueeze(0);  // N, B, d
-  return ApplyHeads(heads, out, config.hc_head);                                      // B, N, 9
+                                           const CandidateTokens& tokens,
+                                           const torch::Tensor& bev) {
+  return ApplyHeads(heads, features(memory, status, tokens, bev), config.hc_head);  // B, N, 9
 }
 
 torch::Tensor ScorerNetImpl::decode_with_features(const torch::Tensor& memory,
                                                   const torch::Tensor& status,
-                                                  const torch::Tensor& tokens) {
-  const torch::Tensor out =
-      decoder->forward(tokens, memory) + status_embed->forward(status).unsqueeze(0);
+                                                  const CandidateTokens& tokens,
+                                                  const torch::Tensor& bev) {
+  const torch::Tensor out = features(memory, status, tokens, bev);
   return torch::cat({ApplyHeads(heads, out, config.hc_head), out.permute({1, 0, 2})}, 2);
 }
 
@@ -235,13 +295,15 @@ ScorerOutput Scorer::Score(const ScorerInput& input, int block) const {
   core::Require(block >= 0, "scorer input", "the candidate block must not be negative");
   if (!impl_->script) impl_->net->eval();
   const torch::Tensor memory = impl_->script ? torch::Tensor() : impl_->net->encode(images);
+  const torch::Tensor bev = impl_->script ? torch::Tensor() : impl_->net->scene_bev(memory);
   if (!impl_->script) PrepareCandidates(input.candidates, block);
   size_t call = 0;  // the blocks come in order
   const bool refinable = !impl_->script && c.refine_layers > 0;
   torch::Tensor out = ScoreInBlocks(n, block, [&](const torch::Tensor& index) {
     if (refinable)
-      return impl_->net->decode_with_features(memory, status, impl_->tokens.at(call++));
-    if (!impl_->script) return impl_->net->decode_tokens(memory, status, impl_->tokens.at(call++));
+      return impl_->net->decode_with_features(memory, status, impl_->tokens.at(call++), bev);
+    if (!impl_->script)
+      return impl_->net->decode_tokens(memory, status, impl_->tokens.at(call++), bev);
     const torch::Tensor part = cands.index_select(1, index);
     torch::Tensor o;
     try {

@@ -40,6 +40,10 @@ static_assert(HeadsFollowTheLabels(), "scorer heads, dataset labels and the metr
 struct ScorerConfig {
   int image_width = 512, image_height = 128;
   std::vector<int> cnn_channels = {16, 32, 64, 64};  // one stride-2 stage each
+  // Each CNN stage group-normalised (8 groups) before its ReLU, and the
+  // pixels centred: without it the from-scratch CNN's ReLUs die early in
+  // training and every view gives the same image tokens.
+  bool cnn_norm = false;
   int d_model = 64;
   int heads = 4;
   int ffn = 256;
@@ -55,6 +59,13 @@ struct ScorerConfig {
   // losses). Inference does not use it.
   bool bev_head = false;
   int bev_size = 16;
+  // The candidates read the BEV head's class probabilities along their own
+  // path (every 0.5 s, bilinear; zeros outside the raster) through a small
+  // MLP into their features: a learned cost map sampled along each
+  // trajectory, as ST-P3 plans, so what the views show of the road and the
+  // objects ahead reaches every candidate's scores directly (needs
+  // bev_head; the BEV head then serves inference too).
+  bool bev_path = false;
   // GTRS-Aug's refinement stage: a second decoder of this many layers
   // re-scores the `refine_topk` best candidates of the first stage (by the
   // GTRS-Aug selection formula) from their first-stage features, with heads
@@ -68,11 +79,23 @@ struct ScorerConfig {
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ScorerConfig, image_width, image_height,
                                                 cnn_channels, d_model, heads, ffn, decoder_layers,
                                                 tokenizer_hidden, head_hidden, hc_head, seed,
-                                                bev_head, bev_size, refine_layers, refine_topk)
+                                                bev_head, bev_size, refine_layers, refine_topk,
+                                                bev_path, cnn_norm)
 
 // The BEV raster's classes (sim/render/bev.h's BevClass: background,
 // drivable, crosswalk, marking, static, vehicle, pedestrian, cyclist, ego).
 inline constexpr int kBevClasses = 9;
+// The raster's extent (sim/render/bev.h's default: 128 px x 0.5 m), the
+// ego's rear axle at its centre.
+inline constexpr double kBevExtentM = 64.0;
+
+// What a bev_path scorer's candidates read (scorer_net.h, without torch):
+// a class-probability raster `bev` (C x G x G, row-major, forward up and
+// left to the left, kBevExtentM across) sampled at each candidate's poses
+// at 0.5, 1.0, ... 4.0 s (candidates: N x 40 x 3 values), bilinear between
+// cell centres and 0 outside; returns N x 8 x C values.
+std::vector<float> SampleBevAlongPaths(const std::vector<float>& bev, int classes, int size,
+                                       const std::vector<float>& candidates);
 
 // One scene's inputs: the front image as float CHW in [0, 1]
 // (core::ToChwFloat), the status, and N candidates of 40 poses (x, y,

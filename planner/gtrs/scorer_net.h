@@ -16,6 +16,17 @@
 
 namespace gtrs::planner {
 
+// Candidates as the decoder takes them: their tokens (N, B, d), which
+// depend on the candidates alone, and with config.bev_path where their
+// poses fall in the BEV raster (B, N, kPathPoses, 2: grid_sample's
+// normalised x = column, y = row).
+struct CandidateTokens {
+  torch::Tensor tokens, grid;
+};
+
+// The poses a bev_path scorer samples the raster at: 0.5, 1.0, ... 4.0 s.
+inline constexpr int kPathPoses = 8;
+
 struct ScorerNetImpl : torch::nn::Module {
   explicit ScorerNetImpl(const ScorerConfig& config);
   // images (B, 3, H, W), status (B, 8), candidates (B, N, 120) -> (B, N, 9)
@@ -28,13 +39,17 @@ struct ScorerNetImpl : torch::nn::Module {
                        const torch::Tensor& candidates);
   // decode's two halves: the candidates' tokens (N, B, d), which depend on
   // the candidates alone, then those tokens against the image tokens.
-  torch::Tensor candidate_tokens(const torch::Tensor& candidates);
+  CandidateTokens candidate_tokens(const torch::Tensor& candidates);
+  // `bev` is scene_bev(memory), once per view (undefined unless bev_path).
   torch::Tensor decode_tokens(const torch::Tensor& memory, const torch::Tensor& status,
-                              const torch::Tensor& tokens);
+                              const CandidateTokens& tokens, const torch::Tensor& bev);
   // decode_tokens with the candidates' features after the decoder (the
-  // status embedding added) behind the logits: (B, N, 9 + d).
+  // status embedding and path features added) behind the logits: (B, N, 9 + d).
   torch::Tensor decode_with_features(const torch::Tensor& memory, const torch::Tensor& status,
-                                     const torch::Tensor& tokens);
+                                     const CandidateTokens& tokens, const torch::Tensor& bev);
+  // The BEV head's class probabilities (B, kBevClasses, G, G) for
+  // decode_tokens; undefined unless config.bev_path.
+  torch::Tensor scene_bev(const torch::Tensor& memory);
   // The refinement stage (config.refine_layers > 0): first-stage features
   // (K, B, d) of the chosen candidates against the image tokens -> (B, K, 9).
   torch::Tensor refine(const torch::Tensor& memory, const torch::Tensor& features);
@@ -56,8 +71,25 @@ struct ScorerNetImpl : torch::nn::Module {
   torch::nn::Linear bev_classes{nullptr};
   torch::nn::TransformerDecoder refine_decoder{nullptr};  // refine_layers > 0 only
   torch::nn::ModuleList refine_heads{nullptr};
+  torch::nn::Sequential path_embed{nullptr};  // bev_path only
+
+ private:
+  // The decoder's candidate features (N, B, d): the decoder over the image
+  // tokens, plus the status, plus the path's BEV classes (bev_path).
+  torch::Tensor features(const torch::Tensor& memory, const torch::Tensor& status,
+                         const CandidateTokens& tokens, const torch::Tensor& bev);
 };
 TORCH_MODULE(ScorerNet);
+
+// Candidates (B, N, 120: 40 poses of x, y, heading in the ego frame) ->
+// where their poses at 0.5, 1.0, ... 4.0 s fall in the BEV raster, as
+// grid_sample's normalised coordinates (B, N, kPathPoses, 2): x (the
+// column) = -y / (kBevExtentM / 2), y (the row) = -x / (kBevExtentM / 2),
+// the raster's forward up and left to the left (sim/render/bev.h).
+torch::Tensor BevGrid(const torch::Tensor& candidates);
+// BEV class probabilities (B, C, G, G) at those points, bilinear between
+// cell centres and zero outside the raster: (B, C, N, kPathPoses).
+torch::Tensor SampleAlongPaths(const torch::Tensor& bev, const torch::Tensor& grid);
 
 struct Scorer::Impl {
   ScorerConfig config;
@@ -68,7 +100,7 @@ struct Scorer::Impl {
   // and the same inputs give the same values; any other set replaces them).
   std::vector<float> token_candidates;
   int token_block = -1;
-  std::vector<torch::Tensor> tokens;
+  std::vector<CandidateTokens> tokens;
   // The last Score call's image tokens and candidate features, for Refine
   // (a scorer with a refinement stage only).
   torch::Tensor last_memory, last_features;
@@ -82,7 +114,7 @@ struct Scorer::Impl {
 
 // A view encoder's CNN from RGB: per entry of `channels`, a 3 x 3
 // convolution of stride 2 to that many channels, then a ReLU.
-torch::nn::Sequential StridedCnn(const std::vector<int>& channels);
+torch::nn::Sequential StridedCnn(const std::vector<int>& channels, bool norm = false);
 
 // A module's weights with named text entries (configs as JSON) in one
 // libtorch archive (the scorer's and the generator's checkpoints). Errors

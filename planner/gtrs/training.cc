@@ -104,11 +104,12 @@ torch::Tensor TargetLoss(const torch::Tensor& logits, const torch::Tensor& targe
 // `features` the candidates' features (B, N, d) too.
 torch::Tensor FirstStage(ScorerNet& net, const torch::Tensor& memory, const torch::Tensor& status,
                          const torch::Tensor& candidates, int block, torch::Tensor* features) {
+  const torch::Tensor bev = net->scene_bev(memory);
   const torch::Tensor out =
       ScoreInBlocks(candidates.size(1), block, [&](const torch::Tensor& index) {
-        const torch::Tensor tokens = net->candidate_tokens(candidates.index_select(1, index));
-        return features ? net->decode_with_features(memory, status, tokens)
-                        : net->decode_tokens(memory, status, tokens);
+        const CandidateTokens tokens = net->candidate_tokens(candidates.index_select(1, index));
+        return features ? net->decode_with_features(memory, status, tokens, bev)
+                        : net->decode_tokens(memory, status, tokens, bev);
       });
   if (!features) return out;
   *features = out.slice(2, 9);

@@ -13,6 +13,8 @@
 #include "core/error.h"
 #include "planner/gtrs/selection.h"
 #include "planner/gtrs/training.h"
+#include "sim/render/bev.h"
+#include "tests/support/scene_builder.h"
 #include "tests/support/test_support.h"
 
 namespace gtrs::planner {
@@ -292,6 +294,94 @@ TEST(Training, TheBevHeadLearnsItsRasterAndLeavesInferenceAlone) {
   EXPECT_THROW(trainer.Step(without), core::InputError);
   with.bev_size = 0;
   EXPECT_THROW(Scorer{with}, core::InputError);
+}
+
+TEST(Scorer, PathSamplesReadTheRastersCellsUnderEachPose) {
+  // The extent the grid assumes is the renderer's raster.
+  const render::BevOptions bev_options;
+  EXPECT_EQ(kBevExtentM, bev_options.size_px * bev_options.resolution_m);
+  gtrs::testing::SceneBuilder b;
+  b.AddObject("car", core::ObjectType::kVehicle, 15.0, 3.5, 0.0, 0.0);
+  b.AddObject("walker", core::ObjectType::kPedestrian, 9.0, -13.0, 0.0, 0.0, 0.0, 0.8, 0.8);
+  const int G = 32;  // 2-m cells; the poses below lie at cell centres
+  const std::vector<int64_t> cells = BevTarget(render::RasterizeBev(b.scene, bev_options), G);
+  std::vector<float> bev(static_cast<size_t>(kBevClasses) * G * G, 0.0f);  // one-hot, C x G x G
+  for (size_t i = 0; i < cells.size(); ++i) bev[static_cast<size_t>(cells[i]) * G * G + i] = 1.0f;
+  // One candidate: its 0.5, 1.0, 1.5 and 2.0-s poses on the car, the
+  // pedestrian, the verge, and 40 m ahead (past the raster's 32 m).
+  std::vector<float> poses(120, 0.0f);
+  const float at[4][2] = {{15, 3}, {9, -13}, {1, -21}, {40, 0}};
+  for (int k = 0; k < 4; ++k) {
+    poses[(5 * k + 4) * 3] = at[k][0];
+    poses[(5 * k + 4) * 3 + 1] = at[k][1];
+  }
+  const std::vector<float> along = SampleBevAlongPaths(bev, kBevClasses, G, poses);
+  ASSERT_EQ(along.size(), 8u * kBevClasses);
+  const auto p = [&](int pose, int cls) {
+    return along[static_cast<size_t>(pose) * kBevClasses + cls];
+  };
+  EXPECT_FLOAT_EQ(p(0, render::kBevVehicle), 1.0f);
+  EXPECT_FLOAT_EQ(p(1, render::kBevPedestrian), 1.0f);
+  EXPECT_FLOAT_EQ(p(2, render::kBevBackground), 1.0f);
+  for (int c = 0; c < kBevClasses; ++c) EXPECT_EQ(p(3, c), 0.0f) << "class " << c;
+  EXPECT_THROW(SampleBevAlongPaths(bev, kBevClasses, G - 1, poses), core::InputError);
+}
+
+TEST(Scorer, APathScorerScoresFromItsBevAndLearnsThroughIt) {
+  ScorerConfig c = Small();
+  c.bev_head = true;
+  c.bev_size = 4;
+  c.bev_path = true;
+  ScorerConfig head_only = c;
+  head_only.bev_path = false;
+  Scorer path(c), plain(head_only);
+  EXPECT_GT(path.parameter_count(), plain.parameter_count());
+  const ScorerInput in = Input(c, 12, 41);
+  const std::vector<float> logits = path.Score(in).logits;
+  EXPECT_NE(logits, plain.Score(in).logits);
+  // Blocks, and the cached tokens and grids of another candidate set.
+  EXPECT_EQ(path.Score(in, 12).logits, logits);
+  path.Score(Input(c, 5, 42));
+  EXPECT_EQ(path.Score(in).logits, logits);
+  ScorerInput blank = in;
+  std::fill(blank.image_chw.begin(), blank.image_chw.end(), 0.5f);
+  EXPECT_NE(path.Score(blank).logits, logits);
+
+  TrainBatch batch;
+  batch.frames = 1;
+  batch.candidates = 12;
+  batch.images = in.image_chw;
+  batch.status.assign(in.status.begin(), in.status.end());
+  for (int k = 1; k <= 8; ++k) batch.future.insert(batch.future.end(), {2.0f * k, 0.0f, 0.0f});
+  for (int cell = 0; cell < 16; ++cell) batch.bev.push_back(cell % kBevClasses);
+  batch.candidate_poses = in.candidates;
+  for (float x : Random(12u * 8, 43)) batch.labels.push_back(x > 0.5f ? 1.0f : 0.0f);
+  TrainConfig tc;
+  tc.learning_rate = 3e-3;
+  tc.keep_fraction = 1.0;
+  Trainer trainer(path, tc);
+  const double before = trainer.Evaluate(batch).total;
+  for (int i = 0; i < 40; ++i) trainer.Step(batch);
+  EXPECT_LT(trainer.Evaluate(batch).total, 0.5 * before);
+  c.bev_head = false;
+  EXPECT_THROW(Scorer{c}, core::InputError);
+}
+
+TEST(Scorer, NormalisedCnnStagesAddTheirScalesAndShiftsAndStillSeeTheView) {
+  ScorerConfig c = Small();
+  c.cnn_norm = true;
+  Scorer plain(Small()), norm(c);
+  int channels = 0;
+  for (int ch : c.cnn_channels) channels += ch;
+  EXPECT_EQ(norm.parameter_count(), plain.parameter_count() + 2 * channels);  // GroupNorm's affine
+  const ScorerInput in = Input(c, 6, 51);
+  ScorerInput grey = in;
+  std::fill(grey.image_chw.begin(), grey.image_chw.end(), 0.5f);
+  EXPECT_NE(norm.Score(in).logits, norm.Score(grey).logits);
+  EXPECT_NE(norm.Score(in).logits, plain.Score(in).logits);
+  const nlohmann::json j = c;
+  EXPECT_EQ(j.at("cnn_norm"), true);
+  EXPECT_EQ(j.get<ScorerConfig>(), c);
 }
 
 TEST(Selection, FormulaOnHandMadeLogits) {
