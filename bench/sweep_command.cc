@@ -81,7 +81,7 @@ std::vector<double> NumberList(const std::string& text, const std::string& flag)
 ordered_json Decisions(const std::optional<results::PlanChanges>& p) {
   if (!p) return nullptr;
   return {{"scenes", p->scenes},
-          {"flip_rate", p->rate},
+          {"flip_rate", p->rate()},
           {"mean_displacement_m", p->mean_displacement_m},
           {"mean_endpoint_displacement_m", p->mean_endpoint_displacement_m}};
 }

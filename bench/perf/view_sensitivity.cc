@@ -9,7 +9,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
 #include <string>
 #include <vector>
 
@@ -30,9 +29,25 @@ int main(int argc, char** argv) {
     const planner::Scorer scorer = planner::Scorer::Load(std::string(argv[1]) + "/checkpoint.pt");
     const planner::DatasetReader data = planner::DatasetReader::Open(argv[2]);
     const std::vector<float> candidates = planner::ReadVocabulary(argv[3]).poses;
-    const size_t frames = argc > 4 && argv[4][0] != '-' ? std::strtoul(argv[4], nullptr, 10) : 12;
-    const bool grey = std::strcmp(argv[argc - 1], "--grey") == 0;
-    core::Require(frames >= 1 && data.size() >= 2, "view_sensitivity", "need frames");
+    size_t frames = 12;
+    bool grey = false;
+    for (int a = 4; a < argc; ++a) {
+      const std::string arg = argv[a];
+      if (arg == "--grey") {
+        grey = true;
+        continue;
+      }
+      char* end = nullptr;
+      const unsigned long n = std::strtoul(arg.c_str(), &end, 10);
+      core::Require(!arg.empty() && *end == '\0' && n >= 1, "view_sensitivity",
+                    "argument " + std::to_string(a) +
+                        ": FRAMES must be a positive integer or "
+                        "--grey, got '" +
+                        arg + "'");
+      frames = n;
+    }
+    core::Require(data.size() >= 2, std::string(argv[2]),
+                  "the dataset has " + std::to_string(data.size()) + " frames, at least 2 needed");
     double moved = 0.0, reordered = 0.0, spread = 0.0;
     for (size_t n = 0; n < frames; ++n) {
       const size_t i = n * data.size() / frames;
@@ -70,7 +85,7 @@ int main(int argc, char** argv) {
         frames, moved / frames, reordered / frames, spread / frames, moved / spread,
         reordered / spread);
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "view_sensitivity: %s\n", e.what());
+    std::fprintf(stderr, "%s\n", e.what());  // names the place
     return 1;
   }
 }

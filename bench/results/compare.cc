@@ -81,7 +81,7 @@ std::string PlanChangesLine(const PlanChanges& p) {
   char buf[160];
   std::snprintf(buf, sizeof buf,
                 "%d of %d stage-1 plans changed (%.1f %%), mean pose shift %.2f m, endpoint %.2f m",
-                p.changed, p.scenes, 100.0 * p.rate, p.mean_displacement_m,
+                p.changed, p.scenes, 100.0 * p.rate(), p.mean_displacement_m,
                 p.mean_endpoint_displacement_m);
   return buf;
 }
@@ -188,7 +188,6 @@ std::optional<PlanChanges> StageOnePlanChanges(const RunFolder& base, const RunF
     out.mean_endpoint_displacement_m += dist(x.back(), y.back());
   }
   if (out.scenes == 0) return std::nullopt;
-  out.rate = static_cast<double>(out.changed) / out.scenes;
   out.mean_displacement_m /= out.scenes;
   out.mean_endpoint_displacement_m /= out.scenes;
   return out;
@@ -516,7 +515,7 @@ ordered_json ComparisonJson(const Comparison& c) {
       c.plans
           ? ordered_json{{"scenes", c.plans->scenes},
                          {"changed", c.plans->changed},
-                         {"rate", c.plans->rate},
+                         {"rate", c.plans->rate()},
                          {"mean_displacement_m", c.plans->mean_displacement_m},
                          {"mean_endpoint_displacement_m", c.plans->mean_endpoint_displacement_m}}
           : ordered_json(nullptr);

@@ -61,7 +61,8 @@ struct SceneFlip {
 // vocabulary planner, another pick); the mean pose and endpoint distances.
 struct PlanChanges {
   int scenes = 0, changed = 0;
-  double rate = 0.0, mean_displacement_m = 0.0, mean_endpoint_displacement_m = 0.0;
+  double mean_displacement_m = 0.0, mean_endpoint_displacement_m = 0.0;
+  double rate() const { return scenes ? static_cast<double>(changed) / scenes : 0.0; }
 };
 
 // Empty when either run has no plans.csv or no stage-1 scene is in both.

@@ -175,7 +175,7 @@ TEST(Compare, CountsTheStageOnePlansThatChanged) {
   ASSERT_TRUE(c.plans);
   EXPECT_EQ(c.plans->scenes, 8);  // b and a of four scenarios
   EXPECT_EQ(c.plans->changed, 1);
-  EXPECT_DOUBLE_EQ(c.plans->rate, 1.0 / 8.0);
+  EXPECT_DOUBLE_EQ(c.plans->rate(), 1.0 / 8.0);
   EXPECT_NEAR(c.plans->mean_displacement_m, 0.5 / 8.0, 1e-7);
   EXPECT_NEAR(c.plans->mean_endpoint_displacement_m, 0.5 / 8.0, 1e-7);
   EXPECT_NE(ComparisonText(c).find("1 of 8 stage-1 plans changed (12.5 %)"), std::string::npos);
